@@ -1,0 +1,322 @@
+//! The .vnm bake file (DESIGN §3, docs/FORMAT.md): safetensors with named tensors and metadata.
+//! Writes are atomic; reads validate every shape, type and cross-reference.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use serde::{Deserialize, Serialize};
+
+use crate::bake::{Bake, BakeTimings, BakedMesh, MediumInfo};
+use crate::error::{BakeError, Result};
+use crate::grid::Grid;
+use crate::lut::{pair_count, Lut, LutData, LutMethod};
+
+/// `format` metadata value.
+pub const FORMAT: &str = "vnm-bake";
+/// `version` metadata value this build writes and reads.
+pub const VERSION: &str = "1";
+/// The only LUT layout of version 1.
+pub const LAYOUT: &str = "upper-triangular-pairs";
+
+/// The `scene` metadata JSON.
+#[derive(Debug, Serialize, Deserialize)]
+struct SceneJson {
+    grid: GridJson,
+    media: Vec<MediumInfo>,
+    lut: LutJson,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+struct GridJson {
+    origin: [f64; 3],
+    voxel_size: f64,
+    dims: [u32; 3],
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+struct LutJson {
+    scale: f32,
+    layout: String,
+}
+
+/// The `bake` metadata JSON: how the file was made.
+#[derive(Debug, Serialize, Deserialize)]
+struct BakeJson {
+    method: LutMethod,
+    res: u32,
+    surface_count: usize,
+    channels: usize,
+    generator: String,
+}
+
+/// Writes `bake` to `path` atomically (a temporary file in the same directory, then a rename):
+/// on any error nothing is left at `path`.
+pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
+    let scene = SceneJson {
+        grid: GridJson {
+            origin: bake.grid.origin,
+            voxel_size: bake.grid.voxel_size,
+            dims: bake.grid.dims,
+        },
+        media: bake.media.clone(),
+        lut: LutJson {
+            scale: bake.lut.scale,
+            layout: LAYOUT.into(),
+        },
+    };
+    let info = BakeJson {
+        method: bake.method,
+        res: bake.res,
+        surface_count: bake.surface_voxels.len(),
+        channels: bake.lut.channels,
+        generator: concat!("vnm ", env!("CARGO_PKG_VERSION")).into(),
+    };
+    let metadata: HashMap<String, String> = [
+        ("format", FORMAT.to_string()),
+        ("version", VERSION.to_string()),
+        ("scene", to_json(&scene)),
+        ("bake", to_json(&info)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+
+    let [nx, ny, nz] = bake.grid.dims.map(|d| d as usize);
+    let s = bake.surface_voxels.len();
+    let (lut_dtype, lut_bytes): (Dtype, &[u8]) = match &bake.lut.data {
+        LutData::U16(v) => (Dtype::U16, bytemuck_u16(v)),
+        LutData::U8(v) => (Dtype::U8, v),
+    };
+    let t = bake.mesh.triangles.len();
+    let v = bake.mesh.positions.len();
+    let tensors: Vec<(&str, Dtype, Vec<usize>, &[u8])> = vec![
+        ("labels", Dtype::U8, vec![nz, ny, nx], &bake.labels),
+        ("surface_voxels", Dtype::U32, vec![s], bytes_of(&bake.surface_voxels)),
+        ("surface_points", Dtype::F32, vec![s, 3], bytes_of(&bake.surface_points)),
+        ("surface_normals", Dtype::F32, vec![s, 3], bytes_of(&bake.surface_normals)),
+        ("surface_medium", Dtype::U32, vec![s], bytes_of(&bake.surface_medium)),
+        ("lut", lut_dtype, vec![pair_count(s), bake.lut.channels], lut_bytes),
+        ("mesh_positions", Dtype::F32, vec![v, 3], bytes_of(&bake.mesh.positions)),
+        ("mesh_normals", Dtype::F32, vec![v, 3], bytes_of(&bake.mesh.normals)),
+        ("mesh_triangles", Dtype::U32, vec![t, 3], bytes_of(&bake.mesh.triangles)),
+        ("triangle_medium", Dtype::U32, vec![t], bytes_of(&bake.mesh.triangle_medium)),
+        ("triangle_exterior", Dtype::U8, vec![t], &bake.mesh.triangle_exterior),
+    ];
+    let views = tensors
+        .into_iter()
+        .map(|(name, dtype, shape, data)| {
+            TensorView::new(dtype, shape, data)
+                .map(|view| (name, view))
+                .map_err(|e| BakeError::bake_file(path, format!("tensor {name}: {e}")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let bytes = safetensors::serialize(views, Some(metadata))
+        .map_err(|e| BakeError::bake_file(path, format!("cannot serialize: {e}")))?;
+
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".vnm-bake-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| BakeError::io(path, e))?;
+    tmp.write_all(&bytes)
+        .and_then(|_| tmp.as_file().sync_all())
+        .map_err(|e| BakeError::io(path, e))?;
+    tmp.persist(path).map_err(|e| BakeError::io(path, e.error))?;
+    Ok(())
+}
+
+fn to_json<T: Serialize>(value: &T) -> String {
+    serde_json::to_string(value).unwrap_or_default()
+}
+
+/// Bytes of a slice of plain little-endian values.
+fn bytes_of<T: Copy>(v: &[T]) -> &[u8] {
+    // SAFETY: T is a plain-old-data value (u32, f32, [f32; 3], [u32; 3]) without padding; the
+    // bytes are read only. The file format is little-endian, as is every target vnm supports.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
+}
+
+fn bytemuck_u16(v: &[u16]) -> &[u8] {
+    bytes_of(v)
+}
+
+/// Reads and validates a .vnm file.
+pub fn read_bake(path: &Path) -> Result<Bake> {
+    let buffer = std::fs::read(path).map_err(|e| BakeError::io(path, e))?;
+    parse_bake(&buffer).map_err(|message| BakeError::bake_file(path, message))
+}
+
+/// Parses a .vnm file held in memory; the error says what is wrong.
+pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
+    if buffer.len() < 8 {
+        return Err(format!("{} bytes is too short for a safetensors header", buffer.len()));
+    }
+    let file = SafeTensors::deserialize(buffer).map_err(|e| {
+        format!("not a readable safetensors file ({e}); the file may be truncated or foreign")
+    })?;
+    let (_, header) = SafeTensors::read_metadata(buffer).map_err(|e| e.to_string())?;
+    let metadata = header
+        .metadata()
+        .as_ref()
+        .ok_or("no metadata: this safetensors file is not a vnm bake")?;
+    match metadata.get("format").map(String::as_str) {
+        Some(FORMAT) => {}
+        Some(other) => return Err(format!("format is \"{other}\", expected \"{FORMAT}\"")),
+        None => return Err("no \"format\" metadata: this safetensors file is not a vnm bake".into()),
+    }
+    match metadata.get("version").map(String::as_str) {
+        Some(VERSION) => {}
+        Some(other) => {
+            return Err(format!(
+                "version \"{other}\" is not supported (this build reads version {VERSION})"
+            ))
+        }
+        None => return Err("no \"version\" metadata".into()),
+    }
+    let scene: SceneJson = serde_json::from_str(metadata.get("scene").ok_or("no \"scene\" metadata")?)
+        .map_err(|e| format!("\"scene\" metadata: {e}"))?;
+    let info: Option<BakeJson> = metadata
+        .get("bake")
+        .map(|b| serde_json::from_str(b).map_err(|e| format!("\"bake\" metadata: {e}")))
+        .transpose()?;
+
+    let g = &scene.grid;
+    if g.dims.iter().any(|d| *d == 0 || *d > 4096) {
+        return Err(format!("grid dims {:?} out of range", g.dims));
+    }
+    if !(g.voxel_size > 0.0 && g.voxel_size.is_finite()) || g.origin.iter().any(|o| !o.is_finite()) {
+        return Err("grid origin or voxel_size is not finite and positive".into());
+    }
+    if scene.lut.layout != LAYOUT {
+        return Err(format!("lut layout \"{}\" is not \"{LAYOUT}\"", scene.lut.layout));
+    }
+    if !(scene.lut.scale > 0.0 && scene.lut.scale.is_finite()) {
+        return Err(format!("lut scale {} must be finite and > 0", scene.lut.scale));
+    }
+    if scene.media.is_empty() || scene.media.len() > 254 {
+        return Err(format!("{} media (expected 1 to 254)", scene.media.len()));
+    }
+    let channels: Vec<u32> = scene.media.iter().filter_map(|m| m.channel).collect();
+    let c = channels.len();
+    if channels.iter().enumerate().any(|(i, ch)| *ch as usize != i) {
+        return Err(format!("media channels {channels:?} are not 0..{c} in order"));
+    }
+    let grid = Grid {
+        origin: g.origin,
+        voxel_size: g.voxel_size,
+        dims: g.dims,
+    };
+    let [nx, ny, nz] = g.dims.map(|d| d as usize);
+
+    let labels: Vec<u8> = tensor(&file, "labels", Dtype::U8, &[nz, ny, nx])?;
+    if let Some(bad) = labels.iter().find(|l| **l as usize > scene.media.len()) {
+        return Err(format!("labels: value {bad} names no medium ({} media)", scene.media.len()));
+    }
+    let s = shape_of(&file, "surface_voxels")?.first().copied().unwrap_or(0);
+    if s == 0 {
+        return Err("surface_voxels is empty".into());
+    }
+    let surface_voxels: Vec<u32> = tensor(&file, "surface_voxels", Dtype::U32, &[s])?;
+    let mut seen = vec![false; grid.voxel_count()];
+    for v in &surface_voxels {
+        let v = *v as usize;
+        if v >= seen.len() || seen[v] {
+            return Err(format!("surface_voxels: voxel {v} is out of range or repeated"));
+        }
+        seen[v] = true;
+    }
+    let surface_points: Vec<[f32; 3]> = tensor(&file, "surface_points", Dtype::F32, &[s, 3])?;
+    let surface_normals: Vec<[f32; 3]> = tensor(&file, "surface_normals", Dtype::F32, &[s, 3])?;
+    if surface_points.iter().chain(&surface_normals).flatten().any(|p| !p.is_finite()) {
+        return Err("surface_points or surface_normals: non-finite value".into());
+    }
+    let surface_medium: Vec<u32> = tensor(&file, "surface_medium", Dtype::U32, &[s])?;
+    if surface_medium.iter().any(|m| *m as usize >= scene.media.len()) {
+        return Err("surface_medium: index past the media".into());
+    }
+    let lut_view = file.tensor("lut").map_err(|_| "no \"lut\" tensor".to_string())?;
+    let pairs = pair_count(s);
+    let data = match lut_view.dtype() {
+        Dtype::U16 => LutData::U16(tensor(&file, "lut", Dtype::U16, &[pairs, c])?),
+        Dtype::U8 => LutData::U8(tensor(&file, "lut", Dtype::U8, &[pairs, c])?),
+        other => return Err(format!("lut: dtype {other:?}, expected U16 or U8")),
+    };
+    let v = shape_of(&file, "mesh_positions")?.first().copied().unwrap_or(0);
+    let t = shape_of(&file, "mesh_triangles")?.first().copied().unwrap_or(0);
+    let mesh = BakedMesh {
+        positions: tensor(&file, "mesh_positions", Dtype::F32, &[v, 3])?,
+        normals: tensor(&file, "mesh_normals", Dtype::F32, &[v, 3])?,
+        triangles: tensor(&file, "mesh_triangles", Dtype::U32, &[t, 3])?,
+        triangle_medium: tensor(&file, "triangle_medium", Dtype::U32, &[t])?,
+        triangle_exterior: tensor(&file, "triangle_exterior", Dtype::U8, &[t])?,
+    };
+    if mesh.positions.iter().chain(&mesh.normals).flatten().any(|x| !x.is_finite()) {
+        return Err("mesh_positions or mesh_normals: non-finite value".into());
+    }
+    if mesh.triangles.iter().flatten().any(|i| *i as usize >= v) {
+        return Err("mesh_triangles: index past the vertices".into());
+    }
+    if mesh.triangle_medium.iter().any(|m| *m as usize >= scene.media.len()) {
+        return Err("triangle_medium: index past the media".into());
+    }
+    let (method, res) = info.as_ref().map_or((LutMethod::Dda, 0), |b| (b.method, b.res));
+    Ok(Bake {
+        grid,
+        media: scene.media,
+        labels,
+        surface_voxels,
+        surface_points,
+        surface_normals,
+        surface_medium,
+        lut: Lut {
+            surface_count: s,
+            channels: c,
+            scale: scene.lut.scale,
+            data,
+        },
+        mesh,
+        method,
+        res,
+        timings: BakeTimings::default(),
+    })
+}
+
+fn shape_of(file: &SafeTensors, name: &str) -> std::result::Result<Vec<usize>, String> {
+    file.tensor(name)
+        .map(|t| t.shape().to_vec())
+        .map_err(|_| format!("no \"{name}\" tensor"))
+}
+
+/// Copies a tensor out after checking its dtype and shape.
+fn tensor<T: Copy + Default>(
+    file: &SafeTensors,
+    name: &str,
+    dtype: Dtype,
+    shape: &[usize],
+) -> std::result::Result<Vec<T>, String> {
+    let view = file.tensor(name).map_err(|_| format!("no \"{name}\" tensor"))?;
+    if view.dtype() != dtype {
+        return Err(format!("{name}: dtype {:?}, expected {dtype:?}", view.dtype()));
+    }
+    if view.shape() != shape {
+        return Err(format!("{name}: shape {:?}, expected {shape:?}", view.shape()));
+    }
+    let bytes = view.data();
+    let count = bytes.len() / std::mem::size_of::<T>();
+    if count * std::mem::size_of::<T>() != bytes.len() {
+        return Err(format!("{name}: {} bytes do not fit its shape", bytes.len()));
+    }
+    let mut out = vec![T::default(); count];
+    // SAFETY: `out` has exactly `bytes.len()` bytes of plain values; any bit pattern is valid for
+    // the integer and float types used here.
+    unsafe {
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), out.as_mut_ptr().cast::<u8>(), bytes.len());
+    }
+    Ok(out)
+}

@@ -1,0 +1,28 @@
+//! vnm-bake: the precompute half of the Voxel Number Map method (paper §2.1, DESIGN §2–3).
+//!
+//! Scene import ([`load_scene`]), voxel labels, surface numbering and the per-medium path-length
+//! LUT ([`bake()`]), and the .vnm bake file ([`write_bake`], [`read_bake`]). No GPU code.
+
+mod bake;
+mod bakefile;
+mod error;
+mod grid;
+mod import;
+mod lut;
+mod mesh_check;
+mod raycast;
+mod scene;
+mod surface;
+mod voxelize;
+
+pub use bake::{bake, lut_bytes, Bake, BakeOptions, BakeTimings, BakedMesh, MediumInfo, DEFAULT_MAX_LUT_BYTES};
+pub use bakefile::{parse_bake, read_bake, write_bake, FORMAT, LAYOUT, VERSION};
+pub use error::{BakeError, Result};
+pub use grid::{Grid, MAX_RES, MIN_RES};
+pub use import::{load_scene, SceneFormat};
+pub use lut::{
+    dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod, TraceScratch,
+};
+pub use raycast::{Crossing, MeshSet};
+pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};
+pub use surface::Surface;

@@ -1,0 +1,221 @@
+//! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2).
+
+use std::path::{Path, PathBuf};
+
+use glam::{DVec3, Vec3};
+
+use crate::error::{BakeError, Result};
+
+/// A triangle mesh in world space (scene units).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<DVec3>,
+    /// Unit shading normals, one per vertex.
+    pub normals: Vec<Vec3>,
+    /// Counter-clockwise (seen from outside) vertex index triples.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// One region of the scene: a mesh bounding it and what fills it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Medium {
+    /// Name shown to users (material name).
+    pub name: String,
+    /// The closed surface bounding the region.
+    pub mesh: Mesh,
+    /// Extinction coefficient per scene unit, RGB, finite and >= 0.
+    pub sigma_t: [f32; 3],
+    /// Index of refraction.
+    pub ior: f32,
+    /// Empty space (a cavity): it carves earlier media and gets no LUT channel.
+    pub is_void: bool,
+}
+
+/// An ordered list of media; later media override earlier ones where interiors overlap.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Human-readable name.
+    pub name: String,
+    /// Media in painter's order.
+    pub media: Vec<Medium>,
+    /// Warnings raised while importing (open meshes, degenerate triangles, ...).
+    pub warnings: Vec<String>,
+}
+
+/// Default index of refraction of a medium that does not say (glTF's default).
+pub const DEFAULT_IOR: f32 = 1.5;
+
+impl Mesh {
+    /// Axis-aligned bounds `(min, max)`, or `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let first = *self.positions.first()?;
+        Some(self.positions.iter().fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))))
+    }
+
+    /// Appends `other`, offsetting its indices; normals are kept only when both meshes have them
+    /// for every vertex (otherwise they are recomputed by [`Mesh::fill_missing_normals`]).
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.positions.len() as u32;
+        let normals_complete = self.normals.len() == self.positions.len()
+            && other.normals.len() == other.positions.len();
+        self.positions.extend_from_slice(&other.positions);
+        if normals_complete {
+            self.normals.extend_from_slice(&other.normals);
+        } else {
+            self.normals.clear();
+        }
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+
+    /// Computes area-weighted smooth normals for vertices that lack one (all of them when
+    /// `normals` is empty); vertices sharing a position share the normal.
+    pub fn fill_missing_normals(&mut self) {
+        if self.normals.len() == self.positions.len() {
+            return;
+        }
+        let welded = crate::mesh_check::weld(&self.positions);
+        let mut accum = vec![DVec3::ZERO; welded.unique_count];
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.positions[i as usize]);
+            let n = (b - a).cross(c - a);
+            for i in t {
+                accum[welded.ids[*i as usize] as usize] += n;
+            }
+        }
+        self.normals = (0..self.positions.len())
+            .map(|i| {
+                let n = accum[welded.ids[i] as usize];
+                if n.length_squared() > 0.0 {
+                    n.normalize().as_vec3()
+                } else {
+                    Vec3::Y
+                }
+            })
+            .collect();
+    }
+}
+
+impl Scene {
+    /// Bounds of every medium together, or `None` when no medium has a vertex.
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        self.media
+            .iter()
+            .filter_map(|m| m.mesh.bounds())
+            .reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
+    }
+
+    /// The LUT channel of each medium: non-void media get 0, 1, 2, ... in order; void media none.
+    pub fn channels(&self) -> Vec<Option<u32>> {
+        let mut next = 0;
+        self.media
+            .iter()
+            .map(|m| {
+                (!m.is_void).then(|| {
+                    next += 1;
+                    next - 1
+                })
+            })
+            .collect()
+    }
+
+    /// Number of LUT channels (non-void media).
+    pub fn channel_count(&self) -> usize {
+        self.media.iter().filter(|m| !m.is_void).count()
+    }
+
+    /// Multiplies every position by `factor` (sigma_t is per scene unit and is left alone).
+    pub fn scaled(&self, factor: f64) -> Scene {
+        let mut out = self.clone();
+        for m in &mut out.media {
+            for p in &mut m.mesh.positions {
+                *p *= factor;
+            }
+        }
+        out
+    }
+
+    /// Checks what every importer must guarantee: at least one medium, finite positions, indices
+    /// in range, non-empty meshes, finite non-negative sigma_t, a finite ior >= 1 (sub-1 ior is
+    /// allowed down to 1e-3 for exotic media but must be positive). Records open meshes and
+    /// degenerate triangles as warnings; drops degenerate triangles.
+    pub fn validate(mut self, path: &Path) -> Result<Scene> {
+        if self.media.is_empty() {
+            return Err(BakeError::scene(path, "the scene has no mesh"));
+        }
+        if self.media.len() > 254 {
+            return Err(BakeError::scene(
+                path,
+                format!("{} media; at most 254 are supported", self.media.len()),
+            ));
+        }
+        if self.media.iter().all(|m| m.is_void) {
+            return Err(BakeError::scene(path, "every medium is void: nothing to render"));
+        }
+        let mut warnings = std::mem::take(&mut self.warnings);
+        for m in &mut self.media {
+            let what = format!("medium \"{}\"", m.name);
+            if let Some(c) = m.sigma_t.iter().find(|c| !c.is_finite() || **c < 0.0) {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: sigma_t component {c} must be finite and >= 0"),
+                ));
+            }
+            if !m.ior.is_finite() || m.ior <= 0.0 {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: ior {} must be finite and > 0", m.ior),
+                ));
+            }
+            let n = m.mesh.positions.len();
+            if let Some((i, p)) = m.mesh.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: vertex {i} is not finite ({p})"),
+                ));
+            }
+            if let Some(t) = m.mesh.triangles.iter().find(|t| t.iter().any(|i| *i as usize >= n)) {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: triangle {t:?} indexes past the {n} vertices"),
+                ));
+            }
+            let report = crate::mesh_check::check(&m.mesh);
+            if report.degenerate > 0 {
+                warnings.push(format!(
+                    "{what}: dropped {} zero-area triangle(s)",
+                    report.degenerate
+                ));
+                m.mesh.triangles = report.kept;
+            }
+            if m.mesh.triangles.is_empty() {
+                return Err(BakeError::scene(path, format!("{what}: the mesh is empty")));
+            }
+            if report.boundary_edges > 0 {
+                warnings.push(format!(
+                    "{what}: the mesh is open ({} boundary edge(s)); inside/outside is decided by \
+                     a majority vote of three axis rays, which tolerates small holes",
+                    report.boundary_edges
+                ));
+            }
+            if report.nonmanifold_edges > 0 {
+                warnings.push(format!(
+                    "{what}: {} non-manifold edge(s) (used by more than two triangles)",
+                    report.nonmanifold_edges
+                ));
+            }
+            m.mesh.fill_missing_normals();
+        }
+        self.warnings = warnings;
+        Ok(self)
+    }
+}
+
+/// A path relative to a scene file's directory.
+pub(crate) fn resolve_relative(scene_file: &Path, relative: &str) -> PathBuf {
+    scene_file
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(relative)
+}

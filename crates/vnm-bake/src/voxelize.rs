@@ -1,0 +1,103 @@
+//! Voxel labels (DESIGN §3.2) and the exterior region.
+//!
+//! Each medium's inside is decided per voxel centre by the parity of watertight crossings along
+//! three axis-aligned lines (one per axis) through the centre, and a voxel is inside when at least
+//! two of the three agree. For a closed mesh all three agree; for a slightly open or
+//! self-overlapping mesh a hole spoils at most one of the lines through most centres, so the
+//! vote repairs it. Orientation is never used, so badly oriented meshes label correctly.
+
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU8, Ordering};
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::grid::Grid;
+use crate::raycast::{Crossing, MeshSet};
+
+/// Label of each voxel (`0` empty, `k` = 1 + medium index), in linear voxel order.
+pub(crate) fn label_voxels(grid: &Grid, meshes: &MeshSet) -> Vec<u8> {
+    let voxels = grid.voxel_count();
+    let media = meshes.medium_count();
+    let votes: Vec<AtomicU8> = (0..voxels * media).map(|_| AtomicU8::new(0)).collect();
+    for axis in 0..3 {
+        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (nb, nc, na) = (grid.dims[b], grid.dims[c], grid.dims[axis]);
+        let rows: Vec<(u32, u32)> = (0..nc).flat_map(|ic| (0..nb).map(move |ib| (ib, ic))).collect();
+        rows.par_iter().for_each_init(
+            || (Vec::<Crossing>::new(), vec![false; media]),
+            |(hits, inside), &(ib, ic)| {
+                let mut v = [0u32; 3];
+                v[b] = ib;
+                v[c] = ic;
+                let mut origin = grid.centre(v);
+                origin[axis] = grid.origin[axis] - grid.voxel_size;
+                let mut dir = DVec3::ZERO;
+                dir[axis] = 1.0;
+                hits.clear();
+                let t_end = (na as f64 + 2.0) * grid.voxel_size;
+                meshes.crossings(origin, dir, 0.0, t_end, hits);
+                hits.sort_by(|x, y| x.t.total_cmp(&y.t));
+                inside.iter_mut().for_each(|f| *f = false);
+                let mut next = 0;
+                for ia in 0..na {
+                    v[axis] = ia;
+                    let t_centre = (ia as f64 + 1.5) * grid.voxel_size;
+                    while next < hits.len() && hits[next].t < t_centre {
+                        inside[hits[next].medium as usize] ^= true;
+                        next += 1;
+                    }
+                    let linear = grid.linear(v);
+                    for (m, is_in) in inside.iter().enumerate() {
+                        if *is_in {
+                            votes[m * voxels + linear].fetch_add(1, Ordering::Relaxed);
+                        }
+                    }
+                }
+            },
+        );
+    }
+    (0..voxels)
+        .into_par_iter()
+        .map(|v| {
+            (0..media)
+                .rev()
+                .find(|m| votes[m * voxels + v].load(Ordering::Relaxed) >= 2)
+                .map_or(0, |m| m as u8 + 1)
+        })
+        .collect()
+}
+
+/// Voxels of empty space connected (6-neighbourhood) to the grid boundary. Void media count as
+/// empty space here, so a void that opens onto the outside is exterior and an enclosed one is not.
+pub(crate) fn exterior_voxels(grid: &Grid, labels: &[u8], is_void: &[bool]) -> Vec<bool> {
+    let empty = |l: u8| l == 0 || is_void[l as usize - 1];
+    let mut exterior = vec![false; labels.len()];
+    let mut queue = VecDeque::new();
+    let [nx, ny, nz] = grid.dims;
+    for (i, l) in labels.iter().enumerate() {
+        let [x, y, z] = grid.coords(i);
+        let boundary = x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1;
+        if boundary && empty(*l) {
+            exterior[i] = true;
+            queue.push_back(i);
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        let v = grid.coords(i);
+        for (axis, delta) in [(0, -1i64), (0, 1), (1, -1), (1, 1), (2, -1), (2, 1)] {
+            let c = v[axis] as i64 + delta;
+            if c < 0 || c >= grid.dims[axis] as i64 {
+                continue;
+            }
+            let mut n = v;
+            n[axis] = c as u32;
+            let j = grid.linear(n);
+            if !exterior[j] && empty(labels[j]) {
+                exterior[j] = true;
+                queue.push_back(j);
+            }
+        }
+    }
+    exterior
+}

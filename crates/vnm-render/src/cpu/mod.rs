@@ -1,0 +1,10 @@
+//! CPU twins of the gather (one per GPU method, [`gather_twin`]) and the converged CPU
+//! reference ([`reference`]).
+
+mod reference;
+mod trace;
+mod twin;
+
+pub use reference::{reference, DEFAULT_REFERENCE_TAPS};
+pub use trace::{Hit, SurfaceTracer};
+pub use twin::{gather_twin, raymarch_tau};

@@ -1,0 +1,85 @@
+//! The reference: the gather integral converged on the CPU, independent of every GPU target.
+//! `x_out` by ray casting from the camera, `x_in` by ray casting from the light plane (both
+//! against the exterior triangles), a dense kernel of the same shape and radius
+//! ([`crate::taps::tap_pattern`] with many taps) and exact tau from the meshes
+//! ([`vnm_bake::ExactTracer`], painter's order) instead of the LUT.
+
+use glam::{DVec3, Mat4, Vec3};
+use rayon::prelude::*;
+
+use crate::cpu::trace::SurfaceTracer;
+use crate::error::Result;
+use crate::optics::fresnel_transmittance;
+use crate::params::{FrameParams, RenderSettings};
+
+/// Taps of the dense kernel by default.
+pub const DEFAULT_REFERENCE_TAPS: u32 = 1024;
+
+/// Renders `settings` (method ignored) with a `taps`-tap kernel; radiance per pixel (alpha =
+/// coverage), top row first.
+pub fn reference(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Vec<[f32; 4]>> {
+    let params = FrameParams::new(bake, settings)?;
+    let surface = SurfaceTracer::new(bake)?;
+    let meshes = bake.mesh_set();
+    let channel_of_medium = bake.channel_of_medium();
+    let exact = vnm_bake::ExactTracer::new(&meshes, &channel_of_medium);
+    let pattern = crate::taps::tap_pattern(taps.max(1));
+    let world_from_clip = params.camera.clip_from_world.inverse();
+    let world_from_light = params.light.light_from_world.inverse();
+    let w_l = params.light.dir.as_dvec3();
+    let camera = params.camera.position.as_dvec3();
+    let irradiance = Vec3::from(settings.irradiance).as_dvec3();
+    let radius_ndc = params.frame.scalars[1];
+    let media = &params.media;
+    let channels = bake.lut.channels;
+    let (w, h) = (settings.width, settings.height);
+    let unproject = |m: &Mat4, x: f32, y: f32, z: f32| m.project_point3(Vec3::new(x, y, z)).as_dvec3();
+
+    let rows: Vec<Vec<[f32; 4]>> = (0..h)
+        .into_par_iter()
+        .map_init(
+            || (vec![0.0f64; channels], vnm_bake::TraceScratch::default()),
+            |(lengths, scratch), y| {
+                (0..w)
+                    .map(|x| {
+                        let ndc_x = (x as f32 + 0.5) / w as f32 * 2.0 - 1.0;
+                        let ndc_y = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
+                        let far = unproject(&world_from_clip, ndc_x, ndc_y, 1.0);
+                        let dir = (far - camera).normalize_or(DVec3::Z);
+                        let Some(out) = surface.first_hit(camera, dir) else {
+                            return [0.0; 4];
+                        };
+                        let m_out = media.medium[out.medium as usize];
+                        let ft_out = fresnel_transmittance(m_out[3], out.normal.dot(-dir) as f32) as f64;
+                        let p = params.light.light_from_world.project_point3(out.point.as_vec3());
+                        let mut sum = DVec3::ZERO;
+                        let mut wsum = 0.0f64;
+                        for tap in &pattern {
+                            let q = (p.x + radius_ndc * tap[0], p.y + radius_ndc * tap[1]);
+                            let start = unproject(&world_from_light, q.0, q.1, 0.0);
+                            let Some(hit) = surface.first_hit(start, -w_l) else {
+                                continue;
+                            };
+                            let m_in = media.medium[hit.medium as usize];
+                            let ft_in = fresnel_transmittance(m_in[3], hit.normal.dot(w_l) as f32) as f64;
+                            lengths.iter_mut().for_each(|l| *l = 0.0);
+                            exact.lengths(hit.point, out.point, lengths, scratch);
+                            let mut tau = DVec3::ZERO;
+                            for (c, l) in lengths.iter().enumerate() {
+                                tau += Vec3::from_slice(&media.channel[c][..3]).as_dvec3() * *l;
+                            }
+                            sum += tap[2] as f64 * ft_in * (-tau).exp();
+                            wsum += tap[2] as f64;
+                        }
+                        if !(wsum > 0.0) {
+                            return [0.0, 0.0, 0.0, 1.0];
+                        }
+                        let l = irradiance * (ft_out / std::f64::consts::PI) * sum / wsum;
+                        [l.x as f32, l.y as f32, l.z as f32, 1.0]
+                    })
+                    .collect()
+            },
+        )
+        .collect();
+    Ok(rows.into_iter().flatten().collect())
+}

@@ -1,0 +1,168 @@
+//! The CPU twin of shaders/gather.wgsl: the same taps, weights and formulas in f32, reading the
+//! light-pass and camera-pass targets read back from the GPU.
+
+use glam::{IVec3, Mat4, Vec2, Vec3, Vec4Swizzles};
+
+use crate::gpu_data::{FrameUniforms, MediaUniforms};
+use crate::optics::fresnel_transmittance;
+use crate::readback::FrameData;
+use crate::SENTINEL;
+
+/// Light-map texel under light NDC point `q` (mirrors `light_texel`).
+fn light_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
+    let s = size as f32;
+    let t = (Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * s).floor();
+    if t.x < 0.0 || t.y < 0.0 || t.x >= s || t.y >= s {
+        return None;
+    }
+    Some((t.x as usize, t.y as usize))
+}
+
+fn tau_vnm(bake: &vnm_bake::Bake, media: &MediaUniforms, s_in: u32, s_out: u32) -> Vec3 {
+    let mut tau = Vec3::ZERO;
+    for c in 0..bake.lut.channels {
+        let len = bake.lut.length(s_in as usize, s_out as usize, c);
+        tau += Vec3::from_slice(&media.channel[c][..3]) * len;
+    }
+    tau
+}
+
+/// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
+/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic).
+pub fn raymarch_tau(bake: &vnm_bake::Bake, frame: &FrameUniforms, media: &MediaUniforms, a: Vec3, b: Vec3) -> Vec3 {
+    let vs = frame.grid_origin[3];
+    let origin = Vec3::from_slice(&frame.grid_origin[..3]);
+    let dims_u = [frame.grid_dims[0], frame.grid_dims[1], frame.grid_dims[2]];
+    let dims = Vec3::new(dims_u[0] as f32, dims_u[1] as f32, dims_u[2] as f32);
+    let g0 = (a - origin) / vs;
+    let g1 = (b - origin) / vs;
+    let d = g1 - g0;
+    let len = d.length();
+    if !(len > 0.0) {
+        return Vec3::ZERO;
+    }
+    let dir = d / len;
+    let (mut t0, mut t1) = (0.0f32, len);
+    for k in 0..3 {
+        if dir[k].abs() < 1e-12 {
+            if g0[k] < 0.0 || g0[k] > dims[k] {
+                return Vec3::ZERO;
+            }
+        } else {
+            let ta = (0.0 - g0[k]) / dir[k];
+            let tb = (dims[k] - g0[k]) / dir[k];
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+    }
+    if t0 >= t1 {
+        return Vec3::ZERO;
+    }
+    let p = g0 + dir * t0;
+    let hi = IVec3::new(dims_u[0] as i32, dims_u[1] as i32, dims_u[2] as i32) - 1;
+    let mut v = p.floor().as_ivec3().clamp(IVec3::ZERO, hi);
+    let mut step = IVec3::ZERO;
+    let mut t_max = Vec3::splat(3.4e38);
+    let mut t_delta = Vec3::splat(3.4e38);
+    for k in 0..3 {
+        if dir[k].abs() >= 1e-12 {
+            if dir[k] > 0.0 {
+                step[k] = 1;
+                t_max[k] = t0 + ((v[k] + 1) as f32 - p[k]) / dir[k];
+            } else {
+                step[k] = -1;
+                t_max[k] = t0 + (v[k] as f32 - p[k]) / dir[k];
+            }
+            t_delta[k] = (1.0 / dir[k]).abs();
+        }
+    }
+    let sigma = |v: IVec3| -> Vec3 {
+        let linear = v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
+        match bake.labels[linear] {
+            0 => Vec3::ZERO,
+            l => Vec3::from_slice(&media.medium[l as usize - 1][..3]),
+        }
+    };
+    let mut tau = Vec3::ZERO;
+    let mut t = t0;
+    let max_steps = dims_u[0] + dims_u[1] + dims_u[2] + 3;
+    for _ in 0..max_steps {
+        let t_next = t_max.x.min(t_max.y).min(t_max.z.min(t1));
+        tau += sigma(v) * ((t_next - t).max(0.0) * vs);
+        if t_next >= t1 {
+            break;
+        }
+        let axis = if t_max.x <= t_max.y && t_max.x <= t_max.z {
+            0
+        } else if t_max.y <= t_max.z {
+            1
+        } else {
+            2
+        };
+        v[axis] += step[axis];
+        t_max[axis] += t_delta[axis];
+        if v[axis] < 0 || v[axis] > hi[axis] {
+            break;
+        }
+        t = t_next;
+    }
+    tau
+}
+
+/// The gather of `data.settings.method` on the CPU over the targets in `data`: radiance per
+/// pixel (alpha = coverage), comparable with `data.radiance`.
+pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
+    let frame = &data.params.frame;
+    let media = &data.params.media;
+    let light_from_world = Mat4::from_cols_array_2d(&frame.light_from_world);
+    let camera_pos = Vec3::from_slice(&frame.camera_pos[..3]);
+    let irradiance = Vec3::from_slice(&frame.irradiance[..3]);
+    let taps = frame.counts[1].min(crate::MAX_TAPS) as usize;
+    let size = data.light_map;
+    let method = frame.counts[0];
+    data.camera_position
+        .iter()
+        .zip(&data.camera_normal)
+        .zip(&data.camera_id)
+        .map(|((pos, normal), s_out)| {
+            if pos[3] <= 0.5 {
+                return [0.0; 4];
+            }
+            let x_out = Vec3::from_slice(&pos[..3]);
+            let medium = (pos[3] + 0.5) as usize - 1;
+            let n = Vec3::from_slice(&normal[..3]).normalize_or(Vec3::Y);
+            let w_out = (camera_pos - x_out).normalize_or(Vec3::Y);
+            let m = media.medium[medium];
+            let ft_out = fresnel_transmittance(m[3], n.dot(w_out));
+            let p = (light_from_world * x_out.extend(1.0)).xy();
+            let mut sum = Vec3::ZERO;
+            let mut wsum = 0.0f32;
+            for tap in &frame.taps[..taps] {
+                let Some((tx, ty)) = light_texel(p + frame.scalars[1] * Vec2::new(tap[0], tap[1]), size) else {
+                    continue;
+                };
+                let texel = ty * size as usize + tx;
+                let s_in = data.light_vnm[texel];
+                if s_in == SENTINEL {
+                    continue;
+                }
+                let ft_in = data.light_irradiance[texel][3];
+                let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
+                let tau = if method == 0 && *s_out != SENTINEL {
+                    tau_vnm(bake, media, s_in, *s_out)
+                } else if method == 2 {
+                    raymarch_tau(bake, frame, media, x_in, x_out)
+                } else {
+                    Vec3::from_slice(&m[..3]) * x_out.distance(x_in)
+                };
+                sum += tap[2] * ft_in * (-tau).exp();
+                wsum += tap[2];
+            }
+            if !(wsum > 0.0) {
+                return [0.0, 0.0, 0.0, 1.0];
+            }
+            let l = irradiance * (ft_out / std::f32::consts::PI) * sum / wsum;
+            [l.x, l.y, l.z, 1.0]
+        })
+        .collect()
+}

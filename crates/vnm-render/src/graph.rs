@@ -1,0 +1,238 @@
+//! A small render graph: passes declare the slots they read and write, the graph orders them,
+//! transient targets come from a pool keyed by their descriptor and pipelines from a cache keyed
+//! by theirs, so a resize or a new light-map size needs no special code.
+
+use std::collections::{HashMap, HashSet};
+use std::time::{Duration, Instant};
+
+use crate::error::{RenderError, Result};
+use crate::scene_gpu::SceneGpu;
+
+/// A transient resource of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Slot {
+    LightIrradiance,
+    LightVnm,
+    LightPosition,
+    LightDepth,
+    CameraPosition,
+    CameraNormal,
+    CameraId,
+    CameraDepth,
+    Radiance,
+}
+
+/// What a transient texture is; equal descriptors share a texture across frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct TargetDesc {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) format: wgpu::TextureFormat,
+    pub(crate) usage: wgpu::TextureUsages,
+}
+
+impl TargetDesc {
+    /// A render attachment that can also be read by a later pass and copied back.
+    pub(crate) fn attachment(width: u32, height: u32, format: wgpu::TextureFormat) -> Self {
+        Self {
+            width,
+            height,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        }
+    }
+}
+
+/// A pooled texture.
+pub(crate) struct Target {
+    pub(crate) texture: wgpu::Texture,
+    pub(crate) view: wgpu::TextureView,
+}
+
+/// Transient textures by slot, reallocated only when a slot's descriptor changes.
+#[derive(Default)]
+pub(crate) struct TargetPool {
+    targets: HashMap<Slot, (TargetDesc, Target)>,
+}
+
+impl TargetPool {
+    fn acquire(&mut self, device: &wgpu::Device, slot: Slot, desc: TargetDesc) {
+        if self.targets.get(&slot).is_some_and(|(d, _)| *d == desc) {
+            return;
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&format!("vnm {slot:?}")),
+            size: wgpu::Extent3d {
+                width: desc.width,
+                height: desc.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: desc.format,
+            usage: desc.usage,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.targets.insert(slot, (desc, Target { texture, view }));
+    }
+
+    /// The target of `slot` from the latest frame.
+    pub(crate) fn get(&self, slot: Slot) -> Result<&Target> {
+        self.targets
+            .get(&slot)
+            .map(|(_, t)| t)
+            .ok_or_else(|| RenderError::Gpu(format!("{slot:?} has not been rendered")))
+    }
+}
+
+/// What identifies a pipeline: its shader, entry points and target formats.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct PipelineKey {
+    pub(crate) shader: &'static str,
+    pub(crate) entries: &'static [&'static str],
+    pub(crate) color_formats: Vec<wgpu::TextureFormat>,
+    pub(crate) depth_format: Option<wgpu::TextureFormat>,
+}
+
+/// A render or compute pipeline.
+pub(crate) enum Pipeline {
+    Render(wgpu::RenderPipeline),
+    Compute(wgpu::ComputePipeline),
+}
+
+/// Pipelines by descriptor.
+#[derive(Default)]
+pub(crate) struct PipelineCache {
+    pipelines: HashMap<PipelineKey, Pipeline>,
+}
+
+/// Sizes that decide every transient target of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct FrameSize {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) light_map: u32,
+}
+
+/// Everything a pass may use while recording.
+pub(crate) struct PassContext<'a> {
+    pub(crate) device: &'a wgpu::Device,
+    pub(crate) scene: &'a SceneGpu,
+    /// Group 0: frame and media uniforms.
+    pub(crate) shared: &'a wgpu::BindGroup,
+    pub(crate) targets: &'a TargetPool,
+    pub(crate) size: FrameSize,
+}
+
+/// One node of the graph.
+pub(crate) trait Pass {
+    /// Name used in timings and labels.
+    fn name(&self) -> &'static str;
+    /// Slots read (written by an earlier pass of the same frame).
+    fn reads(&self) -> &'static [Slot];
+    /// Slots written, with their descriptors for this frame.
+    fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)>;
+    /// The pipeline this pass needs.
+    fn pipeline_key(&self) -> PipelineKey;
+    /// Builds the pipeline for `key`.
+    fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline>;
+    /// Records the pass.
+    fn record(&self, ctx: &PassContext<'_>, pipeline: &Pipeline, encoder: &mut wgpu::CommandEncoder) -> Result<()>;
+}
+
+/// Orders `passes` so that every read follows its write; errors on a read nobody writes, a slot
+/// written twice or a cycle.
+pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usize>> {
+    let mut writer = HashMap::new();
+    for (i, p) in passes.iter().enumerate() {
+        for (slot, _) in p.writes(size) {
+            if writer.insert(slot, i).is_some() {
+                return Err(RenderError::Gpu(format!("{slot:?} is written by two passes")));
+            }
+        }
+    }
+    let mut order = Vec::with_capacity(passes.len());
+    let mut done = HashSet::new();
+    while order.len() < passes.len() {
+        let next = (0..passes.len()).find(|i| {
+            !done.contains(i)
+                && passes[*i]
+                    .reads()
+                    .iter()
+                    .all(|s| writer.get(s).is_some_and(|w| done.contains(w)))
+        });
+        let Some(i) = next else {
+            let stuck: Vec<_> = (0..passes.len()).filter(|i| !done.contains(i)).map(|i| passes[i].name()).collect();
+            return Err(RenderError::Gpu(format!("passes {stuck:?} read slots no earlier pass writes")));
+        };
+        done.insert(i);
+        order.push(i);
+    }
+    Ok(order)
+}
+
+/// Per-pass wall-clock times of one executed graph.
+pub(crate) type PassTimes = Vec<(&'static str, Duration)>;
+
+/// Runs `passes` in dependency order, each in its own submission; with `timed`, waits for each
+/// submission (wall clock after `device.poll`) and returns its time.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn execute(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scene: &SceneGpu,
+    shared: &wgpu::BindGroup,
+    pool: &mut TargetPool,
+    cache: &mut PipelineCache,
+    passes: &[&dyn Pass],
+    size: FrameSize,
+    timed: bool,
+) -> Result<PassTimes> {
+    let order = schedule(passes, size)?;
+    for &i in &order {
+        for (slot, desc) in passes[i].writes(size) {
+            pool.acquire(device, slot, desc);
+        }
+        let key = passes[i].pipeline_key();
+        if !cache.pipelines.contains_key(&key) {
+            let pipeline = passes[i].create_pipeline(device, &key)?;
+            cache.pipelines.insert(key, pipeline);
+        }
+    }
+    let mut times = Vec::new();
+    if timed {
+        wait(device)?;
+    }
+    for &i in &order {
+        let pass = passes[i];
+        let ctx = PassContext {
+            device,
+            scene,
+            shared,
+            targets: pool,
+            size,
+        };
+        let pipeline = &cache.pipelines[&pass.pipeline_key()];
+        let clock = Instant::now();
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(pass.name()) });
+        pass.record(&ctx, pipeline, &mut encoder)?;
+        queue.submit([encoder.finish()]);
+        if timed {
+            wait(device)?;
+            times.push((pass.name(), clock.elapsed()));
+        }
+    }
+    Ok(times)
+}
+
+/// Blocks until the queue is idle.
+pub(crate) fn wait(device: &wgpu::Device) -> Result<()> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| RenderError::Gpu(format!("poll failed: {e}")))
+}

@@ -1,0 +1,55 @@
+//! vnm-render: the run-time half of the Voxel Number Map method (paper §2.2, DESIGN §4).
+//!
+//! A [`Renderer`] uploads a [`vnm_bake::Bake`] once and renders frames through a small render
+//! graph of three passes:
+//!
+//! 1. **light** (raster, MRT, orthographic light fitted to the scene): irradiance map
+//!    `E = Ft(eta, w_l) |N . w_l| I` in rgb and `Ft(eta, w_l)` in alpha, the Voxel Number Map
+//!    (R32Uint surface id, [`SENTINEL`] off the object), light-space world position, depth;
+//! 2. **camera** (raster, MRT): the visible exterior surface: position + medium, normal, `s_out`;
+//! 3. **gather** (compute): per pixel, `K` taps ([`taps::tap_pattern`]) of radius `R` around the
+//!    light-space projection of `x_out`, weights normalised over the taps that hit the object:
+//!    `L = (1/pi) Ft(eta, w_out) sum_k w_k Ft_in,k I exp(-tau_k)`. Following DESIGN §4 the kernel
+//!    integrates the flux `Ft_in I` over light-space area (no `|N . w_l|`: `dA |N . w_l|` is the
+//!    light-space area element), so it stays finite at grazing light. Only tau differs between
+//!    [`Method`]s, and every per-frame parameter is a uniform.
+//!
+//! [`cpu`] holds a CPU twin of the gather for each method and the converged CPU `reference`.
+
+mod camera_pass;
+pub mod cpu;
+mod device;
+mod error;
+mod gather_pass;
+pub mod gpu_data;
+mod graph;
+mod light_pass;
+pub mod optics;
+pub mod scenes;
+mod params;
+mod readback;
+mod renderer;
+mod scene_gpu;
+mod surface_pass;
+pub mod shaders;
+pub mod taps;
+pub mod tonemap;
+pub mod view;
+
+pub use device::{headless_device, HeadlessDevice};
+pub use error::{RenderError, Result};
+pub use params::{FrameParams, MAX_SIZE};
+pub use readback::FrameData;
+pub use renderer::{FrameTimings, Method, RenderSettings, Renderer};
+pub use view::{direction_from_az_el, CameraView, LightView};
+
+/// Surface id where the light (or camera) sees no surface voxel.
+pub const SENTINEL: u32 = u32::MAX;
+/// Default number of gather taps.
+pub const DEFAULT_TAPS: u32 = 21;
+/// Largest number of gather taps on the GPU.
+pub const MAX_TAPS: u32 = 64;
+/// Default light-map size (texels per side).
+pub const DEFAULT_LIGHT_MAP: u32 = 1024;
+/// Number of storage bindings the LUT may be split across.
+pub const LUT_BINDINGS: usize = 8;

@@ -1,0 +1,187 @@
+//! Frame parameters: settings and bake turned into the exact uniforms the GPU reads, shared by
+//! the GPU passes, their CPU twins and the reference.
+
+use glam::Vec3;
+
+use crate::error::{RenderError, Result};
+use crate::gpu_data::{FrameUniforms, MediaUniforms};
+use crate::view::{bounding_sphere, CameraView, LightView};
+use crate::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
+
+/// A gather method that runs on the GPU (the CPU `reference` lives in [`crate::cpu`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// tau from the LUT (the paper).
+    Vnm,
+    /// tau = sigma_t(surface medium) |x_out - x_in| (Translucent Shadow Maps).
+    Tsm,
+    /// tau by DDA through the label volume.
+    Raymarch,
+}
+
+impl Method {
+    /// The value of `counts.x` in shaders/common.wgsl.
+    pub fn index(self) -> u32 {
+        match self {
+            Method::Vnm => 0,
+            Method::Tsm => 1,
+            Method::Raymarch => 2,
+        }
+    }
+
+    /// Every GPU method.
+    pub const ALL: [Method; 3] = [Method::Vnm, Method::Tsm, Method::Raymarch];
+}
+
+/// Largest image or light-map side accepted.
+pub const MAX_SIZE: u32 = 16384;
+
+/// Everything that may change from frame to frame; none of it needs a re-bake or a new pipeline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Output width, pixels.
+    pub width: u32,
+    /// Output height, pixels.
+    pub height: u32,
+    /// Unit direction from the scene centre towards the camera.
+    pub camera_dir: Vec3,
+    /// Unit direction from the scene centre towards the light.
+    pub light_dir: Vec3,
+    /// RGB irradiance of the light.
+    pub irradiance: [f32; 3],
+    /// The gather method.
+    pub method: Method,
+    /// Gather taps, 1..=64.
+    pub taps: u32,
+    /// Kernel radius, world units.
+    pub radius: f32,
+    /// Light-map side, texels.
+    pub light_map: u32,
+    /// sigma_t per medium (painter's order), per scene unit.
+    pub sigma_t: Vec<[f32; 3]>,
+    /// Index of refraction per medium.
+    pub ior: Vec<f32>,
+    /// Wait for each pass and measure it (wall clock after `device.poll`).
+    pub timed: bool,
+}
+
+impl RenderSettings {
+    /// Defaults for `bake`: 256², camera 30°/20°, light 200°/30°, irradiance pi (so a lit point
+    /// with no attenuation is about 1), 21 taps, radius one voxel, light map 1024, the bake's media.
+    pub fn new(bake: &vnm_bake::Bake) -> Self {
+        Self {
+            width: 256,
+            height: 256,
+            camera_dir: crate::view::direction_from_az_el(30.0, 20.0),
+            light_dir: crate::view::direction_from_az_el(200.0, 30.0),
+            irradiance: [std::f32::consts::PI; 3],
+            method: Method::Vnm,
+            taps: DEFAULT_TAPS,
+            radius: bake.grid.voxel_size as f32,
+            light_map: DEFAULT_LIGHT_MAP,
+            sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
+            ior: bake.media.iter().map(|m| m.ior).collect(),
+            timed: true,
+        }
+    }
+
+    /// Checks ranges; every error names the setting.
+    pub fn validate(&self, bake: &vnm_bake::Bake) -> Result<()> {
+        let bad = |m: String| Err(RenderError::InvalidSettings(m));
+        for (what, v) in [("width", self.width), ("height", self.height), ("light map", self.light_map)] {
+            if v == 0 || v > MAX_SIZE {
+                return bad(format!("{what} {v} is out of range 1..={MAX_SIZE}"));
+            }
+        }
+        if !(1..=MAX_TAPS).contains(&self.taps) {
+            return bad(format!("taps {} is out of range 1..={MAX_TAPS}", self.taps));
+        }
+        if !(self.radius.is_finite() && self.radius >= 0.0) {
+            return bad(format!("radius {} must be finite and >= 0", self.radius));
+        }
+        for (what, d) in [("camera", self.camera_dir), ("light", self.light_dir)] {
+            if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
+                return bad(format!("{what} direction {d} is not a unit vector"));
+            }
+        }
+        if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
+            return bad(format!("irradiance {:?} must be finite and >= 0", self.irradiance));
+        }
+        if self.sigma_t.len() != bake.media.len() || self.ior.len() != bake.media.len() {
+            return bad(format!("sigma_t and ior need one entry per medium ({})", bake.media.len()));
+        }
+        for (m, (s, ior)) in bake.media.iter().zip(self.sigma_t.iter().zip(&self.ior)) {
+            if s.iter().any(|c| !c.is_finite() || *c < 0.0) {
+                return bad(format!("sigma_t {s:?} of medium \"{}\" must be finite and >= 0", m.name));
+            }
+            if !(ior.is_finite() && *ior > 0.0) {
+                return bad(format!("ior {ior} of medium \"{}\" must be finite and > 0", m.name));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The uniforms and views of one frame.
+#[derive(Clone, Debug)]
+pub struct FrameParams {
+    /// The camera.
+    pub camera: CameraView,
+    /// The light camera.
+    pub light: LightView,
+    /// Exactly what `Frame` in shaders/common.wgsl receives (LUT chunking filled by the renderer).
+    pub frame: FrameUniforms,
+    /// Exactly what `Media` receives.
+    pub media: MediaUniforms,
+}
+
+impl FrameParams {
+    /// The parameters of `settings` for `bake` (validated).
+    pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
+        settings.validate(bake)?;
+        let (centre, radius) = bounding_sphere(&bake.mesh.positions);
+        let camera = CameraView::framing(settings.camera_dir, centre, radius, settings.width, settings.height);
+        let light = LightView::fitted(settings.light_dir, centre, radius);
+        let mut taps = [[0.0f32; 4]; 64];
+        for (t, p) in taps.iter_mut().zip(crate::taps::tap_pattern(settings.taps)) {
+            *t = [p[0], p[1], p[2], 0.0];
+        }
+        let lut_bits = match bake.lut.data {
+            vnm_bake::LutData::U16(_) => 16,
+            vnm_bake::LutData::U8(_) => 8,
+        };
+        let g = &bake.grid;
+        let frame = FrameUniforms {
+            clip_from_world: camera.clip_from_world.to_cols_array_2d(),
+            light_from_world: light.light_from_world.to_cols_array_2d(),
+            camera_pos: camera.position.extend(1.0).to_array(),
+            light_dir: light.dir.extend(0.0).to_array(),
+            irradiance: [settings.irradiance[0], settings.irradiance[1], settings.irradiance[2], 0.0],
+            grid_origin: [g.origin[0] as f32, g.origin[1] as f32, g.origin[2] as f32, g.voxel_size as f32],
+            grid_dims: [g.dims[0], g.dims[1], g.dims[2], bake.surface_voxels.len() as u32],
+            counts: [settings.method.index(), settings.taps, bake.lut.channels as u32, u32::MAX],
+            sizes: [settings.light_map, settings.light_map, settings.width, settings.height],
+            lut: [lut_bits, 1, 0, 0],
+            scalars: [bake.lut.scale, settings.radius / light.half_extent, 0.0, 0.0],
+            taps,
+        };
+        let mut media = MediaUniforms {
+            medium: [[0.0; 4]; 256],
+            channel: [[0.0; 4]; 256],
+        };
+        for (i, m) in bake.media.iter().enumerate() {
+            let s = settings.sigma_t[i];
+            let s = if m.channel.is_some() { s } else { [0.0; 3] };
+            media.medium[i] = [s[0], s[1], s[2], settings.ior[i]];
+            if let Some(c) = m.channel {
+                media.channel[c as usize] = [s[0], s[1], s[2], 0.0];
+            }
+        }
+        Ok(Self {
+            camera,
+            light,
+            frame,
+            media,
+        })
+    }
+}

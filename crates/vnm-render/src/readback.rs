@@ -1,0 +1,123 @@
+//! Copies the targets of a frame back to the CPU (for the CPU twins, tests and file output).
+
+use crate::error::{RenderError, Result};
+use crate::graph::{Slot, TargetPool};
+use crate::params::{FrameParams, RenderSettings};
+
+/// Every target of one frame, row-major, top row first.
+#[derive(Clone, Debug)]
+pub struct FrameData {
+    /// Output width.
+    pub width: u32,
+    /// Output height.
+    pub height: u32,
+    /// Light-map side.
+    pub light_map: u32,
+    /// Linear radiance, alpha = coverage.
+    pub radiance: Vec<[f32; 4]>,
+    /// Camera G-buffer: world position, w = 1 + medium (0 = background).
+    pub camera_position: Vec<[f32; 4]>,
+    /// Camera G-buffer: unit normal.
+    pub camera_normal: Vec<[f32; 4]>,
+    /// Camera G-buffer: surface id `s_out` ([`crate::SENTINEL`] where none).
+    pub camera_id: Vec<u32>,
+    /// Light map: rgb `E`, alpha `Ft`.
+    pub light_irradiance: Vec<[f32; 4]>,
+    /// Voxel Number Map.
+    pub light_vnm: Vec<u32>,
+    /// Light map: world position, w = 1 + medium (0 = no surface).
+    pub light_position: Vec<[f32; 4]>,
+    /// The settings of the frame.
+    pub settings: RenderSettings,
+    /// The parameters of the frame.
+    pub params: FrameParams,
+}
+
+fn read_texture(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, texel_bytes: u32) -> Result<Vec<u8>> {
+    let (w, h) = (texture.width(), texture.height());
+    let row = w * texel_bytes;
+    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("vnm readback"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    crate::graph::wait(device)?;
+    rx.recv()
+        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?
+        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?;
+    let view = buffer
+        .get_mapped_range(..)
+        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?;
+    let mut out = Vec::with_capacity((row * h) as usize);
+    for y in 0..h as usize {
+        out.extend_from_slice(&view[y * padded as usize..y * padded as usize + row as usize]);
+    }
+    drop(view);
+    buffer.unmap();
+    Ok(out)
+}
+
+/// Reads an Rgba32Float or Rgba16Float target as f32.
+fn read_vec4(device: &wgpu::Device, queue: &wgpu::Queue, pool: &TargetPool, slot: Slot) -> Result<Vec<[f32; 4]>> {
+    let texture = &pool.get(slot)?.texture;
+    match texture.format() {
+        wgpu::TextureFormat::Rgba32Float => {
+            let bytes = read_texture(device, queue, texture, 16)?;
+            Ok(bytemuck::pod_collect_to_vec(&bytes))
+        }
+        wgpu::TextureFormat::Rgba16Float => {
+            let bytes = read_texture(device, queue, texture, 8)?;
+            let halves: Vec<half::f16> = bytemuck::pod_collect_to_vec(&bytes);
+            Ok(halves.chunks_exact(4).map(|c| [0, 1, 2, 3].map(|k| c[k].to_f32())).collect())
+        }
+        f => Err(RenderError::Gpu(format!("{slot:?}: cannot read back {f:?}"))),
+    }
+}
+
+fn read_u32(device: &wgpu::Device, queue: &wgpu::Queue, pool: &TargetPool, slot: Slot) -> Result<Vec<u32>> {
+    let bytes = read_texture(device, queue, &pool.get(slot)?.texture, 4)?;
+    Ok(bytemuck::pod_collect_to_vec(&bytes))
+}
+
+pub(crate) fn read_frame(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    settings: &RenderSettings,
+    params: &FrameParams,
+) -> Result<FrameData> {
+    Ok(FrameData {
+        width: settings.width,
+        height: settings.height,
+        light_map: settings.light_map,
+        radiance: read_vec4(device, queue, pool, Slot::Radiance)?,
+        camera_position: read_vec4(device, queue, pool, Slot::CameraPosition)?,
+        camera_normal: read_vec4(device, queue, pool, Slot::CameraNormal)?,
+        camera_id: read_u32(device, queue, pool, Slot::CameraId)?,
+        light_irradiance: read_vec4(device, queue, pool, Slot::LightIrradiance)?,
+        light_vnm: read_u32(device, queue, pool, Slot::LightVnm)?,
+        light_position: read_vec4(device, queue, pool, Slot::LightPosition)?,
+        settings: settings.clone(),
+        params: params.clone(),
+    })
+}

@@ -1,0 +1,177 @@
+//! The bake on the GPU: exterior mesh, voxel-to-surface-id map, surface points, the LUT split
+//! across storage buffers of at most the device's binding size, and the label volume.
+
+use wgpu::util::DeviceExt;
+
+use crate::error::{RenderError, Result};
+use crate::gpu_data::GpuVertex;
+use crate::LUT_BINDINGS;
+
+/// GPU resources that depend only on the bake.
+pub(crate) struct SceneGpu {
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) indices: wgpu::Buffer,
+    pub(crate) index_count: u32,
+    pub(crate) voxel_ids: wgpu::Buffer,
+    pub(crate) surface_points: wgpu::Buffer,
+    /// `LUT_BINDINGS` buffers; unused ones are 4-byte placeholders.
+    pub(crate) lut_chunks: Vec<wgpu::Buffer>,
+    /// Words (u32) per LUT chunk.
+    pub(crate) lut_words_per_chunk: u32,
+    pub(crate) lut_chunk_count: u32,
+    pub(crate) lut_bits: u32,
+    pub(crate) labels: wgpu::TextureView,
+}
+
+/// The GPU vertex list of the bake's mesh (per-vertex medium from its triangles; vertex normals
+/// recomputed from the faces when the bake has none) and the exterior triangles' indices.
+pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<u32>)> {
+    let mesh = &bake.mesh;
+    let n = mesh.positions.len();
+    if mesh.triangle_medium.len() != mesh.triangles.len() || mesh.triangle_exterior.len() != mesh.triangles.len() {
+        return Err(RenderError::InvalidBake("triangle attributes do not match the triangles".into()));
+    }
+    let mut medium = vec![0u32; n];
+    let mut normals = vec![glam::Vec3::ZERO; n];
+    for (t, m) in mesh.triangles.iter().zip(&mesh.triangle_medium) {
+        if t.iter().any(|i| *i as usize >= n) {
+            return Err(RenderError::InvalidBake(format!("triangle {t:?} indexes past {n} vertices")));
+        }
+        let [a, b, c] = t.map(|i| glam::Vec3::from(mesh.positions[i as usize]));
+        let face = (b - a).cross(c - a);
+        for i in t {
+            medium[*i as usize] = *m;
+            normals[*i as usize] += face;
+        }
+    }
+    let have_normals = mesh.normals.len() == n;
+    let vertices = (0..n)
+        .map(|i| GpuVertex {
+            position: mesh.positions[i],
+            normal: if have_normals {
+                mesh.normals[i]
+            } else {
+                normals[i].normalize_or(glam::Vec3::Y).to_array()
+            },
+            medium: medium[i],
+        })
+        .collect();
+    let indices = mesh
+        .triangles
+        .iter()
+        .zip(&mesh.triangle_exterior)
+        .filter(|(_, e)| **e != 0)
+        .flat_map(|(t, _)| *t)
+        .collect();
+    Ok((vertices, indices))
+}
+
+impl SceneGpu {
+    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue, bake: &vnm_bake::Bake) -> Result<Self> {
+        let limits = device.limits();
+        let max_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let (vertices, indices) = mesh_arrays(bake)?;
+        if indices.is_empty() {
+            return Err(RenderError::InvalidBake("the bake has no exterior triangle to render".into()));
+        }
+        if bake.media.len() > 255 || bake.lut.channels > 256 {
+            return Err(RenderError::InvalidBake("more than 255 media".into()));
+        }
+        let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        let ids = bake.voxel_surface_ids();
+        let id_bytes = (ids.len() * 4) as u64;
+        if id_bytes > max_binding {
+            return Err(RenderError::TooLarge(format!(
+                "the voxel-to-surface-id map takes {id_bytes} bytes, over the storage binding limit of \
+                 {max_binding}; bake at a lower --res"
+            )));
+        }
+        let points: Vec<f32> = bake.surface_points.iter().flatten().copied().collect();
+        if points.is_empty() {
+            return Err(RenderError::InvalidBake("the bake has no surface voxel".into()));
+        }
+
+        // The LUT as u32 words, split into chunks of at most `max_binding` bytes.
+        let bytes: &[u8] = match &bake.lut.data {
+            vnm_bake::LutData::U16(v) => bytemuck::cast_slice(v),
+            vnm_bake::LutData::U8(v) => v,
+        };
+        let lut_bits = match &bake.lut.data {
+            vnm_bake::LutData::U16(_) => 16,
+            vnm_bake::LutData::U8(_) => 8,
+        };
+        let total_words = bytes.len().div_ceil(4).max(1) as u64;
+        let words_per_chunk = ((max_binding / 4) & !63).min(u32::MAX as u64 / 2).max(64);
+        let chunk_count = total_words.div_ceil(words_per_chunk);
+        if chunk_count > LUT_BINDINGS as u64 {
+            return Err(RenderError::TooLarge(format!(
+                "the LUT takes {:.1} MiB, over {LUT_BINDINGS} storage bindings of {:.1} MiB; bake at a \
+                 lower --res",
+                bytes.len() as f64 / 1048576.0,
+                max_binding as f64 / 1048576.0
+            )));
+        }
+        let mut lut_chunks = Vec::with_capacity(LUT_BINDINGS);
+        for c in 0..LUT_BINDINGS as u64 {
+            let start = (c * words_per_chunk * 4) as usize;
+            let end = (((c + 1) * words_per_chunk * 4) as usize).min(bytes.len());
+            let buffer = if start < bytes.len() {
+                let mut chunk = bytes[start..end].to_vec();
+                chunk.resize(chunk.len().div_ceil(4) * 4, 0);
+                init("vnm lut chunk", &chunk, storage)
+            } else {
+                init("vnm lut placeholder", &[0u8; 4], storage)
+            };
+            lut_chunks.push(buffer);
+        }
+
+        let [nx, ny, nz] = bake.grid.dims;
+        let max3 = limits.max_texture_dimension_3d;
+        if nx > max3 || ny > max3 || nz > max3 {
+            return Err(RenderError::TooLarge(format!(
+                "the label volume {nx}x{ny}x{nz} exceeds the 3D texture limit {max3}"
+            )));
+        }
+        if bake.labels.len() != bake.grid.voxel_count() {
+            return Err(RenderError::InvalidBake("label count does not match the grid".into()));
+        }
+        let labels = device.create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("vnm labels"),
+                size: wgpu::Extent3d {
+                    width: nx,
+                    height: ny,
+                    depth_or_array_layers: nz,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format: wgpu::TextureFormat::R8Uint,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &bake.labels,
+        );
+        Ok(Self {
+            vertices: init("vnm vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),
+            index_count: indices.len() as u32,
+            indices: init("vnm exterior indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
+            voxel_ids: init("vnm voxel ids", bytemuck::cast_slice(&ids), storage),
+            surface_points: init("vnm surface points", bytemuck::cast_slice(&points), storage),
+            lut_chunks,
+            lut_words_per_chunk: words_per_chunk as u32,
+            lut_chunk_count: chunk_count as u32,
+            lut_bits,
+            labels: labels.create_view(&wgpu::TextureViewDescriptor::default()),
+        })
+    }
+}

@@ -1,0 +1,208 @@
+//! A raster pass over the exterior mesh with three colour targets and depth: the shared shape of
+//! the light pass and the camera pass.
+
+use crate::error::{RenderError, Result};
+use crate::gpu_data::GpuVertex;
+use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
+use crate::SENTINEL;
+
+/// One colour target: its slot, format and clear value.
+pub(crate) struct ColourTarget {
+    pub(crate) slot: Slot,
+    pub(crate) format: wgpu::TextureFormat,
+    pub(crate) clear: f64,
+}
+
+/// A raster pass of the exterior triangles.
+pub(crate) struct SurfacePass {
+    pub(crate) name: &'static str,
+    pub(crate) shader: &'static str,
+    pub(crate) entries: &'static [&'static str],
+    pub(crate) colours: [ColourTarget; 3],
+    pub(crate) depth: Slot,
+    /// Whether the targets follow the light-map size (else the output size).
+    pub(crate) light_sized: bool,
+    pub(crate) shared_layout: wgpu::BindGroupLayout,
+    pub(crate) layout: wgpu::BindGroupLayout,
+}
+
+/// Depth format of the raster passes.
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Clear value of surface-id targets.
+pub(crate) const CLEAR_ID: f64 = SENTINEL as f64;
+
+/// The layout of group 1: voxel ids and surface points.
+pub(crate) fn surface_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let entry = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("vnm surface ids"),
+        entries: &[entry(0), entry(1)],
+    })
+}
+
+impl Pass for SurfacePass {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn reads(&self) -> &'static [Slot] {
+        &[]
+    }
+
+    fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)> {
+        let (w, h) = if self.light_sized {
+            (size.light_map, size.light_map)
+        } else {
+            (size.width, size.height)
+        };
+        let mut out: Vec<_> = self
+            .colours
+            .iter()
+            .map(|c| (c.slot, TargetDesc::attachment(w, h, c.format)))
+            .collect();
+        out.push((self.depth, TargetDesc::attachment(w, h, DEPTH)));
+        out
+    }
+
+    fn pipeline_key(&self) -> PipelineKey {
+        PipelineKey {
+            shader: self.shader,
+            entries: self.entries,
+            color_formats: self.colours.iter().map(|c| c.format).collect(),
+            depth_format: Some(DEPTH),
+        }
+    }
+
+    fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
+        let source = crate::shaders::resolve(key.shader)?;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(key.shader),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(self.name),
+            bind_group_layouts: &[Some(&self.shared_layout), Some(&self.layout)],
+            immediate_size: 0,
+        });
+        let targets: Vec<_> = key
+            .color_formats
+            .iter()
+            .map(|f| {
+                Some(wgpu::ColorTargetState {
+                    format: *f,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })
+            })
+            .collect();
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(self.name),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some(key.entries[0]),
+                compilation_options: Default::default(),
+                buffers: &[Some(GpuVertex::LAYOUT)],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(key.entries[1]),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Ok(Pipeline::Render(pipeline))
+    }
+
+    fn record(&self, ctx: &PassContext<'_>, pipeline: &Pipeline, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        let Pipeline::Render(pipeline) = pipeline else {
+            return Err(RenderError::Gpu(format!("{}: not a render pipeline", self.name)));
+        };
+        let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(self.name),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ctx.scene.voxel_ids.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: ctx.scene.surface_points.as_entire_binding(),
+                },
+            ],
+        });
+        let views = [
+            &ctx.targets.get(self.colours[0].slot)?.view,
+            &ctx.targets.get(self.colours[1].slot)?.view,
+            &ctx.targets.get(self.colours[2].slot)?.view,
+        ];
+        let attachments: Vec<_> = self
+            .colours
+            .iter()
+            .zip(views)
+            .map(|(c, view)| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: c.clear,
+                            g: 0.0,
+                            b: 0.0,
+                            a: 0.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(self.name),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &ctx.targets.get(self.depth)?.view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, ctx.shared, &[]);
+        pass.set_bind_group(1, &group, &[]);
+        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
+        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..ctx.scene.index_count, 0, 0..1);
+        Ok(())
+    }
+}

@@ -1,0 +1,115 @@
+//! Camera and light placement: directions from azimuth/elevation, a perspective camera framing
+//! the scene and an orthographic light camera fitted to it.
+
+use glam::{Mat4, Vec3};
+
+/// Unit direction from the scene centre given azimuth (degrees, in the xz-plane from +z towards
+/// +x) and elevation (degrees above that plane), DESIGN §4.
+pub fn direction_from_az_el(azimuth_deg: f32, elevation_deg: f32) -> Vec3 {
+    let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
+    Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos()).normalize_or(Vec3::Z)
+}
+
+/// An up vector that is not parallel to `dir`.
+fn up_for(dir: Vec3) -> Vec3 {
+    if dir.y.abs() > 0.999 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    }
+}
+
+/// Bounding sphere `(centre, radius)` of the points (radius at least a tiny positive value).
+pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(Vec3::from(*p));
+        hi = hi.max(Vec3::from(*p));
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (Vec3::ZERO, 1.0);
+    }
+    let centre = (lo + hi) * 0.5;
+    (centre, ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE * 1e6))
+}
+
+/// A perspective camera looking at the scene centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraView {
+    /// Clip space from world space (wgpu depth 0..1).
+    pub clip_from_world: Mat4,
+    /// Camera position.
+    pub position: Vec3,
+}
+
+/// Vertical field of view of the camera, degrees.
+pub const CAMERA_FOV_Y_DEG: f32 = 35.0;
+
+impl CameraView {
+    /// A camera in direction `dir` (unit, from the centre towards the camera) framing the sphere
+    /// `(centre, radius)` in a `width x height` image.
+    pub fn framing(dir: Vec3, centre: Vec3, radius: f32, width: u32, height: u32) -> Self {
+        let aspect = width.max(1) as f32 / height.max(1) as f32;
+        let fov_y = CAMERA_FOV_Y_DEG.to_radians();
+        let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
+        let half = 0.5 * fov_y.min(fov_x);
+        let distance = radius / half.sin() * 1.05;
+        let position = centre + dir * distance;
+        let near = (distance - radius * 1.1).max(distance * 1e-3);
+        let far = distance + radius * 1.1;
+        let clip_from_view = Mat4::perspective_rh(fov_y, aspect, near, far);
+        let view_from_world = Mat4::look_at_rh(position, centre, up_for(dir));
+        Self {
+            clip_from_world: clip_from_view * view_from_world,
+            position,
+        }
+    }
+}
+
+/// The orthographic light camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightView {
+    /// Light clip space from world space: NDC xy in [-1, 1] over `2 half_extent` world units.
+    pub light_from_world: Mat4,
+    /// Unit direction towards the light.
+    pub dir: Vec3,
+    /// World units from the centre of the light map to its edge.
+    pub half_extent: f32,
+}
+
+impl LightView {
+    /// A light in direction `dir` fitted to the sphere `(centre, radius)`.
+    pub fn fitted(dir: Vec3, centre: Vec3, radius: f32) -> Self {
+        let half_extent = radius * 1.02;
+        let eye = centre + dir * (2.0 * radius);
+        let view_from_world = Mat4::look_at_rh(eye, centre, up_for(dir));
+        let clip_from_view =
+            Mat4::orthographic_rh(-half_extent, half_extent, -half_extent, half_extent, 0.5 * radius, 3.5 * radius);
+        Self {
+            light_from_world: clip_from_view * view_from_world,
+            dir,
+            half_extent,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn azimuth_elevation_convention() {
+        assert!(direction_from_az_el(0.0, 0.0).distance(Vec3::Z) < 1e-6);
+        assert!(direction_from_az_el(90.0, 0.0).distance(Vec3::X) < 1e-6);
+        assert!(direction_from_az_el(0.0, 90.0).distance(Vec3::Y) < 1e-6);
+    }
+
+    #[test]
+    fn light_maps_the_sphere_inside_ndc() {
+        let light = LightView::fitted(direction_from_az_el(0.0, 90.0), Vec3::ZERO, 1.0);
+        for p in [Vec3::X, -Vec3::X, Vec3::Z, -Vec3::Y, Vec3::Y] {
+            let c = light.light_from_world.project_point3(p);
+            assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && (0.0..=1.0).contains(&c.z), "{p} -> {c}");
+        }
+    }
+}

@@ -1,0 +1,28 @@
+// Camera pass (G-buffer): the visible exterior surface from the camera, depth-tested.
+// Reads: mesh, voxel ids, surface points. Writes: position, normal, surface id, depth.
+
+#include "common.wgsl"
+#include "surface_id.wgsl"
+
+struct CameraOut {
+    // xyz: world position x_out, w: 1 + medium index (0 = background)
+    @location(0) position: vec4<f32>,
+    // xyz: unit shading normal
+    @location(1) normal: vec4<f32>,
+    // s_out, SENTINEL when no surface voxel is found
+    @location(2) id: u32,
+}
+
+@vertex
+fn vs_camera(v: VertexIn) -> Varyings {
+    return transform_vertex(v, frame.clip_from_world);
+}
+
+@fragment
+fn fs_camera(v: Varyings) -> CameraOut {
+    var out: CameraOut;
+    out.position = vec4<f32>(v.world, f32(v.medium + 1u));
+    out.normal = vec4<f32>(safe_normalize(v.normal), 1.0);
+    out.id = surface_id(v.world);
+    return out;
+}

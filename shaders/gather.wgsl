@@ -1,0 +1,220 @@
+// Gather pass (compute, one thread per output pixel): for every visible x_out, a normalised
+// kernel of taps around its light-space projection; one kernel for every method, only tau differs.
+//   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I exp(-tau_k) / sum_k w_k   (taps that hit)
+// Reads: camera G-buffer, light maps, LUT chunks, label volume. Writes: linear HDR radiance.
+// CPU twin: crates/vnm-render/src/cpu/twin.rs.
+
+#include "common.wgsl"
+
+@group(1) @binding(0) var<storage, read> lut0: array<u32>;
+@group(1) @binding(1) var<storage, read> lut1: array<u32>;
+@group(1) @binding(2) var<storage, read> lut2: array<u32>;
+@group(1) @binding(3) var<storage, read> lut3: array<u32>;
+@group(1) @binding(4) var<storage, read> lut4: array<u32>;
+@group(1) @binding(5) var<storage, read> lut5: array<u32>;
+@group(1) @binding(6) var<storage, read> lut6: array<u32>;
+@group(1) @binding(7) var<storage, read> lut7: array<u32>;
+@group(1) @binding(8) var labels: texture_3d<u32>;
+
+@group(2) @binding(0) var cam_position: texture_2d<f32>;
+@group(2) @binding(1) var cam_normal: texture_2d<f32>;
+@group(2) @binding(2) var cam_id: texture_2d<u32>;
+@group(2) @binding(3) var light_irradiance: texture_2d<f32>;
+@group(2) @binding(4) var light_vnm: texture_2d<u32>;
+@group(2) @binding(5) var light_position: texture_2d<f32>;
+@group(2) @binding(6) var out_radiance: texture_storage_2d<rgba32float, write>;
+
+// Word `w` of the LUT, split over up to eight storage bindings of `counts.w` words each.
+fn lut_word(w: u32) -> u32 {
+    let per = frame.counts.w;
+    let chunk = w / per;
+    let i = w - chunk * per;
+    switch chunk {
+        case 0u: { return lut0[i]; }
+        case 1u: { return lut1[i]; }
+        case 2u: { return lut2[i]; }
+        case 3u: { return lut3[i]; }
+        case 4u: { return lut4[i]; }
+        case 5u: { return lut5[i]; }
+        case 6u: { return lut6[i]; }
+        case 7u: { return lut7[i]; }
+        default: { return 0u; }
+    }
+}
+
+// Row of pair (i, j) in the upper-triangular layout, without overflowing j * (j + 1).
+fn pair_row(a: u32, b: u32) -> u32 {
+    let i = min(a, b);
+    let j = max(a, b);
+    var tri: u32;
+    if ((j & 1u) == 0u) {
+        tri = (j / 2u) * (j + 1u);
+    } else {
+        tri = j * ((j + 1u) / 2u);
+    }
+    return tri + i;
+}
+
+fn lut_length(row: u32, c: u32) -> f32 {
+    let e = row * frame.counts.z + c;
+    var raw: u32;
+    if (frame.lut.x == 16u) {
+        raw = (lut_word(e >> 1u) >> ((e & 1u) * 16u)) & 0xffffu;
+    } else {
+        raw = (lut_word(e >> 2u) >> ((e & 3u) * 8u)) & 0xffu;
+    }
+    return f32(raw) * frame.scalars.x;
+}
+
+fn tau_vnm(s_in: u32, s_out: u32) -> vec3<f32> {
+    let row = pair_row(s_in, s_out);
+    var tau = vec3<f32>(0.0);
+    for (var c = 0u; c < frame.counts.z; c++) {
+        tau += media.channel[c].rgb * lut_length(row, c);
+    }
+    return tau;
+}
+
+fn label_sigma(v: vec3<i32>) -> vec3<f32> {
+    let label = textureLoad(labels, v, 0).r;
+    if (label == 0u) {
+        return vec3<f32>(0.0);
+    }
+    return media.medium[label - 1u].rgb;
+}
+
+// Amanatides-Woo DDA through the label volume from a to b: sum of sigma_t * length per voxel.
+fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    let vs = frame.grid_origin.w;
+    let dims_u = frame.grid_dims.xyz;
+    let dims = vec3<f32>(dims_u);
+    let g0 = (a - frame.grid_origin.xyz) / vs;
+    let g1 = (b - frame.grid_origin.xyz) / vs;
+    let d = g1 - g0;
+    let len = length(d);
+    if (!(len > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    let dir = d / len;
+    var t0 = 0.0;
+    var t1 = len;
+    for (var k = 0; k < 3; k++) {
+        if (abs(dir[k]) < 1e-12) {
+            if (g0[k] < 0.0 || g0[k] > dims[k]) {
+                return vec3<f32>(0.0);
+            }
+        } else {
+            let ta = (0.0 - g0[k]) / dir[k];
+            let tb = (dims[k] - g0[k]) / dir[k];
+            t0 = max(t0, min(ta, tb));
+            t1 = min(t1, max(ta, tb));
+        }
+    }
+    if (t0 >= t1) {
+        return vec3<f32>(0.0);
+    }
+    let p = g0 + dir * t0;
+    var v = clamp(vec3<i32>(floor(p)), vec3<i32>(0), vec3<i32>(dims_u) - vec3<i32>(1));
+    var step = vec3<i32>(0);
+    var t_max = vec3<f32>(3.4e38);
+    var t_delta = vec3<f32>(3.4e38);
+    for (var k = 0; k < 3; k++) {
+        if (abs(dir[k]) >= 1e-12) {
+            if (dir[k] > 0.0) {
+                step[k] = 1;
+                t_max[k] = t0 + (f32(v[k] + 1) - p[k]) / dir[k];
+            } else {
+                step[k] = -1;
+                t_max[k] = t0 + (f32(v[k]) - p[k]) / dir[k];
+            }
+            t_delta[k] = abs(1.0 / dir[k]);
+        }
+    }
+    var tau = vec3<f32>(0.0);
+    var t = t0;
+    let max_steps = dims_u.x + dims_u.y + dims_u.z + 3u;
+    for (var i = 0u; i < max_steps; i++) {
+        let t_next = min(min(t_max.x, t_max.y), min(t_max.z, t1));
+        tau += label_sigma(v) * (max(t_next - t, 0.0) * vs);
+        if (t_next >= t1) {
+            break;
+        }
+        var axis = 2;
+        if (t_max.x <= t_max.y && t_max.x <= t_max.z) {
+            axis = 0;
+        } else if (t_max.y <= t_max.z) {
+            axis = 1;
+        }
+        v[axis] += step[axis];
+        t_max[axis] += t_delta[axis];
+        if (v[axis] < 0 || v[axis] >= i32(dims_u[axis])) {
+            break;
+        }
+        t = t_next;
+    }
+    return tau;
+}
+
+// Texel of the light maps under light NDC point q, or (-1, -1) outside the map.
+fn light_texel(q: vec2<f32>) -> vec2<i32> {
+    let size = vec2<f32>(frame.sizes.xy);
+    let t = floor(vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size);
+    if (any(t < vec2<f32>(0.0)) || any(t >= size)) {
+        return vec2<i32>(-1);
+    }
+    return vec2<i32>(t);
+}
+
+fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
+    let w_out = safe_normalize(frame.camera_pos.xyz - x_out);
+    let m = media.medium[medium];
+    let ft_out = fresnel_transmittance(m.a, dot(n, w_out));
+    let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
+    let method = frame.counts.x;
+    var sum = vec3<f32>(0.0);
+    var wsum = 0.0;
+    for (var k = 0u; k < min(frame.counts.y, MAX_TAPS); k++) {
+        let tap = frame.taps[k];
+        let texel = light_texel(p + frame.scalars.y * tap.xy);
+        if (texel.x < 0) {
+            continue;
+        }
+        let s_in = textureLoad(light_vnm, texel, 0).r;
+        if (s_in == SENTINEL) {
+            continue;
+        }
+        let ft_in = textureLoad(light_irradiance, texel, 0).a;
+        let x_in = textureLoad(light_position, texel, 0).xyz;
+        var tau: vec3<f32>;
+        if (method == METHOD_VNM && s_out != SENTINEL) {
+            tau = tau_vnm(s_in, s_out);
+        } else if (method == METHOD_RAYMARCH) {
+            tau = tau_raymarch(x_in, x_out);
+        } else {
+            tau = m.rgb * distance(x_out, x_in);
+        }
+        sum += tap.z * ft_in * exp(-tau);
+        wsum += tap.z;
+    }
+    if (!(wsum > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= frame.sizes.z || gid.y >= frame.sizes.w) {
+        return;
+    }
+    let px = vec2<i32>(gid.xy);
+    let pos = textureLoad(cam_position, px, 0);
+    var out = vec4<f32>(0.0);
+    if (pos.w > 0.5) {
+        let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
+        let s_out = textureLoad(cam_id, px, 0).r;
+        let medium = u32(pos.w + 0.5) - 1u;
+        out = vec4<f32>(gather(pos.xyz, n, medium, s_out), 1.0);
+    }
+    textureStore(out_radiance, px, out);
+}

@@ -1,0 +1,101 @@
+//! `vnm bake`: scene file to .vnm bake file.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use vnm_bake::{BakeOptions, LutFormat, LutMethod};
+
+/// Arguments of `vnm bake`.
+#[derive(clap::Args)]
+pub(crate) struct BakeArgs {
+    /// Scene to bake: .gltf, .glb, .obj or .toml.
+    scene: PathBuf,
+    /// Voxels along the longest axis of the scene (the paper used 25 and 60).
+    #[arg(long, default_value_t = 25)]
+    res: u32,
+    /// How per-medium lengths are computed: `dda` (label grid) or `exact` (meshes).
+    #[arg(long, default_value_t = LutMethod::Dda)]
+    method: LutMethod,
+    /// LUT entry type: `u16` or `u8`.
+    #[arg(long, default_value = "u16")]
+    format: LutFormat,
+    /// Refuse to write a LUT larger than this (MiB).
+    #[arg(long, default_value_t = (vnm_bake::DEFAULT_MAX_LUT_BYTES >> 20) as f64)]
+    max_lut_mib: f64,
+    /// Output .vnm file.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
+    if !(args.max_lut_mib > 0.0 && args.max_lut_mib.is_finite()) {
+        anyhow::bail!("--max-lut-mib {} must be a positive number", args.max_lut_mib);
+    }
+    let options = BakeOptions {
+        res: args.res,
+        method: args.method,
+        format: args.format,
+        max_lut_bytes: (args.max_lut_mib * 1024.0 * 1024.0) as u64,
+        progress: !args.quiet,
+    };
+    let clock = Instant::now();
+    let scene = vnm_bake::load_scene(&args.scene)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {}: {w}", args.scene.display());
+    }
+    let bake = vnm_bake::bake(&scene, &options)
+        .with_context(|| format!("{}: cannot bake", args.scene.display()))?;
+    vnm_bake::write_bake(&bake, &args.output)?;
+    let t = bake.timings;
+    let names: Vec<String> = bake
+        .media
+        .iter()
+        .filter(|m| m.channel.is_some())
+        .map(|m| m.name.clone())
+        .collect();
+    println!(
+        "{} -> {}\n  grid {}x{}x{} voxels of {:.4e}, method {}\n  S = {} surface voxels, {} channel(s) [{}]\n  LUT {} pairs, {:.2} MiB ({:?})\n  time {:.2} s (bvh {:.2}, labels {:.2}, surface {:.2}, lut {:.2}; {:.2} Mpairs/s)",
+        args.scene.display(),
+        args.output.display(),
+        bake.grid.dims[0],
+        bake.grid.dims[1],
+        bake.grid.dims[2],
+        bake.grid.voxel_size,
+        bake.method,
+        bake.surface_voxels.len(),
+        names.len(),
+        names.join(", "),
+        vnm_bake::pair_count(bake.surface_voxels.len()),
+        bake.lut.byte_len() as f64 / (1024.0 * 1024.0),
+        bake.lut.format(),
+        clock.elapsed().as_secs_f64(),
+        t.bvh_s,
+        t.labels_s,
+        t.surface_s,
+        t.lut_s,
+        vnm_bake::pair_count(bake.surface_voxels.len()) as f64 / t.lut_s.max(1e-9) / 1e6,
+    );
+    Ok(())
+}
+
+/// `vnm` with no subcommand: bake the bundled default scene and summarise it.
+pub(crate) fn run_default() -> anyhow::Result<()> {
+    let scene = crate::scene_cache::default_scene_path();
+    let options = BakeOptions {
+        progress: true,
+        ..BakeOptions::default()
+    };
+    let bake = crate::scene_cache::load_bake(&scene, &options)?;
+    println!(
+        "{}: S = {} surface voxels, {} channel(s), LUT {:.2} MiB",
+        scene.display(),
+        bake.surface_voxels.len(),
+        bake.lut.channels,
+        bake.lut.byte_len() as f64 / (1024.0 * 1024.0)
+    );
+    Ok(())
+}

@@ -1,0 +1,156 @@
+//! `vnm inspect`: the header, statistics and single pairs of a .vnm file.
+
+use std::path::PathBuf;
+
+use serde_json::json;
+use vnm_bake::{pair_count, Bake};
+
+/// Arguments of `vnm inspect`.
+#[derive(clap::Args)]
+pub(crate) struct InspectArgs {
+    /// The .vnm file.
+    file: PathBuf,
+    /// Print JSON (documented in docs/FORMAT.md) instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Print the per-medium lengths between surface voxels I and J.
+    #[arg(long, num_args = 2, value_names = ["I", "J"])]
+    pair: Option<Vec<usize>>,
+}
+
+pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    let bake = vnm_bake::read_bake(&args.file)?;
+    let report = match &args.pair {
+        Some(p) => pair_report(&bake, p[0], p[1])?,
+        None => summary(&bake),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_text(&report, 0);
+    }
+    Ok(())
+}
+
+fn pair_report(bake: &Bake, i: usize, j: usize) -> anyhow::Result<serde_json::Value> {
+    let s = bake.surface_voxels.len();
+    if i >= s || j >= s {
+        anyhow::bail!("--pair {i} {j}: surface ids go from 0 to {}", s - 1);
+    }
+    let (a, b) = (bake.surface_point(i), bake.surface_point(j));
+    let lengths: Vec<serde_json::Value> = bake
+        .media
+        .iter()
+        .filter_map(|m| {
+            let c = m.channel? as usize;
+            let l = bake.lut.length(i, j, c);
+            Some(json!({"medium": m.name, "channel": c, "length": l,
+                        "length_voxels": l as f64 / bake.grid.voxel_size}))
+        })
+        .collect();
+    Ok(json!({
+        "pair": [i, j],
+        "row": vnm_bake::pair_row(i, j),
+        "points": [a.to_array(), b.to_array()],
+        "segment_length": a.distance(b),
+        "lengths": lengths,
+    }))
+}
+
+fn summary(bake: &Bake) -> serde_json::Value {
+    let s = bake.surface_voxels.len();
+    let c = bake.lut.channels;
+    let pairs = pair_count(s);
+    let bytes_per_entry = bake.lut.byte_len() / (pairs * c).max(1);
+    let media: Vec<serde_json::Value> = bake
+        .media
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let label = k + 1;
+            let voxels = bake.labels.iter().filter(|l| **l as usize == label).count();
+            let mut entry = json!({
+                "name": m.name, "label": label, "channel": m.channel, "void": m.channel.is_none(),
+                "sigma_t": m.sigma_t, "ior": m.ior, "voxels": voxels,
+            });
+            if let Some(ch) = m.channel {
+                let (mut max, mut sum) = (0.0f64, 0.0f64);
+                for row in 0..pairs {
+                    let raw = raw_entry(bake, row * c + ch as usize) as f64;
+                    max = max.max(raw);
+                    sum += raw;
+                }
+                let to_voxels = bake.lut.scale as f64 / bake.grid.voxel_size;
+                entry["lut_bytes"] = json!(pairs * bytes_per_entry);
+                entry["max_length_voxels"] = json!(max * to_voxels);
+                entry["mean_length_voxels"] = json!(sum / pairs as f64 * to_voxels);
+            }
+            entry
+        })
+        .collect();
+    let tensors = json!({
+        "labels": {"dtype": "U8", "shape": [bake.grid.dims[2], bake.grid.dims[1], bake.grid.dims[0]], "bytes": bake.labels.len(),
+                   "meaning": "medium owning each voxel centre: 0 empty, k = 1 + media index"},
+        "surface_voxels": {"dtype": "U32", "shape": [s], "bytes": 4 * s,
+                           "meaning": "linear voxel index x + nx*(y + ny*z) of each surface id"},
+        "surface_points": {"dtype": "F32", "shape": [s, 3], "bytes": 12 * s,
+                           "meaning": "world-space LUT endpoint of each surface id"},
+        "lut": {"dtype": format!("{:?}", bake.lut.format()).to_uppercase(), "shape": [pairs, c], "bytes": bake.lut.byte_len(),
+                "meaning": "per-channel length / scale of pair (i <= j) at row j*(j+1)/2 + i"},
+        "mesh_positions": {"dtype": "F32", "shape": [bake.mesh.positions.len(), 3], "bytes": 12 * bake.mesh.positions.len(),
+                           "meaning": "vertices of every medium's mesh"},
+        "mesh_normals": {"dtype": "F32", "shape": [bake.mesh.normals.len(), 3], "bytes": 12 * bake.mesh.normals.len(),
+                         "meaning": "unit vertex normals"},
+        "mesh_triangles": {"dtype": "U32", "shape": [bake.mesh.triangles.len(), 3], "bytes": 12 * bake.mesh.triangles.len(),
+                           "meaning": "vertex indices, counter-clockwise seen from outside"},
+        "triangle_medium": {"dtype": "U32", "shape": [bake.mesh.triangles.len()], "bytes": 4 * bake.mesh.triangles.len(),
+                            "meaning": "media index of each triangle"},
+        "triangle_exterior": {"dtype": "U8", "shape": [bake.mesh.triangles.len()], "bytes": bake.mesh.triangles.len(),
+                              "meaning": "1 for triangles of the exterior-facing (rendered) surface"},
+    });
+    json!({
+        "format": vnm_bake::FORMAT,
+        "version": vnm_bake::VERSION,
+        "method": bake.method.to_string(),
+        "res": bake.res,
+        "grid": {"origin": bake.grid.origin, "voxel_size": bake.grid.voxel_size, "dims": bake.grid.dims},
+        "surface_count": s,
+        "channels": c,
+        "pairs": pairs,
+        "lut_scale": bake.lut.scale,
+        "lut_step_voxels": bake.lut.scale as f64 / bake.grid.voxel_size,
+        "media": media,
+        "tensors": tensors,
+    })
+}
+
+fn raw_entry(bake: &Bake, k: usize) -> u16 {
+    match &bake.lut.data {
+        vnm_bake::LutData::U16(v) => v[k],
+        vnm_bake::LutData::U8(v) => v[k] as u16,
+    }
+}
+
+/// Prints a JSON value as indented `key: value` lines.
+fn print_text(value: &serde_json::Value, indent: usize) {
+    let pad = "  ".repeat(indent);
+    match value {
+        serde_json::Value::Object(map) => {
+            for (k, v) in map {
+                if v.is_object() || (v.is_array() && v.as_array().is_some_and(|a| a.iter().any(|x| x.is_object()))) {
+                    println!("{pad}{k}:");
+                    print_text(v, indent + 1);
+                } else {
+                    println!("{pad}{k}: {v}");
+                }
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, v) in items.iter().enumerate() {
+                println!("{pad}[{i}]");
+                print_text(v, indent + 1);
+            }
+        }
+        other => println!("{pad}{other}"),
+    }
+}

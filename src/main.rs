@@ -1,0 +1,49 @@
+//! `vnm`: bake, inspect and render heterogeneous translucent objects with a Voxel Number Map.
+
+mod bake_cmd;
+mod inspect_cmd;
+mod scene_cache;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Real-time rendering of heterogeneous translucent objects (Voxel Number Map).
+#[derive(Parser)]
+#[command(name = "vnm", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Bake a scene (glTF, OBJ or scene TOML) into a .vnm file.
+    Bake(bake_cmd::BakeArgs),
+    /// Print the header and statistics of a .vnm file.
+    Inspect(inspect_cmd::InspectArgs),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_env("VNM_LOG")
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .without_time()
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Bake(args)) => bake_cmd::run(&args),
+        Some(Command::Inspect(args)) => inspect_cmd::run(&args),
+        None => bake_cmd::run_default(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! Getting a [`Bake`] for any input path: a .vnm is read, a scene is baked, and bakes are cached
+//! on disk by the content hash of the scene and the bake options.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use sha2::{Digest, Sha256};
+use vnm_bake::{Bake, BakeOptions, Scene};
+
+/// The bundled default scene, relative to the workspace root.
+pub(crate) const DEFAULT_SCENE: &str = "assets/cube_cavity.glb";
+
+/// The default scene: next to the current directory when run from a checkout, or beside the
+/// sources this binary was built from.
+pub(crate) fn default_scene_path() -> PathBuf {
+    let local = PathBuf::from(DEFAULT_SCENE);
+    if local.is_file() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE)
+    }
+}
+
+/// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
+/// reads the bake cached for the same scene content and options.
+pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Bake> {
+    if is_bake_file(path) {
+        return Ok(vnm_bake::read_bake(path)?);
+    }
+    let scene = vnm_bake::load_scene(path)?;
+    for w in &scene.warnings {
+        tracing::warn!("{}: {w}", path.display());
+    }
+    let cache = cache_path(&scene, options);
+    if let Some(cache) = &cache {
+        if let Ok(bake) = vnm_bake::read_bake(cache) {
+            tracing::info!("using cached bake {}", cache.display());
+            return Ok(with_scene_defaults(bake, &scene));
+        }
+    }
+    let bake = vnm_bake::bake(&scene, options).with_context(|| format!("baking {}", path.display()))?;
+    if let Some(cache) = &cache {
+        let stored = std::fs::create_dir_all(cache.parent().unwrap_or(Path::new(".")))
+            .map_err(anyhow::Error::from)
+            .and_then(|_| Ok(vnm_bake::write_bake(&bake, cache)?));
+        if let Err(e) = stored {
+            tracing::warn!("could not cache the bake: {e:#}");
+        }
+    }
+    Ok(bake)
+}
+
+/// Whether a path names a bake file.
+pub(crate) fn is_bake_file(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("vnm"))
+}
+
+/// sigma_t and ior are not baked: a cached bake takes the scene's current values.
+fn with_scene_defaults(mut bake: Bake, scene: &Scene) -> Bake {
+    for (info, medium) in bake.media.iter_mut().zip(&scene.media) {
+        info.sigma_t = medium.sigma_t;
+        info.ior = medium.ior;
+        info.name = medium.name.clone();
+    }
+    bake
+}
+
+/// Where the bake of `scene` with `options` is cached: `$VNM_CACHE_DIR`, else
+/// `$XDG_CACHE_HOME/vnm`, else `~/.cache/vnm`; `None` when none of them is set.
+fn cache_path(scene: &Scene, options: &BakeOptions) -> Option<PathBuf> {
+    let dir = std::env::var_os("VNM_CACHE_DIR")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("XDG_CACHE_HOME").map(|d| PathBuf::from(d).join("vnm")))
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/vnm")))?;
+    Some(dir.join(format!("{}.vnm", scene_hash(scene, options))))
+}
+
+/// Hash of everything a bake depends on: geometry, which media are void, their order, the bake
+/// options and this program's version (sigma_t and ior are not baked).
+fn scene_hash(scene: &Scene, options: &BakeOptions) -> String {
+    let mut h = Sha256::new();
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(vnm_bake::VERSION.as_bytes());
+    h.update(format!("{}|{}|{:?}|", options.res, options.method, options.format).as_bytes());
+    for m in &scene.media {
+        h.update([m.is_void as u8]);
+        h.update((m.mesh.positions.len() as u64).to_le_bytes());
+        for p in &m.mesh.positions {
+            for c in p.to_array() {
+                h.update(c.to_le_bytes());
+            }
+        }
+        for n in &m.mesh.normals {
+            for c in n.to_array() {
+                h.update(c.to_le_bytes());
+            }
+        }
+        h.update((m.mesh.triangles.len() as u64).to_le_bytes());
+        for t in &m.mesh.triangles {
+            for i in t {
+                h.update(i.to_le_bytes());
+            }
+        }
+    }
+    h.finalize().iter().take(16).map(|b| format!("{b:02x}")).collect()
+}

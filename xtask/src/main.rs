@@ -1,0 +1,35 @@
+//! Project tasks: `cargo xtask test`, `cargo xtask assets`.
+
+mod assets;
+mod test;
+
+use std::path::PathBuf;
+
+fn main() -> std::process::ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("test") => test::run(&args[1..]),
+        Some("assets") => assets::generate(&workspace_root().join("assets")),
+        _ => {
+            eprintln!(
+                "usage: cargo xtask <task>\n\n  test     install a software adapter if needed, then fmt check, clippy -D warnings, all tests\n  assets   regenerate the bundled scenes in assets/"
+            );
+            return std::process::ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The workspace root (the parent of xtask/).
+pub(crate) fn workspace_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
