@@ -33,7 +33,10 @@ pub(crate) struct BakeArgs {
 
 pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     if !(args.max_lut_mib > 0.0 && args.max_lut_mib.is_finite()) {
-        anyhow::bail!("--max-lut-mib {} must be a positive number", args.max_lut_mib);
+        anyhow::bail!(
+            "--max-lut-mib {} must be a positive number",
+            args.max_lut_mib
+        );
     }
     let options = BakeOptions {
         res: args.res,

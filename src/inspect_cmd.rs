@@ -137,7 +137,11 @@ fn print_text(value: &serde_json::Value, indent: usize) {
     match value {
         serde_json::Value::Object(map) => {
             for (k, v) in map {
-                if v.is_object() || (v.is_array() && v.as_array().is_some_and(|a| a.iter().any(|x| x.is_object()))) {
+                if v.is_object()
+                    || (v.is_array()
+                        && v.as_array()
+                            .is_some_and(|a| a.iter().any(|x| x.is_object())))
+                {
                     println!("{pad}{k}:");
                     print_text(v, indent + 1);
                 } else {

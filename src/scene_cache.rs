@@ -38,7 +38,8 @@ pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Ba
             return Ok(with_scene_defaults(bake, &scene));
         }
     }
-    let bake = vnm_bake::bake(&scene, options).with_context(|| format!("baking {}", path.display()))?;
+    let bake =
+        vnm_bake::bake(&scene, options).with_context(|| format!("baking {}", path.display()))?;
     if let Some(cache) = &cache {
         let stored = std::fs::create_dir_all(cache.parent().unwrap_or(Path::new(".")))
             .map_err(anyhow::Error::from)
@@ -104,5 +105,9 @@ fn scene_hash(scene: &Scene, options: &BakeOptions) -> String {
             }
         }
     }
-    h.finalize().iter().take(16).map(|b| format!("{b:02x}")).collect()
+    h.finalize()
+        .iter()
+        .take(16)
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }

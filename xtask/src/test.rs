@@ -34,7 +34,17 @@ pub(crate) fn run(extra: &[String]) -> anyhow::Result<()> {
         Ok(())
     };
     step("format", &["fmt", "--all", "--", "--check"])?;
-    step("clippy", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    step(
+        "clippy",
+        &[
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ],
+    )?;
     let mut test_args = vec!["test", "--workspace"];
     test_args.extend(extra.iter().map(String::as_str));
     step("tests", &test_args)?;

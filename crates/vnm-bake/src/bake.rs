@@ -175,6 +175,7 @@ pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
         labels: &pre.labels,
         channel_of_medium: &channel_of_medium,
         meshes: &pre.meshes,
+        surface_voxels: &pre.surface.voxels,
         points: &pre.surface.points,
         normals: &pre.surface.normals,
         point_media: &pre.surface.media,
@@ -200,8 +201,18 @@ pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
         media,
         labels: pre.labels,
         surface_voxels: pre.surface.voxels,
-        surface_points: pre.surface.points.iter().map(|p| p.as_vec3().to_array()).collect(),
-        surface_normals: pre.surface.normals.iter().map(|n| n.as_vec3().to_array()).collect(),
+        surface_points: pre
+            .surface
+            .points
+            .iter()
+            .map(|p| p.as_vec3().to_array())
+            .collect(),
+        surface_normals: pre
+            .surface
+            .normals
+            .iter()
+            .map(|n| n.as_vec3().to_array())
+            .collect(),
         surface_medium: pre.surface.media.clone(),
         lut,
         mesh,
@@ -213,7 +224,12 @@ pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
 
 fn baked_mesh(scene: &Scene, surface: &Surface) -> BakedMesh {
     let mut out = BakedMesh::default();
-    for (m, (medium, exterior)) in scene.media.iter().zip(&surface.triangle_exterior).enumerate() {
+    for (m, (medium, exterior)) in scene
+        .media
+        .iter()
+        .zip(&surface.triangle_exterior)
+        .enumerate()
+    {
         let base = out.positions.len() as u32;
         out.positions
             .extend(medium.mesh.positions.iter().map(|p| p.as_vec3().to_array()));
@@ -236,7 +252,10 @@ fn too_large(scene: &Scene, options: &BakeOptions, s: usize, bytes: u64) -> Bake
     let fits = |res: u32| -> Option<bool> {
         let pre = prepass(scene, res).ok()?;
         let s = pre.surface.voxels.len();
-        Some(lut_bytes(s, channels, options.format) <= options.max_lut_bytes && pair_count(s) <= u32::MAX as usize)
+        Some(
+            lut_bytes(s, channels, options.format) <= options.max_lut_bytes
+                && pair_count(s) <= u32::MAX as usize,
+        )
     };
     // LUT bytes grow about as res^4: start from that estimate and walk down.
     let ratio = options.max_lut_bytes as f64 / bytes as f64;
@@ -278,7 +297,7 @@ impl Bake {
 
     /// Surface point `i` as a vector.
     pub fn surface_point(&self, i: usize) -> DVec3 {
-        DVec3::from(glam::Vec3::from(self.surface_points[i]).as_dvec3())
+        glam::Vec3::from(self.surface_points[i]).as_dvec3()
     }
 
     /// LUT channel of each medium (`None` for void media).
@@ -288,7 +307,9 @@ impl Bake {
 
     /// The label of each medium's channel: `label_channel[label]` (`label` 0 is empty).
     pub fn label_channel(&self) -> Vec<Option<u32>> {
-        std::iter::once(None).chain(self.media.iter().map(|m| m.channel)).collect()
+        std::iter::once(None)
+            .chain(self.media.iter().map(|m| m.channel))
+            .collect()
     }
 
     /// The scene's meshes, one per medium, rebuilt from the baked mesh (for exact ray queries).
@@ -301,8 +322,10 @@ impl Bake {
                 Some((owner, local)) if owner == *m as usize => local,
                 _ => {
                     let local = mesh.positions.len() as u32;
-                    mesh.positions.push(glam::Vec3::from(self.mesh.positions[v as usize]).as_dvec3());
-                    mesh.normals.push(glam::Vec3::from(self.mesh.normals[v as usize]));
+                    mesh.positions
+                        .push(glam::Vec3::from(self.mesh.positions[v as usize]).as_dvec3());
+                    mesh.normals
+                        .push(glam::Vec3::from(self.mesh.normals[v as usize]));
                     remap[v as usize] = Some((*m as usize, local));
                     local
                 }

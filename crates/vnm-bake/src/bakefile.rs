@@ -93,16 +93,66 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
     let v = bake.mesh.positions.len();
     let tensors: Vec<(&str, Dtype, Vec<usize>, &[u8])> = vec![
         ("labels", Dtype::U8, vec![nz, ny, nx], &bake.labels),
-        ("surface_voxels", Dtype::U32, vec![s], bytes_of(&bake.surface_voxels)),
-        ("surface_points", Dtype::F32, vec![s, 3], bytes_of(&bake.surface_points)),
-        ("surface_normals", Dtype::F32, vec![s, 3], bytes_of(&bake.surface_normals)),
-        ("surface_medium", Dtype::U32, vec![s], bytes_of(&bake.surface_medium)),
-        ("lut", lut_dtype, vec![pair_count(s), bake.lut.channels], lut_bytes),
-        ("mesh_positions", Dtype::F32, vec![v, 3], bytes_of(&bake.mesh.positions)),
-        ("mesh_normals", Dtype::F32, vec![v, 3], bytes_of(&bake.mesh.normals)),
-        ("mesh_triangles", Dtype::U32, vec![t, 3], bytes_of(&bake.mesh.triangles)),
-        ("triangle_medium", Dtype::U32, vec![t], bytes_of(&bake.mesh.triangle_medium)),
-        ("triangle_exterior", Dtype::U8, vec![t], &bake.mesh.triangle_exterior),
+        (
+            "surface_voxels",
+            Dtype::U32,
+            vec![s],
+            bytes_of(&bake.surface_voxels),
+        ),
+        (
+            "surface_points",
+            Dtype::F32,
+            vec![s, 3],
+            bytes_of(&bake.surface_points),
+        ),
+        (
+            "surface_normals",
+            Dtype::F32,
+            vec![s, 3],
+            bytes_of(&bake.surface_normals),
+        ),
+        (
+            "surface_medium",
+            Dtype::U32,
+            vec![s],
+            bytes_of(&bake.surface_medium),
+        ),
+        (
+            "lut",
+            lut_dtype,
+            vec![pair_count(s), bake.lut.channels],
+            lut_bytes,
+        ),
+        (
+            "mesh_positions",
+            Dtype::F32,
+            vec![v, 3],
+            bytes_of(&bake.mesh.positions),
+        ),
+        (
+            "mesh_normals",
+            Dtype::F32,
+            vec![v, 3],
+            bytes_of(&bake.mesh.normals),
+        ),
+        (
+            "mesh_triangles",
+            Dtype::U32,
+            vec![t, 3],
+            bytes_of(&bake.mesh.triangles),
+        ),
+        (
+            "triangle_medium",
+            Dtype::U32,
+            vec![t],
+            bytes_of(&bake.mesh.triangle_medium),
+        ),
+        (
+            "triangle_exterior",
+            Dtype::U8,
+            vec![t],
+            &bake.mesh.triangle_exterior,
+        ),
     ];
     let views = tensors
         .into_iter()
@@ -127,7 +177,8 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
     tmp.write_all(&bytes)
         .and_then(|_| tmp.as_file().sync_all())
         .map_err(|e| BakeError::io(path, e))?;
-    tmp.persist(path).map_err(|e| BakeError::io(path, e.error))?;
+    tmp.persist(path)
+        .map_err(|e| BakeError::io(path, e.error))?;
     Ok(())
 }
 
@@ -155,7 +206,10 @@ pub fn read_bake(path: &Path) -> Result<Bake> {
 /// Parses a .vnm file held in memory; the error says what is wrong.
 pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     if buffer.len() < 8 {
-        return Err(format!("{} bytes is too short for a safetensors header", buffer.len()));
+        return Err(format!(
+            "{} bytes is too short for a safetensors header",
+            buffer.len()
+        ));
     }
     let file = SafeTensors::deserialize(buffer).map_err(|e| {
         format!("not a readable safetensors file ({e}); the file may be truncated or foreign")
@@ -168,7 +222,9 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     match metadata.get("format").map(String::as_str) {
         Some(FORMAT) => {}
         Some(other) => return Err(format!("format is \"{other}\", expected \"{FORMAT}\"")),
-        None => return Err("no \"format\" metadata: this safetensors file is not a vnm bake".into()),
+        None => {
+            return Err("no \"format\" metadata: this safetensors file is not a vnm bake".into())
+        }
     }
     match metadata.get("version").map(String::as_str) {
         Some(VERSION) => {}
@@ -179,8 +235,9 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
         }
         None => return Err("no \"version\" metadata".into()),
     }
-    let scene: SceneJson = serde_json::from_str(metadata.get("scene").ok_or("no \"scene\" metadata")?)
-        .map_err(|e| format!("\"scene\" metadata: {e}"))?;
+    let scene: SceneJson =
+        serde_json::from_str(metadata.get("scene").ok_or("no \"scene\" metadata")?)
+            .map_err(|e| format!("\"scene\" metadata: {e}"))?;
     let info: Option<BakeJson> = metadata
         .get("bake")
         .map(|b| serde_json::from_str(b).map_err(|e| format!("\"bake\" metadata: {e}")))
@@ -190,14 +247,21 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     if g.dims.iter().any(|d| *d == 0 || *d > 4096) {
         return Err(format!("grid dims {:?} out of range", g.dims));
     }
-    if !(g.voxel_size > 0.0 && g.voxel_size.is_finite()) || g.origin.iter().any(|o| !o.is_finite()) {
+    if !(g.voxel_size > 0.0 && g.voxel_size.is_finite()) || g.origin.iter().any(|o| !o.is_finite())
+    {
         return Err("grid origin or voxel_size is not finite and positive".into());
     }
     if scene.lut.layout != LAYOUT {
-        return Err(format!("lut layout \"{}\" is not \"{LAYOUT}\"", scene.lut.layout));
+        return Err(format!(
+            "lut layout \"{}\" is not \"{LAYOUT}\"",
+            scene.lut.layout
+        ));
     }
     if !(scene.lut.scale > 0.0 && scene.lut.scale.is_finite()) {
-        return Err(format!("lut scale {} must be finite and > 0", scene.lut.scale));
+        return Err(format!(
+            "lut scale {} must be finite and > 0",
+            scene.lut.scale
+        ));
     }
     if scene.media.is_empty() || scene.media.len() > 254 {
         return Err(format!("{} media (expected 1 to 254)", scene.media.len()));
@@ -205,7 +269,9 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     let channels: Vec<u32> = scene.media.iter().filter_map(|m| m.channel).collect();
     let c = channels.len();
     if channels.iter().enumerate().any(|(i, ch)| *ch as usize != i) {
-        return Err(format!("media channels {channels:?} are not 0..{c} in order"));
+        return Err(format!(
+            "media channels {channels:?} are not 0..{c} in order"
+        ));
     }
     let grid = Grid {
         origin: g.origin,
@@ -216,9 +282,15 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
 
     let labels: Vec<u8> = tensor(&file, "labels", Dtype::U8, &[nz, ny, nx])?;
     if let Some(bad) = labels.iter().find(|l| **l as usize > scene.media.len()) {
-        return Err(format!("labels: value {bad} names no medium ({} media)", scene.media.len()));
+        return Err(format!(
+            "labels: value {bad} names no medium ({} media)",
+            scene.media.len()
+        ));
     }
-    let s = shape_of(&file, "surface_voxels")?.first().copied().unwrap_or(0);
+    let s = shape_of(&file, "surface_voxels")?
+        .first()
+        .copied()
+        .unwrap_or(0);
     if s == 0 {
         return Err("surface_voxels is empty".into());
     }
@@ -227,28 +299,46 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     for v in &surface_voxels {
         let v = *v as usize;
         if v >= seen.len() || seen[v] {
-            return Err(format!("surface_voxels: voxel {v} is out of range or repeated"));
+            return Err(format!(
+                "surface_voxels: voxel {v} is out of range or repeated"
+            ));
         }
         seen[v] = true;
     }
     let surface_points: Vec<[f32; 3]> = tensor(&file, "surface_points", Dtype::F32, &[s, 3])?;
     let surface_normals: Vec<[f32; 3]> = tensor(&file, "surface_normals", Dtype::F32, &[s, 3])?;
-    if surface_points.iter().chain(&surface_normals).flatten().any(|p| !p.is_finite()) {
+    if surface_points
+        .iter()
+        .chain(&surface_normals)
+        .flatten()
+        .any(|p| !p.is_finite())
+    {
         return Err("surface_points or surface_normals: non-finite value".into());
     }
     let surface_medium: Vec<u32> = tensor(&file, "surface_medium", Dtype::U32, &[s])?;
-    if surface_medium.iter().any(|m| *m as usize >= scene.media.len()) {
+    if surface_medium
+        .iter()
+        .any(|m| *m as usize >= scene.media.len())
+    {
         return Err("surface_medium: index past the media".into());
     }
-    let lut_view = file.tensor("lut").map_err(|_| "no \"lut\" tensor".to_string())?;
+    let lut_view = file
+        .tensor("lut")
+        .map_err(|_| "no \"lut\" tensor".to_string())?;
     let pairs = pair_count(s);
     let data = match lut_view.dtype() {
         Dtype::U16 => LutData::U16(tensor(&file, "lut", Dtype::U16, &[pairs, c])?),
         Dtype::U8 => LutData::U8(tensor(&file, "lut", Dtype::U8, &[pairs, c])?),
         other => return Err(format!("lut: dtype {other:?}, expected U16 or U8")),
     };
-    let v = shape_of(&file, "mesh_positions")?.first().copied().unwrap_or(0);
-    let t = shape_of(&file, "mesh_triangles")?.first().copied().unwrap_or(0);
+    let v = shape_of(&file, "mesh_positions")?
+        .first()
+        .copied()
+        .unwrap_or(0);
+    let t = shape_of(&file, "mesh_triangles")?
+        .first()
+        .copied()
+        .unwrap_or(0);
     let mesh = BakedMesh {
         positions: tensor(&file, "mesh_positions", Dtype::F32, &[v, 3])?,
         normals: tensor(&file, "mesh_normals", Dtype::F32, &[v, 3])?,
@@ -256,16 +346,28 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
         triangle_medium: tensor(&file, "triangle_medium", Dtype::U32, &[t])?,
         triangle_exterior: tensor(&file, "triangle_exterior", Dtype::U8, &[t])?,
     };
-    if mesh.positions.iter().chain(&mesh.normals).flatten().any(|x| !x.is_finite()) {
+    if mesh
+        .positions
+        .iter()
+        .chain(&mesh.normals)
+        .flatten()
+        .any(|x| !x.is_finite())
+    {
         return Err("mesh_positions or mesh_normals: non-finite value".into());
     }
     if mesh.triangles.iter().flatten().any(|i| *i as usize >= v) {
         return Err("mesh_triangles: index past the vertices".into());
     }
-    if mesh.triangle_medium.iter().any(|m| *m as usize >= scene.media.len()) {
+    if mesh
+        .triangle_medium
+        .iter()
+        .any(|m| *m as usize >= scene.media.len())
+    {
         return Err("triangle_medium: index past the media".into());
     }
-    let (method, res) = info.as_ref().map_or((LutMethod::Dda, 0), |b| (b.method, b.res));
+    let (method, res) = info
+        .as_ref()
+        .map_or((LutMethod::Dda, 0), |b| (b.method, b.res));
     Ok(Bake {
         grid,
         media: scene.media,
@@ -300,17 +402,28 @@ fn tensor<T: Copy + Default>(
     dtype: Dtype,
     shape: &[usize],
 ) -> std::result::Result<Vec<T>, String> {
-    let view = file.tensor(name).map_err(|_| format!("no \"{name}\" tensor"))?;
+    let view = file
+        .tensor(name)
+        .map_err(|_| format!("no \"{name}\" tensor"))?;
     if view.dtype() != dtype {
-        return Err(format!("{name}: dtype {:?}, expected {dtype:?}", view.dtype()));
+        return Err(format!(
+            "{name}: dtype {:?}, expected {dtype:?}",
+            view.dtype()
+        ));
     }
     if view.shape() != shape {
-        return Err(format!("{name}: shape {:?}, expected {shape:?}", view.shape()));
+        return Err(format!(
+            "{name}: shape {:?}, expected {shape:?}",
+            view.shape()
+        ));
     }
     let bytes = view.data();
     let count = bytes.len() / std::mem::size_of::<T>();
     if count * std::mem::size_of::<T>() != bytes.len() {
-        return Err(format!("{name}: {} bytes do not fit its shape", bytes.len()));
+        return Err(format!(
+            "{name}: {} bytes do not fit its shape",
+            bytes.len()
+        ));
     }
     let mut out = vec![T::default(); count];
     // SAFETY: `out` has exactly `bytes.len()` bytes of plain values; any bit pattern is valid for

@@ -34,7 +34,7 @@ impl Grid {
         }
         let extent = hi - lo;
         let longest = extent.max_element();
-        if !(longest > 0.0) || !longest.is_finite() {
+        if longest.is_nan() || longest <= 0.0 || !longest.is_finite() {
             return Err(BakeError::InvalidOptions(format!(
                 "the scene has no extent (bounds {lo} .. {hi})"
             )));
@@ -72,7 +72,11 @@ impl Grid {
     /// Inverse of [`Grid::linear`].
     pub fn coords(&self, linear: usize) -> [u32; 3] {
         let [nx, ny, _] = self.dims.map(|d| d as usize);
-        [(linear % nx) as u32, ((linear / nx) % ny) as u32, (linear / (nx * ny)) as u32]
+        [
+            (linear % nx) as u32,
+            ((linear / nx) % ny) as u32,
+            (linear / (nx * ny)) as u32,
+        ]
     }
 
     /// Minimum corner of the grid as a vector.
@@ -106,7 +110,12 @@ impl Grid {
 
     /// Length of the grid's diagonal: an upper bound on any segment inside it.
     pub fn diagonal(&self) -> f64 {
-        DVec3::new(self.dims[0] as f64, self.dims[1] as f64, self.dims[2] as f64).length()
+        DVec3::new(
+            self.dims[0] as f64,
+            self.dims[1] as f64,
+            self.dims[2] as f64,
+        )
+        .length()
             * self.voxel_size
     }
 }

@@ -15,13 +15,16 @@ mod scene;
 mod surface;
 mod voxelize;
 
-pub use bake::{bake, lut_bytes, Bake, BakeOptions, BakeTimings, BakedMesh, MediumInfo, DEFAULT_MAX_LUT_BYTES};
+pub use bake::{
+    bake, lut_bytes, Bake, BakeOptions, BakeTimings, BakedMesh, MediumInfo, DEFAULT_MAX_LUT_BYTES,
+};
 pub use bakefile::{parse_bake, read_bake, write_bake, FORMAT, LAYOUT, VERSION};
 pub use error::{BakeError, Result};
 pub use grid::{Grid, MAX_RES, MIN_RES};
 pub use import::{load_scene, SceneFormat};
 pub use lut::{
-    dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod, TraceScratch,
+    dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod,
+    TraceScratch,
 };
 pub use raycast::{Crossing, MeshSet};
 pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};

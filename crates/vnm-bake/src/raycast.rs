@@ -136,7 +136,14 @@ impl MeshSet {
 
     /// Appends to `out` every crossing of the line `origin + t * dir` (`dir` unit length) with
     /// `t` in `[t_min, t_max]`, unsorted.
-    pub fn crossings(&self, origin: DVec3, dir: DVec3, t_min: f64, t_max: f64, out: &mut Vec<Crossing>) {
+    pub fn crossings(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        t_min: f64,
+        t_max: f64,
+        out: &mut Vec<Crossing>,
+    ) {
         if self.triangles.is_empty() {
             return;
         }
@@ -152,7 +159,9 @@ impl MeshSet {
             let rel = tri.vertices.map(|p| p - origin);
             let p2 = rel.map(|r| [r.dot(u), r.dot(v)]);
             if let Some(bary) = origin_in_triangle(p2) {
-                let t = bary[0] * rel[0].dot(dir) + bary[1] * rel[1].dot(dir) + bary[2] * rel[2].dot(dir);
+                let t = bary[0] * rel[0].dot(dir)
+                    + bary[1] * rel[1].dot(dir)
+                    + bary[2] * rel[2].dot(dir);
                 if t >= t_min && t <= t_max {
                     out.push(Crossing {
                         t,
@@ -176,7 +185,11 @@ impl MeshSet {
 }
 
 /// An oblique direction unlikely to be aligned with modelled geometry.
-const CONTAINMENT_DIR: DVec3 = DVec3::new(0.5773502691896258, 0.5773502691896258 + 1.3e-3, 0.5773502691896258 - 2.9e-3);
+const CONTAINMENT_DIR: DVec3 = DVec3::new(
+    0.5773502691896258,
+    0.5773502691896258 + 1.3e-3,
+    0.5773502691896258 - 2.9e-3,
+);
 
 fn point(v: DVec3) -> Point3<f64> {
     Point3::new(v.x, v.y, v.z)
@@ -237,7 +250,11 @@ fn origin_in_triangle(p: [[f64; 2]; 3]) -> Option<[f64; 3]> {
             return None;
         }
         if wk == 0.0 {
-            let owned = if ccw { owns_edge(a, b) } else { owns_edge(b, a) };
+            let owned = if ccw {
+                owns_edge(a, b)
+            } else {
+                owns_edge(b, a)
+            };
             if !owned {
                 return None;
             }
@@ -295,7 +312,13 @@ mod tests {
         }
         // A line through the interior crosses exactly twice.
         out.clear();
-        set.crossings(DVec3::new(0.5, 0.5, -1.0), DVec3::Z, f64::NEG_INFINITY, f64::INFINITY, &mut out);
+        set.crossings(
+            DVec3::new(0.5, 0.5, -1.0),
+            DVec3::Z,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            &mut out,
+        );
         assert_eq!(out.len(), 2);
         let mut scratch = Vec::new();
         assert!(set.containing_media(DVec3::splat(0.5), &mut scratch)[0]);

@@ -50,7 +50,11 @@ impl Mesh {
     /// Axis-aligned bounds `(min, max)`, or `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         let first = *self.positions.first()?;
-        Some(self.positions.iter().fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))))
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
+        )
     }
 
     /// Appends `other`, offsetting its indices; normals are kept only when both meshes have them
@@ -151,7 +155,10 @@ impl Scene {
             ));
         }
         if self.media.iter().all(|m| m.is_void) {
-            return Err(BakeError::scene(path, "every medium is void: nothing to render"));
+            return Err(BakeError::scene(
+                path,
+                "every medium is void: nothing to render",
+            ));
         }
         let mut warnings = std::mem::take(&mut self.warnings);
         for m in &mut self.media {
@@ -169,13 +176,24 @@ impl Scene {
                 ));
             }
             let n = m.mesh.positions.len();
-            if let Some((i, p)) = m.mesh.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            if let Some((i, p)) = m
+                .mesh
+                .positions
+                .iter()
+                .enumerate()
+                .find(|(_, p)| !p.is_finite())
+            {
                 return Err(BakeError::scene(
                     path,
                     format!("{what}: vertex {i} is not finite ({p})"),
                 ));
             }
-            if let Some(t) = m.mesh.triangles.iter().find(|t| t.iter().any(|i| *i as usize >= n)) {
+            if let Some(t) = m
+                .mesh
+                .triangles
+                .iter()
+                .find(|t| t.iter().any(|i| *i as usize >= n))
+            {
                 return Err(BakeError::scene(
                     path,
                     format!("{what}: triangle {t:?} indexes past the {n} vertices"),

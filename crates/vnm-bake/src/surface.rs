@@ -140,10 +140,9 @@ fn faces_exterior(
             outward: -n,
             medium,
         }),
-        (None, Some(medium)) if in_exterior(grid, labels, exterior, front) => Some(ExteriorSide {
-            outward: n,
-            medium,
-        }),
+        (None, Some(medium)) if in_exterior(grid, labels, exterior, front) => {
+            Some(ExteriorSide { outward: n, medium })
+        }
         _ => None,
     }
 }
@@ -204,13 +203,19 @@ impl VoxelPieces {
                 vcount += 1.0;
             }
         }
-        let centroid = if area > 1e-12 { moment / area } else { vsum / vcount };
+        let centroid = if area > 1e-12 {
+            moment / area
+        } else {
+            vsum / vcount
+        };
         let mut best = (f64::INFINITY, centroid, self.polygons[0].1);
         for (poly, side) in &self.polygons {
             for k in 1..poly.len().saturating_sub(1) {
                 let q = closest_point_on_triangle(centroid, poly[0], poly[k], poly[k + 1]);
                 let d = q.distance_squared(centroid);
-                if d < best.0 {
+                // Near-ties (a centroid between two faces at an edge) go to the first piece, so
+                // rounding cannot pick a different face for the same scene at another scale.
+                if d < best.0 - 1e-9 {
                     best = (d, q, *side);
                 }
             }
@@ -318,11 +323,21 @@ mod tests {
 
     #[test]
     fn clipping_keeps_area_inside_box() {
-        let tri = [DVec3::new(-1.0, 0.5, 0.5), DVec3::new(2.0, 0.5, 0.5), DVec3::new(0.5, 3.0, 0.5)];
+        let tri = [
+            DVec3::new(-1.0, 0.5, 0.5),
+            DVec3::new(2.0, 0.5, 0.5),
+            DVec3::new(0.5, 3.0, 0.5),
+        ];
         let poly = clip_to_box(&tri, DVec3::ZERO, DVec3::ONE);
         assert!(poly.len() >= 3);
-        assert!(poly.iter().all(|p| p.cmpge(DVec3::ZERO).all() && p.cmple(DVec3::ONE).all()));
-        let far = [DVec3::splat(5.0), DVec3::splat(6.0), DVec3::new(5.0, 6.0, 5.0)];
+        assert!(poly
+            .iter()
+            .all(|p| p.cmpge(DVec3::ZERO).all() && p.cmple(DVec3::ONE).all()));
+        let far = [
+            DVec3::splat(5.0),
+            DVec3::splat(6.0),
+            DVec3::new(5.0, 6.0, 5.0),
+        ];
         assert!(clip_to_box(&far, DVec3::ZERO, DVec3::ONE).is_empty());
     }
 }

@@ -23,7 +23,9 @@ pub(crate) fn label_voxels(grid: &Grid, meshes: &MeshSet) -> Vec<u8> {
     for axis in 0..3 {
         let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
         let (nb, nc, na) = (grid.dims[b], grid.dims[c], grid.dims[axis]);
-        let rows: Vec<(u32, u32)> = (0..nc).flat_map(|ic| (0..nb).map(move |ib| (ib, ic))).collect();
+        let rows: Vec<(u32, u32)> = (0..nc)
+            .flat_map(|ic| (0..nb).map(move |ib| (ib, ic)))
+            .collect();
         rows.par_iter().for_each_init(
             || (Vec::<Crossing>::new(), vec![false; media]),
             |(hits, inside), &(ib, ic)| {

@@ -26,8 +26,14 @@ fn sphere_chords() {
             let b = bake(&s, &options(res, method)).unwrap();
             let pairs = sample_pairs(b.surface_voxels.len(), 3000);
             let e = lut_errors_voxels(&b, &pairs, |a, b| vec![a.distance(b)]);
-            let (p50, p95, max) = (percentile(&e[0], 0.5), percentile(&e[0], 0.95), percentile(&e[0], 1.0));
-            eprintln!("sphere res {res} {method}: median {p50:.4} p95 {p95:.4} max {max:.4} voxels");
+            let (p50, p95, max) = (
+                percentile(&e[0], 0.5),
+                percentile(&e[0], 0.95),
+                percentile(&e[0], 1.0),
+            );
+            eprintln!(
+                "sphere res {res} {method}: median {p50:.4} p95 {p95:.4} max {max:.4} voxels"
+            );
             match method {
                 // Exact: only quantization (1e-4 voxel) and f32 endpoints.
                 LutMethod::Exact => assert!(max < 0.01, "exact max error {max} voxels"),
@@ -48,7 +54,8 @@ fn cube_with_off_centre_void() {
         medium("cavity", icosphere(sc, sr, 4), true),
     ]);
     // Tessellation of the sphere is ~1e-3 of its radius: far below a tenth of a voxel.
-    let truth = |a: DVec3, b: DVec3| vec![chord_in_box(a, b, lo, hi) - chord_in_sphere(a, b, sc, sr)];
+    let truth =
+        |a: DVec3, b: DVec3| vec![chord_in_box(a, b, lo, hi) - chord_in_sphere(a, b, sc, sr)];
     let mut dda_mean = Vec::new();
     for res in [16, 25, 40] {
         for method in [LutMethod::Exact, LutMethod::Dda] {
@@ -78,14 +85,20 @@ fn cube_with_off_centre_void() {
 #[test]
 fn nested_spheres_three_media() {
     let radii = [1.0, 0.65, 0.3];
-    let centres = [C, C + DVec3::new(0.1, 0.0, 0.05), C + DVec3::new(0.15, -0.1, 0.05)];
+    let centres = [
+        C,
+        C + DVec3::new(0.1, 0.0, 0.05),
+        C + DVec3::new(0.15, -0.1, 0.05),
+    ];
     let s = scene(
         (0..3)
             .map(|k| medium(&format!("m{k}"), icosphere(centres[k], radii[k], 4), false))
             .collect(),
     );
     let truth = |a: DVec3, b: DVec3| {
-        let ch: Vec<f64> = (0..3).map(|k| chord_in_sphere(a, b, centres[k], radii[k])).collect();
+        let ch: Vec<f64> = (0..3)
+            .map(|k| chord_in_sphere(a, b, centres[k], radii[k]))
+            .collect();
         vec![ch[0] - ch[1], ch[1] - ch[2], ch[2]]
     };
     for res in [16, 30] {

@@ -17,6 +17,12 @@ pub struct HeadlessDevice {
 /// The device gets the adapter's limits (storage buffer binding size and count in particular, so
 /// a large LUT can be split across bindings of the largest size the adapter allows).
 pub fn headless_device() -> Result<HeadlessDevice> {
+    headless_device_with_limits(|_| {})
+}
+
+/// [`headless_device`] with the requested limits adjusted by `adjust` (e.g. a small storage
+/// binding size, to exercise splitting the LUT across bindings).
+pub fn headless_device_with_limits(adjust: impl FnOnce(&mut wgpu::Limits)) -> Result<HeadlessDevice> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let want_cpu = std::env::var("VNM_TEST_ADAPTER").is_ok_and(|v| v.eq_ignore_ascii_case("cpu"));
     let adapter = if want_cpu {
@@ -44,7 +50,7 @@ pub fn headless_device() -> Result<HeadlessDevice> {
     };
     let info = adapter.get_info();
     let limits = adapter.limits();
-    let required_limits = wgpu::Limits {
+    let mut required_limits = wgpu::Limits {
         max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
         max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
         max_buffer_size: limits.max_buffer_size,
@@ -52,6 +58,7 @@ pub fn headless_device() -> Result<HeadlessDevice> {
         max_texture_dimension_3d: limits.max_texture_dimension_3d,
         ..wgpu::Limits::default()
     };
+    adjust(&mut required_limits);
     let descriptor = wgpu::DeviceDescriptor {
         label: Some("vnm headless"),
         required_features: wgpu::Features::empty(),

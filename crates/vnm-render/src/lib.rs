@@ -36,7 +36,7 @@ pub mod taps;
 pub mod tonemap;
 pub mod view;
 
-pub use device::{headless_device, HeadlessDevice};
+pub use device::{headless_device, headless_device_with_limits, HeadlessDevice};
 pub use error::{RenderError, Result};
 pub use params::{FrameParams, MAX_SIZE};
 pub use readback::FrameData;

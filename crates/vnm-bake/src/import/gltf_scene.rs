@@ -25,8 +25,8 @@ struct Extras {
 }
 
 pub(super) fn load(path: &Path) -> Result<Scene> {
-    let (document, buffers, _images) = gltf::import(path)
-        .map_err(|e| BakeError::scene(path, format!("cannot read glTF: {e}")))?;
+    let (document, buffers, _images) =
+        gltf::import(path).map_err(|e| BakeError::scene(path, format!("cannot read glTF: {e}")))?;
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -35,8 +35,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     let mut media: Vec<Medium> = Vec::new();
     let mut medium_of_material: HashMap<Option<usize>, usize> = HashMap::new();
     let mut warnings = Vec::new();
-    let mut stack: Vec<(gltf::Node, DMat4)> =
-        scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+    let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
     stack.reverse();
     while let Some((node, parent)) = stack.pop() {
         let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
@@ -89,9 +88,11 @@ fn read_primitive(
     let positions: Vec<DVec3> = reader
         .read_positions()
         .ok_or_else(|| BakeError::scene(path, "a mesh primitive has no POSITION attribute"))?
-        .map(|p| world_from_local.transform_point3(DVec3::from(Vec3::from(p).as_dvec3())))
+        .map(|p| world_from_local.transform_point3(Vec3::from(p).as_dvec3()))
         .collect();
-    let normal_from_local = glam::DMat3::from_mat4(world_from_local).inverse().transpose();
+    let normal_from_local = glam::DMat3::from_mat4(world_from_local)
+        .inverse()
+        .transpose();
     let normals: Vec<Vec3> = match reader.read_normals() {
         Some(iter) => iter
             .map(|n| {
@@ -112,13 +113,22 @@ fn read_primitive(
     if indices.len() % 3 != 0 {
         return Err(BakeError::scene(
             path,
-            format!("a primitive has {} indices, not a multiple of 3", indices.len()),
+            format!(
+                "a primitive has {} indices, not a multiple of 3",
+                indices.len()
+            ),
         ));
     }
     let flip = world_from_local.determinant() < 0.0;
     let triangles = indices
         .chunks_exact(3)
-        .map(|t| if flip { [t[0], t[2], t[1]] } else { [t[0], t[1], t[2]] })
+        .map(|t| {
+            if flip {
+                [t[0], t[2], t[1]]
+            } else {
+                [t[0], t[1], t[2]]
+            }
+        })
         .collect();
     let normals = if normals.len() == positions.len() {
         normals
@@ -138,9 +148,8 @@ fn medium_from_material(path: &Path, material: &gltf::Material, ordinal: usize) 
         .map(str::to_owned)
         .unwrap_or_else(|| format!("medium{ordinal}"));
     let extras: Extras = match material.extras() {
-        Some(raw) => serde_json::from_str(raw.get()).map_err(|e| {
-            BakeError::scene(path, format!("material \"{name}\": extras.vnm: {e}"))
-        })?,
+        Some(raw) => serde_json::from_str(raw.get())
+            .map_err(|e| BakeError::scene(path, format!("material \"{name}\": extras.vnm: {e}")))?,
         None => Extras::default(),
     };
     let vnm = extras.vnm.unwrap_or_default();
@@ -162,8 +171,11 @@ fn medium_from_material(path: &Path, material: &gltf::Material, ordinal: usize) 
 }
 
 /// `sigma_t = -ln(attenuationColor) / attenuationDistance` per channel (KHR_materials_volume).
-fn sigma_t_from_attenuation(color: [f32; 3], distance: f32) -> std::result::Result<[f32; 3], String> {
-    if !(distance > 0.0) {
+fn sigma_t_from_attenuation(
+    color: [f32; 3],
+    distance: f32,
+) -> std::result::Result<[f32; 3], String> {
+    if distance.is_nan() || distance <= 0.0 {
         return Err(format!(
             "KHR_materials_volume.attenuationDistance {distance} must be > 0"
         ));
@@ -194,7 +206,10 @@ mod tests {
         assert!((s[0] - std::f32::consts::LN_2 / 2.0).abs() < 1e-6);
         assert_eq!(s[1], 0.0);
         assert!((s[2] - 1.0).abs() < 1e-6);
-        assert_eq!(sigma_t_from_attenuation([0.5; 3], f32::INFINITY).unwrap(), [0.0; 3]);
+        assert_eq!(
+            sigma_t_from_attenuation([0.5; 3], f32::INFINITY).unwrap(),
+            [0.0; 3]
+        );
         assert!(sigma_t_from_attenuation([0.0, 1.0, 1.0], 1.0).is_err());
         assert!(sigma_t_from_attenuation([0.5; 3], 0.0).is_err());
     }

@@ -46,7 +46,11 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
         let normals: Vec<Vec3> = if mesh.normals.len() == mesh.positions.len() {
             mesh.normals
                 .chunks_exact(3)
-                .map(|n| Vec3::new(n[0], n[1], n[2]).try_normalize().unwrap_or(Vec3::Y))
+                .map(|n| {
+                    Vec3::new(n[0], n[1], n[2])
+                        .try_normalize()
+                        .unwrap_or(Vec3::Y)
+                })
                 .collect()
         } else {
             Vec::new()

@@ -40,17 +40,23 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
         if !m.is_void && m.sigma_t.is_none() {
             return Err(BakeError::scene(
                 path,
-                format!("medium \"{}\": sigma_t is required unless void = true", m.name),
+                format!(
+                    "medium \"{}\": sigma_t is required unless void = true",
+                    m.name
+                ),
             ));
         }
         let mesh_path = resolve_relative(path, &m.mesh);
-        let mesh = super::load_mesh_file(&mesh_path).map_err(|e| {
-            BakeError::scene(path, format!("medium \"{}\": mesh: {e}", m.name))
-        })?;
+        let mesh = super::load_mesh_file(&mesh_path)
+            .map_err(|e| BakeError::scene(path, format!("medium \"{}\": mesh: {e}", m.name)))?;
         media.push(Medium {
             name: m.name,
             mesh,
-            sigma_t: if m.is_void { [0.0; 3] } else { m.sigma_t.unwrap_or_default() },
+            sigma_t: if m.is_void {
+                [0.0; 3]
+            } else {
+                m.sigma_t.unwrap_or_default()
+            },
             ior: m.ior.unwrap_or(if m.is_void { 1.0 } else { DEFAULT_IOR }),
             is_void: m.is_void,
         });

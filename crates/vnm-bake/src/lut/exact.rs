@@ -38,7 +38,8 @@ impl<'a> ExactTracer<'a> {
         }
         let dir = (b - a) / len;
         scratch.hits.clear();
-        self.meshes.crossings(a, dir, f64::NEG_INFINITY, len, &mut scratch.hits);
+        self.meshes
+            .crossings(a, dir, f64::NEG_INFINITY, len, &mut scratch.hits);
         scratch.hits.sort_by(|x, y| x.t.total_cmp(&y.t));
         scratch.inside.clear();
         scratch.inside.resize(self.meshes.medium_count(), false);

@@ -33,7 +33,9 @@ impl std::str::FromStr for LutMethod {
         match s {
             "dda" => Ok(Self::Dda),
             "exact" => Ok(Self::Exact),
-            _ => Err(format!("unknown LUT method \"{s}\" (expected dda or exact)")),
+            _ => Err(format!(
+                "unknown LUT method \"{s}\" (expected dda or exact)"
+            )),
         }
     }
 }
@@ -118,6 +120,8 @@ pub(crate) struct LutInputs<'a> {
     pub(crate) channel_of_medium: &'a [Option<u32>],
     /// All meshes, for the exact method.
     pub(crate) meshes: &'a MeshSet,
+    /// Linear index of each surface voxel.
+    pub(crate) surface_voxels: &'a [u32],
     /// Endpoints of the surface voxels.
     pub(crate) points: &'a [DVec3],
     /// Outward unit normals at the endpoints.
@@ -127,7 +131,12 @@ pub(crate) struct LutInputs<'a> {
 }
 
 /// Computes the whole LUT in parallel, with a progress bar when `progress` is set.
-pub(crate) fn compute_lut(inputs: &LutInputs, method: LutMethod, format: LutFormat, progress: bool) -> Lut {
+pub(crate) fn compute_lut(
+    inputs: &LutInputs,
+    method: LutMethod,
+    format: LutFormat,
+    progress: bool,
+) -> Lut {
     let s = inputs.points.len();
     let channels = inputs.channel_of_medium.iter().flatten().count();
     let scale = format.scale_for(inputs.grid.diagonal());
@@ -150,10 +159,8 @@ pub(crate) fn compute_lut(inputs: &LutInputs, method: LutMethod, format: LutForm
     // DDA: a surface voxel belongs to the medium on the solid side of its surface, whatever owns
     // its centre, so that a segment along a face runs inside the medium as it does for `exact`.
     let mut dda_labels = inputs.labels.to_vec();
-    for (point, medium) in inputs.points.iter().zip(inputs.point_media) {
-        if let Some(v) = inputs.grid.voxel_of(*point) {
-            dda_labels[inputs.grid.linear(v)] = *medium as u8 + 1;
-        }
+    for (voxel, medium) in inputs.surface_voxels.iter().zip(inputs.point_media) {
+        dda_labels[*voxel as usize] = *medium as u8 + 1;
     }
     // Exact: endpoints lie on the surface; moving them a ten-thousandth of a voxel inwards makes
     // a segment between two points of one flat face run inside the medium instead of along its
@@ -183,7 +190,9 @@ pub(crate) fn compute_lut(inputs: &LutInputs, method: LutMethod, format: LutForm
                 let a = inputs.points[i];
                 lengths.iter_mut().for_each(|l| *l = 0.0);
                 match method {
-                    LutMethod::Dda => dda_lengths(inputs.grid, &dda_labels, &label_channel, a, b, lengths),
+                    LutMethod::Dda => {
+                        dda_lengths(inputs.grid, &dda_labels, &label_channel, a, b, lengths)
+                    }
                     LutMethod::Exact => tracer.lengths(inner[i], inner[j], lengths, scratch),
                 }
                 let cell = &mut out[i * channels..(i + 1) * channels];

@@ -48,7 +48,13 @@ impl std::str::FromStr for LutFormat {
 /// Quantizes per-channel lengths so that each entry is within one step of `length / scale`
 /// and their sum never exceeds `segment / scale` (largest-remainder rounding): the sum of the
 /// stored lengths is never longer than the segment.
-pub(crate) fn quantize_lengths(lengths: &[f64], segment: f64, scale: f64, format: LutFormat, out: &mut [u16]) {
+pub(crate) fn quantize_lengths(
+    lengths: &[f64],
+    segment: f64,
+    scale: f64,
+    format: LutFormat,
+    out: &mut [u16],
+) {
     let max = format.max_value() as f64;
     let budget = (segment / scale).floor().min(max) as i64;
     let mut total: i64 = 0;

@@ -1,0 +1,290 @@
+//! `vnm render`: one headless frame of a scene or bake with any method, to PNG (+ linear EXR).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use vnm_render::{cpu, direction_from_az_el, Method, RenderSettings, Renderer};
+
+/// Gather method of `vnm render`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum MethodArg {
+    /// tau from the LUT (the paper).
+    Vnm,
+    /// Translucent Shadow Maps: sigma_t of the surface medium times the straight distance.
+    Tsm,
+    /// DDA through the label volume.
+    Raymarch,
+    /// The converged CPU reference (dense kernel, exact tau from the meshes).
+    Reference,
+}
+
+/// Render one frame headless.
+#[derive(clap::Args, Debug)]
+pub(crate) struct RenderArgs {
+    /// Scene (.glb, .gltf, .obj, .toml) or bake (.vnm); the bundled cube_cavity when omitted.
+    pub(crate) scene: Option<PathBuf>,
+    /// Gather method.
+    #[arg(long, value_enum, default_value = "vnm")]
+    pub(crate) method: MethodArg,
+    /// Image size WxH, pixels.
+    #[arg(long, default_value = "512x512", value_parser = parse_size)]
+    pub(crate) size: (u32, u32),
+    /// Light direction AZ,EL in degrees (azimuth from +z towards +x, elevation above xz).
+    #[arg(long, default_value = "200,30", value_parser = parse_az_el, allow_hyphen_values = true)]
+    pub(crate) light: (f32, f32),
+    /// Camera direction AZ,EL in degrees, looking at the scene centre.
+    #[arg(long, default_value = "30,20", value_parser = parse_az_el, allow_hyphen_values = true)]
+    pub(crate) camera: (f32, f32),
+    /// Extinction of a medium per scene unit: NAME=R,G,B (or NAME=S); repeatable.
+    #[arg(long = "sigma-t", value_name = "NAME=R,G,B")]
+    pub(crate) sigma_t: Vec<String>,
+    /// Voxels along the longest axis when baking a scene.
+    #[arg(long, default_value_t = 25)]
+    pub(crate) res: u32,
+    /// Gather taps (1..=64).
+    #[arg(long, default_value_t = vnm_render::DEFAULT_TAPS)]
+    pub(crate) taps: u32,
+    /// Kernel radius in world units (default: one voxel of the bake).
+    #[arg(long)]
+    pub(crate) radius: Option<f32>,
+    /// Light-map side, texels.
+    #[arg(long, default_value_t = vnm_render::DEFAULT_LIGHT_MAP)]
+    pub(crate) light_map: u32,
+    /// Taps of the dense kernel of `--method reference`.
+    #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
+    pub(crate) reference_taps: u32,
+    /// Exposure applied before the sRGB encoding of the PNG.
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) exposure: f32,
+    /// Output PNG (tone-mapped sRGB).
+    #[arg(short, long)]
+    pub(crate) output: PathBuf,
+    /// Also write the linear HDR radiance as OpenEXR (RGBA f32, alpha = coverage).
+    #[arg(long)]
+    pub(crate) exr: Option<PathBuf>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("--size {s}: expected WxH, e.g. 512x512"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("--size {s}: {e}"))
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    let max = vnm_render::MAX_SIZE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("--size {s}: each side must be in 1..={max}"));
+    }
+    Ok((w, h))
+}
+
+fn parse_az_el(s: &str) -> Result<(f32, f32), String> {
+    let (a, e) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s}: expected AZ,EL in degrees, e.g. 200,30"))?;
+    let parse = |v: &str| v.trim().parse::<f32>().map_err(|e| format!("{s}: {e}"));
+    let (a, e) = (parse(a)?, parse(e)?);
+    if !a.is_finite() || !e.is_finite() || !(-90.0..=90.0).contains(&e) {
+        return Err(format!(
+            "{s}: azimuth must be finite and elevation in -90..=90"
+        ));
+    }
+    Ok((a, e))
+}
+
+/// Applies `--sigma-t NAME=R,G,B` overrides.
+fn apply_sigma_t(
+    settings: &mut RenderSettings,
+    bake: &vnm_bake::Bake,
+    specs: &[String],
+) -> anyhow::Result<()> {
+    for spec in specs {
+        let (name, value) = spec
+            .split_once('=')
+            .with_context(|| format!("--sigma-t {spec}: expected NAME=R,G,B"))?;
+        let Some(index) = bake.media.iter().position(|m| m.name == name) else {
+            let names: Vec<_> = bake.media.iter().map(|m| m.name.as_str()).collect();
+            bail!(
+                "--sigma-t {spec}: no medium named \"{name}\" (media: {})",
+                names.join(", ")
+            );
+        };
+        let parts: Vec<f32> = value
+            .split(',')
+            .map(|v| v.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("--sigma-t {spec}: not a number"))?;
+        let rgb = match parts[..] {
+            [s] => [s; 3],
+            [r, g, b] => [r, g, b],
+            _ => bail!("--sigma-t {spec}: give one value or R,G,B"),
+        };
+        if rgb.iter().any(|c| !c.is_finite() || *c < 0.0) {
+            bail!("--sigma-t {spec}: values must be finite and >= 0");
+        }
+        if bake.media[index].channel.is_none() {
+            eprintln!(
+                "note: --sigma-t {spec}: \"{name}\" is void (empty space); its sigma_t is ignored"
+            );
+        }
+        settings.sigma_t[index] = rgb;
+    }
+    Ok(())
+}
+
+/// Runs `vnm render`.
+pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let path = args
+        .scene
+        .clone()
+        .unwrap_or_else(crate::scene_cache::default_scene_path);
+    let options = vnm_bake::BakeOptions {
+        res: args.res,
+        progress: true,
+        ..Default::default()
+    };
+    let clock = Instant::now();
+    let bake = crate::scene_cache::load_bake(&path, &options)
+        .with_context(|| format!("loading {}", path.display()))?;
+    eprintln!(
+        "scene {}: {} media, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
+        path.display(),
+        bake.media.len(),
+        bake.surface_voxels.len(),
+        bake.lut.byte_len() as f64 / 1048576.0,
+        clock.elapsed().as_secs_f64()
+    );
+    let mut settings = RenderSettings::new(&bake);
+    (settings.width, settings.height) = args.size;
+    settings.light_dir = direction_from_az_el(args.light.0, args.light.1);
+    settings.camera_dir = direction_from_az_el(args.camera.0, args.camera.1);
+    settings.taps = args.taps;
+    if let Some(r) = args.radius {
+        if !(r.is_finite() && r >= 0.0) {
+            bail!("--radius {r}: must be finite and >= 0");
+        }
+        settings.radius = r;
+    }
+    settings.light_map = args.light_map;
+    if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
+        bail!(
+            "--taps {}: must be in 1..={}",
+            args.taps,
+            vnm_render::MAX_TAPS
+        );
+    }
+    if args.light_map == 0 || args.light_map > vnm_render::MAX_SIZE {
+        bail!(
+            "--light-map {}: must be in 1..={}",
+            args.light_map,
+            vnm_render::MAX_SIZE
+        );
+    }
+    if !(args.exposure.is_finite() && args.exposure > 0.0) {
+        bail!("--exposure {}: must be finite and > 0", args.exposure);
+    }
+    apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
+
+    let radiance = match args.method {
+        MethodArg::Reference => {
+            let clock = Instant::now();
+            let img = cpu::reference(&bake, &settings, args.reference_taps)?;
+            eprintln!(
+                "reference (CPU, {} taps): {:.1} ms",
+                args.reference_taps,
+                clock.elapsed().as_secs_f64() * 1e3
+            );
+            img
+        }
+        gpu => {
+            settings.method = match gpu {
+                MethodArg::Vnm => Method::Vnm,
+                MethodArg::Tsm => Method::Tsm,
+                _ => Method::Raymarch,
+            };
+            let d = vnm_render::headless_device()?;
+            eprintln!(
+                "adapter: {} ({:?}, {:?})",
+                d.adapter.name, d.adapter.backend, d.adapter.device_type
+            );
+            let mut renderer = Renderer::new(d.device, d.queue, &bake)?;
+            eprintln!("LUT in {} storage binding(s)", renderer.lut_bindings());
+            // The first frame builds pipelines and targets; time the second.
+            renderer.render(&settings)?;
+            let timings = renderer.render(&settings)?;
+            for (pass, t) in &timings.passes {
+                eprintln!(
+                    "  {pass:<7} {:8.2} ms (wall clock after device.poll)",
+                    t.as_secs_f64() * 1e3
+                );
+            }
+            renderer.read_frame()?.radiance
+        }
+    };
+    if let Some(p) = radiance.iter().find(|p| p.iter().any(|c| !c.is_finite())) {
+        bail!("internal error: non-finite pixel {p:?}");
+    }
+    write_outputs(args, settings.width, settings.height, &radiance)
+}
+
+/// A temporary sibling of `path` (same directory, so the final rename is atomic).
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Writes the PNG (and EXR) to temporary files, then renames them into place; on any error no
+/// temporary or partial output is left behind.
+fn write_outputs(
+    args: &RenderArgs,
+    width: u32,
+    height: u32,
+    radiance: &[[f32; 4]],
+) -> anyhow::Result<()> {
+    let png_tmp = temp_path(&args.output);
+    let exr_tmp = args.exr.as_deref().map(temp_path);
+    let result = (|| -> anyhow::Result<()> {
+        let rgba = vnm_render::tonemap::to_srgb8(radiance, args.exposure);
+        image::save_buffer_with_format(
+            &png_tmp,
+            &rgba,
+            width,
+            height,
+            image::ColorType::Rgba8,
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("writing {}", args.output.display()))?;
+        if let (Some(exr), Some(tmp)) = (&args.exr, &exr_tmp) {
+            exr::prelude::write_rgba_file(tmp, width as usize, height as usize, |x, y| {
+                let p = radiance[y * width as usize + x];
+                (p[0], p[1], p[2], p[3])
+            })
+            .with_context(|| format!("writing {}", exr.display()))?;
+        }
+        std::fs::rename(&png_tmp, &args.output)
+            .with_context(|| format!("writing {}", args.output.display()))?;
+        if let (Some(exr), Some(tmp)) = (&args.exr, &exr_tmp) {
+            std::fs::rename(tmp, exr).with_context(|| format!("writing {}", exr.display()))?;
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&png_tmp);
+        if let Some(tmp) = &exr_tmp {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+    result?;
+    eprintln!("wrote {}", args.output.display());
+    if let Some(exr) = &args.exr {
+        eprintln!("wrote {}", exr.display());
+    }
+    Ok(())
+}
