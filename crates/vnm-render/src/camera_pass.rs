@@ -5,7 +5,10 @@ use crate::graph::Slot;
 use crate::surface_pass::{ColourTarget, SurfacePass, CLEAR_ID};
 
 /// The camera pass.
-pub(crate) fn camera_pass(shared_layout: &wgpu::BindGroupLayout, layout: &wgpu::BindGroupLayout) -> SurfacePass {
+pub(crate) fn camera_pass(
+    shared_layout: &wgpu::BindGroupLayout,
+    layout: &wgpu::BindGroupLayout,
+) -> SurfacePass {
     SurfacePass {
         name: "camera",
         shader: "camera.wgsl",

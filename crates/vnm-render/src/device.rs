@@ -22,8 +22,11 @@ pub fn headless_device() -> Result<HeadlessDevice> {
 
 /// [`headless_device`] with the requested limits adjusted by `adjust` (e.g. a small storage
 /// binding size, to exercise splitting the LUT across bindings).
-pub fn headless_device_with_limits(adjust: impl FnOnce(&mut wgpu::Limits)) -> Result<HeadlessDevice> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+pub fn headless_device_with_limits(
+    adjust: impl FnOnce(&mut wgpu::Limits),
+) -> Result<HeadlessDevice> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let want_cpu = std::env::var("VNM_TEST_ADAPTER").is_ok_and(|v| v.eq_ignore_ascii_case("cpu"));
     let adapter = if want_cpu {
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
@@ -67,12 +70,13 @@ pub fn headless_device_with_limits(adjust: impl FnOnce(&mut wgpu::Limits)) -> Re
         memory_hints: wgpu::MemoryHints::Performance,
         trace: wgpu::Trace::Off,
     };
-    let (device, queue) = pollster::block_on(adapter.request_device(&descriptor)).map_err(|source| {
-        RenderError::Device {
-            adapter: info.name.clone(),
-            source,
-        }
-    })?;
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&descriptor)).map_err(|source| {
+            RenderError::Device {
+                adapter: info.name.clone(),
+                source,
+            }
+        })?;
     Ok(HeadlessDevice {
         device,
         queue,

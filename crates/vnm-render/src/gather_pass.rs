@@ -25,7 +25,11 @@ pub(crate) struct GatherPass {
     targets_layout: wgpu::BindGroupLayout,
 }
 
-fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType, dim: wgpu::TextureViewDimension) -> wgpu::BindGroupLayoutEntry {
+fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    dim: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -150,7 +154,12 @@ impl Pass for GatherPass {
         )))
     }
 
-    fn record(&self, ctx: &PassContext<'_>, pipeline: &Pipeline, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+    fn record(
+        &self,
+        ctx: &PassContext<'_>,
+        pipeline: &Pipeline,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()> {
         let Pipeline::Compute(pipeline) = pipeline else {
             return Err(RenderError::Gpu("gather: not a compute pipeline".into()));
         };

@@ -141,7 +141,12 @@ pub(crate) trait Pass {
     /// Builds the pipeline for `key`.
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline>;
     /// Records the pass.
-    fn record(&self, ctx: &PassContext<'_>, pipeline: &Pipeline, encoder: &mut wgpu::CommandEncoder) -> Result<()>;
+    fn record(
+        &self,
+        ctx: &PassContext<'_>,
+        pipeline: &Pipeline,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()>;
 }
 
 /// Orders `passes` so that every read follows its write; errors on a read nobody writes, a slot
@@ -151,7 +156,9 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
     for (i, p) in passes.iter().enumerate() {
         for (slot, _) in p.writes(size) {
             if writer.insert(slot, i).is_some() {
-                return Err(RenderError::Gpu(format!("{slot:?} is written by two passes")));
+                return Err(RenderError::Gpu(format!(
+                    "{slot:?} is written by two passes"
+                )));
             }
         }
     }
@@ -166,8 +173,13 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
                     .all(|s| writer.get(s).is_some_and(|w| done.contains(w)))
         });
         let Some(i) = next else {
-            let stuck: Vec<_> = (0..passes.len()).filter(|i| !done.contains(i)).map(|i| passes[i].name()).collect();
-            return Err(RenderError::Gpu(format!("passes {stuck:?} read slots no earlier pass writes")));
+            let stuck: Vec<_> = (0..passes.len())
+                .filter(|i| !done.contains(i))
+                .map(|i| passes[i].name())
+                .collect();
+            return Err(RenderError::Gpu(format!(
+                "passes {stuck:?} read slots no earlier pass writes"
+            )));
         };
         done.insert(i);
         order.push(i);
@@ -218,7 +230,9 @@ pub(crate) fn execute(
         };
         let pipeline = &cache.pipelines[&pass.pipeline_key()];
         let clock = Instant::now();
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(pass.name()) });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some(pass.name()),
+        });
         pass.record(&ctx, pipeline, &mut encoder)?;
         queue.submit([encoder.finish()]);
         if timed {

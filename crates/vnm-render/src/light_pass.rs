@@ -8,7 +8,10 @@ use crate::surface_pass::{ColourTarget, SurfacePass, CLEAR_ID};
 pub(crate) const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// The light pass.
-pub(crate) fn light_pass(shared_layout: &wgpu::BindGroupLayout, layout: &wgpu::BindGroupLayout) -> SurfacePass {
+pub(crate) fn light_pass(
+    shared_layout: &wgpu::BindGroupLayout,
+    layout: &wgpu::BindGroupLayout,
+) -> SurfacePass {
     SurfacePass {
         name: "light",
         shader: "light.wgsl",

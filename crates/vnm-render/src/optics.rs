@@ -36,7 +36,10 @@ mod tests {
         for eta in [1.0, 1.5, 3.0, 0.5] {
             for cos in [0.0, 1e-8, 0.5, 1.0, -1.0, f32::NAN] {
                 let t = fresnel_transmittance(eta, cos);
-                assert!(t.is_finite() && (0.0..=1.0).contains(&t), "eta {eta} cos {cos}: {t}");
+                assert!(
+                    t.is_finite() && (0.0..=1.0).contains(&t),
+                    "eta {eta} cos {cos}: {t}"
+                );
             }
             assert_eq!(fresnel_transmittance(eta, 0.0), 0.0);
         }

@@ -88,7 +88,11 @@ impl RenderSettings {
     /// Checks ranges; every error names the setting.
     pub fn validate(&self, bake: &vnm_bake::Bake) -> Result<()> {
         let bad = |m: String| Err(RenderError::InvalidSettings(m));
-        for (what, v) in [("width", self.width), ("height", self.height), ("light map", self.light_map)] {
+        for (what, v) in [
+            ("width", self.width),
+            ("height", self.height),
+            ("light map", self.light_map),
+        ] {
             if v == 0 || v > MAX_SIZE {
                 return bad(format!("{what} {v} is out of range 1..={MAX_SIZE}"));
             }
@@ -105,17 +109,29 @@ impl RenderSettings {
             }
         }
         if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
-            return bad(format!("irradiance {:?} must be finite and >= 0", self.irradiance));
+            return bad(format!(
+                "irradiance {:?} must be finite and >= 0",
+                self.irradiance
+            ));
         }
         if self.sigma_t.len() != bake.media.len() || self.ior.len() != bake.media.len() {
-            return bad(format!("sigma_t and ior need one entry per medium ({})", bake.media.len()));
+            return bad(format!(
+                "sigma_t and ior need one entry per medium ({})",
+                bake.media.len()
+            ));
         }
         for (m, (s, ior)) in bake.media.iter().zip(self.sigma_t.iter().zip(&self.ior)) {
             if s.iter().any(|c| !c.is_finite() || *c < 0.0) {
-                return bad(format!("sigma_t {s:?} of medium \"{}\" must be finite and >= 0", m.name));
+                return bad(format!(
+                    "sigma_t {s:?} of medium \"{}\" must be finite and >= 0",
+                    m.name
+                ));
             }
             if !(ior.is_finite() && *ior > 0.0) {
-                return bad(format!("ior {ior} of medium \"{}\" must be finite and > 0", m.name));
+                return bad(format!(
+                    "ior {ior} of medium \"{}\" must be finite and > 0",
+                    m.name
+                ));
             }
         }
         Ok(())
@@ -140,7 +156,13 @@ impl FrameParams {
     pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
-        let camera = CameraView::framing(settings.camera_dir, centre, radius, settings.width, settings.height);
+        let camera = CameraView::framing(
+            settings.camera_dir,
+            centre,
+            radius,
+            settings.width,
+            settings.height,
+        );
         let light = LightView::fitted(settings.light_dir, centre, radius);
         let mut taps = [[0.0f32; 4]; 64];
         for (t, p) in taps.iter_mut().zip(crate::taps::tap_pattern(settings.taps)) {
@@ -156,13 +178,43 @@ impl FrameParams {
             light_from_world: light.light_from_world.to_cols_array_2d(),
             camera_pos: camera.position.extend(1.0).to_array(),
             light_dir: light.dir.extend(0.0).to_array(),
-            irradiance: [settings.irradiance[0], settings.irradiance[1], settings.irradiance[2], 0.0],
-            grid_origin: [g.origin[0] as f32, g.origin[1] as f32, g.origin[2] as f32, g.voxel_size as f32],
-            grid_dims: [g.dims[0], g.dims[1], g.dims[2], bake.surface_voxels.len() as u32],
-            counts: [settings.method.index(), settings.taps, bake.lut.channels as u32, u32::MAX],
-            sizes: [settings.light_map, settings.light_map, settings.width, settings.height],
+            irradiance: [
+                settings.irradiance[0],
+                settings.irradiance[1],
+                settings.irradiance[2],
+                0.0,
+            ],
+            grid_origin: [
+                g.origin[0] as f32,
+                g.origin[1] as f32,
+                g.origin[2] as f32,
+                g.voxel_size as f32,
+            ],
+            grid_dims: [
+                g.dims[0],
+                g.dims[1],
+                g.dims[2],
+                bake.surface_voxels.len() as u32,
+            ],
+            counts: [
+                settings.method.index(),
+                settings.taps,
+                bake.lut.channels as u32,
+                u32::MAX,
+            ],
+            sizes: [
+                settings.light_map,
+                settings.light_map,
+                settings.width,
+                settings.height,
+            ],
             lut: [lut_bits, 1, 0, 0],
-            scalars: [bake.lut.scale, settings.radius / light.half_extent, 0.0, 0.0],
+            scalars: [
+                bake.lut.scale,
+                settings.radius / light.half_extent,
+                0.0,
+                0.0,
+            ],
             taps,
         };
         let mut media = MediaUniforms {

@@ -33,17 +33,25 @@ pub struct FrameData {
     pub params: FrameParams,
 }
 
-fn read_texture(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, texel_bytes: u32) -> Result<Vec<u8>> {
+fn read_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    texel_bytes: u32,
+) -> Result<Vec<u8>> {
     let (w, h) = (texture.width(), texture.height());
     let row = w * texel_bytes;
-    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("vnm readback"),
         size: padded as u64 * h as u64,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("readback"),
+    });
     encoder.copy_texture_to_buffer(
         texture.as_image_copy(),
         wgpu::TexelCopyBufferInfo {
@@ -78,7 +86,12 @@ fn read_texture(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Text
 }
 
 /// Reads an Rgba32Float or Rgba16Float target as f32.
-fn read_vec4(device: &wgpu::Device, queue: &wgpu::Queue, pool: &TargetPool, slot: Slot) -> Result<Vec<[f32; 4]>> {
+fn read_vec4(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    slot: Slot,
+) -> Result<Vec<[f32; 4]>> {
     let texture = &pool.get(slot)?.texture;
     match texture.format() {
         wgpu::TextureFormat::Rgba32Float => {
@@ -88,13 +101,23 @@ fn read_vec4(device: &wgpu::Device, queue: &wgpu::Queue, pool: &TargetPool, slot
         wgpu::TextureFormat::Rgba16Float => {
             let bytes = read_texture(device, queue, texture, 8)?;
             let halves: Vec<half::f16> = bytemuck::pod_collect_to_vec(&bytes);
-            Ok(halves.chunks_exact(4).map(|c| [0, 1, 2, 3].map(|k| c[k].to_f32())).collect())
+            Ok(halves
+                .chunks_exact(4)
+                .map(|c| [0, 1, 2, 3].map(|k| c[k].to_f32()))
+                .collect())
         }
-        f => Err(RenderError::Gpu(format!("{slot:?}: cannot read back {f:?}"))),
+        f => Err(RenderError::Gpu(format!(
+            "{slot:?}: cannot read back {f:?}"
+        ))),
     }
 }
 
-fn read_u32(device: &wgpu::Device, queue: &wgpu::Queue, pool: &TargetPool, slot: Slot) -> Result<Vec<u32>> {
+fn read_u32(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    slot: Slot,
+) -> Result<Vec<u32>> {
     let bytes = read_texture(device, queue, &pool.get(slot)?.texture, 4)?;
     Ok(bytemuck::pod_collect_to_vec(&bytes))
 }

@@ -130,8 +130,10 @@ impl Renderer {
                 settings.width.max(settings.height).max(settings.light_map)
             )));
         }
-        self.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
-        self.queue.write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
+        self.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
+        self.queue
+            .write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
         let size = FrameSize {
             width: settings.width,
             height: settings.height,

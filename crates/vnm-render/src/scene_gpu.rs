@@ -28,14 +28,20 @@ pub(crate) struct SceneGpu {
 pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<u32>)> {
     let mesh = &bake.mesh;
     let n = mesh.positions.len();
-    if mesh.triangle_medium.len() != mesh.triangles.len() || mesh.triangle_exterior.len() != mesh.triangles.len() {
-        return Err(RenderError::InvalidBake("triangle attributes do not match the triangles".into()));
+    if mesh.triangle_medium.len() != mesh.triangles.len()
+        || mesh.triangle_exterior.len() != mesh.triangles.len()
+    {
+        return Err(RenderError::InvalidBake(
+            "triangle attributes do not match the triangles".into(),
+        ));
     }
     let mut medium = vec![0u32; n];
     let mut normals = vec![glam::Vec3::ZERO; n];
     for (t, m) in mesh.triangles.iter().zip(&mesh.triangle_medium) {
         if t.iter().any(|i| *i as usize >= n) {
-            return Err(RenderError::InvalidBake(format!("triangle {t:?} indexes past {n} vertices")));
+            return Err(RenderError::InvalidBake(format!(
+                "triangle {t:?} indexes past {n} vertices"
+            )));
         }
         let [a, b, c] = t.map(|i| glam::Vec3::from(mesh.positions[i as usize]));
         let face = (b - a).cross(c - a);
@@ -67,12 +73,20 @@ pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<
 }
 
 impl SceneGpu {
-    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue, bake: &vnm_bake::Bake) -> Result<Self> {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bake: &vnm_bake::Bake,
+    ) -> Result<Self> {
         let limits = device.limits();
-        let max_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let max_binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         let (vertices, indices) = mesh_arrays(bake)?;
         if indices.is_empty() {
-            return Err(RenderError::InvalidBake("the bake has no exterior triangle to render".into()));
+            return Err(RenderError::InvalidBake(
+                "the bake has no exterior triangle to render".into(),
+            ));
         }
         if bake.media.len() > 255 || bake.lut.channels > 256 {
             return Err(RenderError::InvalidBake("more than 255 media".into()));
@@ -95,7 +109,9 @@ impl SceneGpu {
         }
         let points: Vec<f32> = bake.surface_points.iter().flatten().copied().collect();
         if points.is_empty() {
-            return Err(RenderError::InvalidBake("the bake has no surface voxel".into()));
+            return Err(RenderError::InvalidBake(
+                "the bake has no surface voxel".into(),
+            ));
         }
 
         // The LUT as u32 words, split into chunks of at most `max_binding` bytes.
@@ -140,7 +156,9 @@ impl SceneGpu {
             )));
         }
         if bake.labels.len() != bake.grid.voxel_count() {
-            return Err(RenderError::InvalidBake("label count does not match the grid".into()));
+            return Err(RenderError::InvalidBake(
+                "label count does not match the grid".into(),
+            ));
         }
         let labels = device.create_texture_with_data(
             queue,
@@ -162,9 +180,17 @@ impl SceneGpu {
             &bake.labels,
         );
         Ok(Self {
-            vertices: init("vnm vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),
+            vertices: init(
+                "vnm vertices",
+                bytemuck::cast_slice(&vertices),
+                wgpu::BufferUsages::VERTEX,
+            ),
             index_count: indices.len() as u32,
-            indices: init("vnm exterior indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
+            indices: init(
+                "vnm exterior indices",
+                bytemuck::cast_slice(&indices),
+                wgpu::BufferUsages::INDEX,
+            ),
             voxel_ids: init("vnm voxel ids", bytemuck::cast_slice(&ids), storage),
             surface_points: init("vnm surface points", bytemuck::cast_slice(&points), storage),
             lut_chunks,

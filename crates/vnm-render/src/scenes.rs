@@ -7,17 +7,43 @@ use vnm_bake::{Medium, Mesh, Scene};
 pub fn icosphere(centre: DVec3, radius: f64, subdivisions: u32) -> Mesh {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut positions: Vec<DVec3> = [
-        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
     ]
     .iter()
     .map(|p| DVec3::from(*p).normalize())
     .collect();
     let mut triangles: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-        [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-        [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..subdivisions {
         let mut mid = std::collections::HashMap::new();
@@ -25,7 +51,8 @@ pub fn icosphere(centre: DVec3, radius: f64, subdivisions: u32) -> Mesh {
         for [a, b, c] in triangles {
             let mut m = |i: u32, j: u32| {
                 *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
-                    positions.push(((positions[i as usize] + positions[j as usize]) * 0.5).normalize());
+                    positions
+                        .push(((positions[i as usize] + positions[j as usize]) * 0.5).normalize());
                     positions.len() as u32 - 1
                 })
             };
@@ -66,7 +93,8 @@ pub fn cube(centre: DVec3, size: f64) -> Mesh {
                 mesh.positions.push(centre + (n + u * a + v * b) * h);
                 mesh.normals.push(n.as_vec3());
             }
-            mesh.triangles.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+            mesh.triangles
+                .extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
         }
     }
     mesh
@@ -85,12 +113,29 @@ fn medium(name: &str, mesh: Mesh, sigma_t: [f32; 3], ior: f32, is_void: bool) ->
 /// A unit jelly cube (sigma_t 2, 3, 4; ior 1.4), with a centred spherical void of radius 0.3
 /// when `cavity`.
 pub fn cube_cavity(cavity: bool) -> Scene {
-    let mut media = vec![medium("jelly", cube(DVec3::ZERO, 1.0), [2.0, 3.0, 4.0], 1.4, false)];
+    let mut media = vec![medium(
+        "jelly",
+        cube(DVec3::ZERO, 1.0),
+        [2.0, 3.0, 4.0],
+        1.4,
+        false,
+    )];
     if cavity {
-        media.push(medium("cavity", icosphere(DVec3::ZERO, 0.3, 2), [0.0; 3], 1.0, true));
+        media.push(medium(
+            "cavity",
+            icosphere(DVec3::ZERO, 0.3, 2),
+            [0.0; 3],
+            1.0,
+            true,
+        ));
     }
     Scene {
-        name: if cavity { "cube with cavity" } else { "solid cube" }.into(),
+        name: if cavity {
+            "cube with cavity"
+        } else {
+            "solid cube"
+        }
+        .into(),
         media,
         warnings: vec![],
     }
@@ -101,10 +146,21 @@ pub fn nested_spheres() -> Scene {
     Scene {
         name: "nested spheres".into(),
         media: vec![
-            medium("glass", icosphere(DVec3::ZERO, 0.5, 2), [0.5, 0.5, 0.5], 1.5, false),
-            medium("wine", icosphere(DVec3::new(0.05, 0.0, 0.0), 0.3, 2), [4.0, 12.0, 10.0], 1.33, false),
+            medium(
+                "glass",
+                icosphere(DVec3::ZERO, 0.5, 2),
+                [0.5, 0.5, 0.5],
+                1.5,
+                false,
+            ),
+            medium(
+                "wine",
+                icosphere(DVec3::new(0.05, 0.0, 0.0), 0.3, 2),
+                [4.0, 12.0, 10.0],
+                1.33,
+                false,
+            ),
         ],
         warnings: vec![],
     }
 }
-

@@ -9,7 +9,10 @@ use crate::error::{RenderError, Result};
 /// Every WGSL file, by name.
 pub const SOURCES: &[(&str, &str)] = &[
     ("common.wgsl", include_str!("../../../shaders/common.wgsl")),
-    ("surface_id.wgsl", include_str!("../../../shaders/surface_id.wgsl")),
+    (
+        "surface_id.wgsl",
+        include_str!("../../../shaders/surface_id.wgsl"),
+    ),
     ("light.wgsl", include_str!("../../../shaders/light.wgsl")),
     ("camera.wgsl", include_str!("../../../shaders/camera.wgsl")),
     ("gather.wgsl", include_str!("../../../shaders/gather.wgsl")),
@@ -80,7 +83,11 @@ mod tests {
                     "{file} lacks entry point {entry}"
                 );
             }
-            assert_eq!(module.entry_points.len(), entries.len(), "{file}: unlisted entry points");
+            assert_eq!(
+                module.entry_points.len(),
+                entries.len(),
+                "{file}: unlisted entry points"
+            );
         }
     }
 

@@ -138,9 +138,17 @@ impl Pass for SurfacePass {
         Ok(Pipeline::Render(pipeline))
     }
 
-    fn record(&self, ctx: &PassContext<'_>, pipeline: &Pipeline, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+    fn record(
+        &self,
+        ctx: &PassContext<'_>,
+        pipeline: &Pipeline,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()> {
         let Pipeline::Render(pipeline) = pipeline else {
-            return Err(RenderError::Gpu(format!("{}: not a render pipeline", self.name)));
+            return Err(RenderError::Gpu(format!(
+                "{}: not a render pipeline",
+                self.name
+            )));
         };
         let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(self.name),

@@ -5,7 +5,11 @@ pub const BACKGROUND: [u8; 3] = [24, 24, 28];
 
 /// The sRGB transfer function of a linear value in [0, 1].
 pub fn srgb_encode(linear: f32) -> f32 {
-    let c = if linear.is_finite() { linear.clamp(0.0, 1.0) } else { 0.0 };
+    let c = if linear.is_finite() {
+        linear.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     if c <= 0.003_130_8 {
         12.92 * c
     } else {
@@ -36,7 +40,10 @@ mod tests {
 
     #[test]
     fn encodes_ends_and_nan() {
-        assert_eq!(to_srgb8(&[[0.0, 1.0, 2.0, 1.0]], 1.0), vec![0, 255, 255, 255]);
+        assert_eq!(
+            to_srgb8(&[[0.0, 1.0, 2.0, 1.0]], 1.0),
+            vec![0, 255, 255, 255]
+        );
         assert_eq!(to_srgb8(&[[f32::NAN, 0.0, 0.0, 1.0]], 1.0)[0], 0);
         assert_eq!(&to_srgb8(&[[1.0, 1.0, 1.0, 0.0]], 1.0)[..3], &BACKGROUND);
     }

@@ -30,7 +30,10 @@ pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
         return (Vec3::ZERO, 1.0);
     }
     let centre = (lo + hi) * 0.5;
-    (centre, ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE * 1e6))
+    (
+        centre,
+        ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE * 1e6),
+    )
 }
 
 /// A perspective camera looking at the scene centre.
@@ -83,8 +86,14 @@ impl LightView {
         let half_extent = radius * 1.02;
         let eye = centre + dir * (2.0 * radius);
         let view_from_world = Mat4::look_at_rh(eye, centre, up_for(dir));
-        let clip_from_view =
-            Mat4::orthographic_rh(-half_extent, half_extent, -half_extent, half_extent, 0.5 * radius, 3.5 * radius);
+        let clip_from_view = Mat4::orthographic_rh(
+            -half_extent,
+            half_extent,
+            -half_extent,
+            half_extent,
+            0.5 * radius,
+            3.5 * radius,
+        );
         Self {
             light_from_world: clip_from_view * view_from_world,
             dir,
@@ -109,7 +118,10 @@ mod tests {
         let light = LightView::fitted(direction_from_az_el(0.0, 90.0), Vec3::ZERO, 1.0);
         for p in [Vec3::X, -Vec3::X, Vec3::Z, -Vec3::Y, Vec3::Y] {
             let c = light.light_from_world.project_point3(p);
-            assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && (0.0..=1.0).contains(&c.z), "{p} -> {c}");
+            assert!(
+                c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && (0.0..=1.0).contains(&c.z),
+                "{p} -> {c}"
+            );
         }
     }
 }

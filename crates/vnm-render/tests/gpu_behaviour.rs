@@ -7,7 +7,9 @@ use vnm_render::{cpu, direction_from_az_el, Method, Renderer, SENTINEL};
 #[test]
 fn with_zero_sigma_t_vnm_and_tsm_agree() {
     let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
-    let Some(mut r) = common::renderer(&bake) else { return };
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
     let mut s = common::settings(&bake, 64, 256);
     s.sigma_t = vec![[0.0; 3]; bake.media.len()];
     s.method = Method::Vnm;
@@ -16,7 +18,10 @@ fn with_zero_sigma_t_vnm_and_tsm_agree() {
     let tsm = common::render(&mut r, &s).radiance;
     let (mean, p99, n) = common::relative_error(&vnm, &tsm);
     // exp(-0) = 1 for both: identical kernels must give identical images up to rounding.
-    assert!(n > 300 && mean < 1e-6 && p99 < 1e-5, "mean {mean} p99 {p99} n {n}");
+    assert!(
+        n > 300 && mean < 1e-6 && p99 < 1e-5,
+        "mean {mean} p99 {p99} n {n}"
+    );
 }
 
 #[test]
@@ -43,7 +48,11 @@ fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
     if common::device().is_none() {
         return;
     }
-    for (method, expect_brighter) in [(Some(Method::Vnm), true), (None, true), (Some(Method::Tsm), false)] {
+    for (method, expect_brighter) in [
+        (Some(Method::Vnm), true),
+        (None, true),
+        (Some(Method::Tsm), false),
+    ] {
         let ratio = centre_mean(&hollow, method) / centre_mean(&solid, method);
         eprintln!("{method:?}: cavity / solid = {ratio:.3}");
         if expect_brighter {
@@ -51,7 +60,10 @@ fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
             assert!(ratio > 2.0, "{method:?}: cavity/solid {ratio}");
         } else {
             // TSM sees the same straight distance through both cubes.
-            assert!((ratio - 1.0).abs() < 0.01, "{method:?}: cavity/solid {ratio}");
+            assert!(
+                (ratio - 1.0).abs() < 0.01,
+                "{method:?}: cavity/solid {ratio}"
+            );
         }
     }
 }
@@ -59,7 +71,9 @@ fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
 #[test]
 fn brightness_does_not_change_with_light_map_resolution() {
     let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
-    let Some(mut r) = common::renderer(&bake) else { return };
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
     for method in Method::ALL {
         let mut s = common::settings(&bake, 64, 512);
         s.method = method;
@@ -72,14 +86,20 @@ fn brightness_does_not_change_with_light_map_resolution() {
         let c = common::render(&mut r, &s);
         assert_eq!(c.radiance.len(), 96 * 96);
         eprintln!("{method:?}: mean radiance 512 {a:.5}, 1024 {b:.5}");
-        assert!(a > 0.0 && ((a - b) / b).abs() < 0.01, "{method:?}: 512 -> {a}, 1024 -> {b}");
+        assert!(
+            a > 0.0 && ((a - b) / b).abs() < 0.01,
+            "{method:?}: 512 -> {a}, 1024 -> {b}"
+        );
     }
 }
 
 fn assert_finite(what: &str, img: &[[f32; 4]]) {
     let covered = img.iter().filter(|p| p[3] > 0.5).count();
     assert!(covered > 50, "{what}: only {covered} covered pixels");
-    if let Some(p) = img.iter().find(|p| p.iter().any(|c| !c.is_finite() || *c < 0.0)) {
+    if let Some(p) = img
+        .iter()
+        .find(|p| p.iter().any(|c| !c.is_finite() || *c < 0.0))
+    {
         panic!("{what}: pixel {p:?}");
     }
 }
@@ -87,20 +107,40 @@ fn assert_finite(what: &str, img: &[[f32; 4]]) {
 #[test]
 fn no_nan_or_inf_on_the_hard_cases() {
     let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
-    let Some(mut r) = common::renderer(&bake) else { return };
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
     let n = bake.media.len();
     let cases: Vec<(&str, Box<dyn Fn(&mut vnm_render::RenderSettings)>)> = vec![
-        ("grazing light", Box::new(|s| s.light_dir = direction_from_az_el(30.0, 0.0))),
-        ("light along an axis", Box::new(|s| s.light_dir = direction_from_az_el(0.0, 90.0))),
-        ("grazing view", Box::new(|s| s.camera_dir = direction_from_az_el(0.0, 0.0))),
-        ("sigma_t 0", Box::new(move |s| s.sigma_t = vec![[0.0; 3]; n])),
-        ("sigma_t 1e6", Box::new(move |s| s.sigma_t = vec![[1e6; 3]; n])),
+        (
+            "grazing light",
+            Box::new(|s| s.light_dir = direction_from_az_el(30.0, 0.0)),
+        ),
+        (
+            "light along an axis",
+            Box::new(|s| s.light_dir = direction_from_az_el(0.0, 90.0)),
+        ),
+        (
+            "grazing view",
+            Box::new(|s| s.camera_dir = direction_from_az_el(0.0, 0.0)),
+        ),
+        (
+            "sigma_t 0",
+            Box::new(move |s| s.sigma_t = vec![[0.0; 3]; n]),
+        ),
+        (
+            "sigma_t 1e6",
+            Box::new(move |s| s.sigma_t = vec![[1e6; 3]; n]),
+        ),
         ("ior 1", Box::new(move |s| s.ior = vec![1.0; n])),
         ("ior 3", Box::new(move |s| s.ior = vec![3.0; n])),
-        ("one tap, zero radius", Box::new(|s| {
-            s.taps = 1;
-            s.radius = 0.0;
-        })),
+        (
+            "one tap, zero radius",
+            Box::new(|s| {
+                s.taps = 1;
+                s.radius = 0.0;
+            }),
+        ),
     ];
     for (name, apply) in &cases {
         let mut s = common::settings(&bake, 32, 128);
@@ -109,9 +149,15 @@ fn no_nan_or_inf_on_the_hard_cases() {
             s.method = method;
             let frame = common::render(&mut r, &s);
             assert_finite(&format!("{name} {method:?}"), &frame.radiance);
-            assert_finite(&format!("{name} {method:?} twin"), &cpu::gather_twin(&bake, &frame));
+            assert_finite(
+                &format!("{name} {method:?} twin"),
+                &cpu::gather_twin(&bake, &frame),
+            );
         }
-        assert_finite(&format!("{name} reference"), &cpu::reference(&bake, &s, 32).unwrap());
+        assert_finite(
+            &format!("{name} reference"),
+            &cpu::reference(&bake, &s, 32).unwrap(),
+        );
     }
 }
 
@@ -120,12 +166,21 @@ fn missing_ids(r: &mut Renderer, bake: &vnm_bake::Bake) -> (usize, usize, usize)
     let mut missing = 0;
     let mut covered = 0;
     let mut frames = 0;
-    for (cam, light) in [((30.0, 20.0), (200.0, 30.0)), ((0.0, 0.0), (90.0, 0.0)), ((120.0, -40.0), (10.0, 70.0))] {
+    for (cam, light) in [
+        ((30.0, 20.0), (200.0, 30.0)),
+        ((0.0, 0.0), (90.0, 0.0)),
+        ((120.0, -40.0), (10.0, 70.0)),
+    ] {
         let mut s = common::settings(bake, 96, 256);
         s.camera_dir = direction_from_az_el(cam.0, cam.1);
         s.light_dir = direction_from_az_el(light.0, light.1);
         let f = common::render(r, &s);
-        for (p, id) in f.light_position.iter().zip(&f.light_vnm).chain(f.camera_position.iter().zip(&f.camera_id)) {
+        for (p, id) in f
+            .light_position
+            .iter()
+            .zip(&f.light_vnm)
+            .chain(f.camera_position.iter().zip(&f.camera_id))
+        {
             if p[3] > 0.5 {
                 covered += 1;
                 missing += (*id == SENTINEL) as usize;
@@ -139,8 +194,14 @@ fn missing_ids(r: &mut Renderer, bake: &vnm_bake::Bake) -> (usize, usize, usize)
 #[test]
 fn every_rendered_point_has_a_surface_id() {
     let mut scenes = vec![
-        ("cube_cavity (code)", common::bake(vnm_render::scenes::cube_cavity(true), 16)),
-        ("nested_spheres (code)", common::bake(vnm_render::scenes::nested_spheres(), 25)),
+        (
+            "cube_cavity (code)",
+            common::bake(vnm_render::scenes::cube_cavity(true), 16),
+        ),
+        (
+            "nested_spheres (code)",
+            common::bake(vnm_render::scenes::nested_spheres(), 25),
+        ),
     ];
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
     for name in ["cube_cavity.glb", "bottle_wine.glb"] {
@@ -150,15 +211,23 @@ fn every_rendered_point_has_a_surface_id() {
             let bake = vnm_bake::bake(&scene, &vnm_bake::BakeOptions::default()).expect("bake");
             scenes.push((name, bake));
         } else {
-            eprintln!("note: {} is not there yet; checked only the scenes built in code", path.display());
+            eprintln!(
+                "note: {} is not there yet; checked only the scenes built in code",
+                path.display()
+            );
         }
     }
     for (name, bake) in &scenes {
-        let Some(mut r) = common::renderer(bake) else { return };
+        let Some(mut r) = common::renderer(bake) else {
+            return;
+        };
         let (missing, covered, _) = missing_ids(&mut r, bake);
         eprintln!("{name}: {missing} of {covered} covered texels lack a surface id");
         assert!(covered > 10_000, "{name}: {covered}");
-        assert_eq!(missing, 0, "{name}: {missing} of {covered} rendered points lack a surface id");
+        assert_eq!(
+            missing, 0,
+            "{name}: {missing} of {covered} rendered points lack a surface id"
+        );
     }
 }
 
@@ -167,22 +236,33 @@ fn lut_split_across_bindings_matches_the_twin() {
     let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
     let lut_bytes = bake.lut.byte_len();
     let binding = (lut_bytes as u64 / 5).next_multiple_of(256).max(4096);
-    let Ok(d) = vnm_render::headless_device_with_limits(|l| l.max_storage_buffer_binding_size = binding) else {
+    let Ok(d) =
+        vnm_render::headless_device_with_limits(|l| l.max_storage_buffer_binding_size = binding)
+    else {
         common::device();
         return;
     };
     let mut r = Renderer::new(d.device, d.queue, &bake).expect("renderer");
-    assert!(r.lut_bindings() >= 4, "{lut_bytes} B LUT in {} bindings of {binding}", r.lut_bindings());
+    assert!(
+        r.lut_bindings() >= 4,
+        "{lut_bytes} B LUT in {} bindings of {binding}",
+        r.lut_bindings()
+    );
     let s = common::settings(&bake, 64, 256);
     let frame = common::render(&mut r, &s);
     let (mean, p99, n) = common::relative_error(&frame.radiance, &cpu::gather_twin(&bake, &frame));
-    assert!(n > 300 && mean < 1e-3 && p99 < 1e-2, "mean {mean} p99 {p99}");
+    assert!(
+        n > 300 && mean < 1e-3 && p99 < 1e-2,
+        "mean {mean} p99 {p99}"
+    );
 }
 
 #[test]
 fn bad_settings_are_errors_not_panics() {
     let bake = common::bake(vnm_render::scenes::cube_cavity(false), 8);
-    let Some(mut r) = common::renderer(&bake) else { return };
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
     let base = common::settings(&bake, 16, 64);
     let mut cases = vec![];
     let mut s = base.clone();

@@ -11,7 +11,9 @@ fn every_gpu_method_matches_its_cpu_twin() {
         ("nested_spheres", vnm_render::scenes::nested_spheres(), 16),
     ] {
         let bake = common::bake(scene, res);
-        let Some(mut r) = common::renderer(&bake) else { return };
+        let Some(mut r) = common::renderer(&bake) else {
+            return;
+        };
         for method in Method::ALL {
             let mut s = common::settings(&bake, 64, 256);
             s.method = method;
@@ -22,7 +24,12 @@ fn every_gpu_method_matches_its_cpu_twin() {
             // Same inputs, same f32 formulas: only rounding (exp, DDA boundaries) differs.
             let ok = n > 500 && mean < 1e-3 && p99 < 1e-2;
             if !ok {
-                common::write_failure(&format!("twin-{name}-{method:?}"), &frame.radiance, &twin, 64);
+                common::write_failure(
+                    &format!("twin-{name}-{method:?}"),
+                    &frame.radiance,
+                    &twin,
+                    64,
+                );
             }
             assert!(ok, "{name} {method:?}: mean {mean}, p99 {p99}, {n} px");
         }

@@ -17,7 +17,11 @@ pub const DEFAULT_REFERENCE_TAPS: u32 = 1024;
 
 /// Renders `settings` (method ignored) with a `taps`-tap kernel; radiance per pixel (alpha =
 /// coverage), top row first.
-pub fn reference(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Vec<[f32; 4]>> {
+pub fn reference(
+    bake: &vnm_bake::Bake,
+    settings: &RenderSettings,
+    taps: u32,
+) -> Result<Vec<[f32; 4]>> {
     let params = FrameParams::new(bake, settings)?;
     let surface = SurfaceTracer::new(bake)?;
     let meshes = bake.mesh_set();
@@ -33,7 +37,8 @@ pub fn reference(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) ->
     let media = &params.media;
     let channels = bake.lut.channels;
     let (w, h) = (settings.width, settings.height);
-    let unproject = |m: &Mat4, x: f32, y: f32, z: f32| m.project_point3(Vec3::new(x, y, z)).as_dvec3();
+    let unproject =
+        |m: &Mat4, x: f32, y: f32, z: f32| m.project_point3(Vec3::new(x, y, z)).as_dvec3();
 
     let rows: Vec<Vec<[f32; 4]>> = (0..h)
         .into_par_iter()
@@ -50,8 +55,12 @@ pub fn reference(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) ->
                             return [0.0; 4];
                         };
                         let m_out = media.medium[out.medium as usize];
-                        let ft_out = fresnel_transmittance(m_out[3], out.normal.dot(-dir) as f32) as f64;
-                        let p = params.light.light_from_world.project_point3(out.point.as_vec3());
+                        let ft_out =
+                            fresnel_transmittance(m_out[3], out.normal.dot(-dir) as f32) as f64;
+                        let p = params
+                            .light
+                            .light_from_world
+                            .project_point3(out.point.as_vec3());
                         let mut sum = DVec3::ZERO;
                         let mut wsum = 0.0f64;
                         for tap in &pattern {
@@ -61,7 +70,8 @@ pub fn reference(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) ->
                                 continue;
                             };
                             let m_in = media.medium[hit.medium as usize];
-                            let ft_in = fresnel_transmittance(m_in[3], hit.normal.dot(w_l) as f32) as f64;
+                            let ft_in =
+                                fresnel_transmittance(m_in[3], hit.normal.dot(w_l) as f32) as f64;
                             lengths.iter_mut().for_each(|l| *l = 0.0);
                             exact.lengths(hit.point, out.point, lengths, scratch);
                             let mut tau = DVec3::ZERO;

@@ -60,8 +60,10 @@ impl SurfaceTracer {
         let mut triangles: Vec<Triangle> = indices
             .chunks_exact(3)
             .map(|t| {
-                let v = [0, 1, 2].map(|k| glam::Vec3::from(vertices[t[k] as usize].position).as_dvec3());
-                let n = [0, 1, 2].map(|k| glam::Vec3::from(vertices[t[k] as usize].normal).as_dvec3());
+                let v = [0, 1, 2]
+                    .map(|k| glam::Vec3::from(vertices[t[k] as usize].position).as_dvec3());
+                let n =
+                    [0, 1, 2].map(|k| glam::Vec3::from(vertices[t[k] as usize].normal).as_dvec3());
                 let (lo, hi) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
                 let pad = (hi - lo).max_element() * 1e-9 + 1e-12;
                 Triangle {

@@ -29,7 +29,13 @@ fn tau_vnm(bake: &vnm_bake::Bake, media: &MediaUniforms, s_in: u32, s_out: u32) 
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
 /// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic).
-pub fn raymarch_tau(bake: &vnm_bake::Bake, frame: &FrameUniforms, media: &MediaUniforms, a: Vec3, b: Vec3) -> Vec3 {
+pub fn raymarch_tau(
+    bake: &vnm_bake::Bake,
+    frame: &FrameUniforms,
+    media: &MediaUniforms,
+    a: Vec3,
+    b: Vec3,
+) -> Vec3 {
     let vs = frame.grid_origin[3];
     let origin = Vec3::from_slice(&frame.grid_origin[..3]);
     let dims_u = [frame.grid_dims[0], frame.grid_dims[1], frame.grid_dims[2]];
@@ -77,7 +83,8 @@ pub fn raymarch_tau(bake: &vnm_bake::Bake, frame: &FrameUniforms, media: &MediaU
         }
     }
     let sigma = |v: IVec3| -> Vec3 {
-        let linear = v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
+        let linear =
+            v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
         match bake.labels[linear] {
             0 => Vec3::ZERO,
             l => Vec3::from_slice(&media.medium[l as usize - 1][..3]),
@@ -138,7 +145,9 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
             let mut sum = Vec3::ZERO;
             let mut wsum = 0.0f32;
             for tap in &frame.taps[..taps] {
-                let Some((tx, ty)) = light_texel(p + frame.scalars[1] * Vec2::new(tap[0], tap[1]), size) else {
+                let Some((tx, ty)) =
+                    light_texel(p + frame.scalars[1] * Vec2::new(tap[0], tap[1]), size)
+                else {
                     continue;
                 };
                 let texel = ty * size as usize + tx;

@@ -30,7 +30,9 @@ pub fn device() -> Option<vnm_render::HeadlessDevice> {
 
 /// Bakes `scene` at `res` (DDA LUT).
 pub fn bake(scene: vnm_bake::Scene, res: u32) -> vnm_bake::Bake {
-    let scene = scene.validate(Path::new("test scene")).expect("valid test scene");
+    let scene = scene
+        .validate(Path::new("test scene"))
+        .expect("valid test scene");
     vnm_bake::bake(
         &scene,
         &vnm_bake::BakeOptions {
@@ -66,7 +68,10 @@ pub fn render(r: &mut Renderer, s: &RenderSettings) -> FrameData {
 /// channel error divided by max(expected channel, floor), floor = 1e-3 x the brightest expected
 /// channel. Returns (mean, 99th percentile, pixel count).
 pub fn relative_error(actual: &[[f32; 4]], expected: &[[f32; 4]]) -> (f64, f64, usize) {
-    let peak = expected.iter().flat_map(|p| p[..3].iter().copied()).fold(0.0f32, f32::max) as f64;
+    let peak = expected
+        .iter()
+        .flat_map(|p| p[..3].iter().copied())
+        .fold(0.0f32, f32::max) as f64;
     let floor = (peak * 1e-3).max(1e-12);
     let mut errs: Vec<f64> = actual
         .iter()
@@ -111,7 +116,10 @@ pub fn mean_radiance(img: &[[f32; 4]], size: u32, fraction: f32) -> f64 {
 pub fn write_failure(name: &str, actual: &[[f32; 4]], expected: &[[f32; 4]], size: u32) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output");
     let _ = std::fs::create_dir_all(&dir);
-    let peak = expected.iter().flat_map(|p| p[..3].iter().copied()).fold(1e-12f32, f32::max);
+    let peak = expected
+        .iter()
+        .flat_map(|p| p[..3].iter().copied())
+        .fold(1e-12f32, f32::max);
     let diff: Vec<[f32; 4]> = actual
         .iter()
         .zip(expected)
@@ -120,12 +128,19 @@ pub fn write_failure(name: &str, actual: &[[f32; 4]], expected: &[[f32; 4]], siz
             [d, d, d, 1.0]
         })
         .collect();
-    for (suffix, img, exposure) in [("actual", actual, 1.0 / peak), ("expected", expected, 1.0 / peak), ("diff", &diff[..], 1.0)] {
+    for (suffix, img, exposure) in [
+        ("actual", actual, 1.0 / peak),
+        ("expected", expected, 1.0 / peak),
+        ("diff", &diff[..], 1.0),
+    ] {
         let bytes = vnm_render::tonemap::to_srgb8(img, exposure);
         let path = dir.join(format!("{name}-{suffix}.png"));
         let _ = write_png(&path, &bytes, size);
     }
-    eprintln!("wrote {}/{name}-{{actual,expected,diff}}.png", dir.display());
+    eprintln!(
+        "wrote {}/{name}-{{actual,expected,diff}}.png",
+        dir.display()
+    );
 }
 
 fn write_png(path: &Path, rgba: &[u8], size: u32) -> image::ImageResult<()> {
