@@ -1,6 +1,7 @@
 //! `vnm`: bake, inspect and render heterogeneous translucent objects with a Voxel Number Map.
 
 mod bake_cmd;
+mod bench_cmd;
 mod inspect_cmd;
 mod scene_cache;
 
@@ -22,6 +23,8 @@ enum Command {
     Bake(bake_cmd::BakeArgs),
     /// Print the header and statistics of a .vnm file.
     Inspect(inspect_cmd::InspectArgs),
+    /// Measure speed (and, for rendering, error).
+    Bench(bench_cmd::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Bake(args)) => bake_cmd::run(&args),
         Some(Command::Inspect(args)) => inspect_cmd::run(&args),
+        Some(Command::Bench(args)) => bench_cmd::run(&args),
         None => bake_cmd::run_default(),
     };
     match result {

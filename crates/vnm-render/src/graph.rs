@@ -210,9 +210,9 @@ pub(crate) fn execute(
             pool.acquire(device, slot, desc);
         }
         let key = passes[i].pipeline_key();
-        if !cache.pipelines.contains_key(&key) {
-            let pipeline = passes[i].create_pipeline(device, &key)?;
-            cache.pipelines.insert(key, pipeline);
+        if let std::collections::hash_map::Entry::Vacant(slot) = cache.pipelines.entry(key) {
+            let pipeline = passes[i].create_pipeline(device, slot.key())?;
+            slot.insert(pipeline);
         }
     }
     let mut times = Vec::new();

@@ -104,6 +104,9 @@ fn assert_finite(what: &str, img: &[[f32; 4]]) {
     }
 }
 
+/// A change to the settings of one hard case.
+type Tweak = Box<dyn Fn(&mut vnm_render::RenderSettings)>;
+
 #[test]
 fn no_nan_or_inf_on_the_hard_cases() {
     let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
@@ -111,7 +114,7 @@ fn no_nan_or_inf_on_the_hard_cases() {
         return;
     };
     let n = bake.media.len();
-    let cases: Vec<(&str, Box<dyn Fn(&mut vnm_render::RenderSettings)>)> = vec![
+    let cases: Vec<(&str, Tweak)> = vec![
         (
             "grazing light",
             Box::new(|s| s.light_dir = direction_from_az_el(30.0, 0.0)),

@@ -81,7 +81,7 @@ pub fn reference(
                             sum += tap[2] as f64 * ft_in * (-tau).exp();
                             wsum += tap[2] as f64;
                         }
-                        if !(wsum > 0.0) {
+                        if wsum.is_nan() || wsum <= 0.0 {
                             return [0.0, 0.0, 0.0, 1.0];
                         }
                         let l = irradiance * (ft_out / std::f64::consts::PI) * sum / wsum;

@@ -44,7 +44,7 @@ pub fn raymarch_tau(
     let g1 = (b - origin) / vs;
     let d = g1 - g0;
     let len = d.length();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return Vec3::ZERO;
     }
     let dir = d / len;
@@ -167,7 +167,7 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
                 sum += tap[2] * ft_in * (-tau).exp();
                 wsum += tap[2];
             }
-            if !(wsum > 0.0) {
+            if wsum.is_nan() || wsum <= 0.0 {
                 return [0.0, 0.0, 0.0, 1.0];
             }
             let l = irradiance * (ft_out / std::f32::consts::PI) * sum / wsum;
