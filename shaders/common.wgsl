@@ -25,7 +25,7 @@ struct Frame {
     counts: vec4<u32>,
     // light map width, height; output width, height
     sizes: vec4<u32>,
-    // LUT bits per entry (8 or 16), LUT chunk count, unused, unused
+    // LUT bits per entry (8 or 16), LUT chunk count, raymarch steps (0 = exact DDA), unused
     lut: vec4<u32>,
     // LUT scale (world length per step), tap radius in light NDC units, unused, unused
     scalars: vec4<f32>,

@@ -23,6 +23,11 @@
 @group(2) @binding(4) var light_vnm: texture_2d<u32>;
 @group(2) @binding(5) var light_position: texture_2d<f32>;
 @group(2) @binding(6) var out_radiance: texture_storage_2d<rgba32float, write>;
+// rgb: kernel-weighted mean tau over the taps that hit, a: 1 where any tap hit (debug views).
+@group(2) @binding(7) var out_tau: texture_storage_2d<rgba16float, write>;
+
+// The mean tau of the latest `gather` call (written to `out_tau`).
+var<private> gathered_tau: vec4<f32>;
 
 // Word `w` of the LUT, split over up to eight storage bindings of `counts.w` words each.
 fn lut_word(w: u32) -> u32 {
@@ -83,7 +88,8 @@ fn label_sigma(v: vec3<i32>) -> vec3<f32> {
     return media.medium[label - 1u].rgb;
 }
 
-// Amanatides-Woo DDA through the label volume from a to b: sum of sigma_t * length per voxel.
+// Amanatides-Woo DDA through the label volume from a to b: sum of sigma_t * length per voxel;
+// with `frame.lut.z` = n > 0, n equal midpoint steps instead.
 fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     let vs = frame.grid_origin.w;
     let dims_u = frame.grid_dims.xyz;
@@ -113,8 +119,20 @@ fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     if (t0 >= t1) {
         return vec3<f32>(0.0);
     }
+    let hi = vec3<i32>(dims_u) - vec3<i32>(1);
+    let steps = frame.lut.z;
+    if (steps > 0u) {
+        // Fixed step count: n equal steps over the clipped segment, label at each midpoint.
+        let dt = (t1 - t0) / f32(steps);
+        var acc = vec3<f32>(0.0);
+        for (var i = 0u; i < steps; i++) {
+            let q = g0 + dir * (t0 + (f32(i) + 0.5) * dt);
+            acc += label_sigma(clamp(vec3<i32>(floor(q)), vec3<i32>(0), hi));
+        }
+        return acc * (dt * vs);
+    }
     let p = g0 + dir * t0;
-    var v = clamp(vec3<i32>(floor(p)), vec3<i32>(0), vec3<i32>(dims_u) - vec3<i32>(1));
+    var v = clamp(vec3<i32>(floor(p)), vec3<i32>(0), hi);
     var step = vec3<i32>(0);
     var t_max = vec3<f32>(3.4e38);
     var t_delta = vec3<f32>(3.4e38);
@@ -172,7 +190,9 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
     let method = frame.counts.x;
     var sum = vec3<f32>(0.0);
+    var tau_sum = vec3<f32>(0.0);
     var wsum = 0.0;
+    gathered_tau = vec4<f32>(0.0);
     for (var k = 0u; k < min(frame.counts.y, MAX_TAPS); k++) {
         let tap = frame.taps[k];
         let texel = light_texel(p + frame.scalars.y * tap.xy);
@@ -194,11 +214,13 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
             tau = m.rgb * distance(x_out, x_in);
         }
         sum += tap.z * ft_in * exp(-tau);
+        tau_sum += tap.z * tau;
         wsum += tap.z;
     }
     if (!(wsum > 0.0)) {
         return vec3<f32>(0.0);
     }
+    gathered_tau = vec4<f32>(tau_sum / wsum, 1.0);
     return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
 }
 
@@ -210,6 +232,7 @@ fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     let px = vec2<i32>(gid.xy);
     let pos = textureLoad(cam_position, px, 0);
     var out = vec4<f32>(0.0);
+    gathered_tau = vec4<f32>(0.0);
     if (pos.w > 0.5) {
         let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
         let s_out = textureLoad(cam_id, px, 0).r;
@@ -217,4 +240,5 @@ fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
         out = vec4<f32>(gather(pos.xyz, n, medium, s_out), 1.0);
     }
     textureStore(out_radiance, px, out);
+    textureStore(out_tau, px, gathered_tau);
 }

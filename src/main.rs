@@ -3,6 +3,7 @@
 mod bake_cmd;
 mod bench_cmd;
 mod inspect_cmd;
+mod render_cmd;
 mod scene_cache;
 
 use std::process::ExitCode;
@@ -23,6 +24,8 @@ enum Command {
     Bake(bake_cmd::BakeArgs),
     /// Print the header and statistics of a .vnm file.
     Inspect(inspect_cmd::InspectArgs),
+    /// Render a scene or bake headless to PNG (and EXR).
+    Render(render_cmd::RenderArgs),
     /// Measure speed (and, for rendering, error).
     Bench(bench_cmd::BenchArgs),
 }
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Bake(args)) => bake_cmd::run(&args),
         Some(Command::Inspect(args)) => inspect_cmd::run(&args),
+        Some(Command::Render(args)) => render_cmd::run(&args),
         Some(Command::Bench(args)) => bench_cmd::run(&args),
         None => bake_cmd::run_default(),
     };

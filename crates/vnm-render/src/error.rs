@@ -41,3 +41,12 @@ pub enum RenderError {
 
 /// Result of this crate.
 pub type Result<T> = std::result::Result<T, RenderError>;
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn no_adapter_says_how_to_get_one() {
+        let msg = super::RenderError::NoAdapter(String::new()).to_string();
+        assert!(msg.contains("apt-get install mesa-vulkan-drivers"), "{msg}");
+    }
+}

@@ -1,6 +1,6 @@
 //! The gather pass: one compute kernel for every method (shaders/gather.wgsl). Reads the camera
 //! G-buffer, the light maps, the LUT chunks and the label volume; writes linear HDR radiance
-//! (rgb, alpha = coverage) in Rgba32Float.
+//! (rgb, alpha = coverage) in Rgba32Float, and the kernel's mean tau (for the debug views).
 
 use crate::error::{RenderError, Result};
 use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
@@ -8,6 +8,8 @@ use crate::LUT_BINDINGS;
 
 /// Format of the radiance output.
 pub(crate) const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of the mean-tau output (rgb: tau per channel, alpha: 1 where a tap hit).
+pub(crate) const TAU_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 const INPUTS: [Slot; 6] = [
     Slot::CameraPosition,
@@ -83,6 +85,16 @@ impl GatherPass {
             },
             count: None,
         });
+        target_entries.push(wgpu::BindGroupLayoutEntry {
+            binding: 7,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: TAU_FORMAT,
+                view_dimension: d2,
+            },
+            count: None,
+        });
         let targets_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("vnm gather targets"),
             entries: &target_entries,
@@ -105,17 +117,18 @@ impl Pass for GatherPass {
     }
 
     fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)> {
-        vec![(
-            Slot::Radiance,
-            TargetDesc {
-                width: size.width,
-                height: size.height,
-                format: RADIANCE_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-            },
-        )]
+        let storage = |format| TargetDesc {
+            width: size.width,
+            height: size.height,
+            format,
+            usage: wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        };
+        vec![
+            (Slot::Radiance, storage(RADIANCE_FORMAT)),
+            (Slot::Tau, storage(TAU_FORMAT)),
+        ]
     }
 
     fn pipeline_key(&self) -> PipelineKey {
@@ -182,8 +195,8 @@ impl Pass for GatherPass {
             layout: &self.scene_layout,
             entries: &scene_entries,
         });
-        let mut views = Vec::with_capacity(7);
-        for slot in INPUTS.iter().chain([&Slot::Radiance]) {
+        let mut views = Vec::with_capacity(8);
+        for slot in INPUTS.iter().chain([&Slot::Radiance, &Slot::Tau]) {
             views.push(&ctx.targets.get(*slot)?.view);
         }
         let target_entries: Vec<_> = views

@@ -25,7 +25,7 @@ pub struct FrameUniforms {
     pub counts: [u32; 4],
     /// Light map width, height; output width, height.
     pub sizes: [u32; 4],
-    /// LUT bits per entry, LUT chunk count, 0, 0.
+    /// LUT bits per entry, LUT chunk count, raymarch steps (0 = exact DDA), 0.
     pub lut: [u32; 4],
     /// LUT scale, tap radius in light NDC units, 0, 0.
     pub scalars: [f32; 4],
@@ -66,3 +66,19 @@ impl GpuVertex {
         attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32],
     };
 }
+
+/// Display-pass uniforms. Mirrors `Display` in shaders/display.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DisplayUniforms {
+    /// Display mode, view width, view height, light-map side.
+    pub mode: [u32; 4],
+    /// Comparison image width, height, 0, 0.
+    pub compare: [u32; 4],
+    /// Exposure, difference scale (full colour at this exposed difference), tau at the top of
+    /// the heat map, 0.
+    pub scalars: [f32; 4],
+    /// rgb: linear background colour, a: 1.
+    pub background: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<DisplayUniforms>() == 64);

@@ -20,6 +20,8 @@ pub(crate) enum Slot {
     CameraId,
     CameraDepth,
     Radiance,
+    /// Mean tau of the gather kernel (debug views).
+    Tau,
 }
 
 /// What a transient texture is; equal descriptors share a texture across frames.

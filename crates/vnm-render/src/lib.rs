@@ -14,6 +14,9 @@
 //!    light-space area element), so it stays finite at grazing light. Only tau differs between
 //!    [`Method`]s, and every per-frame parameter is a uniform.
 //!
+//! A visible point whose surface id is missing (none found in its voxel or its 26 neighbours;
+//! the tests count zero on the bundled scenes) falls back to the `tsm` tau under `vnm`.
+//!
 //! [`cpu`] holds a CPU twin of the gather for each method and the converged CPU `reference`.
 
 mod camera_pass;
@@ -38,7 +41,7 @@ pub mod view;
 
 pub use device::{headless_device, headless_device_with_limits, HeadlessDevice};
 pub use error::{RenderError, Result};
-pub use params::{FrameParams, MAX_SIZE};
+pub use params::{FrameParams, MAX_RAYMARCH_STEPS, MAX_SIZE};
 pub use readback::FrameData;
 pub use renderer::{FrameTimings, Method, RenderSettings, Renderer};
 pub use view::{direction_from_az_el, CameraView, LightView};

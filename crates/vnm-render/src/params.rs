@@ -63,7 +63,16 @@ pub struct RenderSettings {
     pub ior: Vec<f32>,
     /// Wait for each pass and measure it (wall clock after `device.poll`).
     pub timed: bool,
+    /// Camera zoom: 1 frames the scene's bounding sphere, 2 is twice as close.
+    pub zoom: f32,
+    /// `raymarch` only: `None` (the default) walks every voxel the segment crosses (exact DDA);
+    /// `Some(n)` takes `n` equal steps along the segment, each sampling the label at its midpoint
+    /// (cost proportional to `n`, error falling as `n` grows), 1..=[`MAX_RAYMARCH_STEPS`].
+    pub raymarch_steps: Option<u32>,
 }
+
+/// Largest fixed step count of `raymarch`.
+pub const MAX_RAYMARCH_STEPS: u32 = 4096;
 
 impl RenderSettings {
     /// Defaults for `bake`: 256², camera 30°/20°, light 200°/30°, irradiance pi (so a lit point
@@ -82,6 +91,8 @@ impl RenderSettings {
             sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
             ior: bake.media.iter().map(|m| m.ior).collect(),
             timed: true,
+            zoom: 1.0,
+            raymarch_steps: None,
         }
     }
 
@@ -99,6 +110,16 @@ impl RenderSettings {
         }
         if !(1..=MAX_TAPS).contains(&self.taps) {
             return bad(format!("taps {} is out of range 1..={MAX_TAPS}", self.taps));
+        }
+        if let Some(n) = self.raymarch_steps {
+            if !(1..=MAX_RAYMARCH_STEPS).contains(&n) {
+                return bad(format!(
+                    "raymarch steps {n} is out of range 1..={MAX_RAYMARCH_STEPS}"
+                ));
+            }
+        }
+        if !(self.zoom.is_finite() && self.zoom > 0.0) {
+            return bad(format!("zoom {} must be finite and > 0", self.zoom));
         }
         if !(self.radius.is_finite() && self.radius >= 0.0) {
             return bad(format!("radius {} must be finite and >= 0", self.radius));
@@ -156,12 +177,13 @@ impl FrameParams {
     pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
-        let camera = CameraView::framing(
+        let camera = CameraView::framing_zoomed(
             settings.camera_dir,
             centre,
             radius,
             settings.width,
             settings.height,
+            settings.zoom,
         );
         let light = LightView::fitted(settings.light_dir, centre, radius);
         let mut taps = [[0.0f32; 4]; 64];
@@ -208,7 +230,7 @@ impl FrameParams {
                 settings.width,
                 settings.height,
             ],
-            lut: [lut_bits, 1, 0, 0],
+            lut: [lut_bits, 1, settings.raymarch_steps.unwrap_or(0), 0],
             scalars: [
                 bake.lut.scale,
                 settings.radius / light.half_extent,

@@ -165,6 +165,16 @@ impl Renderer {
         Ok(&self.targets.get(Slot::Radiance)?.texture)
     }
 
+    /// The kernel's mean tau of the latest frame (Rgba16Float: rgb tau, alpha 1 where a tap hit).
+    pub fn tau_texture(&self) -> Result<&wgpu::Texture> {
+        Ok(&self.targets.get(Slot::Tau)?.texture)
+    }
+
+    /// A target of the latest frame (the display pass reads the light maps and surface ids).
+    pub(crate) fn target(&self, slot: Slot) -> Result<&crate::graph::Target> {
+        self.targets.get(slot)
+    }
+
     /// The settings and parameters of the latest frame.
     pub fn last_frame(&self) -> Option<&(RenderSettings, FrameParams)> {
         self.last.as_ref()

@@ -52,11 +52,29 @@ impl CameraView {
     /// A camera in direction `dir` (unit, from the centre towards the camera) framing the sphere
     /// `(centre, radius)` in a `width x height` image.
     pub fn framing(dir: Vec3, centre: Vec3, radius: f32, width: u32, height: u32) -> Self {
+        Self::framing_zoomed(dir, centre, radius, width, height, 1.0)
+    }
+
+    /// [`Self::framing`] with the camera `zoom` times closer to the centre (1 frames the whole
+    /// sphere; values below 1 move away, above 1 move in; non-finite or non-positive means 1).
+    pub fn framing_zoomed(
+        dir: Vec3,
+        centre: Vec3,
+        radius: f32,
+        width: u32,
+        height: u32,
+        zoom: f32,
+    ) -> Self {
+        let zoom = if zoom.is_finite() && zoom > 0.0 {
+            zoom
+        } else {
+            1.0
+        };
         let aspect = width.max(1) as f32 / height.max(1) as f32;
         let fov_y = CAMERA_FOV_Y_DEG.to_radians();
         let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
         let half = 0.5 * fov_y.min(fov_x);
-        let distance = radius / half.sin() * 1.05;
+        let distance = radius / half.sin() * 1.05 / zoom;
         let position = centre + dir * distance;
         let near = (distance - radius * 1.1).max(distance * 1e-3);
         let far = distance + radius * 1.1;

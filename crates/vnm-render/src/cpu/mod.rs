@@ -1,5 +1,5 @@
 //! CPU twins of the gather (one per GPU method, [`gather_twin`]) and the converged CPU
-//! reference ([`reference`]).
+//! reference ([`reference()`]).
 
 mod reference;
 mod trace;

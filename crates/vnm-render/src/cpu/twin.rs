@@ -28,7 +28,8 @@ fn tau_vnm(bake: &vnm_bake::Bake, media: &MediaUniforms, s_in: u32, s_out: u32) 
 }
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
-/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic).
+/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `frame.lut[2]` =
+/// n > 0, n equal steps sampling the label at each midpoint instead.
 pub fn raymarch_tau(
     bake: &vnm_bake::Bake,
     frame: &FrameUniforms,
@@ -64,8 +65,27 @@ pub fn raymarch_tau(
     if t0 >= t1 {
         return Vec3::ZERO;
     }
-    let p = g0 + dir * t0;
     let hi = IVec3::new(dims_u[0] as i32, dims_u[1] as i32, dims_u[2] as i32) - 1;
+    let sigma = |v: IVec3| -> Vec3 {
+        let linear =
+            v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
+        match bake.labels[linear] {
+            0 => Vec3::ZERO,
+            l => Vec3::from_slice(&media.medium[l as usize - 1][..3]),
+        }
+    };
+    let steps = frame.lut[2];
+    if steps > 0 {
+        // Fixed step count: `steps` equal steps over the clipped segment, label at each midpoint.
+        let dt = (t1 - t0) / steps as f32;
+        let mut acc = Vec3::ZERO;
+        for i in 0..steps {
+            let q = g0 + dir * (t0 + (i as f32 + 0.5) * dt);
+            acc += sigma(q.floor().as_ivec3().clamp(IVec3::ZERO, hi));
+        }
+        return acc * (dt * vs);
+    }
+    let p = g0 + dir * t0;
     let mut v = p.floor().as_ivec3().clamp(IVec3::ZERO, hi);
     let mut step = IVec3::ZERO;
     let mut t_max = Vec3::splat(3.4e38);
@@ -82,14 +102,6 @@ pub fn raymarch_tau(
             t_delta[k] = (1.0 / dir[k]).abs();
         }
     }
-    let sigma = |v: IVec3| -> Vec3 {
-        let linear =
-            v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
-        match bake.labels[linear] {
-            0 => Vec3::ZERO,
-            l => Vec3::from_slice(&media.medium[l as usize - 1][..3]),
-        }
-    };
     let mut tau = Vec3::ZERO;
     let mut t = t0;
     let max_steps = dims_u[0] + dims_u[1] + dims_u[2] + 3;
