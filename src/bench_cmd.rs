@@ -1,15 +1,24 @@
-//! `vnm bench bake`: bake speed of the bundled scenes at the paper's resolutions.
+//! `vnm bench`: speed against error of every method over a sweep around the paper's settings
+//! (the default), and `vnm bench bake` (bake speed only). The work lives in `src/bench/`.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use vnm_bake::{BakeOptions, LutMethod};
+use anyhow::{bail, ensure};
+use vnm_render::Method;
+
+#[path = "bench/mod.rs"]
+mod bench;
+
+use bench::{Axes, MeasureConfig, Sweep};
 
 /// Arguments of `vnm bench`.
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub(crate) struct BenchArgs {
     #[command(subcommand)]
-    what: BenchWhat,
+    what: Option<BenchWhat>,
+    #[command(flatten)]
+    sweep: SweepArgs,
 }
 
 #[derive(clap::Subcommand)]
@@ -28,79 +37,203 @@ enum BenchWhat {
     },
 }
 
-pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    match &args.what {
-        BenchWhat::Bake { scenes, runs, out } => bench_bake(scenes, *runs, out.as_ref()),
+/// A gather method on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum MethodArg {
+    /// tau from the LUT (the paper).
+    Vnm,
+    /// Translucent Shadow Maps.
+    Tsm,
+    /// DDA (or fixed steps) through the label volume.
+    Raymarch,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Vnm => Method::Vnm,
+            MethodArg::Tsm => Method::Tsm,
+            MethodArg::Raymarch => Method::Raymarch,
+        }
     }
 }
 
-fn bench_bake(scenes: &[String], runs: usize, out: Option<&PathBuf>) -> anyhow::Result<()> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let points: Vec<(PathBuf, u32)> = if scenes.is_empty() {
-        vec![
-            (root.join("assets/cube_cavity.glb"), 25),
-            (root.join("assets/bottle_wine.glb"), 60),
-        ]
-    } else {
-        scenes
-            .iter()
-            .map(|s| {
-                let (path, res) = s
-                    .rsplit_once('=')
-                    .ok_or_else(|| anyhow::anyhow!("--scene {s}: expected PATH=RES"))?;
-                let res = res
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be an integer"))?;
-                Ok((PathBuf::from(path), res))
-            })
-            .collect::<anyhow::Result<_>>()?
-    };
-    let runs = runs.max(1);
-    let mut table = String::from(
-        "| scene | res | grid | method | S | channels | LUT MiB | bake s (median) | labels s | surface s | LUT s | Mpairs/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for (path, res) in &points {
-        let scene = vnm_bake::load_scene(path)?;
-        for method in [LutMethod::Dda, LutMethod::Exact] {
-            let options = BakeOptions {
-                res: *res,
-                method,
-                ..BakeOptions::default()
-            };
-            let mut samples = Vec::new();
-            let mut last = None;
-            for _ in 0..runs {
-                let clock = Instant::now();
-                let bake = vnm_bake::bake(&scene, &options)?;
-                samples.push((clock.elapsed().as_secs_f64(), bake.timings));
-                last = Some(bake);
-            }
-            samples.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let (total, t) = samples[samples.len() / 2];
-            let bake = last.expect("at least one run");
-            let s = bake.surface_voxels.len();
-            let row = format!(
-                "| {} | {res} | {}x{}x{} | {method} | {s} | {} | {:.1} | {total:.2} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
-                path.file_name().map(|f| f.to_string_lossy()).unwrap_or_default(),
-                bake.grid.dims[0],
-                bake.grid.dims[1],
-                bake.grid.dims[2],
-                bake.lut.channels,
-                bake.lut.byte_len() as f64 / (1024.0 * 1024.0),
-                t.labels_s + t.bvh_s,
-                t.surface_s,
-                t.lut_s,
-                vnm_bake::pair_count(s) as f64 / t.lut_s.max(1e-9) / 1e6,
-            );
-            eprint!("{row}");
-            table.push_str(&row);
+/// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
+/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `dda` LUT).
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Fewer points per axis and fewer frames (a few minutes on a software adapter).
+    #[arg(long)]
+    quick: bool,
+    /// Another scene, as PATH or PATH=RES (RES = its baseline resolution, default 25); repeatable.
+    #[arg(long = "scene", value_name = "PATH[=RES]")]
+    scenes: Vec<String>,
+    /// Leave out the bundled scenes (cube_cavity at 25³, bottle_wine at 60³).
+    #[arg(long)]
+    no_bundled: bool,
+    /// Output directory for results.csv, results.md and the PNG charts.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Voxel resolutions (overrides the sweep's list).
+    #[arg(long, value_delimiter = ',')]
+    res: Vec<u32>,
+    /// Tap counts (overrides the sweep's list).
+    #[arg(long, value_delimiter = ',')]
+    taps: Vec<u32>,
+    /// Light-map sides (overrides the sweep's list).
+    #[arg(long, value_delimiter = ',')]
+    light_map: Vec<u32>,
+    /// Fixed raymarch step counts (overrides the sweep's list).
+    #[arg(long, value_delimiter = ',')]
+    steps: Vec<u32>,
+    /// Methods to measure (default: all).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    methods: Vec<MethodArg>,
+    /// Side of the error images and of the CPU reference, pixels.
+    #[arg(long, default_value_t = 128)]
+    error_size: u32,
+    /// Side of the timed frames, pixels.
+    #[arg(long, default_value_t = 256)]
+    timing_size: u32,
+    /// Timed frames per point (default 15, --quick 7); the median is reported.
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Untimed warm-up frames per point (default 3, --quick 1).
+    #[arg(long)]
+    warmup: Option<u32>,
+    /// Taps of the reference's dense kernel.
+    #[arg(long, default_value_t = vnm_render::cpu::DEFAULT_REFERENCE_TAPS)]
+    reference_taps: u32,
+    /// Skip bakes whose LUT exceeds this many MiB.
+    #[arg(long, default_value_t = 256)]
+    max_lut_mib: u64,
+}
+
+/// Runs `vnm bench`.
+pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    match &args.what {
+        Some(BenchWhat::Bake { scenes, runs, out }) => {
+            bench::bake_speed::bench_bake(scenes, *runs, out.as_ref())
         }
+        None => bench::run_sweep(&sweep(&args.sweep)?),
     }
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let report = format!("{table}\n{threads} threads; median of {runs} run(s).\n");
-    println!("{report}");
-    if let Some(out) = out {
-        std::fs::write(out, &report)?;
+}
+
+fn parse_scene(s: &str) -> anyhow::Result<(PathBuf, u32)> {
+    let (path, res) = match s.rsplit_once('=') {
+        Some((p, r)) => {
+            let res = r
+                .parse()
+                .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be a positive integer"))?;
+            (p, res)
+        }
+        None => (s, 25),
+    };
+    ensure!(res >= 2, "--scene {s}: RES must be at least 2");
+    Ok((PathBuf::from(path), res))
+}
+
+fn check_list(name: &str, v: &[u32], range: std::ops::RangeInclusive<u32>) -> anyhow::Result<()> {
+    if let Some(bad) = v.iter().find(|x| !range.contains(x)) {
+        bail!(
+            "--{name} {bad} is out of range {}..={}",
+            range.start(),
+            range.end()
+        );
     }
     Ok(())
+}
+
+/// The sweep `args` ask for, validated.
+fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
+    let Some(out) = args.out.clone() else {
+        bail!("vnm bench needs --out DIR (or use `vnm bench bake`)");
+    };
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut scenes = Vec::new();
+    if !args.no_bundled {
+        scenes.push((root.join("assets/cube_cavity.glb"), 25));
+        scenes.push((root.join("assets/bottle_wine.glb"), 60));
+    }
+    for s in &args.scenes {
+        scenes.push(parse_scene(s)?);
+    }
+    ensure!(
+        !scenes.is_empty(),
+        "no scene to measure (--no-bundled without --scene)"
+    );
+    let mut axes = if args.quick {
+        Axes::quick()
+    } else {
+        Axes::full()
+    };
+    if !args.res.is_empty() {
+        check_list("res", &args.res, 2..=1024)?;
+        axes.res = args.res.clone();
+    }
+    if !args.taps.is_empty() {
+        check_list("taps", &args.taps, 1..=vnm_render::MAX_TAPS)?;
+        axes.taps = args.taps.clone();
+    }
+    if !args.light_map.is_empty() {
+        check_list("light-map", &args.light_map, 1..=vnm_render::MAX_SIZE)?;
+        axes.light_map = args.light_map.clone();
+    }
+    if !args.steps.is_empty() {
+        check_list("steps", &args.steps, 1..=vnm_render::MAX_RAYMARCH_STEPS)?;
+        axes.steps = args.steps.clone();
+    }
+    if !args.methods.is_empty() {
+        let mut methods: Vec<Method> = args.methods.iter().map(|m| (*m).into()).collect();
+        methods.dedup();
+        axes.methods = methods;
+    }
+    check_list("error-size", &[args.error_size], 8..=vnm_render::MAX_SIZE)?;
+    check_list("timing-size", &[args.timing_size], 8..=vnm_render::MAX_SIZE)?;
+    check_list("reference-taps", &[args.reference_taps], 1..=1 << 20)?;
+    let frames = args.frames.unwrap_or(if args.quick { 7 } else { 15 });
+    let warmup = args.warmup.unwrap_or(if args.quick { 1 } else { 3 });
+    check_list("frames", &[frames], 1..=100_000)?;
+    ensure!(args.max_lut_mib > 0, "--max-lut-mib must be positive");
+    let command = std::iter::once("vnm".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    Ok(Sweep {
+        scenes,
+        axes,
+        config: MeasureConfig {
+            error_size: args.error_size,
+            timing_size: args.timing_size,
+            warmup,
+            frames,
+            reference_taps: args.reference_taps,
+            max_lut_bytes: args.max_lut_mib * 1024 * 1024,
+        },
+        out,
+        command,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_arguments_parse_or_fail_clearly() {
+        assert_eq!(
+            parse_scene("a/b.glb=40").unwrap(),
+            (PathBuf::from("a/b.glb"), 40)
+        );
+        assert_eq!(parse_scene("a/b.glb").unwrap(), (PathBuf::from("a/b.glb"), 25));
+        assert!(parse_scene("a.glb=x").is_err());
+        assert!(parse_scene("a.glb=1").is_err());
+    }
+
+    #[test]
+    fn lists_are_range_checked() {
+        assert!(check_list("taps", &[5, 21], 1..=64).is_ok());
+        let e = check_list("taps", &[5, 65], 1..=64).unwrap_err();
+        assert!(e.to_string().contains("--taps 65"), "{e}");
+    }
 }

@@ -272,15 +272,26 @@ fn too_large(scene: &Scene, options: &BakeOptions, s: usize, bytes: u64) -> Bake
         Some(r) => format!("--res {r} fits"),
         None => "no resolution fits".into(),
     };
+    let limit = if pair_count(s) > u32::MAX as usize {
+        format!(
+            "more pairs than the 2^32 a GPU index can address (and {:.1} MiB against a budget \
+             of {:.1} MiB)",
+            mib(bytes),
+            mib(options.max_lut_bytes)
+        )
+    } else {
+        format!(
+            "over the budget of {:.1} MiB (--max-lut-mib)",
+            mib(options.max_lut_bytes)
+        )
+    };
     BakeError::TooLarge(format!(
         "at --res {} the scene has {s} surface voxels and the LUT would take {:.1} MiB \
-         ({} pairs x {channels} channel(s) x {} byte(s)), over the budget of {:.1} MiB \
-         (--max-lut-mib); {hint}",
+         ({} pairs x {channels} channel(s) x {} byte(s)), {limit}; {hint}",
         options.res,
         mib(bytes),
         pair_count(s),
         options.format.bytes(),
-        mib(options.max_lut_bytes),
     ))
 }
 

@@ -7,8 +7,8 @@ use crate::error::{BakeError, Result};
 
 /// Smallest `--res` accepted.
 pub const MIN_RES: u32 = 4;
-/// Largest `--res` accepted (1024³ labels alone are 1 GiB).
-pub const MAX_RES: u32 = 1024;
+/// Largest `--res` accepted: 512³ voxels keep labels and inside votes near a gigabyte.
+pub const MAX_RES: u32 = 512;
 
 /// Cubic voxels; voxel `(x, y, z)` spans `origin + voxel_size * [x, x+1] x [y, y+1] x [z, z+1]`,
 /// so `origin` is the minimum corner of voxel 0.

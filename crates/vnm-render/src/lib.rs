@@ -22,6 +22,7 @@
 mod camera_pass;
 pub mod cpu;
 mod device;
+pub mod display_pass;
 mod error;
 mod gather_pass;
 pub mod gpu_data;
@@ -40,6 +41,7 @@ pub mod tonemap;
 pub mod view;
 
 pub use device::{headless_device, headless_device_with_limits, HeadlessDevice};
+pub use display_pass::{CompareImage, DisplayMode, DisplayPass, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};
 pub use params::{FrameParams, MAX_RAYMARCH_STEPS, MAX_SIZE};
 pub use readback::FrameData;

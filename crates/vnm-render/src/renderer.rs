@@ -106,6 +106,11 @@ impl Renderer {
         &self.device
     }
 
+    /// The queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
     /// Number of storage bindings the LUT occupies.
     pub fn lut_bindings(&self) -> u32 {
         self.scene.lut_chunk_count

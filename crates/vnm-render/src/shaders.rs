@@ -16,6 +16,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("light.wgsl", include_str!("../../../shaders/light.wgsl")),
     ("camera.wgsl", include_str!("../../../shaders/camera.wgsl")),
     ("gather.wgsl", include_str!("../../../shaders/gather.wgsl")),
+    ("display.wgsl", include_str!("../../../shaders/display.wgsl")),
 ];
 
 /// The pass shaders (the files with entry points) and their entry points.
@@ -23,6 +24,7 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("light.wgsl", &["vs_light", "fs_light"]),
     ("camera.wgsl", &["vs_camera", "fs_camera"]),
     ("gather.wgsl", &["cs_gather"]),
+    ("display.wgsl", &["vs_display", "fs_display"]),
 ];
 
 fn source(name: &str) -> Option<&'static str> {

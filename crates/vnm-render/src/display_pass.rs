@@ -1,0 +1,421 @@
+//! The display pass: the latest frame of a [`Renderer`] (linear HDR radiance) or one of its debug
+//! views, tone-mapped into an Rgba8UnormSrgb texture that a UI shows (shaders/display.wgsl).
+//!
+//! Radiance is `exposure * L` clamped to [0, 1] over [`crate::tonemap::BACKGROUND`], exactly as
+//! [`crate::tonemap::to_srgb8`] writes PNGs. The debug views are the irradiance map, the Voxel
+//! Number Map and the camera's surface ids in false colour, a heat map of the kernel's mean tau
+//! and a signed difference against a comparison image ([`CompareImage`]).
+//!
+//! The colour maps used on the GPU have CPU twins here ([`heat_colour`], [`diverging_colour`])
+//! so that a legend drawn by the UI matches the image.
+
+use crate::error::{RenderError, Result};
+use crate::gpu_data::DisplayUniforms;
+use crate::graph::Slot;
+use crate::renderer::Renderer;
+
+/// Format of the display output.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// What the display pass shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DisplayMode {
+    /// Tone-mapped radiance.
+    #[default]
+    Radiance,
+    /// The light pass's irradiance map `E / pi` (light's view, fitted as a square).
+    IrradianceMap,
+    /// The Voxel Number Map in false colour (light's view).
+    Vnm,
+    /// The surface id `s_out` of every visible point in false colour (magenta: none found).
+    SurfaceIds,
+    /// Heat map of the kernel-weighted mean tau (mean of r, g, b), 0 to `tau_max`.
+    TauHeatMap,
+    /// Exposed luminance minus the comparison image's, blue (darker) to red (brighter).
+    Difference,
+}
+
+impl DisplayMode {
+    /// The value of `mode.x` in shaders/display.wgsl.
+    pub fn index(self) -> u32 {
+        match self {
+            DisplayMode::Radiance => 0,
+            DisplayMode::IrradianceMap => 1,
+            DisplayMode::Vnm => 2,
+            DisplayMode::SurfaceIds => 3,
+            DisplayMode::TauHeatMap => 4,
+            DisplayMode::Difference => 5,
+        }
+    }
+}
+
+/// Per-frame parameters of the display pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplaySettings {
+    /// What to show.
+    pub mode: DisplayMode,
+    /// Linear factor applied to radiance before clamping.
+    pub exposure: f32,
+    /// Exposed luminance difference shown in full colour (difference view).
+    pub difference_scale: f32,
+    /// Mean tau at the top of the heat map.
+    pub tau_max: f32,
+}
+
+impl Default for DisplaySettings {
+    fn default() -> Self {
+        Self {
+            mode: DisplayMode::Radiance,
+            exposure: 1.0,
+            difference_scale: 0.1,
+            tau_max: 8.0,
+        }
+    }
+}
+
+/// A linear radiance image (Rgba32Float, alpha = coverage) to compare the frame against.
+pub struct CompareImage {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
+impl CompareImage {
+    fn create(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("vnm compare"),
+            size: wgpu::Extent3d {
+                width: width.max(1),
+                height: height.max(1),
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        })
+    }
+
+    fn from_texture(texture: wgpu::Texture) -> Self {
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self { texture, view }
+    }
+
+    /// Uploads `pixels` (`width * height`, top row first), e.g. the CPU reference.
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        width: u32,
+        height: u32,
+        pixels: &[[f32; 4]],
+    ) -> Result<Self> {
+        if width == 0 || height == 0 || pixels.len() != width as usize * height as usize {
+            return Err(RenderError::InvalidSettings(format!(
+                "comparison image of {} pixels is not {width}x{height}",
+                pixels.len()
+            )));
+        }
+        let texture = Self::create(device, width, height);
+        queue.write_texture(
+            texture.as_image_copy(),
+            bytemuck::cast_slice(pixels),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(width * 16),
+                rows_per_image: Some(height),
+            },
+            texture.size(),
+        );
+        Ok(Self::from_texture(texture))
+    }
+
+    /// Copies the latest radiance of `renderer` (e.g. a `raymarch` frame) on the GPU, reusing
+    /// `previous` when its size matches.
+    pub fn copy_radiance(renderer: &Renderer, previous: Option<Self>) -> Result<Self> {
+        let source = renderer.radiance_texture()?;
+        let texture = match previous {
+            Some(p) if p.texture.size() == source.size() => p.texture,
+            _ => Self::create(renderer.device(), source.width(), source.height()),
+        };
+        let mut encoder =
+            renderer
+                .device()
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("vnm compare copy"),
+                });
+        encoder.copy_texture_to_texture(
+            source.as_image_copy(),
+            texture.as_image_copy(),
+            source.size(),
+        );
+        renderer.queue().submit([encoder.finish()]);
+        Ok(Self::from_texture(texture))
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.texture.width(), self.texture.height())
+    }
+}
+
+/// The display pipeline; one per output format.
+pub struct DisplayPass {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    placeholder: CompareImage,
+}
+
+impl DisplayPass {
+    /// Builds the pipeline (writes [`DISPLAY_FORMAT`]).
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
+        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let float = wgpu::TextureSampleType::Float { filterable: false };
+        let uint = wgpu::TextureSampleType::Uint;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("vnm display"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                texture(1, float),
+                texture(2, float),
+                texture(3, uint),
+                texture(4, float),
+                texture(5, uint),
+                texture(6, float),
+            ],
+        });
+        let source = crate::shaders::resolve("display.wgsl")?;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("display.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("vnm display"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("vnm display"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_display"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_display"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: DISPLAY_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("vnm display"),
+            size: std::mem::size_of::<DisplayUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let placeholder = CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?;
+        Ok(Self {
+            layout,
+            pipeline,
+            uniforms,
+            placeholder,
+        })
+    }
+
+    /// Draws the latest frame of `renderer` into `target` (a [`DISPLAY_FORMAT`] view of the
+    /// renderer's output size). `compare` is used by [`DisplayMode::Difference`]; without it that
+    /// view shows plain radiance.
+    pub fn draw(
+        &self,
+        renderer: &Renderer,
+        compare: Option<&CompareImage>,
+        settings: &DisplaySettings,
+        target: &wgpu::TextureView,
+    ) -> Result<()> {
+        let device = renderer.device();
+        let Some((frame, _)) = renderer.last_frame() else {
+            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
+        };
+        let mut mode = settings.mode;
+        if mode == DisplayMode::Difference && compare.is_none() {
+            mode = DisplayMode::Radiance;
+        }
+        let compare = compare.unwrap_or(&self.placeholder);
+        let (cw, ch) = compare.size();
+        let bg = crate::tonemap::BACKGROUND.map(|c| srgb_decode(c as f32 / 255.0));
+        let uniforms = DisplayUniforms {
+            mode: [mode.index(), frame.width, frame.height, frame.light_map],
+            compare: [cw, ch, 0, 0],
+            scalars: [
+                settings.exposure,
+                settings.difference_scale,
+                settings.tau_max,
+                0.0,
+            ],
+            background: [bg[0], bg[1], bg[2], 1.0],
+        };
+        renderer
+            .queue()
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let radiance = renderer
+            .radiance_texture()?
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let tau = renderer
+            .tau_texture()?
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let views = [
+            &radiance,
+            &tau,
+            &renderer.target(Slot::CameraId)?.view,
+            &renderer.target(Slot::LightIrradiance)?.view,
+            &renderer.target(Slot::LightVnm)?.view,
+            &compare.view,
+        ];
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: self.uniforms.as_entire_binding(),
+        }];
+        for (i, v) in views.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry {
+                binding: i as u32 + 1,
+                resource: wgpu::BindingResource::TextureView(v),
+            });
+        }
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("vnm display"),
+            layout: &self.layout,
+            entries: &entries,
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("vnm display"),
+        });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("vnm display"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        renderer.queue().submit([encoder.finish()]);
+        Ok(())
+    }
+}
+
+/// The inverse of [`crate::tonemap::srgb_encode`] for a value in [0, 1].
+fn srgb_decode(c: f32) -> f32 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// CPU twin of `heat_colour` in shaders/display.wgsl: the inferno colour map, sRGB in [0, 1].
+pub fn heat_colour(t: f32) -> [f32; 3] {
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    const C: [[f32; 3]; 7] = [
+        [0.000_218_940_37, 0.001_651_004_6, -0.019_480_898],
+        [0.106_513_42, 0.563_956_44, 3.932_712_4],
+        [11.602_493, -3.972_854, -15.942_394],
+        [-41.703_995, 17.436_399, 44.354_145],
+        [77.162_936, -33.402_359, -81.807_309],
+        [-71.319_428, 32.626_064, 73.209_52],
+        [25.131_126, -12.242_669, -23.070_325],
+    ];
+    [0, 1, 2].map(|k| {
+        C.iter()
+            .rev()
+            .fold(0.0f32, |acc, c| acc * t + c[k])
+            .clamp(0.0, 1.0)
+    })
+}
+
+/// CPU twin of `diverging_colour` in shaders/display.wgsl: blue (-1) to light grey (0) to red
+/// (+1), sRGB in [0, 1].
+pub fn diverging_colour(t: f32) -> [f32; 3] {
+    let t = if t.is_finite() { t.clamp(-1.0, 1.0) } else { 0.0 };
+    let mid = [0.866, 0.866, 0.866];
+    let (end, f) = if t < 0.0 {
+        ([0.231, 0.298, 0.753], -t)
+    } else {
+        ([0.706, 0.016, 0.149], t)
+    };
+    [0, 1, 2].map(|k| mid[k] + (end[k] - mid[k]) * f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colour_maps_span_their_ends() {
+        let lo = heat_colour(0.0);
+        let hi = heat_colour(1.0);
+        assert!(lo.iter().all(|c| *c < 0.05), "{lo:?}");
+        assert!(hi[0] > 0.9 && hi[1] > 0.9, "{hi:?}");
+        assert_eq!(heat_colour(f32::NAN), heat_colour(0.0));
+        assert_eq!(diverging_colour(0.0), [0.866; 3]);
+        assert!(diverging_colour(-1.0)[2] > 0.7);
+        assert!(diverging_colour(1.0)[0] > 0.7);
+    }
+
+    #[test]
+    fn mode_indices_are_distinct() {
+        let modes = [
+            DisplayMode::Radiance,
+            DisplayMode::IrradianceMap,
+            DisplayMode::Vnm,
+            DisplayMode::SurfaceIds,
+            DisplayMode::TauHeatMap,
+            DisplayMode::Difference,
+        ];
+        let mut seen: Vec<u32> = modes.iter().map(|m| m.index()).collect();
+        seen.dedup();
+        assert_eq!(seen, vec![0, 1, 2, 3, 4, 5]);
+    }
+}

@@ -1,0 +1,124 @@
+//! Loading a scene in the background: read a .vnm or bake a scene (cached on disk by
+//! [`crate::scene_cache::load_bake`]), then upload it to the window's device, all on a
+//! `std::thread`, so that the current scene stays interactive.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, Receiver, TryRecvError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use vnm_render::Renderer;
+
+/// Extensions the app opens.
+pub(crate) const EXTENSIONS: [&str; 5] = ["gltf", "glb", "obj", "toml", "vnm"];
+
+/// A scene ready to show.
+pub(crate) struct Loaded {
+    /// Where it came from.
+    pub(crate) path: PathBuf,
+    /// Its renderer on the window's device.
+    pub(crate) renderer: Renderer,
+    /// Time from the request to the upload.
+    pub(crate) elapsed: Duration,
+}
+
+/// A load in progress.
+pub(crate) struct LoadJob {
+    /// What is being loaded.
+    pub(crate) path: PathBuf,
+    started: Instant,
+    stage: Arc<Mutex<&'static str>>,
+    result: Receiver<anyhow::Result<Loaded>>,
+}
+
+/// Checks that `path` names a file the app can open (before starting a thread for it).
+pub(crate) fn check_path(path: &Path) -> anyhow::Result<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !EXTENSIONS.contains(&ext.as_str()) {
+        anyhow::bail!(
+            "{}: not a scene (expected one of .{})",
+            path.display(),
+            EXTENSIONS.join(", .")
+        );
+    }
+    if !path.is_file() {
+        anyhow::bail!("{}: no such file", path.display());
+    }
+    Ok(())
+}
+
+impl LoadJob {
+    /// Starts loading `path` on a new thread; `ctx` is repainted when it finishes.
+    pub(crate) fn spawn(
+        path: PathBuf,
+        options: vnm_bake::BakeOptions,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        ctx: egui::Context,
+    ) -> Self {
+        let (tx, rx) = mpsc::channel();
+        let stage = Arc::new(Mutex::new("starting"));
+        let job = Self {
+            path: path.clone(),
+            started: Instant::now(),
+            stage: Arc::clone(&stage),
+            result: rx,
+        };
+        let started = job.started;
+        let spawned = std::thread::Builder::new()
+            .name("vnm scene loader".into())
+            .spawn(move || {
+                let set = |s: &'static str| {
+                    if let Ok(mut g) = stage.lock() {
+                        *g = s;
+                    }
+                };
+                set(if crate::scene_cache::is_bake_file(&path) {
+                    "reading the bake"
+                } else {
+                    "loading and baking (or reading the cached bake)"
+                });
+                let result = crate::scene_cache::load_bake(&path, &options).and_then(|bake| {
+                    set("uploading to the GPU");
+                    let renderer = Renderer::new(device, queue, &bake)?;
+                    Ok(Loaded {
+                        path,
+                        renderer,
+                        elapsed: started.elapsed(),
+                    })
+                });
+                let _ = tx.send(result);
+                ctx.request_repaint();
+            });
+        if let Err(e) = spawned {
+            tracing::error!("could not start the loader thread: {e}");
+        }
+        job
+    }
+
+    /// The result once the thread is done.
+    pub(crate) fn poll(&self) -> Option<anyhow::Result<Loaded>> {
+        match self.result.try_recv() {
+            Ok(r) => Some(r),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(Err(anyhow::anyhow!(
+                "loading {} stopped unexpectedly",
+                self.path.display()
+            ))),
+        }
+    }
+
+    /// What the thread is doing.
+    pub(crate) fn stage(&self) -> &'static str {
+        self.stage.lock().map(|s| *s).unwrap_or("working")
+    }
+
+    /// Time since the request.
+    pub(crate) fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+}

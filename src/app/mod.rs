@@ -1,0 +1,143 @@
+//! `vnm view` (and `vnm` with no subcommand): the desktop app. An eframe window whose 3D view is
+//! rendered by the same [`vnm_render::Renderer`] as `vnm render` into its own HDR targets, then
+//! tone-mapped by [`vnm_render::DisplayPass`] into an app-owned texture shown as an egui image.
+
+mod controls;
+mod device;
+mod legend;
+mod loader;
+mod orbit;
+mod panel;
+mod reference_job;
+mod screenshot;
+mod script;
+mod stats;
+mod viewer;
+mod viewport;
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context;
+use vnm_bake::LutMethod;
+
+pub(crate) use script::Assignment;
+
+/// Open the interactive viewer.
+#[derive(clap::Args, Debug)]
+pub(crate) struct ViewArgs {
+    /// Scene (.glb, .gltf, .obj, .toml) or bake (.vnm); the bundled cube_cavity when omitted.
+    pub(crate) scene: Option<PathBuf>,
+    /// Voxels along the longest axis when a scene needs a bake.
+    #[arg(long, default_value_t = 25)]
+    pub(crate) res: u32,
+    /// How a bake computes per-medium lengths: `dda` or `exact`.
+    #[arg(long, default_value_t = LutMethod::Dda)]
+    pub(crate) lut_method: LutMethod,
+    /// Window size WxH in logical points.
+    #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+    pub(crate) window_size: (u32, u32),
+    /// Render N frames of the loaded scene, save the window to this PNG and exit; prints a JSON
+    /// line with the layout (physical pixels) and the measured frame rate.
+    #[arg(long, value_name = "OUT.png")]
+    pub(crate) screenshot: Option<PathBuf>,
+    /// Frames rendered before `--screenshot` is taken.
+    #[arg(long, default_value_t = 10)]
+    pub(crate) frames: u32,
+    /// Scripted change KEY=VALUE applied before frame `--set-frame` (repeatable), e.g.
+    /// `medium.jelly.density=200`, `light.azimuth=90`, `method=tsm`; see `vnm view --help-set`.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = script::parse_assignment)]
+    pub(crate) set: Vec<Assignment>,
+    /// Rendered frame (1-based) before which the `--set` changes apply.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) set_frame: u32,
+    /// Re-render every frame even when nothing changed (to measure frames per second).
+    #[arg(long)]
+    pub(crate) continuous: bool,
+    /// List the keys `--set` accepts and exit.
+    #[arg(long)]
+    pub(crate) help_set: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s}: expected WxH, e.g. 1280x800"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{s}: {e}"));
+    let (w, h) = (parse(w)?, parse(h)?);
+    if !(200..=16384).contains(&w) || !(150..=16384).contains(&h) {
+        return Err(format!("{s}: the window must be at least 200x150 and at most 16384 wide"));
+    }
+    Ok((w, h))
+}
+
+/// Opens the viewer on the bundled scene (`vnm` with no subcommand).
+pub(crate) fn run_default() -> anyhow::Result<()> {
+    run(&ViewArgs {
+        scene: None,
+        res: 25,
+        lut_method: LutMethod::Dda,
+        window_size: (1280, 800),
+        screenshot: None,
+        frames: 10,
+        set: Vec::new(),
+        set_frame: 1,
+        continuous: false,
+        help_set: false,
+    })
+}
+
+/// Runs the viewer until its window closes (or, with `--screenshot`, until the screenshot is
+/// saved); an error of the screenshot run or of the window system is returned.
+pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
+    if args.help_set {
+        println!("{}", script::HELP);
+        return Ok(());
+    }
+    if args.screenshot.is_some() && args.frames == 0 {
+        anyhow::bail!("--frames must be at least 1");
+    }
+    let scene = args
+        .scene
+        .clone()
+        .unwrap_or_else(crate::scene_cache::default_scene_path);
+    let outcome: Arc<Mutex<Option<anyhow::Error>>> = Arc::default();
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("vnm — translucent objects with a Voxel Number Map")
+            .with_inner_size([args.window_size.0 as f32, args.window_size.1 as f32])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: device::wgpu_configuration(),
+        ..Default::default()
+    };
+    let config = viewer::Config {
+        scene,
+        bake_options: vnm_bake::BakeOptions {
+            res: args.res,
+            method: args.lut_method,
+            ..vnm_bake::BakeOptions::default()
+        },
+        screenshot: args.screenshot.clone(),
+        frames: args.frames,
+        script: args.set.clone(),
+        script_frame: args.set_frame.max(1),
+        continuous: args.continuous || args.screenshot.is_some(),
+        outcome: Arc::clone(&outcome),
+    };
+    eframe::run_native(
+        "vnm",
+        options,
+        Box::new(move |cc| Ok(Box::new(viewer::Viewer::new(cc, config)?))),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))
+    .context(
+        "the window could not be opened (a display and a GPU adapter are needed; without a GPU \
+         install a software Vulkan driver: `apt-get install mesa-vulkan-drivers`)",
+    )?;
+    let failure = outcome.lock().map(|mut o| o.take()).unwrap_or(None);
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}

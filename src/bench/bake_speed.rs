@@ -1,0 +1,80 @@
+//! `vnm bench bake`: bake speed of the bundled scenes at the paper's resolutions, both LUT
+//! methods (median of several runs).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use vnm_bake::{BakeOptions, LutMethod};
+
+/// Bakes each `PATH=RES` of `scenes` (the bundled cube at 25 and bottle at 60 when empty) `runs`
+/// times with each LUT method and prints (and with `out`, writes) a Markdown table.
+pub(crate) fn bench_bake(scenes: &[String], runs: usize, out: Option<&PathBuf>) -> anyhow::Result<()> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let points: Vec<(PathBuf, u32)> = if scenes.is_empty() {
+        vec![
+            (root.join("assets/cube_cavity.glb"), 25),
+            (root.join("assets/bottle_wine.glb"), 60),
+        ]
+    } else {
+        scenes
+            .iter()
+            .map(|s| {
+                let (path, res) = s
+                    .rsplit_once('=')
+                    .ok_or_else(|| anyhow::anyhow!("--scene {s}: expected PATH=RES"))?;
+                let res = res
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be an integer"))?;
+                Ok((PathBuf::from(path), res))
+            })
+            .collect::<anyhow::Result<_>>()?
+    };
+    let runs = runs.max(1);
+    let mut table = String::from(
+        "| scene | res | grid | method | S | channels | LUT MiB | bake s (median) | labels s | surface s | LUT s | Mpairs/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (path, res) in &points {
+        let scene = vnm_bake::load_scene(path)?;
+        for method in [LutMethod::Dda, LutMethod::Exact] {
+            let options = BakeOptions {
+                res: *res,
+                method,
+                ..BakeOptions::default()
+            };
+            let mut samples = Vec::new();
+            let mut last = None;
+            for _ in 0..runs {
+                let clock = Instant::now();
+                let bake = vnm_bake::bake(&scene, &options)?;
+                samples.push((clock.elapsed().as_secs_f64(), bake.timings));
+                last = Some(bake);
+            }
+            samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (total, t) = samples[samples.len() / 2];
+            let bake = last.expect("at least one run");
+            let s = bake.surface_voxels.len();
+            let row = format!(
+                "| {} | {res} | {}x{}x{} | {method} | {s} | {} | {:.1} | {total:.2} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
+                path.file_name().map(|f| f.to_string_lossy()).unwrap_or_default(),
+                bake.grid.dims[0],
+                bake.grid.dims[1],
+                bake.grid.dims[2],
+                bake.lut.channels,
+                bake.lut.byte_len() as f64 / (1024.0 * 1024.0),
+                t.labels_s + t.bvh_s,
+                t.surface_s,
+                t.lut_s,
+                vnm_bake::pair_count(s) as f64 / t.lut_s.max(1e-9) / 1e6,
+            );
+            eprint!("{row}");
+            table.push_str(&row);
+        }
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let report = format!("{table}\n{threads} threads; median of {runs} run(s).\n");
+    println!("{report}");
+    if let Some(out) = out {
+        std::fs::write(out, &report)?;
+    }
+    Ok(())
+}

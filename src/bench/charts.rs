@@ -1,0 +1,363 @@
+//! PNG charts of a sweep, drawn with plotters into an RGB buffer and written with `image`:
+//! speed against error per scene (log axes, one curve per method, the Pareto front marked),
+//! bake seconds against error for `dda` and `exact`, and LUT MiB against resolution.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use anyhow::Context;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use vnm_bake::LutMethod;
+use vnm_render::Method;
+
+use super::measure::{Row, SceneResult};
+use super::plan::{method_name, Axis};
+
+const SIZE: (u32, u32) = (900, 600);
+const FONT: &str = "sans-serif";
+
+fn register_font() -> anyhow::Result<()> {
+    static ONCE: Once = Once::new();
+    let mut result = Ok(());
+    ONCE.call_once(|| {
+        result = plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )
+        .map_err(|_| anyhow::anyhow!("the bundled chart font could not be read"));
+    });
+    result
+}
+
+fn colour(m: Method) -> RGBColor {
+    match m {
+        Method::Vnm => RGBColor(0x1f, 0x77, 0xb4),
+        Method::Tsm => RGBColor(0xd6, 0x27, 0x28),
+        Method::Raymarch => RGBColor(0x2c, 0xa0, 0x2c),
+    }
+}
+
+fn lut_colour(l: LutMethod) -> RGBColor {
+    match l {
+        LutMethod::Dda => RGBColor(0x1f, 0x77, 0xb4),
+        LutMethod::Exact => RGBColor(0xff, 0x7f, 0x0e),
+    }
+}
+
+/// Points with positive finite coordinates (the only ones a log axis can show).
+fn positive(points: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    points
+        .into_iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+        .collect()
+}
+
+/// Log-axis bounds around `values` with a margin; a single value gets a decade around it.
+fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !(lo.is_finite() && hi > 0.0) {
+        return 0.1..10.0;
+    }
+    let (lo, hi) = if hi / lo < 1.5 {
+        (lo / 2.0, hi * 2.0)
+    } else {
+        (lo, hi)
+    };
+    lo / 1.3..hi * 1.3
+}
+
+/// The Pareto front (lower-left) of `points`: sorted by x, each strictly below all before it.
+pub(crate) fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut front: Vec<(f64, f64)> = Vec::new();
+    for p in sorted {
+        if front.last().is_none_or(|last| p.1 < last.1) {
+            front.push(p);
+        }
+    }
+    front
+}
+
+fn speed_error(row: &Row) -> Option<(f64, f64)> {
+    Some((row.ms?.frame, row.error?.rel_rmse))
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+fn save(path: &Path, draw: impl FnOnce(&Area) -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+    }
+    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, buf).context("chart buffer size")?;
+    img.save(path)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// ms per frame against relative RMSE, every point of `scene`, one curve per method (its own
+/// Pareto front) and the overall Pareto front ringed.
+fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
+    let all = positive(scene.rows.iter().filter_map(speed_error));
+    save(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{}: time per frame against error", scene.name),
+                (FONT, 24),
+            )
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(
+                log_range(all.iter().map(|p| p.0)).log_scale(),
+                log_range(all.iter().map(|p| p.1)).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("ms per frame (light + camera + gather)")
+            .y_desc("relative RMSE vs reference")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()?;
+        let front = pareto_front(&all);
+        chart
+            .draw_series(LineSeries::new(
+                front.iter().copied(),
+                ShapeStyle::from(&RGBColor(170, 170, 170)).stroke_width(6),
+            ))?
+            .label("Pareto front (all methods)")
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    ShapeStyle::from(&RGBColor(170, 170, 170)).stroke_width(6),
+                )
+            });
+        chart.draw_series(
+            front
+                .iter()
+                .map(|p| Circle::new(*p, 9, ShapeStyle::from(&BLACK).stroke_width(2))),
+        )?;
+        for m in Method::ALL {
+            let pts = positive(
+                scene
+                    .rows
+                    .iter()
+                    .filter(|r| r.point.method == m)
+                    .filter_map(speed_error),
+            );
+            if pts.is_empty() {
+                continue;
+            }
+            let c = colour(m);
+            chart
+                .draw_series(LineSeries::new(pareto_front(&pts), c.stroke_width(2)))?
+                .label(method_name(m))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    })
+}
+
+/// Bake seconds against relative RMSE of `vnm` for each LUT method over the resolutions.
+fn bake_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
+    let series = |lut: LutMethod| -> Vec<(f64, f64, u32)> {
+        let mut v: Vec<(f64, f64, u32)> = scene
+            .rows
+            .iter()
+            .filter(|r| {
+                r.point.method == Method::Vnm
+                    && r.point.bake.lut == lut
+                    && matches!(r.point.axis, Axis::Res | Axis::Baseline)
+            })
+            .filter_map(|r| Some((r.bake.bake_s, r.error?.rel_rmse, r.point.bake.res)))
+            .filter(|(x, y, _)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    };
+    let dda = series(LutMethod::Dda);
+    let exact = series(LutMethod::Exact);
+    let xs = dda.iter().chain(&exact).map(|p| p.0);
+    let ys = dda.iter().chain(&exact).map(|p| p.1);
+    let (xr, yr) = (log_range(xs), log_range(ys));
+    save(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{}: vnm bake time against error", scene.name),
+                (FONT, 24),
+            )
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(xr.log_scale(), yr.log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("bake seconds (labels + surface + LUT)")
+            .y_desc("relative RMSE of vnm vs reference")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()?;
+        for (lut, pts) in [(LutMethod::Dda, &dda), (LutMethod::Exact, &exact)] {
+            if pts.is_empty() {
+                continue;
+            }
+            let c = lut_colour(lut);
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().map(|p| (p.0, p.1)),
+                    c.stroke_width(2),
+                ))?
+                .label(lut.to_string())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            chart.draw_series(pts.iter().map(|p| {
+                EmptyElement::at((p.0, p.1))
+                    + Circle::new((0, 0), 4, c.filled())
+                    + Text::new(format!("{}³", p.2), (6, -16), (FONT, 14))
+            }))?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    })
+}
+
+/// LUT MiB against voxel resolution, one curve per scene.
+fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
+    let series: Vec<(String, Vec<(f64, f64)>)> = scenes
+        .iter()
+        .map(|s| {
+            let mut v: Vec<(f64, f64)> = s
+                .rows
+                .iter()
+                .filter(|r| r.point.method == Method::Vnm && r.bake.lut_bytes > 0)
+                .map(|r| {
+                    (
+                        r.point.bake.res as f64,
+                        r.bake.lut_bytes as f64 / (1024.0 * 1024.0),
+                    )
+                })
+                .collect();
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            v.dedup_by(|a, b| a.0 == b.0);
+            (s.name.clone(), v)
+        })
+        .collect();
+    let xs: Vec<f64> = series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).collect();
+    let x_hi = xs.iter().copied().fold(1.0f64, f64::max) * 1.1;
+    let yr = log_range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+    let palette = [
+        RGBColor(0x1f, 0x77, 0xb4),
+        RGBColor(0xff, 0x7f, 0x0e),
+        RGBColor(0x2c, 0xa0, 0x2c),
+        RGBColor(0x94, 0x67, 0xbd),
+    ];
+    save(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption("LUT size against voxel resolution", (FONT, 24))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0f64..x_hi, yr.log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("voxels along the longest axis")
+            .y_desc("LUT MiB (u16 entries)")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()?;
+        for (i, (name, pts)) in series.iter().enumerate() {
+            if pts.is_empty() {
+                continue;
+            }
+            let c = palette[i % palette.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()?;
+        Ok(())
+    })
+}
+
+/// A file-name stem for a scene name (`bottle_wine.glb` -> `bottle_wine`).
+fn stem(name: &str) -> String {
+    let base = Path::new(name)
+        .file_stem()
+        .map_or(name.to_string(), |s| s.to_string_lossy().into_owned());
+    base.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Writes every chart into `dir`; returns the paths written.
+pub(crate) fn write_all(scenes: &[SceneResult], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    register_font()?;
+    let mut written = Vec::new();
+    for s in scenes {
+        let p = dir.join(format!("speed_error_{}.png", stem(&s.name)));
+        speed_error_chart(s, &p)?;
+        written.push(p);
+        let p = dir.join(format!("bake_error_{}.png", stem(&s.name)));
+        bake_error_chart(s, &p)?;
+        written.push(p);
+    }
+    let p = dir.join("lut_mib.png");
+    lut_chart(scenes, &p)?;
+    written.push(p);
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_points() {
+        let pts = [(1.0, 5.0), (2.0, 3.0), (3.0, 4.0), (4.0, 1.0), (2.0, 6.0)];
+        assert_eq!(pareto_front(&pts), vec![(1.0, 5.0), (2.0, 3.0), (4.0, 1.0)]);
+    }
+
+    #[test]
+    fn stems_are_file_safe() {
+        assert_eq!(stem("bottle_wine.glb"), "bottle_wine");
+        assert_eq!(stem("my scene.toml"), "my_scene");
+    }
+}

@@ -1,0 +1,315 @@
+//! Measures the points of a scene: bake once per (resolution, LUT method), render every point at
+//! the error size and compare with the cached reference over the object mask, then time it at
+//! the timing size (median of many frames after warm-up).
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::ProgressBar;
+use vnm_bake::BakeOptions;
+use vnm_render::{cpu, RenderSettings, Renderer};
+
+use super::metrics::{self, ErrorStats};
+use super::plan::{method_name, BakeKey, Point};
+
+/// How to measure.
+#[derive(Clone, Debug)]
+pub(crate) struct MeasureConfig {
+    /// Side of the error images (and of the reference), pixels.
+    pub(crate) error_size: u32,
+    /// Side of the timed frames, pixels.
+    pub(crate) timing_size: u32,
+    /// Untimed frames before timing.
+    pub(crate) warmup: u32,
+    /// Timed frames (the median is reported).
+    pub(crate) frames: u32,
+    /// Taps of the reference's dense kernel.
+    pub(crate) reference_taps: u32,
+    /// Bakes whose LUT would exceed this are skipped (and reported as such).
+    pub(crate) max_lut_bytes: u64,
+}
+
+/// The bake a point rendered.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct BakeStats {
+    /// Grid voxels per axis.
+    pub(crate) dims: [u32; 3],
+    /// Surface voxels.
+    pub(crate) surface_voxels: usize,
+    /// LUT channels.
+    pub(crate) channels: usize,
+    /// LUT bytes.
+    pub(crate) lut_bytes: u64,
+    /// Wall-clock seconds of the whole bake.
+    pub(crate) bake_s: f64,
+    /// Labels (with the BVH).
+    pub(crate) labels_s: f64,
+    /// The LUT.
+    pub(crate) lut_s: f64,
+}
+
+/// Median milliseconds per pass of the timed frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct PassMs {
+    /// Light pass.
+    pub(crate) light: f64,
+    /// Camera (G-buffer) pass.
+    pub(crate) camera: f64,
+    /// Gather pass.
+    pub(crate) gather: f64,
+    /// Median of the per-frame sum of all passes.
+    pub(crate) frame: f64,
+}
+
+/// One measured point.
+#[derive(Clone, Debug)]
+pub(crate) struct Row {
+    /// The configuration.
+    pub(crate) point: Point,
+    /// Its bake.
+    pub(crate) bake: BakeStats,
+    /// Timings (`None` when the point could not be rendered).
+    pub(crate) ms: Option<PassMs>,
+    /// Error against the reference.
+    pub(crate) error: Option<ErrorStats>,
+    /// Why a measurement is missing, or empty.
+    pub(crate) note: String,
+}
+
+/// Everything measured on one scene.
+#[derive(Clone, Debug)]
+pub(crate) struct SceneResult {
+    /// File name of the scene.
+    pub(crate) name: String,
+    /// Baseline resolution.
+    pub(crate) base_res: u32,
+    /// Kernel radius (world units) shared by every point and the reference.
+    pub(crate) radius: f32,
+    /// Seconds the reference took.
+    pub(crate) reference_s: f64,
+    /// Pixels covered in the reference.
+    pub(crate) reference_pixels: usize,
+    /// Pixels in the object mask (covered in the reference and by the camera pass).
+    pub(crate) mask_pixels: usize,
+    /// One row per point.
+    pub(crate) rows: Vec<Row>,
+}
+
+fn bake_stats(bake: &vnm_bake::Bake, seconds: f64) -> BakeStats {
+    BakeStats {
+        dims: bake.grid.dims,
+        surface_voxels: bake.surface_voxels.len(),
+        channels: bake.lut.channels,
+        lut_bytes: bake.lut.byte_len() as u64,
+        bake_s: seconds,
+        labels_s: bake.timings.labels_s + bake.timings.bvh_s,
+        lut_s: bake.timings.lut_s,
+    }
+}
+
+/// `settings` for `point` at `size`² (the baseline's radius, media and views).
+fn point_settings(base: &RenderSettings, point: &Point, size: u32, timed: bool) -> RenderSettings {
+    let mut s = base.clone();
+    s.width = size;
+    s.height = size;
+    s.method = point.method;
+    s.taps = point.taps;
+    s.light_map = point.light_map;
+    s.raymarch_steps = point.steps;
+    s.timed = timed;
+    s
+}
+
+/// Renders `point` twice over: once at the error size for the error, then timed.
+fn measure_point(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    point: &Point,
+    reference: &[[f32; 4]],
+    mask: &mut Option<Vec<bool>>,
+    config: &MeasureConfig,
+) -> anyhow::Result<(PassMs, ErrorStats)> {
+    let s = point_settings(base, point, config.error_size, false);
+    renderer.render(&s)?;
+    let frame = renderer.read_frame()?;
+    let mask = mask.get_or_insert_with(|| metrics::object_mask(reference, &frame.radiance));
+    let error = metrics::error_stats(&frame.radiance, reference, mask)
+        .context("no object pixel is covered in both the reference and the image")?;
+
+    let s = point_settings(base, point, config.timing_size, true);
+    for _ in 0..config.warmup {
+        renderer.render(&s)?;
+    }
+    let mut per_pass: HashMap<&'static str, Vec<f64>> = HashMap::new();
+    let mut totals = Vec::new();
+    for _ in 0..config.frames.max(1) {
+        let t = renderer.render(&s)?;
+        let mut total = 0.0;
+        for (name, d) in &t.passes {
+            let ms = d.as_secs_f64() * 1e3;
+            per_pass.entry(name).or_default().push(ms);
+            total += ms;
+        }
+        totals.push(total);
+    }
+    let pass = |name: &str| {
+        per_pass
+            .get(name)
+            .and_then(|v| metrics::median(v))
+            .unwrap_or(0.0)
+    };
+    let ms = PassMs {
+        light: pass("light"),
+        camera: pass("camera"),
+        gather: pass("gather"),
+        frame: metrics::median(&totals).unwrap_or(0.0),
+    };
+    Ok((ms, error))
+}
+
+fn short(e: &anyhow::Error) -> String {
+    format!("{e:#}")
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .replace(['|', ','], ";")
+}
+
+/// Measures `points` (grouped by bake, the baseline bake first) of the scene at `path`.
+pub(crate) fn measure_scene(
+    gpu: &vnm_render::HeadlessDevice,
+    path: &Path,
+    base_res: u32,
+    points: &[Point],
+    config: &MeasureConfig,
+    progress: &ProgressBar,
+) -> anyhow::Result<SceneResult> {
+    let name = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string());
+    let scene = vnm_bake::load_scene(path).with_context(|| format!("loading {}", path.display()))?;
+    let mut keys: Vec<BakeKey> = Vec::new();
+    for p in points {
+        if !keys.contains(&p.bake) {
+            keys.push(p.bake);
+        }
+    }
+    let mut base_settings: Option<RenderSettings> = None;
+    let mut reference: Vec<[f32; 4]> = Vec::new();
+    let mut reference_s = 0.0;
+    let mut mask: Option<Vec<bool>> = None;
+    let mut rows = Vec::new();
+    for key in keys {
+        let here: Vec<&Point> = points.iter().filter(|p| p.bake == key).collect();
+        progress.set_message(format!("{name}: baking {}³ {}", key.res, key.lut));
+        let options = BakeOptions {
+            res: key.res,
+            method: key.lut,
+            max_lut_bytes: config.max_lut_bytes,
+            ..BakeOptions::default()
+        };
+        let clock = Instant::now();
+        let bake = match vnm_bake::bake(&scene, &options) {
+            Ok(b) => b,
+            Err(e) if base_settings.is_some() => {
+                let note = format!("not baked: {}", short(&e.into()));
+                for p in here {
+                    rows.push(Row {
+                        point: *p,
+                        bake: BakeStats::default(),
+                        ms: None,
+                        error: None,
+                        note: note.clone(),
+                    });
+                    progress.inc(1);
+                }
+                continue;
+            }
+            Err(e) => {
+                return Err(anyhow::Error::new(e)
+                    .context(format!("{name}: baking the baseline at {}³", key.res)))
+            }
+        };
+        let stats = bake_stats(&bake, clock.elapsed().as_secs_f64());
+        let base = match &base_settings {
+            Some(b) => b.clone(),
+            None => {
+                // The first bake is the baseline: it fixes the radius (one of its voxels), the
+                // media and views, and gives the reference.
+                let mut s = RenderSettings::new(&bake);
+                s.width = config.error_size;
+                s.height = config.error_size;
+                progress.set_message(format!(
+                    "{name}: reference {0}x{0}, {1} taps (CPU)",
+                    config.error_size, config.reference_taps
+                ));
+                let clock = Instant::now();
+                reference = cpu::reference(&bake, &s, config.reference_taps)
+                    .with_context(|| format!("{name}: the reference"))?;
+                reference_s = clock.elapsed().as_secs_f64();
+                progress.inc(1);
+                base_settings = Some(s.clone());
+                s
+            }
+        };
+        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), &bake) {
+            Ok(r) => r,
+            Err(e) => {
+                let note = format!("not rendered: {}", short(&e.into()));
+                for p in here {
+                    rows.push(Row {
+                        point: *p,
+                        bake: stats.clone(),
+                        ms: None,
+                        error: None,
+                        note: note.clone(),
+                    });
+                    progress.inc(1);
+                }
+                continue;
+            }
+        };
+        for p in here {
+            progress.set_message(format!(
+                "{name}: {} {}³ {} taps {} map {}",
+                method_name(p.method),
+                key.res,
+                p.taps,
+                p.light_map,
+                p.steps.map_or("dda".to_string(), |n| format!("{n} steps")),
+            ));
+            let row = match measure_point(&mut renderer, &base, p, &reference, &mut mask, config)
+            {
+                Ok((ms, error)) => Row {
+                    point: *p,
+                    bake: stats.clone(),
+                    ms: Some(ms),
+                    error: Some(error),
+                    note: String::new(),
+                },
+                Err(e) => Row {
+                    point: *p,
+                    bake: stats.clone(),
+                    ms: None,
+                    error: None,
+                    note: format!("failed: {}", short(&e)),
+                },
+            };
+            rows.push(row);
+            progress.inc(1);
+        }
+    }
+    let base = base_settings.context("no point to measure")?;
+    Ok(SceneResult {
+        name,
+        base_res,
+        radius: base.radius,
+        reference_s,
+        reference_pixels: reference.iter().filter(|p| p[3] > 0.5).count(),
+        mask_pixels: mask.map_or(0, |m| m.iter().filter(|b| **b).count()),
+        rows,
+    })
+}

@@ -1,0 +1,94 @@
+//! `vnm bench`: speed against error. The sweep ([`plan`]) around each scene's baseline, its
+//! measurement on the headless adapter ([`measure`], errors by [`metrics`]), and its outputs:
+//! results.csv and results.md ([`report`]) and PNG charts ([`charts`]). `vnm bench bake` is
+//! [`bake_speed`].
+
+pub(crate) mod bake_speed;
+mod charts;
+mod measure;
+mod metrics;
+pub(crate) mod plan;
+mod report;
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+
+pub(crate) use measure::MeasureConfig;
+pub(crate) use plan::Axes;
+
+/// A sweep to run.
+#[derive(Clone, Debug)]
+pub(crate) struct Sweep {
+    /// Scenes and their baseline resolutions.
+    pub(crate) scenes: Vec<(PathBuf, u32)>,
+    /// Axis values.
+    pub(crate) axes: Axes,
+    /// How to measure.
+    pub(crate) config: MeasureConfig,
+    /// Output directory.
+    pub(crate) out: PathBuf,
+    /// The command line, recorded in results.md.
+    pub(crate) command: String,
+}
+
+/// Runs `sweep` and writes results.csv, results.md and the charts into its output directory.
+pub(crate) fn run_sweep(sweep: &Sweep) -> anyhow::Result<()> {
+    std::fs::create_dir_all(&sweep.out)
+        .with_context(|| format!("creating {}", sweep.out.display()))?;
+    for (path, _) in &sweep.scenes {
+        anyhow::ensure!(path.is_file(), "scene {} does not exist", path.display());
+    }
+    let gpu = vnm_render::headless_device().context("the bench needs a GPU adapter")?;
+    let machine = report::Machine::detect(&gpu);
+    eprintln!(
+        "adapter: {} ({}, {:?}, {}){}",
+        machine.adapter,
+        machine.driver,
+        gpu.adapter.backend,
+        machine.device_type,
+        if machine.is_software() {
+            " — a software adapter: timings are CPU rasterisation, not GPU"
+        } else {
+            ""
+        }
+    );
+    let plans: Vec<(PathBuf, u32, Vec<plan::Point>)> = sweep
+        .scenes
+        .iter()
+        .map(|(p, r)| (p.clone(), *r, plan::scene_points(&sweep.axes, *r)))
+        .collect();
+    let total: usize = plans.iter().map(|p| p.2.len() + 1).sum();
+    let progress = ProgressBar::new(total as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {wide_msg}")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    let mut results = Vec::new();
+    for (path, res, points) in &plans {
+        let r = measure::measure_scene(&gpu, path, *res, points, &sweep.config, &progress)?;
+        progress.println(format!(
+            "{}: {} points, reference {:.1} s",
+            r.name,
+            r.rows.len(),
+            r.reference_s
+        ));
+        results.push(r);
+    }
+    progress.finish_with_message("done");
+    let csv = report::csv(&results, &sweep.config, &machine);
+    let md = report::markdown(&results, &sweep.config, &machine, &sweep.command);
+    let csv_path = sweep.out.join("results.csv");
+    let md_path = sweep.out.join("results.md");
+    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    std::fs::write(&md_path, &md).with_context(|| format!("writing {}", md_path.display()))?;
+    let charts = charts::write_all(&results, &sweep.out)?;
+    println!("{md}");
+    eprintln!("wrote {} and {}", csv_path.display(), md_path.display());
+    for c in charts {
+        eprintln!("wrote {}", c.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,234 @@
+//! results.csv (one row per point) and results.md (readable tables) of a sweep.
+
+use std::fmt::Write as _;
+
+use super::measure::{MeasureConfig, Row, SceneResult};
+use super::plan::method_name;
+
+/// The machine and adapter of a run, recorded in every CSV row and in the Markdown header.
+#[derive(Clone, Debug)]
+pub(crate) struct Machine {
+    /// Adapter name.
+    pub(crate) adapter: String,
+    /// Driver name and info.
+    pub(crate) driver: String,
+    /// Backend (Vulkan, GL, ...).
+    pub(crate) backend: String,
+    /// Device type (Cpu = a software adapter).
+    pub(crate) device_type: String,
+    /// CPU model.
+    pub(crate) cpu: String,
+    /// Logical cores available to this process.
+    pub(crate) cores: usize,
+}
+
+impl Machine {
+    /// The machine this runs on and the adapter of `gpu`.
+    pub(crate) fn detect(gpu: &vnm_render::HeadlessDevice) -> Self {
+        let a = &gpu.adapter;
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split_once(':'))
+                    .map(|(_, v)| v.trim().to_string())
+            })
+            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+        Self {
+            adapter: a.name.clone(),
+            driver: format!("{} {}", a.driver, a.driver_info).trim().to_string(),
+            backend: format!("{:?}", a.backend),
+            device_type: format!("{:?}", a.device_type),
+            cpu,
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+
+    /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe, WARP).
+    pub(crate) fn is_software(&self) -> bool {
+        self.device_type == "Cpu"
+    }
+}
+
+/// Quotes a CSV field when it needs it (RFC 4180).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or(String::new(), |v| format!("{v:.digits$}"))
+}
+
+/// Significant-figure formatting for errors (which span decades).
+fn sig(v: Option<f64>) -> String {
+    match v {
+        None => String::new(),
+        Some(v) if !v.is_finite() => "inf".into(),
+        Some(v) if v == 0.0 => "0".into(),
+        Some(v) => format!("{v:.3e}"),
+    }
+}
+
+/// The LUT column: the LUT method where the method reads a LUT.
+fn lut_of(row: &Row) -> &'static str {
+    match row.point.method {
+        vnm_render::Method::Vnm => match row.point.bake.lut {
+            vnm_bake::LutMethod::Dda => "dda",
+            vnm_bake::LutMethod::Exact => "exact",
+        },
+        _ => "-",
+    }
+}
+
+fn steps_of(row: &Row) -> String {
+    match (row.point.method, row.point.steps) {
+        (vnm_render::Method::Raymarch, None) => "dda".into(),
+        (_, Some(n)) => n.to_string(),
+        _ => "-".into(),
+    }
+}
+
+/// The CSV header.
+pub(crate) const CSV_HEADER: &str = "scene,axis,method,lut,res,grid,surface_voxels,lut_channels,lut_bytes,bake_s,labels_s,lut_s,light_map,taps,raymarch_steps,radius,error_size,timing_size,warmup,frames,light_ms,camera_ms,gather_ms,frame_ms,rel_rmse,p99_rel,mask_pixels,reference_taps,adapter,driver,backend,device_type,cpu,cores,note";
+
+/// results.csv: one row per point.
+pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Machine) -> String {
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    for scene in scenes {
+        for row in &scene.rows {
+            let b = &row.bake;
+            let fields = [
+                scene.name.clone(),
+                row.point.axis.to_string(),
+                method_name(row.point.method).to_string(),
+                lut_of(row).to_string(),
+                row.point.bake.res.to_string(),
+                format!("{}x{}x{}", b.dims[0], b.dims[1], b.dims[2]),
+                b.surface_voxels.to_string(),
+                b.channels.to_string(),
+                b.lut_bytes.to_string(),
+                format!("{:.4}", b.bake_s),
+                format!("{:.4}", b.labels_s),
+                format!("{:.4}", b.lut_s),
+                row.point.light_map.to_string(),
+                row.point.taps.to_string(),
+                steps_of(row),
+                format!("{}", scene.radius),
+                config.error_size.to_string(),
+                config.timing_size.to_string(),
+                config.warmup.to_string(),
+                config.frames.to_string(),
+                opt(row.ms.map(|m| m.light), 4),
+                opt(row.ms.map(|m| m.camera), 4),
+                opt(row.ms.map(|m| m.gather), 4),
+                opt(row.ms.map(|m| m.frame), 4),
+                opt(row.error.map(|e| e.rel_rmse), 6),
+                opt(row.error.map(|e| e.p99), 6),
+                row.error.map_or(String::new(), |e| e.pixels.to_string()),
+                config.reference_taps.to_string(),
+                machine.adapter.clone(),
+                machine.driver.clone(),
+                machine.backend.clone(),
+                machine.device_type.clone(),
+                machine.cpu.clone(),
+                machine.cores.to_string(),
+                row.note.clone(),
+            ];
+            let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
+            out.push_str(&line.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// results.md: the run's header and one table per scene.
+pub(crate) fn markdown(
+    scenes: &[SceneResult],
+    config: &MeasureConfig,
+    machine: &Machine,
+    command: &str,
+) -> String {
+    let mut out = String::new();
+    let kind = if machine.is_software() {
+        "software adapter, no GPU"
+    } else {
+        "hardware adapter"
+    };
+    let _ = writeln!(out, "Command: `{command}`\n");
+    let _ = writeln!(
+        out,
+        "Adapter: {} ({}, {}, {}; {kind}). Machine: {} cores, {}.\n",
+        machine.adapter, machine.driver, machine.backend, machine.device_type, machine.cores,
+        machine.cpu
+    );
+    let _ = writeln!(
+        out,
+        "Error images and the reference: {0}x{0}; timed frames: {1}x{1}, median of {2} after {3} \
+         warm-up; times are wall clock after `device.poll` per pass. Reference: {4} taps (CPU).\n",
+        config.error_size, config.timing_size, config.frames, config.warmup, config.reference_taps
+    );
+    for scene in scenes {
+        let _ = writeln!(
+            out,
+            "### {} (baseline {}³, {} taps, {} map, radius {:.4})\n",
+            scene.name,
+            scene.base_res,
+            super::plan::BASE_TAPS,
+            super::plan::BASE_LIGHT_MAP,
+            scene.radius
+        );
+        let _ = writeln!(
+            out,
+            "Reference: {:.1} s; {} px covered, {} in the object mask.\n",
+            scene.reference_s, scene.reference_pixels, scene.mask_pixels
+        );
+        out.push_str(
+            "| axis | method | LUT | res | S | LUT MiB | bake s | map | taps | steps | light ms | gather ms | frame ms | rel RMSE | p99 rel | note |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        for row in &scene.rows {
+            let b = &row.bake;
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {:.1} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                row.point.axis,
+                method_name(row.point.method),
+                lut_of(row),
+                row.point.bake.res,
+                b.surface_voxels,
+                b.lut_bytes as f64 / (1024.0 * 1024.0),
+                b.bake_s,
+                row.point.light_map,
+                row.point.taps,
+                steps_of(row),
+                opt(row.ms.map(|m| m.light), 2),
+                opt(row.ms.map(|m| m.gather), 2),
+                opt(row.ms.map(|m| m.frame), 2),
+                sig(row.error.map(|e| e.rel_rmse)),
+                sig(row.error.map(|e| e.p99)),
+                row.note,
+            );
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_fields_are_quoted_when_needed() {
+        assert_eq!(csv_field("plain"), "plain");
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+    }
+}
