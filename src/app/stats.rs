@@ -1,0 +1,102 @@
+//! Frame statistics: milliseconds per pass (smoothed) and frames per second of rendered frames.
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+/// Window over which frames per second are counted.
+const FPS_WINDOW: Duration = Duration::from_secs(2);
+/// Weight of the newest frame in the smoothed pass times.
+const SMOOTHING: f64 = 0.2;
+
+/// Timings of the rendered frames.
+#[derive(Default)]
+pub(crate) struct Stats {
+    /// Smoothed milliseconds per pass, in execution order.
+    pub(crate) passes_ms: Vec<(&'static str, f64)>,
+    /// Smoothed milliseconds of the whole frame (render, comparison and display, CPU side).
+    pub(crate) frame_ms: f64,
+    recent: VecDeque<Instant>,
+    /// Frames rendered since the scene loaded.
+    pub(crate) frames: u64,
+    /// Per-pass totals over every frame since the scene loaded (for the `--screenshot` summary).
+    totals_ms: Vec<(&'static str, f64)>,
+    timed_frames: u64,
+    first: Option<Instant>,
+}
+
+impl Stats {
+    /// Records a rendered frame: its pass times and total CPU-side time.
+    pub(crate) fn record(&mut self, passes: &[(&'static str, Duration)], frame: Duration) {
+        let now = Instant::now();
+        self.frames += 1;
+        self.first.get_or_insert(now);
+        self.recent.push_back(now);
+        while self
+            .recent
+            .front()
+            .is_some_and(|t| now.duration_since(*t) > FPS_WINDOW)
+        {
+            self.recent.pop_front();
+        }
+        let ms = |d: &Duration| d.as_secs_f64() * 1e3;
+        self.frame_ms = smooth(self.frame_ms, ms(&frame), self.frames == 1);
+        if passes.is_empty() {
+            return;
+        }
+        let same_passes = self.passes_ms.len() == passes.len()
+            && self.passes_ms.iter().zip(passes).all(|(a, b)| a.0 == b.0);
+        if !same_passes {
+            self.passes_ms = passes.iter().map(|(n, d)| (*n, ms(d))).collect();
+            self.totals_ms = passes.iter().map(|(n, _)| (*n, 0.0)).collect();
+            self.timed_frames = 0;
+        } else {
+            for (a, b) in self.passes_ms.iter_mut().zip(passes) {
+                a.1 = smooth(a.1, ms(&b.1), false);
+            }
+        }
+        for (a, b) in self.totals_ms.iter_mut().zip(passes) {
+            a.1 += ms(&b.1);
+        }
+        self.timed_frames += 1;
+    }
+
+    /// Frames per second over the last two seconds (0 before two frames).
+    pub(crate) fn fps(&self) -> f64 {
+        match (self.recent.front(), self.recent.back()) {
+            (Some(a), Some(b)) if self.recent.len() >= 2 && b > a => {
+                (self.recent.len() - 1) as f64 / b.duration_since(*a).as_secs_f64()
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Mean milliseconds per pass over every timed frame since the scene loaded.
+    pub(crate) fn mean_passes_ms(&self) -> Vec<(&'static str, f64)> {
+        let n = self.timed_frames.max(1) as f64;
+        self.totals_ms.iter().map(|(k, v)| (*k, v / n)).collect()
+    }
+}
+
+fn smooth(old: f64, new: f64, first: bool) -> f64 {
+    if first || old == 0.0 {
+        new
+    } else {
+        old + SMOOTHING * (new - old)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_passes_and_counts_frames() {
+        let mut s = Stats::default();
+        let p = [("light", Duration::from_millis(2))];
+        s.record(&p, Duration::from_millis(5));
+        s.record(&p, Duration::from_millis(5));
+        assert_eq!(s.frames, 2);
+        assert!((s.mean_passes_ms()[0].1 - 2.0).abs() < 1e-9);
+        assert!((s.frame_ms - 5.0).abs() < 1e-9);
+    }
+}
