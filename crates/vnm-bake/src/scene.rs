@@ -140,10 +140,10 @@ impl Scene {
         out
     }
 
-    /// Checks what every importer must guarantee: at least one medium, finite positions, indices
-    /// in range, non-empty meshes, finite non-negative sigma_t, a finite ior >= 1 (sub-1 ior is
-    /// allowed down to 1e-3 for exotic media but must be positive). Records open meshes and
-    /// degenerate triangles as warnings; drops degenerate triangles.
+    /// Checks what every importer must guarantee: 1 to 254 media, not all void, finite positions,
+    /// indices in range, non-empty meshes, finite non-negative sigma_t and a finite positive ior.
+    /// Drops zero-area triangles and records them, open meshes and non-manifold edges as
+    /// warnings; fills in missing normals.
     pub fn validate(mut self, path: &Path) -> Result<Scene> {
         if self.media.is_empty() {
             return Err(BakeError::scene(path, "the scene has no mesh"));
