@@ -84,21 +84,3 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     );
     Ok(())
 }
-
-/// `vnm` with no subcommand: bake the bundled default scene and summarise it.
-pub(crate) fn run_default() -> anyhow::Result<()> {
-    let scene = crate::scene_cache::default_scene_path();
-    let options = BakeOptions {
-        progress: true,
-        ..BakeOptions::default()
-    };
-    let bake = crate::scene_cache::load_bake(&scene, &options)?;
-    println!(
-        "{}: S = {} surface voxels, {} channel(s), LUT {:.2} MiB",
-        scene.display(),
-        bake.surface_voxels.len(),
-        bake.lut.channels,
-        bake.lut.byte_len() as f64 / (1024.0 * 1024.0)
-    );
-    Ok(())
-}

@@ -90,7 +90,7 @@ struct SweepArgs {
     #[arg(long, value_delimiter = ',', value_enum)]
     methods: Vec<MethodArg>,
     /// Side of the error images and of the CPU reference, pixels.
-    #[arg(long, default_value_t = 128)]
+    #[arg(long, default_value_t = 160)]
     error_size: u32,
     /// Side of the timed frames, pixels.
     #[arg(long, default_value_t = 256)]
@@ -225,7 +225,10 @@ mod tests {
             parse_scene("a/b.glb=40").unwrap(),
             (PathBuf::from("a/b.glb"), 40)
         );
-        assert_eq!(parse_scene("a/b.glb").unwrap(), (PathBuf::from("a/b.glb"), 25));
+        assert_eq!(
+            parse_scene("a/b.glb").unwrap(),
+            (PathBuf::from("a/b.glb"), 25)
+        );
         assert!(parse_scene("a.glb=x").is_err());
         assert!(parse_scene("a.glb=1").is_err());
     }

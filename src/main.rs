@@ -1,5 +1,6 @@
 //! `vnm`: bake, inspect and render heterogeneous translucent objects with a Voxel Number Map.
 
+mod app;
 mod bake_cmd;
 mod bench_cmd;
 mod inspect_cmd;
@@ -28,6 +29,8 @@ enum Command {
     Render(render_cmd::RenderArgs),
     /// Measure speed (and, for rendering, error).
     Bench(bench_cmd::BenchArgs),
+    /// Open the interactive viewer (the default when no subcommand is given).
+    View(app::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,7 +48,8 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => inspect_cmd::run(&args),
         Some(Command::Render(args)) => render_cmd::run(&args),
         Some(Command::Bench(args)) => bench_cmd::run(&args),
-        None => bake_cmd::run_default(),
+        Some(Command::View(args)) => app::run(&args),
+        None => app::run_default(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -224,7 +224,10 @@ mod tests {
         m.set_sigma_t([18.0, 24.0, 36.0]);
         assert_eq!(m.density, 36.0);
         let s = m.sigma_t();
-        assert!((s[0] - 18.0).abs() < 1e-4 && (s[2] - 36.0).abs() < 1e-4, "{s:?}");
+        assert!(
+            (s[0] - 18.0).abs() < 1e-4 && (s[2] - 36.0).abs() < 1e-4,
+            "{s:?}"
+        );
         m.set_sigma_t([0.0, f32::NAN, -1.0]);
         assert_eq!((m.density, m.colour), (0.0, [1.0; 3]));
     }

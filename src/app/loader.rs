@@ -80,7 +80,7 @@ impl LoadJob {
                 set(if crate::scene_cache::is_bake_file(&path) {
                     "reading the bake"
                 } else {
-                    "loading and baking (or reading the cached bake)"
+                    "baking (or reading the cached bake)"
                 });
                 let result = crate::scene_cache::load_bake(&path, &options).and_then(|bake| {
                     set("uploading to the GPU");

@@ -66,7 +66,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{s}: {e}"));
     let (w, h) = (parse(w)?, parse(h)?);
     if !(200..=16384).contains(&w) || !(150..=16384).contains(&h) {
-        return Err(format!("{s}: the window must be at least 200x150 and at most 16384 wide"));
+        return Err(format!(
+            "{s}: the window must be at least 200x150 and at most 16384 wide"
+        ));
     }
     Ok((w, h))
 }

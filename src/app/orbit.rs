@@ -38,7 +38,7 @@ impl OrbitCamera {
     /// from higher up.
     pub(crate) fn drag(&mut self, dx: f32, dy: f32) {
         self.azimuth_deg = (self.azimuth_deg - dx * DEG_PER_POINT).rem_euclid(360.0);
-        self.elevation_deg = self.elevation_deg + dy * DEG_PER_POINT;
+        self.elevation_deg += dy * DEG_PER_POINT;
         self.clamp();
     }
 
@@ -56,7 +56,7 @@ impl OrbitCamera {
         if !self.elevation_deg.is_finite() {
             self.elevation_deg = ELEVATION_DEG;
         }
-        if !(self.zoom.is_finite() && self.zoom > 0.0) {
+        if self.zoom.is_nan() || self.zoom <= 0.0 {
             self.zoom = 1.0;
         }
         self.elevation_deg = self

@@ -38,10 +38,7 @@ pub(crate) fn parse_assignment(s: &str) -> Result<Assignment, String> {
         value: value.trim().to_string(),
     };
     // Check everything that does not depend on the scene now.
-    let mut controls = Controls {
-        media: Vec::new(),
-        ..dummy_controls()
-    };
+    let mut controls = dummy_controls();
     match apply(&a, &mut controls, &mut OrbitCamera::default()) {
         Err(e) if !a.key.starts_with("medium.") => Err(e),
         _ => Ok(a),
@@ -144,7 +141,11 @@ pub(crate) fn apply(
             "colour" | "color" => {
                 let c = rgb(a)?;
                 let top = c.iter().copied().fold(0.0f32, f32::max);
-                m.colour = if top > 0.0 { c.map(|v| v / top) } else { [1.0; 3] };
+                m.colour = if top > 0.0 {
+                    c.map(|v| v / top)
+                } else {
+                    [1.0; 3]
+                };
             }
             "sigma_t" => m.set_sigma_t(rgb(a)?),
             "ior" => {
@@ -179,7 +180,11 @@ pub(crate) fn apply(
                 "off" => Compare::Off,
                 "raymarch" => Compare::Raymarch,
                 "reference" => Compare::Reference,
-                v => return Err(format!("compare: unknown \"{v}\" (off, raymarch, reference)")),
+                v => {
+                    return Err(format!(
+                        "compare: unknown \"{v}\" (off, raymarch, reference)"
+                    ))
+                }
             }
         }
         "view" => {

@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-/// Window over which frames per second are counted.
+/// Window over which frames per second are counted (at least three frames).
 const FPS_WINDOW: Duration = Duration::from_secs(2);
 /// Weight of the newest frame in the smoothed pass times.
 const SMOOTHING: f64 = 0.2;
@@ -31,10 +31,12 @@ impl Stats {
         self.frames += 1;
         self.first.get_or_insert(now);
         self.recent.push_back(now);
-        while self
-            .recent
-            .front()
-            .is_some_and(|t| now.duration_since(*t) > FPS_WINDOW)
+        // Keep at least three frames so that slow frame rates are still measured.
+        while self.recent.len() > 3
+            && self
+                .recent
+                .front()
+                .is_some_and(|t| now.duration_since(*t) > FPS_WINDOW)
         {
             self.recent.pop_front();
         }
@@ -60,7 +62,7 @@ impl Stats {
         self.timed_frames += 1;
     }
 
-    /// Frames per second over the last two seconds (0 before two frames).
+    /// Frames per second over the last two seconds or three frames (0 before two frames).
     pub(crate) fn fps(&self) -> f64 {
         match (self.recent.front(), self.recent.back()) {
             (Some(a), Some(b)) if self.recent.len() >= 2 && b > a => {

@@ -8,7 +8,11 @@ use vnm_bake::{BakeOptions, LutMethod};
 
 /// Bakes each `PATH=RES` of `scenes` (the bundled cube at 25 and bottle at 60 when empty) `runs`
 /// times with each LUT method and prints (and with `out`, writes) a Markdown table.
-pub(crate) fn bench_bake(scenes: &[String], runs: usize, out: Option<&PathBuf>) -> anyhow::Result<()> {
+pub(crate) fn bench_bake(
+    scenes: &[String],
+    runs: usize,
+    out: Option<&PathBuf>,
+) -> anyhow::Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let points: Vec<(PathBuf, u32)> = if scenes.is_empty() {
         vec![

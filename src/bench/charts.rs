@@ -56,7 +56,9 @@ fn positive(points: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
 
 /// Log-axis bounds around `values` with a margin; a single value gets a decade around it.
 fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
     if !(lo.is_finite() && hi > 0.0) {
         return 0.1..10.0;
     }
@@ -66,6 +68,20 @@ fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
         (lo, hi)
     };
     lo / 1.3..hi * 1.3
+}
+
+/// A tick label with at most three significant digits and no trailing zeros.
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// The Pareto front (lower-left) of `points`: sorted by x, each strictly below all before it.
@@ -123,6 +139,11 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             .y_desc("relative RMSE vs reference")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()?;
         let front = pareto_front(&all);
         chart
@@ -211,6 +232,11 @@ fn bake_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             .y_desc("relative RMSE of vnm vs reference")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()?;
         for (lut, pts) in [(LutMethod::Dda, &dda), (LutMethod::Exact, &exact)] {
             if pts.is_empty() {
@@ -264,7 +290,10 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
             (s.name.clone(), v)
         })
         .collect();
-    let xs: Vec<f64> = series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).collect();
+    let xs: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.1.iter().map(|p| p.0))
+        .collect();
     let x_hi = xs.iter().copied().fold(1.0f64, f64::max) * 1.1;
     let yr = log_range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
     let palette = [
@@ -286,6 +315,11 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
             .y_desc("LUT MiB (u16 entries)")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()?;
         for (i, (name, pts)) in series.iter().enumerate() {
             if pts.is_empty() {
@@ -353,6 +387,14 @@ mod tests {
     fn pareto_front_keeps_only_undominated_points() {
         let pts = [(1.0, 5.0), (2.0, 3.0), (3.0, 4.0), (4.0, 1.0), (2.0, 6.0)];
         assert_eq!(pareto_front(&pts), vec![(1.0, 5.0), (2.0, 3.0), (4.0, 1.0)]);
+    }
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(0.30000000000000004), "0.3");
+        assert_eq!(tick(0.0123456), "0.0123");
+        assert_eq!(tick(250.0), "250");
+        assert_eq!(tick(1.5), "1.5");
     }
 
     #[test]

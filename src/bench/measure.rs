@@ -1,6 +1,7 @@
 //! Measures the points of a scene: bake once per (resolution, LUT method), render every point at
 //! the error size and compare with the cached reference over the object mask, then time it at
-//! the timing size (median of many frames after warm-up).
+//! the timing size (median of many frames after warm-up, interleaved across the points of a
+//! bake and light-map size so that changes in machine load hit every point alike).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -122,51 +123,80 @@ fn point_settings(base: &RenderSettings, point: &Point, size: u32, timed: bool) 
     s
 }
 
-/// Renders `point` twice over: once at the error size for the error, then timed.
-fn measure_point(
+/// The error of `point` against `reference`: one frame at the error size. The first frame of a
+/// scene fixes the object mask (the camera pass is the same for every point of a scene).
+fn error_of(
     renderer: &mut Renderer,
     base: &RenderSettings,
     point: &Point,
     reference: &[[f32; 4]],
     mask: &mut Option<Vec<bool>>,
     config: &MeasureConfig,
-) -> anyhow::Result<(PassMs, ErrorStats)> {
+) -> anyhow::Result<ErrorStats> {
     let s = point_settings(base, point, config.error_size, false);
     renderer.render(&s)?;
     let frame = renderer.read_frame()?;
     let mask = mask.get_or_insert_with(|| metrics::object_mask(reference, &frame.radiance));
-    let error = metrics::error_stats(&frame.radiance, reference, mask)
-        .context("no object pixel is covered in both the reference and the image")?;
+    metrics::error_stats(&frame.radiance, reference, mask)
+        .context("no object pixel is covered in both the reference and the image")
+}
 
-    let s = point_settings(base, point, config.timing_size, true);
-    for _ in 0..config.warmup {
-        renderer.render(&s)?;
-    }
-    let mut per_pass: HashMap<&'static str, Vec<f64>> = HashMap::new();
-    let mut totals = Vec::new();
-    for _ in 0..config.frames.max(1) {
-        let t = renderer.render(&s)?;
-        let mut total = 0.0;
-        for (name, d) in &t.passes {
-            let ms = d.as_secs_f64() * 1e3;
-            per_pass.entry(name).or_default().push(ms);
-            total += ms;
+/// Per-pass samples (ms) of one point's timed frames.
+#[derive(Default)]
+struct Samples {
+    per_pass: HashMap<&'static str, Vec<f64>>,
+    totals: Vec<f64>,
+}
+
+impl Samples {
+    fn medians(&self) -> PassMs {
+        let pass = |name: &str| {
+            self.per_pass
+                .get(name)
+                .and_then(|v| metrics::median(v))
+                .unwrap_or(0.0)
+        };
+        PassMs {
+            light: pass("light"),
+            camera: pass("camera"),
+            gather: pass("gather"),
+            frame: metrics::median(&self.totals).unwrap_or(0.0),
         }
-        totals.push(total);
     }
-    let pass = |name: &str| {
-        per_pass
-            .get(name)
-            .and_then(|v| metrics::median(v))
-            .unwrap_or(0.0)
-    };
-    let ms = PassMs {
-        light: pass("light"),
-        camera: pass("camera"),
-        gather: pass("gather"),
-        frame: metrics::median(&totals).unwrap_or(0.0),
-    };
-    Ok((ms, error))
+}
+
+/// Times `points` (same bake, same light-map size, so no target changes between them) at the
+/// timing size: `warmup` untimed frames each, then `frames` rounds of one timed frame per point,
+/// interleaved so that a change in machine load affects every point alike.
+fn time_points(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    points: &[Point],
+    config: &MeasureConfig,
+) -> anyhow::Result<Vec<PassMs>> {
+    let settings: Vec<RenderSettings> = points
+        .iter()
+        .map(|p| point_settings(base, p, config.timing_size, true))
+        .collect();
+    for s in &settings {
+        for _ in 0..config.warmup {
+            renderer.render(s)?;
+        }
+    }
+    let mut samples: Vec<Samples> = points.iter().map(|_| Samples::default()).collect();
+    for _ in 0..config.frames.max(1) {
+        for (s, acc) in settings.iter().zip(&mut samples) {
+            let t = renderer.render(s)?;
+            let mut total = 0.0;
+            for (name, d) in &t.passes {
+                let ms = d.as_secs_f64() * 1e3;
+                acc.per_pass.entry(name).or_default().push(ms);
+                total += ms;
+            }
+            acc.totals.push(total);
+        }
+    }
+    Ok(samples.iter().map(Samples::medians).collect())
 }
 
 fn short(e: &anyhow::Error) -> String {
@@ -190,7 +220,8 @@ pub(crate) fn measure_scene(
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_else(|| path.display().to_string());
-    let scene = vnm_bake::load_scene(path).with_context(|| format!("loading {}", path.display()))?;
+    let scene =
+        vnm_bake::load_scene(path).with_context(|| format!("loading {}", path.display()))?;
     let mut keys: Vec<BakeKey> = Vec::new();
     for p in points {
         if !keys.contains(&p.bake) {
@@ -272,33 +303,67 @@ pub(crate) fn measure_scene(
                 continue;
             }
         };
-        for p in here {
+        // Errors first, one frame per point at the error size.
+        let mut measured: Vec<(Point, Result<ErrorStats, String>)> = Vec::new();
+        for p in &here {
             progress.set_message(format!(
-                "{name}: {} {}³ {} taps {} map {}",
+                "{name}: error of {} {}³ {} taps {} map {}",
                 method_name(p.method),
                 key.res,
                 p.taps,
                 p.light_map,
                 p.steps.map_or("dda".to_string(), |n| format!("{n} steps")),
             ));
-            let row = match measure_point(&mut renderer, &base, p, &reference, &mut mask, config)
-            {
-                Ok((ms, error)) => Row {
-                    point: *p,
-                    bake: stats.clone(),
-                    ms: Some(ms),
-                    error: Some(error),
-                    note: String::new(),
-                },
-                Err(e) => Row {
-                    point: *p,
-                    bake: stats.clone(),
-                    ms: None,
-                    error: None,
-                    note: format!("failed: {}", short(&e)),
-                },
+            let e = error_of(&mut renderer, &base, p, &reference, &mut mask, config)
+                .map_err(|e| format!("failed: {}", short(&e)));
+            measured.push((**p, e));
+        }
+        // Then timings, interleaved over the points that share a light-map size.
+        let mut maps: Vec<u32> = measured.iter().map(|(p, _)| p.light_map).collect();
+        maps.sort_unstable();
+        maps.dedup();
+        let mut timings: HashMap<Point, Result<PassMs, String>> = HashMap::new();
+        for map in maps {
+            let group: Vec<Point> = measured
+                .iter()
+                .filter(|(p, e)| p.light_map == map && e.is_ok())
+                .map(|(p, _)| *p)
+                .collect();
+            if group.is_empty() {
+                continue;
+            }
+            progress.set_message(format!(
+                "{name}: timing {} points at {}³, {map} map",
+                group.len(),
+                key.res
+            ));
+            match time_points(&mut renderer, &base, &group, config) {
+                Ok(ms) => {
+                    for (p, m) in group.iter().zip(ms) {
+                        timings.insert(*p, Ok(m));
+                    }
+                }
+                Err(e) => {
+                    for p in &group {
+                        timings.insert(*p, Err(format!("timing failed: {}", short(&e))));
+                    }
+                }
+            }
+        }
+        for (p, e) in measured {
+            let (ms, error, note) = match (e, timings.remove(&p)) {
+                (Ok(e), Some(Ok(ms))) => (Some(ms), Some(e), String::new()),
+                (Ok(e), Some(Err(note))) => (None, Some(e), note),
+                (Ok(e), None) => (None, Some(e), "not timed".to_string()),
+                (Err(note), _) => (None, None, note),
             };
-            rows.push(row);
+            rows.push(Row {
+                point: p,
+                bake: stats.clone(),
+                ms,
+                error,
+                note,
+            });
             progress.inc(1);
         }
     }

@@ -69,12 +69,17 @@ pub(crate) fn run_sweep(sweep: &Sweep) -> anyhow::Result<()> {
     let mut results = Vec::new();
     for (path, res, points) in &plans {
         let r = measure::measure_scene(&gpu, path, *res, points, &sweep.config, &progress)?;
-        progress.println(format!(
+        let line = format!(
             "{}: {} points, reference {:.1} s",
             r.name,
             r.rows.len(),
             r.reference_s
-        ));
+        );
+        if progress.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            progress.println(line);
+        }
         results.push(r);
     }
     progress.finish_with_message("done");

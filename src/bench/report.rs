@@ -69,7 +69,7 @@ fn sig(v: Option<f64>) -> String {
     match v {
         None => String::new(),
         Some(v) if !v.is_finite() => "inf".into(),
-        Some(v) if v == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(v) => format!("{v:.3e}"),
     }
 }
@@ -165,7 +165,11 @@ pub(crate) fn markdown(
     let _ = writeln!(
         out,
         "Adapter: {} ({}, {}, {}; {kind}). Machine: {} cores, {}.\n",
-        machine.adapter, machine.driver, machine.backend, machine.device_type, machine.cores,
+        machine.adapter,
+        machine.driver,
+        machine.backend,
+        machine.device_type,
+        machine.cores,
         machine.cpu
     );
     let _ = writeln!(
@@ -218,6 +222,105 @@ pub(crate) fn markdown(
         }
         out.push('\n');
     }
+    out.push_str(&targets(scenes));
+    out
+}
+
+/// The row of `method` at the baseline, when it was measured.
+fn baseline(scene: &SceneResult, method: vnm_render::Method) -> Option<&Row> {
+    scene.rows.iter().find(|r| {
+        r.point.axis == super::plan::Axis::Baseline
+            && r.point.method == method
+            && r.ms.is_some()
+            && r.error.is_some()
+    })
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok {
+        "met"
+    } else {
+        "missed"
+    }
+}
+
+/// The issue's targets, evaluated on this run's baseline rows: `vnm` gather within 1.3x of
+/// `tsm`, `vnm` relative RMSE at least 3x lower than `tsm`, and `vnm` faster than `raymarch` at
+/// equal or lower relative RMSE (baseline against baseline, then any `vnm` point against the
+/// `raymarch` baseline).
+pub(crate) fn targets(scenes: &[SceneResult]) -> String {
+    use vnm_render::Method;
+    let mut out = String::from("### Targets (this run)\n\n");
+    for scene in scenes {
+        let (Some(vnm), Some(tsm)) = (baseline(scene, Method::Vnm), baseline(scene, Method::Tsm))
+        else {
+            continue;
+        };
+        let (vm, ve) = (
+            vnm.ms.unwrap_or_default(),
+            vnm.error.map_or(f64::NAN, |e| e.rel_rmse),
+        );
+        let (tm, te) = (
+            tsm.ms.unwrap_or_default(),
+            tsm.error.map_or(f64::NAN, |e| e.rel_rmse),
+        );
+        let ratio = vm.gather / tm.gather;
+        let _ = writeln!(
+            out,
+            "- {}: vnm gather / tsm gather = {:.2} / {:.2} ms = {ratio:.2}x (target <= 1.3x: {}); \
+             tsm rel RMSE / vnm rel RMSE = {te:.3} / {ve:.3} = {:.1}x (target >= 3x: {}).",
+            scene.name,
+            vm.gather,
+            tm.gather,
+            verdict(ratio <= 1.3),
+            te / ve,
+            verdict(te / ve >= 3.0),
+        );
+        if let Some(rm) = baseline(scene, Method::Raymarch) {
+            let (rms, re) = (
+                rm.ms.unwrap_or_default(),
+                rm.error.map_or(f64::NAN, |e| e.rel_rmse),
+            );
+            let _ = writeln!(
+                out,
+                "  vnm against raymarch at the baseline: gather {:.2} vs {:.2} ms, frame {:.2} vs \
+                 {:.2} ms, rel RMSE {ve:.3} vs {re:.3} (faster at equal or lower error: {}).",
+                vm.gather,
+                rms.gather,
+                vm.frame,
+                rms.frame,
+                verdict(vm.gather < rms.gather && ve <= re),
+            );
+            let best = scene
+                .rows
+                .iter()
+                .filter(|r| r.point.method == Method::Vnm)
+                .filter_map(|r| Some((r, r.ms?, r.error?.rel_rmse)))
+                .filter(|(_, ms, e)| ms.gather < rms.gather && *e <= re)
+                .min_by(|a, b| a.2.total_cmp(&b.2));
+            match best {
+                Some((r, ms, e)) => {
+                    let _ = writeln!(
+                        out,
+                        "  Best vnm point faster than the raymarch baseline at equal or lower \
+                         error: {}³ {} LUT, {} taps, {} map: gather {:.2} ms, rel RMSE {e:.3}.",
+                        r.point.bake.res,
+                        lut_of(r),
+                        r.point.taps,
+                        r.point.light_map,
+                        ms.gather,
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        out,
+                        "  No vnm point is faster than the raymarch baseline at equal or lower error."
+                    );
+                }
+            }
+        }
+    }
+    out.push('\n');
     out
 }
 

@@ -357,14 +357,18 @@ fn srgb_decode(c: f32) -> f32 {
 
 /// CPU twin of `heat_colour` in shaders/display.wgsl: the inferno colour map, sRGB in [0, 1].
 pub fn heat_colour(t: f32) -> [f32; 3] {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     const C: [[f32; 3]; 7] = [
         [0.000_218_940_37, 0.001_651_004_6, -0.019_480_898],
         [0.106_513_42, 0.563_956_44, 3.932_712_4],
         [11.602_493, -3.972_854, -15.942_394],
-        [-41.703_995, 17.436_399, 44.354_145],
-        [77.162_936, -33.402_359, -81.807_309],
-        [-71.319_428, 32.626_064, 73.209_52],
+        [-41.703_995, 17.436_4, 44.354_145],
+        [77.162_94, -33.402_36, -81.807_31],
+        [-71.319_43, 32.626_064, 73.209_52],
         [25.131_126, -12.242_669, -23.070_325],
     ];
     [0, 1, 2].map(|k| {
@@ -378,7 +382,11 @@ pub fn heat_colour(t: f32) -> [f32; 3] {
 /// CPU twin of `diverging_colour` in shaders/display.wgsl: blue (-1) to light grey (0) to red
 /// (+1), sRGB in [0, 1].
 pub fn diverging_colour(t: f32) -> [f32; 3] {
-    let t = if t.is_finite() { t.clamp(-1.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
     let mid = [0.866, 0.866, 0.866];
     let (end, f) = if t < 0.0 {
         ([0.231, 0.298, 0.753], -t)

@@ -1,0 +1,570 @@
+//! The eframe app: wires the side panel, the 3D view, background loading, the CPU reference,
+//! screenshots and the scripted `--set` hook together.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use vnm_render::{CompareImage, RenderSettings};
+
+use super::controls::{Compare, Controls};
+use super::loader::{self, LoadJob, Loaded};
+use super::orbit::OrbitCamera;
+use super::panel::{self, PanelInput, ReferenceStatus, SceneInfo};
+use super::reference_job::{reference_size, ReferenceJob};
+use super::screenshot::{self, PendingShot, PixelRect};
+use super::script::{self, Assignment};
+use super::stats::Stats;
+use super::viewport::Viewport;
+
+/// Initial render scale on a software (CPU) adapter.
+const CPU_RENDER_SCALE: f32 = 0.5;
+
+/// How the app was started.
+pub(crate) struct Config {
+    /// The scene to open first.
+    pub(crate) scene: PathBuf,
+    /// Bake options for scenes that need a bake.
+    pub(crate) bake_options: vnm_bake::BakeOptions,
+    /// `--screenshot`: save the window here after `frames` frames and exit.
+    pub(crate) screenshot: Option<PathBuf>,
+    /// Frames before the screenshot.
+    pub(crate) frames: u32,
+    /// `--set` changes.
+    pub(crate) script: Vec<Assignment>,
+    /// Frame before which they apply.
+    pub(crate) script_frame: u32,
+    /// Render every frame.
+    pub(crate) continuous: bool,
+    /// The error a `--screenshot` run ends with, if any.
+    pub(crate) outcome: Arc<Mutex<Option<anyhow::Error>>>,
+}
+
+/// The loaded scene.
+struct Scene {
+    renderer: vnm_render::Renderer,
+    info: SceneInfo,
+}
+
+/// The CPU reference and what it was computed with.
+struct Reference {
+    image: CompareImage,
+    settings: RenderSettings,
+    elapsed: Duration,
+    version: u64,
+}
+
+/// The app.
+pub(crate) struct Viewer {
+    rs: egui_wgpu::RenderState,
+    adapter: String,
+    config: Config,
+    viewport: Viewport,
+    scene: Option<Scene>,
+    loading: Option<LoadJob>,
+    controls: Option<Controls>,
+    camera: OrbitCamera,
+    stats: Stats,
+    errors: Vec<String>,
+    path_text: String,
+    bake_res: u32,
+    reference: Option<Reference>,
+    reference_job: Option<ReferenceJob>,
+    reference_version: u64,
+    /// A reference was started for this scene (so a failed one is not retried every frame).
+    reference_tried: bool,
+    shot: Option<(PendingShot, bool)>,
+    last_shot: Option<String>,
+    script_done: bool,
+    view_px: PixelRect,
+    panel_px: PixelRect,
+    frame_size: (u32, u32),
+}
+
+fn px_rect(r: egui::Rect, ppp: f32) -> PixelRect {
+    [
+        (r.min.x * ppp).round().max(0.0) as u32,
+        (r.min.y * ppp).round().max(0.0) as u32,
+        (r.max.x * ppp).round().max(0.0) as u32,
+        (r.max.y * ppp).round().max(0.0) as u32,
+    ]
+}
+
+impl Viewer {
+    /// Creates the app on eframe's wgpu device and starts loading the first scene.
+    pub(crate) fn new(cc: &eframe::CreationContext<'_>, config: Config) -> anyhow::Result<Self> {
+        let rs = cc.wgpu_render_state.clone().ok_or_else(|| {
+            anyhow::anyhow!(
+                "eframe started without a wgpu device (the app needs the wgpu renderer)"
+            )
+        })?;
+        let info = rs.adapter.get_info();
+        let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
+        let viewport = Viewport::new(&rs)?;
+        let mut app = Self {
+            adapter,
+            viewport,
+            scene: None,
+            loading: None,
+            controls: None,
+            camera: OrbitCamera::default(),
+            stats: Stats::default(),
+            errors: Vec::new(),
+            path_text: config.scene.display().to_string(),
+            bake_res: config.bake_options.res,
+            reference: None,
+            reference_job: None,
+            reference_version: 0,
+            reference_tried: false,
+            shot: None,
+            last_shot: None,
+            script_done: config.script.is_empty(),
+            view_px: [0; 4],
+            panel_px: [0; 4],
+            frame_size: (0, 0),
+            rs,
+            config,
+        };
+        let first = app.config.scene.clone();
+        app.open(&cc.egui_ctx, first);
+        Ok(app)
+    }
+
+    fn error(&mut self, message: String) {
+        tracing::error!("{message}");
+        if self.errors.last() != Some(&message) {
+            self.errors.push(message);
+        }
+        if self.errors.len() > 8 {
+            self.errors.remove(0);
+        }
+    }
+
+    /// Ends a `--screenshot` run with an error.
+    fn fail(&mut self, ctx: &egui::Context, message: String) {
+        if self.config.screenshot.is_some() {
+            if let Ok(mut o) = self.config.outcome.lock() {
+                o.get_or_insert_with(|| anyhow::anyhow!("{message}"));
+            }
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        self.error(message);
+    }
+
+    fn open(&mut self, ctx: &egui::Context, path: PathBuf) {
+        if let Err(e) = loader::check_path(&path) {
+            self.fail(ctx, format!("{e:#}"));
+            return;
+        }
+        let options = vnm_bake::BakeOptions {
+            res: self.bake_res,
+            ..self.config.bake_options.clone()
+        };
+        self.loading = Some(LoadJob::spawn(
+            path,
+            options,
+            self.rs.device.clone(),
+            self.rs.queue.clone(),
+            ctx.clone(),
+        ));
+    }
+
+    fn finish_load(&mut self, loaded: Loaded) {
+        let bake = loaded.renderer.bake();
+        let info = SceneInfo {
+            path: loaded.path.clone(),
+            surface_voxels: bake.surface_voxels.len(),
+            lut_bytes: bake.lut.byte_len() as u64,
+            lut_channels: bake.lut.channels,
+            lut_bits: match bake.lut.data {
+                vnm_bake::LutData::U16(_) => 16,
+                vnm_bake::LutData::U8(_) => 8,
+            },
+            lut_bindings: loaded.renderer.lut_bindings(),
+            dims: bake.grid.dims,
+            voxel_size: bake.grid.voxel_size,
+            bake: format!("{} voxels, {}", bake.res, bake.method),
+            load_time: loaded.elapsed,
+        };
+        let first = self.controls.is_none();
+        let mut controls = Controls::for_bake(bake, self.controls.as_ref());
+        if first && self.rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+            // A software adapter shades every pixel on the CPU: start at half resolution.
+            controls.render_scale = CPU_RENDER_SCALE;
+        }
+        self.controls = Some(controls);
+        self.path_text = loaded.path.display().to_string();
+        self.scene = Some(Scene {
+            renderer: loaded.renderer,
+            info,
+        });
+        self.viewport.reset();
+        self.stats = Stats::default();
+        self.reference = None;
+        self.reference_job = None;
+        self.reference_tried = false;
+    }
+
+    fn poll_jobs(&mut self, ctx: &egui::Context) {
+        if let Some(result) = self.loading.as_ref().and_then(LoadJob::poll) {
+            let path = self.loading.take().map(|j| j.path).unwrap_or_default();
+            match result {
+                Ok(loaded) => self.finish_load(loaded),
+                Err(e) => {
+                    let message = format!("{e:#}");
+                    let shown = path.display().to_string();
+                    if message.contains(&shown) {
+                        self.fail(ctx, message);
+                    } else {
+                        self.fail(ctx, format!("{shown}: {message}"));
+                    }
+                }
+            }
+        }
+        if let Some(result) = self.reference_job.as_ref().and_then(ReferenceJob::poll) {
+            self.reference_job = None;
+            let uploaded = result.and_then(|r| {
+                let image = CompareImage::upload(
+                    &self.rs.device,
+                    &self.rs.queue,
+                    r.settings.width,
+                    r.settings.height,
+                    &r.pixels,
+                )?;
+                Ok((image, r))
+            });
+            match uploaded {
+                Ok((image, r)) => {
+                    self.reference_version += 1;
+                    self.reference = Some(Reference {
+                        image,
+                        settings: r.settings,
+                        elapsed: r.elapsed,
+                        version: self.reference_version,
+                    });
+                }
+                Err(e) => self.error(format!("reference: {e:#}")),
+            }
+        }
+        if let Some(result) = self.shot.as_ref().and_then(|s| s.0.poll()) {
+            let Some((shot, exit)) = self.shot.take() else {
+                return;
+            };
+            match result {
+                Ok((w, h)) => {
+                    self.last_shot = Some(format!("saved {} ({w}×{h})", shot.path.display()));
+                    if exit {
+                        self.print_summary(&shot.path);
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                }
+                Err(e) => self.fail(ctx, format!("screenshot: {e:#}")),
+            }
+        }
+    }
+
+    /// The one-line JSON summary of a `--screenshot` run (stdout).
+    fn print_summary(&self, path: &std::path::Path) {
+        let controls = self.controls.as_ref();
+        let summary = serde_json::json!({
+            "screenshot": path.display().to_string(),
+            "view": self.view_px,
+            "panel": self.panel_px,
+            "frame_size": [self.frame_size.0, self.frame_size.1],
+            "frames": self.stats.frames,
+            "fps": self.stats.fps(),
+            "frame_ms": self.stats.frame_ms,
+            "pass_ms": self.stats.mean_passes_ms().into_iter()
+                .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+                .collect::<serde_json::Map<_, _>>(),
+            "method": controls.map(|c| format!("{:?}", c.method).to_lowercase()),
+            "adapter": self.adapter,
+        });
+        println!("{summary}");
+    }
+
+    fn handle_drops(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.first().map(|f| f.path().to_path_buf()));
+        if let Some(path) = dropped {
+            self.open(ctx, path);
+        }
+    }
+
+    fn apply_script(&mut self, ctx: &egui::Context) {
+        if self.script_done || self.stats.frames + 1 < self.config.script_frame as u64 {
+            return;
+        }
+        let Some(controls) = self.controls.as_mut() else {
+            return;
+        };
+        self.script_done = true;
+        let mut failures = Vec::new();
+        for a in &self.config.script {
+            if let Err(e) = script::apply(a, controls, &mut self.camera) {
+                failures.push(format!("--set {}={}: {e}", a.key, a.value));
+            }
+        }
+        for f in failures {
+            self.fail(ctx, f);
+        }
+    }
+
+    fn start_reference(&mut self, ctx: &egui::Context) {
+        let (Some(scene), Some(controls)) = (&self.scene, &self.controls) else {
+            return;
+        };
+        let settings = self.reference_settings(scene, controls);
+        self.reference_job = Some(ReferenceJob::spawn(
+            scene.renderer.bake().clone(),
+            settings,
+            controls.reference_taps,
+            ctx.clone(),
+        ));
+    }
+
+    fn reference_settings(&self, scene: &Scene, controls: &Controls) -> RenderSettings {
+        let (w, h) = reference_size(
+            self.frame_size.0,
+            self.frame_size.1,
+            controls.reference_size,
+        );
+        let mut s = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        s.timed = false;
+        s
+    }
+
+    fn reference_status(&self) -> ReferenceStatus {
+        if let Some(job) = &self.reference_job {
+            return ReferenceStatus::Running(job.elapsed());
+        }
+        match (&self.reference, &self.scene, &self.controls) {
+            (Some(r), Some(scene), Some(c)) => {
+                let mut now = self.reference_settings(scene, c);
+                now.method = r.settings.method;
+                now.taps = r.settings.taps;
+                ReferenceStatus::Ready {
+                    stale: now != r.settings,
+                    elapsed: r.elapsed,
+                    size: r.image.size(),
+                }
+            }
+            _ => ReferenceStatus::None,
+        }
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) -> panel::PanelActions {
+        let reference = self.reference_status();
+        let loading = self
+            .loading
+            .as_ref()
+            .map(|j| (j.path.as_path(), j.stage(), j.elapsed()));
+        let input = PanelInput {
+            scene: self.scene.as_ref().map(|s| &s.info),
+            loading,
+            stats: &self.stats,
+            adapter: &self.adapter,
+            reference,
+            last_shot: self.last_shot.as_deref(),
+            max_light_map: self.rs.device.limits().max_texture_dimension_2d,
+            frame_size: self.frame_size,
+        };
+        let response = egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                panel::show(
+                    ui,
+                    self.controls.as_mut(),
+                    &mut self.path_text,
+                    &mut self.bake_res,
+                    &input,
+                )
+            });
+        self.panel_px = px_rect(response.response.rect, ui.ctx().pixels_per_point());
+        response.inner
+    }
+
+    fn central(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        if !self.errors.is_empty() {
+            let mut dismiss = false;
+            egui::Frame::new()
+                .fill(ui.visuals().extreme_bg_color)
+                .inner_margin(6.0)
+                .show(ui, |ui| {
+                    for e in &self.errors {
+                        ui.colored_label(ui.visuals().error_fg_color, e);
+                    }
+                    dismiss = ui.small_button("dismiss").clicked();
+                });
+            if dismiss {
+                self.errors.clear();
+            }
+        }
+        if let Some(job) = &self.loading {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label(format!(
+                    "Loading {} — {}… {:.1} s{}",
+                    job.path.display(),
+                    job.stage(),
+                    job.elapsed().as_secs_f32(),
+                    if self.scene.is_some() {
+                        " (the current scene stays interactive)"
+                    } else {
+                        ""
+                    }
+                ));
+            });
+        }
+        let rect = ui.available_rect_before_wrap();
+        let ppp = ctx.pixels_per_point();
+        self.view_px = px_rect(rect, ppp);
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        self.render_view(&ctx, rect, ppp);
+        match self.viewport.texture_id() {
+            Some(id) if self.scene.is_some() => {
+                egui::Image::from_texture(egui::load::SizedTexture::new(id, rect.size()))
+                    .paint_at(ui, rect);
+            }
+            _ => {
+                let text = if self.loading.is_some() {
+                    "baking or reading the scene…"
+                } else {
+                    "open a scene: type a path in the panel or drop a file here"
+                };
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    text,
+                    egui::FontId::proportional(16.0),
+                    ui.visuals().weak_text_color(),
+                );
+            }
+        }
+        self.camera_input(&ctx, &response);
+        let hovering = ctx.input(|i| !i.raw.hovered_files.is_empty());
+        if hovering {
+            ui.painter()
+                .rect_filled(rect, 0.0, egui::Color32::from_black_alpha(160));
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "drop to open (.gltf .glb .obj .toml .vnm)",
+                egui::FontId::proportional(20.0),
+                egui::Color32::WHITE,
+            );
+        }
+    }
+
+    fn camera_input(&mut self, ctx: &egui::Context, response: &egui::Response) {
+        if response.dragged() {
+            let d = response.drag_delta();
+            self.camera.drag(d.x, d.y);
+        }
+        if response.hovered() {
+            let (scroll, pinch) = ctx.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            if scroll != 0.0 || pinch != 1.0 {
+                self.camera.scroll(scroll, pinch);
+            }
+        }
+        if !ctx.egui_wants_keyboard_input() && ctx.input(|i| i.key_pressed(egui::Key::R)) {
+            self.camera = OrbitCamera::default();
+        }
+    }
+
+    fn render_view(&mut self, ctx: &egui::Context, rect: egui::Rect, ppp: f32) {
+        let (Some(scene), Some(controls)) = (self.scene.as_mut(), self.controls.as_ref()) else {
+            return;
+        };
+        let limit = self.rs.device.limits().max_texture_dimension_2d;
+        let scale = controls.render_scale.clamp(0.1, 1.0) * ppp;
+        let w = ((rect.width() * scale).round() as u32).clamp(1, limit);
+        let h = ((rect.height() * scale).round() as u32).clamp(1, limit);
+        self.frame_size = (w, h);
+        let settings = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        let display = controls.display_settings();
+        let reference = match (&self.reference, controls.compare) {
+            (Some(r), Compare::Reference) => Some((&r.image, r.version)),
+            _ => None,
+        };
+        let force = self.config.continuous || controls.continuous;
+        let result = self.viewport.update(
+            &self.rs,
+            &mut scene.renderer,
+            &settings,
+            &display,
+            controls.compare,
+            reference,
+            force,
+        );
+        match result {
+            Ok(Some(report)) if report.rendered => {
+                self.stats.record(&report.timings.passes, report.elapsed);
+            }
+            Ok(_) => {}
+            Err(e) => {
+                let message = format!("render: {e:#}");
+                self.fail(ctx, message);
+            }
+        }
+        if force {
+            ctx.request_repaint();
+        }
+    }
+
+    fn handle_actions(&mut self, ctx: &egui::Context, actions: panel::PanelActions) {
+        if let Some(path) = actions.open {
+            self.open(ctx, path);
+        }
+        if actions.reset_camera {
+            self.camera = OrbitCamera::default();
+        }
+        // Choosing the CPU comparison computes a reference when there is none yet.
+        let wants_reference = self
+            .controls
+            .as_ref()
+            .is_some_and(|c| c.compare == Compare::Reference)
+            && self.reference.is_none()
+            && self.reference_job.is_none()
+            && !self.reference_tried;
+        if actions.compute_reference || wants_reference {
+            self.reference_tried = true;
+            self.start_reference(ctx);
+        }
+        if self.shot.is_none() && (actions.shot_window || actions.shot_view) {
+            let (what, crop) = if actions.shot_view {
+                ("view", Some(self.view_px))
+            } else {
+                ("window", None)
+            };
+            let path = screenshot::default_path(what);
+            self.shot = Some((PendingShot::request(ctx, path, crop), false));
+        }
+    }
+
+    fn scripted_screenshot(&mut self, ctx: &egui::Context) {
+        let Some(path) = self.config.screenshot.clone() else {
+            return;
+        };
+        if self.shot.is_none() && self.stats.frames >= self.config.frames as u64 {
+            self.shot = Some((PendingShot::request(ctx, path, None), true));
+        }
+    }
+}
+
+impl eframe::App for Viewer {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.poll_jobs(&ctx);
+        self.handle_drops(&ctx);
+        self.apply_script(&ctx);
+        let actions = self.side_panel(ui);
+        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        self.handle_actions(&ctx, actions);
+        self.scripted_screenshot(&ctx);
+        if self.loading.is_some() || self.reference_job.is_some() || self.shot.is_some() {
+            ctx.request_repaint_after(Duration::from_millis(100));
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! `vnm bench` end to end on a tiny sweep (the bundled cube at 8³, 32² images, a 16-tap
+//! reference): it writes results.csv with one measured row per point, results.md and the charts;
+//! bad arguments are refused with a message. Needs the headless adapter unless
+//! VNM_SKIP_GPU_TESTS=1.
+
+use std::process::{Command, Output};
+
+fn vnm(args: &[&str], xdg: &std::path::Path) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_vnm"));
+    cmd.args(args);
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        cmd.env("XDG_RUNTIME_DIR", xdg);
+    }
+    cmd.output().expect("run vnm")
+}
+
+/// Splits one CSV line (RFC 4180 quoting: `"a,b"`, `""` inside quotes).
+fn csv_split(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+                fields.last_mut().unwrap().push('"');
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(String::new()),
+            (c, _) => fields.last_mut().unwrap().push(c),
+        }
+    }
+    fields
+}
+
+fn private_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o700))
+            .expect("chmod");
+    }
+    dir
+}
+
+#[test]
+fn tiny_sweep_writes_csv_markdown_and_charts() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let xdg = private_dir();
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cube_cavity.glb=8");
+    let o = vnm(
+        &[
+            "bench",
+            "--no-bundled",
+            "--scene",
+            cube,
+            "--res",
+            "8",
+            "--taps",
+            "5",
+            "--light-map",
+            "64",
+            "--steps",
+            "4",
+            "--error-size",
+            "32",
+            "--timing-size",
+            "32",
+            "--frames",
+            "2",
+            "--warmup",
+            "1",
+            "--reference-taps",
+            "16",
+            "--out",
+            out.path().to_str().expect("utf-8 temp path"),
+        ],
+        xdg.path(),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    if !o.status.success()
+        && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
+        && stderr.contains("adapter")
+    {
+        eprintln!("skipping (VNM_SKIP_GPU_TESTS=1): {stderr}");
+        return;
+    }
+    assert!(o.status.success(), "vnm bench failed: {stderr}");
+    let csv = std::fs::read_to_string(out.path().join("results.csv")).expect("results.csv");
+    let mut lines = csv.lines();
+    let header = csv_split(lines.next().expect("header"));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("column {name} in {header:?}"))
+    };
+    let rows: Vec<Vec<String>> = lines.map(csv_split).collect();
+    // Baseline (3 methods) + taps 5 (3) + map 64 (3) + 4 raymarch steps (1) + exact LUT (1).
+    assert_eq!(rows.len(), 11, "{csv}");
+    let methods: Vec<&str> = rows.iter().map(|r| r[col("method")].as_str()).collect();
+    for m in ["vnm", "tsm", "raymarch"] {
+        assert!(methods.contains(&m), "{m} missing from {methods:?}");
+    }
+    let mask = &rows[0][col("mask_pixels")];
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{r:?}");
+        assert!(r[col("note")].is_empty(), "point not measured: {r:?}");
+        for c in ["frame_ms", "gather_ms", "light_ms", "bake_s"] {
+            let v: f64 = r[col(c)].parse().unwrap_or_else(|_| panic!("{c} in {r:?}"));
+            assert!(v > 0.0 && v.is_finite(), "{c} = {v} in {r:?}");
+        }
+        for c in ["rel_rmse", "p99_rel"] {
+            let v: f64 = r[col(c)].parse().unwrap_or_else(|_| panic!("{c} in {r:?}"));
+            assert!(v.is_finite() && v >= 0.0, "{c} = {v} in {r:?}");
+        }
+        // Every method is compared over the same pixels.
+        assert_eq!(&r[col("mask_pixels")], mask, "{r:?}");
+        assert!(!r[col("adapter")].is_empty() && !r[col("cpu")].is_empty());
+    }
+    let md = std::fs::read_to_string(out.path().join("results.md")).expect("results.md");
+    assert!(md.contains("| baseline | vnm |"), "{md}");
+    for png in [
+        "speed_error_cube_cavity.png",
+        "bake_error_cube_cavity.png",
+        "lut_mib.png",
+    ] {
+        let bytes = std::fs::read(out.path().join(png)).expect(png);
+        assert!(bytes.starts_with(b"\x89PNG"), "{png} is not a PNG");
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused() {
+    let xdg = private_dir();
+    let out = tempfile::tempdir().expect("temp dir");
+    let dir = out.path().to_str().expect("utf-8 temp path");
+    for (args, needle) in [
+        (vec!["bench"], "--out"),
+        (vec!["bench", "--taps", "0", "--out", dir], "--taps 0"),
+        (vec!["bench", "--taps", "65", "--out", dir], "--taps 65"),
+        (vec!["bench", "--steps", "0", "--out", dir], "--steps 0"),
+        (
+            vec![
+                "bench",
+                "--no-bundled",
+                "--scene",
+                "x.glb=abc",
+                "--out",
+                dir,
+            ],
+            "RES",
+        ),
+        (
+            vec![
+                "bench",
+                "--no-bundled",
+                "--scene",
+                "/no/such.glb",
+                "--out",
+                dir,
+            ],
+            "does not exist",
+        ),
+        (vec!["bench", "--no-bundled", "--out", dir], "no scene"),
+    ] {
+        let o = vnm(&args, xdg.path());
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
