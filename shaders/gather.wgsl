@@ -26,8 +26,16 @@
 // rgb: kernel-weighted mean tau over the taps that hit, a: 1 where any tap hit (debug views).
 @group(2) @binding(7) var out_tau: texture_storage_2d<rgba16float, write>;
 
+// rgb: tau of the centre tap (the light ray through x_out), a: 1 where the centre tap hit (AOV).
+@group(2) @binding(8) var out_centre_tau: texture_storage_2d<rgba32float, write>;
+// rgb: kernel-weighted transmittance sum_k w_k exp(-tau_k) / sum_k w_k, a: 1 where a tap hit (AOV).
+@group(2) @binding(9) var out_transmittance: texture_storage_2d<rgba32float, write>;
+
 // The mean tau of the latest `gather` call (written to `out_tau`).
 var<private> gathered_tau: vec4<f32>;
+// The centre tap's tau and the kernel's transmittance of the latest `gather` call.
+var<private> centre_tau: vec4<f32>;
+var<private> transmittance: vec4<f32>;
 
 // Word `w` of the LUT, split over up to eight storage bindings of `counts.w` words each.
 fn lut_word(w: u32) -> u32 {
@@ -191,8 +199,11 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     let method = frame.counts.x;
     var sum = vec3<f32>(0.0);
     var tau_sum = vec3<f32>(0.0);
+    var t_sum = vec3<f32>(0.0);
     var wsum = 0.0;
     gathered_tau = vec4<f32>(0.0);
+    centre_tau = vec4<f32>(0.0);
+    transmittance = vec4<f32>(0.0);
     for (var k = 0u; k < min(frame.counts.y, MAX_TAPS); k++) {
         let tap = frame.taps[k];
         let texel = light_texel(p + frame.scalars.y * tap.xy);
@@ -213,14 +224,20 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         } else {
             tau = m.rgb * distance(x_out, x_in);
         }
-        sum += tap.z * ft_in * exp(-tau);
+        let t = exp(-tau);
+        sum += tap.z * ft_in * t;
         tau_sum += tap.z * tau;
+        t_sum += tap.z * t;
         wsum += tap.z;
+        if (k == 0u) {
+            centre_tau = vec4<f32>(tau, 1.0);
+        }
     }
     if (!(wsum > 0.0)) {
         return vec3<f32>(0.0);
     }
     gathered_tau = vec4<f32>(tau_sum / wsum, 1.0);
+    transmittance = vec4<f32>(t_sum / wsum, 1.0);
     return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
 }
 
@@ -233,6 +250,8 @@ fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     let pos = textureLoad(cam_position, px, 0);
     var out = vec4<f32>(0.0);
     gathered_tau = vec4<f32>(0.0);
+    centre_tau = vec4<f32>(0.0);
+    transmittance = vec4<f32>(0.0);
     if (pos.w > 0.5) {
         let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
         let s_out = textureLoad(cam_id, px, 0).r;
@@ -241,4 +260,6 @@ fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     textureStore(out_radiance, px, out);
     textureStore(out_tau, px, gathered_tau);
+    textureStore(out_centre_tau, px, centre_tau);
+    textureStore(out_transmittance, px, transmittance);
 }

@@ -1,6 +1,7 @@
 //! `vnm`: bake, inspect and render heterogeneous translucent objects with a Voxel Number Map.
 
 mod app;
+mod aov_exr;
 mod bake_cmd;
 mod bench_cmd;
 mod inspect_cmd;

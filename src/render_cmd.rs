@@ -51,7 +51,8 @@ pub(crate) struct RenderArgs {
     /// Light-map side, texels.
     #[arg(long, default_value_t = vnm_render::DEFAULT_LIGHT_MAP)]
     pub(crate) light_map: u32,
-    /// Taps of the dense kernel of `--method reference`.
+    /// Taps of the dense kernel of `--method reference` (with `--taps 1` the reference uses the
+    /// centre tap alone: a one-tap kernel is a delta, its own converged limit).
     #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
     pub(crate) reference_taps: u32,
     /// Exposure applied before the sRGB encoding of the PNG.
@@ -63,6 +64,10 @@ pub(crate) struct RenderArgs {
     /// Also write the linear HDR radiance as OpenEXR (RGBA f32, alpha = coverage).
     #[arg(long)]
     pub(crate) exr: Option<PathBuf>,
+    /// Also write per-pixel AOVs as one multi-channel f32 OpenEXR: R G B, P.X P.Y P.Z,
+    /// N.X N.Y N.Z, mask, surface_id, tau.R tau.G tau.B (centre tap), T.R T.G T.B (kernel).
+    #[arg(long)]
+    pub(crate) aov: Option<PathBuf>,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -189,13 +194,14 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
 
-    let radiance = match args.method {
+    let aovs = match args.method {
         MethodArg::Reference => {
             let clock = Instant::now();
-            let img = cpu::reference(&bake, &settings, args.reference_taps)?;
+            // One tap is a delta kernel, which is its own converged limit.
+            let taps = if settings.taps == 1 { 1 } else { args.reference_taps };
+            let img = cpu::reference_aovs(&bake, &settings, taps)?;
             eprintln!(
-                "reference (CPU, {} taps): {:.1} ms",
-                args.reference_taps,
+                "reference (CPU, {taps} taps): {:.1} ms",
                 clock.elapsed().as_secs_f64() * 1e3
             );
             img
@@ -222,13 +228,14 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     t.as_secs_f64() * 1e3
                 );
             }
-            renderer.read_frame()?.radiance
+            vnm_render::Aovs::from_frame(&renderer.read_frame()?)
         }
     };
+    let radiance = aovs.radiance_rgba();
     if let Some(p) = radiance.iter().find(|p| p.iter().any(|c| !c.is_finite())) {
         bail!("internal error: non-finite pixel {p:?}");
     }
-    write_outputs(args, settings.width, settings.height, &radiance)
+    write_outputs(args, &aovs, &radiance)
 }
 
 /// A temporary sibling of `path` (same directory, so the final rename is atomic).
@@ -242,14 +249,11 @@ fn temp_path(path: &Path) -> PathBuf {
 
 /// Writes the PNG (and EXR) to temporary files, then renames them into place; on any error no
 /// temporary or partial output is left behind.
-fn write_outputs(
-    args: &RenderArgs,
-    width: u32,
-    height: u32,
-    radiance: &[[f32; 4]],
-) -> anyhow::Result<()> {
+fn write_outputs(args: &RenderArgs, aovs: &vnm_render::Aovs, radiance: &[[f32; 4]]) -> anyhow::Result<()> {
+    let (width, height) = (aovs.width, aovs.height);
     let png_tmp = temp_path(&args.output);
     let exr_tmp = args.exr.as_deref().map(temp_path);
+    let aov_tmp = args.aov.as_deref().map(temp_path);
     let result = (|| -> anyhow::Result<()> {
         let rgba = vnm_render::tonemap::to_srgb8(radiance, args.exposure);
         image::save_buffer_with_format(
@@ -268,23 +272,28 @@ fn write_outputs(
             })
             .with_context(|| format!("writing {}", exr.display()))?;
         }
+        if let Some(tmp) = &aov_tmp {
+            crate::aov_exr::write_aov_exr(tmp, aovs)?;
+        }
         std::fs::rename(&png_tmp, &args.output)
             .with_context(|| format!("writing {}", args.output.display()))?;
         if let (Some(exr), Some(tmp)) = (&args.exr, &exr_tmp) {
             std::fs::rename(tmp, exr).with_context(|| format!("writing {}", exr.display()))?;
         }
+        if let (Some(aov), Some(tmp)) = (&args.aov, &aov_tmp) {
+            std::fs::rename(tmp, aov).with_context(|| format!("writing {}", aov.display()))?;
+        }
         Ok(())
     })();
     if result.is_err() {
-        let _ = std::fs::remove_file(&png_tmp);
-        if let Some(tmp) = &exr_tmp {
+        for tmp in std::iter::once(&png_tmp).chain(&exr_tmp).chain(&aov_tmp) {
             let _ = std::fs::remove_file(tmp);
         }
     }
     result?;
     eprintln!("wrote {}", args.output.display());
-    if let Some(exr) = &args.exr {
-        eprintln!("wrote {}", exr.display());
+    for extra in args.exr.iter().chain(&args.aov) {
+        eprintln!("wrote {}", extra.display());
     }
     Ok(())
 }

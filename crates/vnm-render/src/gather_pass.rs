@@ -1,6 +1,7 @@
 //! The gather pass: one compute kernel for every method (shaders/gather.wgsl). Reads the camera
 //! G-buffer, the light maps, the LUT chunks and the label volume; writes linear HDR radiance
-//! (rgb, alpha = coverage) in Rgba32Float, and the kernel's mean tau (for the debug views).
+//! (rgb, alpha = coverage) in Rgba32Float, the kernel's mean tau (for the debug views), and two
+//! AOVs: the centre tap's tau and the kernel-weighted transmittance.
 
 use crate::error::{RenderError, Result};
 use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
@@ -10,6 +11,16 @@ use crate::LUT_BINDINGS;
 pub(crate) const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Format of the mean-tau output (rgb: tau per channel, alpha: 1 where a tap hit).
 pub(crate) const TAU_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Format of the AOV outputs: centre-tap tau and kernel transmittance (rgb, alpha: hit).
+pub(crate) const AOV_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// Storage outputs of the gather, in binding order from 6.
+const OUTPUTS: [(Slot, wgpu::TextureFormat); 4] = [
+    (Slot::Radiance, RADIANCE_FORMAT),
+    (Slot::Tau, TAU_FORMAT),
+    (Slot::CentreTau, AOV_FORMAT),
+    (Slot::Transmittance, AOV_FORMAT),
+];
 
 const INPUTS: [Slot; 6] = [
     Slot::CameraPosition,
@@ -75,26 +86,18 @@ impl GatherPass {
             .enumerate()
             .map(|(i, t)| texture_entry(i as u32, *t, d2))
             .collect();
-        target_entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 6,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture {
-                access: wgpu::StorageTextureAccess::WriteOnly,
-                format: RADIANCE_FORMAT,
-                view_dimension: d2,
-            },
-            count: None,
-        });
-        target_entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 7,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture {
-                access: wgpu::StorageTextureAccess::WriteOnly,
-                format: TAU_FORMAT,
-                view_dimension: d2,
-            },
-            count: None,
-        });
+        for (i, (_, format)) in OUTPUTS.iter().enumerate() {
+            target_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: (INPUTS.len() + i) as u32,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: *format,
+                    view_dimension: d2,
+                },
+                count: None,
+            });
+        }
         let targets_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("vnm gather targets"),
             entries: &target_entries,
@@ -125,10 +128,10 @@ impl Pass for GatherPass {
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
         };
-        vec![
-            (Slot::Radiance, storage(RADIANCE_FORMAT)),
-            (Slot::Tau, storage(TAU_FORMAT)),
-        ]
+        OUTPUTS
+            .iter()
+            .map(|(slot, format)| (*slot, storage(*format)))
+            .collect()
     }
 
     fn pipeline_key(&self) -> PipelineKey {
@@ -195,8 +198,8 @@ impl Pass for GatherPass {
             layout: &self.scene_layout,
             entries: &scene_entries,
         });
-        let mut views = Vec::with_capacity(8);
-        for slot in INPUTS.iter().chain([&Slot::Radiance, &Slot::Tau]) {
+        let mut views = Vec::with_capacity(INPUTS.len() + OUTPUTS.len());
+        for slot in INPUTS.iter().chain(OUTPUTS.iter().map(|(slot, _)| slot)) {
             views.push(&ctx.targets.get(*slot)?.view);
         }
         let target_entries: Vec<_> = views

@@ -22,6 +22,10 @@ pub(crate) enum Slot {
     Radiance,
     /// Mean tau of the gather kernel (debug views).
     Tau,
+    /// tau of the centre tap (AOV).
+    CentreTau,
+    /// Kernel-weighted transmittance (AOV).
+    Transmittance,
 }
 
 /// What a transient texture is; equal descriptors share a texture across frames.

@@ -19,6 +19,7 @@
 //!
 //! [`cpu`] holds a CPU twin of the gather for each method and the converged CPU `reference`.
 
+mod aov;
 mod camera_pass;
 pub mod cpu;
 mod device;
@@ -40,6 +41,7 @@ pub mod taps;
 pub mod tonemap;
 pub mod view;
 
+pub use aov::{AovPixel, Aovs};
 pub use device::{headless_device, headless_device_with_limits, HeadlessDevice};
 pub use display_pass::{CompareImage, DisplayMode, DisplayPass, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};

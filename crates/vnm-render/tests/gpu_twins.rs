@@ -72,3 +72,53 @@ fn fixed_step_raymarch_matches_its_cpu_twin() {
     bad.raymarch_steps = Some(0);
     assert!(r.render(&bad).is_err(), "0 raymarch steps must be refused");
 }
+
+/// The AOV outputs of the gather (centre-tap tau, kernel transmittance) match the CPU twin, and
+/// with one tap `T = exp(-tau)` and `L = (1/pi) Ft_out Ft_in I T` hold per pixel.
+#[test]
+fn gather_aovs_match_the_twin_and_one_tap_is_exact() {
+    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    for method in Method::ALL {
+        for taps in [21, 1] {
+            let mut s = common::settings(&bake, 64, 256);
+            s.method = method;
+            s.taps = taps;
+            let frame = common::render(&mut r, &s);
+            let twin = cpu::gather_twin_pixels(&bake, &frame);
+            let mut compared = 0;
+            for (i, t) in twin.iter().enumerate() {
+                if frame.camera_position[i][3] <= 0.5 {
+                    assert_eq!(frame.transmittance[i], [0.0; 4], "background pixel {i} has AOVs");
+                    continue;
+                }
+                compared += 1;
+                for c in 0..4 {
+                    let (g, e) = (frame.centre_tau[i][c], t.centre_tau[c]);
+                    assert!((g - e).abs() <= 1e-4 * (1.0 + e.abs()), "{method:?} tau px {i}: {g} vs {e}");
+                    let (g, e) = (frame.transmittance[i][c], t.transmittance[c]);
+                    assert!((g - e).abs() <= 1e-4, "{method:?} T px {i}: {g} vs {e}");
+                }
+                if taps == 1 && frame.centre_tau[i][3] > 0.0 {
+                    // One tap: T is exp(-tau) of the centre tap, and L = (1/pi) Ft_out Ft_in I T,
+                    // i.e. L / T is the same for all three colour channels when I is grey.
+                    for c in 0..3 {
+                        let expected = (-frame.centre_tau[i][c]).exp();
+                        let got = frame.transmittance[i][c];
+                        assert!((got - expected).abs() <= 1e-6 + 1e-5 * expected, "{method:?} px {i}: T {got} vs exp(-tau) {expected}");
+                    }
+                    let ratio: Vec<f32> = (0..3)
+                        .filter(|c| frame.transmittance[i][*c] > 1e-6)
+                        .map(|c| frame.radiance[i][c] / frame.transmittance[i][c])
+                        .collect();
+                    for w in ratio.windows(2) {
+                        assert!((w[0] - w[1]).abs() <= 1e-4 * w[0].abs(), "{method:?} px {i}: L/T {ratio:?}");
+                    }
+                }
+            }
+            assert!(compared > 500, "{method:?}: only {compared} object pixels");
+        }
+    }
+}

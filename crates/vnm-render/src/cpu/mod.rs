@@ -5,6 +5,6 @@ mod reference;
 mod trace;
 mod twin;
 
-pub use reference::{reference, DEFAULT_REFERENCE_TAPS};
+pub use reference::{reference, reference_aovs, DEFAULT_REFERENCE_TAPS};
 pub use trace::{Hit, SurfaceTracer};
-pub use twin::{gather_twin, raymarch_tau};
+pub use twin::{gather_twin, gather_twin_pixels, raymarch_tau, TwinPixel};

@@ -7,6 +7,7 @@
 use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
 
+use crate::aov::{facing, AovPixel, Aovs};
 use crate::cpu::trace::SurfaceTracer;
 use crate::error::Result;
 use crate::optics::fresnel_transmittance;
@@ -22,6 +23,17 @@ pub fn reference(
     settings: &RenderSettings,
     taps: u32,
 ) -> Result<Vec<[f32; 4]>> {
+    Ok(reference_aovs(bake, settings, taps)?.radiance_rgba())
+}
+
+/// [`reference()`] with every AOV: `x_out` and its normal from the camera ray, the id of the
+/// surface voxel containing `x_out`, the exact tau of the centre tap (from the first surface hit
+/// along the light ray through `x_out` to `x_out`) and the kernel-weighted transmittance.
+pub fn reference_aovs(
+    bake: &vnm_bake::Bake,
+    settings: &RenderSettings,
+    taps: u32,
+) -> Result<Aovs> {
     let params = FrameParams::new(bake, settings)?;
     let surface = SurfaceTracer::new(bake)?;
     let meshes = bake.mesh_set();
@@ -37,10 +49,18 @@ pub fn reference(
     let media = &params.media;
     let channels = bake.lut.channels;
     let (w, h) = (settings.width, settings.height);
+    let surface_ids = bake.voxel_surface_ids();
+    let surface_id = |p: DVec3| -> f32 {
+        bake.grid
+            .voxel_of(p)
+            .map(|v| surface_ids[bake.grid.linear(v)])
+            .filter(|id| *id != crate::SENTINEL)
+            .map_or(-1.0, |id| id as f32)
+    };
     let unproject =
         |m: &Mat4, x: f32, y: f32, z: f32| m.project_point3(Vec3::new(x, y, z)).as_dvec3();
 
-    let rows: Vec<Vec<[f32; 4]>> = (0..h)
+    let rows: Vec<Vec<AovPixel>> = (0..h)
         .into_par_iter()
         .map_init(
             || (vec![0.0f64; channels], vnm_bake::TraceScratch::default()),
@@ -52,7 +72,15 @@ pub fn reference(
                         let far = unproject(&world_from_clip, ndc_x, ndc_y, 1.0);
                         let dir = (far - camera).normalize_or(DVec3::Z);
                         let Some(out) = surface.first_hit(camera, dir) else {
-                            return [0.0; 4];
+                            return AovPixel::default();
+                        };
+                        let normal = facing(out.normal.as_vec3(), out.point.as_vec3(), camera.as_vec3());
+                        let mut pixel = AovPixel {
+                            position: out.point.as_vec3().to_array(),
+                            normal: normal.to_array(),
+                            mask: 1.0,
+                            surface_id: surface_id(out.point),
+                            ..AovPixel::default()
                         };
                         let m_out = media.medium[out.medium as usize];
                         let ft_out =
@@ -62,8 +90,9 @@ pub fn reference(
                             .light_from_world
                             .project_point3(out.point.as_vec3());
                         let mut sum = DVec3::ZERO;
+                        let mut t_sum = DVec3::ZERO;
                         let mut wsum = 0.0f64;
-                        for tap in &pattern {
+                        for (k, tap) in pattern.iter().enumerate() {
                             let q = (p.x + radius_ndc * tap[0], p.y + radius_ndc * tap[1]);
                             let start = unproject(&world_from_light, q.0, q.1, 0.0);
                             let Some(hit) = surface.first_hit(start, -w_l) else {
@@ -78,18 +107,29 @@ pub fn reference(
                             for (c, l) in lengths.iter().enumerate() {
                                 tau += Vec3::from_slice(&media.channel[c][..3]).as_dvec3() * *l;
                             }
-                            sum += tap[2] as f64 * ft_in * (-tau).exp();
+                            let t = (-tau).exp();
+                            sum += tap[2] as f64 * ft_in * t;
+                            t_sum += tap[2] as f64 * t;
                             wsum += tap[2] as f64;
+                            if k == 0 {
+                                pixel.centre_tau = tau.as_vec3().to_array();
+                            }
                         }
                         if wsum.is_nan() || wsum <= 0.0 {
-                            return [0.0, 0.0, 0.0, 1.0];
+                            return pixel;
                         }
                         let l = irradiance * (ft_out / std::f64::consts::PI) * sum / wsum;
-                        [l.x as f32, l.y as f32, l.z as f32, 1.0]
+                        pixel.radiance = l.as_vec3().to_array();
+                        pixel.transmittance = (t_sum / wsum).as_vec3().to_array();
+                        pixel
                     })
                     .collect()
             },
         )
         .collect();
-    Ok(rows.into_iter().flatten().collect())
+    Ok(Aovs {
+        width: w,
+        height: h,
+        pixels: rows.into_iter().flatten().collect(),
+    })
 }

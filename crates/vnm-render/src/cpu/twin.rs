@@ -128,9 +128,28 @@ pub fn raymarch_tau(
     tau
 }
 
+/// One pixel of the CPU twin: what the gather pass writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwinPixel {
+    /// Linear radiance, alpha = coverage (`FrameData::radiance`).
+    pub radiance: [f32; 4],
+    /// Centre tap's tau, alpha 1 where it hit (`FrameData::centre_tau`).
+    pub centre_tau: [f32; 4],
+    /// Kernel-weighted transmittance, alpha 1 where a tap hit (`FrameData::transmittance`).
+    pub transmittance: [f32; 4],
+}
+
 /// The gather of `data.settings.method` on the CPU over the targets in `data`: radiance per
 /// pixel (alpha = coverage), comparable with `data.radiance`.
 pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
+    gather_twin_pixels(bake, data)
+        .into_iter()
+        .map(|p| p.radiance)
+        .collect()
+}
+
+/// The gather on the CPU with every output of the gather pass.
+pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPixel> {
     let frame = &data.params.frame;
     let media = &data.params.media;
     let light_from_world = Mat4::from_cols_array_2d(&frame.light_from_world);
@@ -145,7 +164,7 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
         .zip(&data.camera_id)
         .map(|((pos, normal), s_out)| {
             if pos[3] <= 0.5 {
-                return [0.0; 4];
+                return TwinPixel::default();
             }
             let x_out = Vec3::from_slice(&pos[..3]);
             let medium = (pos[3] + 0.5) as usize - 1;
@@ -155,8 +174,10 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
             let ft_out = fresnel_transmittance(m[3], n.dot(w_out));
             let p = (light_from_world * x_out.extend(1.0)).xy();
             let mut sum = Vec3::ZERO;
+            let mut t_sum = Vec3::ZERO;
             let mut wsum = 0.0f32;
-            for tap in &frame.taps[..taps] {
+            let mut centre_tau = [0.0f32; 4];
+            for (k, tap) in frame.taps[..taps].iter().enumerate() {
                 let Some((tx, ty)) =
                     light_texel(p + frame.scalars[1] * Vec2::new(tap[0], tap[1]), size)
                 else {
@@ -176,14 +197,27 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
                 } else {
                     Vec3::from_slice(&m[..3]) * x_out.distance(x_in)
                 };
-                sum += tap[2] * ft_in * (-tau).exp();
+                let t = (-tau).exp();
+                sum += tap[2] * ft_in * t;
+                t_sum += tap[2] * t;
                 wsum += tap[2];
+                if k == 0 {
+                    centre_tau = [tau.x, tau.y, tau.z, 1.0];
+                }
             }
             if wsum.is_nan() || wsum <= 0.0 {
-                return [0.0, 0.0, 0.0, 1.0];
+                return TwinPixel {
+                    radiance: [0.0, 0.0, 0.0, 1.0],
+                    ..TwinPixel::default()
+                };
             }
             let l = irradiance * (ft_out / std::f32::consts::PI) * sum / wsum;
-            [l.x, l.y, l.z, 1.0]
+            let t = t_sum / wsum;
+            TwinPixel {
+                radiance: [l.x, l.y, l.z, 1.0],
+                centre_tau,
+                transmittance: [t.x, t.y, t.z, 1.0],
+            }
         })
         .collect()
 }

@@ -1,0 +1,47 @@
+//! The multi-channel AOV OpenEXR of `vnm render --aov` (linear, full float).
+
+use std::path::Path;
+
+use anyhow::Context;
+use exr::prelude::*;
+use vnm_render::{AovPixel, Aovs};
+
+/// Channel names, in the order of [`channel_values`].
+pub(crate) const CHANNELS: [&str; 17] = [
+    "R", "G", "B", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "mask", "surface_id", "tau.R",
+    "tau.G", "tau.B", "T.R", "T.G", "T.B",
+];
+
+/// The values of one pixel, in the order of [`CHANNELS`].
+fn channel_values(p: &AovPixel) -> [f32; 17] {
+    let [r, g, b] = p.radiance;
+    let [px, py, pz] = p.position;
+    let [nx, ny, nz] = p.normal;
+    let [tr, tg, tb] = p.centre_tau;
+    let [t_r, t_g, t_b] = p.transmittance;
+    [
+        r, g, b, px, py, pz, nx, ny, nz, p.mask, p.surface_id, tr, tg, tb, t_r, t_g, t_b,
+    ]
+}
+
+/// Writes `aovs` to `path` as one layer of 17 f32 channels.
+pub(crate) fn write_aov_exr(path: &Path, aovs: &Aovs) -> anyhow::Result<()> {
+    let values: Vec<[f32; 17]> = aovs.pixels.iter().map(channel_values).collect();
+    let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = CHANNELS
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            AnyChannel::new(*name, FlatSamples::F32(values.iter().map(|v| v[c]).collect()))
+        })
+        .collect();
+    let layer = Layer::new(
+        (aovs.width as usize, aovs.height as usize),
+        LayerAttributes::named("vnm"),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels),
+    );
+    Image::from_layer(layer)
+        .write()
+        .to_file(path)
+        .with_context(|| format!("writing {}", path.display()))
+}
