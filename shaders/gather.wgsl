@@ -15,6 +15,8 @@
 @group(1) @binding(6) var<storage, read> lut6: array<u32>;
 @group(1) @binding(7) var<storage, read> lut7: array<u32>;
 @group(1) @binding(8) var labels: texture_3d<u32>;
+// LUT endpoint of surface id i at texel (i % width, i / width).
+@group(1) @binding(9) var surface_points: texture_2d<f32>;
 
 @group(2) @binding(0) var cam_position: texture_2d<f32>;
 @group(2) @binding(1) var cam_normal: texture_2d<f32>;
@@ -79,13 +81,27 @@ fn lut_length(row: u32, c: u32) -> f32 {
     return f32(raw) * frame.scalars.x;
 }
 
-fn tau_vnm(s_in: u32, s_out: u32) -> vec3<f32> {
+fn surface_point(id: u32) -> vec3<f32> {
+    let width = textureDimensions(surface_points).x;
+    return textureLoad(surface_points, vec2<i32>(i32(id % width), i32(id / width)), 0).xyz;
+}
+
+// The LUT gives, per medium, the length of the segment between the two voxels' stored endpoints;
+// x_in and x_out lie up to about a voxel away from them. The media's shares of the path come from
+// the LUT and its length from the actual points: tau = tau_LUT |x_out - x_in| / |p_out - p_in|.
+// Within one voxel (s_in == s_out) the LUT knows nothing: the straight path in the surface medium.
+fn tau_vnm(s_in: u32, s_out: u32, x_in: vec3<f32>, x_out: vec3<f32>, surface_sigma: vec3<f32>) -> vec3<f32> {
+    let actual = distance(x_in, x_out);
+    let stored = distance(surface_point(s_in), surface_point(s_out));
+    if (s_in == s_out || !(stored > 0.0)) {
+        return surface_sigma * actual;
+    }
     let row = pair_row(s_in, s_out);
     var tau = vec3<f32>(0.0);
     for (var c = 0u; c < frame.counts.z; c++) {
         tau += media.channel[c].rgb * lut_length(row, c);
     }
-    return tau;
+    return tau * (actual / stored);
 }
 
 fn label_sigma(v: vec3<i32>) -> vec3<f32> {
@@ -218,7 +234,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
-            tau = tau_vnm(s_in, s_out);
+            tau = tau_vnm(s_in, s_out, x_in, x_out, m.rgb);
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
         } else {

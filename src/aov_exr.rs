@@ -8,8 +8,23 @@ use vnm_render::{AovPixel, Aovs};
 
 /// Channel names, in the order of [`channel_values`].
 pub(crate) const CHANNELS: [&str; 17] = [
-    "R", "G", "B", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "mask", "surface_id", "tau.R",
-    "tau.G", "tau.B", "T.R", "T.G", "T.B",
+    "R",
+    "G",
+    "B",
+    "P.X",
+    "P.Y",
+    "P.Z",
+    "N.X",
+    "N.Y",
+    "N.Z",
+    "mask",
+    "surface_id",
+    "tau.R",
+    "tau.G",
+    "tau.B",
+    "T.R",
+    "T.G",
+    "T.B",
 ];
 
 /// The values of one pixel, in the order of [`CHANNELS`].
@@ -20,7 +35,23 @@ fn channel_values(p: &AovPixel) -> [f32; 17] {
     let [tr, tg, tb] = p.centre_tau;
     let [t_r, t_g, t_b] = p.transmittance;
     [
-        r, g, b, px, py, pz, nx, ny, nz, p.mask, p.surface_id, tr, tg, tb, t_r, t_g, t_b,
+        r,
+        g,
+        b,
+        px,
+        py,
+        pz,
+        nx,
+        ny,
+        nz,
+        p.mask,
+        p.surface_id,
+        tr,
+        tg,
+        tb,
+        t_r,
+        t_g,
+        t_b,
     ]
 }
 
@@ -31,7 +62,10 @@ pub(crate) fn write_aov_exr(path: &Path, aovs: &Aovs) -> anyhow::Result<()> {
         .iter()
         .enumerate()
         .map(|(c, name)| {
-            AnyChannel::new(*name, FlatSamples::F32(values.iter().map(|v| v[c]).collect()))
+            AnyChannel::new(
+                *name,
+                FlatSamples::F32(values.iter().map(|v| v[c]).collect()),
+            )
         })
         .collect();
     let layer = Layer::new(

@@ -15,7 +15,7 @@ pub(crate) struct BakeArgs {
     #[arg(long, default_value_t = 25)]
     res: u32,
     /// How per-medium lengths are computed: `dda` (label grid) or `exact` (meshes).
-    #[arg(long, default_value_t = LutMethod::Dda)]
+    #[arg(long, default_value_t = LutMethod::Exact)]
     method: LutMethod,
     /// LUT entry type: `u16` or `u8`.
     #[arg(long, default_value = "u16")]

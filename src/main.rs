@@ -1,7 +1,7 @@
 //! `vnm`: bake, inspect and render heterogeneous translucent objects with a Voxel Number Map.
 
-mod app;
 mod aov_exr;
+mod app;
 mod bake_cmd;
 mod bench_cmd;
 mod inspect_cmd;

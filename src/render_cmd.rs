@@ -198,7 +198,11 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         MethodArg::Reference => {
             let clock = Instant::now();
             // One tap is a delta kernel, which is its own converged limit.
-            let taps = if settings.taps == 1 { 1 } else { args.reference_taps };
+            let taps = if settings.taps == 1 {
+                1
+            } else {
+                args.reference_taps
+            };
             let img = cpu::reference_aovs(&bake, &settings, taps)?;
             eprintln!(
                 "reference (CPU, {taps} taps): {:.1} ms",
@@ -249,7 +253,11 @@ fn temp_path(path: &Path) -> PathBuf {
 
 /// Writes the PNG (and EXR) to temporary files, then renames them into place; on any error no
 /// temporary or partial output is left behind.
-fn write_outputs(args: &RenderArgs, aovs: &vnm_render::Aovs, radiance: &[[f32; 4]]) -> anyhow::Result<()> {
+fn write_outputs(
+    args: &RenderArgs,
+    aovs: &vnm_render::Aovs,
+    radiance: &[[f32; 4]],
+) -> anyhow::Result<()> {
     let (width, height) = (aovs.width, aovs.height);
     let png_tmp = temp_path(&args.output);
     let exr_tmp = args.exr.as_deref().map(temp_path);

@@ -24,11 +24,17 @@ fn bake_cube(dir: &Path) -> PathBuf {
 }
 
 fn f32s(bytes: &[u8]) -> Vec<f32> {
-    bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
+    bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect()
 }
 
 fn u32s(bytes: &[u8]) -> Vec<u32> {
-    bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
+    bytes
+        .chunks_exact(4)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect()
 }
 
 #[test]
@@ -57,18 +63,29 @@ fn documented_layout_matches_a_generated_file() {
     // lies in the box of its voxel.
     for (id, v) in voxels.iter().enumerate() {
         let v = *v as usize;
-        let cell = [v % dims[0], (v / dims[0]) % dims[1], v / (dims[0] * dims[1])];
+        let cell = [
+            v % dims[0],
+            (v / dims[0]) % dims[1],
+            v / (dims[0] * dims[1]),
+        ];
         for a in 0..3 {
             let lo = origin[a] + cell[a] as f64 * size;
             let p = points[3 * id + a] as f64;
-            assert!(p >= lo - 1e-6 * size && p <= lo + size + 1e-6 * size, "surface point {id} outside its voxel");
+            assert!(
+                p >= lo - 1e-6 * size && p <= lo + size + 1e-6 * size,
+                "surface point {id} outside its voxel"
+            );
         }
     }
     // Pair rows: the documented formula, read from raw bytes, equals vnm's reader.
     let lut = file.tensor("lut").unwrap();
     let channels = lut.shape()[1];
     assert_eq!(lut.shape()[0], s * (s + 1) / 2);
-    let raw: Vec<u16> = lut.data().chunks_exact(2).map(|b| u16::from_le_bytes([b[0], b[1]])).collect();
+    let raw: Vec<u16> = lut
+        .data()
+        .chunks_exact(2)
+        .map(|b| u16::from_le_bytes([b[0], b[1]]))
+        .collect();
     let bake = vnm_bake::read_bake(&path).unwrap();
     for (i, j) in [(0, 0), (0, s - 1), (3, 17), (s / 2, s / 3), (s - 1, s - 1)] {
         let row = i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
@@ -86,14 +103,20 @@ fn documented_layout_matches_a_generated_file() {
 #[test]
 fn python_example_runs_as_written() {
     let doc = std::fs::read_to_string(root().join("docs/FORMAT.md")).unwrap();
-    let start = doc.find("<!-- example:start -->").expect("example start marker");
-    let end = doc.find("<!-- example:end -->").expect("example end marker");
+    let start = doc
+        .find("<!-- example:start -->")
+        .expect("example start marker");
+    let end = doc
+        .find("<!-- example:end -->")
+        .expect("example end marker");
     let block = &doc[start..end];
     let code_start = block.find("```python\n").expect("python block") + "```python\n".len();
     let code = &block[code_start..block.rfind("```").unwrap()];
     assert!(code.lines().count() <= 12, "the example should stay short");
 
-    let probe = Command::new("python3").args(["-c", "import numpy, safetensors"]).output();
+    let probe = Command::new("python3")
+        .args(["-c", "import numpy, safetensors"])
+        .output();
     match probe {
         Ok(o) if o.status.success() => {}
         _ => panic!("python3 with numpy and safetensors is needed: pip install numpy safetensors"),
@@ -126,6 +149,9 @@ fn python_example_runs_as_written() {
         let (name, value) = line.rsplit_once(' ').unwrap();
         assert_eq!(name, l["medium"].as_str().unwrap());
         let value: f64 = value.parse().unwrap();
-        assert!((value - l["length"].as_f64().unwrap()).abs() <= 1e-6 * (1.0 + value.abs()), "{line} vs {l}");
+        assert!(
+            (value - l["length"].as_f64().unwrap()).abs() <= 1e-6 * (1.0 + value.abs()),
+            "{line} vs {l}"
+        );
     }
 }

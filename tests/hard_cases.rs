@@ -14,7 +14,10 @@ use vnm_render::scenes::{cube, icosphere};
 fn vnm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vnm"))
         .args(args)
-        .env("VNM_CACHE_DIR", std::env::temp_dir().join("vnm-hard-cases-cache"))
+        .env(
+            "VNM_CACHE_DIR",
+            std::env::temp_dir().join("vnm-hard-cases-cache"),
+        )
         .output()
         .expect("run vnm")
 }
@@ -39,7 +42,11 @@ fn write_obj(path: &Path, mesh: &Mesh, material: &str) {
         writeln!(text, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1).unwrap();
     }
     std::fs::write(path, text).unwrap();
-    std::fs::write(path.with_file_name(format!("{material}.mtl")), format!("newmtl {material}\n")).unwrap();
+    std::fs::write(
+        path.with_file_name(format!("{material}.mtl")),
+        format!("newmtl {material}\n"),
+    )
+    .unwrap();
 }
 
 /// A scene TOML of `(name, mesh, sigma_t, ior, void)` media in `dir`; returns its path.
@@ -62,7 +69,17 @@ fn scene(dir: &Path, media: &[(&str, &Mesh, [f32; 3], f32, bool)]) -> PathBuf {
 
 fn bake(scene: &Path, res: u32, method: &str) -> (PathBuf, Bake, String) {
     let out = scene.with_extension(format!("{method}{res}.vnm"));
-    let err = ok(&vnm(&["bake", s(scene), "--res", &res.to_string(), "--method", method, "-o", s(&out), "--quiet"]));
+    let err = ok(&vnm(&[
+        "bake",
+        s(scene),
+        "--res",
+        &res.to_string(),
+        "--method",
+        method,
+        "-o",
+        s(&out),
+        "--quiet",
+    ]));
     let b = read_bake(&out).expect("the bake reads back");
     for (k, l) in lut_values(&b).iter().enumerate() {
         assert!(l.is_finite() && *l >= 0.0, "LUT entry {k} is {l}");
@@ -103,17 +120,37 @@ fn render(input: &Path, method: &str, extra: &[&str]) -> Vec<[f32; 4]> {
     let png = input.with_extension(format!("{method}.png"));
     let exr = input.with_extension(format!("{method}.exr"));
     let mut args = vec![
-        "render", s(input), "--method", method, "--size", "48x48", "--light-map", "128", "--taps", "9",
-        "--reference-taps", "32", "-o", s(&png), "--exr", s(&exr),
+        "render",
+        s(input),
+        "--method",
+        method,
+        "--size",
+        "48x48",
+        "--light-map",
+        "128",
+        "--taps",
+        "9",
+        "--reference-taps",
+        "32",
+        "-o",
+        s(&png),
+        "--exr",
+        s(&exr),
     ];
     args.extend_from_slice(extra);
     ok(&vnm(&args));
     let px = read_exr(&exr);
     assert_eq!(px.len(), 48 * 48);
     for (i, p) in px.iter().enumerate() {
-        assert!(p.iter().all(|c| c.is_finite() && *c >= 0.0), "{method} {extra:?}: pixel {i} = {p:?}");
+        assert!(
+            p.iter().all(|c| c.is_finite() && *c >= 0.0),
+            "{method} {extra:?}: pixel {i} = {p:?}"
+        );
     }
-    assert!(px.iter().any(|p| p[3] > 0.5), "{method} {extra:?}: the object is not in view");
+    assert!(
+        px.iter().any(|p| p[3] > 0.5),
+        "{method} {extra:?}: the object is not in view"
+    );
     px
 }
 
@@ -131,13 +168,24 @@ fn box_mesh(lo: DVec3, hi: DVec3) -> Mesh {
 fn sigma_t_zero_and_huge() {
     let dir = tempfile::tempdir().unwrap();
     let jelly = cube(DVec3::ZERO, 2.0);
-    let path = scene(dir.path(), &[("jelly", &jelly, [1.0, 2.0, 3.0], 1.4, false)]);
+    let path = scene(
+        dir.path(),
+        &[("jelly", &jelly, [1.0, 2.0, 3.0], 1.4, false)],
+    );
     let (vnm_file, _, _) = bake(&path, 12, "dda");
     // Lit from behind: the camera sees the +x and +z faces, the light the -x and -z faces.
     let view = ["--light", "210,0", "--camera", "30,0"];
     for m in METHODS.iter().chain(&["reference"]) {
-        let clear = render(&vnm_file, m, &[&["--sigma-t", "jelly=0"][..], &view].concat());
-        let opaque = render(&vnm_file, m, &[&["--sigma-t", "jelly=1e6"][..], &view].concat());
+        let clear = render(
+            &vnm_file,
+            m,
+            &[&["--sigma-t", "jelly=0"][..], &view].concat(),
+        );
+        let opaque = render(
+            &vnm_file,
+            m,
+            &[&["--sigma-t", "jelly=1e6"][..], &view].concat(),
+        );
         let mean = |px: &[[f32; 4]]| px.iter().map(|p| p[0] as f64).sum::<f64>() / px.len() as f64;
         assert!(mean(&clear) > 0.0, "{m}: no light through sigma_t = 0");
         let dark = opaque.iter().filter(|p| p[0] < 1e-6).count() as f64 / opaque.len() as f64;
@@ -145,7 +193,10 @@ fn sigma_t_zero_and_huge() {
             // Voxel methods: where the lit and the seen face share a voxel (the cube's vertical
             // edges) the path found is zero (vnm: the voxel with itself; raymarch: voxels whose
             // centre is outside), so a little light leaks there, and only there.
-            assert!(mean(&opaque) < 0.1 * mean(&clear), "{m}: too much light through 1e6");
+            assert!(
+                mean(&opaque) < 0.1 * mean(&clear),
+                "{m}: too much light through 1e6"
+            );
         } else {
             assert_eq!(dark, 1.0, "{m}: light through sigma_t = 1e6");
         }
@@ -156,9 +207,19 @@ fn sigma_t_zero_and_huge() {
 fn grazing_and_axis_aligned_light_and_view() {
     let dir = tempfile::tempdir().unwrap();
     let jelly = icosphere(DVec3::ZERO, 1.0, 3);
-    let path = scene(dir.path(), &[("jelly", &jelly, [1.0, 1.0, 1.0], 1.5, false)]);
+    let path = scene(
+        dir.path(),
+        &[("jelly", &jelly, [1.0, 1.0, 1.0], 1.5, false)],
+    );
     let (vnm_file, _, _) = bake(&path, 12, "exact");
-    for (light, camera) in [("0,90", "30,20"), ("0,-90", "30,20"), ("0,0", "30,20"), ("90,0", "90,0"), ("200,89.99", "30,89.99"), ("30,0.001", "30,-0.001")] {
+    for (light, camera) in [
+        ("0,90", "30,20"),
+        ("0,-90", "30,20"),
+        ("0,0", "30,20"),
+        ("90,0", "90,0"),
+        ("200,89.99", "30,89.99"),
+        ("30,0.001", "30,-0.001"),
+    ] {
         for m in METHODS {
             render(&vnm_file, m, &["--light", light, "--camera", camera]);
         }
@@ -170,7 +231,10 @@ fn ior_one_and_three() {
     for ior in [1.0, 3.0] {
         let dir = tempfile::tempdir().unwrap();
         let jelly = icosphere(DVec3::ZERO, 1.0, 3);
-        let path = scene(dir.path(), &[("jelly", &jelly, [1.0, 1.0, 1.0], ior, false)]);
+        let path = scene(
+            dir.path(),
+            &[("jelly", &jelly, [1.0, 1.0, 1.0], ior, false)],
+        );
         let (vnm_file, _, _) = bake(&path, 12, "dda");
         for m in METHODS.iter().chain(&["reference"]) {
             render(&vnm_file, m, &["--light", "10,80"]);
@@ -189,7 +253,13 @@ fn wall_thinner_than_a_voxel() {
     let inner = 1.0 - 0.2 * voxel;
     let glass = icosphere(DVec3::ZERO, 1.0, 4);
     let liquid = icosphere(DVec3::ZERO, inner, 4);
-    let path = scene(dir.path(), &[("glass", &glass, [0.5; 3], 1.5, false), ("liquid", &liquid, [3.0, 1.0, 1.0], 1.33, false)]);
+    let path = scene(
+        dir.path(),
+        &[
+            ("glass", &glass, [0.5; 3], 1.5, false),
+            ("liquid", &liquid, [3.0, 1.0, 1.0], 1.33, false),
+        ],
+    );
     let (vnm_file, b, _) = bake(&path, res, "exact");
     let n = b.surface_voxels.len();
     let mut worst = 0.0f64;
@@ -204,7 +274,10 @@ fn wall_thinner_than_a_voxel() {
             let dist2 = a.length_squared() - half_b * half_b;
             let seg = a.distance(c);
             let sum = (b.lut.length(i, j, 0) + b.lut.length(i, j, 1)) as f64;
-            assert!((sum - seg).abs() < 0.01 * b.grid.voxel_size, "pair ({i},{j}): {sum} vs {seg}");
+            assert!(
+                (sum - seg).abs() < 0.01 * b.grid.voxel_size,
+                "pair ({i},{j}): {sum} vs {seg}"
+            );
             if dist2 > (0.9 * inner).powi(2) {
                 continue;
             }
@@ -229,7 +302,13 @@ fn media_sharing_a_face() {
     let dir = tempfile::tempdir().unwrap();
     let a = box_mesh(DVec3::new(-1.0, -1.0, -1.0), DVec3::new(0.0, 1.0, 1.0));
     let b_mesh = box_mesh(DVec3::new(0.0, -1.0, -1.0), DVec3::new(1.0, 1.0, 1.0));
-    let path = scene(dir.path(), &[("left", &a, [1.0; 3], 1.4, false), ("right", &b_mesh, [4.0; 3], 1.4, false)]);
+    let path = scene(
+        dir.path(),
+        &[
+            ("left", &a, [1.0; 3], 1.4, false),
+            ("right", &b_mesh, [4.0; 3], 1.4, false),
+        ],
+    );
     let (vnm_file, b, _) = bake(&path, 14, "exact");
     assert_eq!(b.lut.channels, 2);
     let exterior_shared = b
@@ -239,14 +318,20 @@ fn media_sharing_a_face() {
         .zip(&b.mesh.triangle_exterior)
         .filter(|(t, e)| **e == 1 && t.iter().all(|v| b.mesh.positions[*v as usize][0] == 0.0))
         .count();
-    assert_eq!(exterior_shared, 0, "triangles of the shared face counted as surface");
+    assert_eq!(
+        exterior_shared, 0,
+        "triangles of the shared face counted as surface"
+    );
     let n = b.surface_voxels.len();
     for j in (0..n).step_by(11) {
         for i in (0..j).step_by(13) {
             let seg = b.surface_point(i).distance(b.surface_point(j));
             let sum = b.lut.length(i, j, 0) + b.lut.length(i, j, 1);
             // Both boxes are convex and together convex: the whole segment is inside one of them.
-            assert!((sum as f64 - seg).abs() < 0.01 * b.grid.voxel_size, "pair ({i},{j}): {sum} vs {seg}");
+            assert!(
+                (sum as f64 - seg).abs() < 0.01 * b.grid.voxel_size,
+                "pair ({i},{j}): {sum} vs {seg}"
+            );
         }
     }
     for m in METHODS {
@@ -265,7 +350,8 @@ fn objects_never_touch_the_grid_boundary() {
     let [nx, ny, nz] = b.grid.dims;
     for (i, l) in b.labels.iter().enumerate() {
         let v = b.grid.coords(i);
-        if v[0] == 0 || v[1] == 0 || v[2] == 0 || v[0] == nx - 1 || v[1] == ny - 1 || v[2] == nz - 1 {
+        if v[0] == 0 || v[1] == 0 || v[2] == 0 || v[0] == nx - 1 || v[1] == ny - 1 || v[2] == nz - 1
+        {
             assert_eq!(*l, 0, "boundary voxel {v:?} labelled");
         }
     }
@@ -282,11 +368,21 @@ fn scale_invariance_of_images() {
         let dir = tempfile::tempdir().unwrap();
         let mut jelly = cube(DVec3::ZERO, 2.0);
         let mut cavity = icosphere(DVec3::new(0.2, 0.1, 0.0), 0.5, 3);
-        for p in jelly.positions.iter_mut().chain(cavity.positions.iter_mut()) {
+        for p in jelly
+            .positions
+            .iter_mut()
+            .chain(cavity.positions.iter_mut())
+        {
             *p *= k;
         }
         let sigma = [(1.0 / k) as f32, (2.0 / k) as f32, (3.0 / k) as f32];
-        let path = scene(dir.path(), &[("jelly", &jelly, sigma, 1.4, false), ("cavity", &cavity, [0.0; 3], 1.0, true)]);
+        let path = scene(
+            dir.path(),
+            &[
+                ("jelly", &jelly, sigma, 1.4, false),
+                ("cavity", &cavity, [0.0; 3], 1.0, true),
+            ],
+        );
         let (vnm_file, _, _) = bake(&path, 14, "dda");
         images.push(render(&vnm_file, "vnm", &["--light", "200,20"]));
     }
@@ -299,7 +395,11 @@ fn scale_invariance_of_images() {
             }
         }
         // Identical up to f32 rounding of positions: mean relative difference under 1e-3.
-        assert!(diff / total < 1e-3, "scale {k}: images differ by {} (relative)", diff / total);
+        assert!(
+            diff / total < 1e-3,
+            "scale {k}: images differ by {} (relative)",
+            diff / total
+        );
     }
 }
 
@@ -309,9 +409,18 @@ fn single_voxel_object() {
     let dir = tempfile::tempdir().unwrap();
     let big = cube(DVec3::ZERO, 2.0);
     let tiny = cube(DVec3::new(2.0, 0.0, 0.0), 0.05);
-    let path = scene(dir.path(), &[("big", &big, [1.0; 3], 1.4, false), ("tiny", &tiny, [2.0; 3], 1.4, false)]);
+    let path = scene(
+        dir.path(),
+        &[
+            ("big", &big, [1.0; 3], 1.4, false),
+            ("tiny", &tiny, [2.0; 3], 1.4, false),
+        ],
+    );
     let (vnm_file, b, _) = bake(&path, 14, "exact");
-    assert!(b.surface_medium.contains(&1), "the tiny object has no surface voxel");
+    assert!(
+        b.surface_medium.contains(&1),
+        "the tiny object has no surface voxel"
+    );
     for m in METHODS {
         render(&vnm_file, m, &[]);
     }
@@ -351,7 +460,12 @@ fn open_mesh_is_repaired_with_a_warning() {
     let open_path = scene(dir2.path(), &[("jelly", &open, [1.0; 3], 1.4, false)]);
     let (vnm_file, open_bake, warnings) = bake(&open_path, 14, "dda");
     assert!(warnings.contains("open"), "no warning: {warnings}");
-    let differ = closed_bake.labels.iter().zip(&open_bake.labels).filter(|(a, b)| a != b).count();
+    let differ = closed_bake
+        .labels
+        .iter()
+        .zip(&open_bake.labels)
+        .filter(|(a, b)| a != b)
+        .count();
     assert_eq!(differ, 0, "{differ} labels changed by a small hole");
     for m in METHODS {
         render(&vnm_file, m, &[]);
@@ -365,9 +479,25 @@ fn surface_count_past_the_index_limit() {
     let jelly = cube(DVec3::ZERO, 2.0);
     let path = scene(dir.path(), &[("jelly", &jelly, [1.0; 3], 1.4, false)]);
     let out = dir.path().join("huge.vnm");
-    let o = vnm(&["bake", s(&path), "--res", "140", "--max-lut-mib", "1000000", "-o", s(&out), "--quiet"]);
+    let o = vnm(&[
+        "bake",
+        s(&path),
+        "--res",
+        "140",
+        "--max-lut-mib",
+        "1000000",
+        "-o",
+        s(&out),
+        "--quiet",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "bake with ~100k surface voxels succeeded");
-    assert!(err.contains("pairs") && err.contains("--res") && err.contains("fits"), "{err}");
+    assert!(
+        !o.status.success(),
+        "bake with ~100k surface voxels succeeded"
+    );
+    assert!(
+        err.contains("pairs") && err.contains("--res") && err.contains("fits"),
+        "{err}"
+    );
     assert!(!out.exists());
 }

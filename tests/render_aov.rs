@@ -8,8 +8,23 @@ use std::process::Command;
 use exr::prelude::*;
 
 const NAMES: [&str; 17] = [
-    "R", "G", "B", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "mask", "surface_id", "tau.R",
-    "tau.G", "tau.B", "T.R", "T.G", "T.B",
+    "R",
+    "G",
+    "B",
+    "P.X",
+    "P.Y",
+    "P.Z",
+    "N.X",
+    "N.Y",
+    "N.Z",
+    "mask",
+    "surface_id",
+    "tau.R",
+    "tau.G",
+    "tau.B",
+    "T.R",
+    "T.G",
+    "T.B",
 ];
 
 fn cube() -> PathBuf {
@@ -18,11 +33,26 @@ fn cube() -> PathBuf {
 
 /// Renders with `--aov` (and `--exr`); returns the channels by name.
 fn render(dir: &Path, method: &str, extra: &[&str]) -> (HashMap<String, Vec<f32>>, Vec<[f32; 4]>) {
-    let (png, exr, aov) = (dir.join(format!("{method}.png")), dir.join(format!("{method}.exr")), dir.join(format!("{method}-aov.exr")));
+    let (png, exr, aov) = (
+        dir.join(format!("{method}.png")),
+        dir.join(format!("{method}.exr")),
+        dir.join(format!("{method}-aov.exr")),
+    );
     let o = Command::new(env!("CARGO_BIN_EXE_vnm"))
         .arg("render")
         .arg(cube())
-        .args(["--method", method, "--size", "40x40", "--light-map", "256", "--res", "16", "--reference-taps", "64"])
+        .args([
+            "--method",
+            method,
+            "--size",
+            "40x40",
+            "--light-map",
+            "256",
+            "--res",
+            "16",
+            "--reference-taps",
+            "64",
+        ])
         .args(extra)
         .arg("-o")
         .arg(&png)
@@ -103,7 +133,10 @@ fn aov_channels_for_every_method() {
             }
             if get("mask") == 0.0 {
                 assert_eq!(get("surface_id"), -1.0);
-                for name in NAMES.iter().filter(|c| !matches!(**c, "mask" | "surface_id")) {
+                for name in NAMES
+                    .iter()
+                    .filter(|c| !matches!(**c, "mask" | "surface_id"))
+                {
                     assert_eq!(get(name), 0.0, "{method}: {name} set off the object");
                 }
                 continue;
@@ -113,13 +146,20 @@ fn aov_channels_for_every_method() {
             let p = [get("P.X"), get("P.Y"), get("P.Z")];
             // On the cube's surface: one coordinate at +-0.05 (the cavity is never visible).
             let linf = p.iter().fold(0.0f32, |m, c| m.max(c.abs()));
-            assert!((linf - 0.05).abs() < 1e-4, "{method} px {i}: P {p:?} not on the cube");
+            assert!(
+                (linf - 0.05).abs() < 1e-4,
+                "{method} px {i}: P {p:?} not on the cube"
+            );
             let nrm = [get("N.X"), get("N.Y"), get("N.Z")];
             let len = nrm.iter().map(|c| c * c).sum::<f32>().sqrt();
             assert!((len - 1.0).abs() < 2e-3, "{method} px {i}: |N| = {len}");
             assert!(get("surface_id") >= 0.0, "{method} px {i}: no surface id");
             for c in ["T.R", "T.G", "T.B"] {
-                assert!((0.0..=1.0 + 1e-6).contains(&get(c)), "{method} px {i}: {c} = {}", get(c));
+                assert!(
+                    (0.0..=1.0 + 1e-6).contains(&get(c)),
+                    "{method} px {i}: {c} = {}",
+                    get(c)
+                );
             }
         }
         assert!(object > 400, "{method}: {object} object pixels");
@@ -152,22 +192,37 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
             }
             for (t, tau) in [("T.R", "tau.R"), ("T.G", "tau.G"), ("T.B", "tau.B")] {
                 let expected = (-ch[tau][i]).exp();
-                assert!((ch[t][i] - expected).abs() <= 1e-6 + 1e-5 * expected, "{method} px {i}: {t} {} vs exp(-{}) = {expected}", ch[t][i], ch[tau][i]);
+                assert!(
+                    (ch[t][i] - expected).abs() <= 1e-6 + 1e-5 * expected,
+                    "{method} px {i}: {t} {} vs exp(-{}) = {expected}",
+                    ch[t][i],
+                    ch[tau][i]
+                );
             }
             if method != "reference" {
                 continue;
             }
             // The light ray through P enters the cube where it leaves it towards the light.
-            let p = [ch["P.X"][i] as f64, ch["P.Y"][i] as f64, ch["P.Z"][i] as f64];
+            let p = [
+                ch["P.X"][i] as f64,
+                ch["P.Y"][i] as f64,
+                ch["P.Z"][i] as f64,
+            ];
             let exit = (0..3)
                 .filter(|k| w_l[*k].abs() > 1e-12)
                 .map(|k| (w_l[k].signum() * 0.05 - p[k]) / w_l[k])
                 .fold(f64::INFINITY, f64::min);
-            let x_in = [p[0] + exit * w_l[0], p[1] + exit * w_l[1], p[2] + exit * w_l[2]];
+            let x_in = [
+                p[0] + exit * w_l[0],
+                p[1] + exit * w_l[1],
+                p[2] + exit * w_l[2],
+            ];
             let length = jelly_length(x_in, p, 0.05, centre, r);
             let oc: Vec<f64> = (0..3).map(|k| p[k] - centre[k]).collect();
             let along: f64 = (0..3).map(|k| oc[k] * w_l[k]).sum();
-            let d = (oc.iter().map(|x| x * x).sum::<f64>() - along * along).max(0.0).sqrt();
+            let d = (oc.iter().map(|x| x * x).sum::<f64>() - along * along)
+                .max(0.0)
+                .sqrt();
             let tolerance = if d < 0.8 * r {
                 0.04
             } else if d > r + 1e-3 {
@@ -177,7 +232,10 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
             };
             for (c, tau) in ["tau.R", "tau.G", "tau.B"].iter().enumerate() {
                 let err = (ch[*tau][i] as f64 - sigma[c] * length).abs();
-                assert!(err < tolerance, "reference px {i}: tau off by {err} (d = {d})");
+                assert!(
+                    err < tolerance,
+                    "reference px {i}: tau off by {err} (d = {d})"
+                );
                 worst = worst.max(err);
             }
             compared += 1;

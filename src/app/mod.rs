@@ -32,7 +32,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value_t = 25)]
     pub(crate) res: u32,
     /// How a bake computes per-medium lengths: `dda` or `exact`.
-    #[arg(long, default_value_t = LutMethod::Dda)]
+    #[arg(long, default_value_t = LutMethod::Exact)]
     pub(crate) lut_method: LutMethod,
     /// Window size WxH in logical points.
     #[arg(long, default_value = "1280x800", value_parser = parse_size)]
@@ -78,7 +78,7 @@ pub(crate) fn run_default() -> anyhow::Result<()> {
     run(&ViewArgs {
         scene: None,
         res: 25,
-        lut_method: LutMethod::Dda,
+        lut_method: LutMethod::Exact,
         window_size: (1280, 800),
         screenshot: None,
         frames: 10,

@@ -11,7 +11,7 @@ pub(crate) const BASE_TAPS: u32 = vnm_render::DEFAULT_TAPS;
 /// Baseline light-map side.
 pub(crate) const BASE_LIGHT_MAP: u32 = vnm_render::DEFAULT_LIGHT_MAP;
 /// Baseline LUT method: what `vnm bake` and `vnm render` use by default.
-pub(crate) const BASE_LUT: LutMethod = LutMethod::Dda;
+pub(crate) const BASE_LUT: LutMethod = LutMethod::Exact;
 
 /// The values of each swept axis.
 #[derive(Clone, Debug, PartialEq, Eq)]

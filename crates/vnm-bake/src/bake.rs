@@ -34,7 +34,7 @@ impl Default for BakeOptions {
     fn default() -> Self {
         Self {
             res: 25,
-            method: LutMethod::Dda,
+            method: LutMethod::Exact,
             format: LutFormat::U16,
             max_lut_bytes: DEFAULT_MAX_LUT_BYTES,
             progress: false,

@@ -13,10 +13,21 @@ use vnm_bake::{bake, parse_bake, write_bake, BakeOptions};
 
 fn small_bake_bytes() -> Vec<u8> {
     let s = scene(vec![
-        medium("jelly", cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), 2), false),
+        medium(
+            "jelly",
+            cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), 2),
+            false,
+        ),
         medium("cavity", icosphere(DVec3::ZERO, 0.5, 1), true),
     ]);
-    let b = bake(&s, &BakeOptions { res: 6, ..Default::default() }).unwrap();
+    let b = bake(
+        &s,
+        &BakeOptions {
+            res: 6,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("small.vnm");
     write_bake(&b, &path).unwrap();
@@ -90,7 +101,10 @@ fn huge_claims_do_not_allocate() {
     bytes.extend_from_slice(header);
     bytes.extend_from_slice(&[0u8; 64]);
     let err = parse_bake(&bytes).unwrap_err();
-    assert!(err.contains("truncated") || err.contains("safetensors"), "{err}");
+    assert!(
+        err.contains("truncated") || err.contains("safetensors"),
+        "{err}"
+    );
     let mut huge_len = u64::MAX.to_le_bytes().to_vec();
     huge_len.extend_from_slice(b"{}");
     assert!(parse_bake(&huge_len).is_err());

@@ -166,12 +166,18 @@ fn quantization_error_is_at_most_one_step() {
     let tracer = ExactTracer::new(&set, &channels);
     let mut scratch = TraceScratch::default();
     for format in [vnm_bake::LutFormat::U16, vnm_bake::LutFormat::U8] {
-        let options = BakeOptions { res: 14, method: LutMethod::Exact, format, ..Default::default() };
+        let options = BakeOptions {
+            res: 14,
+            method: LutMethod::Exact,
+            format,
+            ..Default::default()
+        };
         let b = bake(&s, &options).unwrap();
         let step = b.lut.scale as f64;
         assert!((step - b.grid.diagonal() / format.max_value() as f64).abs() < 1e-6 * step);
         let nudged = |i: usize| {
-            b.surface_point(i) - glam::Vec3::from(b.surface_normals[i]).as_dvec3() * (b.grid.voxel_size * 1e-4)
+            b.surface_point(i)
+                - glam::Vec3::from(b.surface_normals[i]).as_dvec3() * (b.grid.voxel_size * 1e-4)
         };
         let mut worst = 0.0f64;
         for (i, j) in sample_pairs(b.surface_voxels.len(), 3000) {
@@ -181,7 +187,13 @@ fn quantization_error_is_at_most_one_step() {
                 worst = worst.max((b.lut.length(i, j, c) as f64 - exact[c]).abs() / step);
             }
         }
-        eprintln!("{format:?}: worst error {worst:.3} steps of {:.2e} voxels", step / b.grid.voxel_size);
-        assert!(worst <= 1.0 + 1e-3, "{format:?}: an entry is {worst} steps off");
+        eprintln!(
+            "{format:?}: worst error {worst:.3} steps of {:.2e} voxels",
+            step / b.grid.voxel_size
+        );
+        assert!(
+            worst <= 1.0 + 1e-3,
+            "{format:?}: an entry is {worst} steps off"
+        );
     }
 }

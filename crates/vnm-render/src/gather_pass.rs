@@ -74,6 +74,11 @@ impl GatherPass {
             wgpu::TextureSampleType::Uint,
             wgpu::TextureViewDimension::D3,
         ));
+        scene_entries.push(texture_entry(
+            LUT_BINDINGS as u32 + 1,
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D2,
+        ));
         let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("vnm gather scene"),
             entries: &scene_entries,
@@ -192,6 +197,10 @@ impl Pass for GatherPass {
         scene_entries.push(wgpu::BindGroupEntry {
             binding: LUT_BINDINGS as u32,
             resource: wgpu::BindingResource::TextureView(&ctx.scene.labels),
+        });
+        scene_entries.push(wgpu::BindGroupEntry {
+            binding: LUT_BINDINGS as u32 + 1,
+            resource: wgpu::BindingResource::TextureView(&ctx.scene.surface_point_texture),
         });
         let scene_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gather scene"),

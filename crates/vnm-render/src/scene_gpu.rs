@@ -21,7 +21,13 @@ pub(crate) struct SceneGpu {
     pub(crate) lut_chunk_count: u32,
     pub(crate) lut_bits: u32,
     pub(crate) labels: wgpu::TextureView,
+    /// The LUT endpoints as an Rgba32Float texture, id `i` at `(i % width, i / width)` (a
+    /// texture, not a ninth storage buffer: the LUT already uses the default limit of eight).
+    pub(crate) surface_point_texture: wgpu::TextureView,
 }
+
+/// Width of the surface-point texture.
+pub(crate) const SURFACE_POINT_TEXTURE_WIDTH: u32 = 4096;
 
 /// The GPU vertex list of the bake's mesh (per-vertex medium from its triangles; vertex normals
 /// recomputed from the faces when the bake has none) and the exterior triangles' indices.
@@ -179,7 +185,40 @@ impl SceneGpu {
             wgpu::util::TextureDataOrder::LayerMajor,
             &bake.labels,
         );
+        let s = bake.surface_points.len() as u32;
+        let width = s.clamp(1, SURFACE_POINT_TEXTURE_WIDTH);
+        let height = s.div_ceil(width).max(1);
+        if height > limits.max_texture_dimension_2d {
+            return Err(RenderError::TooLarge(format!(
+                "{s} surface points do not fit a {width}x{height} texture"
+            )));
+        }
+        let mut texels = vec![[0.0f32; 4]; (width * height) as usize];
+        for (t, p) in texels.iter_mut().zip(&bake.surface_points) {
+            *t = [p[0], p[1], p[2], 1.0];
+        }
+        let surface_point_texture = device.create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("vnm surface points"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&texels),
+        );
         Ok(Self {
+            surface_point_texture: surface_point_texture
+                .create_view(&wgpu::TextureViewDescriptor::default()),
             vertices: init(
                 "vnm vertices",
                 bytemuck::cast_slice(&vertices),

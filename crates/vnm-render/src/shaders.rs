@@ -16,7 +16,10 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("light.wgsl", include_str!("../../../shaders/light.wgsl")),
     ("camera.wgsl", include_str!("../../../shaders/camera.wgsl")),
     ("gather.wgsl", include_str!("../../../shaders/gather.wgsl")),
-    ("display.wgsl", include_str!("../../../shaders/display.wgsl")),
+    (
+        "display.wgsl",
+        include_str!("../../../shaders/display.wgsl"),
+    ),
 ];
 
 /// The pass shaders (the files with entry points) and their entry points.

@@ -91,13 +91,19 @@ fn gather_aovs_match_the_twin_and_one_tap_is_exact() {
             let mut compared = 0;
             for (i, t) in twin.iter().enumerate() {
                 if frame.camera_position[i][3] <= 0.5 {
-                    assert_eq!(frame.transmittance[i], [0.0; 4], "background pixel {i} has AOVs");
+                    assert_eq!(
+                        frame.transmittance[i], [0.0; 4],
+                        "background pixel {i} has AOVs"
+                    );
                     continue;
                 }
                 compared += 1;
                 for c in 0..4 {
                     let (g, e) = (frame.centre_tau[i][c], t.centre_tau[c]);
-                    assert!((g - e).abs() <= 1e-4 * (1.0 + e.abs()), "{method:?} tau px {i}: {g} vs {e}");
+                    assert!(
+                        (g - e).abs() <= 1e-4 * (1.0 + e.abs()),
+                        "{method:?} tau px {i}: {g} vs {e}"
+                    );
                     let (g, e) = (frame.transmittance[i][c], t.transmittance[c]);
                     assert!((g - e).abs() <= 1e-4, "{method:?} T px {i}: {g} vs {e}");
                 }
@@ -107,14 +113,20 @@ fn gather_aovs_match_the_twin_and_one_tap_is_exact() {
                     for c in 0..3 {
                         let expected = (-frame.centre_tau[i][c]).exp();
                         let got = frame.transmittance[i][c];
-                        assert!((got - expected).abs() <= 1e-6 + 1e-5 * expected, "{method:?} px {i}: T {got} vs exp(-tau) {expected}");
+                        assert!(
+                            (got - expected).abs() <= 1e-6 + 1e-5 * expected,
+                            "{method:?} px {i}: T {got} vs exp(-tau) {expected}"
+                        );
                     }
                     let ratio: Vec<f32> = (0..3)
                         .filter(|c| frame.transmittance[i][*c] > 1e-6)
                         .map(|c| frame.radiance[i][c] / frame.transmittance[i][c])
                         .collect();
                     for w in ratio.windows(2) {
-                        assert!((w[0] - w[1]).abs() <= 1e-4 * w[0].abs(), "{method:?} px {i}: L/T {ratio:?}");
+                        assert!(
+                            (w[0] - w[1]).abs() <= 1e-4 * w[0].abs(),
+                            "{method:?} px {i}: L/T {ratio:?}"
+                        );
                     }
                 }
             }

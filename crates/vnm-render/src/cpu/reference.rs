@@ -29,11 +29,7 @@ pub fn reference(
 /// [`reference()`] with every AOV: `x_out` and its normal from the camera ray, the id of the
 /// surface voxel containing `x_out`, the exact tau of the centre tap (from the first surface hit
 /// along the light ray through `x_out` to `x_out`) and the kernel-weighted transmittance.
-pub fn reference_aovs(
-    bake: &vnm_bake::Bake,
-    settings: &RenderSettings,
-    taps: u32,
-) -> Result<Aovs> {
+pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Aovs> {
     let params = FrameParams::new(bake, settings)?;
     let surface = SurfaceTracer::new(bake)?;
     let meshes = bake.mesh_set();
@@ -74,7 +70,8 @@ pub fn reference_aovs(
                         let Some(out) = surface.first_hit(camera, dir) else {
                             return AovPixel::default();
                         };
-                        let normal = facing(out.normal.as_vec3(), out.point.as_vec3(), camera.as_vec3());
+                        let normal =
+                            facing(out.normal.as_vec3(), out.point.as_vec3(), camera.as_vec3());
                         let mut pixel = AovPixel {
                             position: out.point.as_vec3().to_array(),
                             normal: normal.to_array(),

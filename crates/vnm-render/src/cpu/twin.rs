@@ -18,13 +18,27 @@ fn light_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
     Some((t.x as usize, t.y as usize))
 }
 
-fn tau_vnm(bake: &vnm_bake::Bake, media: &MediaUniforms, s_in: u32, s_out: u32) -> Vec3 {
+/// Mirrors `tau_vnm` in shaders/gather.wgsl: LUT media shares scaled to the actual path length,
+/// the straight path in the surface medium within one voxel.
+fn tau_vnm(
+    bake: &vnm_bake::Bake,
+    media: &MediaUniforms,
+    (s_in, s_out): (u32, u32),
+    (x_in, x_out): (Vec3, Vec3),
+    surface_sigma: Vec3,
+) -> Vec3 {
+    let actual = x_in.distance(x_out);
+    let point = |id: u32| Vec3::from(bake.surface_points[id as usize]);
+    let stored = point(s_in).distance(point(s_out));
+    if s_in == s_out || stored.is_nan() || stored <= 0.0 {
+        return surface_sigma * actual;
+    }
     let mut tau = Vec3::ZERO;
     for c in 0..bake.lut.channels {
         let len = bake.lut.length(s_in as usize, s_out as usize, c);
         tau += Vec3::from_slice(&media.channel[c][..3]) * len;
     }
-    tau
+    tau * (actual / stored)
 }
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
@@ -191,7 +205,8 @@ pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPi
                 let ft_in = data.light_irradiance[texel][3];
                 let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
                 let tau = if method == 0 && *s_out != SENTINEL {
-                    tau_vnm(bake, media, s_in, *s_out)
+                    let sigma = Vec3::from_slice(&m[..3]);
+                    tau_vnm(bake, media, (s_in, *s_out), (x_in, x_out), sigma)
                 } else if method == 2 {
                     raymarch_tau(bake, frame, media, x_in, x_out)
                 } else {
