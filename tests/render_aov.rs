@@ -186,8 +186,8 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
         let (ch, _) = render(dir.path(), method, &["--taps", "1", "--light", "200,30"]);
         let mut worst = 0.0f64;
         let mut compared = 0;
-        for i in 0..40 * 40 {
-            if ch["mask"][i] == 0.0 || ch["T.R"][i] == 0.0 && ch["tau.R"][i] == 0.0 {
+        for (i, mask) in ch["mask"].iter().enumerate() {
+            if *mask == 0.0 || ch["T.R"][i] == 0.0 && ch["tau.R"][i] == 0.0 {
                 continue;
             }
             for (t, tau) in [("T.R", "tau.R"), ("T.G", "tau.G"), ("T.B", "tau.B")] {

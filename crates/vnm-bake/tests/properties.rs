@@ -183,8 +183,8 @@ fn quantization_error_is_at_most_one_step() {
         for (i, j) in sample_pairs(b.surface_voxels.len(), 3000) {
             let mut exact = vec![0.0; 2];
             tracer.lengths(nudged(i), nudged(j), &mut exact, &mut scratch);
-            for c in 0..2 {
-                worst = worst.max((b.lut.length(i, j, c) as f64 - exact[c]).abs() / step);
+            for (c, e) in exact.iter().enumerate() {
+                worst = worst.max((b.lut.length(i, j, c) as f64 - e).abs() / step);
             }
         }
         eprintln!(
