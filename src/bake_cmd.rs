@@ -44,6 +44,7 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         format: args.format,
         max_lut_bytes: (args.max_lut_mib * 1024.0 * 1024.0) as u64,
         progress: !args.quiet,
+        progress_sink: None,
     };
     let clock = Instant::now();
     let scene = vnm_bake::load_scene(&args.scene)?;

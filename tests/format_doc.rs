@@ -91,7 +91,12 @@ fn documented_layout_matches_a_generated_file() {
         let row = i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
         for c in 0..channels {
             let documented = raw[row * channels + c] as f64 * scale;
-            assert!((documented - bake.lut.length(i, j, c) as f64).abs() < 1e-9);
+            // vnm's reader multiplies in f32: equal to f32 precision.
+            let read = bake.lut.length(i, j, c) as f64;
+            assert!(
+                (documented - read).abs() <= 1e-6 * documented.abs() + 1e-12,
+                "{documented} vs {read}"
+            );
         }
         if i == j {
             assert_eq!(raw[row * channels], 0, "diagonal rows are zero");

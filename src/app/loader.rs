@@ -28,6 +28,7 @@ pub(crate) struct LoadJob {
     pub(crate) path: PathBuf,
     started: Instant,
     stage: Arc<Mutex<&'static str>>,
+    progress: Arc<vnm_bake::BakeProgress>,
     result: Receiver<anyhow::Result<Loaded>>,
 }
 
@@ -55,17 +56,20 @@ impl LoadJob {
     /// Starts loading `path` on a new thread; `ctx` is repainted when it finishes.
     pub(crate) fn spawn(
         path: PathBuf,
-        options: vnm_bake::BakeOptions,
+        mut options: vnm_bake::BakeOptions,
         device: wgpu::Device,
         queue: wgpu::Queue,
         ctx: egui::Context,
     ) -> Self {
         let (tx, rx) = mpsc::channel();
         let stage = Arc::new(Mutex::new("starting"));
+        let progress = Arc::new(vnm_bake::BakeProgress::default());
+        options.progress_sink = Some(Arc::clone(&progress));
         let job = Self {
             path: path.clone(),
             started: Instant::now(),
             stage: Arc::clone(&stage),
+            progress,
             result: rx,
         };
         let started = job.started;
@@ -115,6 +119,11 @@ impl LoadJob {
     /// What the thread is doing.
     pub(crate) fn stage(&self) -> &'static str {
         self.stage.lock().map(|s| *s).unwrap_or("working")
+    }
+
+    /// Fraction of the bake's LUT done, while a bake runs.
+    pub(crate) fn fraction(&self) -> Option<f32> {
+        self.progress.fraction()
     }
 
     /// Time since the request.

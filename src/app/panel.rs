@@ -56,7 +56,7 @@ pub(crate) struct PanelInput<'a> {
     /// The loaded scene.
     pub(crate) scene: Option<&'a SceneInfo>,
     /// A load in progress: file, stage, elapsed.
-    pub(crate) loading: Option<(&'a std::path::Path, &'static str, Duration)>,
+    pub(crate) loading: Option<(&'a std::path::Path, &'static str, Duration, Option<f32>)>,
     /// Frame statistics.
     pub(crate) stats: &'a Stats,
     /// Adapter name and backend.
@@ -156,7 +156,7 @@ fn scene_section(
              are cached",
         );
         ui.small("or drop a file on the window");
-        if let Some((path, stage, elapsed)) = input.loading {
+        if let Some((path, stage, elapsed, fraction)) = input.loading {
             ui.horizontal_wrapped(|ui| {
                 ui.spinner();
                 ui.label(format!(
@@ -165,6 +165,9 @@ fn scene_section(
                     elapsed.as_secs_f32()
                 ));
             });
+            if let Some(f) = fraction {
+                ui.add(egui::ProgressBar::new(f).text(format!("LUT {:.0} %", f * 100.0)));
+            }
         }
         if let Some(s) = input.scene {
             ui.label(format!("{} ({})", file_name(&s.path), s.bake));

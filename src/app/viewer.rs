@@ -357,7 +357,7 @@ impl Viewer {
         let loading = self
             .loading
             .as_ref()
-            .map(|j| (j.path.as_path(), j.stage(), j.elapsed()));
+            .map(|j| (j.path.as_path(), j.stage(), j.elapsed(), j.fraction()));
         let input = PanelInput {
             scene: self.scene.as_ref().map(|s| &s.info),
             loading,

@@ -1,5 +1,7 @@
 //! The bake pipeline: grid, labels, surface, LUT, with a size budget.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -28,6 +30,32 @@ pub struct BakeOptions {
     pub max_lut_bytes: u64,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Report progress here too, for another thread to show (e.g. a window's progress bar).
+    pub progress_sink: Option<Arc<BakeProgress>>,
+}
+
+/// Progress of a running bake, readable from any thread while the bake runs.
+#[derive(Debug, Default)]
+pub struct BakeProgress {
+    done: AtomicU64,
+    total: AtomicU64,
+}
+
+impl BakeProgress {
+    /// Fraction of the LUT's pairs computed so far, once the LUT has started.
+    pub fn fraction(&self) -> Option<f32> {
+        let total = self.total.load(Ordering::Relaxed);
+        (total > 0).then(|| (self.done.load(Ordering::Relaxed) as f64 / total as f64) as f32)
+    }
+
+    pub(crate) fn start(&self, total: u64) {
+        self.done.store(0, Ordering::Relaxed);
+        self.total.store(total, Ordering::Relaxed);
+    }
+
+    pub(crate) fn add(&self, pairs: u64) {
+        self.done.fetch_add(pairs, Ordering::Relaxed);
+    }
 }
 
 impl Default for BakeOptions {
@@ -38,6 +66,7 @@ impl Default for BakeOptions {
             format: LutFormat::U16,
             max_lut_bytes: DEFAULT_MAX_LUT_BYTES,
             progress: false,
+            progress_sink: None,
         }
     }
 }
@@ -180,7 +209,7 @@ pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
         normals: &pre.surface.normals,
         point_media: &pre.surface.media,
     };
-    let lut = compute_lut(&inputs, options.method, options.format, options.progress);
+    let lut = compute_lut(&inputs, options);
     let mut timings = pre.timings;
     timings.lut_s = clock.elapsed().as_secs_f64();
 

@@ -16,7 +16,8 @@ mod surface;
 mod voxelize;
 
 pub use bake::{
-    bake, lut_bytes, Bake, BakeOptions, BakeTimings, BakedMesh, MediumInfo, DEFAULT_MAX_LUT_BYTES,
+    bake, lut_bytes, Bake, BakeOptions, BakeProgress, BakeTimings, BakedMesh, MediumInfo,
+    DEFAULT_MAX_LUT_BYTES,
 };
 pub use bakefile::{parse_bake, read_bake, write_bake, FORMAT, LAYOUT, VERSION};
 pub use error::{BakeError, Result};

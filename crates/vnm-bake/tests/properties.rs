@@ -197,3 +197,17 @@ fn quantization_error_is_at_most_one_step() {
         );
     }
 }
+
+/// A progress sink reports nothing before the LUT starts and every pair once it is done.
+#[test]
+fn progress_sink_counts_every_pair() {
+    let sink = std::sync::Arc::new(vnm_bake::BakeProgress::default());
+    assert_eq!(sink.fraction(), None);
+    let options = BakeOptions {
+        res: 10,
+        progress_sink: Some(sink.clone()),
+        ..Default::default()
+    };
+    bake(&nested(), &options).unwrap();
+    assert_eq!(sink.fraction(), Some(1.0));
+}

@@ -131,12 +131,8 @@ pub(crate) struct LutInputs<'a> {
 }
 
 /// Computes the whole LUT in parallel, with a progress bar when `progress` is set.
-pub(crate) fn compute_lut(
-    inputs: &LutInputs,
-    method: LutMethod,
-    format: LutFormat,
-    progress: bool,
-) -> Lut {
+pub(crate) fn compute_lut(inputs: &LutInputs, options: &crate::BakeOptions) -> Lut {
+    let (method, format, progress) = (options.method, options.format, options.progress);
     let s = inputs.points.len();
     let channels = inputs.channel_of_medium.iter().flatten().count();
     let scale = format.scale_for(inputs.grid.diagonal());
@@ -156,6 +152,10 @@ pub(crate) fn compute_lut(
         .chain(inputs.channel_of_medium.iter().copied())
         .collect();
     let tracer = ExactTracer::new(inputs.meshes, inputs.channel_of_medium);
+    let sink = options.progress_sink.as_deref();
+    if let Some(sink) = sink {
+        sink.start(pair_count(s) as u64);
+    }
     // DDA: a surface voxel belongs to the medium on the solid side of its surface, whatever owns
     // its centre, so that a segment along a face runs inside the medium as it does for `exact`.
     let mut dda_labels = inputs.labels.to_vec();
@@ -199,6 +199,9 @@ pub(crate) fn compute_lut(
                 quantize_lengths(lengths, a.distance(b), scale, format, cell);
             }
             bar.inc(j as u64 + 1);
+            if let Some(sink) = sink {
+                sink.add(j as u64 + 1);
+            }
         },
     );
     bar.finish_and_clear();
