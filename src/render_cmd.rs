@@ -222,15 +222,17 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 d.adapter.name, d.adapter.backend, d.adapter.device_type
             );
             let mut renderer = Renderer::new(d.device, d.queue, &bake)?;
+            renderer.use_gpu_timestamps(d.timestamps)?;
             eprintln!("LUT in {} storage binding(s)", renderer.lut_bindings());
             // The first frame builds pipelines and targets; time the second.
             renderer.render(&settings)?;
             let timings = renderer.render(&settings)?;
+            let clock = match timings.timing {
+                vnm_render::Timing::GpuTimestamps => "GPU timestamps",
+                _ => "wall clock after device.poll",
+            };
             for (pass, t) in &timings.passes {
-                eprintln!(
-                    "  {pass:<7} {:8.2} ms (wall clock after device.poll)",
-                    t.as_secs_f64() * 1e3
-                );
+                eprintln!("  {pass:<7} {:8.2} ms ({clock})", t.as_secs_f64() * 1e3);
             }
             vnm_render::Aovs::from_frame(&renderer.read_frame()?)
         }

@@ -303,6 +303,10 @@ pub(crate) fn measure_scene(
                 continue;
             }
         };
+        // Timestamps where the device has them (real GPUs); the wall clock on llvmpipe.
+        if let Err(e) = renderer.use_gpu_timestamps(gpu.timestamps) {
+            tracing::warn!("GPU timestamps unavailable, timing with the wall clock: {e}");
+        }
         // Errors first, one frame per point at the error size.
         let mut measured: Vec<(Point, Result<ErrorStats, String>)> = Vec::new();
         for p in &here {

@@ -20,6 +20,8 @@ pub(crate) struct Machine {
     pub(crate) cpu: String,
     /// Logical cores available to this process.
     pub(crate) cores: usize,
+    /// How pass times are measured.
+    pub(crate) clock: &'static str,
 }
 
 impl Machine {
@@ -42,6 +44,11 @@ impl Machine {
             device_type: format!("{:?}", a.device_type),
             cpu,
             cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            clock: if gpu.timestamps {
+                "GPU timestamp queries per pass"
+            } else {
+                "wall clock after `device.poll` per pass"
+            },
         }
     }
 
@@ -175,8 +182,13 @@ pub(crate) fn markdown(
     let _ = writeln!(
         out,
         "Error images and the reference: {0}x{0}; timed frames: {1}x{1}, median of {2} after {3} \
-         warm-up; times are wall clock after `device.poll` per pass. Reference: {4} taps (CPU).\n",
-        config.error_size, config.timing_size, config.frames, config.warmup, config.reference_taps
+         warm-up; times are {5}. Reference: {4} taps (CPU).\n",
+        config.error_size,
+        config.timing_size,
+        config.frames,
+        config.warmup,
+        config.reference_taps,
+        machine.clock
     );
     for scene in scenes {
         let _ = writeln!(

@@ -10,6 +10,9 @@ pub struct HeadlessDevice {
     pub queue: wgpu::Queue,
     /// The adapter's description (name, backend, device type).
     pub adapter: wgpu::AdapterInfo,
+    /// Whether the device has `TIMESTAMP_QUERY` (enabled on real GPUs that offer it, never on a
+    /// CPU adapter unless forced, since llvmpipe's readings are wrong).
+    pub timestamps: bool,
 }
 
 /// Creates a device without a window. With `VNM_TEST_ADAPTER=cpu` a `DeviceType::Cpu` adapter
@@ -20,10 +23,23 @@ pub fn headless_device() -> Result<HeadlessDevice> {
     headless_device_with_limits(|_| {})
 }
 
+/// [`headless_device`] that also enables `TIMESTAMP_QUERY` on a CPU adapter when it offers it:
+/// to exercise the timestamp path on llvmpipe (whose readings are wrong), not to measure.
+pub fn headless_device_forcing_timestamps() -> Result<HeadlessDevice> {
+    create(|_| {}, true)
+}
+
 /// [`headless_device`] with the requested limits adjusted by `adjust` (e.g. a small storage
 /// binding size, to exercise splitting the LUT across bindings).
 pub fn headless_device_with_limits(
     adjust: impl FnOnce(&mut wgpu::Limits),
+) -> Result<HeadlessDevice> {
+    create(adjust, false)
+}
+
+fn create(
+    adjust: impl FnOnce(&mut wgpu::Limits),
+    force_timestamps: bool,
 ) -> Result<HeadlessDevice> {
     let instance =
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
@@ -62,9 +78,15 @@ pub fn headless_device_with_limits(
         ..wgpu::Limits::default()
     };
     adjust(&mut required_limits);
+    let offered = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let timestamps = offered && (force_timestamps || info.device_type != wgpu::DeviceType::Cpu);
     let descriptor = wgpu::DeviceDescriptor {
         label: Some("vnm headless"),
-        required_features: wgpu::Features::empty(),
+        required_features: if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
+        },
         required_limits,
         experimental_features: wgpu::ExperimentalFeatures::disabled(),
         memory_hints: wgpu::MemoryHints::Performance,
@@ -81,5 +103,6 @@ pub fn headless_device_with_limits(
         device,
         queue,
         adapter: info,
+        timestamps,
     })
 }

@@ -226,7 +226,7 @@ impl Pass for GatherPass {
         });
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("gather"),
-            timestamp_writes: None,
+            timestamp_writes: ctx.compute_timestamps(),
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, ctx.shared, &[]);

@@ -132,6 +132,43 @@ pub(crate) struct PassContext<'a> {
     pub(crate) shared: &'a wgpu::BindGroup,
     pub(crate) targets: &'a TargetPool,
     pub(crate) size: FrameSize,
+    /// Where the pass writes its begin and end timestamps, when the frame is timed on the GPU.
+    pub(crate) timestamps: Option<(&'a wgpu::QuerySet, u32)>,
+}
+
+impl PassContext<'_> {
+    /// Timestamp writes for a render pass (begin at `2i`, end at `2i + 1`).
+    pub(crate) fn render_timestamps(&self) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.timestamps
+            .map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(2 * i),
+                end_of_pass_write_index: Some(2 * i + 1),
+            })
+    }
+
+    /// Timestamp writes for a compute pass (begin at `2i`, end at `2i + 1`).
+    pub(crate) fn compute_timestamps(&self) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.timestamps
+            .map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(2 * i),
+                end_of_pass_write_index: Some(2 * i + 1),
+            })
+    }
+}
+
+/// How a frame's passes are timed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Timing {
+    /// Not timed: passes are submitted without waiting.
+    #[default]
+    Off,
+    /// Wall clock around each pass's submission and `device.poll` (the only honest clock on
+    /// llvmpipe, whose timestamp queries read wrong).
+    WallClock,
+    /// GPU timestamp queries at the beginning and end of each pass.
+    GpuTimestamps,
 }
 
 /// One node of the graph.
@@ -196,8 +233,8 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
 /// Per-pass wall-clock times of one executed graph.
 pub(crate) type PassTimes = Vec<(&'static str, Duration)>;
 
-/// Runs `passes` in dependency order, each in its own submission; with `timed`, waits for each
-/// submission (wall clock after `device.poll`) and returns its time.
+/// Runs `passes` in dependency order, each in its own submission, and times them as `timing`
+/// says: wall clock after `device.poll` per submission, or GPU timestamps resolved at the end.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn execute(
     device: &wgpu::Device,
@@ -208,7 +245,7 @@ pub(crate) fn execute(
     cache: &mut PipelineCache,
     passes: &[&dyn Pass],
     size: FrameSize,
-    timed: bool,
+    timing: Timing,
 ) -> Result<PassTimes> {
     let order = schedule(passes, size)?;
     for &i in &order {
@@ -222,10 +259,18 @@ pub(crate) fn execute(
         }
     }
     let mut times = Vec::new();
+    let timed = timing == Timing::WallClock;
     if timed {
         wait(device)?;
     }
-    for &i in &order {
+    let query_set = (timing == Timing::GpuTimestamps).then(|| {
+        device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("vnm pass timestamps"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2 * order.len() as u32,
+        })
+    });
+    for (n, &i) in order.iter().enumerate() {
         let pass = passes[i];
         let ctx = PassContext {
             device,
@@ -233,6 +278,7 @@ pub(crate) fn execute(
             shared,
             targets: pool,
             size,
+            timestamps: query_set.as_ref().map(|q| (q, n as u32)),
         };
         let pipeline = &cache.pipelines[&pass.pipeline_key()];
         let clock = Instant::now();
@@ -246,7 +292,58 @@ pub(crate) fn execute(
             times.push((pass.name(), clock.elapsed()));
         }
     }
+    if let Some(query_set) = &query_set {
+        let ticks = read_timestamps(device, queue, query_set, 2 * order.len() as u32)?;
+        let period_ns = queue.get_timestamp_period() as f64;
+        for (n, &i) in order.iter().enumerate() {
+            let ns = ticks[2 * n + 1].saturating_sub(ticks[2 * n]) as f64 * period_ns;
+            times.push((passes[i].name(), Duration::from_nanos(ns as u64)));
+        }
+    }
     Ok(times)
+}
+
+/// Resolves `count` timestamps and reads them back (ticks).
+fn read_timestamps(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    query_set: &wgpu::QuerySet,
+    count: u32,
+) -> Result<Vec<u64>> {
+    let bytes = count as u64 * 8;
+    let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("vnm timestamp resolve"),
+        size: bytes,
+        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("vnm timestamp readback"),
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("vnm timestamps"),
+    });
+    encoder.resolve_query_set(query_set, 0..count, &resolve, 0);
+    encoder.copy_buffer_to_buffer(&resolve, 0, &readback, 0, bytes);
+    queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    readback.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    wait(device)?;
+    rx.recv()
+        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?
+        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?;
+    let view = readback
+        .get_mapped_range(..)
+        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?;
+    let ticks = bytemuck::pod_collect_to_vec(&view);
+    drop(view);
+    readback.unmap();
+    Ok(ticks)
 }
 
 /// Blocks until the queue is idle.

@@ -42,9 +42,13 @@ pub mod tonemap;
 pub mod view;
 
 pub use aov::{AovPixel, Aovs};
-pub use device::{headless_device, headless_device_with_limits, HeadlessDevice};
+pub use device::{
+    headless_device, headless_device_forcing_timestamps, headless_device_with_limits,
+    HeadlessDevice,
+};
 pub use display_pass::{CompareImage, DisplayMode, DisplayPass, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};
+pub use graph::Timing;
 pub use params::{FrameParams, MAX_RAYMARCH_STEPS, MAX_SIZE};
 pub use readback::FrameData;
 pub use renderer::{FrameTimings, Method, RenderSettings, Renderer};

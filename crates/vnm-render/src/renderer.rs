@@ -5,7 +5,7 @@ use std::time::Duration;
 use crate::error::{RenderError, Result};
 use crate::gather_pass::GatherPass;
 use crate::gpu_data::{FrameUniforms, MediaUniforms};
-use crate::graph::{self, FrameSize, Pass, PipelineCache, Slot, TargetPool};
+use crate::graph::{self, FrameSize, Pass, PipelineCache, Slot, TargetPool, Timing};
 use crate::params::FrameParams;
 pub use crate::params::{Method, RenderSettings};
 use crate::readback::FrameData;
@@ -17,6 +17,8 @@ use crate::surface_pass::{surface_layout, SurfacePass};
 pub struct FrameTimings {
     /// `(pass name, time)` in execution order; empty when the frame was not timed.
     pub passes: Vec<(&'static str, Duration)>,
+    /// How they were measured.
+    pub timing: Timing,
 }
 
 /// Renders one bake; the CLI and the app both use it.
@@ -34,6 +36,7 @@ pub struct Renderer {
     targets: TargetPool,
     pipelines: PipelineCache,
     last: Option<(RenderSettings, FrameParams)>,
+    gpu_timestamps: bool,
 }
 
 impl Renderer {
@@ -93,7 +96,26 @@ impl Renderer {
             targets: TargetPool::default(),
             pipelines: PipelineCache::default(),
             last: None,
+            gpu_timestamps: false,
         })
+    }
+
+    /// Times frames with GPU timestamp queries instead of the wall clock. Refused when the device
+    /// lacks `TIMESTAMP_QUERY`; on llvmpipe the readings are wrong (use the wall clock there, as
+    /// [`crate::headless_device`] arranges by enabling timestamps only on real GPUs).
+    pub fn use_gpu_timestamps(&mut self, on: bool) -> Result<()> {
+        if on
+            && !self
+                .device
+                .features()
+                .contains(wgpu::Features::TIMESTAMP_QUERY)
+        {
+            return Err(RenderError::InvalidSettings(
+                "this device was created without TIMESTAMP_QUERY".into(),
+            ));
+        }
+        self.gpu_timestamps = on;
+        Ok(())
     }
 
     /// The bake being rendered.
@@ -145,6 +167,11 @@ impl Renderer {
             light_map: settings.light_map,
         };
         let passes: [&dyn Pass; 3] = [&self.gather, &self.light, &self.camera];
+        let timing = match (settings.timed, self.gpu_timestamps) {
+            (false, _) => Timing::Off,
+            (true, false) => Timing::WallClock,
+            (true, true) => Timing::GpuTimestamps,
+        };
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let times = graph::execute(
             &self.device,
@@ -155,14 +182,17 @@ impl Renderer {
             &mut self.pipelines,
             &passes,
             size,
-            settings.timed,
+            timing,
         );
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu(e.to_string()));
         }
         let times = times?;
         self.last = Some((settings.clone(), params));
-        Ok(FrameTimings { passes: times })
+        Ok(FrameTimings {
+            passes: times,
+            timing,
+        })
     }
 
     /// The linear HDR radiance of the latest frame (Rgba32Float; alpha = coverage).

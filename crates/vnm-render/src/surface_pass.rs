@@ -201,7 +201,7 @@ impl Pass for SurfacePass {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: ctx.render_timestamps(),
             occlusion_query_set: None,
             multiview_mask: None,
         });

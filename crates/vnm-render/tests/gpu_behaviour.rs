@@ -285,3 +285,37 @@ fn bad_settings_are_errors_not_panics() {
     }
     assert!(r.render(&base).is_ok());
 }
+
+/// The GPU-timestamp path: on a device with TIMESTAMP_QUERY every pass gets a reading and the
+/// image is the same as untimed; without the feature, asking for timestamps is refused. (On
+/// llvmpipe the readings themselves are wrong; this checks the plumbing, not the values.)
+#[test]
+fn gpu_timestamp_timing_path() {
+    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 12);
+    let d = match vnm_render::headless_device_forcing_timestamps() {
+        Ok(d) => d,
+        Err(e) => panic!("GPU test needs an adapter: {e}"),
+    };
+    let has = d
+        .device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    assert_eq!(has, d.timestamps);
+    let mut r = vnm_render::Renderer::new(d.device, d.queue, &bake).unwrap();
+    if !has {
+        assert!(r.use_gpu_timestamps(true).is_err());
+        return;
+    }
+    r.use_gpu_timestamps(true).unwrap();
+    let mut s = common::settings(&bake, 48, 128);
+    s.timed = true;
+    let timings = r.render(&s).unwrap();
+    assert_eq!(timings.timing, vnm_render::Timing::GpuTimestamps);
+    let names: Vec<_> = timings.passes.iter().map(|p| p.0).collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+    eprintln!("GPU timestamps (wrong on llvmpipe): {:?}", timings.passes);
+    let timed = r.read_frame().unwrap().radiance;
+    s.timed = false;
+    r.render(&s).unwrap();
+    assert_eq!(timed, r.read_frame().unwrap().radiance);
+}

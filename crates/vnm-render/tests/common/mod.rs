@@ -28,7 +28,7 @@ pub fn device() -> Option<vnm_render::HeadlessDevice> {
     }
 }
 
-/// Bakes `scene` at `res` (DDA LUT).
+/// Bakes `scene` at `res` (the default, exact LUT).
 pub fn bake(scene: vnm_bake::Scene, res: u32) -> vnm_bake::Bake {
     let scene = scene
         .validate(Path::new("test scene"))
