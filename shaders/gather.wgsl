@@ -90,9 +90,10 @@ fn surface_point(id: u32) -> vec3<f32> {
 // x_in and x_out lie up to about a voxel away from them. The media's shares of the path come from
 // the LUT and its length from the actual points: tau = tau_LUT |x_out - x_in| / |p_out - p_in|.
 // Within one voxel (s_in == s_out) the LUT knows nothing: the straight path in the surface medium.
-fn tau_vnm(s_in: u32, s_out: u32, x_in: vec3<f32>, x_out: vec3<f32>, surface_sigma: vec3<f32>) -> vec3<f32> {
+// `p_out` is surface_point(s_out), fetched once per pixel.
+fn tau_vnm(s_in: u32, s_out: u32, x_in: vec3<f32>, x_out: vec3<f32>, p_out: vec3<f32>, surface_sigma: vec3<f32>) -> vec3<f32> {
     let actual = distance(x_in, x_out);
-    let stored = distance(surface_point(s_in), surface_point(s_out));
+    let stored = distance(surface_point(s_in), p_out);
     if (s_in == s_out || !(stored > 0.0)) {
         return surface_sigma * actual;
     }
@@ -213,6 +214,10 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     let ft_out = fresnel_transmittance(m.a, dot(n, w_out));
     let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
     let method = frame.counts.x;
+    var p_out = vec3<f32>(0.0);
+    if (method == METHOD_VNM && s_out != SENTINEL) {
+        p_out = surface_point(s_out);
+    }
     var sum = vec3<f32>(0.0);
     var tau_sum = vec3<f32>(0.0);
     var t_sum = vec3<f32>(0.0);
@@ -234,7 +239,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
-            tau = tau_vnm(s_in, s_out, x_in, x_out, m.rgb);
+            tau = tau_vnm(s_in, s_out, x_in, x_out, p_out, m.rgb);
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
         } else {
