@@ -12,6 +12,7 @@ mod lut;
 mod mesh_check;
 mod raycast;
 mod scene;
+pub mod shapes;
 mod surface;
 mod voxelize;
 
