@@ -41,6 +41,9 @@ var<private> transmittance: vec4<f32>;
 
 // Word `w` of the LUT, split over up to eight storage bindings of `counts.w` words each.
 fn lut_word(w: u32) -> u32 {
+    if (frame.lut.y <= 1u) {
+        return lut0[w];
+    }
     let per = frame.counts.w;
     let chunk = w / per;
     let i = w - chunk * per;
@@ -70,17 +73,6 @@ fn pair_row(a: u32, b: u32) -> u32 {
     return tri + i;
 }
 
-fn lut_length(row: u32, c: u32) -> f32 {
-    let e = row * frame.counts.z + c;
-    var raw: u32;
-    if (frame.lut.x == 16u) {
-        raw = (lut_word(e >> 1u) >> ((e & 1u) * 16u)) & 0xffffu;
-    } else {
-        raw = (lut_word(e >> 2u) >> ((e & 3u) * 8u)) & 0xffu;
-    }
-    return f32(raw) * frame.scalars.x;
-}
-
 fn surface_point(id: u32) -> vec3<f32> {
     let width = textureDimensions(surface_points).x;
     return textureLoad(surface_points, vec2<i32>(i32(id % width), i32(id / width)), 0).xyz;
@@ -97,10 +89,22 @@ fn tau_vnm(s_in: u32, s_out: u32, x_in: vec3<f32>, x_out: vec3<f32>, p_out: vec3
     if (s_in == s_out || !(stored > 0.0)) {
         return surface_sigma * actual;
     }
-    let row = pair_row(s_in, s_out);
+    // Entries of one row are consecutive: load each 32-bit word once (a row of three U16
+    // channels spans two words, not three loads).
+    let per_word = 32u / frame.lut.x;
+    let mask = (1u << frame.lut.x) - 1u;
+    let first = pair_row(s_in, s_out) * frame.counts.z;
+    var index = first / per_word;
+    var word = lut_word(index);
     var tau = vec3<f32>(0.0);
     for (var c = 0u; c < frame.counts.z; c++) {
-        tau += media.channel[c].rgb * lut_length(row, c);
+        let e = first + c;
+        if (e / per_word != index) {
+            index = e / per_word;
+            word = lut_word(index);
+        }
+        let raw = (word >> ((e % per_word) * frame.lut.x)) & mask;
+        tau += media.channel[c].rgb * (f32(raw) * frame.scalars.x);
     }
     return tau * (actual / stored);
 }
