@@ -86,7 +86,7 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
     let [nx, ny, nz] = bake.grid.dims.map(|d| d as usize);
     let s = bake.surface_voxels.len();
     let (lut_dtype, lut_bytes): (Dtype, &[u8]) = match &bake.lut.data {
-        LutData::U16(v) => (Dtype::U16, bytemuck_u16(v)),
+        LutData::U16(v) => (Dtype::U16, bytemuck::cast_slice(v)),
         LutData::U8(v) => (Dtype::U8, v),
     };
     let t = bake.mesh.triangles.len();
@@ -97,25 +97,25 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
             "surface_voxels",
             Dtype::U32,
             vec![s],
-            bytes_of(&bake.surface_voxels),
+            bytemuck::cast_slice(&bake.surface_voxels),
         ),
         (
             "surface_points",
             Dtype::F32,
             vec![s, 3],
-            bytes_of(&bake.surface_points),
+            bytemuck::cast_slice(&bake.surface_points),
         ),
         (
             "surface_normals",
             Dtype::F32,
             vec![s, 3],
-            bytes_of(&bake.surface_normals),
+            bytemuck::cast_slice(&bake.surface_normals),
         ),
         (
             "surface_medium",
             Dtype::U32,
             vec![s],
-            bytes_of(&bake.surface_medium),
+            bytemuck::cast_slice(&bake.surface_medium),
         ),
         (
             "lut",
@@ -127,25 +127,25 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
             "mesh_positions",
             Dtype::F32,
             vec![v, 3],
-            bytes_of(&bake.mesh.positions),
+            bytemuck::cast_slice(&bake.mesh.positions),
         ),
         (
             "mesh_normals",
             Dtype::F32,
             vec![v, 3],
-            bytes_of(&bake.mesh.normals),
+            bytemuck::cast_slice(&bake.mesh.normals),
         ),
         (
             "mesh_triangles",
             Dtype::U32,
             vec![t, 3],
-            bytes_of(&bake.mesh.triangles),
+            bytemuck::cast_slice(&bake.mesh.triangles),
         ),
         (
             "triangle_medium",
             Dtype::U32,
             vec![t],
-            bytes_of(&bake.mesh.triangle_medium),
+            bytemuck::cast_slice(&bake.mesh.triangle_medium),
         ),
         (
             "triangle_exterior",
@@ -184,17 +184,6 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
 
 fn to_json<T: Serialize>(value: &T) -> String {
     serde_json::to_string(value).unwrap_or_default()
-}
-
-/// Bytes of a slice of plain little-endian values.
-fn bytes_of<T: Copy>(v: &[T]) -> &[u8] {
-    // SAFETY: T is a plain-old-data value (u32, f32, [f32; 3], [u32; 3]) without padding; the
-    // bytes are read only. The file format is little-endian, as is every target vnm supports.
-    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
-}
-
-fn bytemuck_u16(v: &[u16]) -> &[u8] {
-    bytes_of(v)
 }
 
 /// Reads and validates a .vnm file.
@@ -396,7 +385,7 @@ fn shape_of(file: &SafeTensors, name: &str) -> std::result::Result<Vec<usize>, S
 }
 
 /// Copies a tensor out after checking its dtype and shape.
-fn tensor<T: Copy + Default>(
+fn tensor<T: bytemuck::Pod>(
     file: &SafeTensors,
     name: &str,
     dtype: Dtype,
@@ -418,18 +407,13 @@ fn tensor<T: Copy + Default>(
         ));
     }
     let bytes = view.data();
-    let count = bytes.len() / std::mem::size_of::<T>();
-    if count * std::mem::size_of::<T>() != bytes.len() {
+    if bytes.len() % std::mem::size_of::<T>() != 0 {
         return Err(format!(
             "{name}: {} bytes do not fit its shape",
             bytes.len()
         ));
     }
-    let mut out = vec![T::default(); count];
-    // SAFETY: `out` has exactly `bytes.len()` bytes of plain values; any bit pattern is valid for
-    // the integer and float types used here.
-    unsafe {
-        std::ptr::copy_nonoverlapping(bytes.as_ptr(), out.as_mut_ptr().cast::<u8>(), bytes.len());
-    }
-    Ok(out)
+    // The file is little-endian, as is every target vnm supports; the copy also handles data
+    // that is not aligned for `T` inside the file.
+    Ok(bytemuck::pod_collect_to_vec(bytes))
 }
