@@ -31,6 +31,31 @@ fn register_font() -> anyhow::Result<()> {
     result
 }
 
+/// The legend's sample of a curve drawn in `c`.
+fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+}
+
+/// The legend box, in the same style on every chart.
+fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> anyhow::Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(|e| anyhow::anyhow!("drawing the legend: {e}"))
+}
+
 fn colour(m: Method) -> RGBColor {
     match m {
         Method::Vnm => RGBColor(0x1f, 0x77, 0xb4),
@@ -178,18 +203,10 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(pareto_front(&pts), c.stroke_width(2)))?
                 .label(method_name(m))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(legend_line(c));
             chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -249,22 +266,14 @@ fn bake_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
                     c.stroke_width(2),
                 ))?
                 .label(lut.to_string())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(legend_line(c));
             chart.draw_series(pts.iter().map(|p| {
                 EmptyElement::at((p.0, p.1))
                     + Circle::new((0, 0), 4, c.filled())
                     + Text::new(format!("{}³", p.2), (6, -16), (FONT, 14))
             }))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -329,18 +338,10 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
                 .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(legend_line(c));
             chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         Ok(())
     })
 }
