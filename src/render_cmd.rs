@@ -153,8 +153,10 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     let clock = Instant::now();
-    let bake = crate::scene_cache::load_bake(&path, &options)
-        .with_context(|| format!("loading {}", path.display()))?;
+    let bake = std::sync::Arc::new(
+        crate::scene_cache::load_bake(&path, &options)
+            .with_context(|| format!("loading {}", path.display()))?,
+    );
     eprintln!(
         "scene {}: {} media, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
         path.display(),
@@ -221,7 +223,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 "adapter: {} ({:?}, {:?})",
                 d.adapter.name, d.adapter.backend, d.adapter.device_type
             );
-            let mut renderer = Renderer::new(d.device, d.queue, &bake)?;
+            let mut renderer = Renderer::new(d.device, d.queue, bake.clone())?;
             renderer.use_gpu_timestamps(d.timestamps)?;
             eprintln!("LUT in {} storage binding(s)", renderer.lut_bindings());
             // The first frame builds pipelines and targets; time the second.

@@ -88,7 +88,7 @@ impl LoadJob {
                 });
                 let result = crate::scene_cache::load_bake(&path, &options).and_then(|bake| {
                     set("uploading to the GPU");
-                    let renderer = Renderer::new(device, queue, &bake)?;
+                    let renderer = Renderer::new(device, queue, std::sync::Arc::new(bake))?;
                     Ok(Loaded {
                         path,
                         renderer,

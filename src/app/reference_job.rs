@@ -35,7 +35,7 @@ pub(crate) fn reference_size(width: u32, height: u32, long: u32) -> (u32, u32) {
 impl ReferenceJob {
     /// Starts the reference of `settings` (already at the reference's size) with `taps` taps.
     pub(crate) fn spawn(
-        bake: vnm_bake::Bake,
+        bake: std::sync::Arc<vnm_bake::Bake>,
         settings: RenderSettings,
         taps: u32,
         ctx: egui::Context,

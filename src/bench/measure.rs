@@ -244,7 +244,7 @@ pub(crate) fn measure_scene(
         };
         let clock = Instant::now();
         let bake = match vnm_bake::bake(&scene, &options) {
-            Ok(b) => b,
+            Ok(b) => std::sync::Arc::new(b),
             Err(e) if base_settings.is_some() => {
                 let note = format!("not baked: {}", short(&e.into()));
                 for p in here {
@@ -286,7 +286,7 @@ pub(crate) fn measure_scene(
                 s
             }
         };
-        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), &bake) {
+        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone()) {
             Ok(r) => r,
             Err(e) => {
                 let note = format!("not rendered: {}", short(&e.into()));

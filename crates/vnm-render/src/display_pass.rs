@@ -17,35 +17,27 @@ use crate::renderer::Renderer;
 /// Format of the display output.
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-/// What the display pass shows.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum DisplayMode {
-    /// Tone-mapped radiance.
-    #[default]
-    Radiance,
-    /// The light pass's irradiance map `E / pi` (light's view, fitted as a square).
-    IrradianceMap,
-    /// The Voxel Number Map in false colour (light's view).
-    Vnm,
-    /// The surface id `s_out` of every visible point in false colour (magenta: none found).
-    SurfaceIds,
-    /// Heat map of the kernel-weighted mean tau (mean of r, g, b), 0 to `tau_max`.
-    TauHeatMap,
-    /// Exposed luminance minus the comparison image's, blue (darker) to red (brighter).
-    Difference,
+crate::names::named_enum! {
+    /// What the display pass shows.
+    pub enum DisplayMode: "view" {
+        /// Tone-mapped radiance.
+        Radiance = (0, "radiance"),
+        /// The light pass's irradiance map `E / pi` (light's view, fitted as a square).
+        IrradianceMap = (1, "irradiance"),
+        /// The Voxel Number Map in false colour (light's view).
+        Vnm = (2, "vnm"),
+        /// The surface id `s_out` of every visible point in false colour (magenta: none found).
+        SurfaceIds = (3, "ids"),
+        /// Heat map of the kernel-weighted mean tau (mean of r, g, b), 0 to `tau_max`.
+        TauHeatMap = (4, "tau"),
+        /// Exposed luminance minus the comparison image's, blue (darker) to red (brighter).
+        Difference = (5, "difference"),
+    }
 }
 
-impl DisplayMode {
-    /// The value of `mode.x` in shaders/display.wgsl.
-    pub fn index(self) -> u32 {
-        match self {
-            DisplayMode::Radiance => 0,
-            DisplayMode::IrradianceMap => 1,
-            DisplayMode::Vnm => 2,
-            DisplayMode::SurfaceIds => 3,
-            DisplayMode::TauHeatMap => 4,
-            DisplayMode::Difference => 5,
-        }
+impl Default for DisplayMode {
+    fn default() -> Self {
+        DisplayMode::Radiance
     }
 }
 

@@ -29,6 +29,7 @@ mod gather_pass;
 pub mod gpu_data;
 mod graph;
 mod light_pass;
+mod names;
 pub mod optics;
 mod params;
 mod readback;
@@ -49,6 +50,7 @@ pub use device::{
 pub use display_pass::{CompareImage, DisplayMode, DisplayPass, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};
 pub use graph::Timing;
+pub use names::UnknownName;
 pub use params::{FrameParams, MAX_RAYMARCH_STEPS, MAX_SIZE};
 pub use readback::FrameData;
 pub use renderer::{FrameTimings, Method, RenderSettings, Renderer};

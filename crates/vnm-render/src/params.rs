@@ -8,29 +8,16 @@ use crate::gpu_data::{FrameUniforms, MediaUniforms};
 use crate::view::{bounding_sphere, CameraView, LightView};
 use crate::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
 
-/// A gather method that runs on the GPU (the CPU `reference` lives in [`crate::cpu`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// tau from the LUT (the paper).
-    Vnm,
-    /// tau = sigma_t(surface medium) |x_out - x_in| (Translucent Shadow Maps).
-    Tsm,
-    /// tau by DDA through the label volume.
-    Raymarch,
-}
-
-impl Method {
-    /// The value of `counts.x` in shaders/common.wgsl.
-    pub fn index(self) -> u32 {
-        match self {
-            Method::Vnm => 0,
-            Method::Tsm => 1,
-            Method::Raymarch => 2,
-        }
+crate::names::named_enum! {
+    /// A gather method that runs on the GPU (the CPU `reference` lives in [`crate::cpu`]).
+    pub enum Method: "method" {
+        /// tau from the LUT (the paper).
+        Vnm = (0, "vnm"),
+        /// tau = sigma_t(surface medium) |x_out - x_in| (Translucent Shadow Maps).
+        Tsm = (1, "tsm"),
+        /// tau by DDA through the label volume.
+        Raymarch = (2, "raymarch"),
     }
-
-    /// Every GPU method.
-    pub const ALL: [Method; 3] = [Method::Vnm, Method::Tsm, Method::Raymarch];
 }
 
 /// Largest image or light-map side accepted.

@@ -1,5 +1,6 @@
 //! The renderer: the bake on the GPU, the passes, the target pool and the pipeline cache.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use crate::error::{RenderError, Result};
@@ -25,7 +26,7 @@ pub struct FrameTimings {
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    bake: vnm_bake::Bake,
+    bake: Arc<vnm_bake::Bake>,
     scene: SceneGpu,
     frame_buffer: wgpu::Buffer,
     media_buffer: wgpu::Buffer,
@@ -41,8 +42,9 @@ pub struct Renderer {
 
 impl Renderer {
     /// Uploads `bake` (mesh, LUT split across storage bindings, voxel-to-surface-id map, labels).
-    pub fn new(device: wgpu::Device, queue: wgpu::Queue, bake: &vnm_bake::Bake) -> Result<Self> {
-        let scene = SceneGpu::new(&device, &queue, bake)?;
+    /// The bake is shared, not copied: the app hands the same `Arc` to its reference jobs.
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue, bake: Arc<vnm_bake::Bake>) -> Result<Self> {
+        let scene = SceneGpu::new(&device, &queue, &bake)?;
         let uniform = |label: &str, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -88,7 +90,7 @@ impl Renderer {
             gather: GatherPass::new(&device, &shared_layout),
             device,
             queue,
-            bake: bake.clone(),
+            bake,
             scene,
             frame_buffer,
             media_buffer,
@@ -119,7 +121,7 @@ impl Renderer {
     }
 
     /// The bake being rendered.
-    pub fn bake(&self) -> &vnm_bake::Bake {
+    pub fn bake(&self) -> &Arc<vnm_bake::Bake> {
         &self.bake
     }
 

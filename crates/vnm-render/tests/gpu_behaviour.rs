@@ -245,7 +245,7 @@ fn lut_split_across_bindings_matches_the_twin() {
         common::device();
         return;
     };
-    let mut r = Renderer::new(d.device, d.queue, &bake).expect("renderer");
+    let mut r = Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).expect("renderer");
     assert!(
         r.lut_bindings() >= 4,
         "{lut_bytes} B LUT in {} bindings of {binding}",
@@ -301,7 +301,7 @@ fn gpu_timestamp_timing_path() {
         .features()
         .contains(wgpu::Features::TIMESTAMP_QUERY);
     assert_eq!(has, d.timestamps);
-    let mut r = vnm_render::Renderer::new(d.device, d.queue, &bake).unwrap();
+    let mut r = vnm_render::Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).unwrap();
     if !has {
         assert!(r.use_gpu_timestamps(true).is_err());
         return;

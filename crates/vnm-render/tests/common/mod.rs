@@ -46,7 +46,7 @@ pub fn bake(scene: vnm_bake::Scene, res: u32) -> vnm_bake::Bake {
 /// A renderer of `bake` on the test device.
 pub fn renderer(bake: &vnm_bake::Bake) -> Option<Renderer> {
     let d = device()?;
-    Some(Renderer::new(d.device, d.queue, bake).expect("renderer"))
+    Some(Renderer::new(d.device, d.queue, std::sync::Arc::new(bake.clone())).expect("renderer"))
 }
 
 /// Small settings: `size`² image, `light_map`² light map.
