@@ -1,48 +1,10 @@
-// Shared by every pass: frame uniforms, the media table, the vertex layout and optics.
-// Mirrors crates/vnm-render/src/gpu_data.rs (`FrameUniforms`, `MediaUniforms`, `GpuVertex`).
+// Shared by the light, camera and gather passes: the generated constants, uniform structs and
+// frame bindings (crates/vnm-render/src/gpu_data.rs, bindings.rs), the vertex layout and optics.
 
-const SENTINEL: u32 = 0xffffffffu;
-const PI: f32 = 3.141592653589793;
-const MAX_TAPS: u32 = 64u;
-const METHOD_VNM: u32 = 0u;
-const METHOD_TSM: u32 = 1u;
-const METHOD_RAYMARCH: u32 = 2u;
+#include "gpu_types.wgsl"
+#include "frame_bindings.wgsl"
 
-struct Frame {
-    clip_from_world: mat4x4<f32>,
-    light_from_world: mat4x4<f32>,
-    // xyz: camera position (world)
-    camera_pos: vec4<f32>,
-    // xyz: unit direction towards the light
-    light_dir: vec4<f32>,
-    // rgb: irradiance I of the directional light
-    irradiance: vec4<f32>,
-    // xyz: grid origin (min corner of voxel 0), w: voxel size
-    grid_origin: vec4<f32>,
-    // xyz: voxel counts, w: surface voxel count
-    grid_dims: vec4<u32>,
-    // method, tap count, LUT channel count, LUT words per storage chunk
-    counts: vec4<u32>,
-    // light map width, height; output width, height
-    sizes: vec4<u32>,
-    // LUT bits per entry (8 or 16), LUT chunk count, raymarch steps (0 = exact DDA), unused
-    lut: vec4<u32>,
-    // LUT scale (world length per step), tap radius in light NDC units, unused, unused
-    scalars: vec4<f32>,
-    // xy: tap offset in units of the radius, z: weight
-    taps: array<vec4<f32>, 64>,
-}
-
-struct Media {
-    // rgb: sigma_t (zero for void media), a: ior
-    medium: array<vec4<f32>, 256>,
-    // rgb: sigma_t of the medium owning LUT channel c
-    channel: array<vec4<f32>, 256>,
-}
-
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<uniform> media: Media;
-
+// Mirrors `GpuVertex` (crates/vnm-render/src/gpu_data.rs); the naga test checks it.
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,

@@ -2,36 +2,11 @@
 // debug views, into the app's Rgba8UnormSrgb view texture (the target format applies the sRGB
 // transfer function, so every colour written here is linear).
 // Reads: radiance, mean tau, camera surface ids, irradiance map, VNM, a comparison image.
-// Mirrors `DisplayUniforms` in crates/vnm-render/src/gpu_data.rs; the colour maps have CPU twins
+// Uniforms and bindings are generated (gpu_data.rs, bindings.rs); the colour maps have CPU twins
 // in crates/vnm-render/src/display_pass.rs (`heat_colour`, `diverging_colour`, `id_colour`).
 
-const SENTINEL: u32 = 0xffffffffu;
-const MODE_RADIANCE: u32 = 0u;
-const MODE_IRRADIANCE: u32 = 1u;
-const MODE_VNM: u32 = 2u;
-const MODE_SURFACE_IDS: u32 = 3u;
-const MODE_TAU: u32 = 4u;
-const MODE_DIFFERENCE: u32 = 5u;
-const PI: f32 = 3.141592653589793;
-
-struct Display {
-    // display mode, view width, view height, light-map side
-    mode: vec4<u32>,
-    // comparison image width, height, unused, unused
-    compare: vec4<u32>,
-    // exposure, difference scale, tau at the top of the heat map, unused
-    scalars: vec4<f32>,
-    // rgb: linear background
-    background: vec4<f32>,
-}
-
-@group(0) @binding(0) var<uniform> display: Display;
-@group(0) @binding(1) var radiance: texture_2d<f32>;
-@group(0) @binding(2) var tau: texture_2d<f32>;
-@group(0) @binding(3) var camera_id: texture_2d<u32>;
-@group(0) @binding(4) var light_irradiance: texture_2d<f32>;
-@group(0) @binding(5) var light_vnm: texture_2d<u32>;
-@group(0) @binding(6) var compare: texture_2d<f32>;
+#include "gpu_types.wgsl"
+#include "display_bindings.wgsl"
 
 @vertex
 fn vs_display(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
@@ -86,26 +61,26 @@ fn luminance(c: vec3<f32>) -> f32 {
 
 // Texel of the light maps under view pixel `px` (the map fitted as a centred square), or -1.
 fn light_map_texel(px: vec2<f32>) -> vec2<i32> {
-    let view = vec2<f32>(display.mode.yz);
+    let view = vec2<f32>(display.view_size);
     let side = min(view.x, view.y);
     let origin = 0.5 * (view - vec2<f32>(side));
     let uv = (px - origin) / side;
     if (any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0))) {
         return vec2<i32>(-1);
     }
-    let n = f32(display.mode.w);
+    let n = f32(display.light_map_size);
     return vec2<i32>(min(floor(uv * n), vec2<f32>(n - 1.0)));
 }
 
 fn exposed(c: vec3<f32>) -> vec3<f32> {
-    return clamp(c * display.scalars.x, vec3<f32>(0.0), vec3<f32>(1.0));
+    return clamp(c * display.exposure, vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
 @fragment
 fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
-    let bg = vec4<f32>(display.background.rgb, 1.0);
-    let mode = display.mode.x;
+    let bg = vec4<f32>(display.background, 1.0);
+    let mode = display.mode;
     if (mode == MODE_IRRADIANCE || mode == MODE_VNM) {
         let t = light_map_texel(frag.xy);
         if (t.x < 0) {
@@ -123,7 +98,7 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let l = textureLoad(radiance, px, 0);
     let covered = l.a > 0.5;
-    if (mode == MODE_SURFACE_IDS) {
+    if (mode == MODE_IDS) {
         let id = textureLoad(camera_id, px, 0).r;
         if (!covered) {
             return bg;
@@ -142,12 +117,12 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             return vec4<f32>(0.25, 0.25, 0.25, 1.0);
         }
         let mean = (t.r + t.g + t.b) / 3.0;
-        let top = max(display.scalars.z, 1e-6);
+        let top = max(display.tau_max, 1e-6);
         return vec4<f32>(srgb_to_linear(heat_colour(mean / top)), 1.0);
     }
     if (mode == MODE_DIFFERENCE) {
-        let size = vec2<f32>(display.mode.yz);
-        let csize = vec2<f32>(display.compare.xy);
+        let size = vec2<f32>(display.view_size);
+        let csize = vec2<f32>(display.compare_size);
         let cp = vec2<i32>(min(floor(frag.xy / size * csize), csize - vec2<f32>(1.0)));
         let r = textureLoad(compare, cp, 0);
         let r_covered = r.a > 0.5;
@@ -158,8 +133,8 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             // Coverage differs (silhouette of a lower-resolution comparison image).
             return vec4<f32>(0.0, 0.0, 0.0, 1.0);
         }
-        let d = (luminance(l.rgb) - luminance(r.rgb)) * display.scalars.x;
-        let scale = max(display.scalars.y, 1e-9);
+        let d = (luminance(l.rgb) - luminance(r.rgb)) * display.exposure;
+        let scale = max(display.difference_scale, 1e-9);
         return vec4<f32>(srgb_to_linear(diverging_colour(d / scale)), 1.0);
     }
     if (!covered) {

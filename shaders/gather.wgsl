@@ -6,32 +6,13 @@
 
 #include "common.wgsl"
 
-@group(1) @binding(0) var<storage, read> lut0: array<u32>;
-@group(1) @binding(1) var<storage, read> lut1: array<u32>;
-@group(1) @binding(2) var<storage, read> lut2: array<u32>;
-@group(1) @binding(3) var<storage, read> lut3: array<u32>;
-@group(1) @binding(4) var<storage, read> lut4: array<u32>;
-@group(1) @binding(5) var<storage, read> lut5: array<u32>;
-@group(1) @binding(6) var<storage, read> lut6: array<u32>;
-@group(1) @binding(7) var<storage, read> lut7: array<u32>;
-@group(1) @binding(8) var labels: texture_3d<u32>;
-// LUT endpoint of surface id i at texel (i % width, i / width).
-@group(1) @binding(9) var surface_points: texture_2d<f32>;
+#include "scene.wgsl"
+#include "gather_targets.wgsl"
 
-@group(2) @binding(0) var cam_position: texture_2d<f32>;
-@group(2) @binding(1) var cam_normal: texture_2d<f32>;
-@group(2) @binding(2) var cam_id: texture_2d<u32>;
-@group(2) @binding(3) var light_irradiance: texture_2d<f32>;
-@group(2) @binding(4) var light_vnm: texture_2d<u32>;
-@group(2) @binding(5) var light_position: texture_2d<f32>;
-@group(2) @binding(6) var out_radiance: texture_storage_2d<rgba32float, write>;
-// rgb: kernel-weighted mean tau over the taps that hit, a: 1 where any tap hit (debug views).
-@group(2) @binding(7) var out_tau: texture_storage_2d<rgba16float, write>;
-
-// rgb: tau of the centre tap (the light ray through x_out), a: 1 where the centre tap hit (AOV).
-@group(2) @binding(8) var out_centre_tau: texture_storage_2d<rgba32float, write>;
-// rgb: kernel-weighted transmittance sum_k w_k exp(-tau_k) / sum_k w_k, a: 1 where a tap hit (AOV).
-@group(2) @binding(9) var out_transmittance: texture_storage_2d<rgba32float, write>;
+// Outputs (gather_targets.wgsl): out_radiance (linear HDR, alpha = coverage); out_tau (rgb:
+// kernel-weighted mean tau over the taps that hit, a: 1 where any tap hit; debug views);
+// out_centre_tau (rgb: tau of the centre tap, the light ray through x_out; AOV); out_transmittance
+// (rgb: sum_k w_k exp(-tau_k) / sum_k w_k; AOV).
 
 // The mean tau of the latest `gather` call (written to `out_tau`).
 var<private> gathered_tau: vec4<f32>;
@@ -39,12 +20,13 @@ var<private> gathered_tau: vec4<f32>;
 var<private> centre_tau: vec4<f32>;
 var<private> transmittance: vec4<f32>;
 
-// Word `w` of the LUT, split over up to eight storage bindings of `counts.w` words each.
+// Word `w` of the LUT, split over up to LUT_BINDINGS storage bindings of
+// `scene.lut.words_per_chunk` words each.
 fn lut_word(w: u32) -> u32 {
-    if (frame.lut.y <= 1u) {
+    if (scene.lut.chunk_count <= 1u) {
         return lut0[w];
     }
-    let per = frame.counts.w;
+    let per = scene.lut.words_per_chunk;
     let chunk = w / per;
     let i = w - chunk * per;
     switch chunk {
@@ -73,11 +55,6 @@ fn pair_row(a: u32, b: u32) -> u32 {
     return tri + i;
 }
 
-fn surface_point(id: u32) -> vec3<f32> {
-    let width = textureDimensions(surface_points).x;
-    return textureLoad(surface_points, vec2<i32>(i32(id % width), i32(id / width)), 0).xyz;
-}
-
 // The LUT gives, per medium, the length of the segment between the two voxels' stored endpoints;
 // x_in and x_out lie up to about a voxel away from them. The media's shares of the path come from
 // the LUT and its length from the actual points: tau = tau_LUT |x_out - x_in| / |p_out - p_in|.
@@ -91,20 +68,21 @@ fn tau_vnm(s_in: u32, s_out: u32, x_in: vec3<f32>, x_out: vec3<f32>, p_out: vec3
     }
     // Entries of one row are consecutive: load each 32-bit word once (a row of three U16
     // channels spans two words, not three loads).
-    let per_word = 32u / frame.lut.x;
-    let mask = (1u << frame.lut.x) - 1u;
-    let first = pair_row(s_in, s_out) * frame.counts.z;
+    let bits = scene.lut.bits;
+    let per_word = 32u / bits;
+    let mask = (1u << bits) - 1u;
+    let first = pair_row(s_in, s_out) * scene.lut.channels;
     var index = first / per_word;
     var word = lut_word(index);
     var tau = vec3<f32>(0.0);
-    for (var c = 0u; c < frame.counts.z; c++) {
+    for (var c = 0u; c < scene.lut.channels; c++) {
         let e = first + c;
         if (e / per_word != index) {
             index = e / per_word;
             word = lut_word(index);
         }
-        let raw = (word >> ((e % per_word) * frame.lut.x)) & mask;
-        tau += media.channel[c].rgb * (f32(raw) * frame.scalars.x);
+        let raw = (word >> ((e % per_word) * bits)) & mask;
+        tau += media.channel_sigma_t[c].rgb * (f32(raw) * scene.lut.scale);
     }
     return tau * (actual / stored);
 }
@@ -114,17 +92,17 @@ fn label_sigma(v: vec3<i32>) -> vec3<f32> {
     if (label == 0u) {
         return vec3<f32>(0.0);
     }
-    return media.medium[label - 1u].rgb;
+    return media.medium[label - 1u].sigma_t;
 }
 
 // Amanatides-Woo DDA through the label volume from a to b: sum of sigma_t * length per voxel;
-// with `frame.lut.z` = n > 0, n equal midpoint steps instead.
+// with `frame.raymarch_steps` = n > 0, n equal midpoint steps instead.
 fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    let vs = frame.grid_origin.w;
-    let dims_u = frame.grid_dims.xyz;
+    let vs = scene.grid.voxel_size;
+    let dims_u = scene.grid.dims;
     let dims = vec3<f32>(dims_u);
-    let g0 = (a - frame.grid_origin.xyz) / vs;
-    let g1 = (b - frame.grid_origin.xyz) / vs;
+    let g0 = (a - scene.grid.origin) / vs;
+    let g1 = (b - scene.grid.origin) / vs;
     let d = g1 - g0;
     let len = length(d);
     if (!(len > 0.0)) {
@@ -149,7 +127,7 @@ fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
         return vec3<f32>(0.0);
     }
     let hi = vec3<i32>(dims_u) - vec3<i32>(1);
-    let steps = frame.lut.z;
+    let steps = frame.raymarch_steps;
     if (steps > 0u) {
         // Fixed step count: n equal steps over the clipped segment, label at each midpoint.
         let dt = (t1 - t0) / f32(steps);
@@ -204,7 +182,7 @@ fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
 
 // Texel of the light maps under light NDC point q, or (-1, -1) outside the map.
 fn light_texel(q: vec2<f32>) -> vec2<i32> {
-    let size = vec2<f32>(frame.sizes.xy);
+    let size = vec2<f32>(frame.light_map_size);
     let t = floor(vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size);
     if (any(t < vec2<f32>(0.0)) || any(t >= size)) {
         return vec2<i32>(-1);
@@ -213,11 +191,11 @@ fn light_texel(q: vec2<f32>) -> vec2<i32> {
 }
 
 fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
-    let w_out = safe_normalize(frame.camera_pos.xyz - x_out);
+    let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
-    let ft_out = fresnel_transmittance(m.a, dot(n, w_out));
+    let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
     let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
-    let method = frame.counts.x;
+    let method = frame.method;
     var p_out = vec3<f32>(0.0);
     if (method == METHOD_VNM && s_out != SENTINEL) {
         p_out = surface_point(s_out);
@@ -229,9 +207,9 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     gathered_tau = vec4<f32>(0.0);
     centre_tau = vec4<f32>(0.0);
     transmittance = vec4<f32>(0.0);
-    for (var k = 0u; k < min(frame.counts.y, MAX_TAPS); k++) {
+    for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
         let tap = frame.taps[k];
-        let texel = light_texel(p + frame.scalars.y * tap.xy);
+        let texel = light_texel(p + frame.tap_radius_ndc * tap.xy);
         if (texel.x < 0) {
             continue;
         }
@@ -243,11 +221,11 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
-            tau = tau_vnm(s_in, s_out, x_in, x_out, p_out, m.rgb);
+            tau = tau_vnm(s_in, s_out, x_in, x_out, p_out, m.sigma_t);
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
         } else {
-            tau = m.rgb * distance(x_out, x_in);
+            tau = m.sigma_t * distance(x_out, x_in);
         }
         let t = exp(-tau);
         sum += tap.z * ft_in * t;
@@ -268,7 +246,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= frame.sizes.z || gid.y >= frame.sizes.w) {
+    if (any(gid.xy >= frame.output_size)) {
         return;
     }
     let px = vec2<i32>(gid.xy);

@@ -21,8 +21,8 @@ fn vs_light(v: VertexIn) -> Varyings {
 @fragment
 fn fs_light(v: Varyings) -> LightOut {
     let n = safe_normalize(v.normal);
-    let w_l = frame.light_dir.xyz;
-    let eta = media.medium[v.medium].w;
+    let w_l = frame.light_dir;
+    let eta = media.medium[v.medium].ior;
     let ft = fresnel_transmittance(eta, dot(n, w_l));
     var out: LightOut;
     out.irradiance = vec4<f32>(ft * abs(dot(n, w_l)) * frame.irradiance.rgb, ft);

@@ -2,21 +2,11 @@
 // neighbours (nearest surface point) when the containing voxel is not a surface voxel.
 // Used by the light pass (the VNM) and the camera pass (s_out).
 
-@group(1) @binding(0) var<storage, read> voxel_ids: array<u32>;
-@group(1) @binding(1) var<storage, read> surface_points: array<f32>;
-
-fn voxel_linear(v: vec3<i32>) -> u32 {
-    let d = frame.grid_dims;
-    return u32(v.x) + d.x * (u32(v.y) + d.y * u32(v.z));
-}
-
-fn surface_point(id: u32) -> vec3<f32> {
-    return vec3<f32>(surface_points[3u * id], surface_points[3u * id + 1u], surface_points[3u * id + 2u]);
-}
+#include "scene.wgsl"
 
 fn surface_id(p: vec3<f32>) -> u32 {
-    let dims = vec3<i32>(frame.grid_dims.xyz);
-    let g = (p - frame.grid_origin.xyz) / frame.grid_origin.w;
+    let dims = vec3<i32>(scene.grid.dims);
+    let g = (p - scene.grid.origin) / scene.grid.voxel_size;
     let v = clamp(vec3<i32>(floor(g)), vec3<i32>(0), dims - vec3<i32>(1));
     let own = voxel_ids[voxel_linear(v)];
     if (own != SENTINEL) {

@@ -100,7 +100,7 @@ impl Viewer {
         })?;
         let info = rs.adapter.get_info();
         let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
-        let viewport = Viewport::new(&rs)?;
+        let viewport = Viewport::new();
         let mut app = Self {
             adapter,
             viewport,

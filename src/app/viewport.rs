@@ -5,8 +5,7 @@
 use std::time::{Duration, Instant};
 
 use vnm_render::{
-    CompareImage, DisplayPass, DisplaySettings, FrameTimings, Method, RenderSettings, Renderer,
-    DISPLAY_FORMAT,
+    CompareImage, DisplaySettings, FrameTimings, Method, RenderSettings, Renderer, DISPLAY_FORMAT,
 };
 
 use super::controls::Compare;
@@ -46,21 +45,19 @@ pub(crate) struct FrameReport {
 
 /// The view's GPU state.
 pub(crate) struct Viewport {
-    display: DisplayPass,
     texture: Option<ViewTexture>,
     raymarch: Option<CompareImage>,
     drawn: Option<Drawn>,
 }
 
 impl Viewport {
-    /// The display pipeline on the window's device.
-    pub(crate) fn new(rs: &egui_wgpu::RenderState) -> anyhow::Result<Self> {
-        Ok(Self {
-            display: DisplayPass::new(&rs.device, &rs.queue)?,
+    /// An empty view (the display pass itself belongs to the renderer).
+    pub(crate) fn new() -> Self {
+        Self {
             texture: None,
             raymarch: None,
             drawn: None,
-        })
+        }
     }
 
     /// Forgets the latest frame (a new scene was loaded).
@@ -179,8 +176,7 @@ impl Viewport {
         let Some(target) = &self.texture else {
             anyhow::bail!("the view texture was not created");
         };
-        self.display
-            .draw(renderer, compare_image, display, &target.view)?;
+        renderer.display(display, compare_image, &target.view)?;
         Ok(Some(FrameReport {
             timings,
             elapsed: clock.elapsed(),

@@ -64,7 +64,7 @@ pub(crate) fn facing(normal: Vec3, point: Vec3, camera: Vec3) -> Vec3 {
 impl Aovs {
     /// The AOVs of a GPU frame, read back with [`crate::Renderer::read_frame`].
     pub fn from_frame(data: &FrameData) -> Self {
-        let camera = Vec3::from_slice(&data.params.frame.camera_pos[..3]);
+        let camera = data.params.frame.camera_position;
         let pixels = (0..data.radiance.len())
             .map(|i| {
                 let pos = data.camera_position[i];

@@ -5,10 +5,7 @@ use crate::graph::Slot;
 use crate::surface_pass::{ColourTarget, SurfacePass, CLEAR_ID};
 
 /// The camera pass.
-pub(crate) fn camera_pass(
-    shared_layout: &wgpu::BindGroupLayout,
-    layout: &wgpu::BindGroupLayout,
-) -> SurfacePass {
+pub(crate) fn camera_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
     SurfacePass {
         name: "camera",
         shader: "camera.wgsl",
@@ -16,23 +13,19 @@ pub(crate) fn camera_pass(
         colours: [
             ColourTarget {
                 slot: Slot::CameraPosition,
-                format: wgpu::TextureFormat::Rgba32Float,
                 clear: 0.0,
             },
             ColourTarget {
                 slot: Slot::CameraNormal,
-                format: wgpu::TextureFormat::Rgba16Float,
                 clear: 0.0,
             },
             ColourTarget {
                 slot: Slot::CameraId,
-                format: wgpu::TextureFormat::R32Uint,
                 clear: CLEAR_ID,
             },
         ],
         depth: Slot::CameraDepth,
         light_sized: false,
-        shared_layout: shared_layout.clone(),
-        layout: layout.clone(),
+        layouts,
     }
 }

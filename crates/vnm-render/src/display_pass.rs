@@ -9,9 +9,10 @@
 //! The colour maps used on the GPU have CPU twins here ([`heat_colour`], [`diverging_colour`])
 //! so that a legend drawn by the UI matches the image.
 
+use crate::bindings::{BindGroupDecl, BindingKind};
 use crate::error::{RenderError, Result};
 use crate::gpu_data::DisplayUniforms;
-use crate::graph::Slot;
+use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
 use crate::renderer::Renderer;
 
 /// Format of the display output.
@@ -19,8 +20,10 @@ pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormS
 
 crate::names::named_enum! {
     /// What the display pass shows.
+    #[derive(Default)]
     pub enum DisplayMode: "view" {
         /// Tone-mapped radiance.
+        #[default]
         Radiance = (0, "radiance"),
         /// The light pass's irradiance map `E / pi` (light's view, fitted as a square).
         IrradianceMap = (1, "irradiance"),
@@ -32,12 +35,6 @@ crate::names::named_enum! {
         TauHeatMap = (4, "tau"),
         /// Exposed luminance minus the comparison image's, blue (darker) to red (brighter).
         Difference = (5, "difference"),
-    }
-}
-
-impl Default for DisplayMode {
-    fn default() -> Self {
-        DisplayMode::Radiance
     }
 }
 
@@ -151,189 +148,175 @@ impl CompareImage {
     }
 }
 
-/// The display pipeline; one per output format.
-pub struct DisplayPass {
+/// The display pass of the graph: reads the latest frame's radiance, tau, surface ids and light
+/// maps (kept in the renderer's target pool) and draws into a view outside the graph. Run by
+/// [`Renderer::display`].
+pub(crate) struct DisplayPass {
+    bindings: BindGroupDecl,
     layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::RenderPipeline,
+    reads: Vec<Slot>,
     uniforms: wgpu::Buffer,
     placeholder: CompareImage,
+    /// The comparison image of the next run (the placeholder when `None`).
+    compare: Option<wgpu::TextureView>,
 }
 
 impl DisplayPass {
-    /// Builds the pipeline (writes [`DISPLAY_FORMAT`]).
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
-        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type,
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
-        let float = wgpu::TextureSampleType::Float { filterable: false };
-        let uint = wgpu::TextureSampleType::Uint;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("vnm display"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                texture(1, float),
-                texture(2, float),
-                texture(3, uint),
-                texture(4, float),
-                texture(5, uint),
-                texture(6, float),
-            ],
-        });
-        let source = crate::shaders::resolve("display.wgsl")?;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("display.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("vnm display"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("vnm display"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_display"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_display"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: DISPLAY_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
+        let bindings = crate::bindings::display_group();
+        let reads = bindings
+            .bindings
+            .iter()
+            .filter_map(|b| match b.kind {
+                BindingKind::Target(slot) => Some(slot),
+                _ => None,
+            })
+            .collect();
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("vnm display"),
             size: std::mem::size_of::<DisplayUniforms>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let placeholder = CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?;
         Ok(Self {
-            layout,
-            pipeline,
+            layout: bindings.create_layout(device),
+            bindings,
+            reads,
             uniforms,
-            placeholder,
+            placeholder: CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?,
+            compare: None,
         })
     }
 
-    /// Draws the latest frame of `renderer` into `target` (a [`DISPLAY_FORMAT`] view of the
-    /// renderer's output size). `compare` is used by [`DisplayMode::Difference`]; without it that
-    /// view shows plain radiance.
-    pub fn draw(
-        &self,
-        renderer: &Renderer,
-        compare: Option<&CompareImage>,
+    /// Sets what the next run shows; `frame` is the latest frame's settings.
+    pub(crate) fn prepare(
+        &mut self,
+        queue: &wgpu::Queue,
+        frame: &crate::RenderSettings,
         settings: &DisplaySettings,
-        target: &wgpu::TextureView,
-    ) -> Result<()> {
-        let device = renderer.device();
-        let Some((frame, _)) = renderer.last_frame() else {
-            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
-        };
+        compare: Option<&CompareImage>,
+    ) {
         let mut mode = settings.mode;
         if mode == DisplayMode::Difference && compare.is_none() {
             mode = DisplayMode::Radiance;
         }
-        let compare = compare.unwrap_or(&self.placeholder);
-        let (cw, ch) = compare.size();
+        let (cw, ch) = compare.unwrap_or(&self.placeholder).size();
         let bg = crate::tonemap::BACKGROUND.map(|c| srgb_decode(c as f32 / 255.0));
         let uniforms = DisplayUniforms {
-            mode: [mode.index(), frame.width, frame.height, frame.light_map],
-            compare: [cw, ch, 0, 0],
-            scalars: [
-                settings.exposure,
-                settings.difference_scale,
-                settings.tau_max,
-                0.0,
-            ],
-            background: [bg[0], bg[1], bg[2], 1.0],
+            mode: mode.index(),
+            light_map_size: frame.light_map,
+            view_size: glam::UVec2::new(frame.width, frame.height),
+            compare_size: glam::UVec2::new(cw, ch),
+            exposure: settings.exposure,
+            difference_scale: settings.difference_scale,
+            background: glam::Vec3::from(bg),
+            tau_max: settings.tau_max,
         };
-        renderer
-            .queue()
-            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
-        let radiance = renderer
-            .radiance_texture()?
-            .create_view(&wgpu::TextureViewDescriptor::default());
-        let tau = renderer
-            .tau_texture()?
-            .create_view(&wgpu::TextureViewDescriptor::default());
-        let views = [
-            &radiance,
-            &tau,
-            &renderer.target(Slot::CameraId)?.view,
-            &renderer.target(Slot::LightIrradiance)?.view,
-            &renderer.target(Slot::LightVnm)?.view,
-            &compare.view,
-        ];
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: self.uniforms.as_entire_binding(),
-        }];
-        for (i, v) in views.iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry {
-                binding: i as u32 + 1,
-                resource: wgpu::BindingResource::TextureView(v),
-            });
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        self.compare = compare.map(|c| c.view.clone());
+    }
+}
+
+impl Pass for DisplayPass {
+    fn name(&self) -> &'static str {
+        "display"
+    }
+
+    fn reads(&self) -> &[Slot] {
+        &self.reads
+    }
+
+    fn writes(&self, _size: FrameSize) -> Vec<(Slot, TargetDesc)> {
+        // Draws into the caller's view (`PassContext::external`), not a graph target.
+        Vec::new()
+    }
+
+    fn pipeline_key(&self) -> PipelineKey {
+        PipelineKey {
+            shader: "display.wgsl",
+            entries: &["vs_display", "fs_display"],
+            color_formats: vec![DISPLAY_FORMAT],
+            depth_format: None,
         }
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+    }
+
+    fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
+        let module = crate::shaders::create_module(device, key.shader)?;
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("vnm display"),
-            layout: &self.layout,
-            entries: &entries,
+            bind_group_layouts: &[Some(&self.layout)],
+            immediate_size: 0,
         });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("vnm display"),
-        });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let targets: Vec<_> = key
+            .color_formats
+            .iter()
+            .map(|f| Some(wgpu::ColorTargetState::from(*f)))
+            .collect();
+        Ok(Pipeline::Render(device.create_render_pipeline(
+            &wgpu::RenderPipelineDescriptor {
                 label: Some("vnm display"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(key.entries[0]),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(key.entries[1]),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
                 multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.draw(0..3, 0..1);
-        }
-        renderer.queue().submit([encoder.finish()]);
+                cache: None,
+            },
+        )))
+    }
+
+    fn record(
+        &self,
+        ctx: &PassContext<'_>,
+        pipeline: &Pipeline,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()> {
+        let Pipeline::Render(pipeline) = pipeline else {
+            return Err(RenderError::Gpu("display: not a render pipeline".into()));
+        };
+        let Some(target) = ctx.external else {
+            return Err(RenderError::Gpu("display: no view to draw into".into()));
+        };
+        let compare = self.compare.as_ref().unwrap_or(&self.placeholder.view);
+        let resources = ctx.resources(&self.bindings, |b| match b.kind {
+            BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
+            BindingKind::FloatTexture => Some(wgpu::BindingResource::TextureView(compare)),
+            _ => None,
+        })?;
+        let group = self
+            .bindings
+            .create_group(ctx.device, &self.layout, resources);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("vnm display"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: ctx.render_timestamps(),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        pass.draw(0..3, 0..1);
         Ok(())
     }
 }
@@ -402,20 +385,5 @@ mod tests {
         assert_eq!(diverging_colour(0.0), [0.866; 3]);
         assert!(diverging_colour(-1.0)[2] > 0.7);
         assert!(diverging_colour(1.0)[0] > 0.7);
-    }
-
-    #[test]
-    fn mode_indices_are_distinct() {
-        let modes = [
-            DisplayMode::Radiance,
-            DisplayMode::IrradianceMap,
-            DisplayMode::Vnm,
-            DisplayMode::SurfaceIds,
-            DisplayMode::TauHeatMap,
-            DisplayMode::Difference,
-        ];
-        let mut seen: Vec<u32> = modes.iter().map(|m| m.index()).collect();
-        seen.dedup();
-        assert_eq!(seen, vec![0, 1, 2, 3, 4, 5]);
     }
 }

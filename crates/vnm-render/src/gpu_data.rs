@@ -1,51 +1,278 @@
-//! Every struct shared with WGSL: `#[repr(C)]`, bytemuck `Pod`, a size check, and the WGSL
-//! struct it mirrors (shaders/common.wgsl).
+//! Every struct and constant shared with WGSL, defined once, here.
+//!
+//! Each uniform struct is declared with [`gpu_struct!`]: a `#[repr(C)]` bytemuck `Pod` Rust
+//! struct with named, documented fields, whose WGSL declaration is *generated* from the same
+//! field list ([`GpuStruct::wgsl_decl`]). The shaders include the generated text as
+//! `#include "gpu_types.wgsl"` ([`crate::shaders`]), together with the shared constants
+//! ([`wgsl_constants`]: `SENTINEL`, `PI`, `MAX_TAPS`, `METHOD_*`, `MODE_*`). A unit test checks
+//! naga's layout of every generated struct, as every pass shader sees it, against the Rust
+//! offsets and sizes.
+//!
+//! WGSL alignment rules apply to the Rust side by construction: a `vec3` is 16-byte aligned in
+//! WGSL and 4-byte aligned in Rust, so every `Vec3` field is followed by a scalar that fills its
+//! last four bytes, and padding is spelled out as `_pad` fields (bytemuck forbids implicit
+//! padding). The layout test fails when a field is placed where WGSL would not put it.
 
 use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, UVec2, UVec3, Vec3, Vec4};
 
-/// Per-frame uniforms. Mirrors `Frame` in shaders/common.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct FrameUniforms {
-    /// Camera clip space from world space (column-major).
-    pub clip_from_world: [[f32; 4]; 4],
-    /// Light clip space (orthographic, NDC xy in [-1, 1], depth in [0, 1]) from world space.
-    pub light_from_world: [[f32; 4]; 4],
-    /// xyz: camera position.
-    pub camera_pos: [f32; 4],
-    /// xyz: unit direction towards the light.
-    pub light_dir: [f32; 4],
-    /// rgb: irradiance of the directional light.
-    pub irradiance: [f32; 4],
-    /// xyz: grid origin, w: voxel size.
-    pub grid_origin: [f32; 4],
-    /// xyz: voxel counts, w: surface voxel count.
-    pub grid_dims: [u32; 4],
-    /// Method, tap count, LUT channel count, LUT words per storage chunk.
-    pub counts: [u32; 4],
-    /// Light map width, height; output width, height.
-    pub sizes: [u32; 4],
-    /// LUT bits per entry, LUT chunk count, raymarch steps (0 = exact DDA), 0.
-    pub lut: [u32; 4],
-    /// LUT scale, tap radius in light NDC units, 0, 0.
-    pub scalars: [f32; 4],
-    /// xy: tap offset in units of the radius, z: weight.
-    pub taps: [[f32; 4]; 64],
+use crate::{DisplayMode, Method, LUT_BINDINGS, MAX_TAPS, SENTINEL};
+
+/// A Rust type with a WGSL spelling.
+pub trait WgslType {
+    /// The WGSL type, e.g. `vec3<f32>`.
+    fn wgsl() -> String;
 }
-const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 128 + 9 * 16 + 64 * 16);
 
-/// Media table. Mirrors `Media` in shaders/common.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct MediaUniforms {
-    /// Per medium: rgb sigma_t (zero for void media), a: ior.
-    pub medium: [[f32; 4]; 256],
-    /// Per LUT channel: rgb sigma_t of the medium that owns it.
-    pub channel: [[f32; 4]; 256],
+macro_rules! wgsl_scalar {
+    ($($ty:ty => $name:literal),+ $(,)?) => {
+        $(impl WgslType for $ty {
+            fn wgsl() -> String {
+                $name.to_string()
+            }
+        })+
+    };
 }
-const _: () = assert!(std::mem::size_of::<MediaUniforms>() == 2 * 256 * 16);
+wgsl_scalar!(
+    f32 => "f32",
+    u32 => "u32",
+    Vec3 => "vec3<f32>",
+    Vec4 => "vec4<f32>",
+    UVec2 => "vec2<u32>",
+    UVec3 => "vec3<u32>",
+    Mat4 => "mat4x4<f32>",
+);
 
-/// One mesh vertex. Mirrors `VertexIn` in shaders/common.wgsl (locations 0, 1, 2).
+impl<T: WgslType, const N: usize> WgslType for [T; N] {
+    fn wgsl() -> String {
+        format!("array<{}, {N}>", T::wgsl())
+    }
+}
+
+/// One field of a [`GpuStruct`] as Rust lays it out.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GpuField {
+    /// Field name, the same in Rust and WGSL.
+    pub name: &'static str,
+    /// WGSL type.
+    pub wgsl_type: String,
+    /// Byte offset in the Rust struct.
+    pub offset: usize,
+    /// Byte size in the Rust struct.
+    pub size: usize,
+    /// The field's doc comment (copied into the generated WGSL).
+    pub doc: &'static str,
+}
+
+/// A struct whose WGSL twin is generated from its Rust definition.
+pub trait GpuStruct: Pod {
+    /// The WGSL struct name.
+    const WGSL_NAME: &'static str;
+    /// The fields in declaration order.
+    fn fields() -> Vec<GpuField>;
+
+    /// The WGSL declaration, field docs as comments.
+    fn wgsl_decl() -> String {
+        let mut out = format!("struct {} {{\n", Self::WGSL_NAME);
+        for f in Self::fields() {
+            for line in f.doc.lines().map(str::trim).filter(|l| !l.is_empty()) {
+                out.push_str(&format!("    // {line}\n"));
+            }
+            out.push_str(&format!("    {}: {},\n", f.name, f.wgsl_type));
+        }
+        out.push_str("}\n");
+        out
+    }
+}
+
+/// Declares a [`GpuStruct`]: the Rust struct and, from the same field list, its WGSL twin.
+macro_rules! gpu_struct {
+    (
+        $(#[doc = $doc:literal])*
+        pub struct $name:ident as $wgsl:literal {
+            $(
+                $(#[doc = $fdoc:literal])*
+                pub $field:ident : $ty:ty,
+            )+
+        }
+    ) => {
+        $(#[doc = $doc])*
+        #[doc = concat!("\n\nWGSL: `struct ", $wgsl, "`, generated from this definition.")]
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+        pub struct $name {
+            $( $(#[doc = $fdoc])* pub $field: $ty, )+
+        }
+
+        impl GpuStruct for $name {
+            const WGSL_NAME: &'static str = $wgsl;
+            fn fields() -> Vec<GpuField> {
+                vec![$(GpuField {
+                    name: stringify!($field),
+                    wgsl_type: <$ty as WgslType>::wgsl(),
+                    offset: std::mem::offset_of!($name, $field),
+                    size: std::mem::size_of::<$ty>(),
+                    doc: concat!($($fdoc, "\n",)*),
+                },)+]
+            }
+        }
+
+        impl WgslType for $name {
+            fn wgsl() -> String {
+                $wgsl.to_string()
+            }
+        }
+    };
+}
+
+gpu_struct! {
+    /// Per-frame uniforms (group 0, binding `frame`): camera, light, kernel and method.
+    pub struct FrameUniforms as "Frame" {
+        /// Camera clip space from world space (column-major).
+        pub clip_from_world: Mat4,
+        /// Light clip space (orthographic: NDC xy in [-1, 1], depth in [0, 1]) from world space.
+        pub light_from_world: Mat4,
+        /// Camera position, world units.
+        pub camera_position: Vec3,
+        /// Gather method: `METHOD_VNM`, `METHOD_TSM` or `METHOD_RAYMARCH` (`Method::index`).
+        pub method: u32,
+        /// Unit direction from the scene towards the light.
+        pub light_dir: Vec3,
+        /// Gather taps used, 1..=MAX_TAPS.
+        pub tap_count: u32,
+        /// RGB irradiance of the directional light.
+        pub irradiance: Vec3,
+        /// Kernel radius in light NDC units (world radius / light half extent).
+        pub tap_radius_ndc: f32,
+        /// Light-map width and height, texels.
+        pub light_map_size: UVec2,
+        /// Output width and height, pixels.
+        pub output_size: UVec2,
+        /// `raymarch` step count: 0 walks every voxel (exact DDA), n > 0 takes n midpoint steps.
+        pub raymarch_steps: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+        /// Per tap: xy offset in units of the radius, z weight, w unused.
+        pub taps: [Vec4; MAX_TAPS as usize],
+    }
+}
+
+gpu_struct! {
+    /// One medium's optical constants as the shaders read them.
+    pub struct GpuMedium as "Medium" {
+        /// Extinction per world unit, RGB (zero for void media).
+        pub sigma_t: Vec3,
+        /// Index of refraction.
+        pub ior: f32,
+    }
+}
+
+/// Largest number of media (and of LUT channels) the uniforms hold.
+pub const MAX_MEDIA: usize = 256;
+
+gpu_struct! {
+    /// The media table (group 0, binding `media`); per frame, so the sliders need no re-bake.
+    pub struct MediaUniforms as "Media" {
+        /// Per medium, in painter's order (label `k` is medium `k - 1`).
+        pub medium: [GpuMedium; MAX_MEDIA],
+        /// Per LUT channel: rgb sigma_t of the medium owning it, w unused.
+        pub channel_sigma_t: [Vec4; MAX_MEDIA],
+    }
+}
+
+impl Default for MediaUniforms {
+    fn default() -> Self {
+        Self::zeroed()
+    }
+}
+
+gpu_struct! {
+    /// The voxel grid of the bake.
+    pub struct GpuGrid as "Grid" {
+        /// World position of the grid's minimum corner.
+        pub origin: Vec3,
+        /// Edge of a voxel, world units.
+        pub voxel_size: f32,
+        /// Voxel counts along x, y, z.
+        pub dims: UVec3,
+        /// Number of surface voxels S.
+        pub surface_count: u32,
+    }
+}
+
+gpu_struct! {
+    /// How the LUT is packed into storage words and split across bindings.
+    pub struct GpuLut as "Lut" {
+        /// Channels (non-void media) per pair.
+        pub channels: u32,
+        /// Bits per entry: 8 or 16.
+        pub bits: u32,
+        /// u32 words per storage binding (`lut0` .. `lut7`).
+        pub words_per_chunk: u32,
+        /// Storage bindings in use, 1..=LUT_BINDINGS.
+        pub chunk_count: u32,
+        /// World length of one LUT step.
+        pub scale: f32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+    }
+}
+
+gpu_struct! {
+    /// What depends only on the bake (group 1, binding `scene`); written once at upload.
+    pub struct SceneUniforms as "Scene" {
+        /// The voxel grid.
+        pub grid: GpuGrid,
+        /// The LUT packing.
+        pub lut: GpuLut,
+    }
+}
+
+impl GpuGrid {
+    /// The grid of `bake` in f32, exactly as the shaders see it (the CPU twins use this too).
+    pub fn of(bake: &vnm_bake::Bake) -> Self {
+        let g = &bake.grid;
+        Self {
+            origin: Vec3::new(g.origin[0] as f32, g.origin[1] as f32, g.origin[2] as f32),
+            voxel_size: g.voxel_size as f32,
+            dims: UVec3::from(g.dims),
+            surface_count: bake.surface_voxels.len() as u32,
+        }
+    }
+}
+
+gpu_struct! {
+    /// Display-pass uniforms (binding `display` of shaders/display.wgsl).
+    pub struct DisplayUniforms as "Display" {
+        /// What to show: `MODE_*` (`DisplayMode::index`).
+        pub mode: u32,
+        /// Light-map side, texels (the light-space views are fitted as a square).
+        pub light_map_size: u32,
+        /// View width and height, pixels.
+        pub view_size: UVec2,
+        /// Comparison image width and height, pixels.
+        pub compare_size: UVec2,
+        /// Linear factor applied to radiance before tone mapping.
+        pub exposure: f32,
+        /// Exposed luminance difference shown in full colour (difference view).
+        pub difference_scale: f32,
+        /// Linear background colour.
+        pub background: Vec3,
+        /// Mean tau at the top of the heat map.
+        pub tau_max: f32,
+    }
+}
+
+/// One mesh vertex. Mirrors `VertexIn` in shaders/common.wgsl (locations 0, 1, 2); the naga
+/// test in [`crate::shaders`] checks the locations and types against [`GpuVertex::LAYOUT`].
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuVertex {
@@ -67,18 +294,76 @@ impl GpuVertex {
     };
 }
 
-/// Display-pass uniforms. Mirrors `Display` in shaders/display.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct DisplayUniforms {
-    /// Display mode, view width, view height, light-map side.
-    pub mode: [u32; 4],
-    /// Comparison image width, height, 0, 0.
-    pub compare: [u32; 4],
-    /// Exposure, difference scale (full colour at this exposed difference), tau at the top of
-    /// the heat map, 0.
-    pub scalars: [f32; 4],
-    /// rgb: linear background colour, a: 1.
-    pub background: [f32; 4],
+/// The WGSL declarations of every [`GpuStruct`], dependencies first.
+pub fn wgsl_structs() -> String {
+    [
+        FrameUniforms::wgsl_decl(),
+        GpuMedium::wgsl_decl(),
+        MediaUniforms::wgsl_decl(),
+        GpuGrid::wgsl_decl(),
+        GpuLut::wgsl_decl(),
+        SceneUniforms::wgsl_decl(),
+        DisplayUniforms::wgsl_decl(),
+    ]
+    .join("\n")
 }
-const _: () = assert!(std::mem::size_of::<DisplayUniforms>() == 64);
+
+/// The constants the shaders share with Rust, as WGSL.
+pub fn wgsl_constants() -> String {
+    let mut out = String::new();
+    let mut u32_const = |name: &str, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    u32_const("SENTINEL", SENTINEL);
+    u32_const("MAX_TAPS", MAX_TAPS);
+    u32_const("LUT_BINDINGS", LUT_BINDINGS as u32);
+    for m in Method::ALL {
+        u32_const(&format!("METHOD_{}", m.name().to_uppercase()), m.index());
+    }
+    for d in DisplayMode::ALL {
+        u32_const(&format!("MODE_{}", d.name().to_uppercase()), d.index());
+    }
+    out.push_str(&format!("const PI: f32 = {:?};\n", std::f32::consts::PI));
+    out
+}
+
+/// The generated include `gpu_types.wgsl`: constants and structs.
+pub fn wgsl_prelude() -> String {
+    format!(
+        "// Generated from crates/vnm-render/src/gpu_data.rs: edit the Rust definitions.\n\n{}\n{}",
+        wgsl_constants(),
+        wgsl_structs()
+    )
+}
+
+/// Every generated struct's name and Rust layout (for the naga layout test).
+pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<GpuField>)> {
+    fn one<T: GpuStruct>() -> (&'static str, usize, Vec<GpuField>) {
+        (T::WGSL_NAME, std::mem::size_of::<T>(), T::fields())
+    }
+    vec![
+        one::<FrameUniforms>(),
+        one::<GpuMedium>(),
+        one::<MediaUniforms>(),
+        one::<GpuGrid>(),
+        one::<GpuLut>(),
+        one::<SceneUniforms>(),
+        one::<DisplayUniforms>(),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generated_wgsl_names_every_field_with_its_doc() {
+        let decl = FrameUniforms::wgsl_decl();
+        assert!(decl.starts_with("struct Frame {\n"));
+        assert!(decl.contains("    // Kernel radius in light NDC units"));
+        assert!(decl.contains("    tap_radius_ndc: f32,\n"));
+        assert!(decl.contains("    taps: array<vec4<f32>, 64>,\n"));
+        let consts = wgsl_constants();
+        assert!(consts.contains("const METHOD_RAYMARCH: u32 = 2u;"));
+        assert!(consts.contains("const MODE_IDS: u32 = 3u;"));
+        assert!(consts.contains("const SENTINEL: u32 = 4294967295u;"));
+    }
+}

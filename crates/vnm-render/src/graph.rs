@@ -28,6 +28,24 @@ pub(crate) enum Slot {
     Transmittance,
 }
 
+impl Slot {
+    /// The texture format of the slot: the one place it is written (passes, bind group tables
+    /// and generated WGSL read it from here).
+    pub(crate) fn format(self) -> wgpu::TextureFormat {
+        use wgpu::TextureFormat as F;
+        match self {
+            // 16-bit float: the light pass's three targets must fit 32 bytes per sample.
+            Slot::LightIrradiance => F::Rgba16Float,
+            Slot::LightVnm | Slot::CameraId => F::R32Uint,
+            Slot::LightPosition | Slot::CameraPosition => F::Rgba32Float,
+            Slot::LightDepth | Slot::CameraDepth => F::Depth32Float,
+            Slot::CameraNormal => F::Rgba16Float,
+            Slot::Radiance | Slot::CentreTau | Slot::Transmittance => F::Rgba32Float,
+            Slot::Tau => F::Rgba16Float,
+        }
+    }
+}
+
 /// What a transient texture is; equal descriptors share a texture across frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) struct TargetDesc {
@@ -38,12 +56,12 @@ pub(crate) struct TargetDesc {
 }
 
 impl TargetDesc {
-    /// A render attachment that can also be read by a later pass and copied back.
-    pub(crate) fn attachment(width: u32, height: u32, format: wgpu::TextureFormat) -> Self {
+    /// A render attachment of `slot` that can also be read by a later pass and copied back.
+    pub(crate) fn attachment(width: u32, height: u32, slot: Slot) -> Self {
         Self {
             width,
             height,
-            format,
+            format: slot.format(),
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
@@ -127,16 +145,40 @@ pub(crate) struct FrameSize {
 /// Everything a pass may use while recording.
 pub(crate) struct PassContext<'a> {
     pub(crate) device: &'a wgpu::Device,
+    /// The bake on the GPU, with its bind group (group 1).
     pub(crate) scene: &'a SceneGpu,
     /// Group 0: frame and media uniforms.
-    pub(crate) shared: &'a wgpu::BindGroup,
+    pub(crate) frame: &'a wgpu::BindGroup,
     pub(crate) targets: &'a TargetPool,
+    /// A target outside the graph the pass draws into (the display pass's view), if any.
+    pub(crate) external: Option<&'a wgpu::TextureView>,
     pub(crate) size: FrameSize,
     /// Where the pass writes its begin and end timestamps, when the frame is timed on the GPU.
     pub(crate) timestamps: Option<(&'a wgpu::QuerySet, u32)>,
 }
 
 impl PassContext<'_> {
+    /// One resource per row of `decl`, in row order: the graph's target for rows that name a
+    /// slot, `other(row)` for the rest (uniforms, images from outside the graph).
+    pub(crate) fn resources<'r>(
+        &'r self,
+        decl: &crate::bindings::BindGroupDecl,
+        other: impl Fn(&crate::bindings::Binding) -> Option<wgpu::BindingResource<'r>>,
+    ) -> Result<Vec<wgpu::BindingResource<'r>>> {
+        use crate::bindings::BindingKind;
+        decl.bindings
+            .iter()
+            .map(|b| match b.kind {
+                BindingKind::Target(slot) | BindingKind::Output(slot) => Ok(
+                    wgpu::BindingResource::TextureView(&self.targets.get(slot)?.view),
+                ),
+                _ => other(b).ok_or_else(|| {
+                    RenderError::Gpu(format!("{}: nothing bound to {}", decl.include, b.name))
+                }),
+            })
+            .collect()
+    }
+
     /// Timestamp writes for a render pass (begin at `2i`, end at `2i + 1`).
     pub(crate) fn render_timestamps(&self) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
         self.timestamps
@@ -175,8 +217,8 @@ pub enum Timing {
 pub(crate) trait Pass {
     /// Name used in timings and labels.
     fn name(&self) -> &'static str;
-    /// Slots read (written by an earlier pass of the same frame).
-    fn reads(&self) -> &'static [Slot];
+    /// Slots read (written by an earlier pass of the same run, or kept from an earlier run).
+    fn reads(&self) -> &[Slot];
     /// Slots written, with their descriptors for this frame.
     fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)>;
     /// The pipeline this pass needs.
@@ -192,9 +234,14 @@ pub(crate) trait Pass {
     ) -> Result<()>;
 }
 
-/// Orders `passes` so that every read follows its write; errors on a read nobody writes, a slot
-/// written twice or a cycle.
-pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usize>> {
+/// Orders `passes` so that every read follows its write; a read that no pass of this run writes
+/// must be `kept` from an earlier run (e.g. the display pass after a frame). Errors on a read
+/// nobody provides, a slot written twice or a cycle.
+pub(crate) fn schedule(
+    passes: &[&dyn Pass],
+    size: FrameSize,
+    kept: impl Fn(Slot) -> bool,
+) -> Result<Vec<usize>> {
     let mut writer = HashMap::new();
     for (i, p) in passes.iter().enumerate() {
         for (slot, _) in p.writes(size) {
@@ -210,10 +257,10 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
     while order.len() < passes.len() {
         let next = (0..passes.len()).find(|i| {
             !done.contains(i)
-                && passes[*i]
-                    .reads()
-                    .iter()
-                    .all(|s| writer.get(s).is_some_and(|w| done.contains(w)))
+                && passes[*i].reads().iter().all(|s| match writer.get(s) {
+                    Some(w) => done.contains(w),
+                    None => kept(*s),
+                })
         });
         let Some(i) = next else {
             let stuck: Vec<_> = (0..passes.len())
@@ -221,7 +268,7 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
                 .map(|i| passes[i].name())
                 .collect();
             return Err(RenderError::Gpu(format!(
-                "passes {stuck:?} read slots no earlier pass writes"
+                "passes {stuck:?} read slots that no earlier pass wrote"
             )));
         };
         done.insert(i);
@@ -233,21 +280,52 @@ pub(crate) fn schedule(passes: &[&dyn Pass], size: FrameSize) -> Result<Vec<usiz
 /// Per-pass wall-clock times of one executed graph.
 pub(crate) type PassTimes = Vec<(&'static str, Duration)>;
 
+/// What one run of the graph records into.
+pub(crate) struct GraphRun<'a> {
+    pub(crate) device: &'a wgpu::Device,
+    pub(crate) queue: &'a wgpu::Queue,
+    pub(crate) scene: &'a SceneGpu,
+    /// Group 0: frame and media uniforms.
+    pub(crate) frame: &'a wgpu::BindGroup,
+    /// A target outside the graph (see [`PassContext::external`]).
+    pub(crate) external: Option<&'a wgpu::TextureView>,
+    pub(crate) size: FrameSize,
+    pub(crate) timing: Timing,
+}
+
 /// Runs `passes` in dependency order, each in its own submission, and times them as `timing`
 /// says: wall clock after `device.poll` per submission, or GPU timestamps resolved at the end.
-#[allow(clippy::too_many_arguments)]
+/// wgpu validation errors of the run are returned as [`RenderError::Gpu`].
 pub(crate) fn execute(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &SceneGpu,
-    shared: &wgpu::BindGroup,
+    run: &GraphRun<'_>,
     pool: &mut TargetPool,
     cache: &mut PipelineCache,
     passes: &[&dyn Pass],
-    size: FrameSize,
-    timing: Timing,
 ) -> Result<PassTimes> {
-    let order = schedule(passes, size)?;
+    let scope = run.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let times = execute_unscoped(run, pool, cache, passes);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(RenderError::Gpu(e.to_string()));
+    }
+    times
+}
+
+fn execute_unscoped(
+    run: &GraphRun<'_>,
+    pool: &mut TargetPool,
+    cache: &mut PipelineCache,
+    passes: &[&dyn Pass],
+) -> Result<PassTimes> {
+    let GraphRun {
+        device,
+        queue,
+        scene,
+        frame,
+        external,
+        size,
+        timing,
+    } = *run;
+    let order = schedule(passes, size, |slot| pool.targets.contains_key(&slot))?;
     for &i in &order {
         for (slot, desc) in passes[i].writes(size) {
             pool.acquire(device, slot, desc);
@@ -275,8 +353,9 @@ pub(crate) fn execute(
         let ctx = PassContext {
             device,
             scene,
-            shared,
+            frame,
             targets: pool,
+            external,
             size,
             timestamps: query_set.as_ref().map(|q| (q, n as u32)),
         };

@@ -20,6 +20,7 @@
 //! [`cpu`] holds a CPU twin of the gather for each method and the converged CPU `reference`.
 
 mod aov;
+mod bindings;
 mod camera_pass;
 pub mod cpu;
 mod device;
@@ -47,7 +48,7 @@ pub use device::{
     headless_device, headless_device_forcing_timestamps, headless_device_with_limits,
     HeadlessDevice,
 };
-pub use display_pass::{CompareImage, DisplayMode, DisplayPass, DisplaySettings, DISPLAY_FORMAT};
+pub use display_pass::{CompareImage, DisplayMode, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};
 pub use graph::Timing;
 pub use names::UnknownName;

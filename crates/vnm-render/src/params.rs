@@ -1,10 +1,11 @@
 //! Frame parameters: settings and bake turned into the exact uniforms the GPU reads, shared by
 //! the GPU passes, their CPU twins and the reference.
 
-use glam::Vec3;
+use bytemuck::Zeroable;
+use glam::{UVec2, Vec3, Vec4};
 
 use crate::error::{RenderError, Result};
-use crate::gpu_data::{FrameUniforms, MediaUniforms};
+use crate::gpu_data::{FrameUniforms, GpuMedium, MediaUniforms, MAX_MEDIA};
 use crate::view::{bounding_sphere, CameraView, LightView};
 use crate::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
 
@@ -122,6 +123,13 @@ impl RenderSettings {
                 self.irradiance
             ));
         }
+        if bake.media.len() >= MAX_MEDIA {
+            return bad(format!(
+                "{} media: at most {} fit the media uniforms",
+                bake.media.len(),
+                MAX_MEDIA - 1
+            ));
+        }
         if self.sigma_t.len() != bake.media.len() || self.ior.len() != bake.media.len() {
             return bad(format!(
                 "sigma_t and ior need one entry per medium ({})",
@@ -153,9 +161,9 @@ pub struct FrameParams {
     pub camera: CameraView,
     /// The light camera.
     pub light: LightView,
-    /// Exactly what `Frame` in shaders/common.wgsl receives (LUT chunking filled by the renderer).
+    /// Exactly what the shaders read as `frame`.
     pub frame: FrameUniforms,
-    /// Exactly what `Media` receives.
+    /// Exactly what the shaders read as `media`.
     pub media: MediaUniforms,
 }
 
@@ -173,69 +181,39 @@ impl FrameParams {
             settings.zoom,
         );
         let light = LightView::fitted(settings.light_dir, centre, radius);
-        let mut taps = [[0.0f32; 4]; 64];
+        let mut taps = [Vec4::ZERO; MAX_TAPS as usize];
         for (t, p) in taps.iter_mut().zip(crate::taps::tap_pattern(settings.taps)) {
-            *t = [p[0], p[1], p[2], 0.0];
+            *t = Vec4::new(p[0], p[1], p[2], 0.0);
         }
-        let lut_bits = match bake.lut.data {
-            vnm_bake::LutData::U16(_) => 16,
-            vnm_bake::LutData::U8(_) => 8,
-        };
-        let g = &bake.grid;
         let frame = FrameUniforms {
-            clip_from_world: camera.clip_from_world.to_cols_array_2d(),
-            light_from_world: light.light_from_world.to_cols_array_2d(),
-            camera_pos: camera.position.extend(1.0).to_array(),
-            light_dir: light.dir.extend(0.0).to_array(),
-            irradiance: [
-                settings.irradiance[0],
-                settings.irradiance[1],
-                settings.irradiance[2],
-                0.0,
-            ],
-            grid_origin: [
-                g.origin[0] as f32,
-                g.origin[1] as f32,
-                g.origin[2] as f32,
-                g.voxel_size as f32,
-            ],
-            grid_dims: [
-                g.dims[0],
-                g.dims[1],
-                g.dims[2],
-                bake.surface_voxels.len() as u32,
-            ],
-            counts: [
-                settings.method.index(),
-                settings.taps,
-                bake.lut.channels as u32,
-                u32::MAX,
-            ],
-            sizes: [
-                settings.light_map,
-                settings.light_map,
-                settings.width,
-                settings.height,
-            ],
-            lut: [lut_bits, 1, settings.raymarch_steps.unwrap_or(0), 0],
-            scalars: [
-                bake.lut.scale,
-                settings.radius / light.half_extent,
-                0.0,
-                0.0,
-            ],
+            clip_from_world: camera.clip_from_world,
+            light_from_world: light.light_from_world,
+            camera_position: camera.position,
+            method: settings.method.index(),
+            light_dir: light.dir,
+            tap_count: settings.taps,
+            irradiance: Vec3::from(settings.irradiance),
+            tap_radius_ndc: settings.radius / light.half_extent,
+            light_map_size: UVec2::splat(settings.light_map),
+            output_size: UVec2::new(settings.width, settings.height),
+            raymarch_steps: settings.raymarch_steps.unwrap_or(0),
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
             taps,
         };
-        let mut media = MediaUniforms {
-            medium: [[0.0; 4]; 256],
-            channel: [[0.0; 4]; 256],
-        };
+        let mut media = MediaUniforms::zeroed();
         for (i, m) in bake.media.iter().enumerate() {
-            let s = settings.sigma_t[i];
-            let s = if m.channel.is_some() { s } else { [0.0; 3] };
-            media.medium[i] = [s[0], s[1], s[2], settings.ior[i]];
+            let sigma_t = match m.channel {
+                Some(_) => Vec3::from(settings.sigma_t[i]),
+                None => Vec3::ZERO,
+            };
+            media.medium[i] = GpuMedium {
+                sigma_t,
+                ior: settings.ior[i],
+            };
             if let Some(c) = m.channel {
-                media.channel[c as usize] = [s[0], s[1], s[2], 0.0];
+                media.channel_sigma_t[c as usize] = sigma_t.extend(0.0);
             }
         }
         Ok(Self {

@@ -3,15 +3,16 @@
 use std::sync::Arc;
 use std::time::Duration;
 
+use crate::display_pass::{CompareImage, DisplayPass, DisplaySettings};
 use crate::error::{RenderError, Result};
 use crate::gather_pass::GatherPass;
-use crate::gpu_data::{FrameUniforms, MediaUniforms};
-use crate::graph::{self, FrameSize, Pass, PipelineCache, Slot, TargetPool, Timing};
+use crate::gpu_data::{FrameUniforms, MediaUniforms, SceneUniforms};
+use crate::graph::{self, FrameSize, GraphRun, Pass, PipelineCache, Slot, TargetPool, Timing};
 use crate::params::FrameParams;
 pub use crate::params::{Method, RenderSettings};
 use crate::readback::FrameData;
 use crate::scene_gpu::SceneGpu;
-use crate::surface_pass::{surface_layout, SurfacePass};
+use crate::surface_pass::SurfacePass;
 
 /// Wall-clock time of each pass of the latest frame (after `device.poll`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -22,7 +23,20 @@ pub struct FrameTimings {
     pub timing: Timing,
 }
 
+/// Which passes one run of the graph executes.
+#[derive(Clone, Copy, Debug)]
+enum GraphPasses {
+    /// Light, camera and gather: a new frame.
+    Frame,
+    /// The display pass over the latest frame.
+    Display,
+}
+
 /// Renders one bake; the CLI and the app both use it.
+///
+/// Owns the frame uniforms (group 0), the scene on the GPU (group 1, built once), the passes,
+/// the target pool and the pipeline cache. Per frame only the uniforms and the transient
+/// targets change.
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -30,10 +44,11 @@ pub struct Renderer {
     scene: SceneGpu,
     frame_buffer: wgpu::Buffer,
     media_buffer: wgpu::Buffer,
-    shared: wgpu::BindGroup,
+    frame_group: wgpu::BindGroup,
     light: SurfacePass,
     camera: SurfacePass,
     gather: GatherPass,
+    display: DisplayPass,
     targets: TargetPool,
     pipelines: PipelineCache,
     last: Option<(RenderSettings, FrameParams)>,
@@ -43,7 +58,11 @@ pub struct Renderer {
 impl Renderer {
     /// Uploads `bake` (mesh, LUT split across storage bindings, voxel-to-surface-id map, labels).
     /// The bake is shared, not copied: the app hands the same `Arc` to its reference jobs.
-    pub fn new(device: wgpu::Device, queue: wgpu::Queue, bake: Arc<vnm_bake::Bake>) -> Result<Self> {
+    pub fn new(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        bake: Arc<vnm_bake::Bake>,
+    ) -> Result<Self> {
         let scene = SceneGpu::new(&device, &queue, &bake)?;
         let uniform = |label: &str, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -55,46 +74,29 @@ impl Renderer {
         };
         let frame_buffer = uniform("vnm frame", std::mem::size_of::<FrameUniforms>());
         let media_buffer = uniform("vnm media", std::mem::size_of::<MediaUniforms>());
-        let entry = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let shared_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("vnm shared"),
-            entries: &[entry(0), entry(1)],
-        });
-        let shared = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("vnm shared"),
-            layout: &shared_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: media_buffer.as_entire_binding(),
-                },
+        let frame_decl = crate::bindings::frame_group();
+        let frame_layout = frame_decl.create_layout(&device);
+        let frame_group = frame_decl.create_group(
+            &device,
+            &frame_layout,
+            vec![
+                frame_buffer.as_entire_binding(),
+                media_buffer.as_entire_binding(),
             ],
-        });
-        let surface = surface_layout(&device);
+        );
+        let raster_layouts = || [frame_layout.clone(), scene.layout().clone()];
         Ok(Self {
-            light: crate::light_pass::light_pass(&shared_layout, &surface),
-            camera: crate::camera_pass::camera_pass(&shared_layout, &surface),
-            gather: GatherPass::new(&device, &shared_layout),
+            light: crate::light_pass::light_pass(raster_layouts()),
+            camera: crate::camera_pass::camera_pass(raster_layouts()),
+            gather: GatherPass::new(&device, &frame_layout, scene.layout()),
+            display: DisplayPass::new(&device, &queue)?,
             device,
             queue,
             bake,
             scene,
             frame_buffer,
             media_buffer,
-            shared,
+            frame_group,
             targets: TargetPool::default(),
             pipelines: PipelineCache::default(),
             last: None,
@@ -137,16 +139,17 @@ impl Renderer {
 
     /// Number of storage bindings the LUT occupies.
     pub fn lut_bindings(&self) -> u32 {
-        self.scene.lut_chunk_count
+        self.scene.uniforms().lut.chunk_count
     }
 
-    /// The parameters `settings` gives on this device (the uniforms the passes will read).
+    /// What the shaders read as `scene` (grid and LUT packing on this device).
+    pub fn scene_uniforms(&self) -> &SceneUniforms {
+        self.scene.uniforms()
+    }
+
+    /// The parameters `settings` gives (the uniforms the passes will read).
     pub fn params(&self, settings: &RenderSettings) -> Result<FrameParams> {
-        let mut params = FrameParams::new(&self.bake, settings)?;
-        params.frame.counts[3] = self.scene.lut_words_per_chunk;
-        params.frame.lut[0] = self.scene.lut_bits;
-        params.frame.lut[1] = self.scene.lut_chunk_count;
-        Ok(params)
+        FrameParams::new(&self.bake, settings)
     }
 
     /// Renders a frame: light pass, camera pass, gather. Targets follow the settings' sizes.
@@ -168,33 +171,65 @@ impl Renderer {
             height: settings.height,
             light_map: settings.light_map,
         };
-        let passes: [&dyn Pass; 3] = [&self.gather, &self.light, &self.camera];
         let timing = match (settings.timed, self.gpu_timestamps) {
             (false, _) => Timing::Off,
             (true, false) => Timing::WallClock,
             (true, true) => Timing::GpuTimestamps,
         };
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let times = graph::execute(
-            &self.device,
-            &self.queue,
-            &self.scene,
-            &self.shared,
-            &mut self.targets,
-            &mut self.pipelines,
-            &passes,
-            size,
-            timing,
-        );
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu(e.to_string()));
-        }
-        let times = times?;
+        let times = self.run_graph(GraphPasses::Frame, size, timing, None)?;
         self.last = Some((settings.clone(), params));
         Ok(FrameTimings {
             passes: times,
             timing,
         })
+    }
+
+    /// Draws the latest frame, or one of its debug views, into `target` (a [`crate::DISPLAY_FORMAT`]
+    /// view of the frame's output size) through the graph's display pass. `compare` is used by
+    /// [`crate::DisplayMode::Difference`]; without it that view shows plain radiance.
+    pub fn display(
+        &mut self,
+        settings: &DisplaySettings,
+        compare: Option<&CompareImage>,
+        target: &wgpu::TextureView,
+    ) -> Result<()> {
+        let Some((frame, _)) = &self.last else {
+            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
+        };
+        let size = FrameSize {
+            width: frame.width,
+            height: frame.height,
+            light_map: frame.light_map,
+        };
+        self.display.prepare(&self.queue, frame, settings, compare);
+        self.run_graph(GraphPasses::Display, size, Timing::Off, Some(target))?;
+        Ok(())
+    }
+
+    /// Executes `passes` (fields of `self`, so the pool and cache are borrowed apart from them).
+    fn run_graph(
+        &mut self,
+        which: GraphPasses,
+        size: FrameSize,
+        timing: Timing,
+        external: Option<&wgpu::TextureView>,
+    ) -> Result<graph::PassTimes> {
+        let run = GraphRun {
+            device: &self.device,
+            queue: &self.queue,
+            scene: &self.scene,
+            frame: &self.frame_group,
+            external,
+            size,
+            timing,
+        };
+        let frame: [&dyn Pass; 3] = [&self.gather, &self.light, &self.camera];
+        let display: [&dyn Pass; 1] = [&self.display];
+        let passes: &[&dyn Pass] = match which {
+            GraphPasses::Frame => &frame,
+            GraphPasses::Display => &display,
+        };
+        graph::execute(&run, &mut self.targets, &mut self.pipelines, passes)
     }
 
     /// The linear HDR radiance of the latest frame (Rgba32Float; alpha = coverage).
@@ -205,11 +240,6 @@ impl Renderer {
     /// The kernel's mean tau of the latest frame (Rgba16Float: rgb tau, alpha 1 where a tap hit).
     pub fn tau_texture(&self) -> Result<&wgpu::Texture> {
         Ok(&self.targets.get(Slot::Tau)?.texture)
-    }
-
-    /// A target of the latest frame (the display pass reads the light maps and surface ids).
-    pub(crate) fn target(&self, slot: Slot) -> Result<&crate::graph::Target> {
-        self.targets.get(slot)
     }
 
     /// The settings and parameters of the latest frame.

@@ -4,29 +4,24 @@
 use wgpu::util::DeviceExt;
 
 use crate::error::{RenderError, Result};
-use crate::gpu_data::GpuVertex;
+use bytemuck::Zeroable;
+
+use crate::gpu_data::{GpuGrid, GpuLut, GpuVertex, SceneUniforms, MAX_MEDIA};
 use crate::LUT_BINDINGS;
 
-/// GPU resources that depend only on the bake.
+/// GPU resources that depend only on the bake, and the bind group (group 1) that holds them,
+/// built once at upload. Passes read them only through [`SceneGpu::bind_group`] and the mesh
+/// accessors.
 pub(crate) struct SceneGpu {
-    pub(crate) vertices: wgpu::Buffer,
-    pub(crate) indices: wgpu::Buffer,
-    pub(crate) index_count: u32,
-    pub(crate) voxel_ids: wgpu::Buffer,
-    pub(crate) surface_points: wgpu::Buffer,
-    /// `LUT_BINDINGS` buffers; unused ones are 4-byte placeholders.
-    pub(crate) lut_chunks: Vec<wgpu::Buffer>,
-    /// Words (u32) per LUT chunk.
-    pub(crate) lut_words_per_chunk: u32,
-    pub(crate) lut_chunk_count: u32,
-    pub(crate) lut_bits: u32,
-    pub(crate) labels: wgpu::TextureView,
-    /// The LUT endpoints as an Rgba32Float texture, id `i` at `(i % width, i / width)` (a
-    /// texture, not a ninth storage buffer: the LUT already uses the default limit of eight).
-    pub(crate) surface_point_texture: wgpu::TextureView,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    uniforms: SceneUniforms,
+    layout: wgpu::BindGroupLayout,
+    bind_group: wgpu::BindGroup,
 }
 
-/// Width of the surface-point texture.
+/// Width of the surface-point texture: id `i` at texel `(i % width, i / width)`.
 pub(crate) const SURFACE_POINT_TEXTURE_WIDTH: u32 = 4096;
 
 /// The GPU vertex list of the bake's mesh (per-vertex medium from its triangles; vertex normals
@@ -94,8 +89,11 @@ impl SceneGpu {
                 "the bake has no exterior triangle to render".into(),
             ));
         }
-        if bake.media.len() > 255 || bake.lut.channels > 256 {
-            return Err(RenderError::InvalidBake("more than 255 media".into()));
+        if bake.media.len() >= MAX_MEDIA || bake.lut.channels >= MAX_MEDIA {
+            return Err(RenderError::InvalidBake(format!(
+                "more than {} media",
+                MAX_MEDIA - 1
+            )));
         }
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -113,8 +111,7 @@ impl SceneGpu {
                  {max_binding}; bake at a lower --res"
             )));
         }
-        let points: Vec<f32> = bake.surface_points.iter().flatten().copied().collect();
-        if points.is_empty() {
+        if bake.surface_points.is_empty() {
             return Err(RenderError::InvalidBake(
                 "the bake has no surface voxel".into(),
             ));
@@ -216,9 +213,36 @@ impl SceneGpu {
             wgpu::util::TextureDataOrder::LayerMajor,
             bytemuck::cast_slice(&texels),
         );
+        let uniforms = SceneUniforms {
+            grid: GpuGrid::of(bake),
+            lut: GpuLut {
+                channels: bake.lut.channels as u32,
+                bits: lut_bits,
+                words_per_chunk: words_per_chunk as u32,
+                chunk_count: chunk_count as u32,
+                scale: bake.lut.scale,
+                ..Zeroable::zeroed()
+            },
+        };
+        let uniform_buffer = init(
+            "vnm scene uniforms",
+            bytemuck::bytes_of(&uniforms),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let voxel_ids = init("vnm voxel ids", bytemuck::cast_slice(&ids), storage);
+        let labels = labels.create_view(&wgpu::TextureViewDescriptor::default());
+        let points = surface_point_texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let decl = crate::bindings::scene_group();
+        let layout = decl.create_layout(device);
+        let mut resources = vec![
+            uniform_buffer.as_entire_binding(),
+            voxel_ids.as_entire_binding(),
+            wgpu::BindingResource::TextureView(&points),
+            wgpu::BindingResource::TextureView(&labels),
+        ];
+        resources.extend(lut_chunks.iter().map(|b| b.as_entire_binding()));
+        let bind_group = decl.create_group(device, &layout, resources);
         Ok(Self {
-            surface_point_texture: surface_point_texture
-                .create_view(&wgpu::TextureViewDescriptor::default()),
             vertices: init(
                 "vnm vertices",
                 bytemuck::cast_slice(&vertices),
@@ -230,13 +254,33 @@ impl SceneGpu {
                 bytemuck::cast_slice(&indices),
                 wgpu::BufferUsages::INDEX,
             ),
-            voxel_ids: init("vnm voxel ids", bytemuck::cast_slice(&ids), storage),
-            surface_points: init("vnm surface points", bytemuck::cast_slice(&points), storage),
-            lut_chunks,
-            lut_words_per_chunk: words_per_chunk as u32,
-            lut_chunk_count: chunk_count as u32,
-            lut_bits,
-            labels: labels.create_view(&wgpu::TextureViewDescriptor::default()),
+            uniforms,
+            layout,
+            bind_group,
         })
+    }
+}
+
+impl SceneGpu {
+    /// The layout of group 1 (shared by every pipeline that reads the scene).
+    pub(crate) fn layout(&self) -> &wgpu::BindGroupLayout {
+        &self.layout
+    }
+
+    /// Group 1: scene uniforms, voxel ids, surface points, labels, LUT chunks.
+    pub(crate) fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.bind_group
+    }
+
+    /// What the shaders read as `scene`.
+    pub(crate) fn uniforms(&self) -> &SceneUniforms {
+        &self.uniforms
+    }
+
+    /// Draws the exterior triangles (vertex buffer 0, the bound pipeline's `VertexIn`).
+    pub(crate) fn draw_exterior(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.index_count, 0, 0..1);
     }
 }

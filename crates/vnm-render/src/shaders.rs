@@ -2,13 +2,17 @@
 //! renderer and by the naga validation test alike.
 //!
 //! A line `#include "name.wgsl"` is replaced by that file's text, once per shader (later
-//! includes of the same file are dropped), recursively.
+//! includes of the same file are dropped), recursively. Besides the files in shaders/, the
+//! resolver serves *generated* includes made from the Rust definitions: `gpu_types.wgsl`
+//! (constants and uniform structs, [`crate::gpu_data`]) and one `*_bindings.wgsl` per bind
+//! group ([`crate::bindings`]).
 
 use crate::error::{RenderError, Result};
 
 /// Every WGSL file, by name.
 pub const SOURCES: &[(&str, &str)] = &[
     ("common.wgsl", include_str!("../../../shaders/common.wgsl")),
+    ("scene.wgsl", include_str!("../../../shaders/scene.wgsl")),
     (
         "surface_id.wgsl",
         include_str!("../../../shaders/surface_id.wgsl"),
@@ -30,8 +34,32 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("display.wgsl", &["vs_display", "fs_display"]),
 ];
 
-fn source(name: &str) -> Option<&'static str> {
-    SOURCES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+/// The text of a generated include, if `name` is one.
+fn generated(name: &str) -> Option<String> {
+    if name == "gpu_types.wgsl" {
+        return Some(crate::gpu_data::wgsl_prelude());
+    }
+    crate::bindings::all_groups()
+        .into_iter()
+        .find(|g| g.include == name)
+        .map(|g| g.wgsl())
+}
+
+fn source(name: &str) -> Option<std::borrow::Cow<'static, str>> {
+    SOURCES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| std::borrow::Cow::Borrowed(*s))
+        .or_else(|| generated(name).map(std::borrow::Cow::Owned))
+}
+
+/// Compiles shader `name` (includes resolved) on `device`.
+pub(crate) fn create_module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule> {
+    let source = resolve(name)?;
+    Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    }))
 }
 
 /// The text of shader `name` with its includes resolved.
@@ -70,12 +98,17 @@ fn expand(name: &str, seen: &mut Vec<String>, out: &mut String, depth: usize) ->
 mod tests {
     use super::*;
 
+    fn parse(file: &str) -> (String, naga::Module) {
+        let text = resolve(file).unwrap();
+        let module = naga::front::wgsl::parse_str(&text)
+            .unwrap_or_else(|e| panic!("{file}: {}", e.emit_to_string(&text)));
+        (text, module)
+    }
+
     #[test]
     fn every_entry_point_validates_with_naga() {
         for (file, entries) in PASSES {
-            let text = resolve(file).unwrap();
-            let module = naga::front::wgsl::parse_str(&text)
-                .unwrap_or_else(|e| panic!("{file}: {}", e.emit_to_string(&text)));
+            let (text, module) = parse(file);
             naga::valid::Validator::new(
                 naga::valid::ValidationFlags::all(),
                 naga::valid::Capabilities::all(),
@@ -93,6 +126,100 @@ mod tests {
                 entries.len(),
                 "{file}: unlisted entry points"
             );
+        }
+    }
+
+    /// naga's reflection of every pass shader agrees with the Rust layout of every uniform
+    /// struct it declares: member names, offsets and sizes, and the struct's size.
+    #[test]
+    fn naga_layout_of_every_uniform_struct_matches_rust() {
+        let mut checked = 0;
+        for (file, _) in PASSES {
+            let (_, module) = parse(file);
+            let mut layouter = naga::proc::Layouter::default();
+            layouter.update(module.to_ctx()).unwrap();
+            for (name, rust_size, fields) in crate::gpu_data::struct_layouts() {
+                let Some((handle, ty)) = module
+                    .types
+                    .iter()
+                    .find(|(_, t)| t.name.as_deref() == Some(name))
+                else {
+                    continue;
+                };
+                let naga::TypeInner::Struct { members, span } = &ty.inner else {
+                    panic!("{file}: {name} is not a struct");
+                };
+                assert_eq!(*span as usize, rust_size, "{file}: size of {name}");
+                assert_eq!(layouter[handle].size as usize, rust_size, "{file}: {name}");
+                assert_eq!(members.len(), fields.len(), "{file}: members of {name}");
+                for (m, f) in members.iter().zip(&fields) {
+                    assert_eq!(m.name.as_deref(), Some(f.name), "{file}: {name}");
+                    assert_eq!(m.offset as usize, f.offset, "{file}: {name}.{}", f.name);
+                    assert_eq!(
+                        layouter[m.ty].size as usize, f.size,
+                        "{file}: size of {name}.{}",
+                        f.name
+                    );
+                }
+                checked += 1;
+            }
+        }
+        // Frame, Medium, Media, Grid, Lut, Scene in three passes; every struct in display.
+        assert!(checked >= 6 * 3 + 7, "only {checked} struct checks");
+    }
+
+    /// `VertexIn` in shaders/common.wgsl has the locations and types of `GpuVertex::LAYOUT`.
+    #[test]
+    fn vertex_input_matches_the_vertex_buffer_layout() {
+        let (_, module) = parse("camera.wgsl");
+        let (_, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("VertexIn"))
+            .expect("VertexIn");
+        let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+            panic!("VertexIn is not a struct");
+        };
+        let attributes = crate::gpu_data::GpuVertex::LAYOUT.attributes;
+        assert_eq!(members.len(), attributes.len());
+        for (m, a) in members.iter().zip(attributes) {
+            let Some(naga::Binding::Location { location, .. }) = m.binding else {
+                panic!("VertexIn.{:?} has no location", m.name);
+            };
+            assert_eq!(location, a.shader_location);
+            let expected = match a.format {
+                wgpu::VertexFormat::Float32x3 => naga::TypeInner::Vector {
+                    size: naga::VectorSize::Tri,
+                    scalar: naga::Scalar::F32,
+                },
+                wgpu::VertexFormat::Uint32 => naga::TypeInner::Scalar(naga::Scalar::U32),
+                f => panic!("unexpected vertex format {f:?}"),
+            };
+            assert_eq!(module.types[m.ty].inner, expected, "VertexIn.{:?}", m.name);
+        }
+    }
+
+    /// Every global a pass shader binds is a row of the generated bind group tables.
+    #[test]
+    fn shader_bindings_come_from_the_tables() {
+        let groups = crate::bindings::all_groups();
+        for (file, _) in PASSES {
+            let (_, module) = parse(file);
+            for (_, var) in module.global_variables.iter() {
+                let Some(rb) = &var.binding else { continue };
+                let name = var.name.as_deref().unwrap_or("");
+                let found = groups.iter().any(|g| {
+                    g.group == rb.group
+                        && g.bindings
+                            .get(rb.binding as usize)
+                            .is_some_and(|b| b.name == name)
+                });
+                assert!(
+                    found,
+                    "{file}: {name} at @group({}) @binding({})",
+                    rb.group, rb.binding
+                );
+            }
         }
     }
 

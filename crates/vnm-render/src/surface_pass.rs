@@ -6,10 +6,9 @@ use crate::gpu_data::GpuVertex;
 use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
 use crate::SENTINEL;
 
-/// One colour target: its slot, format and clear value.
+/// One colour target: its slot (which gives its format) and clear value.
 pub(crate) struct ColourTarget {
     pub(crate) slot: Slot,
-    pub(crate) format: wgpu::TextureFormat,
     pub(crate) clear: f64,
 }
 
@@ -22,39 +21,19 @@ pub(crate) struct SurfacePass {
     pub(crate) depth: Slot,
     /// Whether the targets follow the light-map size (else the output size).
     pub(crate) light_sized: bool,
-    pub(crate) shared_layout: wgpu::BindGroupLayout,
-    pub(crate) layout: wgpu::BindGroupLayout,
+    /// Groups 0 (frame) and 1 (scene).
+    pub(crate) layouts: [wgpu::BindGroupLayout; 2],
 }
 
-/// Depth format of the raster passes.
-const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Clear value of surface-id targets.
 pub(crate) const CLEAR_ID: f64 = SENTINEL as f64;
-
-/// The layout of group 1: voxel ids and surface points.
-pub(crate) fn surface_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entry = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("vnm surface ids"),
-        entries: &[entry(0), entry(1)],
-    })
-}
 
 impl Pass for SurfacePass {
     fn name(&self) -> &'static str {
         self.name
     }
 
-    fn reads(&self) -> &'static [Slot] {
+    fn reads(&self) -> &[Slot] {
         &[]
     }
 
@@ -64,33 +43,28 @@ impl Pass for SurfacePass {
         } else {
             (size.width, size.height)
         };
-        let mut out: Vec<_> = self
-            .colours
+        self.colours
             .iter()
-            .map(|c| (c.slot, TargetDesc::attachment(w, h, c.format)))
-            .collect();
-        out.push((self.depth, TargetDesc::attachment(w, h, DEPTH)));
-        out
+            .map(|c| c.slot)
+            .chain([self.depth])
+            .map(|slot| (slot, TargetDesc::attachment(w, h, slot)))
+            .collect()
     }
 
     fn pipeline_key(&self) -> PipelineKey {
         PipelineKey {
             shader: self.shader,
             entries: self.entries,
-            color_formats: self.colours.iter().map(|c| c.format).collect(),
-            depth_format: Some(DEPTH),
+            color_formats: self.colours.iter().map(|c| c.slot.format()).collect(),
+            depth_format: Some(self.depth.format()),
         }
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
-        let source = crate::shaders::resolve(key.shader)?;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(key.shader),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
+        let module = crate::shaders::create_module(device, key.shader)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(self.name),
-            bind_group_layouts: &[Some(&self.shared_layout), Some(&self.layout)],
+            bind_group_layouts: &[Some(&self.layouts[0]), Some(&self.layouts[1])],
             immediate_size: 0,
         });
         let targets: Vec<_> = key
@@ -119,7 +93,7 @@ impl Pass for SurfacePass {
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH,
+                format: self.depth.format(),
                 depth_write_enabled: Some(true),
                 depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: Default::default(),
@@ -150,20 +124,6 @@ impl Pass for SurfacePass {
                 self.name
             )));
         };
-        let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(self.name),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: ctx.scene.voxel_ids.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: ctx.scene.surface_points.as_entire_binding(),
-                },
-            ],
-        });
         let views = [
             &ctx.targets.get(self.colours[0].slot)?.view,
             &ctx.targets.get(self.colours[1].slot)?.view,
@@ -206,11 +166,9 @@ impl Pass for SurfacePass {
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, ctx.shared, &[]);
-        pass.set_bind_group(1, &group, &[]);
-        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
-        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..ctx.scene.index_count, 0, 0..1);
+        pass.set_bind_group(0, ctx.frame, &[]);
+        pass.set_bind_group(1, ctx.scene.bind_group(), &[]);
+        ctx.scene.draw_exterior(&mut pass);
         Ok(())
     }
 }

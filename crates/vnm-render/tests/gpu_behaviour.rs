@@ -6,7 +6,7 @@ use vnm_render::{cpu, direction_from_az_el, Method, Renderer, SENTINEL};
 
 #[test]
 fn with_zero_sigma_t_vnm_and_tsm_agree() {
-    let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
+    let bake = std::sync::Arc::new(common::bake(vnm_render::scenes::nested_spheres(), 16));
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -236,7 +236,7 @@ fn every_rendered_point_has_a_surface_id() {
 
 #[test]
 fn lut_split_across_bindings_matches_the_twin() {
-    let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
+    let bake = std::sync::Arc::new(common::bake(vnm_render::scenes::nested_spheres(), 16));
     let lut_bytes = bake.lut.byte_len();
     let binding = (lut_bytes as u64 / 5).next_multiple_of(256).max(4096);
     let Ok(d) =
@@ -245,7 +245,7 @@ fn lut_split_across_bindings_matches_the_twin() {
         common::device();
         return;
     };
-    let mut r = Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).expect("renderer");
+    let mut r = Renderer::new(d.device, d.queue, bake.clone()).expect("renderer");
     assert!(
         r.lut_bindings() >= 4,
         "{lut_bytes} B LUT in {} bindings of {binding}",
@@ -291,7 +291,7 @@ fn bad_settings_are_errors_not_panics() {
 /// llvmpipe the readings themselves are wrong; this checks the plumbing, not the values.)
 #[test]
 fn gpu_timestamp_timing_path() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 12);
+    let bake = std::sync::Arc::new(common::bake(vnm_render::scenes::cube_cavity(true), 12));
     let d = match vnm_render::headless_device_forcing_timestamps() {
         Ok(d) => d,
         Err(e) => panic!("GPU test needs an adapter: {e}"),
@@ -301,7 +301,7 @@ fn gpu_timestamp_timing_path() {
         .features()
         .contains(wgpu::Features::TIMESTAMP_QUERY);
     assert_eq!(has, d.timestamps);
-    let mut r = vnm_render::Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).unwrap();
+    let mut r = vnm_render::Renderer::new(d.device, d.queue, bake.clone()).unwrap();
     if !has {
         assert!(r.use_gpu_timestamps(true).is_err());
         return;

@@ -41,7 +41,7 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
     let w_l = params.light.dir.as_dvec3();
     let camera = params.camera.position.as_dvec3();
     let irradiance = Vec3::from(settings.irradiance).as_dvec3();
-    let radius_ndc = params.frame.scalars[1];
+    let radius_ndc = params.frame.tap_radius_ndc;
     let media = &params.media;
     let channels = bake.lut.channels;
     let (w, h) = (settings.width, settings.height);
@@ -81,7 +81,7 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
                         };
                         let m_out = media.medium[out.medium as usize];
                         let ft_out =
-                            fresnel_transmittance(m_out[3], out.normal.dot(-dir) as f32) as f64;
+                            fresnel_transmittance(m_out.ior, out.normal.dot(-dir) as f32) as f64;
                         let p = params
                             .light
                             .light_from_world
@@ -97,12 +97,12 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
                             };
                             let m_in = media.medium[hit.medium as usize];
                             let ft_in =
-                                fresnel_transmittance(m_in[3], hit.normal.dot(w_l) as f32) as f64;
+                                fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64;
                             lengths.iter_mut().for_each(|l| *l = 0.0);
                             exact.lengths(hit.point, out.point, lengths, scratch);
                             let mut tau = DVec3::ZERO;
                             for (c, l) in lengths.iter().enumerate() {
-                                tau += Vec3::from_slice(&media.channel[c][..3]).as_dvec3() * *l;
+                                tau += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
                             }
                             let t = (-tau).exp();
                             sum += tap[2] as f64 * ft_in * t;

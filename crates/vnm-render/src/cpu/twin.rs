@@ -1,12 +1,12 @@
 //! The CPU twin of shaders/gather.wgsl: the same taps, weights and formulas in f32, reading the
 //! light-pass and camera-pass targets read back from the GPU.
 
-use glam::{IVec3, Mat4, Vec2, Vec3, Vec4Swizzles};
+use glam::{IVec3, Vec2, Vec3, Vec4Swizzles};
 
-use crate::gpu_data::{FrameUniforms, MediaUniforms};
+use crate::gpu_data::{GpuGrid, MediaUniforms};
 use crate::optics::fresnel_transmittance;
 use crate::readback::FrameData;
-use crate::SENTINEL;
+use crate::{Method, SENTINEL};
 
 /// Light-map texel under light NDC point `q` (mirrors `light_texel`).
 fn light_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
@@ -36,24 +36,25 @@ fn tau_vnm(
     let mut tau = Vec3::ZERO;
     for c in 0..bake.lut.channels {
         let len = bake.lut.length(s_in as usize, s_out as usize, c);
-        tau += Vec3::from_slice(&media.channel[c][..3]) * len;
+        tau += media.channel_sigma_t[c].truncate() * len;
     }
     tau * (actual / stored)
 }
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
-/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `frame.lut[2]` =
-/// n > 0, n equal steps sampling the label at each midpoint instead.
+/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `steps` = n > 0,
+/// n equal steps sampling the label at each midpoint instead.
 pub fn raymarch_tau(
     bake: &vnm_bake::Bake,
-    frame: &FrameUniforms,
+    steps: u32,
     media: &MediaUniforms,
     a: Vec3,
     b: Vec3,
 ) -> Vec3 {
-    let vs = frame.grid_origin[3];
-    let origin = Vec3::from_slice(&frame.grid_origin[..3]);
-    let dims_u = [frame.grid_dims[0], frame.grid_dims[1], frame.grid_dims[2]];
+    let grid = GpuGrid::of(bake);
+    let vs = grid.voxel_size;
+    let origin = grid.origin;
+    let dims_u = grid.dims.to_array();
     let dims = Vec3::new(dims_u[0] as f32, dims_u[1] as f32, dims_u[2] as f32);
     let g0 = (a - origin) / vs;
     let g1 = (b - origin) / vs;
@@ -85,10 +86,9 @@ pub fn raymarch_tau(
             v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
         match bake.labels[linear] {
             0 => Vec3::ZERO,
-            l => Vec3::from_slice(&media.medium[l as usize - 1][..3]),
+            l => media.medium[l as usize - 1].sigma_t,
         }
     };
-    let steps = frame.lut[2];
     if steps > 0 {
         // Fixed step count: `steps` equal steps over the clipped segment, label at each midpoint.
         let dt = (t1 - t0) / steps as f32;
@@ -166,12 +166,12 @@ pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
 pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPixel> {
     let frame = &data.params.frame;
     let media = &data.params.media;
-    let light_from_world = Mat4::from_cols_array_2d(&frame.light_from_world);
-    let camera_pos = Vec3::from_slice(&frame.camera_pos[..3]);
-    let irradiance = Vec3::from_slice(&frame.irradiance[..3]);
-    let taps = frame.counts[1].min(crate::MAX_TAPS) as usize;
+    let light_from_world = frame.light_from_world;
+    let camera_pos = frame.camera_position;
+    let irradiance = frame.irradiance;
+    let taps = frame.tap_count.min(crate::MAX_TAPS) as usize;
     let size = data.light_map;
-    let method = frame.counts[0];
+    let method = data.settings.method;
     data.camera_position
         .iter()
         .zip(&data.camera_normal)
@@ -185,16 +185,14 @@ pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPi
             let n = Vec3::from_slice(&normal[..3]).normalize_or(Vec3::Y);
             let w_out = (camera_pos - x_out).normalize_or(Vec3::Y);
             let m = media.medium[medium];
-            let ft_out = fresnel_transmittance(m[3], n.dot(w_out));
+            let ft_out = fresnel_transmittance(m.ior, n.dot(w_out));
             let p = (light_from_world * x_out.extend(1.0)).xy();
             let mut sum = Vec3::ZERO;
             let mut t_sum = Vec3::ZERO;
             let mut wsum = 0.0f32;
             let mut centre_tau = [0.0f32; 4];
             for (k, tap) in frame.taps[..taps].iter().enumerate() {
-                let Some((tx, ty)) =
-                    light_texel(p + frame.scalars[1] * Vec2::new(tap[0], tap[1]), size)
-                else {
+                let Some((tx, ty)) = light_texel(p + frame.tap_radius_ndc * tap.xy(), size) else {
                     continue;
                 };
                 let texel = ty * size as usize + tx;
@@ -204,18 +202,19 @@ pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPi
                 }
                 let ft_in = data.light_irradiance[texel][3];
                 let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
-                let tau = if method == 0 && *s_out != SENTINEL {
-                    let sigma = Vec3::from_slice(&m[..3]);
-                    tau_vnm(bake, media, (s_in, *s_out), (x_in, x_out), sigma)
-                } else if method == 2 {
-                    raymarch_tau(bake, frame, media, x_in, x_out)
-                } else {
-                    Vec3::from_slice(&m[..3]) * x_out.distance(x_in)
+                let tau = match method {
+                    Method::Vnm if *s_out != SENTINEL => {
+                        tau_vnm(bake, media, (s_in, *s_out), (x_in, x_out), m.sigma_t)
+                    }
+                    Method::Raymarch => {
+                        raymarch_tau(bake, frame.raymarch_steps, media, x_in, x_out)
+                    }
+                    Method::Vnm | Method::Tsm => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();
-                sum += tap[2] * ft_in * t;
-                t_sum += tap[2] * t;
-                wsum += tap[2];
+                sum += tap.z * ft_in * t;
+                t_sum += tap.z * t;
+                wsum += tap.z;
                 if k == 0 {
                     centre_tau = [tau.x, tau.y, tau.z, 1.0];
                 }

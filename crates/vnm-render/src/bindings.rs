@@ -1,0 +1,348 @@
+//! Bind groups declared once: every group is a table of named bindings from which both the wgpu
+//! layout and the WGSL declarations (`@group(g) @binding(b) var ...`, a generated include) are
+//! made, so a binding number is never written by hand on either side.
+//!
+//! | group | include                | owner                      | changes            |
+//! |-------|------------------------|----------------------------|--------------------|
+//! | 0     | `frame_bindings.wgsl`  | [`crate::Renderer`]        | uniforms per frame |
+//! | 1     | `scene_bindings.wgsl`  | [`crate::scene_gpu`]       | never (upload)     |
+//! | 2     | `gather_targets.wgsl`  | the gather pass            | transient targets  |
+//! | 0     | `display_bindings.wgsl`| the display pass           | transient targets  |
+
+use crate::graph::Slot;
+use crate::LUT_BINDINGS;
+
+/// What a binding holds, as both wgpu and WGSL see it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BindingKind {
+    /// A uniform buffer of the named WGSL struct.
+    Uniform(&'static str),
+    /// A read-only storage buffer of `array<u32>`.
+    StorageWords,
+    /// A sampled (`textureLoad`) 2D texture of the slot's format.
+    Target(Slot),
+    /// A sampled 2D float texture not in the graph (e.g. a comparison image).
+    FloatTexture,
+    /// A 2D float texture of the bake (surface points).
+    SceneFloatTexture,
+    /// A 3D u32 texture of the bake (labels).
+    SceneUintVolume,
+    /// A write-only storage texture of the slot's format.
+    Output(Slot),
+}
+
+/// One binding: its WGSL name, kind and stages; its number is its index in the group.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Binding {
+    pub(crate) name: &'static str,
+    pub(crate) kind: BindingKind,
+    pub(crate) visibility: wgpu::ShaderStages,
+}
+
+/// A bind group layout as a table.
+#[derive(Clone, Debug)]
+pub(crate) struct BindGroupDecl {
+    /// Label and name of the generated include.
+    pub(crate) include: &'static str,
+    /// Group index in every pipeline that uses it.
+    pub(crate) group: u32,
+    pub(crate) bindings: Vec<Binding>,
+}
+
+const ALL_STAGES: wgpu::ShaderStages =
+    wgpu::ShaderStages::VERTEX_FRAGMENT.union(wgpu::ShaderStages::COMPUTE);
+
+fn binding(name: &'static str, kind: BindingKind, visibility: wgpu::ShaderStages) -> Binding {
+    Binding {
+        name,
+        kind,
+        visibility,
+    }
+}
+
+/// Group 0 of the light, camera and gather passes: frame and media uniforms.
+pub(crate) fn frame_group() -> BindGroupDecl {
+    BindGroupDecl {
+        include: "frame_bindings.wgsl",
+        group: 0,
+        bindings: vec![
+            binding("frame", BindingKind::Uniform("Frame"), ALL_STAGES),
+            binding("media", BindingKind::Uniform("Media"), ALL_STAGES),
+        ],
+    }
+}
+
+/// Names of the LUT bindings, `lut0` ..
+const LUT_NAMES: [&str; LUT_BINDINGS] = [
+    "lut0", "lut1", "lut2", "lut3", "lut4", "lut5", "lut6", "lut7",
+];
+
+/// Group 1: everything that depends only on the bake. The raster passes read the voxel ids
+/// (fragment stage), the gather the LUT and labels (compute), both the surface points, so each
+/// stage stays within the default eight storage buffers.
+pub(crate) fn scene_group() -> BindGroupDecl {
+    let fragment = wgpu::ShaderStages::FRAGMENT;
+    let compute = wgpu::ShaderStages::COMPUTE;
+    let mut bindings = vec![
+        binding("scene", BindingKind::Uniform("Scene"), ALL_STAGES),
+        binding("voxel_ids", BindingKind::StorageWords, fragment),
+        binding(
+            "surface_points",
+            BindingKind::SceneFloatTexture,
+            fragment | compute,
+        ),
+        binding("labels", BindingKind::SceneUintVolume, compute),
+    ];
+    bindings.extend(
+        LUT_NAMES
+            .iter()
+            .map(|n| binding(n, BindingKind::StorageWords, compute)),
+    );
+    BindGroupDecl {
+        include: "scene_bindings.wgsl",
+        group: 1,
+        bindings,
+    }
+}
+
+/// Group 2 of the gather: the targets it reads and the ones it writes.
+pub(crate) fn gather_targets_group() -> BindGroupDecl {
+    let c = wgpu::ShaderStages::COMPUTE;
+    let read = |name, slot| binding(name, BindingKind::Target(slot), c);
+    let write = |name, slot| binding(name, BindingKind::Output(slot), c);
+    BindGroupDecl {
+        include: "gather_targets.wgsl",
+        group: 2,
+        bindings: vec![
+            read("cam_position", Slot::CameraPosition),
+            read("cam_normal", Slot::CameraNormal),
+            read("cam_id", Slot::CameraId),
+            read("light_irradiance", Slot::LightIrradiance),
+            read("light_vnm", Slot::LightVnm),
+            read("light_position", Slot::LightPosition),
+            write("out_radiance", Slot::Radiance),
+            write("out_tau", Slot::Tau),
+            write("out_centre_tau", Slot::CentreTau),
+            write("out_transmittance", Slot::Transmittance),
+        ],
+    }
+}
+
+/// Group 0 of the display pass.
+pub(crate) fn display_group() -> BindGroupDecl {
+    let f = wgpu::ShaderStages::FRAGMENT;
+    let read = |name, slot| binding(name, BindingKind::Target(slot), f);
+    BindGroupDecl {
+        include: "display_bindings.wgsl",
+        group: 0,
+        bindings: vec![
+            binding("display", BindingKind::Uniform("Display"), f),
+            read("radiance", Slot::Radiance),
+            read("tau", Slot::Tau),
+            read("camera_id", Slot::CameraId),
+            read("light_irradiance", Slot::LightIrradiance),
+            read("light_vnm", Slot::LightVnm),
+            binding("compare", BindingKind::FloatTexture, f),
+        ],
+    }
+}
+
+/// Every group, for the shader resolver and the tests.
+pub(crate) fn all_groups() -> [BindGroupDecl; 4] {
+    [
+        frame_group(),
+        scene_group(),
+        gather_targets_group(),
+        display_group(),
+    ]
+}
+
+fn is_uint(format: wgpu::TextureFormat) -> bool {
+    matches!(
+        format.sample_type(None, None),
+        Some(wgpu::TextureSampleType::Uint)
+    )
+}
+
+fn sampled(uint: bool, dim: wgpu::TextureViewDimension) -> wgpu::BindingType {
+    wgpu::BindingType::Texture {
+        sample_type: if uint {
+            wgpu::TextureSampleType::Uint
+        } else {
+            wgpu::TextureSampleType::Float { filterable: false }
+        },
+        view_dimension: dim,
+        multisampled: false,
+    }
+}
+
+impl BindingKind {
+    fn binding_type(self) -> wgpu::BindingType {
+        let d2 = wgpu::TextureViewDimension::D2;
+        match self {
+            BindingKind::Uniform(_) => wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            BindingKind::StorageWords => wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            BindingKind::Target(slot) => sampled(is_uint(slot.format()), d2),
+            BindingKind::FloatTexture | BindingKind::SceneFloatTexture => sampled(false, d2),
+            BindingKind::SceneUintVolume => sampled(true, wgpu::TextureViewDimension::D3),
+            BindingKind::Output(slot) => wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: slot.format(),
+                view_dimension: d2,
+            },
+        }
+    }
+
+    fn wgsl(self, name: &str) -> String {
+        let texture = |uint: bool| {
+            if uint {
+                "texture_2d<u32>"
+            } else {
+                "texture_2d<f32>"
+            }
+        };
+        match self {
+            BindingKind::Uniform(ty) => format!("var<uniform> {name}: {ty};"),
+            BindingKind::StorageWords => format!("var<storage, read> {name}: array<u32>;"),
+            BindingKind::Target(slot) => {
+                format!("var {name}: {};", texture(is_uint(slot.format())))
+            }
+            BindingKind::FloatTexture | BindingKind::SceneFloatTexture => {
+                format!("var {name}: texture_2d<f32>;")
+            }
+            BindingKind::SceneUintVolume => format!("var {name}: texture_3d<u32>;"),
+            BindingKind::Output(slot) => format!(
+                "var {name}: texture_storage_2d<{}, write>;",
+                storage_format_wgsl(slot.format())
+            ),
+        }
+    }
+}
+
+/// The WGSL texel format of a storage texture.
+fn storage_format_wgsl(format: wgpu::TextureFormat) -> &'static str {
+    match format {
+        wgpu::TextureFormat::Rgba32Float => "rgba32float",
+        wgpu::TextureFormat::Rgba16Float => "rgba16float",
+        wgpu::TextureFormat::R32Uint => "r32uint",
+        wgpu::TextureFormat::R32Float => "r32float",
+        _ => "unsupported_storage_format",
+    }
+}
+
+impl BindGroupDecl {
+    /// The wgpu layout entries, binding `i` for table row `i`.
+    pub(crate) fn layout_entries(&self) -> Vec<wgpu::BindGroupLayoutEntry> {
+        self.bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+                binding: i as u32,
+                visibility: b.visibility,
+                ty: b.kind.binding_type(),
+                count: None,
+            })
+            .collect()
+    }
+
+    /// Creates the layout.
+    pub(crate) fn create_layout(&self, device: &wgpu::Device) -> wgpu::BindGroupLayout {
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(self.include),
+            entries: &self.layout_entries(),
+        })
+    }
+
+    /// Creates a bind group from one resource per table row, in order.
+    pub(crate) fn create_group(
+        &self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        resources: Vec<wgpu::BindingResource<'_>>,
+    ) -> wgpu::BindGroup {
+        debug_assert_eq!(resources.len(), self.bindings.len(), "{}", self.include);
+        let entries: Vec<_> = resources
+            .into_iter()
+            .enumerate()
+            .map(|(i, resource)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource,
+            })
+            .collect();
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(self.include),
+            layout,
+            entries: &entries,
+        })
+    }
+
+    /// The generated WGSL include.
+    pub(crate) fn wgsl(&self) -> String {
+        let mut out = format!(
+            "// Generated from crates/vnm-render/src/bindings.rs (group {}).\n",
+            self.group
+        );
+        for (i, b) in self.bindings.iter().enumerate() {
+            out.push_str(&format!(
+                "@group({}) @binding({i}) {}\n",
+                self.group,
+                b.kind.wgsl(b.name)
+            ));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_group_fits_the_default_storage_limits_per_stage() {
+        let limits = wgpu::Limits::default();
+        for stage in [
+            wgpu::ShaderStages::VERTEX,
+            wgpu::ShaderStages::FRAGMENT,
+            wgpu::ShaderStages::COMPUTE,
+        ] {
+            let mut buffers = 0;
+            let mut textures = 0;
+            for g in [frame_group(), scene_group(), gather_targets_group()] {
+                for b in g.bindings.iter().filter(|b| b.visibility.contains(stage)) {
+                    match b.kind {
+                        BindingKind::StorageWords => buffers += 1,
+                        BindingKind::Output(_) => textures += 1,
+                        _ => {}
+                    }
+                }
+            }
+            assert!(
+                buffers <= limits.max_storage_buffers_per_shader_stage,
+                "{stage:?}"
+            );
+            assert!(
+                textures <= limits.max_storage_textures_per_shader_stage,
+                "{stage:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn generated_bindings_are_numbered_by_row() {
+        let text = gather_targets_group().wgsl();
+        assert!(text.contains("@group(2) @binding(0) var cam_position: texture_2d<f32>;"));
+        assert!(text.contains("@group(2) @binding(2) var cam_id: texture_2d<u32>;"));
+        assert!(text.contains(
+            "@group(2) @binding(7) var out_tau: texture_storage_2d<rgba16float, write>;"
+        ));
+        assert!(!text.contains("unsupported"));
+    }
+}
