@@ -1,6 +1,8 @@
-//! Project tasks: `cargo xtask test`, `cargo xtask assets`.
+//! Project tasks: `cargo xtask test [ARGS]`, `cargo xtask assets`.
 
 mod assets;
+mod libtest;
+mod setup;
 mod test;
 
 use std::path::PathBuf;
@@ -12,7 +14,7 @@ fn main() -> std::process::ExitCode {
         Some("assets") => assets::generate(&workspace_root().join("assets")),
         _ => {
             eprintln!(
-                "usage: cargo xtask <task>\n\n  test     install a software adapter if needed, then fmt check, clippy -D warnings, all tests\n  assets   regenerate the bundled scenes in assets/"
+                "usage: cargo xtask <task>\n\n  test [ARGS]  install what the tests need (as root), then fmt check, clippy -D warnings,\n               every test with its time, the doc tests; ARGS (a name filter, libtest flags)\n               go to every test binary\n  assets       regenerate the bundled scenes in assets/"
             );
             return std::process::ExitCode::from(2);
         }
