@@ -70,20 +70,13 @@ pub struct CompareImage {
 
 impl CompareImage {
     fn create(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("vnm compare"),
-            size: wgpu::Extent3d {
-                width: width.max(1),
-                height: height.max(1),
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        })
+        device.create_texture(&crate::gpu_util::texture_2d(
+            "vnm compare",
+            (width.max(1), height.max(1)),
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            &[],
+        ))
     }
 
     fn from_texture(texture: wgpu::Texture) -> Self {
@@ -241,40 +234,7 @@ impl Pass for DisplayPass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
-        let module = crate::shaders::create_module(device, key.shader)?;
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("vnm display"),
-            bind_group_layouts: &[Some(&self.layout)],
-            immediate_size: 0,
-        });
-        let targets: Vec<_> = key
-            .color_formats
-            .iter()
-            .map(|f| Some(wgpu::ColorTargetState::from(*f)))
-            .collect();
-        Ok(Pipeline::Render(device.create_render_pipeline(
-            &wgpu::RenderPipelineDescriptor {
-                label: Some("vnm display"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(key.entries[0]),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(key.entries[1]),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            },
-        )))
+        crate::gpu_util::render_pipeline(device, key, &[&self.layout], &[])
     }
 
     fn record(

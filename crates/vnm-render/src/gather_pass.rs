@@ -84,26 +84,8 @@ impl Pass for GatherPass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
-        let module = crate::shaders::create_module(device, key.shader)?;
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("gather"),
-            bind_group_layouts: &[
-                Some(&self.frame_layout),
-                Some(&self.scene_layout),
-                Some(&self.targets_layout),
-            ],
-            immediate_size: 0,
-        });
-        Ok(Pipeline::Compute(device.create_compute_pipeline(
-            &wgpu::ComputePipelineDescriptor {
-                label: Some("gather"),
-                layout: Some(&layout),
-                module: &module,
-                entry_point: Some(key.entries[0]),
-                compilation_options: Default::default(),
-                cache: None,
-            },
-        )))
+        let layouts = [&self.frame_layout, &self.scene_layout, &self.targets_layout];
+        crate::gpu_util::compute_pipeline(device, key, &layouts)
     }
 
     fn record(

@@ -86,20 +86,14 @@ impl TargetPool {
         if self.targets.get(&slot).is_some_and(|(d, _)| *d == desc) {
             return;
         }
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(&format!("vnm {slot:?}")),
-            size: wgpu::Extent3d {
-                width: desc.width,
-                height: desc.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: desc.format,
-            usage: desc.usage,
-            view_formats: &[],
-        });
+        let label = format!("vnm {slot:?}");
+        let texture = device.create_texture(&crate::gpu_util::texture_2d(
+            &label,
+            (desc.width, desc.height),
+            desc.format,
+            desc.usage,
+            &[],
+        ));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         self.targets.insert(slot, (desc, Target { texture, view }));
     }
@@ -179,24 +173,30 @@ impl PassContext<'_> {
             .collect()
     }
 
-    /// Timestamp writes for a render pass (begin at `2i`, end at `2i + 1`).
-    pub(crate) fn render_timestamps(&self) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+    /// This pass's timestamp query set and its begin and end indices (`2i`, `2i + 1`).
+    fn timestamp_indices(&self) -> Option<(&wgpu::QuerySet, Option<u32>, Option<u32>)> {
         self.timestamps
-            .map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
-                query_set,
-                beginning_of_pass_write_index: Some(2 * i),
-                end_of_pass_write_index: Some(2 * i + 1),
-            })
+            .map(|(query_set, i)| (query_set, Some(2 * i), Some(2 * i + 1)))
     }
 
-    /// Timestamp writes for a compute pass (begin at `2i`, end at `2i + 1`).
+    /// Timestamp writes for a render pass.
+    pub(crate) fn render_timestamps(&self) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        let (query_set, begin, end) = self.timestamp_indices()?;
+        Some(wgpu::RenderPassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: begin,
+            end_of_pass_write_index: end,
+        })
+    }
+
+    /// Timestamp writes for a compute pass.
     pub(crate) fn compute_timestamps(&self) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
-        self.timestamps
-            .map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
-                query_set,
-                beginning_of_pass_write_index: Some(2 * i),
-                end_of_pass_write_index: Some(2 * i + 1),
-            })
+        let (query_set, begin, end) = self.timestamp_indices()?;
+        Some(wgpu::ComputePassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: begin,
+            end_of_pass_write_index: end,
+        })
     }
 }
 
@@ -396,33 +396,11 @@ fn read_timestamps(
         usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("vnm timestamp readback"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("vnm timestamps"),
-    });
-    encoder.resolve_query_set(query_set, 0..count, &resolve, 0);
-    encoder.copy_buffer_to_buffer(&resolve, 0, &readback, 0, bytes);
-    queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    readback.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    wait(device)?;
-    rx.recv()
-        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?
-        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?;
-    let view = readback
-        .get_mapped_range(..)
-        .map_err(|e| RenderError::Gpu(format!("timestamps: {e}")))?;
-    let ticks = bytemuck::pod_collect_to_vec(&view);
-    drop(view);
-    readback.unmap();
-    Ok(ticks)
+    let raw = crate::gpu_util::read_back(device, queue, "timestamps", bytes, |encoder, out| {
+        encoder.resolve_query_set(query_set, 0..count, &resolve, 0);
+        encoder.copy_buffer_to_buffer(&resolve, 0, out, 0, bytes);
+    })?;
+    Ok(bytemuck::pod_collect_to_vec(&raw))
 }
 
 /// Blocks until the queue is idle.

@@ -28,6 +28,7 @@ pub mod display_pass;
 mod error;
 mod gather_pass;
 pub mod gpu_data;
+mod gpu_util;
 mod graph;
 mod light_pass;
 mod names;
@@ -50,6 +51,7 @@ pub use device::{
 };
 pub use display_pass::{CompareImage, DisplayMode, DisplaySettings, DISPLAY_FORMAT};
 pub use error::{RenderError, Result};
+pub use gpu_util::texture_2d;
 pub use graph::Timing;
 pub use names::UnknownName;
 pub use params::{FrameParams, MAX_RAYMARCH_STEPS, MAX_SIZE};

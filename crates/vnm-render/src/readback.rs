@@ -47,45 +47,30 @@ fn read_texture(
     let row = w * texel_bytes;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("vnm readback"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("readback"),
-    });
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
+    let bytes = crate::gpu_util::read_back(
+        device,
+        queue,
+        "readback",
+        padded as u64 * h as u64,
+        |encoder, buffer| {
+            encoder.copy_texture_to_buffer(
+                texture.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(h),
+                    },
+                },
+                texture.size(),
+            );
         },
-        texture.size(),
-    );
-    queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    crate::graph::wait(device)?;
-    rx.recv()
-        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?
-        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?;
-    let view = buffer
-        .get_mapped_range(..)
-        .map_err(|e| RenderError::Gpu(format!("readback: {e}")))?;
+    )?;
     let mut out = Vec::with_capacity((row * h) as usize);
     for y in 0..h as usize {
-        out.extend_from_slice(&view[y * padded as usize..y * padded as usize + row as usize]);
+        out.extend_from_slice(&bytes[y * padded as usize..y * padded as usize + row as usize]);
     }
-    drop(view);
-    buffer.unmap();
     Ok(out)
 }
 

@@ -61,55 +61,8 @@ impl Pass for SurfacePass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
-        let module = crate::shaders::create_module(device, key.shader)?;
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(self.name),
-            bind_group_layouts: &[Some(&self.layouts[0]), Some(&self.layouts[1])],
-            immediate_size: 0,
-        });
-        let targets: Vec<_> = key
-            .color_formats
-            .iter()
-            .map(|f| {
-                Some(wgpu::ColorTargetState {
-                    format: *f,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })
-            })
-            .collect();
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(self.name),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some(key.entries[0]),
-                compilation_options: Default::default(),
-                buffers: &[Some(GpuVertex::LAYOUT)],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: self.depth.format(),
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(key.entries[1]),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        Ok(Pipeline::Render(pipeline))
+        let layouts = [&self.layouts[0], &self.layouts[1]];
+        crate::gpu_util::render_pipeline(device, key, &layouts, &[Some(GpuVertex::LAYOUT)])
     }
 
     fn record(
