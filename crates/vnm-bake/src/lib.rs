@@ -10,6 +10,7 @@ mod grid;
 mod import;
 mod lut;
 mod mesh_check;
+pub mod normals;
 mod raycast;
 mod scene;
 pub mod shapes;
@@ -23,7 +24,7 @@ pub use bake::{
 pub use bakefile::{parse_bake, read_bake, write_bake, FORMAT, LAYOUT, VERSION};
 pub use error::{BakeError, Result};
 pub use grid::{Grid, MAX_RES, MIN_RES};
-pub use import::{load_scene, SceneFormat};
+pub use import::{load_scene, load_scene_with, ImportOptions, SceneFormat};
 pub use lut::{
     dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod,
     TraceScratch,

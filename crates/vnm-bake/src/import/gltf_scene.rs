@@ -130,16 +130,18 @@ fn read_primitive(
             }
         })
         .collect();
-    let normals = if normals.len() == positions.len() {
-        normals
-    } else {
-        Vec::new()
-    };
-    Ok(Mesh {
+    let mesh = Mesh {
         positions,
         normals,
         triangles,
-    })
+    };
+    // glTF 2.0: "When normals are not specified, client implementations MUST calculate flat
+    // normals."
+    if mesh.normals.len() == mesh.positions.len() {
+        Ok(mesh)
+    } else {
+        Ok(crate::normals::flat_normals(&mesh))
+    }
 }
 
 fn medium_from_material(path: &Path, material: &gltf::Material, ordinal: usize) -> Result<Medium> {

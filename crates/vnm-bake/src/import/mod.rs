@@ -33,9 +33,45 @@ impl SceneFormat {
     }
 }
 
-/// Reads a scene from a .gltf, .glb, .obj or .toml file and validates it
-/// (see [`Scene::validate`]).
+/// How meshes are read where a file leaves something open.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImportOptions {
+    /// OBJ meshes without `vn`: faces meeting at more than this angle (degrees) keep their own
+    /// normals ([`crate::normals::crease_normals`]). glTF primitives without `NORMAL` are always
+    /// flat, as the glTF 2.0 specification requires.
+    pub crease_angle_deg: f64,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        Self {
+            crease_angle_deg: crate::normals::DEFAULT_CREASE_ANGLE_DEG,
+        }
+    }
+}
+
+impl ImportOptions {
+    /// Checks the crease angle (0..=180 degrees).
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=180.0).contains(&self.crease_angle_deg) {
+            return Err(BakeError::InvalidOptions(format!(
+                "crease angle {} is out of range 0..=180 degrees",
+                self.crease_angle_deg
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Reads a scene from a .gltf, .glb, .obj or .toml file with the default [`ImportOptions`] and
+/// validates it (see [`Scene::validate`]).
 pub fn load_scene(path: &Path) -> Result<Scene> {
+    load_scene_with(path, &ImportOptions::default())
+}
+
+/// [`load_scene`] with explicit [`ImportOptions`].
+pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene> {
+    options.validate()?;
     let format = SceneFormat::from_path(path).ok_or_else(|| BakeError::UnknownFormat {
         path: path.to_path_buf(),
     })?;
@@ -47,18 +83,18 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
     }
     let scene = match format {
         SceneFormat::Gltf => gltf_scene::load(path)?,
-        SceneFormat::Obj => obj_scene::load(path)?,
-        SceneFormat::Toml => toml_scene::load(path)?,
+        SceneFormat::Obj => obj_scene::load(path, options)?,
+        SceneFormat::Toml => toml_scene::load(path, options)?,
     };
     scene.validate(path)
 }
 
 /// Loads only the meshes of a file, for the scene TOML: every medium of the file merged into one
 /// mesh, whatever its materials say.
-pub(crate) fn load_mesh_file(path: &Path) -> Result<crate::scene::Mesh> {
+pub(crate) fn load_mesh_file(path: &Path, options: &ImportOptions) -> Result<crate::scene::Mesh> {
     let mut scene = match SceneFormat::from_path(path) {
         Some(SceneFormat::Gltf) => gltf_scene::load(path)?,
-        Some(SceneFormat::Obj) => obj_scene::load(path)?,
+        Some(SceneFormat::Obj) => obj_scene::load(path, options)?,
         _ => {
             return Err(BakeError::scene(
                 path,

@@ -12,7 +12,7 @@ use glam::{DVec3, Vec3};
 use crate::error::{BakeError, Result};
 use crate::scene::{Medium, Mesh, Scene, DEFAULT_IOR};
 
-pub(super) fn load(path: &Path) -> Result<Scene> {
+pub(super) fn load(path: &Path, import: &super::ImportOptions) -> Result<Scene> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -82,6 +82,12 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                 medium_of_material.insert(key, media.len() - 1);
                 media.len() - 1
             }
+        };
+        // No `vn`: crease-angle normals, so flat faces shade flat (crate::normals).
+        let part = if part.normals.is_empty() {
+            crate::normals::crease_normals(&part, import.crease_angle_deg)
+        } else {
+            part
         };
         media[index].mesh.append(&part);
     }

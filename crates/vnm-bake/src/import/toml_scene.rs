@@ -28,7 +28,7 @@ struct MediumToml {
     is_void: bool,
 }
 
-pub(super) fn load(path: &Path) -> Result<Scene> {
+pub(super) fn load(path: &Path, options: &super::ImportOptions) -> Result<Scene> {
     let text = std::fs::read_to_string(path).map_err(|e| BakeError::io(path, e))?;
     let parsed: SceneToml = toml::from_str(&text)
         .map_err(|e| BakeError::scene(path, format!("invalid scene TOML: {e}")))?;
@@ -47,7 +47,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
             ));
         }
         let mesh_path = resolve_relative(path, &m.mesh);
-        let mesh = super::load_mesh_file(&mesh_path)
+        let mesh = super::load_mesh_file(&mesh_path, options)
             .map_err(|e| BakeError::scene(path, format!("medium \"{}\": mesh: {e}", m.name)))?;
         media.push(Medium {
             name: m.name,
