@@ -1,4 +1,4 @@
-//! The multi-channel AOV OpenEXR of `vnm render --aov` (linear, full float).
+//! The multi-channel AOV OpenEXR of `vnm render --aov` (linear, full float; docs/AOV.md).
 
 use std::path::Path;
 
@@ -6,8 +6,9 @@ use anyhow::Context;
 use exr::prelude::*;
 use vnm_render::{AovPixel, Aovs};
 
-/// Channel names, in the order of [`channel_values`].
-pub(crate) const CHANNELS: [&str; 17] = [
+/// The names of the channels `vnm render --aov` writes, in the order of their values per pixel
+/// (the file itself lists them sorted, as OpenEXR requires); documented in docs/AOV.md.
+pub const CHANNELS: [&str; 17] = [
     "R",
     "G",
     "B",

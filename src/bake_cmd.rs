@@ -12,10 +12,10 @@ pub(crate) struct BakeArgs {
     /// Scene to bake: .gltf, .glb, .obj or .toml.
     scene: PathBuf,
     /// Voxels along the longest axis of the scene (the paper used 25 and 60).
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, default_value_t = BakeOptions::default().res)]
     res: u32,
     /// How per-medium lengths are computed: `dda` (label grid) or `exact` (meshes).
-    #[arg(long, default_value_t = LutMethod::Exact)]
+    #[arg(long, default_value_t = BakeOptions::default().method)]
     method: LutMethod,
     /// LUT entry type: `u16` or `u8`.
     #[arg(long, default_value = "u16")]

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use anyhow::{bail, ensure};
 use vnm_render::Method;
 
-#[path = "bench/mod.rs"]
-mod bench;
-
-use bench::{Axes, MeasureConfig, Sweep};
+use crate::args::parse_scene_res;
+use crate::bench::{self, Axes, MeasureConfig, Sweep};
+use crate::method::gpu_method_parser;
+use crate::scene_cache::BUNDLED_SCENES;
 
 /// Arguments of `vnm bench`.
 #[derive(clap::Args)]
@@ -35,27 +35,6 @@ enum BenchWhat {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-}
-
-/// A gather method on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum MethodArg {
-    /// tau from the LUT (the paper).
-    Vnm,
-    /// Translucent Shadow Maps.
-    Tsm,
-    /// DDA (or fixed steps) through the label volume.
-    Raymarch,
-}
-
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Self {
-        match m {
-            MethodArg::Vnm => Method::Vnm,
-            MethodArg::Tsm => Method::Tsm,
-            MethodArg::Raymarch => Method::Raymarch,
-        }
-    }
 }
 
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
@@ -87,8 +66,8 @@ struct SweepArgs {
     #[arg(long, value_delimiter = ',')]
     steps: Vec<u32>,
     /// Methods to measure (default: all).
-    #[arg(long, value_delimiter = ',', value_enum)]
-    methods: Vec<MethodArg>,
+    #[arg(long, value_delimiter = ',', value_parser = gpu_method_parser())]
+    methods: Vec<Method>,
     /// Side of the error images and of the CPU reference, pixels.
     #[arg(long, default_value_t = 160)]
     error_size: u32,
@@ -119,18 +98,9 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
 }
 
+/// A `--scene PATH[=RES]` of the sweep (RES defaults to 25).
 fn parse_scene(s: &str) -> anyhow::Result<(PathBuf, u32)> {
-    let (path, res) = match s.rsplit_once('=') {
-        Some((p, r)) => {
-            let res = r
-                .parse()
-                .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be a positive integer"))?;
-            (p, res)
-        }
-        None => (s, 25),
-    };
-    ensure!(res >= 2, "--scene {s}: RES must be at least 2");
-    Ok((PathBuf::from(path), res))
+    parse_scene_res(s, Some(25))
 }
 
 fn check_list(name: &str, v: &[u32], range: std::ops::RangeInclusive<u32>) -> anyhow::Result<()> {
@@ -149,11 +119,9 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     let Some(out) = args.out.clone() else {
         bail!("vnm bench needs --out DIR (or use `vnm bench bake`)");
     };
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut scenes = Vec::new();
     if !args.no_bundled {
-        scenes.push((root.join("assets/cube_cavity.glb"), 25));
-        scenes.push((root.join("assets/bottle_wine.glb"), 60));
+        scenes.extend(BUNDLED_SCENES.iter().map(|s| (s.path(), s.res)));
     }
     for s in &args.scenes {
         scenes.push(parse_scene(s)?);
@@ -184,7 +152,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
         axes.steps = args.steps.clone();
     }
     if !args.methods.is_empty() {
-        let mut methods: Vec<Method> = args.methods.iter().map(|m| (*m).into()).collect();
+        let mut methods = args.methods.clone();
         methods.dedup();
         axes.methods = methods;
     }

@@ -4,20 +4,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use vnm_render::{cpu, direction_from_az_el, Method, RenderSettings, Renderer};
+use vnm_render::{cpu, DisplaySettings, Method, RenderSettings, Renderer};
 
-/// Gather method of `vnm render`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum MethodArg {
-    /// tau from the LUT (the paper).
-    Vnm,
-    /// Translucent Shadow Maps: sigma_t of the surface medium times the straight distance.
-    Tsm,
-    /// DDA through the label volume.
-    Raymarch,
-    /// The converged CPU reference (dense kernel, exact tau from the meshes).
-    Reference,
-}
+use crate::args::{parse_size, AzEl};
+use crate::method::{render_method_parser, RenderMethod};
 
 /// Render one frame headless.
 #[derive(clap::Args, Debug)]
@@ -25,22 +15,24 @@ pub(crate) struct RenderArgs {
     /// Scene (.glb, .gltf, .obj, .toml) or bake (.vnm); the bundled cube_cavity when omitted.
     pub(crate) scene: Option<PathBuf>,
     /// Gather method.
-    #[arg(long, value_enum, default_value = "vnm")]
-    pub(crate) method: MethodArg,
+    #[arg(long, value_parser = render_method_parser(), default_value_t = RenderMethod::Gpu(Method::Vnm))]
+    pub(crate) method: RenderMethod,
     /// Image size WxH, pixels.
-    #[arg(long, default_value = "512x512", value_parser = parse_size)]
+    #[arg(long, default_value = "512x512", value_parser = parse_image_size)]
     pub(crate) size: (u32, u32),
-    /// Light direction AZ,EL in degrees (azimuth from +z towards +x, elevation above xz).
-    #[arg(long, default_value = "200,30", value_parser = parse_az_el, allow_hyphen_values = true)]
-    pub(crate) light: (f32, f32),
-    /// Camera direction AZ,EL in degrees, looking at the scene centre.
-    #[arg(long, default_value = "30,20", value_parser = parse_az_el, allow_hyphen_values = true)]
-    pub(crate) camera: (f32, f32),
+    /// Light direction AZ,EL in degrees (azimuth from +z towards +x, elevation above xz);
+    /// the renderer's default light when omitted (200,30).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) light: Option<AzEl>,
+    /// Camera direction AZ,EL in degrees, looking at the scene centre; the renderer's default
+    /// camera when omitted (30,20).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) camera: Option<AzEl>,
     /// Extinction of a medium per scene unit: NAME=R,G,B (or NAME=S); repeatable.
     #[arg(long = "sigma-t", value_name = "NAME=R,G,B")]
     pub(crate) sigma_t: Vec<String>,
     /// Voxels along the longest axis when baking a scene.
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, default_value_t = vnm_bake::BakeOptions::default().res)]
     pub(crate) res: u32,
     /// Gather taps (1..=64).
     #[arg(long, default_value_t = vnm_render::DEFAULT_TAPS)]
@@ -56,7 +48,7 @@ pub(crate) struct RenderArgs {
     #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
     pub(crate) reference_taps: u32,
     /// Exposure applied before the sRGB encoding of the PNG.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = DisplaySettings::default().exposure)]
     pub(crate) exposure: f32,
     /// Output PNG (tone-mapped sRGB).
     #[arg(short, long)]
@@ -70,35 +62,9 @@ pub(crate) struct RenderArgs {
     pub(crate) aov: Option<PathBuf>,
 }
 
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("--size {s}: expected WxH, e.g. 512x512"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .map_err(|e| format!("--size {s}: {e}"))
-    };
-    let (w, h) = (parse(w)?, parse(h)?);
-    let max = vnm_render::MAX_SIZE;
-    if w == 0 || h == 0 || w > max || h > max {
-        return Err(format!("--size {s}: each side must be in 1..={max}"));
-    }
-    Ok((w, h))
-}
-
-fn parse_az_el(s: &str) -> Result<(f32, f32), String> {
-    let (a, e) = s
-        .split_once(',')
-        .ok_or_else(|| format!("{s}: expected AZ,EL in degrees, e.g. 200,30"))?;
-    let parse = |v: &str| v.trim().parse::<f32>().map_err(|e| format!("{s}: {e}"));
-    let (a, e) = (parse(a)?, parse(e)?);
-    if !a.is_finite() || !e.is_finite() || !(-90.0..=90.0).contains(&e) {
-        return Err(format!(
-            "{s}: azimuth must be finite and elevation in -90..=90"
-        ));
-    }
-    Ok((a, e))
+fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
+    let sides = 1..=vnm_render::MAX_SIZE;
+    parse_size("--size ", s, sides.clone(), sides)
 }
 
 /// Applies `--sigma-t NAME=R,G,B` overrides.
@@ -167,8 +133,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     );
     let mut settings = RenderSettings::new(&bake);
     (settings.width, settings.height) = args.size;
-    settings.light_dir = direction_from_az_el(args.light.0, args.light.1);
-    settings.camera_dir = direction_from_az_el(args.camera.0, args.camera.1);
+    if let Some(light) = args.light {
+        settings.light_dir = light.direction();
+    }
+    if let Some(camera) = args.camera {
+        settings.camera_dir = camera.direction();
+    }
     settings.taps = args.taps;
     if let Some(r) = args.radius {
         if !(r.is_finite() && r >= 0.0) {
@@ -197,7 +167,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
 
     let aovs = match args.method {
-        MethodArg::Reference => {
+        RenderMethod::Reference => {
             let clock = Instant::now();
             // One tap is a delta kernel, which is its own converged limit.
             let taps = if settings.taps == 1 {
@@ -212,12 +182,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             );
             img
         }
-        gpu => {
-            settings.method = match gpu {
-                MethodArg::Vnm => Method::Vnm,
-                MethodArg::Tsm => Method::Tsm,
-                _ => Method::Raymarch,
-            };
+        RenderMethod::Gpu(method) => {
+            settings.method = method;
             let d = vnm_render::headless_device()?;
             eprintln!(
                 "adapter: {} ({:?}, {:?})",

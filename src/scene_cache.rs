@@ -7,17 +7,43 @@ use anyhow::Context;
 use sha2::{Digest, Sha256};
 use vnm_bake::{Bake, BakeOptions, Scene};
 
-/// The bundled default scene, relative to the workspace root.
-pub(crate) const DEFAULT_SCENE: &str = "assets/cube_cavity.glb";
+/// A scene shipped in `assets/` and the resolution the paper baked it at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BundledScene {
+    /// The file, relative to the workspace root.
+    pub(crate) file: &'static str,
+    /// Voxels along the longest axis (the paper's resolution; the bench's baseline).
+    pub(crate) res: u32,
+}
 
-/// The default scene: next to the current directory when run from a checkout, or beside the
-/// sources this binary was built from.
+impl BundledScene {
+    /// The file beside the sources this binary was built from.
+    pub(crate) fn path(self) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(self.file)
+    }
+}
+
+/// The bundled scenes: the cube with a cavity and the wine bottle.
+pub(crate) const BUNDLED_SCENES: [BundledScene; 2] = [
+    BundledScene {
+        file: "assets/cube_cavity.glb",
+        res: 25,
+    },
+    BundledScene {
+        file: "assets/bottle_wine.glb",
+        res: 60,
+    },
+];
+
+/// The default scene: the bundled cube with a cavity, next to the current directory when run
+/// from a checkout, or beside the sources this binary was built from.
 pub(crate) fn default_scene_path() -> PathBuf {
-    let local = PathBuf::from(DEFAULT_SCENE);
+    let default = BUNDLED_SCENES[0];
+    let local = PathBuf::from(default.file);
     if local.is_file() {
         local
     } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE)
+        default.path()
     }
 }
 

@@ -1,12 +1,33 @@
 //! Everything the side panel tunes, in the units it shows, and how it becomes the renderer's
 //! [`RenderSettings`] and the display's [`DisplaySettings`]. None of it needs a re-bake.
 
+use std::fmt;
+use std::str::FromStr;
+
 use vnm_render::{direction_from_az_el, DisplayMode, DisplaySettings, Method, RenderSettings};
 
 use super::orbit::OrbitCamera;
+use crate::args::AzEl;
+use crate::method::RenderMethod;
 
 /// Largest density on the slider, per scene unit.
 pub(crate) const MAX_DENSITY: f32 = 1e4;
+/// Long side of the viewer's CPU reference, pixels (small: it is computed while you wait).
+const REFERENCE_SIZE: u32 = 128;
+/// Taps of the viewer's CPU reference (fewer than `vnm render`'s, for the same reason).
+const REFERENCE_TAPS: u32 = 256;
+
+/// Splits `rgb` into a colour whose largest component is 1 and that component (negative and
+/// non-finite components count as 0; all zero gives white and 0).
+pub(crate) fn split_colour(rgb: [f32; 3]) -> ([f32; 3], f32) {
+    let clean = rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
+    let top = clean.iter().copied().fold(0.0f32, f32::max);
+    if top > 0.0 {
+        (clean.map(|c| c / top), top)
+    } else {
+        ([1.0; 3], 0.0)
+    }
+}
 
 /// One non-void medium: `sigma_t = colour * density`.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,15 +47,9 @@ pub(crate) struct MediumControl {
 impl MediumControl {
     /// Splits `sigma_t` into a colour with largest component 1 and that component.
     pub(crate) fn set_sigma_t(&mut self, sigma_t: [f32; 3]) {
-        let clean = sigma_t.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
-        let density = clean.iter().copied().fold(0.0f32, f32::max);
-        if density > 0.0 {
-            self.colour = clean.map(|c| c / density);
-            self.density = density.min(MAX_DENSITY);
-        } else {
-            self.colour = [1.0; 3];
-            self.density = 0.0;
-        }
+        let (colour, density) = split_colour(sigma_t);
+        self.colour = colour;
+        self.density = density.min(MAX_DENSITY);
     }
 
     /// `colour * density`, per scene unit.
@@ -55,6 +70,59 @@ pub(crate) enum Compare {
     Raymarch,
     /// The converged CPU reference, computed on demand at low resolution.
     Reference,
+}
+
+impl Compare {
+    /// Every choice, in the panel's order.
+    pub(crate) const ALL: [Compare; 3] = [Compare::Off, Compare::Raymarch, Compare::Reference];
+
+    /// The method compared against, if any.
+    pub(crate) const fn method(self) -> Option<RenderMethod> {
+        match self {
+            Compare::Off => None,
+            Compare::Raymarch => Some(RenderMethod::Gpu(Method::Raymarch)),
+            Compare::Reference => Some(RenderMethod::Reference),
+        }
+    }
+
+    /// The name a user types: `off`, or the name of the method compared against.
+    pub(crate) const fn name(self) -> &'static str {
+        match self.method() {
+            None => "off",
+            Some(m) => m.name(),
+        }
+    }
+}
+
+impl fmt::Display for Compare {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Compare {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|c| c.name()).collect();
+                format!(
+                    "unknown comparison \"{s}\" (expected one of: {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// The debug views the panel and `--set view=` offer: every [`DisplayMode`] but the
+/// difference, which a comparison ([`Compare`]) turns on.
+pub(crate) fn debug_views() -> impl Iterator<Item = DisplayMode> {
+    DisplayMode::ALL
+        .into_iter()
+        .filter(|v| *v != DisplayMode::Difference)
 }
 
 /// Every tunable value of the app.
@@ -101,10 +169,14 @@ pub(crate) struct Controls {
 }
 
 impl Controls {
-    /// Controls for `bake`: its media and the renderer's defaults; light, method, view and
-    /// quality settings carry over from `previous` (the scene loaded before).
+    /// Controls for `bake`: its media, the renderer's defaults ([`RenderSettings::new`]) and
+    /// the display's ([`DisplaySettings::default`]); light, method, view and quality settings
+    /// carry over from `previous` (the scene loaded before).
     pub(crate) fn for_bake(bake: &vnm_bake::Bake, previous: Option<&Controls>) -> Self {
         let defaults = RenderSettings::new(bake);
+        let display = DisplaySettings::default();
+        let light = AzEl::from_direction(defaults.light_dir);
+        let (light_colour, light_intensity) = split_colour(defaults.irradiance);
         let media = bake
             .media
             .iter()
@@ -128,23 +200,23 @@ impl Controls {
             .collect();
         let fresh = Self {
             media,
-            light_azimuth_deg: 200.0,
-            light_elevation_deg: 30.0,
-            light_intensity: std::f32::consts::PI,
-            light_colour: [1.0; 3],
+            light_azimuth_deg: light.azimuth_deg,
+            light_elevation_deg: light.elevation_deg,
+            light_intensity,
+            light_colour,
             method: defaults.method,
             compare: Compare::Off,
             taps: defaults.taps,
             radius: defaults.radius,
             light_map: defaults.light_map,
-            exposure_ev: 0.0,
-            view: DisplayMode::Radiance,
-            difference_scale: 0.1,
-            tau_max: 8.0,
+            exposure_ev: display.exposure.log2(),
+            view: display.mode,
+            difference_scale: display.difference_scale,
+            tau_max: display.tau_max,
             render_scale: 1.0,
-            reference_size: 128,
-            reference_taps: 256,
-            timed: true,
+            reference_size: REFERENCE_SIZE,
+            reference_taps: REFERENCE_TAPS,
+            timed: defaults.timed,
             continuous: false,
         };
         match previous {
@@ -209,8 +281,44 @@ impl Controls {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// A small bake of the code-built cube with a cavity.
+    pub(crate) fn tiny_bake() -> vnm_bake::Bake {
+        let options = vnm_bake::BakeOptions {
+            res: 8,
+            ..Default::default()
+        };
+        vnm_bake::bake(&vnm_render::scenes::cube_cavity(true), &options).expect("bake")
+    }
+
+    #[test]
+    fn defaults_are_the_renderers_and_the_displays() {
+        let bake = tiny_bake();
+        let c = Controls::for_bake(&bake, None);
+        let expected = RenderSettings::new(&bake);
+        let s = c.render_settings(
+            &bake,
+            &OrbitCamera::default(),
+            expected.width,
+            expected.height,
+        );
+        assert!(s.light_dir.distance(expected.light_dir) < 1e-6, "{s:?}");
+        assert_eq!(
+            RenderSettings {
+                light_dir: expected.light_dir,
+                ..s
+            },
+            expected
+        );
+        assert_eq!(c.display_settings(), DisplaySettings::default());
+        assert_eq!(
+            Compare::ALL.map(|c| c.to_string().parse::<Compare>()),
+            Compare::ALL.map(Ok)
+        );
+        assert!(debug_views().all(|v| v != DisplayMode::Difference));
+    }
 
     #[test]
     fn sigma_t_round_trips_through_colour_and_density() {

@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use anyhow::Context;
-use vnm_bake::LutMethod;
+use vnm_bake::{BakeOptions, LutMethod};
 
 pub(crate) use script::Assignment;
 
@@ -29,13 +29,13 @@ pub(crate) struct ViewArgs {
     /// Scene (.glb, .gltf, .obj, .toml) or bake (.vnm); the bundled cube_cavity when omitted.
     pub(crate) scene: Option<PathBuf>,
     /// Voxels along the longest axis when a scene needs a bake.
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, default_value_t = BakeOptions::default().res)]
     pub(crate) res: u32,
     /// How a bake computes per-medium lengths: `dda` or `exact`.
-    #[arg(long, default_value_t = LutMethod::Exact)]
+    #[arg(long, default_value_t = BakeOptions::default().method)]
     pub(crate) lut_method: LutMethod,
     /// Window size WxH in logical points.
-    #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+    #[arg(long, default_value = "1280x800", value_parser = parse_window_size)]
     pub(crate) window_size: (u32, u32),
     /// Render N frames of the loaded scene, save the window to this PNG and exit; prints a JSON
     /// line with the layout (physical pixels) and the measured frame rate.
@@ -59,41 +59,24 @@ pub(crate) struct ViewArgs {
     pub(crate) help_set: bool,
 }
 
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("{s}: expected WxH, e.g. 1280x800"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{s}: {e}"));
-    let (w, h) = (parse(w)?, parse(h)?);
-    if !(200..=16384).contains(&w) || !(150..=16384).contains(&h) {
-        return Err(format!(
-            "{s}: the window must be at least 200x150 and at most 16384 wide"
-        ));
-    }
-    Ok((w, h))
+fn parse_window_size(s: &str) -> Result<(u32, u32), String> {
+    crate::args::parse_size("", s, 200..=16384, 150..=16384)
 }
 
-/// Opens the viewer on the bundled scene (`vnm` with no subcommand).
+/// Opens the viewer on the bundled scene (`vnm` with no subcommand): `vnm view` with every
+/// argument at its default.
 pub(crate) fn run_default() -> anyhow::Result<()> {
-    run(&ViewArgs {
-        scene: None,
-        res: 25,
-        lut_method: LutMethod::Exact,
-        window_size: (1280, 800),
-        screenshot: None,
-        frames: 10,
-        set: Vec::new(),
-        set_frame: 1,
-        continuous: false,
-        help_set: false,
-    })
+    use clap::{Args, FromArgMatches};
+    let command = ViewArgs::augment_args(clap::Command::new("view"));
+    let args = ViewArgs::from_arg_matches(&command.try_get_matches_from(["view"])?)?;
+    run(&args)
 }
 
 /// Runs the viewer until its window closes (or, with `--screenshot`, until the screenshot is
 /// saved); an error of the screenshot run or of the window system is returned.
 pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
     if args.help_set {
-        println!("{}", script::HELP);
+        println!("{}", script::help());
         return Ok(());
     }
     if args.screenshot.is_some() && args.frames == 0 {
@@ -115,10 +98,10 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
     };
     let config = viewer::Config {
         scene,
-        bake_options: vnm_bake::BakeOptions {
+        bake_options: BakeOptions {
             res: args.res,
             method: args.lut_method,
-            ..vnm_bake::BakeOptions::default()
+            ..BakeOptions::default()
         },
         screenshot: args.screenshot.clone(),
         frames: args.frames,

@@ -7,8 +7,9 @@ use std::time::Duration;
 use egui::{RichText, Slider, Ui};
 use vnm_render::{DisplayMode, Method};
 
-use super::controls::{Compare, Controls, MAX_DENSITY};
+use super::controls::{debug_views, Compare, Controls, MAX_DENSITY};
 use super::stats::Stats;
+use crate::method::RenderMethod;
 
 /// What the panel shows about the loaded scene.
 pub(crate) struct SceneInfo {
@@ -244,12 +245,10 @@ fn light_section(ui: &mut Ui, c: &mut Controls) {
 fn method_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>) {
     section(ui, "Method", |ui| {
         ui.horizontal(|ui| {
-            ui.radio_value(&mut c.method, Method::Vnm, "vnm")
-                .on_hover_text("tau from the LUT (the paper)");
-            ui.radio_value(&mut c.method, Method::Tsm, "tsm")
-                .on_hover_text("Translucent Shadow Maps: sigma_t × straight distance");
-            ui.radio_value(&mut c.method, Method::Raymarch, "raymarch")
-                .on_hover_text("DDA through the voxel labels");
+            for m in Method::ALL {
+                ui.radio_value(&mut c.method, m, m.name())
+                    .on_hover_text(RenderMethod::Gpu(m).about());
+            }
         });
         let voxel = input.scene.map_or(0.0, |s| s.voxel_size as f32);
         let max_radius = if voxel > 0.0 { voxel * 20.0 } else { 1.0 };
@@ -292,25 +291,21 @@ fn view_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>, actions: 
             ui.end_row();
             ui.label("debug view");
             egui::ComboBox::from_id_salt("debug view")
-                .selected_text(view_name(c.view))
+                .selected_text(c.view.name())
                 .show_ui(ui, |ui| {
-                    for v in [
-                        DisplayMode::Radiance,
-                        DisplayMode::IrradianceMap,
-                        DisplayMode::Vnm,
-                        DisplayMode::SurfaceIds,
-                        DisplayMode::TauHeatMap,
-                    ] {
-                        ui.selectable_value(&mut c.view, v, view_name(v));
+                    for v in debug_views() {
+                        ui.selectable_value(&mut c.view, v, v.name())
+                            .on_hover_text(view_about(v));
                     }
                 });
             ui.end_row();
             ui.label("difference");
             egui::ComboBox::from_id_salt("compare")
-                .selected_text(compare_name(c.compare))
+                .selected_text(c.compare.name())
                 .show_ui(ui, |ui| {
-                    for v in [Compare::Off, Compare::Raymarch, Compare::Reference] {
-                        ui.selectable_value(&mut c.compare, v, compare_name(v));
+                    for v in Compare::ALL {
+                        ui.selectable_value(&mut c.compare, v, v.name())
+                            .on_hover_text(compare_about(v));
                     }
                 });
             ui.end_row();
@@ -390,22 +385,24 @@ fn view_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>, actions: 
     });
 }
 
-fn view_name(v: DisplayMode) -> &'static str {
+/// What a debug view shows (hover text).
+fn view_about(v: DisplayMode) -> &'static str {
     match v {
-        DisplayMode::Radiance => "radiance",
-        DisplayMode::IrradianceMap => "irradiance map (light view)",
-        DisplayMode::Vnm => "VNM, false colour (light view)",
-        DisplayMode::SurfaceIds => "surface ids, false colour",
-        DisplayMode::TauHeatMap => "tau heat map",
-        DisplayMode::Difference => "difference",
+        DisplayMode::Radiance => "tone-mapped radiance",
+        DisplayMode::IrradianceMap => "the light pass's irradiance map (light view)",
+        DisplayMode::Vnm => "the Voxel Number Map in false colour (light view)",
+        DisplayMode::SurfaceIds => "surface ids of the visible points in false colour",
+        DisplayMode::TauHeatMap => "heat map of the kernel's mean tau",
+        DisplayMode::Difference => "the frame minus the comparison",
     }
 }
 
-fn compare_name(v: Compare) -> &'static str {
+/// What a comparison computes (hover text).
+fn compare_about(v: Compare) -> &'static str {
     match v {
-        Compare::Off => "off",
-        Compare::Raymarch => "vs raymarch (GPU)",
-        Compare::Reference => "vs reference (CPU)",
+        Compare::Off => "no difference view",
+        Compare::Raymarch => "the same frame with raymarch on the GPU",
+        Compare::Reference => "the converged CPU reference, at low resolution",
     }
 }
 

@@ -277,7 +277,7 @@ impl Viewer {
             "pass_ms": self.stats.mean_passes_ms().into_iter()
                 .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
                 .collect::<serde_json::Map<_, _>>(),
-            "method": controls.map(|c| format!("{:?}", c.method).to_lowercase()),
+            "method": controls.map(|c| c.method.name()),
             "adapter": self.adapter,
         });
         println!("{summary}");

@@ -6,6 +6,9 @@ use std::time::Instant;
 
 use vnm_bake::{BakeOptions, LutMethod};
 
+use crate::args::parse_scene_res;
+use crate::scene_cache::BUNDLED_SCENES;
+
 /// Bakes each `PATH=RES` of `scenes` (the bundled cube at 25 and bottle at 60 when empty) `runs`
 /// times with each LUT method and prints (and with `out`, writes) a Markdown table.
 pub(crate) fn bench_bake(
@@ -13,24 +16,12 @@ pub(crate) fn bench_bake(
     runs: usize,
     out: Option<&PathBuf>,
 ) -> anyhow::Result<()> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let points: Vec<(PathBuf, u32)> = if scenes.is_empty() {
-        vec![
-            (root.join("assets/cube_cavity.glb"), 25),
-            (root.join("assets/bottle_wine.glb"), 60),
-        ]
+        BUNDLED_SCENES.iter().map(|s| (s.path(), s.res)).collect()
     } else {
         scenes
             .iter()
-            .map(|s| {
-                let (path, res) = s
-                    .rsplit_once('=')
-                    .ok_or_else(|| anyhow::anyhow!("--scene {s}: expected PATH=RES"))?;
-                let res = res
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be an integer"))?;
-                Ok((PathBuf::from(path), res))
-            })
+            .map(|s| parse_scene_res(s, None))
             .collect::<anyhow::Result<_>>()?
     };
     let runs = runs.max(1);

@@ -12,7 +12,7 @@ use vnm_bake::LutMethod;
 use vnm_render::Method;
 
 use super::measure::{Row, SceneResult};
-use super::plan::{method_name, Axis};
+use super::plan::Axis;
 
 const SIZE: (u32, u32) = (900, 600);
 const FONT: &str = "sans-serif";
@@ -202,7 +202,7 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             let c = colour(m);
             chart
                 .draw_series(LineSeries::new(pareto_front(&pts), c.stroke_width(2)))?
-                .label(method_name(m))
+                .label(m.name())
                 .legend(legend_line(c));
             chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
         }

@@ -13,7 +13,7 @@ use vnm_bake::BakeOptions;
 use vnm_render::{cpu, RenderSettings, Renderer};
 
 use super::metrics::{self, ErrorStats};
-use super::plan::{method_name, BakeKey, Point};
+use super::plan::{BakeKey, Point};
 
 /// How to measure.
 #[derive(Clone, Debug)]
@@ -286,7 +286,8 @@ pub(crate) fn measure_scene(
                 s
             }
         };
-        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone()) {
+        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone())
+        {
             Ok(r) => r,
             Err(e) => {
                 let note = format!("not rendered: {}", short(&e.into()));
@@ -312,7 +313,7 @@ pub(crate) fn measure_scene(
         for p in &here {
             progress.set_message(format!(
                 "{name}: error of {} {}³ {} taps {} map {}",
-                method_name(p.method),
+                p.method,
                 key.res,
                 p.taps,
                 p.light_map,

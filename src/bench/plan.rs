@@ -105,15 +105,6 @@ pub(crate) struct Point {
     pub(crate) steps: Option<u32>,
 }
 
-/// Method name as the CLI spells it.
-pub(crate) fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Vnm => "vnm",
-        Method::Tsm => "tsm",
-        Method::Raymarch => "raymarch",
-    }
-}
-
 /// The points of one scene with baseline resolution `base_res`, in measuring order (grouped by
 /// bake, so that each bake is made once). Duplicates of the baseline are dropped.
 pub(crate) fn scene_points(axes: &Axes, base_res: u32) -> Vec<Point> {

@@ -3,7 +3,6 @@
 use std::fmt::Write as _;
 
 use super::measure::{MeasureConfig, Row, SceneResult};
-use super::plan::method_name;
 
 /// The machine and adapter of a run, recorded in every CSV row and in the Markdown header.
 #[derive(Clone, Debug)]
@@ -82,13 +81,10 @@ fn sig(v: Option<f64>) -> String {
 }
 
 /// The LUT column: the LUT method where the method reads a LUT.
-fn lut_of(row: &Row) -> &'static str {
+fn lut_of(row: &Row) -> String {
     match row.point.method {
-        vnm_render::Method::Vnm => match row.point.bake.lut {
-            vnm_bake::LutMethod::Dda => "dda",
-            vnm_bake::LutMethod::Exact => "exact",
-        },
-        _ => "-",
+        vnm_render::Method::Vnm => row.point.bake.lut.to_string(),
+        _ => "-".into(),
     }
 }
 
@@ -113,8 +109,8 @@ pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Mach
             let fields = [
                 scene.name.clone(),
                 row.point.axis.to_string(),
-                method_name(row.point.method).to_string(),
-                lut_of(row).to_string(),
+                row.point.method.to_string(),
+                lut_of(row),
                 row.point.bake.res.to_string(),
                 format!("{}x{}x{}", b.dims[0], b.dims[1], b.dims[2]),
                 b.surface_voxels.to_string(),
@@ -215,7 +211,7 @@ pub(crate) fn markdown(
                 out,
                 "| {} | {} | {} | {} | {} | {:.1} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.point.axis,
-                method_name(row.point.method),
+                row.point.method,
                 lut_of(row),
                 row.point.bake.res,
                 b.surface_voxels,
