@@ -1,6 +1,9 @@
 //! End-to-end test of the desktop app: `vnm view --screenshot` in a real window (under Xvfb when
 //! no display is set) on the bundled scene, before and after moving a sigma_t slider through the
-//! `--set` hook.
+//! `--set` hook. Both runs share the test binary's bake cache: the first bakes the scene, the
+//! second reads the cached bake.
+
+mod common;
 
 use std::path::Path;
 use std::process::Command;
@@ -18,7 +21,6 @@ struct Summary {
 
 fn run_view(out: &Path, extra: &[&str]) -> Summary {
     let runtime = tempfile::tempdir().expect("temporary XDG_RUNTIME_DIR");
-    let cache = tempfile::tempdir().expect("temporary bake cache");
     let mut args = vec![
         "view".to_string(),
         "--window-size".into(),
@@ -29,11 +31,10 @@ fn run_view(out: &Path, extra: &[&str]) -> Summary {
         out.display().to_string(),
     ];
     args.extend(extra.iter().map(|s| s.to_string()));
-    let output = Command::new(env!("CARGO_BIN_EXE_vnm"))
+    let output = common::vnm_command()
         .args(&args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("XDG_RUNTIME_DIR", runtime.path())
-        .env("VNM_CACHE_DIR", cache.path())
         .output()
         .expect("run vnm view");
     let stdout = String::from_utf8_lossy(&output.stdout);

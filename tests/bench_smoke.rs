@@ -3,16 +3,10 @@
 //! bad arguments are refused with a message. Needs the headless adapter unless
 //! VNM_SKIP_GPU_TESTS=1.
 
-use std::process::{Command, Output};
+mod common;
 
-fn vnm(args: &[&str], xdg: &std::path::Path) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_vnm"));
-    cmd.args(args);
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        cmd.env("XDG_RUNTIME_DIR", xdg);
-    }
-    cmd.output().expect("run vnm")
-}
+use common::vnm;
+use vnm_render::Method;
 
 /// Splits one CSV line (RFC 4180 quoting: `"a,b"`, `""` inside quotes).
 fn csv_split(line: &str) -> Vec<String> {
@@ -33,51 +27,36 @@ fn csv_split(line: &str) -> Vec<String> {
     fields
 }
 
-fn private_dir() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o700))
-            .expect("chmod");
-    }
-    dir
-}
-
 #[test]
 fn tiny_sweep_writes_csv_markdown_and_charts() {
     let out = tempfile::tempdir().expect("temp dir");
-    let xdg = private_dir();
     let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cube_cavity.glb=8");
-    let o = vnm(
-        &[
-            "bench",
-            "--no-bundled",
-            "--scene",
-            cube,
-            "--res",
-            "8",
-            "--taps",
-            "5",
-            "--light-map",
-            "64",
-            "--steps",
-            "4",
-            "--error-size",
-            "32",
-            "--timing-size",
-            "32",
-            "--frames",
-            "2",
-            "--warmup",
-            "1",
-            "--reference-taps",
-            "16",
-            "--out",
-            out.path().to_str().expect("utf-8 temp path"),
-        ],
-        xdg.path(),
-    );
+    let o = vnm(&[
+        "bench",
+        "--no-bundled",
+        "--scene",
+        cube,
+        "--res",
+        "8",
+        "--taps",
+        "5",
+        "--light-map",
+        "64",
+        "--steps",
+        "4",
+        "--error-size",
+        "32",
+        "--timing-size",
+        "32",
+        "--frames",
+        "2",
+        "--warmup",
+        "1",
+        "--reference-taps",
+        "16",
+        "--out",
+        out.path().to_str().expect("utf-8 temp path"),
+    ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     if !o.status.success()
         && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
@@ -100,8 +79,8 @@ fn tiny_sweep_writes_csv_markdown_and_charts() {
     // Baseline (3 methods) + taps 5 (3) + map 64 (3) + 4 raymarch steps (1) + exact LUT (1).
     assert_eq!(rows.len(), 11, "{csv}");
     let methods: Vec<&str> = rows.iter().map(|r| r[col("method")].as_str()).collect();
-    for m in ["vnm", "tsm", "raymarch"] {
-        assert!(methods.contains(&m), "{m} missing from {methods:?}");
+    for m in Method::ALL {
+        assert!(methods.contains(&m.name()), "{m} missing from {methods:?}");
     }
     let mask = &rows[0][col("mask_pixels")];
     for r in &rows {
@@ -120,7 +99,10 @@ fn tiny_sweep_writes_csv_markdown_and_charts() {
         assert!(!r[col("adapter")].is_empty() && !r[col("cpu")].is_empty());
     }
     let md = std::fs::read_to_string(out.path().join("results.md")).expect("results.md");
-    assert!(md.contains("| baseline | vnm |"), "{md}");
+    assert!(
+        md.contains(&format!("| baseline | {} |", Method::Vnm)),
+        "{md}"
+    );
     for png in [
         "speed_error_cube_cavity.png",
         "bake_error_cube_cavity.png",
@@ -133,7 +115,6 @@ fn tiny_sweep_writes_csv_markdown_and_charts() {
 
 #[test]
 fn bad_arguments_are_refused() {
-    let xdg = private_dir();
     let out = tempfile::tempdir().expect("temp dir");
     let dir = out.path().to_str().expect("utf-8 temp path");
     for (args, needle) in [
@@ -165,7 +146,7 @@ fn bad_arguments_are_refused() {
         ),
         (vec!["bench", "--no-bundled", "--out", dir], "no scene"),
     ] {
-        let o = vnm(&args, xdg.path());
+        let o = vnm(&args);
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} succeeded");
         assert!(stderr.contains(needle), "{args:?}: {stderr}");

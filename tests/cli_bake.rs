@@ -2,19 +2,11 @@
 //! kind of bad input refused with a message naming the file and the problem, a non-zero exit
 //! and no output file.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn vnm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vnm"))
-        .args(args)
-        .output()
-        .expect("run vnm")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{ok, s, stderr, vnm};
 
 /// An OBJ cube of edge 2 centred at the origin (with outward faces) plus, optionally, extra
 /// lines appended verbatim.
@@ -51,10 +43,21 @@ impl Dir {
     fn path(&self, name: &str) -> PathBuf {
         self.0.path().join(name)
     }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
+    /// The OBJ cube `cube.obj` with the material `mtl` as `cube.mtl`; returns the OBJ.
+    fn cube(&self, mtl: &str) -> PathBuf {
+        self.write("cube.mtl", mtl);
+        self.write("cube.obj", &cube_obj(""))
+    }
+    /// The OBJ cube with the material `mtl`, baked at `res` into `cube.vnm`; returns the .vnm
+    /// and what the bake printed.
+    fn baked_cube(&self, mtl: &str, res: u32) -> (PathBuf, String) {
+        let obj = self.cube(mtl);
+        let out = self.path("cube.vnm");
+        let res = res.to_string();
+        let o = vnm(&["bake", s(&obj), "--res", &res, "-o", s(&out), "--quiet"]);
+        ok(&o);
+        (out, String::from_utf8_lossy(&o.stdout).into_owned())
+    }
 }
 
 /// Runs a bake that must fail: non-zero exit, a message containing every `needles`, no output.
@@ -84,16 +87,11 @@ fn assert_refused(dir: &Dir, scene: &Path, extra: &[&str], needles: &[&str]) {
 #[test]
 fn bakes_obj_and_toml_and_inspects() {
     let dir = Dir::new();
-    dir.write("cube.mtl", "newmtl jelly\nNi 1.33\nvnm_sigma_t 1 2 3\n");
-    let obj = dir.write("cube.obj", &cube_obj(""));
-    let out = dir.path("cube.vnm");
-    let o = vnm(&["bake", s(&obj), "--res", "12", "-o", s(&out), "--quiet"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = String::from_utf8_lossy(&o.stdout);
+    let (out, text) = dir.baked_cube("newmtl jelly\nNi 1.33\nvnm_sigma_t 1 2 3\n", 12);
     assert!(text.contains("S = ") && text.contains("[jelly]"), "{text}");
 
     let o = vnm(&["inspect", s(&out), "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&o);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("inspect --json is JSON");
     assert_eq!(j["format"], "vnm-bake");
     assert_eq!(j["channels"], 1);
@@ -103,7 +101,7 @@ fn bakes_obj_and_toml_and_inspects() {
     assert_eq!(sigma, vec![1.0, 2.0, 3.0]);
 
     let o = vnm(&["inspect", s(&out), "--pair", "0", "5", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&o);
     let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let seg = p["segment_length"].as_f64().unwrap();
     let len = p["lengths"][0]["length"].as_f64().unwrap();
@@ -144,7 +142,7 @@ fn bakes_obj_and_toml_and_inspects() {
         s(&out2),
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&o);
     let o = vnm(&["inspect", s(&out2), "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["channels"], 1, "the void gets no channel");
@@ -155,8 +153,7 @@ fn bakes_obj_and_toml_and_inspects() {
 #[test]
 fn bad_inputs_are_refused_cleanly() {
     let dir = Dir::new();
-    dir.write("cube.mtl", "newmtl jelly\nvnm_sigma_t 1 2 3\n");
-    let good = dir.write("cube.obj", &cube_obj(""));
+    let good = dir.cube("newmtl jelly\nvnm_sigma_t 1 2 3\n");
 
     assert_refused(&dir, &dir.path("missing.obj"), &[], &["missing.obj"]);
     let stl = dir.write("model.stl", "solid x\nendsolid x\n");
@@ -213,11 +210,7 @@ fn bad_inputs_are_refused_cleanly() {
 #[test]
 fn damaged_bake_files_are_refused() {
     let dir = Dir::new();
-    dir.write("cube.mtl", "newmtl jelly\nvnm_sigma_t 1 2 3\n");
-    let obj = dir.write("cube.obj", &cube_obj(""));
-    let out = dir.path("cube.vnm");
-    let o = vnm(&["bake", s(&obj), "--res", "8", "-o", s(&out), "--quiet"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (out, _) = dir.baked_cube("newmtl jelly\nvnm_sigma_t 1 2 3\n", 8);
     let bytes = std::fs::read(&out).unwrap();
 
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![

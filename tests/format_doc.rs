@@ -1,7 +1,9 @@
 //! docs/FORMAT.md stays true: the documented layout read straight from the safetensors bytes of
 //! a generated bake (without vnm's reader) agrees with vnm, and the Python example runs as written.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::PathBuf;
 use std::process::Command;
 
 use safetensors::SafeTensors;
@@ -10,17 +12,9 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Bakes the bundled cube at a small resolution into `dir`.
-fn bake_cube(dir: &Path) -> PathBuf {
-    let out = dir.join("cube.vnm");
-    let o = Command::new(env!("CARGO_BIN_EXE_vnm"))
-        .args(["bake", "--res", "10", "--quiet", "-o"])
-        .arg(&out)
-        .arg(root().join("assets/cube_cavity.glb"))
-        .output()
-        .expect("run vnm bake");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
+/// The bundled cube baked by `vnm bake` at a small resolution (once for both tests).
+fn bake_cube() -> PathBuf {
+    common::baked("cube_cavity.glb", 10)
 }
 
 fn f32s(bytes: &[u8]) -> Vec<f32> {
@@ -39,8 +33,7 @@ fn u32s(bytes: &[u8]) -> Vec<u32> {
 
 #[test]
 fn documented_layout_matches_a_generated_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = bake_cube(dir.path());
+    let path = bake_cube();
     let bytes = std::fs::read(&path).unwrap();
     let file = SafeTensors::deserialize(&bytes).unwrap();
     let (_, header) = SafeTensors::read_metadata(&bytes).unwrap();
@@ -127,7 +120,7 @@ fn python_example_runs_as_written() {
         _ => panic!("python3 with numpy and safetensors is needed: pip install numpy safetensors"),
     }
     let dir = tempfile::tempdir().unwrap();
-    let path = bake_cube(dir.path());
+    let path = bake_cube();
     let script = dir.path().join("example.py");
     std::fs::write(&script, code).unwrap();
     let (i, j) = (4, 150);

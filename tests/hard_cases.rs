@@ -3,35 +3,18 @@
 //! never a partial file. (NaN/inf vertices, malformed files and over-budget LUTs are in
 //! tests/cli_bake.rs; GPU-vs-CPU bounds in crates/vnm-render/tests.)
 
+mod common;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use common::{ok, s, vnm};
 use glam::DVec3;
+use tempfile::TempDir;
+use vnm::RenderMethod;
 use vnm_bake::{read_bake, Bake, Mesh};
 use vnm_render::scenes::{cube, icosphere};
-
-fn vnm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vnm"))
-        .args(args)
-        .env(
-            "VNM_CACHE_DIR",
-            std::env::temp_dir().join("vnm-hard-cases-cache"),
-        )
-        .output()
-        .expect("run vnm")
-}
-
-fn ok(o: &Output) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "vnm failed: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    err
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
+use vnm_render::Method;
 
 fn write_obj(path: &Path, mesh: &Mesh, material: &str) {
     let mut text = format!("mtllib {material}.mtl\nusemtl {material}\n");
@@ -87,6 +70,19 @@ fn bake(scene: &Path, res: u32, method: &str) -> (PathBuf, Bake, String) {
     (out, b, err)
 }
 
+/// The scene of `media` in a new folder, baked with `res` and `method`: the folder (kept while
+/// it is in scope), the .vnm file, the bake read back and the bake's standard error.
+fn bake_media(
+    media: &[(&str, &Mesh, [f32; 3], f32, bool)],
+    res: u32,
+    method: &str,
+) -> (TempDir, PathBuf, Bake, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene(dir.path(), media);
+    let (file, bake, err) = bake(&path, res, method);
+    (dir, file, bake, err)
+}
+
 fn lut_values(b: &Bake) -> Vec<f32> {
     let n = b.surface_voxels.len();
     let mut v = Vec::new();
@@ -100,30 +96,16 @@ fn lut_values(b: &Bake) -> Vec<f32> {
     v
 }
 
-/// Linear RGBA pixels of an EXR written by `vnm render --exr`.
-fn read_exr(path: &Path) -> Vec<[f32; 4]> {
-    let image = exr::prelude::read_first_rgba_layer_from_file(
-        path,
-        |size, _| vec![[0.0f32; 4]; size.width() * size.height()],
-        move |pixels: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| {
-            let w = (pixels.len() as f64).sqrt() as usize;
-            pixels[pos.y() * w + pos.x()] = [r, g, b, a];
-        },
-    )
-    .expect("read EXR");
-    image.layer_data.channel_data.pixels
-}
-
 /// Renders square images and checks that every pixel is finite and non-negative and that the
 /// object is seen; returns the pixels.
-fn render(input: &Path, method: &str, extra: &[&str]) -> Vec<[f32; 4]> {
+fn render(input: &Path, method: RenderMethod, extra: &[&str]) -> Vec<[f32; 4]> {
     let png = input.with_extension(format!("{method}.png"));
     let exr = input.with_extension(format!("{method}.exr"));
     let mut args = vec![
         "render",
         s(input),
         "--method",
-        method,
+        method.name(),
         "--size",
         "48x48",
         "--light-map",
@@ -139,8 +121,8 @@ fn render(input: &Path, method: &str, extra: &[&str]) -> Vec<[f32; 4]> {
     ];
     args.extend_from_slice(extra);
     ok(&vnm(&args));
-    let px = read_exr(&exr);
-    assert_eq!(px.len(), 48 * 48);
+    let (width, height, px) = common::read_exr(&exr);
+    assert_eq!((width, height), (48, 48));
     for (i, p) in px.iter().enumerate() {
         assert!(
             p.iter().all(|c| c.is_finite() && *c >= 0.0),
@@ -154,7 +136,12 @@ fn render(input: &Path, method: &str, extra: &[&str]) -> Vec<[f32; 4]> {
     px
 }
 
-const METHODS: [&str; 3] = ["vnm", "tsm", "raymarch"];
+/// Renders with every GPU method (see [`render`]).
+fn render_gpu_methods(input: &Path, extra: &[&str]) {
+    for m in Method::ALL {
+        render(input, RenderMethod::Gpu(m), extra);
+    }
+}
 
 fn box_mesh(lo: DVec3, hi: DVec3) -> Mesh {
     let mut m = cube(DVec3::ZERO, 1.0);
@@ -166,16 +153,12 @@ fn box_mesh(lo: DVec3, hi: DVec3) -> Mesh {
 
 #[test]
 fn sigma_t_zero_and_huge() {
-    let dir = tempfile::tempdir().unwrap();
     let jelly = cube(DVec3::ZERO, 2.0);
-    let path = scene(
-        dir.path(),
-        &[("jelly", &jelly, [1.0, 2.0, 3.0], 1.4, false)],
-    );
-    let (vnm_file, _, _) = bake(&path, 12, "dda");
+    let (_dir, vnm_file, _, _) =
+        bake_media(&[("jelly", &jelly, [1.0, 2.0, 3.0], 1.4, false)], 12, "dda");
     // Lit from behind: the camera sees the +x and +z faces, the light the -x and -z faces.
     let view = ["--light", "210,0", "--camera", "30,0"];
-    for m in METHODS.iter().chain(&["reference"]) {
+    for m in RenderMethod::ALL {
         let clear = render(
             &vnm_file,
             m,
@@ -189,7 +172,7 @@ fn sigma_t_zero_and_huge() {
         let mean = |px: &[[f32; 4]]| px.iter().map(|p| p[0] as f64).sum::<f64>() / px.len() as f64;
         assert!(mean(&clear) > 0.0, "{m}: no light through sigma_t = 0");
         let dark = opaque.iter().filter(|p| p[0] < 1e-6).count() as f64 / opaque.len() as f64;
-        if *m == "vnm" || *m == "raymarch" {
+        if matches!(m, RenderMethod::Gpu(Method::Vnm | Method::Raymarch)) {
             // Voxel methods: where the lit and the seen face share a voxel (the cube's vertical
             // edges) the path found is zero (vnm: the voxel with itself; raymarch: voxels whose
             // centre is outside), so a little light leaks there, and only there.
@@ -205,13 +188,12 @@ fn sigma_t_zero_and_huge() {
 
 #[test]
 fn grazing_and_axis_aligned_light_and_view() {
-    let dir = tempfile::tempdir().unwrap();
     let jelly = icosphere(DVec3::ZERO, 1.0, 3);
-    let path = scene(
-        dir.path(),
+    let (_dir, vnm_file, _, _) = bake_media(
         &[("jelly", &jelly, [1.0, 1.0, 1.0], 1.5, false)],
+        12,
+        "exact",
     );
-    let (vnm_file, _, _) = bake(&path, 12, "exact");
     for (light, camera) in [
         ("0,90", "30,20"),
         ("0,-90", "30,20"),
@@ -220,23 +202,17 @@ fn grazing_and_axis_aligned_light_and_view() {
         ("200,89.99", "30,89.99"),
         ("30,0.001", "30,-0.001"),
     ] {
-        for m in METHODS {
-            render(&vnm_file, m, &["--light", light, "--camera", camera]);
-        }
+        render_gpu_methods(&vnm_file, &["--light", light, "--camera", camera]);
     }
 }
 
 #[test]
 fn ior_one_and_three() {
     for ior in [1.0, 3.0] {
-        let dir = tempfile::tempdir().unwrap();
         let jelly = icosphere(DVec3::ZERO, 1.0, 3);
-        let path = scene(
-            dir.path(),
-            &[("jelly", &jelly, [1.0, 1.0, 1.0], ior, false)],
-        );
-        let (vnm_file, _, _) = bake(&path, 12, "dda");
-        for m in METHODS.iter().chain(&["reference"]) {
+        let (_dir, vnm_file, _, _) =
+            bake_media(&[("jelly", &jelly, [1.0, 1.0, 1.0], ior, false)], 12, "dda");
+        for m in RenderMethod::ALL {
             render(&vnm_file, m, &["--light", "10,80"]);
         }
     }
@@ -246,21 +222,20 @@ fn ior_one_and_three() {
 /// of the analytic chords (exact method), and it renders.
 #[test]
 fn wall_thinner_than_a_voxel() {
-    let dir = tempfile::tempdir().unwrap();
     let res = 12;
     // Voxel size is 2.02 / (res - 1.5); the wall is 0.2 voxel.
     let voxel = 2.0 / (res as f64 - 1.5);
     let inner = 1.0 - 0.2 * voxel;
     let glass = icosphere(DVec3::ZERO, 1.0, 4);
     let liquid = icosphere(DVec3::ZERO, inner, 4);
-    let path = scene(
-        dir.path(),
+    let (_dir, vnm_file, b, _) = bake_media(
         &[
             ("glass", &glass, [0.5; 3], 1.5, false),
             ("liquid", &liquid, [3.0, 1.0, 1.0], 1.33, false),
         ],
+        res,
+        "exact",
     );
-    let (vnm_file, b, _) = bake(&path, res, "exact");
     let n = b.surface_voxels.len();
     let mut worst = 0.0f64;
     for j in (0..n).step_by(7) {
@@ -290,26 +265,23 @@ fn wall_thinner_than_a_voxel() {
     }
     // Tessellation error on these chords is below 0.03 voxel.
     assert!(worst < 0.1, "thin shell lengths off by {worst} voxels");
-    for m in METHODS {
-        render(&vnm_file, m, &[]);
-    }
+    render_gpu_methods(&vnm_file, &[]);
 }
 
 /// Two media sharing a face: the shared face is not surface, and a segment across it is split
 /// between the two channels without loss.
 #[test]
 fn media_sharing_a_face() {
-    let dir = tempfile::tempdir().unwrap();
     let a = box_mesh(DVec3::new(-1.0, -1.0, -1.0), DVec3::new(0.0, 1.0, 1.0));
     let b_mesh = box_mesh(DVec3::new(0.0, -1.0, -1.0), DVec3::new(1.0, 1.0, 1.0));
-    let path = scene(
-        dir.path(),
+    let (_dir, vnm_file, b, _) = bake_media(
         &[
             ("left", &a, [1.0; 3], 1.4, false),
             ("right", &b_mesh, [4.0; 3], 1.4, false),
         ],
+        14,
+        "exact",
     );
-    let (vnm_file, b, _) = bake(&path, 14, "exact");
     assert_eq!(b.lut.channels, 2);
     let exterior_shared = b
         .mesh
@@ -334,19 +306,15 @@ fn media_sharing_a_face() {
             );
         }
     }
-    for m in METHODS {
-        render(&vnm_file, m, &[]);
-    }
+    render_gpu_methods(&vnm_file, &[]);
 }
 
 /// The grid always pads the scene: no medium touches the grid boundary, whatever the scene.
 #[test]
 fn objects_never_touch_the_grid_boundary() {
-    let dir = tempfile::tempdir().unwrap();
     // A flat slab: the short axes get the least padding.
     let slab = box_mesh(DVec3::new(-1.0, -0.01, -1.0), DVec3::new(1.0, 0.01, 1.0));
-    let path = scene(dir.path(), &[("slab", &slab, [1.0; 3], 1.4, false)]);
-    let (vnm_file, b, _) = bake(&path, 16, "dda");
+    let (_dir, vnm_file, b, _) = bake_media(&[("slab", &slab, [1.0; 3], 1.4, false)], 16, "dda");
     let [nx, ny, nz] = b.grid.dims;
     for (i, l) in b.labels.iter().enumerate() {
         let v = b.grid.coords(i);
@@ -355,9 +323,7 @@ fn objects_never_touch_the_grid_boundary() {
             assert_eq!(*l, 0, "boundary voxel {v:?} labelled");
         }
     }
-    for m in METHODS {
-        render(&vnm_file, m, &["--light", "0,80", "--camera", "10,60"]);
-    }
+    render_gpu_methods(&vnm_file, &["--light", "0,80", "--camera", "10,60"]);
 }
 
 /// The same scene at 1e-4 and 1e4 scale, sigma_t scaled inversely, renders the same image.
@@ -365,7 +331,6 @@ fn objects_never_touch_the_grid_boundary() {
 fn scale_invariance_of_images() {
     let mut images = Vec::new();
     for k in [1.0, 1e-4, 1e4] {
-        let dir = tempfile::tempdir().unwrap();
         let mut jelly = cube(DVec3::ZERO, 2.0);
         let mut cavity = icosphere(DVec3::new(0.2, 0.1, 0.0), 0.5, 3);
         for p in jelly
@@ -376,15 +341,19 @@ fn scale_invariance_of_images() {
             *p *= k;
         }
         let sigma = [(1.0 / k) as f32, (2.0 / k) as f32, (3.0 / k) as f32];
-        let path = scene(
-            dir.path(),
+        let (_dir, vnm_file, _, _) = bake_media(
             &[
                 ("jelly", &jelly, sigma, 1.4, false),
                 ("cavity", &cavity, [0.0; 3], 1.0, true),
             ],
+            14,
+            "dda",
         );
-        let (vnm_file, _, _) = bake(&path, 14, "dda");
-        images.push(render(&vnm_file, "vnm", &["--light", "200,20"]));
+        images.push(render(
+            &vnm_file,
+            RenderMethod::Gpu(Method::Vnm),
+            &["--light", "200,20"],
+        ));
     }
     for (k, img) in [1e-4, 1e4].iter().zip(&images[1..]) {
         let (mut diff, mut total) = (0.0f64, 0.0f64);
@@ -406,59 +375,52 @@ fn scale_invariance_of_images() {
 /// An object smaller than a voxel next to a large one still gets a surface voxel and renders.
 #[test]
 fn single_voxel_object() {
-    let dir = tempfile::tempdir().unwrap();
     let big = cube(DVec3::ZERO, 2.0);
     let tiny = cube(DVec3::new(2.0, 0.0, 0.0), 0.05);
-    let path = scene(
-        dir.path(),
+    let (_dir, vnm_file, b, _) = bake_media(
         &[
             ("big", &big, [1.0; 3], 1.4, false),
             ("tiny", &tiny, [2.0; 3], 1.4, false),
         ],
+        14,
+        "exact",
     );
-    let (vnm_file, b, _) = bake(&path, 14, "exact");
     assert!(
         b.surface_medium.contains(&1),
         "the tiny object has no surface voxel"
     );
-    for m in METHODS {
-        render(&vnm_file, m, &[]);
-    }
+    render_gpu_methods(&vnm_file, &[]);
 }
 
 /// Zero-area triangles are dropped with a warning; the bake is the same as without them.
 #[test]
 fn degenerate_triangles() {
-    let dir = tempfile::tempdir().unwrap();
     let clean = cube(DVec3::ZERO, 2.0);
     let mut dirty = clean.clone();
     dirty.triangles.push([0, 0, 1]);
     dirty.positions.push(DVec3::new(0.3, 0.3, 0.3));
     let v = dirty.positions.len() as u32 - 1;
     dirty.triangles.push([v, v, v]);
-    let clean_path = scene(dir.path(), &[("jelly", &clean, [1.0; 3], 1.4, false)]);
-    let (_, clean_bake, _) = bake(&clean_path, 12, "dda");
-    let dir2 = tempfile::tempdir().unwrap();
-    let dirty_path = scene(dir2.path(), &[("jelly", &dirty, [1.0; 3], 1.4, false)]);
-    let (vnm_file, dirty_bake, warnings) = bake(&dirty_path, 12, "dda");
+    let (_clean_dir, _, clean_bake, _) =
+        bake_media(&[("jelly", &clean, [1.0; 3], 1.4, false)], 12, "dda");
+    let (_dir, vnm_file, dirty_bake, warnings) =
+        bake_media(&[("jelly", &dirty, [1.0; 3], 1.4, false)], 12, "dda");
     assert!(warnings.contains("zero-area"), "no warning: {warnings}");
     assert_eq!(clean_bake.labels, dirty_bake.labels);
     assert_eq!(clean_bake.surface_voxels, dirty_bake.surface_voxels);
-    render(&vnm_file, "vnm", &[]);
+    render(&vnm_file, RenderMethod::Gpu(Method::Vnm), &[]);
 }
 
 /// An open mesh (one face's triangles removed) is repaired by the three-axis vote, with a warning.
 #[test]
 fn open_mesh_is_repaired_with_a_warning() {
-    let dir = tempfile::tempdir().unwrap();
     let closed = icosphere(DVec3::ZERO, 1.0, 3);
     let mut open = closed.clone();
     open.triangles.truncate(open.triangles.len() - 3);
-    let closed_path = scene(dir.path(), &[("jelly", &closed, [1.0; 3], 1.4, false)]);
-    let (_, closed_bake, _) = bake(&closed_path, 14, "dda");
-    let dir2 = tempfile::tempdir().unwrap();
-    let open_path = scene(dir2.path(), &[("jelly", &open, [1.0; 3], 1.4, false)]);
-    let (vnm_file, open_bake, warnings) = bake(&open_path, 14, "dda");
+    let (_closed_dir, _, closed_bake, _) =
+        bake_media(&[("jelly", &closed, [1.0; 3], 1.4, false)], 14, "dda");
+    let (_dir, vnm_file, open_bake, warnings) =
+        bake_media(&[("jelly", &open, [1.0; 3], 1.4, false)], 14, "dda");
     assert!(warnings.contains("open"), "no warning: {warnings}");
     let differ = closed_bake
         .labels
@@ -467,9 +429,7 @@ fn open_mesh_is_repaired_with_a_warning() {
         .filter(|(a, b)| a != b)
         .count();
     assert_eq!(differ, 0, "{differ} labels changed by a small hole");
-    for m in METHODS {
-        render(&vnm_file, m, &[]);
-    }
+    render_gpu_methods(&vnm_file, &[]);
 }
 
 /// More surface voxels than the LUT index can address on the GPU: a clear error, no file.

@@ -1,55 +1,65 @@
 //! `vnm render --aov`: the channels of the AOV OpenEXR, for every method, against the radiance
 //! image and an independent analytic computation on the bundled cube with a cavity.
 
+mod common;
+
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use exr::prelude::*;
+use vnm::aov_exr::CHANNELS;
+use vnm::RenderMethod;
 
-const NAMES: [&str; 17] = [
-    "R",
-    "G",
-    "B",
-    "P.X",
-    "P.Y",
-    "P.Z",
-    "N.X",
-    "N.Y",
-    "N.Z",
-    "mask",
-    "surface_id",
-    "tau.R",
-    "tau.G",
-    "tau.B",
-    "T.R",
-    "T.G",
-    "T.B",
-];
-
-fn cube() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube_cavity.glb")
+/// The channel names of docs/AOV.md's table, in its order (each row's first cell lists them
+/// in backquotes).
+fn documented_channels() -> Vec<String> {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/AOV.md"))
+        .expect("docs/AOV.md");
+    let table = doc
+        .split_once("| channels | meaning |")
+        .expect("the channel table")
+        .1;
+    table
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .flat_map(|row| {
+            let cell = row.split('|').nth(1).unwrap_or_default();
+            cell.split(',')
+                .map(|name| name.trim().trim_matches('`').to_string())
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }
 
-/// Renders with `--aov` (and `--exr`); returns the channels by name.
-fn render(dir: &Path, method: &str, extra: &[&str]) -> (HashMap<String, Vec<f32>>, Vec<[f32; 4]>) {
+#[test]
+fn the_channels_are_the_documented_ones() {
+    assert_eq!(documented_channels(), CHANNELS);
+}
+
+/// Renders the bundled cube (baked once, at 16 voxels) with `--aov` (and `--exr`); returns the
+/// channels by name and the radiance.
+fn render(
+    dir: &Path,
+    method: RenderMethod,
+    extra: &[&str],
+) -> (HashMap<String, Vec<f32>>, Vec<[f32; 4]>) {
     let (png, exr, aov) = (
         dir.join(format!("{method}.png")),
         dir.join(format!("{method}.exr")),
         dir.join(format!("{method}-aov.exr")),
     );
-    let o = Command::new(env!("CARGO_BIN_EXE_vnm"))
+    let cube = common::baked("cube_cavity.glb", 16);
+    let o = common::vnm_command()
         .arg("render")
-        .arg(cube())
+        .arg(cube)
         .args([
             "--method",
-            method,
+            method.name(),
             "--size",
             "40x40",
             "--light-map",
             "256",
-            "--res",
-            "16",
             "--reference-taps",
             "64",
         ])
@@ -60,10 +70,9 @@ fn render(dir: &Path, method: &str, extra: &[&str]) -> (HashMap<String, Vec<f32>
         .arg(&exr)
         .arg("--aov")
         .arg(&aov)
-        .env("VNM_CACHE_DIR", dir.join("cache"))
         .output()
         .expect("run vnm render");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::ok(&o);
     let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
     let layer = &image.layer_data[0];
     let mut channels = HashMap::new();
@@ -73,17 +82,8 @@ fn render(dir: &Path, method: &str, extra: &[&str]) -> (HashMap<String, Vec<f32>
         };
         channels.insert(c.name.to_string(), v.clone());
     }
-    let rgba = read_first_rgba_layer_from_file(
-        &exr,
-        |size, _| vec![[0.0f32; 4]; size.width() * size.height()],
-        |px: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| {
-            px[pos.y() * 40 + pos.x()] = [r, g, b, a];
-        },
-    )
-    .expect("read EXR")
-    .layer_data
-    .channel_data
-    .pixels;
+    let (width, height, rgba) = common::read_exr(&exr);
+    assert_eq!((width, height), (40, 40));
     (channels, rgba)
 }
 
@@ -116,11 +116,11 @@ fn jelly_length(a: [f64; 3], b: [f64; 3], h: f64, c: [f64; 3], r: f64) -> f64 {
 #[test]
 fn aov_channels_for_every_method() {
     let dir = tempfile::tempdir().unwrap();
-    for method in ["vnm", "tsm", "raymarch", "reference"] {
+    for method in RenderMethod::ALL {
         let (ch, rgba) = render(dir.path(), method, &[]);
         let mut names: Vec<&str> = ch.keys().map(String::as_str).collect();
         names.sort();
-        let mut expected = NAMES.to_vec();
+        let mut expected = CHANNELS.to_vec();
         expected.sort();
         assert_eq!(names, expected, "{method}: channel names");
         let n = 40 * 40;
@@ -133,7 +133,7 @@ fn aov_channels_for_every_method() {
             }
             if get("mask") == 0.0 {
                 assert_eq!(get("surface_id"), -1.0);
-                for name in NAMES
+                for name in CHANNELS
                     .iter()
                     .filter(|c| !matches!(**c, "mask" | "surface_id"))
                 {
@@ -182,7 +182,7 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
     // sphere by 1 mm within 1e-3 (pure box chords), and the ill-conditioned near-tangent rays
     // in between are not compared.
     let (centre, r) = ([0.008, 0.005, 0.0], 0.03);
-    for method in ["reference", "vnm", "tsm", "raymarch"] {
+    for method in RenderMethod::ALL {
         let (ch, _) = render(dir.path(), method, &["--taps", "1", "--light", "200,30"]);
         let mut worst = 0.0f64;
         let mut compared = 0;
@@ -199,7 +199,7 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
                     ch[tau][i]
                 );
             }
-            if method != "reference" {
+            if method != RenderMethod::Reference {
                 continue;
             }
             // The light ray through P enters the cube where it leaves it towards the light.
@@ -240,7 +240,7 @@ fn one_tap_reference_tau_is_the_exact_optical_thickness() {
             }
             compared += 1;
         }
-        if method == "reference" {
+        if method == RenderMethod::Reference {
             eprintln!("reference: {compared} pixels, worst centre-tau error {worst:.2e}");
             assert!(compared > 300, "only {compared} pixels compared");
         }
