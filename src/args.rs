@@ -7,6 +7,16 @@ use std::str::FromStr;
 
 use glam::Vec3;
 
+/// Parses the arguments `argv` (the first one names the command) into one subcommand's
+/// arguments `T`, with clap's defaults for every argument not given.
+pub(crate) fn parse_args<T: clap::Args + clap::FromArgMatches>(
+    argv: &[&'static str],
+) -> Result<T, clap::Error> {
+    let name = argv.first().copied().unwrap_or("vnm");
+    let command = T::augment_args(clap::Command::new(name));
+    T::from_arg_matches(&command.try_get_matches_from(argv)?)
+}
+
 /// Parses `WxH` (or `WXH`) with each side in its range; errors start with `what` and the text.
 pub(crate) fn parse_size(
     what: &str,

@@ -6,6 +6,8 @@ use std::time::Instant;
 use anyhow::Context;
 use vnm_bake::{BakeOptions, LutFormat, LutMethod};
 
+use crate::bake_stats::BakeStats;
+
 /// Arguments of `vnm bake`.
 #[derive(clap::Args)]
 pub(crate) struct BakeArgs {
@@ -54,7 +56,8 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     let bake = vnm_bake::bake(&scene, &options)
         .with_context(|| format!("{}: cannot bake", args.scene.display()))?;
     vnm_bake::write_bake(&bake, &args.output)?;
-    let t = bake.timings;
+    let stats = BakeStats::of(&bake, clock.elapsed().as_secs_f64());
+    let t = stats.timings;
     let names: Vec<String> = bake
         .media
         .iter()
@@ -62,26 +65,24 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         .map(|m| m.name.clone())
         .collect();
     println!(
-        "{} -> {}\n  grid {}x{}x{} voxels of {:.4e}, method {}\n  S = {} surface voxels, {} channel(s) [{}]\n  LUT {} pairs, {:.2} MiB ({:?})\n  time {:.2} s (bvh {:.2}, labels {:.2}, surface {:.2}, lut {:.2}; {:.2} Mpairs/s)",
+        "{} -> {}\n  grid {} voxels of {:.4e}, method {}\n  S = {} surface voxels, {} channel(s) [{}]\n  LUT {} pairs, {:.2} MiB ({:?})\n  time {:.2} s (bvh {:.2}, labels {:.2}, surface {:.2}, lut {:.2}; {:.2} Mpairs/s)",
         args.scene.display(),
         args.output.display(),
-        bake.grid.dims[0],
-        bake.grid.dims[1],
-        bake.grid.dims[2],
+        stats.grid(),
         bake.grid.voxel_size,
         bake.method,
-        bake.surface_voxels.len(),
+        stats.surface_voxels,
         names.len(),
         names.join(", "),
-        vnm_bake::pair_count(bake.surface_voxels.len()),
-        bake.lut.byte_len() as f64 / (1024.0 * 1024.0),
+        vnm_bake::pair_count(stats.surface_voxels),
+        stats.lut_mib(),
         bake.lut.format(),
-        clock.elapsed().as_secs_f64(),
+        stats.bake_s,
         t.bvh_s,
         t.labels_s,
         t.surface_s,
         t.lut_s,
-        vnm_bake::pair_count(bake.surface_voxels.len()) as f64 / t.lut_s.max(1e-9) / 1e6,
+        stats.mpairs_per_s(),
     );
     Ok(())
 }

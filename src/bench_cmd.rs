@@ -38,7 +38,7 @@ enum BenchWhat {
 }
 
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
-/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `dda` LUT).
+/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `exact` LUT).
 #[derive(clap::Args)]
 struct SweepArgs {
     /// Fewer points per axis and fewer frames (a few minutes on a software adapter).
@@ -68,24 +68,9 @@ struct SweepArgs {
     /// Methods to measure (default: all).
     #[arg(long, value_delimiter = ',', value_parser = gpu_method_parser())]
     methods: Vec<Method>,
-    /// Side of the error images and of the CPU reference, pixels.
-    #[arg(long, default_value_t = 160)]
-    error_size: u32,
-    /// Side of the timed frames, pixels.
-    #[arg(long, default_value_t = 256)]
-    timing_size: u32,
-    /// Timed frames per point (default 15, --quick 7); the median is reported.
-    #[arg(long)]
-    frames: Option<u32>,
-    /// Untimed warm-up frames per point (default 3, --quick 1).
-    #[arg(long)]
-    warmup: Option<u32>,
-    /// Taps of the reference's dense kernel.
-    #[arg(long, default_value_t = vnm_render::cpu::DEFAULT_REFERENCE_TAPS)]
-    reference_taps: u32,
-    /// Skip bakes whose LUT exceeds this many MiB.
-    #[arg(long, default_value_t = 256)]
-    max_lut_mib: u64,
+    /// How each point is measured.
+    #[command(flatten)]
+    measure: MeasureConfig,
 }
 
 /// Runs `vnm bench`.
@@ -114,6 +99,21 @@ fn check_list(name: &str, v: &[u32], range: std::ops::RangeInclusive<u32>) -> an
     Ok(())
 }
 
+/// Replaces the sweep's values of an axis by the values given on the command line, if any,
+/// after checking them against `range`.
+fn override_list(
+    name: &str,
+    given: &[u32],
+    range: std::ops::RangeInclusive<u32>,
+    axis: &mut Vec<u32>,
+) -> anyhow::Result<()> {
+    if !given.is_empty() {
+        check_list(name, given, range)?;
+        *axis = given.to_vec();
+    }
+    Ok(())
+}
+
 /// The sweep `args` ask for, validated.
 fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     let Some(out) = args.out.clone() else {
@@ -135,34 +135,27 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     } else {
         Axes::full()
     };
-    if !args.res.is_empty() {
-        check_list("res", &args.res, 2..=1024)?;
-        axes.res = args.res.clone();
-    }
-    if !args.taps.is_empty() {
-        check_list("taps", &args.taps, 1..=vnm_render::MAX_TAPS)?;
-        axes.taps = args.taps.clone();
-    }
-    if !args.light_map.is_empty() {
-        check_list("light-map", &args.light_map, 1..=vnm_render::MAX_SIZE)?;
-        axes.light_map = args.light_map.clone();
-    }
-    if !args.steps.is_empty() {
-        check_list("steps", &args.steps, 1..=vnm_render::MAX_RAYMARCH_STEPS)?;
-        axes.steps = args.steps.clone();
-    }
+    override_list("res", &args.res, 2..=1024, &mut axes.res)?;
+    override_list("taps", &args.taps, 1..=vnm_render::MAX_TAPS, &mut axes.taps)?;
+    let sides = 1..=vnm_render::MAX_SIZE;
+    override_list("light-map", &args.light_map, sides, &mut axes.light_map)?;
+    let steps = 1..=vnm_render::MAX_RAYMARCH_STEPS;
+    override_list("steps", &args.steps, steps, &mut axes.steps)?;
     if !args.methods.is_empty() {
         let mut methods = args.methods.clone();
         methods.dedup();
         axes.methods = methods;
     }
-    check_list("error-size", &[args.error_size], 8..=vnm_render::MAX_SIZE)?;
-    check_list("timing-size", &[args.timing_size], 8..=vnm_render::MAX_SIZE)?;
-    check_list("reference-taps", &[args.reference_taps], 1..=1 << 20)?;
-    let frames = args.frames.unwrap_or(if args.quick { 7 } else { 15 });
-    let warmup = args.warmup.unwrap_or(if args.quick { 1 } else { 3 });
-    check_list("frames", &[frames], 1..=100_000)?;
-    ensure!(args.max_lut_mib > 0, "--max-lut-mib must be positive");
+    let config = &args.measure;
+    check_list("error-size", &[config.error_size], 8..=vnm_render::MAX_SIZE)?;
+    check_list(
+        "timing-size",
+        &[config.timing_size],
+        8..=vnm_render::MAX_SIZE,
+    )?;
+    check_list("reference-taps", &[config.reference_taps], 1..=1 << 20)?;
+    check_list("frames", &[config.frames], 1..=100_000)?;
+    ensure!(config.max_lut_mib > 0, "--max-lut-mib must be positive");
     let command = std::iter::once("vnm".to_string())
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
@@ -170,14 +163,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     Ok(Sweep {
         scenes,
         axes,
-        config: MeasureConfig {
-            error_size: args.error_size,
-            timing_size: args.timing_size,
-            warmup,
-            frames,
-            reference_taps: args.reference_taps,
-            max_lut_bytes: args.max_lut_mib * 1024 * 1024,
-        },
+        config: config.clone(),
         out,
         command,
     })
@@ -199,6 +185,22 @@ mod tests {
         );
         assert!(parse_scene("a.glb=x").is_err());
         assert!(parse_scene("a.glb=1").is_err());
+    }
+
+    #[test]
+    fn quick_lowers_the_frame_defaults() {
+        let measure = |argv: &[&'static str]| {
+            crate::args::parse_args::<BenchArgs>(argv)
+                .unwrap()
+                .sweep
+                .measure
+        };
+        let full = measure(&["bench"]);
+        assert_eq!((full.frames, full.warmup), (15, 3));
+        let quick = measure(&["bench", "--quick"]);
+        assert_eq!((quick.frames, quick.warmup), (7, 1));
+        let given = measure(&["bench", "--quick", "--frames", "9", "--warmup", "0"]);
+        assert_eq!((given.frames, given.warmup), (9, 0));
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod aov_exr;
 mod app;
 mod args;
 mod bake_cmd;
+mod bake_stats;
 mod bench;
 mod bench_cmd;
 pub mod cli;

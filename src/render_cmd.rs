@@ -128,7 +128,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         path.display(),
         bake.media.len(),
         bake.surface_voxels.len(),
-        bake.lut.byte_len() as f64 / 1048576.0,
+        crate::bake_stats::mib(bake.lut.byte_len() as u64),
         clock.elapsed().as_secs_f64()
     );
     let mut settings = RenderSettings::new(&bake);

@@ -1,10 +1,7 @@
 //! Everything the side panel tunes, in the units it shows, and how it becomes the renderer's
 //! [`RenderSettings`] and the display's [`DisplaySettings`]. None of it needs a re-bake.
 
-use std::fmt;
-use std::str::FromStr;
-
-use vnm_render::{direction_from_az_el, DisplayMode, DisplaySettings, Method, RenderSettings};
+use vnm_render::{DisplayMode, DisplaySettings, Method, RenderSettings};
 
 use super::orbit::OrbitCamera;
 use crate::args::AzEl;
@@ -94,28 +91,7 @@ impl Compare {
     }
 }
 
-impl fmt::Display for Compare {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Compare {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<_> = Self::ALL.iter().map(|c| c.name()).collect();
-                format!(
-                    "unknown comparison \"{s}\" (expected one of: {})",
-                    names.join(", ")
-                )
-            })
-    }
-}
+crate::method::spelled_by_name!(pub(crate) Compare: "comparison");
 
 /// The debug views the panel and `--set view=` offer: every [`DisplayMode`] but the
 /// difference, which a comparison ([`Compare`]) turns on.
@@ -130,10 +106,8 @@ pub(crate) fn debug_views() -> impl Iterator<Item = DisplayMode> {
 pub(crate) struct Controls {
     /// One entry per non-void medium.
     pub(crate) media: Vec<MediumControl>,
-    /// Light azimuth, degrees.
-    pub(crate) light_azimuth_deg: f32,
-    /// Light elevation, degrees.
-    pub(crate) light_elevation_deg: f32,
+    /// Light direction.
+    pub(crate) light: AzEl,
     /// Irradiance scale of the light.
     pub(crate) light_intensity: f32,
     /// Light colour (linear RGB), multiplied by the intensity.
@@ -148,14 +122,9 @@ pub(crate) struct Controls {
     pub(crate) radius: f32,
     /// Light-map side, texels.
     pub(crate) light_map: u32,
-    /// Exposure in stops (factor `2^ev`).
-    pub(crate) exposure_ev: f32,
-    /// The debug view (radiance when none).
-    pub(crate) view: DisplayMode,
-    /// Exposed luminance difference at full colour.
-    pub(crate) difference_scale: f32,
-    /// Mean tau at the top of the heat map.
-    pub(crate) tau_max: f32,
+    /// The display: exposure, the debug view (its `mode`; the difference view is chosen by
+    /// `compare`), the difference and heat-map scales.
+    pub(crate) display: DisplaySettings,
     /// Render resolution relative to the view's physical pixels.
     pub(crate) render_scale: f32,
     /// Long side of the CPU reference image, pixels.
@@ -174,7 +143,6 @@ impl Controls {
     /// carry over from `previous` (the scene loaded before).
     pub(crate) fn for_bake(bake: &vnm_bake::Bake, previous: Option<&Controls>) -> Self {
         let defaults = RenderSettings::new(bake);
-        let display = DisplaySettings::default();
         let light = AzEl::from_direction(defaults.light_dir);
         let (light_colour, light_intensity) = split_colour(defaults.irradiance);
         let media = bake
@@ -200,8 +168,7 @@ impl Controls {
             .collect();
         let fresh = Self {
             media,
-            light_azimuth_deg: light.azimuth_deg,
-            light_elevation_deg: light.elevation_deg,
+            light,
             light_intensity,
             light_colour,
             method: defaults.method,
@@ -209,10 +176,7 @@ impl Controls {
             taps: defaults.taps,
             radius: defaults.radius,
             light_map: defaults.light_map,
-            exposure_ev: display.exposure.log2(),
-            view: display.mode,
-            difference_scale: display.difference_scale,
-            tau_max: display.tau_max,
+            display: DisplaySettings::default(),
             render_scale: 1.0,
             reference_size: REFERENCE_SIZE,
             reference_taps: REFERENCE_TAPS,
@@ -247,7 +211,7 @@ impl Controls {
         s.height = height.max(1);
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
-        s.light_dir = direction_from_az_el(self.light_azimuth_deg, self.light_elevation_deg);
+        s.light_dir = self.light.direction();
         s.irradiance = self
             .light_colour
             .map(|c| (c * self.light_intensity).max(0.0));
@@ -269,14 +233,22 @@ impl Controls {
     pub(crate) fn display_settings(&self) -> DisplaySettings {
         DisplaySettings {
             mode: if self.compare == Compare::Off {
-                self.view
+                self.display.mode
             } else {
                 DisplayMode::Difference
             },
-            exposure: self.exposure_ev.exp2(),
-            difference_scale: self.difference_scale,
-            tau_max: self.tau_max,
+            ..self.display
         }
+    }
+
+    /// Exposure in stops (the display's factor is `2^ev`).
+    pub(crate) fn exposure_ev(&self) -> f32 {
+        self.display.exposure.log2()
+    }
+
+    /// Sets the exposure in stops.
+    pub(crate) fn set_exposure_ev(&mut self, ev: f32) {
+        self.display.exposure = ev.exp2();
     }
 }
 

@@ -66,10 +66,7 @@ fn parse_window_size(s: &str) -> Result<(u32, u32), String> {
 /// Opens the viewer on the bundled scene (`vnm` with no subcommand): `vnm view` with every
 /// argument at its default.
 pub(crate) fn run_default() -> anyhow::Result<()> {
-    use clap::{Args, FromArgMatches};
-    let command = ViewArgs::augment_args(clap::Command::new("view"));
-    let args = ViewArgs::from_arg_matches(&command.try_get_matches_from(["view"])?)?;
-    run(&args)
+    run(&crate::args::parse_args::<ViewArgs>(&["view"])?)
 }
 
 /// Runs the viewer until its window closes (or, with `--screenshot`, until the screenshot is

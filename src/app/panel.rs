@@ -2,35 +2,26 @@
 //! views, screenshots and statistics. It edits [`Controls`] and returns what the user asked for.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 use egui::{RichText, Slider, Ui};
+use vnm_bake::Bake;
 use vnm_render::{DisplayMode, Method};
 
 use super::controls::{debug_views, Compare, Controls, MAX_DENSITY};
 use super::stats::Stats;
+use crate::bake_stats::{lut_bits, BakeStats};
 use crate::method::RenderMethod;
 
 /// What the panel shows about the loaded scene.
 pub(crate) struct SceneInfo {
     /// The file.
     pub(crate) path: PathBuf,
-    /// Surface voxels `S`.
-    pub(crate) surface_voxels: usize,
-    /// LUT bytes.
-    pub(crate) lut_bytes: u64,
-    /// LUT channels (non-void media).
-    pub(crate) lut_channels: usize,
-    /// Bits per LUT entry.
-    pub(crate) lut_bits: u32,
+    /// Its bake (shared with the renderer).
+    pub(crate) bake: Arc<Bake>,
     /// Storage bindings the LUT is split across.
     pub(crate) lut_bindings: u32,
-    /// Voxel grid.
-    pub(crate) dims: [u32; 3],
-    /// Voxel edge, world units.
-    pub(crate) voxel_size: f64,
-    /// Bake resolution and method.
-    pub(crate) bake: String,
     /// Load time.
     pub(crate) load_time: Duration,
 }
@@ -171,7 +162,12 @@ fn scene_section(
             }
         }
         if let Some(s) = input.scene {
-            ui.label(format!("{} ({})", file_name(&s.path), s.bake));
+            ui.label(format!(
+                "{} ({} voxels, {})",
+                file_name(&s.path),
+                s.bake.res,
+                s.bake.method
+            ));
         }
     });
 }
@@ -222,10 +218,10 @@ fn light_section(ui: &mut Ui, c: &mut Controls) {
     section(ui, "Light", |ui| {
         egui::Grid::new("light").num_columns(2).show(ui, |ui| {
             ui.label("azimuth");
-            ui.add(Slider::new(&mut c.light_azimuth_deg, 0.0..=360.0).suffix("°"));
+            ui.add(Slider::new(&mut c.light.azimuth_deg, 0.0..=360.0).suffix("°"));
             ui.end_row();
             ui.label("elevation");
-            ui.add(Slider::new(&mut c.light_elevation_deg, -90.0..=90.0).suffix("°"));
+            ui.add(Slider::new(&mut c.light.elevation_deg, -90.0..=90.0).suffix("°"));
             ui.end_row();
             ui.label("irradiance");
             ui.add(
@@ -250,7 +246,7 @@ fn method_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>) {
                     .on_hover_text(RenderMethod::Gpu(m).about());
             }
         });
-        let voxel = input.scene.map_or(0.0, |s| s.voxel_size as f32);
+        let voxel = input.scene.map_or(0.0, |s| s.bake.grid.voxel_size as f32);
         let max_radius = if voxel > 0.0 { voxel * 20.0 } else { 1.0 };
         egui::Grid::new("method").num_columns(2).show(ui, |ui| {
             ui.label("kernel radius");
@@ -287,14 +283,20 @@ fn view_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>, actions: 
     section(ui, "View", |ui| {
         egui::Grid::new("view").num_columns(2).show(ui, |ui| {
             ui.label("exposure");
-            ui.add(Slider::new(&mut c.exposure_ev, -10.0..=10.0).suffix(" EV"));
+            let mut ev = c.exposure_ev();
+            if ui
+                .add(Slider::new(&mut ev, -10.0..=10.0).suffix(" EV"))
+                .changed()
+            {
+                c.set_exposure_ev(ev);
+            }
             ui.end_row();
             ui.label("debug view");
             egui::ComboBox::from_id_salt("debug view")
-                .selected_text(c.view.name())
+                .selected_text(c.display.mode.name())
                 .show_ui(ui, |ui| {
                     for v in debug_views() {
-                        ui.selectable_value(&mut c.view, v, v.name())
+                        ui.selectable_value(&mut c.display.mode, v, v.name())
                             .on_hover_text(view_about(v));
                     }
                 });
@@ -316,18 +318,18 @@ fn view_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>, actions: 
         });
         if c.compare != Compare::Off {
             ui.add(
-                Slider::new(&mut c.difference_scale, 0.001..=1.0)
+                Slider::new(&mut c.display.difference_scale, 0.001..=1.0)
                     .logarithmic(true)
                     .text("full colour at"),
             );
-            super::legend::difference(ui, c.difference_scale);
-        } else if c.view == DisplayMode::TauHeatMap {
+            super::legend::difference(ui, c.display.difference_scale);
+        } else if c.display.mode == DisplayMode::TauHeatMap {
             ui.add(
-                Slider::new(&mut c.tau_max, 0.01..=100.0)
+                Slider::new(&mut c.display.tau_max, 0.01..=100.0)
                     .logarithmic(true)
                     .text("τ at the top"),
             );
-            super::legend::tau(ui, c.tau_max);
+            super::legend::tau(ui, c.display.tau_max);
         }
         if c.compare == Compare::Reference {
             ui.add(Slider::new(&mut c.reference_size, 16..=512).text("reference px (long side)"));
@@ -440,25 +442,26 @@ fn stats_section(ui: &mut Ui, input: &PanelInput<'_>) {
                 ui.label(format!("{}×{} px", input.frame_size.0, input.frame_size.1));
                 ui.end_row();
                 if let Some(s) = input.scene {
+                    let b = BakeStats::of(&s.bake, 0.0);
+                    let bits = lut_bits(&s.bake);
                     ui.label("surface voxels S");
-                    ui.label(format!("{}", s.surface_voxels));
+                    ui.label(format!("{}", b.surface_voxels));
                     ui.end_row();
                     ui.label("LUT");
                     ui.label(format!(
-                        "{:.2} MiB, {} × {} bit",
-                        s.lut_bytes as f64 / (1024.0 * 1024.0),
-                        s.lut_channels,
-                        s.lut_bits,
+                        "{:.2} MiB, {} × {bits} bit",
+                        b.lut_mib(),
+                        b.channels
                     ))
                     .on_hover_text(format!(
-                        "{} channel(s) of {} bits, split across {} storage binding(s)",
-                        s.lut_channels, s.lut_bits, s.lut_bindings
+                        "{} channel(s) of {bits} bits, split across {} storage binding(s)",
+                        b.channels, s.lut_bindings
                     ));
                     ui.end_row();
                     ui.label("grid");
                     ui.label(format!(
                         "{}×{}×{}, {:.2e}",
-                        s.dims[0], s.dims[1], s.dims[2], s.voxel_size
+                        b.dims[0], b.dims[1], b.dims[2], s.bake.grid.voxel_size
                     ));
                     ui.end_row();
                     ui.label("loaded in");

@@ -9,7 +9,6 @@ use super::orbit::OrbitCamera;
 /// The keys `--set` accepts.
 pub(crate) fn help() -> String {
     let method = format!("method={}", Method::NAMES.join("|"));
-    let compare: Vec<_> = Compare::ALL.iter().map(|c| c.name()).collect();
     let view: Vec<_> = debug_views().map(DisplayMode::name).collect();
     format!(
         "\
@@ -23,7 +22,7 @@ Keys of `vnm view --set KEY=VALUE` (applied before frame --set-frame):
   {method:<29}compare={}
   view={}
   taps=N  radius=F (world units)  light_map=N  exposure=EV  render_scale=F",
-        compare.join("|"),
+        Compare::NAMES.join("|"),
         view.join("|")
     )
 }
@@ -161,7 +160,7 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         "camera.elevation" => Change::CameraElevation(number(value)?),
         "camera.zoom" => Change::CameraZoom(number(value)?),
         "method" => Change::Method(value.parse().map_err(named)?),
-        "compare" => Change::Compare(value.parse()?),
+        "compare" => Change::Compare(value.parse().map_err(named)?),
         "view" => match value.parse().map_err(named)? {
             DisplayMode::Difference => {
                 return Err("the difference view is turned on by compare=...".to_string())
@@ -201,8 +200,8 @@ pub(crate) fn apply(
                 MediumField::Ior(v) => m.ior = v,
             }
         }
-        Change::LightAzimuth(v) => controls.light_azimuth_deg = *v,
-        Change::LightElevation(v) => controls.light_elevation_deg = *v,
+        Change::LightAzimuth(v) => controls.light.azimuth_deg = *v,
+        Change::LightElevation(v) => controls.light.elevation_deg = *v,
         Change::LightIntensity(v) => controls.light_intensity = *v,
         Change::LightColour(c) => controls.light_colour = *c,
         Change::CameraAzimuth(v) => camera.azimuth_deg = *v,
@@ -210,11 +209,11 @@ pub(crate) fn apply(
         Change::CameraZoom(v) => camera.zoom = *v,
         Change::Method(m) => controls.method = *m,
         Change::Compare(c) => controls.compare = *c,
-        Change::View(v) => controls.view = *v,
+        Change::View(v) => controls.display.mode = *v,
         Change::Taps(n) => controls.taps = *n,
         Change::Radius(v) => controls.radius = *v,
         Change::LightMap(n) => controls.light_map = *n,
-        Change::Exposure(v) => controls.exposure_ev = *v,
+        Change::Exposure(v) => controls.set_exposure_ev(*v),
         Change::RenderScale(v) => controls.render_scale = *v,
     }
     camera.clamp();
@@ -260,7 +259,7 @@ mod tests {
         set("compare=reference", &mut c, &mut cam).unwrap();
         assert_eq!(c.compare, Compare::Reference);
         set("view=tau", &mut c, &mut cam).unwrap();
-        assert_eq!(c.view, DisplayMode::TauHeatMap);
+        assert_eq!(c.display.mode, DisplayMode::TauHeatMap);
         set("camera.elevation=200", &mut c, &mut cam).unwrap();
         assert!(cam.elevation_deg < 90.0);
     }

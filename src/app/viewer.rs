@@ -173,17 +173,8 @@ impl Viewer {
         let bake = loaded.renderer.bake();
         let info = SceneInfo {
             path: loaded.path.clone(),
-            surface_voxels: bake.surface_voxels.len(),
-            lut_bytes: bake.lut.byte_len() as u64,
-            lut_channels: bake.lut.channels,
-            lut_bits: match bake.lut.data {
-                vnm_bake::LutData::U16(_) => 16,
-                vnm_bake::LutData::U8(_) => 8,
-            },
+            bake: Arc::clone(bake),
             lut_bindings: loaded.renderer.lut_bindings(),
-            dims: bake.grid.dims,
-            voxel_size: bake.grid.voxel_size,
-            bake: format!("{} voxels, {}", bake.res, bake.method),
             load_time: loaded.elapsed,
         };
         let first = self.controls.is_none();

@@ -7,6 +7,7 @@ use std::time::Instant;
 use vnm_bake::{BakeOptions, LutMethod};
 
 use crate::args::parse_scene_res;
+use crate::bake_stats::BakeStats;
 use crate::scene_cache::BUNDLED_SCENES;
 
 /// Bakes each `PATH=RES` of `scenes` (the bundled cube at 25 and bottle at 60 when empty) `runs`
@@ -37,29 +38,25 @@ pub(crate) fn bench_bake(
                 ..BakeOptions::default()
             };
             let mut samples = Vec::new();
-            let mut last = None;
             for _ in 0..runs {
                 let clock = Instant::now();
                 let bake = vnm_bake::bake(&scene, &options)?;
-                samples.push((clock.elapsed().as_secs_f64(), bake.timings));
-                last = Some(bake);
+                samples.push(BakeStats::of(&bake, clock.elapsed().as_secs_f64()));
             }
-            samples.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let (total, t) = samples[samples.len() / 2];
-            let bake = last.expect("at least one run");
-            let s = bake.surface_voxels.len();
+            samples.sort_by(|a, b| a.bake_s.total_cmp(&b.bake_s));
+            let b = &samples[samples.len() / 2];
             let row = format!(
-                "| {} | {res} | {}x{}x{} | {method} | {s} | {} | {:.1} | {total:.2} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
+                "| {} | {res} | {} | {method} | {} | {} | {:.1} | {:.2} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
                 path.file_name().map(|f| f.to_string_lossy()).unwrap_or_default(),
-                bake.grid.dims[0],
-                bake.grid.dims[1],
-                bake.grid.dims[2],
-                bake.lut.channels,
-                bake.lut.byte_len() as f64 / (1024.0 * 1024.0),
-                t.labels_s + t.bvh_s,
-                t.surface_s,
-                t.lut_s,
-                vnm_bake::pair_count(s) as f64 / t.lut_s.max(1e-9) / 1e6,
+                b.grid(),
+                b.surface_voxels,
+                b.channels,
+                b.lut_mib(),
+                b.bake_s,
+                b.labels_s(),
+                b.timings.surface_s,
+                b.timings.lut_s,
+                b.mpairs_per_s(),
             );
             eprint!("{row}");
             table.push_str(&row);

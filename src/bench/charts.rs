@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use anyhow::Context;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use vnm_bake::LutMethod;
@@ -31,9 +32,44 @@ fn register_font() -> anyhow::Result<()> {
     result
 }
 
-/// The legend's sample of a curve drawn in `c`.
-fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+/// The legend's sample of a curve drawn with `style`.
+fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+/// A chart on `root` in the style every chart shares: `caption` on top, axes over `x` and `y`
+/// (linear or log) described by `x_desc` and `y_desc`, a light grid and short tick labels.
+fn chart<'a, 'b, X, Y>(
+    root: &'a Area<'b>,
+    caption: &str,
+    (x, y): (X, Y),
+    (x_desc, y_desc): (&str, &str),
+) -> anyhow::Result<Chart<'a, 'b, X::CoordDescType, Y::CoordDescType>>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, (FONT, 24))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()?;
+    Ok(chart)
 }
 
 /// The legend box, in the same style on every chart.
@@ -127,6 +163,7 @@ fn speed_error(row: &Row) -> Option<(f64, f64)> {
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+type Chart<'a, 'b, X, Y> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>;
 
 fn save(path: &Path, draw: impl FnOnce(&Area) -> anyhow::Result<()>) -> anyhow::Result<()> {
     let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
@@ -146,43 +183,24 @@ fn save(path: &Path, draw: impl FnOnce(&Area) -> anyhow::Result<()>) -> anyhow::
 fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
     let all = positive(scene.rows.iter().filter_map(speed_error));
     save(path, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{}: time per frame against error", scene.name),
-                (FONT, 24),
-            )
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(
+        let mut chart = chart(
+            root,
+            &format!("{}: time per frame against error", scene.name),
+            (
                 log_range(all.iter().map(|p| p.0)).log_scale(),
                 log_range(all.iter().map(|p| p.1)).log_scale(),
-            )?;
-        chart
-            .configure_mesh()
-            .x_desc("ms per frame (light + camera + gather)")
-            .y_desc("relative RMSE vs reference")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()?;
+            ),
+            (
+                "ms per frame (light + camera + gather)",
+                "relative RMSE vs reference",
+            ),
+        )?;
         let front = pareto_front(&all);
+        let grey = RGBColor(170, 170, 170).stroke_width(6);
         chart
-            .draw_series(LineSeries::new(
-                front.iter().copied(),
-                ShapeStyle::from(&RGBColor(170, 170, 170)).stroke_width(6),
-            ))?
+            .draw_series(LineSeries::new(front.iter().copied(), grey))?
             .label("Pareto front (all methods)")
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    ShapeStyle::from(&RGBColor(170, 170, 170)).stroke_width(6),
-                )
-            });
+            .legend(legend_line(grey));
         chart.draw_series(
             front
                 .iter()
@@ -203,7 +221,7 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(pareto_front(&pts), c.stroke_width(2)))?
                 .label(m.name())
-                .legend(legend_line(c));
+                .legend(legend_line(c.stroke_width(2)));
             chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -234,27 +252,15 @@ fn bake_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
     let ys = dda.iter().chain(&exact).map(|p| p.1);
     let (xr, yr) = (log_range(xs), log_range(ys));
     save(path, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{}: vnm bake time against error", scene.name),
-                (FONT, 24),
-            )
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(xr.log_scale(), yr.log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("bake seconds (labels + surface + LUT)")
-            .y_desc("relative RMSE of vnm vs reference")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()?;
+        let mut chart = chart(
+            root,
+            &format!("{}: vnm bake time against error", scene.name),
+            (xr.log_scale(), yr.log_scale()),
+            (
+                "bake seconds (labels + surface + LUT)",
+                "relative RMSE of vnm vs reference",
+            ),
+        )?;
         for (lut, pts) in [(LutMethod::Dda, &dda), (LutMethod::Exact, &exact)] {
             if pts.is_empty() {
                 continue;
@@ -266,7 +272,7 @@ fn bake_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
                     c.stroke_width(2),
                 ))?
                 .label(lut.to_string())
-                .legend(legend_line(c));
+                .legend(legend_line(c.stroke_width(2)));
             chart.draw_series(pts.iter().map(|p| {
                 EmptyElement::at((p.0, p.1))
                     + Circle::new((0, 0), 4, c.filled())
@@ -287,12 +293,7 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
                 .rows
                 .iter()
                 .filter(|r| r.point.method == Method::Vnm && r.bake.lut_bytes > 0)
-                .map(|r| {
-                    (
-                        r.point.bake.res as f64,
-                        r.bake.lut_bytes as f64 / (1024.0 * 1024.0),
-                    )
-                })
+                .map(|r| (r.point.bake.res as f64, r.bake.lut_mib()))
                 .collect();
             v.sort_by(|a, b| a.0.total_cmp(&b.0));
             v.dedup_by(|a, b| a.0 == b.0);
@@ -312,24 +313,12 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
         RGBColor(0x94, 0x67, 0xbd),
     ];
     save(path, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption("LUT size against voxel resolution", (FONT, 24))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0f64..x_hi, yr.log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("voxels along the longest axis")
-            .y_desc("LUT MiB (u16 entries)")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()?;
+        let mut chart = chart(
+            root,
+            "LUT size against voxel resolution",
+            (0f64..x_hi, yr.log_scale()),
+            ("voxels along the longest axis", "LUT MiB (u16 entries)"),
+        )?;
         for (i, (name, pts)) in series.iter().enumerate() {
             if pts.is_empty() {
                 continue;
@@ -338,7 +327,7 @@ fn lut_chart(scenes: &[SceneResult], path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
                 .label(name.as_str())
-                .legend(legend_line(c));
+                .legend(legend_line(c.stroke_width(2)));
             chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?;
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;

@@ -14,41 +14,29 @@ use vnm_render::{cpu, RenderSettings, Renderer};
 
 use super::metrics::{self, ErrorStats};
 use super::plan::{BakeKey, Point};
+use crate::bake_stats::BakeStats;
 
-/// How to measure.
-#[derive(Clone, Debug)]
+/// How to measure: the options of `vnm bench` of the same names.
+#[derive(Clone, Debug, clap::Args)]
 pub(crate) struct MeasureConfig {
-    /// Side of the error images (and of the reference), pixels.
+    /// Side of the error images and of the CPU reference, pixels.
+    #[arg(long, default_value_t = 160)]
     pub(crate) error_size: u32,
     /// Side of the timed frames, pixels.
+    #[arg(long, default_value_t = 256)]
     pub(crate) timing_size: u32,
-    /// Untimed frames before timing.
-    pub(crate) warmup: u32,
-    /// Timed frames (the median is reported).
+    /// Timed frames per point (7 with --quick); the median is reported.
+    #[arg(long, default_value_t = 15, default_value_if("quick", "true", "7"))]
     pub(crate) frames: u32,
+    /// Untimed warm-up frames per point (1 with --quick).
+    #[arg(long, default_value_t = 3, default_value_if("quick", "true", "1"))]
+    pub(crate) warmup: u32,
     /// Taps of the reference's dense kernel.
+    #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
     pub(crate) reference_taps: u32,
-    /// Bakes whose LUT would exceed this are skipped (and reported as such).
-    pub(crate) max_lut_bytes: u64,
-}
-
-/// The bake a point rendered.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct BakeStats {
-    /// Grid voxels per axis.
-    pub(crate) dims: [u32; 3],
-    /// Surface voxels.
-    pub(crate) surface_voxels: usize,
-    /// LUT channels.
-    pub(crate) channels: usize,
-    /// LUT bytes.
-    pub(crate) lut_bytes: u64,
-    /// Wall-clock seconds of the whole bake.
-    pub(crate) bake_s: f64,
-    /// Labels (with the BVH).
-    pub(crate) labels_s: f64,
-    /// The LUT.
-    pub(crate) lut_s: f64,
+    /// Skip bakes whose LUT exceeds this many MiB (and report them as such).
+    #[arg(long, default_value_t = 256)]
+    pub(crate) max_lut_mib: u64,
 }
 
 /// Median milliseconds per pass of the timed frames.
@@ -96,18 +84,6 @@ pub(crate) struct SceneResult {
     pub(crate) mask_pixels: usize,
     /// One row per point.
     pub(crate) rows: Vec<Row>,
-}
-
-fn bake_stats(bake: &vnm_bake::Bake, seconds: f64) -> BakeStats {
-    BakeStats {
-        dims: bake.grid.dims,
-        surface_voxels: bake.surface_voxels.len(),
-        channels: bake.lut.channels,
-        lut_bytes: bake.lut.byte_len() as u64,
-        bake_s: seconds,
-        labels_s: bake.timings.labels_s + bake.timings.bvh_s,
-        lut_s: bake.timings.lut_s,
-    }
 }
 
 /// `settings` for `point` at `size`² (the baseline's radius, media and views).
@@ -239,7 +215,7 @@ pub(crate) fn measure_scene(
         let options = BakeOptions {
             res: key.res,
             method: key.lut,
-            max_lut_bytes: config.max_lut_bytes,
+            max_lut_bytes: config.max_lut_mib.saturating_mul(1 << 20),
             ..BakeOptions::default()
         };
         let clock = Instant::now();
@@ -264,7 +240,7 @@ pub(crate) fn measure_scene(
                     .context(format!("{name}: baking the baseline at {}³", key.res)))
             }
         };
-        let stats = bake_stats(&bake, clock.elapsed().as_secs_f64());
+        let stats = BakeStats::of(&bake, clock.elapsed().as_secs_f64());
         let base = match &base_settings {
             Some(b) => b.clone(),
             None => {

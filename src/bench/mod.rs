@@ -43,11 +43,8 @@ pub(crate) fn run_sweep(sweep: &Sweep) -> anyhow::Result<()> {
     let gpu = vnm_render::headless_device().context("the bench needs a GPU adapter")?;
     let machine = report::Machine::detect(&gpu);
     eprintln!(
-        "adapter: {} ({}, {:?}, {}){}",
-        machine.adapter,
-        machine.driver,
-        gpu.adapter.backend,
-        machine.device_type,
+        "adapter: {}{}",
+        machine.adapter_label(""),
         if machine.is_software() {
             " — a software adapter: timings are CPU rasterisation, not GPU"
         } else {

@@ -7,26 +7,19 @@ use super::measure::{MeasureConfig, Row, SceneResult};
 /// The machine and adapter of a run, recorded in every CSV row and in the Markdown header.
 #[derive(Clone, Debug)]
 pub(crate) struct Machine {
-    /// Adapter name.
-    pub(crate) adapter: String,
-    /// Driver name and info.
-    pub(crate) driver: String,
-    /// Backend (Vulkan, GL, ...).
-    pub(crate) backend: String,
-    /// Device type (Cpu = a software adapter).
-    pub(crate) device_type: String,
+    /// The adapter: name, driver, backend, device type (Cpu = a software adapter).
+    pub(crate) adapter: wgpu::AdapterInfo,
     /// CPU model.
     pub(crate) cpu: String,
     /// Logical cores available to this process.
     pub(crate) cores: usize,
-    /// How pass times are measured.
-    pub(crate) clock: &'static str,
+    /// Whether pass times come from GPU timestamp queries.
+    pub(crate) timestamps: bool,
 }
 
 impl Machine {
     /// The machine this runs on and the adapter of `gpu`.
     pub(crate) fn detect(gpu: &vnm_render::HeadlessDevice) -> Self {
-        let a = &gpu.adapter;
         let cpu = std::fs::read_to_string("/proc/cpuinfo")
             .ok()
             .and_then(|s| {
@@ -37,23 +30,52 @@ impl Machine {
             })
             .unwrap_or_else(|| std::env::consts::ARCH.to_string());
         Self {
-            adapter: a.name.clone(),
-            driver: format!("{} {}", a.driver, a.driver_info).trim().to_string(),
-            backend: format!("{:?}", a.backend),
-            device_type: format!("{:?}", a.device_type),
+            adapter: gpu.adapter.clone(),
             cpu,
             cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            clock: if gpu.timestamps {
-                "GPU timestamp queries per pass"
-            } else {
-                "wall clock after `device.poll` per pass"
-            },
+            timestamps: gpu.timestamps,
+        }
+    }
+
+    /// Driver name and info.
+    pub(crate) fn driver(&self) -> String {
+        let a = &self.adapter;
+        format!("{} {}", a.driver, a.driver_info).trim().to_string()
+    }
+
+    /// Backend (Vulkan, GL, ...).
+    pub(crate) fn backend(&self) -> String {
+        format!("{:?}", self.adapter.backend)
+    }
+
+    /// Device type (Cpu = a software adapter).
+    pub(crate) fn device_type(&self) -> String {
+        format!("{:?}", self.adapter.device_type)
+    }
+
+    /// `name (driver, backend, device type<note>)`.
+    pub(crate) fn adapter_label(&self, note: &str) -> String {
+        format!(
+            "{} ({}, {}, {}{note})",
+            self.adapter.name,
+            self.driver(),
+            self.backend(),
+            self.device_type()
+        )
+    }
+
+    /// How pass times are measured.
+    pub(crate) fn clock(&self) -> &'static str {
+        if self.timestamps {
+            "GPU timestamp queries per pass"
+        } else {
+            "wall clock after `device.poll` per pass"
         }
     }
 
     /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe, WARP).
     pub(crate) fn is_software(&self) -> bool {
-        self.device_type == "Cpu"
+        self.adapter.device_type == wgpu::DeviceType::Cpu
     }
 }
 
@@ -112,13 +134,13 @@ pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Mach
                 row.point.method.to_string(),
                 lut_of(row),
                 row.point.bake.res.to_string(),
-                format!("{}x{}x{}", b.dims[0], b.dims[1], b.dims[2]),
+                b.grid(),
                 b.surface_voxels.to_string(),
                 b.channels.to_string(),
                 b.lut_bytes.to_string(),
                 format!("{:.4}", b.bake_s),
-                format!("{:.4}", b.labels_s),
-                format!("{:.4}", b.lut_s),
+                format!("{:.4}", b.labels_s()),
+                format!("{:.4}", b.timings.lut_s),
                 row.point.light_map.to_string(),
                 row.point.taps.to_string(),
                 steps_of(row),
@@ -135,10 +157,10 @@ pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Mach
                 opt(row.error.map(|e| e.p99), 6),
                 row.error.map_or(String::new(), |e| e.pixels.to_string()),
                 config.reference_taps.to_string(),
-                machine.adapter.clone(),
-                machine.driver.clone(),
-                machine.backend.clone(),
-                machine.device_type.clone(),
+                machine.adapter.name.clone(),
+                machine.driver(),
+                machine.backend(),
+                machine.device_type(),
                 machine.cpu.clone(),
                 machine.cores.to_string(),
                 row.note.clone(),
@@ -167,11 +189,8 @@ pub(crate) fn markdown(
     let _ = writeln!(out, "Command: `{command}`\n");
     let _ = writeln!(
         out,
-        "Adapter: {} ({}, {}, {}; {kind}). Machine: {} cores, {}.\n",
-        machine.adapter,
-        machine.driver,
-        machine.backend,
-        machine.device_type,
+        "Adapter: {}. Machine: {} cores, {}.\n",
+        machine.adapter_label(&format!("; {kind}")),
         machine.cores,
         machine.cpu
     );
@@ -184,7 +203,7 @@ pub(crate) fn markdown(
         config.frames,
         config.warmup,
         config.reference_taps,
-        machine.clock
+        machine.clock()
     );
     for scene in scenes {
         let _ = writeln!(
@@ -215,7 +234,7 @@ pub(crate) fn markdown(
                 lut_of(row),
                 row.point.bake.res,
                 b.surface_voxels,
-                b.lut_bytes as f64 / (1024.0 * 1024.0),
+                b.lut_mib(),
                 b.bake_s,
                 row.point.light_map,
                 row.point.taps,
