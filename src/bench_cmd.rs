@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use anyhow::{bail, ensure};
 use vnm_render::Method;
 
-#[path = "bench/mod.rs"]
-mod bench;
-
-use bench::{Axes, MeasureConfig, Sweep};
+use crate::args::parse_scene_res;
+use crate::bench::{self, Axes, MeasureConfig, Sweep};
+use crate::method::gpu_method_parser;
+use crate::scene_cache::BUNDLED_SCENES;
 
 /// Arguments of `vnm bench`.
 #[derive(clap::Args)]
@@ -37,29 +37,8 @@ enum BenchWhat {
     },
 }
 
-/// A gather method on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum MethodArg {
-    /// tau from the LUT (the paper).
-    Vnm,
-    /// Translucent Shadow Maps.
-    Tsm,
-    /// DDA (or fixed steps) through the label volume.
-    Raymarch,
-}
-
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Self {
-        match m {
-            MethodArg::Vnm => Method::Vnm,
-            MethodArg::Tsm => Method::Tsm,
-            MethodArg::Raymarch => Method::Raymarch,
-        }
-    }
-}
-
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
-/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `dda` LUT).
+/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `exact` LUT).
 #[derive(clap::Args)]
 struct SweepArgs {
     /// Fewer points per axis and fewer frames (a few minutes on a software adapter).
@@ -87,26 +66,11 @@ struct SweepArgs {
     #[arg(long, value_delimiter = ',')]
     steps: Vec<u32>,
     /// Methods to measure (default: all).
-    #[arg(long, value_delimiter = ',', value_enum)]
-    methods: Vec<MethodArg>,
-    /// Side of the error images and of the CPU reference, pixels.
-    #[arg(long, default_value_t = 160)]
-    error_size: u32,
-    /// Side of the timed frames, pixels.
-    #[arg(long, default_value_t = 256)]
-    timing_size: u32,
-    /// Timed frames per point (default 15, --quick 7); the median is reported.
-    #[arg(long)]
-    frames: Option<u32>,
-    /// Untimed warm-up frames per point (default 3, --quick 1).
-    #[arg(long)]
-    warmup: Option<u32>,
-    /// Taps of the reference's dense kernel.
-    #[arg(long, default_value_t = vnm_render::cpu::DEFAULT_REFERENCE_TAPS)]
-    reference_taps: u32,
-    /// Skip bakes whose LUT exceeds this many MiB.
-    #[arg(long, default_value_t = 256)]
-    max_lut_mib: u64,
+    #[arg(long, value_delimiter = ',', value_parser = gpu_method_parser())]
+    methods: Vec<Method>,
+    /// How each point is measured.
+    #[command(flatten)]
+    measure: MeasureConfig,
 }
 
 /// Runs `vnm bench`.
@@ -119,18 +83,9 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
 }
 
+/// A `--scene PATH[=RES]` of the sweep (RES defaults to 25).
 fn parse_scene(s: &str) -> anyhow::Result<(PathBuf, u32)> {
-    let (path, res) = match s.rsplit_once('=') {
-        Some((p, r)) => {
-            let res = r
-                .parse()
-                .map_err(|_| anyhow::anyhow!("--scene {s}: RES must be a positive integer"))?;
-            (p, res)
-        }
-        None => (s, 25),
-    };
-    ensure!(res >= 2, "--scene {s}: RES must be at least 2");
-    Ok((PathBuf::from(path), res))
+    parse_scene_res(s, Some(25))
 }
 
 fn check_list(name: &str, v: &[u32], range: std::ops::RangeInclusive<u32>) -> anyhow::Result<()> {
@@ -144,16 +99,29 @@ fn check_list(name: &str, v: &[u32], range: std::ops::RangeInclusive<u32>) -> an
     Ok(())
 }
 
+/// Replaces the sweep's values of an axis by the values given on the command line, if any,
+/// after checking them against `range`.
+fn override_list(
+    name: &str,
+    given: &[u32],
+    range: std::ops::RangeInclusive<u32>,
+    axis: &mut Vec<u32>,
+) -> anyhow::Result<()> {
+    if !given.is_empty() {
+        check_list(name, given, range)?;
+        *axis = given.to_vec();
+    }
+    Ok(())
+}
+
 /// The sweep `args` ask for, validated.
 fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     let Some(out) = args.out.clone() else {
         bail!("vnm bench needs --out DIR (or use `vnm bench bake`)");
     };
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut scenes = Vec::new();
     if !args.no_bundled {
-        scenes.push((root.join("assets/cube_cavity.glb"), 25));
-        scenes.push((root.join("assets/bottle_wine.glb"), 60));
+        scenes.extend(BUNDLED_SCENES.iter().map(|s| (s.path(), s.res)));
     }
     for s in &args.scenes {
         scenes.push(parse_scene(s)?);
@@ -167,34 +135,27 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     } else {
         Axes::full()
     };
-    if !args.res.is_empty() {
-        check_list("res", &args.res, 2..=1024)?;
-        axes.res = args.res.clone();
-    }
-    if !args.taps.is_empty() {
-        check_list("taps", &args.taps, 1..=vnm_render::MAX_TAPS)?;
-        axes.taps = args.taps.clone();
-    }
-    if !args.light_map.is_empty() {
-        check_list("light-map", &args.light_map, 1..=vnm_render::MAX_SIZE)?;
-        axes.light_map = args.light_map.clone();
-    }
-    if !args.steps.is_empty() {
-        check_list("steps", &args.steps, 1..=vnm_render::MAX_RAYMARCH_STEPS)?;
-        axes.steps = args.steps.clone();
-    }
+    override_list("res", &args.res, 2..=1024, &mut axes.res)?;
+    override_list("taps", &args.taps, 1..=vnm_render::MAX_TAPS, &mut axes.taps)?;
+    let sides = 1..=vnm_render::MAX_SIZE;
+    override_list("light-map", &args.light_map, sides, &mut axes.light_map)?;
+    let steps = 1..=vnm_render::MAX_RAYMARCH_STEPS;
+    override_list("steps", &args.steps, steps, &mut axes.steps)?;
     if !args.methods.is_empty() {
-        let mut methods: Vec<Method> = args.methods.iter().map(|m| (*m).into()).collect();
+        let mut methods = args.methods.clone();
         methods.dedup();
         axes.methods = methods;
     }
-    check_list("error-size", &[args.error_size], 8..=vnm_render::MAX_SIZE)?;
-    check_list("timing-size", &[args.timing_size], 8..=vnm_render::MAX_SIZE)?;
-    check_list("reference-taps", &[args.reference_taps], 1..=1 << 20)?;
-    let frames = args.frames.unwrap_or(if args.quick { 7 } else { 15 });
-    let warmup = args.warmup.unwrap_or(if args.quick { 1 } else { 3 });
-    check_list("frames", &[frames], 1..=100_000)?;
-    ensure!(args.max_lut_mib > 0, "--max-lut-mib must be positive");
+    let config = &args.measure;
+    check_list("error-size", &[config.error_size], 8..=vnm_render::MAX_SIZE)?;
+    check_list(
+        "timing-size",
+        &[config.timing_size],
+        8..=vnm_render::MAX_SIZE,
+    )?;
+    check_list("reference-taps", &[config.reference_taps], 1..=1 << 20)?;
+    check_list("frames", &[config.frames], 1..=100_000)?;
+    ensure!(config.max_lut_mib > 0, "--max-lut-mib must be positive");
     let command = std::iter::once("vnm".to_string())
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
@@ -202,14 +163,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<Sweep> {
     Ok(Sweep {
         scenes,
         axes,
-        config: MeasureConfig {
-            error_size: args.error_size,
-            timing_size: args.timing_size,
-            warmup,
-            frames,
-            reference_taps: args.reference_taps,
-            max_lut_bytes: args.max_lut_mib * 1024 * 1024,
-        },
+        config: config.clone(),
         out,
         command,
     })
@@ -231,6 +185,22 @@ mod tests {
         );
         assert!(parse_scene("a.glb=x").is_err());
         assert!(parse_scene("a.glb=1").is_err());
+    }
+
+    #[test]
+    fn quick_lowers_the_frame_defaults() {
+        let measure = |argv: &[&'static str]| {
+            crate::args::parse_args::<BenchArgs>(argv)
+                .unwrap()
+                .sweep
+                .measure
+        };
+        let full = measure(&["bench"]);
+        assert_eq!((full.frames, full.warmup), (15, 3));
+        let quick = measure(&["bench", "--quick"]);
+        assert_eq!((quick.frames, quick.warmup), (7, 1));
+        let given = measure(&["bench", "--quick", "--frames", "9", "--warmup", "0"]);
+        assert_eq!((given.frames, given.warmup), (9, 0));
     }
 
     #[test]

@@ -1,12 +1,30 @@
 //! Everything the side panel tunes, in the units it shows, and how it becomes the renderer's
 //! [`RenderSettings`] and the display's [`DisplaySettings`]. None of it needs a re-bake.
 
-use vnm_render::{direction_from_az_el, DisplayMode, DisplaySettings, Method, RenderSettings};
+use vnm_render::{DisplayMode, DisplaySettings, Method, RenderSettings};
 
 use super::orbit::OrbitCamera;
+use crate::args::AzEl;
+use crate::method::RenderMethod;
 
 /// Largest density on the slider, per scene unit.
 pub(crate) const MAX_DENSITY: f32 = 1e4;
+/// Long side of the viewer's CPU reference, pixels (small: it is computed while you wait).
+const REFERENCE_SIZE: u32 = 128;
+/// Taps of the viewer's CPU reference (fewer than `vnm render`'s, for the same reason).
+const REFERENCE_TAPS: u32 = 256;
+
+/// Splits `rgb` into a colour whose largest component is 1 and that component (negative and
+/// non-finite components count as 0; all zero gives white and 0).
+pub(crate) fn split_colour(rgb: [f32; 3]) -> ([f32; 3], f32) {
+    let clean = rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
+    let top = clean.iter().copied().fold(0.0f32, f32::max);
+    if top > 0.0 {
+        (clean.map(|c| c / top), top)
+    } else {
+        ([1.0; 3], 0.0)
+    }
+}
 
 /// One non-void medium: `sigma_t = colour * density`.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,15 +44,9 @@ pub(crate) struct MediumControl {
 impl MediumControl {
     /// Splits `sigma_t` into a colour with largest component 1 and that component.
     pub(crate) fn set_sigma_t(&mut self, sigma_t: [f32; 3]) {
-        let clean = sigma_t.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
-        let density = clean.iter().copied().fold(0.0f32, f32::max);
-        if density > 0.0 {
-            self.colour = clean.map(|c| c / density);
-            self.density = density.min(MAX_DENSITY);
-        } else {
-            self.colour = [1.0; 3];
-            self.density = 0.0;
-        }
+        let (colour, density) = split_colour(sigma_t);
+        self.colour = colour;
+        self.density = density.min(MAX_DENSITY);
     }
 
     /// `colour * density`, per scene unit.
@@ -57,15 +69,45 @@ pub(crate) enum Compare {
     Reference,
 }
 
+impl Compare {
+    /// Every choice, in the panel's order.
+    pub(crate) const ALL: [Compare; 3] = [Compare::Off, Compare::Raymarch, Compare::Reference];
+
+    /// The method compared against, if any.
+    pub(crate) const fn method(self) -> Option<RenderMethod> {
+        match self {
+            Compare::Off => None,
+            Compare::Raymarch => Some(RenderMethod::Gpu(Method::Raymarch)),
+            Compare::Reference => Some(RenderMethod::Reference),
+        }
+    }
+
+    /// The name a user types: `off`, or the name of the method compared against.
+    pub(crate) const fn name(self) -> &'static str {
+        match self.method() {
+            None => "off",
+            Some(m) => m.name(),
+        }
+    }
+}
+
+crate::method::spelled_by_name!(pub(crate) Compare: "comparison");
+
+/// The debug views the panel and `--set view=` offer: every [`DisplayMode`] but the
+/// difference, which a comparison ([`Compare`]) turns on.
+pub(crate) fn debug_views() -> impl Iterator<Item = DisplayMode> {
+    DisplayMode::ALL
+        .into_iter()
+        .filter(|v| *v != DisplayMode::Difference)
+}
+
 /// Every tunable value of the app.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Controls {
     /// One entry per non-void medium.
     pub(crate) media: Vec<MediumControl>,
-    /// Light azimuth, degrees.
-    pub(crate) light_azimuth_deg: f32,
-    /// Light elevation, degrees.
-    pub(crate) light_elevation_deg: f32,
+    /// Light direction.
+    pub(crate) light: AzEl,
     /// Irradiance scale of the light.
     pub(crate) light_intensity: f32,
     /// Light colour (linear RGB), multiplied by the intensity.
@@ -80,14 +122,9 @@ pub(crate) struct Controls {
     pub(crate) radius: f32,
     /// Light-map side, texels.
     pub(crate) light_map: u32,
-    /// Exposure in stops (factor `2^ev`).
-    pub(crate) exposure_ev: f32,
-    /// The debug view (radiance when none).
-    pub(crate) view: DisplayMode,
-    /// Exposed luminance difference at full colour.
-    pub(crate) difference_scale: f32,
-    /// Mean tau at the top of the heat map.
-    pub(crate) tau_max: f32,
+    /// The display: exposure, the debug view (its `mode`; the difference view is chosen by
+    /// `compare`), the difference and heat-map scales.
+    pub(crate) display: DisplaySettings,
     /// Render resolution relative to the view's physical pixels.
     pub(crate) render_scale: f32,
     /// Long side of the CPU reference image, pixels.
@@ -101,10 +138,13 @@ pub(crate) struct Controls {
 }
 
 impl Controls {
-    /// Controls for `bake`: its media and the renderer's defaults; light, method, view and
-    /// quality settings carry over from `previous` (the scene loaded before).
+    /// Controls for `bake`: its media, the renderer's defaults ([`RenderSettings::new`]) and
+    /// the display's ([`DisplaySettings::default`]); light, method, view and quality settings
+    /// carry over from `previous` (the scene loaded before).
     pub(crate) fn for_bake(bake: &vnm_bake::Bake, previous: Option<&Controls>) -> Self {
         let defaults = RenderSettings::new(bake);
+        let light = AzEl::from_direction(defaults.light_dir);
+        let (light_colour, light_intensity) = split_colour(defaults.irradiance);
         let media = bake
             .media
             .iter()
@@ -128,23 +168,19 @@ impl Controls {
             .collect();
         let fresh = Self {
             media,
-            light_azimuth_deg: 200.0,
-            light_elevation_deg: 30.0,
-            light_intensity: std::f32::consts::PI,
-            light_colour: [1.0; 3],
+            light,
+            light_intensity,
+            light_colour,
             method: defaults.method,
             compare: Compare::Off,
             taps: defaults.taps,
             radius: defaults.radius,
             light_map: defaults.light_map,
-            exposure_ev: 0.0,
-            view: DisplayMode::Radiance,
-            difference_scale: 0.1,
-            tau_max: 8.0,
+            display: DisplaySettings::default(),
             render_scale: 1.0,
-            reference_size: 128,
-            reference_taps: 256,
-            timed: true,
+            reference_size: REFERENCE_SIZE,
+            reference_taps: REFERENCE_TAPS,
+            timed: defaults.timed,
             continuous: false,
         };
         match previous {
@@ -175,7 +211,7 @@ impl Controls {
         s.height = height.max(1);
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
-        s.light_dir = direction_from_az_el(self.light_azimuth_deg, self.light_elevation_deg);
+        s.light_dir = self.light.direction();
         s.irradiance = self
             .light_colour
             .map(|c| (c * self.light_intensity).max(0.0));
@@ -197,20 +233,64 @@ impl Controls {
     pub(crate) fn display_settings(&self) -> DisplaySettings {
         DisplaySettings {
             mode: if self.compare == Compare::Off {
-                self.view
+                self.display.mode
             } else {
                 DisplayMode::Difference
             },
-            exposure: self.exposure_ev.exp2(),
-            difference_scale: self.difference_scale,
-            tau_max: self.tau_max,
+            ..self.display
         }
+    }
+
+    /// Exposure in stops (the display's factor is `2^ev`).
+    pub(crate) fn exposure_ev(&self) -> f32 {
+        self.display.exposure.log2()
+    }
+
+    /// Sets the exposure in stops.
+    pub(crate) fn set_exposure_ev(&mut self, ev: f32) {
+        self.display.exposure = ev.exp2();
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// A small bake of the code-built cube with a cavity.
+    pub(crate) fn tiny_bake() -> vnm_bake::Bake {
+        let options = vnm_bake::BakeOptions {
+            res: 8,
+            ..Default::default()
+        };
+        vnm_bake::bake(&vnm_render::scenes::cube_cavity(true), &options).expect("bake")
+    }
+
+    #[test]
+    fn defaults_are_the_renderers_and_the_displays() {
+        let bake = tiny_bake();
+        let c = Controls::for_bake(&bake, None);
+        let expected = RenderSettings::new(&bake);
+        let s = c.render_settings(
+            &bake,
+            &OrbitCamera::default(),
+            expected.width,
+            expected.height,
+        );
+        assert!(s.light_dir.distance(expected.light_dir) < 1e-6, "{s:?}");
+        assert_eq!(
+            RenderSettings {
+                light_dir: expected.light_dir,
+                ..s
+            },
+            expected
+        );
+        assert_eq!(c.display_settings(), DisplaySettings::default());
+        assert_eq!(
+            Compare::ALL.map(|c| c.to_string().parse::<Compare>()),
+            Compare::ALL.map(Ok)
+        );
+        assert!(debug_views().all(|v| v != DisplayMode::Difference));
+    }
 
     #[test]
     fn sigma_t_round_trips_through_colour_and_density() {

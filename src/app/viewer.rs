@@ -173,17 +173,8 @@ impl Viewer {
         let bake = loaded.renderer.bake();
         let info = SceneInfo {
             path: loaded.path.clone(),
-            surface_voxels: bake.surface_voxels.len(),
-            lut_bytes: bake.lut.byte_len() as u64,
-            lut_channels: bake.lut.channels,
-            lut_bits: match bake.lut.data {
-                vnm_bake::LutData::U16(_) => 16,
-                vnm_bake::LutData::U8(_) => 8,
-            },
+            bake: Arc::clone(bake),
             lut_bindings: loaded.renderer.lut_bindings(),
-            dims: bake.grid.dims,
-            voxel_size: bake.grid.voxel_size,
-            bake: format!("{} voxels, {}", bake.res, bake.method),
             load_time: loaded.elapsed,
         };
         let first = self.controls.is_none();
@@ -277,7 +268,7 @@ impl Viewer {
             "pass_ms": self.stats.mean_passes_ms().into_iter()
                 .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
                 .collect::<serde_json::Map<_, _>>(),
-            "method": controls.map(|c| format!("{:?}", c.method).to_lowercase()),
+            "method": controls.map(|c| c.method.name()),
             "adapter": self.adapter,
         });
         println!("{summary}");
