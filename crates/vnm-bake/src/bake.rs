@@ -9,9 +9,9 @@ use glam::DVec3;
 use crate::error::{BakeError, Result};
 use crate::grid::Grid;
 use crate::lut::{compute_lut, pair_count, Lut, LutFormat, LutInputs, LutMethod};
-use crate::raycast::MeshSet;
 use crate::scene::Scene;
 use crate::surface::{build_surface, Surface};
+use crate::trace::MeshTracer;
 use crate::voxelize::{exterior_voxels, label_voxels};
 
 /// Default LUT budget: 1 GiB (eight 128 MiB storage bindings on the GPU).
@@ -146,7 +146,7 @@ struct Prepass {
     grid: Grid,
     labels: Vec<u8>,
     surface: Surface,
-    meshes: MeshSet,
+    meshes: MeshTracer,
     timings: BakeTimings,
 }
 
@@ -157,7 +157,7 @@ fn prepass(scene: &Scene, res: u32) -> Result<Prepass> {
     let grid = Grid::fit(lo, hi, res)?;
     let mut timings = BakeTimings::default();
     let clock = Instant::now();
-    let meshes = MeshSet::new(scene.media.iter().enumerate().map(|(i, m)| (i, &m.mesh)));
+    let meshes = MeshTracer::from_scene(scene);
     timings.bvh_s = clock.elapsed().as_secs_f64();
     let clock = Instant::now();
     let labels = label_voxels(&grid, &meshes);
@@ -350,35 +350,6 @@ impl Bake {
         std::iter::once(None)
             .chain(self.media.iter().map(|m| m.channel))
             .collect()
-    }
-
-    /// The scene's meshes, one per medium, rebuilt from the baked mesh (for exact ray queries).
-    pub fn medium_meshes(&self) -> Vec<crate::scene::Mesh> {
-        let mut meshes = vec![crate::scene::Mesh::default(); self.media.len()];
-        let mut remap: Vec<Option<(usize, u32)>> = vec![None; self.mesh.positions.len()];
-        for (t, m) in self.mesh.triangles.iter().zip(&self.mesh.triangle_medium) {
-            let mesh = &mut meshes[*m as usize];
-            let tri = t.map(|v| match remap[v as usize] {
-                Some((owner, local)) if owner == *m as usize => local,
-                _ => {
-                    let local = mesh.positions.len() as u32;
-                    mesh.positions
-                        .push(glam::Vec3::from(self.mesh.positions[v as usize]).as_dvec3());
-                    mesh.normals
-                        .push(glam::Vec3::from(self.mesh.normals[v as usize]));
-                    remap[v as usize] = Some((*m as usize, local));
-                    local
-                }
-            });
-            mesh.triangles.push(tri);
-        }
-        meshes
-    }
-
-    /// A BVH over the scene's meshes, for exact lengths ([`crate::ExactTracer`]).
-    pub fn mesh_set(&self) -> MeshSet {
-        let meshes = self.medium_meshes();
-        MeshSet::new(meshes.iter().enumerate())
     }
 
     /// Number of LUT channels.

@@ -36,6 +36,10 @@ pub enum BakeError {
     /// The LUT would not fit the size budget or a device limit.
     #[error("{0}")]
     TooLarge(String),
+    /// A bake's mesh is inconsistent: triangle attributes that do not match its triangles, or
+    /// indices past its vertices.
+    #[error("{0}")]
+    InvalidMesh(String),
     /// A .vnm file is truncated, foreign, of another version or inconsistent.
     #[error("{path}: not a valid .vnm bake file: {message}")]
     InvalidBakeFile {

@@ -10,10 +10,11 @@ mod grid;
 mod import;
 mod lut;
 mod mesh_check;
-mod raycast;
 mod scene;
+mod shading;
 pub mod shapes;
 mod surface;
+mod trace;
 mod voxelize;
 
 pub use bake::{
@@ -28,6 +29,7 @@ pub use lut::{
     dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod,
     TraceScratch,
 };
-pub use raycast::{Crossing, MeshSet};
 pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};
+pub use shading::ShadingVertex;
 pub use surface::Surface;
+pub use trace::{Crossing, Hit, MeshTracer};

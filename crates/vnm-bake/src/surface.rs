@@ -7,8 +7,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::grid::Grid;
-use crate::raycast::MeshSet;
 use crate::scene::Scene;
+use crate::trace::{Crossing, MeshTracer};
 
 /// The numbered surface of a scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,7 +41,7 @@ pub(crate) fn build_surface(
     grid: &Grid,
     labels: &[u8],
     exterior: &[bool],
-    meshes: &MeshSet,
+    meshes: &MeshTracer,
 ) -> Surface {
     let triangle_exterior: Vec<Vec<Option<ExteriorSide>>> = scene
         .media
@@ -116,9 +116,9 @@ fn faces_exterior(
     grid: &Grid,
     labels: &[u8],
     exterior: &[bool],
-    meshes: &MeshSet,
+    meshes: &MeshTracer,
     tri: [DVec3; 3],
-    scratch: &mut Vec<crate::raycast::Crossing>,
+    scratch: &mut Vec<Crossing>,
 ) -> Option<ExteriorSide> {
     let normal = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
     let n = normal.try_normalize()?;

@@ -13,10 +13,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::grid::Grid;
-use crate::raycast::{Crossing, MeshSet};
+use crate::trace::{Crossing, MeshTracer};
 
 /// Label of each voxel (`0` empty, `k` = 1 + medium index), in linear voxel order.
-pub(crate) fn label_voxels(grid: &Grid, meshes: &MeshSet) -> Vec<u8> {
+pub(crate) fn label_voxels(grid: &Grid, meshes: &MeshTracer) -> Vec<u8> {
     let voxels = grid.voxel_count();
     let media = meshes.medium_count();
     let votes: Vec<AtomicU8> = (0..voxels * media).map(|_| AtomicU8::new(0)).collect();

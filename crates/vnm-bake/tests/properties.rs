@@ -35,7 +35,7 @@ proptest! {
     #[test]
     fn exact_lengths_are_physical(a in point(), b in point()) {
         let s = nested();
-        let set = vnm_bake::MeshSet::new(s.media.iter().enumerate().map(|(i, m)| (i, &m.mesh)));
+        let set = vnm_bake::MeshTracer::from_scene(&s);
         let channels = s.channels();
         let tracer = ExactTracer::new(&set, &channels);
         let mut scratch = TraceScratch::default();
@@ -161,7 +161,7 @@ fn scale_invariance() {
 #[test]
 fn quantization_error_is_at_most_one_step() {
     let s = nested();
-    let set = vnm_bake::MeshSet::new(s.media.iter().enumerate().map(|(i, m)| (i, &m.mesh)));
+    let set = vnm_bake::MeshTracer::from_scene(&s);
     let channels = s.channels();
     let tracer = ExactTracer::new(&set, &channels);
     let mut scratch = TraceScratch::default();

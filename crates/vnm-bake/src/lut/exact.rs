@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use crate::raycast::{Crossing, MeshSet};
+use crate::trace::{Crossing, MeshTracer};
 
 /// Reusable buffers of one worker.
 #[derive(Default)]
@@ -13,13 +13,13 @@ pub struct Scratch {
 
 /// Computes per-channel lengths of segments against the meshes, with painter's order.
 pub struct ExactTracer<'a> {
-    meshes: &'a MeshSet,
+    meshes: &'a MeshTracer,
     channel_of_medium: &'a [Option<u32>],
 }
 
 impl<'a> ExactTracer<'a> {
     /// A tracer over `meshes`; `channel_of_medium[m]` is medium m's channel (`None` for void).
-    pub fn new(meshes: &'a MeshSet, channel_of_medium: &'a [Option<u32>]) -> Self {
+    pub fn new(meshes: &'a MeshTracer, channel_of_medium: &'a [Option<u32>]) -> Self {
         Self {
             meshes,
             channel_of_medium,

@@ -15,7 +15,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::grid::Grid;
-use crate::raycast::MeshSet;
+use crate::trace::MeshTracer;
 
 /// How per-medium lengths are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -119,7 +119,7 @@ pub(crate) struct LutInputs<'a> {
     /// LUT channel of each medium (`None` for void).
     pub(crate) channel_of_medium: &'a [Option<u32>],
     /// All meshes, for the exact method.
-    pub(crate) meshes: &'a MeshSet,
+    pub(crate) meshes: &'a MeshTracer,
     /// Linear index of each surface voxel.
     pub(crate) surface_voxels: &'a [u32],
     /// Endpoints of the surface voxels.

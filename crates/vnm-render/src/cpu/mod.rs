@@ -2,9 +2,7 @@
 //! reference ([`reference()`]).
 
 mod reference;
-mod trace;
 mod twin;
 
 pub use reference::{reference, reference_aovs, DEFAULT_REFERENCE_TAPS};
-pub use trace::{Hit, SurfaceTracer};
 pub use twin::{gather_twin, gather_twin_pixels, raymarch_tau, TwinPixel};

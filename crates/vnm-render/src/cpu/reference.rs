@@ -1,15 +1,15 @@
 //! The reference: the gather integral converged on the CPU, independent of every GPU target.
 //! `x_out` by ray casting from the camera, `x_in` by ray casting from the light plane (both
-//! against the exterior triangles), a dense kernel of the same shape and radius
-//! ([`crate::taps::tap_pattern`] with many taps) and exact tau from the meshes
-//! ([`vnm_bake::ExactTracer`], painter's order) instead of the LUT.
+//! against the exterior triangles, with the GPU's shading normals), a dense kernel of the same
+//! shape and radius ([`crate::taps::tap_pattern`] with many taps) and exact tau from the meshes
+//! ([`vnm_bake::ExactTracer`], painter's order) instead of the LUT; every ray query goes to one
+//! [`vnm_bake::MeshTracer`], built once per image.
 
 use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
 
 use crate::aov::{facing, AovPixel, Aovs};
-use crate::cpu::trace::SurfaceTracer;
-use crate::error::Result;
+use crate::error::{RenderError, Result};
 use crate::optics::fresnel_transmittance;
 use crate::params::{FrameParams, RenderSettings};
 
@@ -31,10 +31,10 @@ pub fn reference(
 /// along the light ray through `x_out` to `x_out`) and the kernel-weighted transmittance.
 pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Aovs> {
     let params = FrameParams::new(bake, settings)?;
-    let surface = SurfaceTracer::new(bake)?;
-    let meshes = bake.mesh_set();
+    let tracer = vnm_bake::MeshTracer::from_bake(bake)
+        .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let channel_of_medium = bake.channel_of_medium();
-    let exact = vnm_bake::ExactTracer::new(&meshes, &channel_of_medium);
+    let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
     let pattern = crate::taps::tap_pattern(taps.max(1));
     let world_from_clip = params.camera.clip_from_world.inverse();
     let world_from_light = params.light.light_from_world.inverse();
@@ -67,7 +67,7 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
                         let ndc_y = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
                         let far = unproject(&world_from_clip, ndc_x, ndc_y, 1.0);
                         let dir = (far - camera).normalize_or(DVec3::Z);
-                        let Some(out) = surface.first_hit(camera, dir) else {
+                        let Some(out) = tracer.first_hit(camera, dir) else {
                             return AovPixel::default();
                         };
                         let normal =
@@ -92,7 +92,7 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
                         for (k, tap) in pattern.iter().enumerate() {
                             let q = (p.x + radius_ndc * tap[0], p.y + radius_ndc * tap[1]);
                             let start = unproject(&world_from_light, q.0, q.1, 0.0);
-                            let Some(hit) = surface.first_hit(start, -w_l) else {
+                            let Some(hit) = tracer.first_hit(start, -w_l) else {
                                 continue;
                             };
                             let m_in = media.medium[hit.medium as usize];

@@ -1,0 +1,504 @@
+//! The one mesh ray tracer of vnm, over BVHs from the `bvh` crate, built once per tracer: every
+//! crossing of a line with the meshes (inside/outside tests, the `exact` LUT method, the exact
+//! tau of the CPU reference) and the first hit of a ray with the exterior surface, with the
+//! shading normal the GPU interpolates (the CPU reference's camera and light rays).
+//!
+//! Crossings are watertight. A line is projected onto the plane perpendicular to its direction;
+//! each triangle becomes a 2D triangle and the line hits it when the origin lies inside. Edge
+//! functions are computed so that a shared edge gives exactly opposite values in its two
+//! triangles, and points exactly on an edge or a vertex are assigned by a top-left rule, so a
+//! line through an edge or a vertex of a closed mesh crosses it exactly once (or, at a
+//! silhouette, zero or two times). Parity along a line is therefore exact for closed meshes
+//! whatever the alignment of the line with the mesh. Each crossing also carries the triangle it
+//! crossed and the side it crossed from ([`Crossing::winding`]), so that signed counts (winding
+//! numbers) and per-triangle queries can be built on the same traversal.
+
+use bvh::aabb::{Aabb, Bounded, IntersectsAabb};
+use bvh::bounding_hierarchy::BHShape;
+use bvh::bvh::Bvh;
+use glam::{DVec3, Vec3};
+use nalgebra::{Point3, Vector3};
+
+use crate::bake::Bake;
+use crate::error::Result;
+use crate::scene::{Mesh, Scene};
+
+/// An axis-aligned box as a BVH leaf: what both BVHs of a tracer are built over.
+#[derive(Clone, Debug)]
+struct Leaf<T> {
+    /// What the box holds.
+    item: T,
+    aabb: Aabb<f64, 3>,
+    node_index: usize,
+}
+
+impl<T> Leaf<T> {
+    fn new(item: T, lo: DVec3, hi: DVec3) -> Self {
+        Self {
+            item,
+            aabb: Aabb::with_bounds(point(lo), point(hi)),
+            node_index: 0,
+        }
+    }
+}
+
+impl<T> Bounded<f64, 3> for Leaf<T> {
+    fn aabb(&self) -> Aabb<f64, 3> {
+        self.aabb
+    }
+}
+
+impl<T> BHShape<f64, 3> for Leaf<T> {
+    fn set_bh_node_index(&mut self, index: usize) {
+        self.node_index = index;
+    }
+    fn bh_node_index(&self) -> usize {
+        self.node_index
+    }
+}
+
+/// A BVH over `leaves`, or none when there are no leaves.
+fn build_bvh<T>(leaves: &mut [Leaf<T>]) -> Option<Bvh<f64, 3>> {
+    (!leaves.is_empty()).then(|| Bvh::build(leaves))
+}
+
+/// One triangle of one medium.
+#[derive(Clone, Copy, Debug)]
+struct Triangle {
+    vertices: [DVec3; 3],
+    medium: u16,
+    /// Its index among the tracer's triangles ([`Crossing::triangle`]).
+    id: u32,
+}
+
+/// An exterior triangle with the shading data of its vertices.
+#[derive(Clone, Copy, Debug)]
+struct ExteriorTriangle {
+    /// Index into the tracer's triangles.
+    triangle: u32,
+    /// Unit shading normals of the three vertices.
+    normals: [DVec3; 3],
+    /// Medium of the triangle's first vertex (the GPU's flat-interpolated medium).
+    medium: u32,
+}
+
+/// A crossing of a line with a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossing {
+    /// Signed distance from the line origin, in scene units.
+    pub t: f64,
+    /// The triangle crossed: its index among the triangles of every medium, media in order
+    /// (the order of [`crate::BakedMesh::triangles`]).
+    pub triangle: u32,
+    /// Index of the medium whose mesh was crossed.
+    pub medium: u16,
+    /// `+1` where the line runs along the triangle's normal (it leaves a mesh wound
+    /// counter-clockwise seen from outside), `-1` where it runs against it (it enters). Summed
+    /// over the crossings past a point of a line, this counts how many times a closed,
+    /// outward-wound mesh winds around the point.
+    pub winding: i8,
+}
+
+/// A ray's first crossing of the exterior surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Distance along the (unit) ray.
+    pub t: f64,
+    /// World position.
+    pub point: DVec3,
+    /// Interpolated unit shading normal ([`crate::BakedMesh::shading_vertices`]).
+    pub normal: DVec3,
+    /// Medium of the triangle (of its first vertex, as the GPU reads it).
+    pub medium: u32,
+    /// The triangle hit (as in [`Crossing::triangle`]).
+    pub triangle: u32,
+}
+
+/// The triangles of every medium with a BVH over them for line crossings, and the exterior
+/// (rendered) triangles with a second BVH for first hits.
+///
+/// Built once (from a [`Scene`]'s meshes for the bake, from a [`Bake`] for the renderers) and
+/// shared by any number of threads: queries take `&self` and caller-owned scratch space.
+pub struct MeshTracer {
+    triangles: Vec<Leaf<Triangle>>,
+    bvh: Option<Bvh<f64, 3>>,
+    medium_count: usize,
+    /// Padding added to every box, relative to the scene size, so that conservative box tests
+    /// never lose a triangle the line touches.
+    pad: f64,
+    exterior: Vec<Leaf<ExteriorTriangle>>,
+    exterior_bvh: Option<Bvh<f64, 3>>,
+}
+
+/// The part `[t_min, t_max]` of a line, as a BVH query.
+struct LineQuery {
+    origin: DVec3,
+    inv_dir: DVec3,
+    t_min: f64,
+    t_max: f64,
+    pad: f64,
+}
+
+impl IntersectsAabb<f64, 3> for LineQuery {
+    fn intersects_aabb(&self, aabb: &Aabb<f64, 3>) -> bool {
+        let (mut lo, mut hi) = (self.t_min, self.t_max);
+        for a in 0..3 {
+            let (o, inv) = (self.origin[a], self.inv_dir[a]);
+            let (b0, b1) = (aabb.min[a] - self.pad, aabb.max[a] + self.pad);
+            if inv.is_infinite() {
+                if o < b0 || o > b1 {
+                    return false;
+                }
+                continue;
+            }
+            let (t0, t1) = ((b0 - o) * inv, (b1 - o) * inv);
+            lo = lo.max(t0.min(t1));
+            hi = hi.min(t0.max(t1));
+            if lo > hi {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+impl MeshTracer {
+    /// A tracer over `(medium index, mesh)` pairs, for crossings only (it has no exterior
+    /// surface: [`MeshTracer::first_hit`] finds nothing). Triangle ids follow the pairs' order.
+    pub fn new<'a>(meshes: impl IntoIterator<Item = (usize, &'a Mesh)>) -> Self {
+        let mut medium_count = 0;
+        let mut triangles = Vec::new();
+        for (medium, mesh) in meshes {
+            medium_count = medium_count.max(medium + 1);
+            triangles.extend(
+                mesh.triangles
+                    .iter()
+                    .map(|t| (t.map(|i| mesh.positions[i as usize]), medium as u16)),
+            );
+        }
+        Self::build(triangles, medium_count)
+    }
+
+    /// A tracer over the media of `scene`, for crossings only (the bake's, before it knows which
+    /// triangles face the exterior).
+    pub fn from_scene(scene: &Scene) -> Self {
+        Self::new(scene.media.iter().enumerate().map(|(i, m)| (i, &m.mesh)))
+    }
+
+    /// A tracer over the meshes of `bake`, exterior surface included: what the renderers need
+    /// for exact ray queries. Fails on a mesh whose attributes do not match its triangles (see
+    /// [`crate::BakedMesh::shading_vertices`]).
+    pub fn from_bake(bake: &Bake) -> Result<Self> {
+        let mesh = &bake.mesh;
+        let vertices = mesh.shading_vertices()?;
+        let position = |i: u32| Vec3::from(mesh.positions[i as usize]).as_dvec3();
+        let triangles = mesh
+            .triangles
+            .iter()
+            .zip(&mesh.triangle_medium)
+            .map(|(t, m)| (t.map(position), *m as u16))
+            .collect();
+        let mut tracer = Self::build(triangles, bake.media.len());
+        tracer.exterior = mesh
+            .exterior_triangles()
+            .map(|(id, t)| {
+                let v = t.map(position);
+                let (lo, hi) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
+                let pad = (hi - lo).max_element() * 1e-9 + 1e-12;
+                let shading = ExteriorTriangle {
+                    triangle: id as u32,
+                    normals: t.map(|i| Vec3::from(vertices[i as usize].normal).as_dvec3()),
+                    medium: vertices[t[0] as usize].medium,
+                };
+                Leaf::new(shading, lo - pad, hi + pad)
+            })
+            .collect();
+        tracer.exterior_bvh = build_bvh(&mut tracer.exterior);
+        Ok(tracer)
+    }
+
+    /// The tracer over `(vertices, medium)` triangles, without an exterior surface.
+    fn build(triangles: Vec<([DVec3; 3], u16)>, medium_count: usize) -> Self {
+        let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        let mut triangles: Vec<Leaf<Triangle>> = triangles
+            .into_iter()
+            .enumerate()
+            .map(|(id, (vertices, medium))| {
+                let [a, b, c] = vertices;
+                let (tmin, tmax) = (a.min(b).min(c), a.max(b).max(c));
+                lo = lo.min(tmin);
+                hi = hi.max(tmax);
+                let triangle = Triangle {
+                    vertices,
+                    medium,
+                    id: id as u32,
+                };
+                Leaf::new(triangle, tmin, tmax)
+            })
+            .collect();
+        let size = if triangles.is_empty() {
+            1.0
+        } else {
+            (hi - lo).max_element().max(f64::MIN_POSITIVE)
+        };
+        Self {
+            bvh: build_bvh(&mut triangles),
+            triangles,
+            medium_count,
+            pad: size * 1e-9,
+            exterior: Vec::new(),
+            exterior_bvh: None,
+        }
+    }
+
+    /// Number of media (one more than the largest medium index given).
+    pub fn medium_count(&self) -> usize {
+        self.medium_count
+    }
+
+    /// Number of triangles (of every medium).
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The vertices and the medium of triangle `id` (as in [`Crossing::triangle`]).
+    pub fn triangle(&self, id: u32) -> ([DVec3; 3], u16) {
+        let t = &self.triangles[id as usize].item;
+        (t.vertices, t.medium)
+    }
+
+    /// Appends to `out` every crossing of the line `origin + t * dir` (`dir` unit length) with
+    /// `t` in `[t_min, t_max]`, unsorted.
+    pub fn crossings(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        t_min: f64,
+        t_max: f64,
+        out: &mut Vec<Crossing>,
+    ) {
+        let Some(bvh) = &self.bvh else {
+            return;
+        };
+        let (u, v) = perpendicular_basis(dir);
+        let query = LineQuery {
+            origin,
+            inv_dir: dir.recip(),
+            t_min,
+            t_max,
+            pad: self.pad,
+        };
+        for leaf in bvh.traverse_iterator(&query, &self.triangles) {
+            let rel = leaf.item.vertices.map(|p| p - origin);
+            let p2 = rel.map(|r| [r.dot(u), r.dot(v)]);
+            if let Some((bary, along)) = origin_in_triangle(p2) {
+                let t = bary[0] * rel[0].dot(dir)
+                    + bary[1] * rel[1].dot(dir)
+                    + bary[2] * rel[2].dot(dir);
+                if t >= t_min && t <= t_max {
+                    out.push(Crossing {
+                        t,
+                        triangle: leaf.item.id,
+                        medium: leaf.item.medium,
+                        winding: if along { 1 } else { -1 },
+                    });
+                }
+            }
+        }
+    }
+
+    /// Which media contain `p`, by the parity of crossings along a fixed oblique ray.
+    pub fn containing_media(&self, p: DVec3, scratch: &mut Vec<Crossing>) -> Vec<bool> {
+        scratch.clear();
+        self.crossings(p, CONTAINMENT_DIR.normalize(), 0.0, f64::INFINITY, scratch);
+        let mut inside = vec![false; self.medium_count];
+        for c in scratch.iter() {
+            inside[c.medium as usize] ^= true;
+        }
+        inside
+    }
+
+    /// The nearest crossing of `origin + t dir` (`dir` unit) with `t > 0` and an exterior
+    /// triangle (either side), with the shading normal interpolated as the GPU does; `None`
+    /// when the ray misses, or for a tracer built without an exterior surface.
+    pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
+        let bvh = self.exterior_bvh.as_ref()?;
+        let ray = bvh::ray::Ray::new(point(origin), Vector3::new(dir.x, dir.y, dir.z));
+        let mut best: Option<(f64, f64, f64, &ExteriorTriangle)> = None;
+        for leaf in bvh.traverse(&ray, &self.exterior) {
+            let vertices = &self.triangles[leaf.item.triangle as usize].item.vertices;
+            if let Some((t, u, v)) = intersect(origin, dir, vertices) {
+                if best.is_none_or(|b| t < b.0) {
+                    best = Some((t, u, v, &leaf.item));
+                }
+            }
+        }
+        best.map(|(t, u, v, tri)| {
+            let n = tri.normals[0] * (1.0 - u - v) + tri.normals[1] * u + tri.normals[2] * v;
+            Hit {
+                t,
+                point: origin + dir * t,
+                normal: n.try_normalize().unwrap_or(DVec3::Y),
+                medium: tri.medium,
+                triangle: tri.triangle,
+            }
+        })
+    }
+}
+
+/// An oblique direction unlikely to be aligned with modelled geometry.
+const CONTAINMENT_DIR: DVec3 = DVec3::new(
+    0.5773502691896258,
+    0.5773502691896258 + 1.3e-3,
+    0.5773502691896258 - 2.9e-3,
+);
+
+fn point(v: DVec3) -> Point3<f64> {
+    Point3::new(v.x, v.y, v.z)
+}
+
+/// An orthonormal pair perpendicular to unit `dir`; exactly the other two axes when `dir` is an
+/// axis, so that axis-aligned lines project vertices without rounding. `(u, v, dir)` is
+/// right-handed.
+pub(crate) fn perpendicular_basis(dir: DVec3) -> (DVec3, DVec3) {
+    let zeros = dir.to_array().iter().filter(|c| **c == 0.0).count();
+    let u = if zeros == 2 {
+        if dir.x != 0.0 {
+            DVec3::Y
+        } else if dir.y != 0.0 {
+            DVec3::Z
+        } else {
+            DVec3::X
+        }
+    } else {
+        let a = dir.abs();
+        let helper = if a.x <= a.y && a.x <= a.z {
+            DVec3::X
+        } else if a.y <= a.z {
+            DVec3::Y
+        } else {
+            DVec3::Z
+        };
+        (helper - dir * dir.dot(helper)).normalize()
+    };
+    (u, dir.cross(u))
+}
+
+/// `a x b` for 2D points: the edge function of edge `a -> b` at the origin. Exactly
+/// antisymmetric: `edge(b, a) == -edge(a, b)` in floating point.
+fn edge(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Whether an edge on which the origin lies exactly belongs to a counter-clockwise triangle
+/// (top-left rule): edges going down, or horizontal edges going right.
+fn owns_edge(a: [f64; 2], b: [f64; 2]) -> bool {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    dy < 0.0 || (dy == 0.0 && dx > 0.0)
+}
+
+/// Barycentric coordinates of the origin in the 2D triangle, if it lies inside under the
+/// top-left rule, and whether the triangle is counter-clockwise (in the basis of
+/// [`perpendicular_basis`]: its normal points along the line); `None` outside or for a triangle
+/// seen edge-on.
+fn origin_in_triangle(p: [[f64; 2]; 3]) -> Option<([f64; 3], bool)> {
+    let w = [edge(p[1], p[2]), edge(p[2], p[0]), edge(p[0], p[1])];
+    let area = w[0] + w[1] + w[2];
+    if area == 0.0 || !area.is_finite() {
+        return None;
+    }
+    let ccw = area > 0.0;
+    for k in 0..3 {
+        let (a, b) = (p[(k + 1) % 3], p[(k + 2) % 3]);
+        let wk = if ccw { w[k] } else { -w[k] };
+        if wk < 0.0 {
+            return None;
+        }
+        if wk == 0.0 {
+            let owned = if ccw {
+                owns_edge(a, b)
+            } else {
+                owns_edge(b, a)
+            };
+            if !owned {
+                return None;
+            }
+        }
+    }
+    Some((w.map(|x| x / area), ccw))
+}
+
+/// Two-sided Möller–Trumbore: `(t, u, v)` of a hit with `t > 0`.
+fn intersect(o: DVec3, d: DVec3, v: &[DVec3; 3]) -> Option<(f64, f64, f64)> {
+    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - v[0];
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let w = d.dot(q) * inv;
+    if w < 0.0 || u + w > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t > 0.0).then_some((t, u, w))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::cuboid;
+
+    #[test]
+    fn lines_through_edges_and_vertices_cross_a_closed_cube_twice() {
+        let cube = cuboid(DVec3::ZERO, DVec3::ONE, 1);
+        let set = MeshTracer::new([(0, &cube)]);
+        let mut out = Vec::new();
+        // Through the diagonal edge of a face's two triangles, through a cube vertex, along a face.
+        let lines = [
+            (DVec3::new(0.5, 0.5, -1.0), DVec3::Z),
+            (DVec3::new(0.25, 0.25, -1.0), DVec3::Z),
+            (DVec3::new(-1.0, -1.0, -1.0), DVec3::ONE.normalize()),
+            (DVec3::new(0.0, 0.3, -1.0), DVec3::Z),
+            (DVec3::new(0.5, -1.0, 0.5), DVec3::Y),
+        ];
+        for (o, d) in lines {
+            out.clear();
+            set.crossings(o, d, f64::NEG_INFINITY, f64::INFINITY, &mut out);
+            assert!(out.len() % 2 == 0, "odd crossings {out:?} for line {o} {d}");
+            // A closed mesh is entered as often as it is left.
+            assert_eq!(out.iter().map(|c| c.winding as i32).sum::<i32>(), 0);
+        }
+        // A line through the interior crosses exactly twice: in through the bottom, out through
+        // the top, each on a triangle of the face it passes.
+        out.clear();
+        set.crossings(
+            DVec3::new(0.5, 0.5, -1.0),
+            DVec3::Z,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            &mut out,
+        );
+        out.sort_by(|a, b| a.t.total_cmp(&b.t));
+        assert_eq!(out.len(), 2);
+        assert_eq!((out[0].winding, out[1].winding), (-1, 1));
+        for (c, z) in out.iter().zip([0.0, 1.0]) {
+            assert_eq!(c.t, 1.0 + z);
+            let (v, medium) = set.triangle(c.triangle);
+            assert!(v.iter().all(|p| p.z == z), "{c:?} crossed {v:?}");
+            assert_eq!(medium, 0);
+        }
+        let mut scratch = Vec::new();
+        assert!(set.containing_media(DVec3::splat(0.5), &mut scratch)[0]);
+        assert!(!set.containing_media(DVec3::splat(1.5), &mut scratch)[0]);
+        // No exterior surface without a bake.
+        assert_eq!(set.first_hit(DVec3::new(0.5, 0.5, -1.0), DVec3::Z), None);
+    }
+}
