@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use glam::DVec3;
+use vnm_bake::shapes::{cube, icosphere};
 use vnm_bake::{read_bake, Bake, Mesh};
-use vnm_render::scenes::{cube, icosphere};
 
 fn vnm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vnm"))

@@ -11,6 +11,7 @@ mod import;
 mod lut;
 mod mesh_check;
 mod scene;
+pub mod scenes;
 mod shading;
 pub mod shapes;
 mod surface;

@@ -116,3 +116,36 @@ pub fn cuboid(lo: DVec3, hi: DVec3, n: u32) -> Mesh {
     }
     mesh
 }
+
+/// An axis-aligned cube of edge `size` centred at `centre`, counter-clockwise outward, with four
+/// vertices of its own per face so that each face keeps its flat normal (closed once welded by
+/// position; [`cuboid`] shares vertices between faces instead).
+pub fn cube(centre: DVec3, size: f64) -> Mesh {
+    let mut mesh = Mesh::default();
+    let h = size * 0.5;
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let mut n = DVec3::ZERO;
+            n[axis] = sign;
+            let (u, v) = {
+                let mut u = DVec3::ZERO;
+                let mut v = DVec3::ZERO;
+                u[(axis + 1) % 3] = 1.0;
+                v[(axis + 2) % 3] = 1.0;
+                if sign < 0.0 {
+                    (v, u)
+                } else {
+                    (u, v)
+                }
+            };
+            let base = mesh.positions.len() as u32;
+            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                mesh.positions.push(centre + (n + u * a + v * b) * h);
+                mesh.normals.push(n.as_vec3());
+            }
+            mesh.triangles
+                .extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+        }
+    }
+    mesh
+}

@@ -35,7 +35,6 @@ mod params;
 mod readback;
 mod renderer;
 mod scene_gpu;
-pub mod scenes;
 pub mod shaders;
 mod surface_pass;
 pub mod taps;

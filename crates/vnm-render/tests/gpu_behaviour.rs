@@ -6,7 +6,7 @@ use vnm_render::{cpu, direction_from_az_el, Method, Renderer, SENTINEL};
 
 #[test]
 fn with_zero_sigma_t_vnm_and_tsm_agree() {
-    let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
+    let bake = common::bake(vnm_bake::scenes::nested_spheres(), 16);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -26,8 +26,8 @@ fn with_zero_sigma_t_vnm_and_tsm_agree() {
 
 #[test]
 fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
-    let solid = common::bake(vnm_render::scenes::cube_cavity(false), 20);
-    let hollow = common::bake(vnm_render::scenes::cube_cavity(true), 20);
+    let solid = common::bake(vnm_bake::scenes::cube_cavity(false), 20);
+    let hollow = common::bake(vnm_bake::scenes::cube_cavity(true), 20);
     let size = 48;
     let centre_mean = |bake: &vnm_bake::Bake, method: Option<Method>| -> f64 {
         let mut s = common::settings(bake, size, 256);
@@ -70,7 +70,7 @@ fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
 
 #[test]
 fn brightness_does_not_change_with_light_map_resolution() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -109,7 +109,7 @@ type Tweak = Box<dyn Fn(&mut vnm_render::RenderSettings)>;
 
 #[test]
 fn no_nan_or_inf_on_the_hard_cases() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -199,11 +199,11 @@ fn every_rendered_point_has_a_surface_id() {
     let mut scenes = vec![
         (
             "cube_cavity (code)",
-            common::bake(vnm_render::scenes::cube_cavity(true), 16),
+            common::bake(vnm_bake::scenes::cube_cavity(true), 16),
         ),
         (
             "nested_spheres (code)",
-            common::bake(vnm_render::scenes::nested_spheres(), 25),
+            common::bake(vnm_bake::scenes::nested_spheres(), 25),
         ),
     ];
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
@@ -236,7 +236,7 @@ fn every_rendered_point_has_a_surface_id() {
 
 #[test]
 fn lut_split_across_bindings_matches_the_twin() {
-    let bake = common::bake(vnm_render::scenes::nested_spheres(), 16);
+    let bake = common::bake(vnm_bake::scenes::nested_spheres(), 16);
     let lut_bytes = bake.lut.byte_len();
     let binding = (lut_bytes as u64 / 5).next_multiple_of(256).max(4096);
     let Ok(d) =
@@ -262,7 +262,7 @@ fn lut_split_across_bindings_matches_the_twin() {
 
 #[test]
 fn bad_settings_are_errors_not_panics() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(false), 8);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(false), 8);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -291,7 +291,7 @@ fn bad_settings_are_errors_not_panics() {
 /// llvmpipe the readings themselves are wrong; this checks the plumbing, not the values.)
 #[test]
 fn gpu_timestamp_timing_path() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 12);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 12);
     let d = match vnm_render::headless_device_forcing_timestamps() {
         Ok(d) => d,
         Err(e) => panic!("GPU test needs an adapter: {e}"),

@@ -7,8 +7,8 @@ use vnm_render::{cpu, Method};
 #[test]
 fn every_gpu_method_matches_its_cpu_twin() {
     for (name, scene, res) in [
-        ("cube_cavity", vnm_render::scenes::cube_cavity(true), 16),
-        ("nested_spheres", vnm_render::scenes::nested_spheres(), 16),
+        ("cube_cavity", vnm_bake::scenes::cube_cavity(true), 16),
+        ("nested_spheres", vnm_bake::scenes::nested_spheres(), 16),
     ] {
         let bake = common::bake(scene, res);
         let Some(mut r) = common::renderer(&bake) else {
@@ -38,7 +38,7 @@ fn every_gpu_method_matches_its_cpu_twin() {
 
 #[test]
 fn fixed_step_raymarch_matches_its_cpu_twin() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -77,7 +77,7 @@ fn fixed_step_raymarch_matches_its_cpu_twin() {
 /// with one tap `T = exp(-tau)` and `L = (1/pi) Ft_out Ft_in I T` hold per pixel.
 #[test]
 fn gather_aovs_match_the_twin_and_one_tap_is_exact() {
-    let bake = common::bake(vnm_render::scenes::cube_cavity(true), 16);
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };

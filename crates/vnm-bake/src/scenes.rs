@@ -1,40 +1,11 @@
-//! Small scenes built in code (for tests, benches and demos without asset files).
+//! Small scenes built in code from [`crate::shapes`] (for tests, benches and demos without asset
+//! files). Like a freshly imported scene they are not yet validated: pass them through
+//! [`Scene::validate`] before baking.
 
 use glam::DVec3;
-use vnm_bake::{Medium, Mesh, Scene};
 
-pub use vnm_bake::shapes::icosphere;
-
-/// An axis-aligned cube of edge `size` centred at `centre` with flat per-face normals.
-pub fn cube(centre: DVec3, size: f64) -> Mesh {
-    let mut mesh = Mesh::default();
-    let h = size * 0.5;
-    for axis in 0..3 {
-        for sign in [-1.0, 1.0] {
-            let mut n = DVec3::ZERO;
-            n[axis] = sign;
-            let (u, v) = {
-                let mut u = DVec3::ZERO;
-                let mut v = DVec3::ZERO;
-                u[(axis + 1) % 3] = 1.0;
-                v[(axis + 2) % 3] = 1.0;
-                if sign < 0.0 {
-                    (v, u)
-                } else {
-                    (u, v)
-                }
-            };
-            let base = mesh.positions.len() as u32;
-            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                mesh.positions.push(centre + (n + u * a + v * b) * h);
-                mesh.normals.push(n.as_vec3());
-            }
-            mesh.triangles
-                .extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
-        }
-    }
-    mesh
-}
+use crate::scene::{Medium, Mesh, Scene};
+use crate::shapes::{cube, icosphere};
 
 fn medium(name: &str, mesh: Mesh, sigma_t: [f32; 3], ior: f32, is_void: bool) -> Medium {
     Medium {
