@@ -286,7 +286,8 @@ pub(crate) fn measure_scene(
                 s
             }
         };
-        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone()) {
+        let mut renderer = match Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone())
+        {
             Ok(r) => r,
             Err(e) => {
                 let note = format!("not rendered: {}", short(&e.into()));

@@ -19,8 +19,10 @@ pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormS
 
 crate::names::named_enum! {
     /// What the display pass shows.
+    #[derive(Default)]
     pub enum DisplayMode: "view" {
         /// Tone-mapped radiance.
+        #[default]
         Radiance = (0, "radiance"),
         /// The light pass's irradiance map `E / pi` (light's view, fitted as a square).
         IrradianceMap = (1, "irradiance"),
@@ -32,12 +34,6 @@ crate::names::named_enum! {
         TauHeatMap = (4, "tau"),
         /// Exposed luminance minus the comparison image's, blue (darker) to red (brighter).
         Difference = (5, "difference"),
-    }
-}
-
-impl Default for DisplayMode {
-    fn default() -> Self {
-        DisplayMode::Radiance
     }
 }
 

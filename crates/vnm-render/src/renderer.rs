@@ -43,7 +43,11 @@ pub struct Renderer {
 impl Renderer {
     /// Uploads `bake` (mesh, LUT split across storage bindings, voxel-to-surface-id map, labels).
     /// The bake is shared, not copied: the app hands the same `Arc` to its reference jobs.
-    pub fn new(device: wgpu::Device, queue: wgpu::Queue, bake: Arc<vnm_bake::Bake>) -> Result<Self> {
+    pub fn new(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        bake: Arc<vnm_bake::Bake>,
+    ) -> Result<Self> {
         let scene = SceneGpu::new(&device, &queue, &bake)?;
         let uniform = |label: &str, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
