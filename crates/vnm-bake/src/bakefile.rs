@@ -85,74 +85,24 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
 
     let [nx, ny, nz] = bake.grid.dims.map(|d| d as usize);
     let s = bake.surface_voxels.len();
-    let (lut_dtype, lut_bytes): (Dtype, &[u8]) = match &bake.lut.data {
-        LutData::U16(v) => (Dtype::U16, bytemuck::cast_slice(v)),
-        LutData::U8(v) => (Dtype::U8, v),
-    };
     let t = bake.mesh.triangles.len();
     let v = bake.mesh.positions.len();
-    let tensors: Vec<(&str, Dtype, Vec<usize>, &[u8])> = vec![
-        ("labels", Dtype::U8, vec![nz, ny, nx], &bake.labels),
-        (
-            "surface_voxels",
-            Dtype::U32,
-            vec![s],
-            bytemuck::cast_slice(&bake.surface_voxels),
-        ),
-        (
-            "surface_points",
-            Dtype::F32,
-            vec![s, 3],
-            bytemuck::cast_slice(&bake.surface_points),
-        ),
-        (
-            "surface_normals",
-            Dtype::F32,
-            vec![s, 3],
-            bytemuck::cast_slice(&bake.surface_normals),
-        ),
-        (
-            "surface_medium",
-            Dtype::U32,
-            vec![s],
-            bytemuck::cast_slice(&bake.surface_medium),
-        ),
-        (
-            "lut",
-            lut_dtype,
-            vec![pair_count(s), bake.lut.channels],
-            lut_bytes,
-        ),
-        (
-            "mesh_positions",
-            Dtype::F32,
-            vec![v, 3],
-            bytemuck::cast_slice(&bake.mesh.positions),
-        ),
-        (
-            "mesh_normals",
-            Dtype::F32,
-            vec![v, 3],
-            bytemuck::cast_slice(&bake.mesh.normals),
-        ),
-        (
-            "mesh_triangles",
-            Dtype::U32,
-            vec![t, 3],
-            bytemuck::cast_slice(&bake.mesh.triangles),
-        ),
-        (
-            "triangle_medium",
-            Dtype::U32,
-            vec![t],
-            bytemuck::cast_slice(&bake.mesh.triangle_medium),
-        ),
-        (
-            "triangle_exterior",
-            Dtype::U8,
-            vec![t],
-            &bake.mesh.triangle_exterior,
-        ),
+    let lut_shape = vec![pair_count(s), bake.lut.channels];
+    let tensors = vec![
+        entry("labels", vec![nz, ny, nx], &bake.labels),
+        entry("surface_voxels", vec![s], &bake.surface_voxels),
+        entry("surface_points", vec![s, 3], &bake.surface_points),
+        entry("surface_normals", vec![s, 3], &bake.surface_normals),
+        entry("surface_medium", vec![s], &bake.surface_medium),
+        match &bake.lut.data {
+            LutData::U16(lut) => entry("lut", lut_shape, lut),
+            LutData::U8(lut) => entry("lut", lut_shape, lut),
+        },
+        entry("mesh_positions", vec![v, 3], &bake.mesh.positions),
+        entry("mesh_normals", vec![v, 3], &bake.mesh.normals),
+        entry("mesh_triangles", vec![t, 3], &bake.mesh.triangles),
+        entry("triangle_medium", vec![t], &bake.mesh.triangle_medium),
+        entry("triangle_exterior", vec![t], &bake.mesh.triangle_exterior),
     ];
     let views = tensors
         .into_iter()
@@ -180,6 +130,43 @@ pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
     tmp.persist(path)
         .map_err(|e| BakeError::io(path, e.error))?;
     Ok(())
+}
+
+/// A tensor element type and its safetensors dtype: what the writer stores and the reader
+/// expects, declared once.
+trait Element: bytemuck::Pod {
+    const DTYPE: Dtype;
+}
+
+impl Element for u8 {
+    const DTYPE: Dtype = Dtype::U8;
+}
+
+impl Element for u16 {
+    const DTYPE: Dtype = Dtype::U16;
+}
+
+impl Element for u32 {
+    const DTYPE: Dtype = Dtype::U32;
+}
+
+impl Element for f32 {
+    const DTYPE: Dtype = Dtype::F32;
+}
+
+/// Rows of a 2D tensor (its last dimension is the row length).
+impl<T: Element> Element for [T; 3]
+where
+    [T; 3]: bytemuck::Pod,
+{
+    const DTYPE: Dtype = T::DTYPE;
+}
+
+/// One tensor to write: name, dtype, shape and its data as (little-endian) bytes.
+type Entry<'a> = (&'static str, Dtype, Vec<usize>, &'a [u8]);
+
+fn entry<'a, T: Element>(name: &'static str, shape: Vec<usize>, data: &'a [T]) -> Entry<'a> {
+    (name, T::DTYPE, shape, bytemuck::cast_slice(data))
 }
 
 fn to_json<T: Serialize>(value: &T) -> String {
@@ -269,7 +256,7 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     };
     let [nx, ny, nz] = g.dims.map(|d| d as usize);
 
-    let labels: Vec<u8> = tensor(&file, "labels", Dtype::U8, &[nz, ny, nx])?;
+    let labels: Vec<u8> = tensor(&file, "labels", &[nz, ny, nx])?;
     if let Some(bad) = labels.iter().find(|l| **l as usize > scene.media.len()) {
         return Err(format!(
             "labels: value {bad} names no medium ({} media)",
@@ -283,7 +270,7 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     if s == 0 {
         return Err("surface_voxels is empty".into());
     }
-    let surface_voxels: Vec<u32> = tensor(&file, "surface_voxels", Dtype::U32, &[s])?;
+    let surface_voxels: Vec<u32> = tensor(&file, "surface_voxels", &[s])?;
     let mut seen = vec![false; grid.voxel_count()];
     for v in &surface_voxels {
         let v = *v as usize;
@@ -294,8 +281,8 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
         }
         seen[v] = true;
     }
-    let surface_points: Vec<[f32; 3]> = tensor(&file, "surface_points", Dtype::F32, &[s, 3])?;
-    let surface_normals: Vec<[f32; 3]> = tensor(&file, "surface_normals", Dtype::F32, &[s, 3])?;
+    let surface_points: Vec<[f32; 3]> = tensor(&file, "surface_points", &[s, 3])?;
+    let surface_normals: Vec<[f32; 3]> = tensor(&file, "surface_normals", &[s, 3])?;
     if surface_points
         .iter()
         .chain(&surface_normals)
@@ -304,7 +291,7 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
     {
         return Err("surface_points or surface_normals: non-finite value".into());
     }
-    let surface_medium: Vec<u32> = tensor(&file, "surface_medium", Dtype::U32, &[s])?;
+    let surface_medium: Vec<u32> = tensor(&file, "surface_medium", &[s])?;
     if surface_medium
         .iter()
         .any(|m| *m as usize >= scene.media.len())
@@ -316,8 +303,8 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
         .map_err(|_| "no \"lut\" tensor".to_string())?;
     let pairs = pair_count(s);
     let data = match lut_view.dtype() {
-        Dtype::U16 => LutData::U16(tensor(&file, "lut", Dtype::U16, &[pairs, c])?),
-        Dtype::U8 => LutData::U8(tensor(&file, "lut", Dtype::U8, &[pairs, c])?),
+        Dtype::U16 => LutData::U16(tensor(&file, "lut", &[pairs, c])?),
+        Dtype::U8 => LutData::U8(tensor(&file, "lut", &[pairs, c])?),
         other => return Err(format!("lut: dtype {other:?}, expected U16 or U8")),
     };
     let v = shape_of(&file, "mesh_positions")?
@@ -329,11 +316,11 @@ pub fn parse_bake(buffer: &[u8]) -> std::result::Result<Bake, String> {
         .copied()
         .unwrap_or(0);
     let mesh = BakedMesh {
-        positions: tensor(&file, "mesh_positions", Dtype::F32, &[v, 3])?,
-        normals: tensor(&file, "mesh_normals", Dtype::F32, &[v, 3])?,
-        triangles: tensor(&file, "mesh_triangles", Dtype::U32, &[t, 3])?,
-        triangle_medium: tensor(&file, "triangle_medium", Dtype::U32, &[t])?,
-        triangle_exterior: tensor(&file, "triangle_exterior", Dtype::U8, &[t])?,
+        positions: tensor(&file, "mesh_positions", &[v, 3])?,
+        normals: tensor(&file, "mesh_normals", &[v, 3])?,
+        triangles: tensor(&file, "mesh_triangles", &[t, 3])?,
+        triangle_medium: tensor(&file, "triangle_medium", &[t])?,
+        triangle_exterior: tensor(&file, "triangle_exterior", &[t])?,
     };
     if mesh
         .positions
@@ -384,13 +371,13 @@ fn shape_of(file: &SafeTensors, name: &str) -> std::result::Result<Vec<usize>, S
         .map_err(|_| format!("no \"{name}\" tensor"))
 }
 
-/// Copies a tensor out after checking its dtype and shape.
-fn tensor<T: bytemuck::Pod>(
+/// Copies a tensor out after checking its dtype (`T`'s) and shape.
+fn tensor<T: Element>(
     file: &SafeTensors,
     name: &str,
-    dtype: Dtype,
     shape: &[usize],
 ) -> std::result::Result<Vec<T>, String> {
+    let dtype = T::DTYPE;
     let view = file
         .tensor(name)
         .map_err(|_| format!("no \"{name}\" tensor"))?;

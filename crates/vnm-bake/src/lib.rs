@@ -10,6 +10,7 @@ mod grid;
 mod import;
 mod lut;
 mod mesh_check;
+mod names;
 mod scene;
 pub mod scenes;
 mod shading;
@@ -30,6 +31,7 @@ pub use lut::{
     dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod,
     TraceScratch,
 };
+pub use names::UnknownName;
 pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};
 pub use shading::ShadingVertex;
 pub use surface::Surface;

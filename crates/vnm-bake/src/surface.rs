@@ -260,40 +260,43 @@ pub(crate) fn clip_to_box(tri: &[DVec3; 3], lo: DVec3, hi: DVec3) -> Vec<DVec3> 
     poly
 }
 
-/// Closest point to `p` on triangle `abc` (Ericson, Real-Time Collision Detection §5.1.5).
+/// Closest point to `p` on triangle `abc` (Ericson, Real-Time Collision Detection §5.1.5): the
+/// first of the vertex and edge regions that holds `p`, else its projection on the plane.
 pub(crate) fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (ab, ac) = (b - a, c - a);
+    let (ap, bp, cp) = (p - a, p - b, p - c);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = p - b;
     let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
     let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = va + vb + vc;
-    if denom == 0.0 {
-        return a;
-    }
-    a + ab * (vb / denom) + ac * (vc / denom)
+    // Barycentric weights (unnormalised) of a, b and c.
+    let (va, vb, vc) = (d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2);
+    vertex_region(a, d1, d2)
+        .or_else(|| vertex_region(b, -d3, d4 - d3))
+        .or_else(|| edge_region(a, ab, vc, d1, d3))
+        .or_else(|| vertex_region(c, -d6, d5 - d6))
+        .or_else(|| edge_region(a, ac, vb, d2, d6))
+        .or_else(|| edge_region(b, c - b, va, d4 - d3, d6 - d5))
+        .unwrap_or_else(|| {
+            let denom = va + vb + vc;
+            if denom == 0.0 {
+                a
+            } else {
+                a + ab * (vb / denom) + ac * (vc / denom)
+            }
+        })
+}
+
+/// Vertex `v` when the point lies in its region: its offset from `v` has no positive component
+/// along either edge leaving `v` (`along_1`, `along_2`: the dot products with those edges).
+fn vertex_region(v: DVec3, along_1: f64, along_2: f64) -> Option<DVec3> {
+    (along_1 <= 0.0 && along_2 <= 0.0).then_some(v)
+}
+
+/// The point's projection on the edge `start -> start + edge` when it lies in the edge's region:
+/// beyond the edge (`opposite`, the weight of the opposite vertex, `<= 0`) and between its ends
+/// (`near`, `far`: dot products of `edge` with the offsets from its start and from its end).
+fn edge_region(start: DVec3, edge: DVec3, opposite: f64, near: f64, far: f64) -> Option<DVec3> {
+    (opposite <= 0.0 && near >= 0.0 && far <= 0.0).then(|| start + edge * (near / (near - far)))
 }
 
 /// Morton (Z-order) code of voxel coordinates below 2^21, for LUT locality.
@@ -319,6 +322,28 @@ mod tests {
         assert_eq!(morton([0, 1, 0]), 2);
         assert_eq!(morton([0, 0, 1]), 4);
         assert_eq!(morton([3, 0, 0]), 9);
+    }
+
+    #[test]
+    fn closest_points_in_every_region_of_a_triangle() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let v = |x: f64, y: f64| DVec3::new(x, y, 0.7);
+        let cases = [
+            (v(-1.0, -1.0), a),
+            (v(2.0, -0.5), b),
+            (v(-0.5, 2.0), c),
+            (v(0.5, -1.0), DVec3::new(0.5, 0.0, 0.0)),
+            (v(-1.0, 0.25), DVec3::new(0.0, 0.25, 0.0)),
+            (v(1.0, 1.0), DVec3::new(0.5, 0.5, 0.0)),
+            (v(0.25, 0.25), DVec3::new(0.25, 0.25, 0.0)),
+        ];
+        for (p, expected) in cases {
+            let q = closest_point_on_triangle(p, a, b, c);
+            assert!(
+                q.distance(expected) < 1e-12,
+                "{p}: {q} instead of {expected}"
+            );
+        }
     }
 
     #[test]

@@ -68,14 +68,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
             stack.push((child, world_from_local));
         }
     }
-    Ok(Scene {
-        name: path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        media,
-        warnings,
-    })
+    Ok(super::scene_from_file(path, media, warnings))
 }
 
 fn read_primitive(

@@ -53,6 +53,22 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
     scene.validate(path)
 }
 
+/// The scene read from `path`, named after the file.
+fn scene_from_file(path: &Path, media: Vec<crate::scene::Medium>, warnings: Vec<String>) -> Scene {
+    Scene {
+        name: file_stem(path),
+        media,
+        warnings,
+    }
+}
+
+/// The file name of `path` without its extension (empty when it has none).
+fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// Loads only the meshes of a file, for the scene TOML: every medium of the file merged into one
 /// mesh, whatever its materials say.
 pub(crate) fn load_mesh_file(path: &Path) -> Result<crate::scene::Mesh> {

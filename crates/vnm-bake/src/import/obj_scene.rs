@@ -85,14 +85,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
         };
         media[index].mesh.append(&part);
     }
-    Ok(Scene {
-        name: path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        media,
-        warnings,
-    })
+    Ok(super::scene_from_file(path, media, warnings))
 }
 
 fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium> {

@@ -62,11 +62,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
         });
     }
     Ok(Scene {
-        name: parsed.name.unwrap_or_else(|| {
-            path.file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        }),
+        name: parsed.name.unwrap_or_else(|| super::file_stem(path)),
         media,
         warnings: Vec::new(),
     })

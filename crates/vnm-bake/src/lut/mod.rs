@@ -17,35 +17,15 @@ use rayon::prelude::*;
 use crate::grid::Grid;
 use crate::trace::MeshTracer;
 
-/// How per-medium lengths are computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LutMethod {
-    /// Amanatides–Woo traversal of the label grid (exact per-voxel lengths of the labels).
-    Dda,
-    /// Segment–mesh intersections against the meshes.
-    Exact,
-}
-
-impl std::str::FromStr for LutMethod {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "dda" => Ok(Self::Dda),
-            "exact" => Ok(Self::Exact),
-            _ => Err(format!(
-                "unknown LUT method \"{s}\" (expected dda or exact)"
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for LutMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Self::Dda => "dda",
-            Self::Exact => "exact",
-        })
+crate::named_enum! {
+    /// How per-medium lengths are computed.
+    #[derive(serde::Serialize, serde::Deserialize)]
+    #[serde(rename_all = "lowercase")]
+    pub enum LutMethod: "LUT method" {
+        /// Amanatides–Woo traversal of the label grid (exact per-voxel lengths of the labels).
+        Dda = (0, "dda"),
+        /// Segment–mesh intersections against the meshes.
+        Exact = (1, "exact"),
     }
 }
 

@@ -1,13 +1,15 @@
 //! Quantization of lengths to LUT entries.
 
-/// Entry type of the LUT.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LutFormat {
-    /// 16 bits per entry: a step of diagonal / 65535 (the default).
-    U16,
-    /// 8 bits per entry: a step of diagonal / 255.
-    U8,
+crate::named_enum! {
+    /// Entry type of the LUT.
+    #[derive(serde::Serialize, serde::Deserialize)]
+    #[serde(rename_all = "lowercase")]
+    pub enum LutFormat: "LUT format" {
+        /// 16 bits per entry: a step of diagonal / 65535 (the default).
+        U16 = (0, "u16"),
+        /// 8 bits per entry: a step of diagonal / 255.
+        U8 = (1, "u8"),
+    }
 }
 
 impl LutFormat {
@@ -31,17 +33,6 @@ impl LutFormat {
     /// points of the grid is longer, so no entry saturates.
     pub fn scale_for(self, diagonal: f64) -> f64 {
         diagonal / self.max_value() as f64
-    }
-}
-
-impl std::str::FromStr for LutFormat {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "u16" => Ok(Self::U16),
-            "u8" => Ok(Self::U8),
-            _ => Err(format!("unknown LUT format \"{s}\" (expected u16 or u8)")),
-        }
     }
 }
 

@@ -1,0 +1,102 @@
+//! Enums with one spelling: the name a user types (CLI, script hook, panel) and the index a
+//! shader reads are declared once, next to the variant ([`named_enum!`](crate::named_enum)).
+
+/// The error of parsing a name that no variant has; lists the accepted names.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} \"{given}\" (expected one of: {})", accepted.join(", "))]
+pub struct UnknownName {
+    /// What was being parsed, e.g. "LUT method".
+    pub what: &'static str,
+    /// The text given.
+    pub given: String,
+    /// Every accepted name.
+    pub accepted: &'static [&'static str],
+}
+
+/// Declares a fieldless enum whose variants carry a user-facing name and a stable index (the
+/// value shaders compare against), with `ALL`, `NAMES`, `name()`, `index()`, `Display` and
+/// `FromStr`. Shared by every crate of the workspace (vnm-render's `Method` and `DisplayMode`).
+#[macro_export]
+macro_rules! named_enum {
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident: $what:literal {
+            $(
+                $(#[$vmeta:meta])*
+                $variant:ident = ($index:literal, $text:literal),
+            )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        $vis enum $name {
+            $( $(#[$vmeta])* $variant, )+
+        }
+
+        impl $name {
+            /// Every variant, in declaration order.
+            pub const ALL: [$name; $name::NAMES.len()] = [$($name::$variant),+];
+            /// Every variant's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$($text),+];
+
+            /// The name a user types for this variant.
+            pub const fn name(self) -> &'static str {
+                match self { $($name::$variant => $text,)+ }
+            }
+
+            /// The value the shaders compare against (generated WGSL constants).
+            pub const fn index(self) -> u32 {
+                match self { $($name::$variant => $index,)+ }
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $name {
+            type Err = $crate::UnknownName;
+
+            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+                Self::ALL
+                    .iter()
+                    .copied()
+                    .find(|v| v.name() == s)
+                    .ok_or_else(|| $crate::UnknownName {
+                        what: $what,
+                        given: s.to_string(),
+                        accepted: Self::NAMES,
+                    })
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{LutFormat, LutMethod};
+
+    #[test]
+    fn names_round_trip_through_text_and_serde() {
+        for m in LutMethod::ALL {
+            assert_eq!(m.name().parse::<LutMethod>(), Ok(m));
+            assert_eq!(m.to_string(), m.name());
+            assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{m}\""));
+        }
+        for f in LutFormat::ALL {
+            assert_eq!(f.name().parse::<LutFormat>(), Ok(f));
+            let json = format!("\"{f}\"");
+            assert_eq!(serde_json::from_str::<LutFormat>(&json).unwrap(), f);
+        }
+        assert_eq!(LutMethod::NAMES, ["dda", "exact"]);
+        assert_eq!(LutFormat::NAMES, ["u16", "u8"]);
+    }
+
+    #[test]
+    fn unknown_names_list_the_choices() {
+        let e = "rt".parse::<LutMethod>().unwrap_err().to_string();
+        assert_eq!(e, "unknown LUT method \"rt\" (expected one of: dda, exact)");
+    }
+}
