@@ -5,15 +5,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use vnm_bake::{bake, BakeOptions, LutMethod};
-
-fn options(res: u32, method: LutMethod) -> BakeOptions {
-    BakeOptions {
-        res,
-        method,
-        ..BakeOptions::default()
-    }
-}
+use vnm_bake::{bake, LutMethod};
 
 const C: DVec3 = DVec3::new(0.08, -0.05, 0.03);
 

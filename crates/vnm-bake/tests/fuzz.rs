@@ -5,33 +5,34 @@
 mod common;
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use common::*;
 use glam::DVec3;
 use proptest::prelude::*;
-use vnm_bake::{bake, parse_bake, write_bake, BakeOptions};
+use vnm_bake::{parse_bake, write_bake, LutMethod};
 
+/// An intact .vnm file of a small cube with a cavity (baked and written once; a fresh copy each
+/// call).
 fn small_bake_bytes() -> Vec<u8> {
-    let s = scene(vec![
-        medium(
-            "jelly",
-            cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), 2),
-            false,
-        ),
-        medium("cavity", icosphere(DVec3::ZERO, 0.5, 1), true),
-    ]);
-    let b = bake(
-        &s,
-        &BakeOptions {
-            res: 6,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("small.vnm");
-    write_bake(&b, &path).unwrap();
-    std::fs::read(path).unwrap()
+    static BYTES: OnceLock<Vec<u8>> = OnceLock::new();
+    BYTES
+        .get_or_init(|| {
+            let s = scene(vec![
+                medium(
+                    "jelly",
+                    cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), 2),
+                    false,
+                ),
+                medium("cavity", icosphere(DVec3::ZERO, 0.5, 1), true),
+            ]);
+            let b = bake_once(&s, &options(6, LutMethod::Exact));
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("small.vnm");
+            write_bake(&b, &path).unwrap();
+            std::fs::read(path).unwrap()
+        })
+        .clone()
 }
 
 #[test]

@@ -54,15 +54,7 @@ proptest! {
 /// DDA lengths on a real bake's labels have the same properties.
 #[test]
 fn dda_lengths_are_physical() {
-    let s = nested();
-    let b = bake(
-        &s,
-        &BakeOptions {
-            res: 16,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let b = bake_once(&nested(), &options(16, LutMethod::Exact));
     let label_channel = b.label_channel();
     let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(300));
     runner
@@ -89,15 +81,7 @@ fn dda_lengths_are_physical() {
 fn quantized_lut_never_exceeds_segment() {
     let s = nested();
     for method in [LutMethod::Dda, LutMethod::Exact] {
-        let b = bake(
-            &s,
-            &BakeOptions {
-                res: 12,
-                method,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let b = bake_once(&s, &options(12, method));
         let n = b.surface_voxels.len();
         for j in 0..n {
             for i in 0..=j {
@@ -120,14 +104,10 @@ fn quantized_lut_never_exceeds_segment() {
 fn scale_invariance() {
     let s = nested();
     for method in [LutMethod::Dda, LutMethod::Exact] {
-        let options = BakeOptions {
-            res: 14,
-            method,
-            ..Default::default()
-        };
-        let base = bake(&s, &options).unwrap();
+        let options = options(14, method);
+        let base = bake_once(&s, &options);
         for k in [1e-4, 1e4] {
-            let scaled = bake(&s.scaled(k), &options).unwrap();
+            let scaled = bake_once(&s.scaled(k), &options);
             assert_eq!(scaled.grid.dims, base.grid.dims);
             assert_eq!(scaled.labels, base.labels, "{method} x{k}: labels differ");
             assert_eq!(
@@ -167,12 +147,10 @@ fn quantization_error_is_at_most_one_step() {
     let mut scratch = TraceScratch::default();
     for format in [vnm_bake::LutFormat::U16, vnm_bake::LutFormat::U8] {
         let options = BakeOptions {
-            res: 14,
-            method: LutMethod::Exact,
             format,
-            ..Default::default()
+            ..options(14, LutMethod::Exact)
         };
-        let b = bake(&s, &options).unwrap();
+        let b = bake_once(&s, &options);
         let step = b.lut.scale as f64;
         assert!((step - b.grid.diagonal() / format.max_value() as f64).abs() < 1e-6 * step);
         let nudged = |i: usize| {

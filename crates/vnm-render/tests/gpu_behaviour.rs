@@ -206,12 +206,10 @@ fn every_rendered_point_has_a_surface_id() {
             common::bake(vnm_bake::scenes::nested_spheres(), 25),
         ),
     ];
-    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
     for name in ["cube_cavity.glb", "bottle_wine.glb"] {
-        let path = assets.join(name);
+        let path = common::bundled_path(name);
         if path.exists() {
-            let scene = vnm_bake::load_scene(&path).expect("bundled scene loads");
-            let bake = vnm_bake::bake(&scene, &vnm_bake::BakeOptions::default()).expect("bake");
+            let bake = common::bake_bundled(name, &vnm_bake::BakeOptions::default());
             scenes.push((name, bake));
         } else {
             eprintln!(
@@ -245,7 +243,7 @@ fn lut_split_across_bindings_matches_the_twin() {
         common::device();
         return;
     };
-    let mut r = Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).expect("renderer");
+    let mut r = Renderer::new(d.device, d.queue, bake.clone()).expect("renderer");
     assert!(
         r.lut_bindings() >= 4,
         "{lut_bytes} B LUT in {} bindings of {binding}",
@@ -301,7 +299,7 @@ fn gpu_timestamp_timing_path() {
         .features()
         .contains(wgpu::Features::TIMESTAMP_QUERY);
     assert_eq!(has, d.timestamps);
-    let mut r = vnm_render::Renderer::new(d.device, d.queue, std::sync::Arc::new(bake)).unwrap();
+    let mut r = vnm_render::Renderer::new(d.device, d.queue, bake.clone()).unwrap();
     if !has {
         assert!(r.use_gpu_timestamps(true).is_err());
         return;

@@ -3,33 +3,11 @@
 
 mod common;
 
-use std::path::Path;
-
 use vnm_render::{cpu, Method};
-
-fn asset(name: &str) -> std::path::PathBuf {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets")
-        .join(name);
-    assert!(
-        path.exists(),
-        "bundled scene {} is missing (cargo xtask assets)",
-        path.display()
-    );
-    path
-}
 
 #[test]
 fn bottle_at_res_60_renders_and_matches_its_twin() {
-    let scene = vnm_bake::load_scene(&asset("bottle_wine.glb")).expect("bottle loads");
-    let bake = vnm_bake::bake(
-        &scene,
-        &vnm_bake::BakeOptions {
-            res: 60,
-            ..Default::default()
-        },
-    )
-    .expect("bake");
+    let bake = common::bake_bundled("bottle_wine.glb", &common::options(60));
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };
@@ -49,15 +27,7 @@ fn bottle_at_res_60_renders_and_matches_its_twin() {
 
 #[test]
 fn gpu_methods_against_the_reference_on_the_cube() {
-    let scene = vnm_bake::load_scene(&asset("cube_cavity.glb")).expect("cube loads");
-    let bake = vnm_bake::bake(
-        &scene,
-        &vnm_bake::BakeOptions {
-            res: 25,
-            ..Default::default()
-        },
-    )
-    .expect("bake");
+    let bake = common::bake_bundled("cube_cavity.glb", &common::options(25));
     let Some(mut r) = common::renderer(&bake) else {
         return;
     };

@@ -1,9 +1,23 @@
-//! Analytic test geometry shared by the bake tests.
+//! Analytic test geometry and bakes made once per test binary, shared by the bake tests.
 #![allow(dead_code, unreachable_pub, missing_docs)]
 
+mod bake_once;
+
+// Each test binary uses some of the helpers.
+#[allow(unused_imports)]
+pub use bake_once::{bake_bundled, bake_once, bundled_path, bundled_scene};
 use glam::DVec3;
 pub use vnm_bake::shapes::{cuboid, icosphere};
-use vnm_bake::{Medium, Mesh, Scene};
+use vnm_bake::{BakeOptions, LutMethod, Medium, Mesh, Scene};
+
+/// Bake options at `res` with `method` (the rest default).
+pub fn options(res: u32, method: LutMethod) -> BakeOptions {
+    BakeOptions {
+        res,
+        method,
+        ..BakeOptions::default()
+    }
+}
 
 pub fn medium(name: &str, mesh: Mesh, is_void: bool) -> Medium {
     Medium {

@@ -1,8 +1,16 @@
-//! Helpers of the GPU tests: the test device, small bakes and image error statistics.
+//! Helpers of the GPU tests: the test device, small bakes (each made once per test binary) and
+//! image error statistics.
 #![allow(dead_code, unreachable_pub)]
 
-use std::path::Path;
+#[path = "../../../vnm-bake/tests/common/bake_once.rs"]
+mod bake_once;
 
+use std::path::Path;
+use std::sync::Arc;
+
+// Each test binary uses some of the helpers.
+#[allow(unused_imports)]
+pub use bake_once::{bake_bundled, bundled_path};
 use vnm_render::{FrameData, RenderSettings, Renderer};
 
 /// The test device; fails loudly (with how to get an adapter) unless VNM_SKIP_GPU_TESTS=1.
@@ -28,25 +36,26 @@ pub fn device() -> Option<vnm_render::HeadlessDevice> {
     }
 }
 
-/// Bakes `scene` at `res` (the default, exact LUT).
-pub fn bake(scene: vnm_bake::Scene, res: u32) -> vnm_bake::Bake {
+/// The default bake options (exact LUT) at `res`.
+pub fn options(res: u32) -> vnm_bake::BakeOptions {
+    vnm_bake::BakeOptions {
+        res,
+        ..Default::default()
+    }
+}
+
+/// `scene` baked at `res` (the default, exact LUT), once per test binary.
+pub fn bake(scene: vnm_bake::Scene, res: u32) -> Arc<vnm_bake::Bake> {
     let scene = scene
         .validate(Path::new("test scene"))
         .expect("valid test scene");
-    vnm_bake::bake(
-        &scene,
-        &vnm_bake::BakeOptions {
-            res,
-            ..Default::default()
-        },
-    )
-    .expect("bake")
+    bake_once::bake_once(&scene, &options(res))
 }
 
 /// A renderer of `bake` on the test device.
 pub fn renderer(bake: &vnm_bake::Bake) -> Option<Renderer> {
     let d = device()?;
-    Some(Renderer::new(d.device, d.queue, std::sync::Arc::new(bake.clone())).expect("renderer"))
+    Some(Renderer::new(d.device, d.queue, Arc::new(bake.clone())).expect("renderer"))
 }
 
 /// Small settings: `size`² image, `light_map`² light map.
