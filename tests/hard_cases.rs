@@ -12,8 +12,8 @@ use common::{ok, s, vnm};
 use glam::DVec3;
 use tempfile::TempDir;
 use vnm::RenderMethod;
+use vnm_bake::shapes::{cube, icosphere};
 use vnm_bake::{read_bake, Bake, Mesh};
-use vnm_render::scenes::{cube, icosphere};
 use vnm_render::Method;
 
 fn write_obj(path: &Path, mesh: &Mesh, material: &str) {

@@ -262,7 +262,7 @@ pub(crate) mod tests {
             res: 8,
             ..Default::default()
         };
-        vnm_bake::bake(&vnm_render::scenes::cube_cavity(true), &options).expect("bake")
+        vnm_bake::bake(&vnm_bake::scenes::cube_cavity(true), &options).expect("bake")
     }
 
     #[test]

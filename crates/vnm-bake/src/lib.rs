@@ -10,11 +10,14 @@ mod grid;
 mod import;
 mod lut;
 mod mesh_check;
+mod names;
 pub mod normals;
-mod raycast;
 mod scene;
+pub mod scenes;
+mod shading;
 pub mod shapes;
 mod surface;
+mod trace;
 mod voxelize;
 
 pub use bake::{
@@ -29,6 +32,8 @@ pub use lut::{
     dda_lengths, pair_count, pair_row, ExactTracer, Lut, LutData, LutFormat, LutMethod,
     TraceScratch,
 };
-pub use raycast::{Crossing, MeshSet};
+pub use names::UnknownName;
 pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};
+pub use shading::ShadingVertex;
 pub use surface::Surface;
+pub use trace::{Crossing, Hit, MeshTracer};

@@ -24,53 +24,22 @@ pub(crate) struct SceneGpu {
 /// Width of the surface-point texture: id `i` at texel `(i % width, i / width)`.
 pub(crate) const SURFACE_POINT_TEXTURE_WIDTH: u32 = 4096;
 
-/// The GPU vertex list of the bake's mesh (per-vertex medium from its triangles; vertex normals
-/// recomputed from the faces when the bake has none) and the exterior triangles' indices.
+/// The GPU vertex list of the bake's mesh and the exterior triangles' indices: the shading
+/// normals and media of [`vnm_bake::BakedMesh::shading_vertices`] (the ones the CPU reference
+/// shades too) and [`vnm_bake::BakedMesh::exterior_indices`].
 pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<u32>)> {
-    let mesh = &bake.mesh;
-    let n = mesh.positions.len();
-    if mesh.triangle_medium.len() != mesh.triangles.len()
-        || mesh.triangle_exterior.len() != mesh.triangles.len()
-    {
-        return Err(RenderError::InvalidBake(
-            "triangle attributes do not match the triangles".into(),
-        ));
-    }
-    let mut medium = vec![0u32; n];
-    let mut normals = vec![glam::Vec3::ZERO; n];
-    for (t, m) in mesh.triangles.iter().zip(&mesh.triangle_medium) {
-        if t.iter().any(|i| *i as usize >= n) {
-            return Err(RenderError::InvalidBake(format!(
-                "triangle {t:?} indexes past {n} vertices"
-            )));
-        }
-        let [a, b, c] = t.map(|i| glam::Vec3::from(mesh.positions[i as usize]));
-        let face = (b - a).cross(c - a);
-        for i in t {
-            medium[*i as usize] = *m;
-            normals[*i as usize] += face;
-        }
-    }
-    let have_normals = mesh.normals.len() == n;
-    let vertices = (0..n)
-        .map(|i| GpuVertex {
-            position: mesh.positions[i],
-            normal: if have_normals {
-                mesh.normals[i]
-            } else {
-                normals[i].normalize_or(glam::Vec3::Y).to_array()
-            },
-            medium: medium[i],
+    let vertices = bake
+        .mesh
+        .shading_vertices()
+        .map_err(|e| RenderError::InvalidBake(e.to_string()))?
+        .into_iter()
+        .map(|v| GpuVertex {
+            position: v.position,
+            normal: v.normal,
+            medium: v.medium,
         })
         .collect();
-    let indices = mesh
-        .triangles
-        .iter()
-        .zip(&mesh.triangle_exterior)
-        .filter(|(_, e)| **e != 0)
-        .flat_map(|(t, _)| *t)
-        .collect();
-    Ok((vertices, indices))
+    Ok((vertices, bake.mesh.exterior_indices()))
 }
 
 impl SceneGpu {
