@@ -175,11 +175,17 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             } else {
                 args.reference_taps
             };
-            let img = cpu::reference_aovs(&bake, &settings, taps)?;
+            let (img, convergence) = cpu::reference_with_convergence(&bake, &settings, taps)?;
             eprintln!(
                 "reference (CPU, {taps} taps): {:.1} ms",
                 clock.elapsed().as_secs_f64() * 1e3
             );
+            if let Some(c) = convergence {
+                eprintln!(
+                    "reference convergence: {} taps vs {}: rel RMS difference {:.2e}",
+                    c.taps, c.coarse_taps, c.rel_rms_difference
+                );
+            }
             img
         }
         RenderMethod::Gpu(method) => {

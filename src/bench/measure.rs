@@ -78,6 +78,8 @@ pub(crate) struct SceneResult {
     pub(crate) radius: f32,
     /// Seconds the reference took.
     pub(crate) reference_s: f64,
+    /// The reference's convergence estimate (its difference from a quarter of its taps).
+    pub(crate) reference_convergence: Option<cpu::Convergence>,
     /// Pixels covered in the reference.
     pub(crate) reference_pixels: usize,
     /// Pixels in the object mask (covered in the reference and by the camera pass).
@@ -207,6 +209,7 @@ pub(crate) fn measure_scene(
     let mut base_settings: Option<RenderSettings> = None;
     let mut reference: Vec<[f32; 4]> = Vec::new();
     let mut reference_s = 0.0;
+    let mut reference_convergence = None;
     let mut mask: Option<Vec<bool>> = None;
     let mut rows = Vec::new();
     for key in keys {
@@ -254,8 +257,11 @@ pub(crate) fn measure_scene(
                     config.error_size, config.reference_taps
                 ));
                 let clock = Instant::now();
-                reference = cpu::reference(&bake, &s, config.reference_taps)
-                    .with_context(|| format!("{name}: the reference"))?;
+                let (aovs, convergence) =
+                    cpu::reference_with_convergence(&bake, &s, config.reference_taps)
+                        .with_context(|| format!("{name}: the reference"))?;
+                reference = aovs.radiance_rgba();
+                reference_convergence = convergence;
                 reference_s = clock.elapsed().as_secs_f64();
                 progress.inc(1);
                 base_settings = Some(s.clone());
@@ -354,6 +360,7 @@ pub(crate) fn measure_scene(
         base_res,
         radius: base.radius,
         reference_s,
+        reference_convergence,
         reference_pixels: reference.iter().filter(|p| p[3] > 0.5).count(),
         mask_pixels: mask.map_or(0, |m| m.iter().filter(|b| **b).count()),
         rows,

@@ -215,9 +215,15 @@ pub(crate) fn markdown(
             super::plan::BASE_LIGHT_MAP,
             scene.radius
         );
+        let convergence = scene.reference_convergence.map_or(String::new(), |c| {
+            format!(
+                " Convergence: {} taps differ from {} by {:.2e} rel RMS.",
+                c.taps, c.coarse_taps, c.rel_rms_difference
+            )
+        });
         let _ = writeln!(
             out,
-            "Reference: {:.1} s; {} px covered, {} in the object mask.\n",
+            "Reference: {:.1} s; {} px covered, {} in the object mask.{convergence}\n",
             scene.reference_s, scene.reference_pixels, scene.mask_pixels
         );
         out.push_str(

@@ -1,8 +1,13 @@
 //! CPU twins of the gather (one per GPU method, [`gather_twin`]) and the converged CPU
 //! reference ([`reference()`]).
 
+mod quadrature;
 mod reference;
 mod twin;
 
-pub use reference::{reference, reference_aovs, DEFAULT_REFERENCE_TAPS};
+pub use quadrature::{reference_kernel, rule_shape};
+pub use reference::{
+    reference, reference_aovs, reference_with_convergence, Convergence, DEFAULT_REFERENCE_TAPS,
+    PATH_END_INSET_VOXELS,
+};
 pub use twin::{gather_twin, gather_twin_pixels, raymarch_tau, TwinPixel};

@@ -1,13 +1,23 @@
-//! The reference: the gather integral converged on the CPU, independent of every GPU target.
-//! `x_out` by ray casting from the camera, `x_in` by ray casting from the light plane (both
-//! against the exterior triangles, with the GPU's shading normals), a dense kernel of the same
-//! shape and radius ([`crate::taps::tap_pattern`] with many taps) and exact tau from the meshes
-//! ([`vnm_bake::ExactTracer`], painter's order) instead of the LUT; every ray query goes to one
-//! [`vnm_bake::MeshTracer`], built once per image.
+//! The reference: the gather integral converged on the CPU, independent of every GPU target and,
+//! where that is cheap, of what it checks.
+//!
+//! - `x_out` by ray casting from the camera, `x_in` by ray casting from the light plane, both
+//!   against the exterior triangles with the GPU's shading normals, through one
+//!   [`vnm_bake::MeshTracer`] built once per image.
+//! - Both ends of every path are moved just inside the medium (along the face normal, by
+//!   [`PATH_END_INSET_VOXELS`] of a voxel, as the bake does with its endpoints), so a path
+//!   between two points of one face runs under it: `tau = sigma_t |x_in - x_out|`, not a tie
+//!   decided by rounding.
+//! - Exact tau from the meshes ([`vnm_bake::ExactTracer`], painter's order) instead of the LUT.
+//! - Its own kernel quadrature ([`super::quadrature::reference_kernel`], a polar Gauss–Legendre
+//!   product rule) of the gather's kernel, not the gather's Vogel taps.
+//! - [`reference_with_convergence`] also evaluates a rule with a quarter of the taps and reports
+//!   the difference ([`Convergence`]).
 
 use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
 
+use super::quadrature::reference_kernel;
 use crate::aov::{facing, AovPixel, Aovs};
 use crate::error::{RenderError, Result};
 use crate::optics::fresnel_transmittance;
@@ -15,6 +25,22 @@ use crate::params::{FrameParams, RenderSettings};
 
 /// Taps of the dense kernel by default.
 pub const DEFAULT_REFERENCE_TAPS: u32 = 1024;
+
+/// How far path ends are moved inside the medium, in voxels (the bake's endpoint inset).
+pub const PATH_END_INSET_VOXELS: f64 = 1e-4;
+
+/// How converged a reference image is: its difference from the same image with a quarter of the
+/// taps, over the object's pixels. For a converging quadrature this bounds the error of the
+/// coarse image and so, conservatively, of the full one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convergence {
+    /// Taps of the reference kernel.
+    pub taps: u32,
+    /// Taps of the coarse kernel it is compared with.
+    pub coarse_taps: u32,
+    /// `sqrt(sum |L - L_coarse|^2 / sum |L|^2)` over covered pixels and RGB.
+    pub rel_rms_difference: f64,
+}
 
 /// Renders `settings` (method ignored) with a `taps`-tap kernel; radiance per pixel (alpha =
 /// coverage), top row first.
@@ -30,20 +56,53 @@ pub fn reference(
 /// surface voxel containing `x_out`, the exact tau of the centre tap (from the first surface hit
 /// along the light ray through `x_out` to `x_out`) and the kernel-weighted transmittance.
 pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Aovs> {
+    Ok(render(bake, settings, taps, false)?.0)
+}
+
+/// [`reference_aovs`] and its [`Convergence`] (`None` for one tap: a delta kernel is its own
+/// converged limit). Costs about 1.25 times [`reference_aovs`].
+pub fn reference_with_convergence(
+    bake: &vnm_bake::Bake,
+    settings: &RenderSettings,
+    taps: u32,
+) -> Result<(Aovs, Option<Convergence>)> {
+    render(bake, settings, taps, taps > 1)
+}
+
+/// What the kernel gathered at one pixel.
+#[derive(Clone, Copy, Default)]
+struct Gathered {
+    /// `sum_k w_k Ft_in,k exp(-tau_k)`.
+    sum: DVec3,
+    /// `sum_k w_k exp(-tau_k)`.
+    t_sum: DVec3,
+    /// `sum_k w_k` over taps that hit.
+    wsum: f64,
+}
+
+fn render(
+    bake: &vnm_bake::Bake,
+    settings: &RenderSettings,
+    taps: u32,
+    with_convergence: bool,
+) -> Result<(Aovs, Option<Convergence>)> {
     let params = FrameParams::new(bake, settings)?;
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let channel_of_medium = bake.channel_of_medium();
     let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
-    let pattern = crate::taps::tap_pattern(taps.max(1));
+    let kernel = reference_kernel(taps);
+    let coarse_taps = (taps / 4).max(2);
+    let coarse = with_convergence.then(|| reference_kernel(coarse_taps));
     let world_from_clip = params.camera.clip_from_world.inverse();
     let world_from_light = params.light.light_from_world.inverse();
     let w_l = params.light.dir.as_dvec3();
     let camera = params.camera.position.as_dvec3();
     let irradiance = Vec3::from(settings.irradiance).as_dvec3();
-    let radius_ndc = params.frame.tap_radius_ndc;
+    let radius_ndc = params.frame.tap_radius_ndc as f64;
     let media = &params.media;
     let channels = bake.lut.channels;
+    let inset = bake.grid.voxel_size * PATH_END_INSET_VOXELS;
     let (w, h) = (settings.width, settings.height);
     let surface_ids = bake.voxel_surface_ids();
     let surface_id = |p: DVec3| -> f32 {
@@ -53,23 +112,48 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
             .filter(|id| *id != crate::SENTINEL)
             .map_or(-1.0, |id| id as f32)
     };
-    let unproject =
-        |m: &Mat4, x: f32, y: f32, z: f32| m.project_point3(Vec3::new(x, y, z)).as_dvec3();
+    let unproject = |m: &Mat4, x: f64, y: f64, z: f64| {
+        m.project_point3(Vec3::new(x as f32, y as f32, z as f32))
+            .as_dvec3()
+    };
+    // `hit` moved just inside its triangle, away from the side the ray came from.
+    let inside = |hit: &vnm_bake::Hit, ray_dir: DVec3| -> DVec3 {
+        let ([a, b, c], _) = tracer.triangle(hit.triangle);
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        let towards_ray = if n.dot(ray_dir) > 0.0 { -n } else { n };
+        hit.point - towards_ray * inset
+    };
 
-    let rows: Vec<Vec<AovPixel>> = (0..h)
+    let rows: Vec<Vec<(AovPixel, Option<[f32; 3]>)>> = (0..h)
         .into_par_iter()
         .map_init(
             || (vec![0.0f64; channels], vnm_bake::TraceScratch::default()),
             |(lengths, scratch), y| {
+                // Optical thickness from the light plane point at light NDC `q` to `x_out`, and
+                // Ft at the entry, or `None` where the light ray misses.
+                let mut tau_from = |q: (f64, f64), x_out: DVec3| -> Option<(DVec3, f64)> {
+                    let start = unproject(&world_from_light, q.0, q.1, 0.0);
+                    let hit = tracer.first_hit(start, -w_l)?;
+                    let m_in = media.medium[hit.medium as usize];
+                    let ft_in = fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64;
+                    lengths.iter_mut().for_each(|l| *l = 0.0);
+                    exact.lengths(inside(&hit, -w_l), x_out, lengths, scratch);
+                    let mut tau = DVec3::ZERO;
+                    for (c, l) in lengths.iter().enumerate() {
+                        tau += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
+                    }
+                    Some((tau, ft_in))
+                };
                 (0..w)
                     .map(|x| {
-                        let ndc_x = (x as f32 + 0.5) / w as f32 * 2.0 - 1.0;
-                        let ndc_y = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
+                        let ndc_x = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
+                        let ndc_y = 1.0 - (y as f64 + 0.5) / h as f64 * 2.0;
                         let far = unproject(&world_from_clip, ndc_x, ndc_y, 1.0);
                         let dir = (far - camera).normalize_or(DVec3::Z);
                         let Some(out) = tracer.first_hit(camera, dir) else {
-                            return AovPixel::default();
+                            return (AovPixel::default(), None);
                         };
+                        let x_out = inside(&out, dir);
                         let normal =
                             facing(out.normal.as_vec3(), out.point.as_vec3(), camera.as_vec3());
                         let mut pixel = AovPixel {
@@ -85,48 +169,75 @@ pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u3
                         let p = params
                             .light
                             .light_from_world
-                            .project_point3(out.point.as_vec3());
-                        let mut sum = DVec3::ZERO;
-                        let mut t_sum = DVec3::ZERO;
-                        let mut wsum = 0.0f64;
-                        for (k, tap) in pattern.iter().enumerate() {
-                            let q = (p.x + radius_ndc * tap[0], p.y + radius_ndc * tap[1]);
-                            let start = unproject(&world_from_light, q.0, q.1, 0.0);
-                            let Some(hit) = tracer.first_hit(start, -w_l) else {
-                                continue;
-                            };
-                            let m_in = media.medium[hit.medium as usize];
-                            let ft_in =
-                                fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64;
-                            lengths.iter_mut().for_each(|l| *l = 0.0);
-                            exact.lengths(hit.point, out.point, lengths, scratch);
-                            let mut tau = DVec3::ZERO;
-                            for (c, l) in lengths.iter().enumerate() {
-                                tau += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
-                            }
-                            let t = (-tau).exp();
-                            sum += tap[2] as f64 * ft_in * t;
-                            t_sum += tap[2] as f64 * t;
-                            wsum += tap[2] as f64;
-                            if k == 0 {
-                                pixel.centre_tau = tau.as_vec3().to_array();
-                            }
+                            .project_point3(out.point.as_vec3())
+                            .as_dvec3();
+                        if let Some((tau, _)) = tau_from((p.x, p.y), x_out) {
+                            pixel.centre_tau = tau.as_vec3().to_array();
                         }
-                        if wsum.is_nan() || wsum <= 0.0 {
-                            return pixel;
+                        let mut gather = |kernel: &[[f64; 3]]| -> Gathered {
+                            let mut g = Gathered::default();
+                            for tap in kernel {
+                                let q = (p.x + radius_ndc * tap[0], p.y + radius_ndc * tap[1]);
+                                let Some((tau, ft_in)) = tau_from(q, x_out) else {
+                                    continue;
+                                };
+                                let t = (-tau).exp();
+                                g.sum += tap[2] * ft_in * t;
+                                g.t_sum += tap[2] * t;
+                                g.wsum += tap[2];
+                            }
+                            g
+                        };
+                        let radiance = |g: &Gathered| -> Option<DVec3> {
+                            (g.wsum > 0.0).then(|| {
+                                irradiance * (ft_out / std::f64::consts::PI) * g.sum / g.wsum
+                            })
+                        };
+                        let g = gather(&kernel);
+                        let coarse_radiance = coarse.as_ref().map(|k| {
+                            radiance(&gather(k))
+                                .unwrap_or(DVec3::ZERO)
+                                .as_vec3()
+                                .to_array()
+                        });
+                        if let Some(l) = radiance(&g) {
+                            pixel.radiance = l.as_vec3().to_array();
+                            pixel.transmittance = (g.t_sum / g.wsum).as_vec3().to_array();
                         }
-                        let l = irradiance * (ft_out / std::f64::consts::PI) * sum / wsum;
-                        pixel.radiance = l.as_vec3().to_array();
-                        pixel.transmittance = (t_sum / wsum).as_vec3().to_array();
-                        pixel
+                        (pixel, coarse_radiance)
                     })
                     .collect()
             },
         )
         .collect();
-    Ok(Aovs {
-        width: w,
-        height: h,
-        pixels: rows.into_iter().flatten().collect(),
-    })
+    let (pixels, coarse_pixels): (Vec<AovPixel>, Vec<Option<[f32; 3]>>) =
+        rows.into_iter().flatten().unzip();
+    let convergence = with_convergence.then(|| {
+        let (mut diff, mut norm) = (0.0f64, 0.0f64);
+        for (p, c) in pixels.iter().zip(&coarse_pixels) {
+            if let (true, Some(c)) = (p.mask > 0.5, c) {
+                for (l, lc) in p.radiance.iter().zip(c) {
+                    diff += (*l as f64 - *lc as f64).powi(2);
+                    norm += (*l as f64).powi(2);
+                }
+            }
+        }
+        Convergence {
+            taps: kernel.len() as u32,
+            coarse_taps: coarse.as_ref().map_or(0, |k| k.len() as u32),
+            rel_rms_difference: if norm > 0.0 {
+                (diff / norm).sqrt()
+            } else {
+                0.0
+            },
+        }
+    });
+    Ok((
+        Aovs {
+            width: w,
+            height: h,
+            pixels,
+        },
+        convergence,
+    ))
 }
