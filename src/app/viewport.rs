@@ -79,20 +79,13 @@ impl Viewport {
         {
             return;
         }
-        let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("vnm view"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DISPLAY_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[EGUI_VIEW_FORMAT],
-        });
+        let texture = rs.device.create_texture(&vnm_render::texture_2d(
+            "vnm view",
+            (width, height),
+            DISPLAY_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            &[EGUI_VIEW_FORMAT],
+        ));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
             format: Some(EGUI_VIEW_FORMAT),

@@ -92,28 +92,9 @@ pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
 mod tests {
     use super::*;
 
-    /// A unit cube of 12 triangles over 8 shared corners, outward winding.
+    /// The unit cube [0, 1]^3 (corners repeated per face; the normals weld them).
     fn shared_cube() -> Mesh {
-        let positions = (0..8)
-            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let triangles = quads
-            .iter()
-            .flat_map(|[a, b, c, d]| [[*a, *b, *c], [*a, *c, *d]])
-            .collect();
-        Mesh {
-            positions,
-            normals: Vec::new(),
-            triangles,
-        }
+        crate::shapes::cube(DVec3::splat(0.5), 1.0)
     }
 
     fn face_normal(m: &Mesh, t: [u32; 3]) -> DVec3 {
@@ -141,7 +122,6 @@ mod tests {
     #[test]
     fn a_crease_past_90_degrees_smooths_the_box_corners() {
         let mesh = crease_normals(&shared_cube(), 100.0);
-        assert_eq!(mesh.positions.len(), 8, "one normal per corner");
         for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
             let diagonal = (*p - DVec3::splat(0.5)).normalize();
             assert!((n.as_dvec3() - diagonal).length() < 1e-6, "{p}: {n}");

@@ -239,6 +239,28 @@ fn storage_format_wgsl(format: wgpu::TextureFormat) -> &'static str {
 }
 
 impl BindGroupDecl {
+    /// The graph slots the group samples (what a pass using it reads).
+    pub(crate) fn read_slots(&self) -> Vec<Slot> {
+        self.bindings
+            .iter()
+            .filter_map(|b| match b.kind {
+                BindingKind::Target(slot) => Some(slot),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The graph slots the group writes as storage textures.
+    pub(crate) fn written_slots(&self) -> Vec<Slot> {
+        self.bindings
+            .iter()
+            .filter_map(|b| match b.kind {
+                BindingKind::Output(slot) => Some(slot),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// The wgpu layout entries, binding `i` for table row `i`.
     pub(crate) fn layout_entries(&self) -> Vec<wgpu::BindGroupLayoutEntry> {
         self.bindings

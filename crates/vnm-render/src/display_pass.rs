@@ -157,14 +157,7 @@ pub(crate) struct DisplayPass {
 impl DisplayPass {
     pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
         let bindings = crate::bindings::display_group();
-        let reads = bindings
-            .bindings
-            .iter()
-            .filter_map(|b| match b.kind {
-                BindingKind::Target(slot) => Some(slot),
-                _ => None,
-            })
-            .collect();
+        let reads = bindings.read_slots();
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("vnm display"),
             size: std::mem::size_of::<DisplayUniforms>() as u64,
@@ -243,9 +236,7 @@ impl Pass for DisplayPass {
         pipeline: &Pipeline,
         encoder: &mut wgpu::CommandEncoder,
     ) -> Result<()> {
-        let Pipeline::Render(pipeline) = pipeline else {
-            return Err(RenderError::Gpu("display: not a render pipeline".into()));
-        };
+        let pipeline = pipeline.render("display")?;
         let Some(target) = ctx.external else {
             return Err(RenderError::Gpu("display: no view to draw into".into()));
         };

@@ -4,8 +4,8 @@
 //! kernel's mean tau (for the debug views), and two AOVs: the centre tap's tau and the
 //! kernel-weighted transmittance.
 
-use crate::bindings::{BindGroupDecl, BindingKind};
-use crate::error::{RenderError, Result};
+use crate::bindings::BindGroupDecl;
+use crate::error::Result;
 use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
 
 /// The gather pass with its bind group layouts.
@@ -24,14 +24,7 @@ impl GatherPass {
         scene_layout: &wgpu::BindGroupLayout,
     ) -> Self {
         let targets = crate::bindings::gather_targets_group();
-        let reads = targets
-            .bindings
-            .iter()
-            .filter_map(|b| match b.kind {
-                BindingKind::Target(slot) => Some(slot),
-                _ => None,
-            })
-            .collect();
+        let reads = targets.read_slots();
         Self {
             frame_layout: frame_layout.clone(),
             scene_layout: scene_layout.clone(),
@@ -39,13 +32,6 @@ impl GatherPass {
             targets,
             reads,
         }
-    }
-
-    fn outputs(&self) -> impl Iterator<Item = Slot> + '_ {
-        self.targets.bindings.iter().filter_map(|b| match b.kind {
-            BindingKind::Output(slot) => Some(slot),
-            _ => None,
-        })
     }
 }
 
@@ -59,7 +45,9 @@ impl Pass for GatherPass {
     }
 
     fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)> {
-        self.outputs()
+        self.targets
+            .written_slots()
+            .into_iter()
             .map(|slot| {
                 let desc = TargetDesc {
                     width: size.width,
@@ -94,9 +82,7 @@ impl Pass for GatherPass {
         pipeline: &Pipeline,
         encoder: &mut wgpu::CommandEncoder,
     ) -> Result<()> {
-        let Pipeline::Compute(pipeline) = pipeline else {
-            return Err(RenderError::Gpu("gather: not a compute pipeline".into()));
-        };
+        let pipeline = pipeline.compute("gather")?;
         let resources = ctx.resources(&self.targets, |_| None)?;
         let target_group = self
             .targets

@@ -122,6 +122,24 @@ pub(crate) enum Pipeline {
     Compute(wgpu::ComputePipeline),
 }
 
+impl Pipeline {
+    /// The render pipeline, or an error naming `pass`.
+    pub(crate) fn render(&self, pass: &str) -> Result<&wgpu::RenderPipeline> {
+        match self {
+            Pipeline::Render(p) => Ok(p),
+            Pipeline::Compute(_) => Err(RenderError::Gpu(format!("{pass}: not a render pipeline"))),
+        }
+    }
+
+    /// The compute pipeline, or an error naming `pass`.
+    pub(crate) fn compute(&self, pass: &str) -> Result<&wgpu::ComputePipeline> {
+        match self {
+            Pipeline::Compute(p) => Ok(p),
+            Pipeline::Render(_) => Err(RenderError::Gpu(format!("{pass}: not a compute pipeline"))),
+        }
+    }
+}
+
 /// Pipelines by descriptor.
 #[derive(Default)]
 pub(crate) struct PipelineCache {

@@ -1,7 +1,7 @@
 //! A raster pass over the exterior mesh with three colour targets and depth: the shared shape of
 //! the light pass and the camera pass.
 
-use crate::error::{RenderError, Result};
+use crate::error::Result;
 use crate::gpu_data::GpuVertex;
 use crate::graph::{FrameSize, Pass, PassContext, Pipeline, PipelineKey, Slot, TargetDesc};
 use crate::SENTINEL;
@@ -71,12 +71,7 @@ impl Pass for SurfacePass {
         pipeline: &Pipeline,
         encoder: &mut wgpu::CommandEncoder,
     ) -> Result<()> {
-        let Pipeline::Render(pipeline) = pipeline else {
-            return Err(RenderError::Gpu(format!(
-                "{}: not a render pipeline",
-                self.name
-            )));
-        };
+        let pipeline = pipeline.render(self.name)?;
         let views = [
             &ctx.targets.get(self.colours[0].slot)?.view,
             &ctx.targets.get(self.colours[1].slot)?.view,
