@@ -19,6 +19,7 @@ pub mod shapes;
 mod surface;
 mod trace;
 mod voxelize;
+pub mod winding;
 
 pub use bake::{
     bake, lut_bytes, Bake, BakeOptions, BakeProgress, BakeTimings, BakedMesh, MediumInfo,
@@ -33,7 +34,7 @@ pub use lut::{
     TraceScratch,
 };
 pub use names::UnknownName;
-pub use scene::{Medium, Mesh, Scene, DEFAULT_IOR};
+pub use scene::{ambiguous_share, Medium, Mesh, Scene, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR};
 pub use shading::ShadingVertex;
 pub use surface::Surface;
 pub use trace::{Crossing, Hit, MeshTracer};

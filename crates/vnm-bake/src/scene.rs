@@ -43,6 +43,37 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
+/// An open mesh whose winding number is ambiguous at more than this share of its bounds' voxels
+/// gets a warning.
+pub const AMBIGUOUS_WARNING_SHARE: f64 = 0.2;
+
+/// The share of a 16^3 lattice of voxel centres over `mesh`'s bounds where its winding number
+/// lies between 1/4 and 3/4 (neither clearly outside nor clearly inside).
+pub fn ambiguous_share(mesh: &Mesh) -> f64 {
+    const N: usize = 16;
+    let Some((lo, hi)) = mesh.bounds() else {
+        return 0.0;
+    };
+    let tree = crate::winding::WindingTree::new(
+        mesh.triangles
+            .iter()
+            .map(|t| t.map(|i| mesh.positions[i as usize]))
+            .collect(),
+    );
+    let size = (hi - lo).max(DVec3::splat((hi - lo).max_element() * 1e-3));
+    let mut ambiguous = 0;
+    for i in 0..N * N * N {
+        let cell = DVec3::new((i % N) as f64, ((i / N) % N) as f64, (i / (N * N)) as f64);
+        let w = tree
+            .winding_number(lo + (cell + 0.5) / N as f64 * size)
+            .abs();
+        if (0.25..=0.75).contains(&w) {
+            ambiguous += 1;
+        }
+    }
+    ambiguous as f64 / (N * N * N) as f64
+}
+
 /// Default index of refraction of a medium that does not say (glTF's default).
 pub const DEFAULT_IOR: f32 = 1.5;
 
@@ -213,9 +244,19 @@ impl Scene {
             if report.boundary_edges > 0 {
                 warnings.push(format!(
                     "{what}: the mesh is open ({} boundary edge(s)); inside/outside is decided by \
-                     a majority vote of three axis rays, which tolerates small holes",
+                     its generalized winding number",
                     report.boundary_edges
                 ));
+                let share = ambiguous_share(&m.mesh);
+                if share > AMBIGUOUS_WARNING_SHARE {
+                    warnings.push(format!(
+                        "{}: {what}: the winding number is ambiguous (between 1/4 and 3/4) at \
+                         {:.0}% of the voxels of its bounds: the mesh hardly encloses a volume, \
+                         so its inside is unreliable",
+                        path.display(),
+                        share * 100.0
+                    ));
+                }
             }
             if report.nonmanifold_edges > 0 {
                 warnings.push(format!(

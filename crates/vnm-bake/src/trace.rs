@@ -22,6 +22,7 @@ use nalgebra::{Point3, Vector3};
 use crate::bake::Bake;
 use crate::error::Result;
 use crate::scene::{Mesh, Scene};
+use crate::winding::WindingTree;
 
 /// An axis-aligned box as a BVH leaf: what both BVHs of a tracer are built over.
 #[derive(Clone, Debug)]
@@ -128,6 +129,24 @@ pub struct MeshTracer {
     pad: f64,
     exterior: Vec<Leaf<ExteriorTriangle>>,
     exterior_bvh: Option<Bvh<f64, 3>>,
+    /// Per medium: a winding-number tree when its mesh is open (some welded edge is not shared
+    /// by exactly two triangles); closed meshes decide inside/outside by crossing parity, which
+    /// equals the winding rule for them.
+    winding: Vec<Option<WindingTree>>,
+}
+
+/// Whether the triangles have an edge (after welding by position) not shared by exactly two.
+fn is_open(triangles: &[[DVec3; 3]]) -> bool {
+    let key = |p: DVec3| p.to_array().map(|c| (c + 0.0).to_bits());
+    let mut edges: std::collections::HashMap<([u64; 3], [u64; 3]), u32> =
+        std::collections::HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    edges.values().any(|n| *n != 2)
 }
 
 /// The part `[t_min, t_max]` of a line, as a BVH query.
@@ -241,6 +260,16 @@ impl MeshTracer {
         } else {
             (hi - lo).max_element().max(f64::MIN_POSITIVE)
         };
+        let winding = (0..medium_count)
+            .map(|m| {
+                let tris: Vec<[DVec3; 3]> = triangles
+                    .iter()
+                    .filter(|l| l.item.medium as usize == m)
+                    .map(|l| l.item.vertices)
+                    .collect();
+                is_open(&tris).then(|| WindingTree::new(tris))
+            })
+            .collect();
         Self {
             bvh: build_bvh(&mut triangles),
             triangles,
@@ -248,6 +277,7 @@ impl MeshTracer {
             pad: size * 1e-9,
             exterior: Vec::new(),
             exterior_bvh: None,
+            winding,
         }
     }
 
@@ -307,7 +337,8 @@ impl MeshTracer {
         }
     }
 
-    /// Which media contain `p`, by the parity of crossings along a fixed oblique ray.
+    /// Which media contain `p`: the parity of crossings along a fixed oblique ray for closed
+    /// meshes, the generalized winding number for open ones ([`MeshTracer::open_contains`]).
     pub fn containing_media(&self, p: DVec3, scratch: &mut Vec<Crossing>) -> Vec<bool> {
         scratch.clear();
         self.crossings(p, CONTAINMENT_DIR.normalize(), 0.0, f64::INFINITY, scratch);
@@ -315,7 +346,37 @@ impl MeshTracer {
         for c in scratch.iter() {
             inside[c.medium as usize] ^= true;
         }
+        self.apply_open_media(p, &mut inside);
         inside
+    }
+
+    /// Whether any medium's mesh is open.
+    pub fn has_open(&self) -> bool {
+        self.winding.iter().any(Option::is_some)
+    }
+
+    /// Whether medium `m`'s mesh is open (and so decided by its winding number).
+    pub fn is_open(&self, m: usize) -> bool {
+        self.winding.get(m).is_some_and(Option::is_some)
+    }
+
+    /// `|w(p)| > 1/2` for medium `m` when its mesh is open; `None` for a closed mesh.
+    pub fn open_contains(&self, m: usize, p: DVec3) -> Option<bool> {
+        self.winding.get(m)?.as_ref().map(|w| w.contains(p))
+    }
+
+    /// The winding number of medium `m`'s mesh at `p` when it is open.
+    pub fn open_winding_number(&self, m: usize, p: DVec3) -> Option<f64> {
+        self.winding.get(m)?.as_ref().map(|w| w.winding_number(p))
+    }
+
+    /// Overwrites `inside[m]` with the winding rule at `p` for every open medium.
+    pub fn apply_open_media(&self, p: DVec3, inside: &mut [bool]) {
+        for (m, tree) in self.winding.iter().enumerate() {
+            if let (Some(tree), Some(flag)) = (tree, inside.get_mut(m)) {
+                *flag = tree.contains(p);
+            }
+        }
     }
 
     /// The nearest crossing of `origin + t dir` (`dir` unit) with `t > 0` and an exterior

@@ -5,6 +5,8 @@
 //! two of the three agree. For a closed mesh all three agree; for a slightly open or
 //! self-overlapping mesh a hole spoils at most one of the lines through most centres, so the
 //! vote repairs it. Orientation is never used, so badly oriented meshes label correctly.
+//! An open mesh (a scan with holes, a vessel with an open rim) is decided by its generalized
+//! winding number instead ([`crate::winding`]): `|w| > 1/2` at the centre.
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -62,9 +64,14 @@ pub(crate) fn label_voxels(grid: &Grid, meshes: &MeshTracer) -> Vec<u8> {
     (0..voxels)
         .into_par_iter()
         .map(|v| {
+            let centre = grid.centre(grid.coords(v));
             (0..media)
                 .rev()
-                .find(|m| votes[m * voxels + v].load(Ordering::Relaxed) >= 2)
+                .find(|m| {
+                    meshes
+                        .open_contains(*m, centre)
+                        .unwrap_or_else(|| votes[m * voxels + v].load(Ordering::Relaxed) >= 2)
+                })
                 .map_or(0, |m| m as u8 + 1)
         })
         .collect()

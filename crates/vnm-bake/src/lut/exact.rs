@@ -29,8 +29,10 @@ impl<'a> ExactTracer<'a> {
     /// Adds to `lengths[c]` the length of `a -> b` inside the medium of channel `c`.
     ///
     /// The whole line through `a` and `b` is intersected with every mesh from outside the scene,
-    /// so inside/outside of each mesh along the segment follows from the parity of the crossings
-    /// before each point; each piece between crossings belongs to the last medium containing it.
+    /// so inside/outside of each closed mesh along the segment follows from the parity of the
+    /// crossings before each point, and of each open mesh from its generalized winding number at
+    /// the piece's midpoint; each piece between crossings belongs to the last medium containing
+    /// it.
     pub fn lengths(&self, a: DVec3, b: DVec3, lengths: &mut [f64], scratch: &mut Scratch) {
         let len = a.distance(b);
         if len == 0.0 {
@@ -44,21 +46,47 @@ impl<'a> ExactTracer<'a> {
         scratch.inside.clear();
         scratch.inside.resize(self.meshes.medium_count(), false);
         let mut t = 0.0f64;
-        for hit in &scratch.hits {
+        let hits = std::mem::take(&mut scratch.hits);
+        for hit in &hits {
             if hit.t > t {
-                self.add_piece(&scratch.inside, hit.t.min(len) - t, lengths);
-                t = hit.t.min(len);
+                let end = hit.t.min(len);
+                self.add_piece(&mut scratch.inside, (a, dir), (t, end), lengths);
+                t = end;
             }
             scratch.inside[hit.medium as usize] ^= true;
         }
+        scratch.hits = hits;
         if len > t {
-            self.add_piece(&scratch.inside, len - t, lengths);
+            self.add_piece(&mut scratch.inside, (a, dir), (t, len), lengths);
         }
     }
 
-    /// Credits a piece of segment to the channel of the last medium containing it.
-    fn add_piece(&self, inside: &[bool], piece: f64, lengths: &mut [f64]) {
-        if let Some(m) = inside.iter().rposition(|i| *i) {
+    /// Credits the piece `t0..t1` of the line `a + t dir` to the channel of the last medium
+    /// containing it: crossing parity for closed meshes, the winding number at the piece's
+    /// midpoint for open ones (a piece that passes through a hole or a gap without a crossing
+    /// gets its midpoint's side: see docs/DECISIONS.md).
+    fn add_piece(
+        &self,
+        inside: &mut [bool],
+        (a, dir): (DVec3, DVec3),
+        (t0, t1): (f64, f64),
+        lengths: &mut [f64],
+    ) {
+        if !self.meshes.has_open() {
+            self.credit(inside.iter().rposition(|i| *i), t1 - t0, lengths);
+            return;
+        }
+        let parity = inside.to_vec();
+        self.meshes
+            .apply_open_media(a + dir * (0.5 * (t0 + t1)), inside);
+        self.credit(inside.iter().rposition(|i| *i), t1 - t0, lengths);
+        // The running parity goes on to the next piece.
+        inside.copy_from_slice(&parity);
+    }
+
+    /// Adds `piece` to the channel of medium `owner`, if it has one.
+    fn credit(&self, owner: Option<usize>, piece: f64, lengths: &mut [f64]) {
+        if let Some(m) = owner {
             if let Some(c) = self.channel_of_medium[m] {
                 lengths[c as usize] += piece;
             }

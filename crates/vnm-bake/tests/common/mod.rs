@@ -7,6 +7,7 @@ mod bake_once;
 #[allow(unused_imports)]
 pub use bake_once::{bake_bundled, bake_once, bundled_path, bundled_scene};
 use glam::DVec3;
+#[allow(unused_imports)]
 pub use vnm_bake::shapes::{cuboid, icosphere};
 use vnm_bake::{BakeOptions, LutMethod, Medium, Mesh, Scene};
 
