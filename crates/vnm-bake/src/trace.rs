@@ -129,13 +129,14 @@ pub struct MeshTracer {
     pad: f64,
     exterior: Vec<Leaf<ExteriorTriangle>>,
     exterior_bvh: Option<Bvh<f64, 3>>,
-    /// Per medium: a winding-number tree when its mesh is open (some welded edge is not shared
-    /// by exactly two triangles); closed meshes decide inside/outside by crossing parity, which
-    /// equals the winding rule for them.
+    /// Per medium: a winding-number tree when its mesh is open (some welded edge is used an odd
+    /// number of times); closed meshes decide inside/outside by crossing parity, which equals
+    /// the winding rule for them.
     winding: Vec<Option<WindingTree>>,
 }
 
-/// Whether the triangles have an edge (after welding by position) not shared by exactly two.
+/// Whether the triangles have an edge (after welding by position) used an odd number of times:
+/// then the surface has a boundary and crossing parity is not well defined.
 fn is_open(triangles: &[[DVec3; 3]]) -> bool {
     let key = |p: DVec3| p.to_array().map(|c| (c + 0.0).to_bits());
     let mut edges: std::collections::HashMap<([u64; 3], [u64; 3]), u32> =
@@ -146,7 +147,7 @@ fn is_open(triangles: &[[DVec3; 3]]) -> bool {
             *edges.entry((a.min(b), a.max(b))).or_default() += 1;
         }
     }
-    edges.values().any(|n| *n != 2)
+    edges.values().any(|n| n % 2 == 1)
 }
 
 /// The part `[t_min, t_max]` of a line, as a BVH query.
