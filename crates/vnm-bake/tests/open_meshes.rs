@@ -51,22 +51,32 @@ fn share_within_a_voxel(mesh: Mesh, res: u32, pairs: usize) -> f64 {
     );
     let b = bake(&s, &options(res, LutMethod::Exact)).unwrap();
     let step = b.grid.voxel_size / 4.0;
+    // The LUT is defined between endpoints moved 1e-4 voxel inside along the outward normal (a
+    // path between two points of one face runs under it); the truth uses the same points.
+    let inset = b.grid.voxel_size * 1e-4;
+    let inner =
+        |i: usize| b.surface_point(i) - glam::Vec3::from(b.surface_normals[i]).as_dvec3() * inset;
     let sample = sample_pairs(b.surface_voxels.len(), pairs);
-    let errors = lut_errors_voxels(&b, &sample, |p, q| vec![truth_length(&tris, p, q, step)]);
-    errors[0].iter().filter(|e| **e <= 1.0).count() as f64 / errors[0].len() as f64
+    let within = sample
+        .iter()
+        .filter(|&&(i, j)| {
+            let truth = truth_length(&tris, inner(i), inner(j), step);
+            (b.lut.length(i, j, 0) as f64 - truth).abs() <= b.grid.voxel_size
+        })
+        .count();
+    within as f64 / sample.len() as f64
 }
 
-#[test]
-fn sphere_with_five_holes_matches_winding_truth() {
-    let sphere = vnm_bake::shapes::icosphere(DVec3::new(0.08, -0.05, 0.03), 1.0, 3);
-    // Five holes of 18 degrees around the base, as a scan's supports leave them.
+/// A sphere with five holes of `hole_deg` around its base, as a scan's supports leave them.
+fn sphere_with_holes(hole_deg: f64) -> Mesh {
+    let centre = DVec3::new(0.08, -0.05, 0.03);
+    let sphere = vnm_bake::shapes::icosphere(centre, 1.0, 3);
     let holes: Vec<DVec3> = (0..5)
         .map(|k| {
             let a = k as f64 * std::f64::consts::TAU / 5.0;
             DVec3::new(0.6 * a.cos(), -0.8, 0.6 * a.sin()).normalize()
         })
         .collect();
-    let centre = DVec3::new(0.08, -0.05, 0.03);
     let mut mesh = sphere.clone();
     mesh.triangles.retain(|t| {
         let c = t
@@ -77,15 +87,33 @@ fn sphere_with_five_holes_matches_winding_truth() {
             - centre;
         holes
             .iter()
-            .all(|h| c.normalize().angle_between(*h) > 18f64.to_radians())
+            .all(|h| c.normalize().angle_between(*h) > hole_deg.to_radians())
     });
     assert!(mesh.triangles.len() < sphere.triangles.len());
-    let share = share_within_a_voxel(mesh, 16, 300);
+    mesh
+}
+
+#[test]
+fn sphere_with_five_holes_matches_winding_truth() {
+    let share = share_within_a_voxel(sphere_with_holes(18.0), 16, 300);
     eprintln!(
-        "sphere with holes: {:.2}% of pairs within a voxel",
+        "sphere with 18 degree holes: {:.2}% of pairs within a voxel",
         share * 100.0
     );
     assert!(share >= 0.995, "{share}");
+}
+
+/// Holes of 28 degrees (a fifth of the base open): measured 98.3 % (crossing parity alone:
+/// 95.0 %). Short of 99.5 %: where a chord dips out through a hole and back in between
+/// agreeing ends and midpoint of its piece, the bisection does not see it (docs/DECISIONS.md).
+#[test]
+fn sphere_with_large_holes_stays_close_to_winding_truth() {
+    let share = share_within_a_voxel(sphere_with_holes(28.0), 16, 300);
+    eprintln!(
+        "sphere with 28 degree holes: {:.2}% of pairs within a voxel",
+        share * 100.0
+    );
+    assert!(share >= 0.98, "{share}");
 }
 
 /// A cup (side and bottom, open rim) of radius 1 and height 2, and a separate lid disk just
@@ -127,9 +155,6 @@ fn vessel_with_lid() -> Mesh {
     mesh
 }
 
-/// Below the 99.5 % target today (96.7 % measured): a segment through the gap between lid and
-/// rim crosses no triangle there, and its piece takes the side of its midpoint. The bound
-/// guards what is reached; closing the gap to the target is open work (issue #11).
 #[test]
 fn open_rim_vessel_with_a_separate_lid_matches_winding_truth() {
     let share = share_within_a_voxel(vessel_with_lid(), 16, 300);
@@ -137,7 +162,7 @@ fn open_rim_vessel_with_a_separate_lid_matches_winding_truth() {
         "vessel with lid: {:.2}% of pairs within a voxel",
         share * 100.0
     );
-    assert!(share >= 0.96, "{share}");
+    assert!(share >= 0.995, "{share}");
 }
 
 #[test]

@@ -15,6 +15,10 @@ pub struct Scratch {
 pub struct ExactTracer<'a> {
     meshes: &'a MeshTracer,
     channel_of_medium: &'a [Option<u32>],
+    /// Where a mesh is open its winding number can pass 1/2 between two crossings (through a
+    /// hole or a gap): a piece whose ends and midpoint disagree is halved until it is shorter
+    /// than this, and each part takes its midpoint's side.
+    open_resolution: f64,
 }
 
 impl<'a> ExactTracer<'a> {
@@ -23,7 +27,15 @@ impl<'a> ExactTracer<'a> {
         Self {
             meshes,
             channel_of_medium,
+            open_resolution: 0.0,
         }
+    }
+
+    /// Sets how finely pieces through open meshes are resolved (the bake and the reference use
+    /// an eighth of a voxel); 0, the default, classifies each piece by its midpoint alone.
+    pub fn with_open_resolution(mut self, length: f64) -> Self {
+        self.open_resolution = length.max(0.0);
+        self
     }
 
     /// Adds to `lengths[c]` the length of `a -> b` inside the medium of channel `c`.
@@ -77,11 +89,42 @@ impl<'a> ExactTracer<'a> {
             return;
         }
         let parity = inside.to_vec();
-        self.meshes
-            .apply_open_media(a + dir * (0.5 * (t0 + t1)), inside);
-        self.credit(inside.iter().rposition(|i| *i), t1 - t0, lengths);
+        self.add_open_piece(inside, &parity, (a, dir), (t0, t1), lengths);
         // The running parity goes on to the next piece.
         inside.copy_from_slice(&parity);
+    }
+
+    /// The owner of the point at `t` (closed media by `parity`, open ones by winding number).
+    fn owner_at(&self, inside: &mut [bool], parity: &[bool], p: DVec3) -> Option<usize> {
+        inside.copy_from_slice(parity);
+        self.meshes.apply_open_media(p, inside);
+        inside.iter().rposition(|i| *i)
+    }
+
+    /// [`Self::add_piece`] for a scene with open meshes: bisects while the piece's ends (just
+    /// inside it) and midpoint have different owners and it is longer than `open_resolution`.
+    fn add_open_piece(
+        &self,
+        inside: &mut [bool],
+        parity: &[bool],
+        (a, dir): (DVec3, DVec3),
+        (t0, t1): (f64, f64),
+        lengths: &mut [f64],
+    ) {
+        let len = t1 - t0;
+        let mid = self.owner_at(inside, parity, a + dir * (t0 + 0.5 * len));
+        if len > self.open_resolution && self.open_resolution > 0.0 {
+            let near = 1e-3 * len;
+            let start = self.owner_at(inside, parity, a + dir * (t0 + near));
+            let end = self.owner_at(inside, parity, a + dir * (t1 - near));
+            if start != mid || end != mid {
+                let half = t0 + 0.5 * len;
+                self.add_open_piece(inside, parity, (a, dir), (t0, half), lengths);
+                self.add_open_piece(inside, parity, (a, dir), (half, t1), lengths);
+                return;
+            }
+        }
+        self.credit(mid, len, lengths);
     }
 
     /// Adds `piece` to the channel of medium `owner`, if it has one.

@@ -131,7 +131,8 @@ pub(crate) fn compute_lut(inputs: &LutInputs, options: &crate::BakeOptions) -> L
     let label_channel: Vec<Option<u32>> = std::iter::once(None)
         .chain(inputs.channel_of_medium.iter().copied())
         .collect();
-    let tracer = ExactTracer::new(inputs.meshes, inputs.channel_of_medium);
+    let tracer = ExactTracer::new(inputs.meshes, inputs.channel_of_medium)
+        .with_open_resolution(inputs.grid.voxel_size / 8.0);
     let sink = options.progress_sink.as_deref();
     if let Some(sink) = sink {
         sink.start(pair_count(s) as u64);

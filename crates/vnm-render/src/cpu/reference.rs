@@ -90,7 +90,8 @@ fn render(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let channel_of_medium = bake.channel_of_medium();
-    let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
+    let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium)
+        .with_open_resolution(bake.grid.voxel_size / 8.0);
     let kernel = reference_kernel(taps);
     let coarse_taps = (taps / 4).max(2);
     let coarse = with_convergence.then(|| reference_kernel(coarse_taps));
