@@ -28,6 +28,10 @@ pub(crate) struct BakeArgs {
     /// Output .vnm file.
     #[arg(short, long)]
     output: PathBuf,
+    /// OBJ meshes without `vn`: faces meeting at more than this angle (degrees) keep their own
+    /// normals (glTF without NORMAL is always flat, as its specification says).
+    #[arg(long, default_value_t = vnm_bake::ImportOptions::default().crease_angle_deg)]
+    crease_angle: f64,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -49,7 +53,10 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         progress_sink: None,
     };
     let clock = Instant::now();
-    let scene = vnm_bake::load_scene(&args.scene)?;
+    let import = vnm_bake::ImportOptions {
+        crease_angle_deg: args.crease_angle,
+    };
+    let scene = vnm_bake::load_scene_with(&args.scene, &import)?;
     for w in &scene.warnings {
         eprintln!("warning: {}: {w}", args.scene.display());
     }

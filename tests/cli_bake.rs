@@ -205,6 +205,12 @@ fn bad_inputs_are_refused_cleanly() {
         &["MiB", "--res", "fits"],
     );
     assert_refused(&dir, &good, &["--max-lut-mib", "nan"], &["--max-lut-mib"]);
+    assert_refused(
+        &dir,
+        &good,
+        &["--crease-angle", "200"],
+        &["crease angle 200"],
+    );
 }
 
 #[test]
