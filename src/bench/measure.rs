@@ -107,7 +107,7 @@ fn error_of(
     renderer: &mut Renderer,
     base: &RenderSettings,
     point: &Point,
-    reference: &[[f32; 4]],
+    (reference, regions): (&[[f32; 4]], &[metrics::Region]),
     mask: &mut Option<Vec<bool>>,
     config: &MeasureConfig,
 ) -> anyhow::Result<ErrorStats> {
@@ -115,7 +115,7 @@ fn error_of(
     renderer.render(&s)?;
     let frame = renderer.read_frame()?;
     let mask = mask.get_or_insert_with(|| metrics::object_mask(reference, &frame.radiance));
-    metrics::error_stats(&frame.radiance, reference, mask)
+    metrics::error_stats_by_region(&frame.radiance, reference, mask, regions)
         .context("no object pixel is covered in both the reference and the image")
 }
 
@@ -210,6 +210,7 @@ pub(crate) fn measure_scene(
     let mut reference: Vec<[f32; 4]> = Vec::new();
     let mut reference_s = 0.0;
     let mut reference_convergence = None;
+    let mut regions: Vec<metrics::Region> = Vec::new();
     let mut mask: Option<Vec<bool>> = None;
     let mut rows = Vec::new();
     for key in keys {
@@ -261,6 +262,8 @@ pub(crate) fn measure_scene(
                     cpu::reference_with_convergence(&bake, &s, config.reference_taps)
                         .with_context(|| format!("{name}: the reference"))?;
                 reference = aovs.radiance_rgba();
+                let normals: Vec<[f32; 3]> = aovs.pixels.iter().map(|p| p.normal).collect();
+                regions = metrics::regions(&normals, s.light_dir);
                 reference_convergence = convergence;
                 reference_s = clock.elapsed().as_secs_f64();
                 progress.inc(1);
@@ -301,8 +304,15 @@ pub(crate) fn measure_scene(
                 p.light_map,
                 p.steps.map_or("dda".to_string(), |n| format!("{n} steps")),
             ));
-            let e = error_of(&mut renderer, &base, p, &reference, &mut mask, config)
-                .map_err(|e| format!("failed: {}", short(&e)));
+            let e = error_of(
+                &mut renderer,
+                &base,
+                p,
+                (&reference, &regions),
+                &mut mask,
+                config,
+            )
+            .map_err(|e| format!("failed: {}", short(&e)));
             measured.push((**p, e));
         }
         // Then timings, interleaved over the points that share a light-map size.

@@ -25,6 +25,57 @@ pub(crate) struct ErrorStats {
     pub(crate) p99: f64,
     /// Pixels in the mask.
     pub(crate) pixels: usize,
+    /// Relative RMSE over the faces lit and seen (normal towards both the camera and the light).
+    pub(crate) lit_seen_rel_rmse: Option<f64>,
+    /// Relative RMSE over the faces seen through the medium (lit only from behind).
+    pub(crate) through_rel_rmse: Option<f64>,
+}
+
+/// Where a pixel of the object lies, for the per-region breakdown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Region {
+    /// The visible face also faces the light: the light enters where the camera looks.
+    LitAndSeen,
+    /// The visible face is turned away from the light: only light through the medium reaches it.
+    SeenThrough,
+}
+
+/// The region of every pixel from the reference's camera-facing normals and the direction
+/// towards the light.
+pub(crate) fn regions(normals: &[[f32; 3]], light_dir: glam::Vec3) -> Vec<Region> {
+    normals
+        .iter()
+        .map(|n| {
+            if glam::Vec3::from(*n).dot(light_dir) > 0.0 {
+                Region::LitAndSeen
+            } else {
+                Region::SeenThrough
+            }
+        })
+        .collect()
+}
+
+/// [`error_stats`] with the per-region breakdown over `regions`.
+pub(crate) fn error_stats_by_region(
+    image: &[[f32; 4]],
+    reference: &[[f32; 4]],
+    mask: &[bool],
+    regions: &[Region],
+) -> Option<ErrorStats> {
+    let mut all = error_stats(image, reference, mask)?;
+    let of = |region: Region| {
+        let sub: Vec<bool> = mask
+            .iter()
+            .zip(regions)
+            .map(|(m, r)| *m && *r == region)
+            .collect();
+        error_stats(image, reference, &sub).map(|e| e.rel_rmse)
+    };
+    if regions.len() == mask.len() {
+        all.lit_seen_rel_rmse = of(Region::LitAndSeen);
+        all.through_rel_rmse = of(Region::SeenThrough);
+    }
+    Some(all)
 }
 
 /// The object mask: pixels covered in `reference` and in `coverage` (alpha > 0.5 in both).
@@ -93,6 +144,8 @@ pub(crate) fn error_stats(
         rel_rmse,
         p99: rel[rank - 1],
         pixels: pixels.len(),
+        lit_seen_rel_rmse: None,
+        through_rel_rmse: None,
     })
 }
 
@@ -114,6 +167,27 @@ pub(crate) fn median(samples: &[f64]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn regions_split_the_error() {
+        let up = glam::Vec3::Y;
+        let regions = regions(&[[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]], up);
+        assert_eq!(
+            regions,
+            [Region::LitAndSeen, Region::SeenThrough, Region::SeenThrough]
+        );
+        let reference = [[1.0, 0.0, 0.0, 1.0]; 3];
+        // Exact on the lit face, 10 % off on the two seen through.
+        let image = [
+            [1.0, 0.0, 0.0, 1.0],
+            [1.1, 0.0, 0.0, 1.0],
+            [0.9, 0.0, 0.0, 1.0],
+        ];
+        let e = error_stats_by_region(&image, &reference, &[true; 3], &regions).unwrap();
+        assert_eq!(e.lit_seen_rel_rmse, Some(0.0));
+        assert!((e.through_rel_rmse.unwrap() - 0.1).abs() < 1e-6);
+        assert!((e.rel_rmse - (0.02f64 / 3.0).sqrt()).abs() < 1e-6);
+    }
 
     fn grey(v: f32) -> [f32; 4] {
         [v, v, v, 1.0]

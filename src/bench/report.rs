@@ -119,7 +119,7 @@ fn steps_of(row: &Row) -> String {
 }
 
 /// The CSV header.
-pub(crate) const CSV_HEADER: &str = "scene,axis,method,lut,res,grid,surface_voxels,lut_channels,lut_bytes,bake_s,labels_s,lut_s,light_map,taps,raymarch_steps,radius,error_size,timing_size,warmup,frames,light_ms,camera_ms,gather_ms,frame_ms,rel_rmse,p99_rel,mask_pixels,reference_taps,adapter,driver,backend,device_type,cpu,cores,note";
+pub(crate) const CSV_HEADER: &str = "scene,axis,method,lut,res,grid,surface_voxels,lut_channels,lut_bytes,bake_s,labels_s,lut_s,light_map,taps,raymarch_steps,radius,error_size,timing_size,warmup,frames,light_ms,camera_ms,gather_ms,frame_ms,rel_rmse,p99_rel,lit_seen_rel_rmse,through_rel_rmse,mask_pixels,reference_taps,adapter,driver,backend,device_type,cpu,cores,note";
 
 /// results.csv: one row per point.
 pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Machine) -> String {
@@ -155,6 +155,8 @@ pub(crate) fn csv(scenes: &[SceneResult], config: &MeasureConfig, machine: &Mach
                 opt(row.ms.map(|m| m.frame), 4),
                 opt(row.error.map(|e| e.rel_rmse), 6),
                 opt(row.error.map(|e| e.p99), 6),
+                opt(row.error.and_then(|e| e.lit_seen_rel_rmse), 6),
+                opt(row.error.and_then(|e| e.through_rel_rmse), 6),
                 row.error.map_or(String::new(), |e| e.pixels.to_string()),
                 config.reference_taps.to_string(),
                 machine.adapter.name.clone(),
@@ -197,7 +199,9 @@ pub(crate) fn markdown(
     let _ = writeln!(
         out,
         "Error images and the reference: {0}x{0}; timed frames: {1}x{1}, median of {2} after {3} \
-         warm-up; times are {5}. Reference: {4} taps (CPU).\n",
+         warm-up; times are {5}. Reference: {4} taps (CPU). `lit+seen` and `through` split the \
+         rel RMSE by region: pixels whose visible face also faces the light, and pixels lit only \
+         through the medium.\n",
         config.error_size,
         config.timing_size,
         config.frames,
@@ -227,14 +231,14 @@ pub(crate) fn markdown(
             scene.reference_s, scene.reference_pixels, scene.mask_pixels
         );
         out.push_str(
-            "| axis | method | LUT | res | S | LUT MiB | bake s | map | taps | steps | light ms | gather ms | frame ms | rel RMSE | p99 rel | note |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| axis | method | LUT | res | S | LUT MiB | bake s | map | taps | steps | light ms | gather ms | frame ms | rel RMSE | p99 rel | lit+seen | through | note |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for row in &scene.rows {
             let b = &row.bake;
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {} | {} | {:.1} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {:.1} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.point.axis,
                 row.point.method,
                 lut_of(row),
@@ -250,6 +254,8 @@ pub(crate) fn markdown(
                 opt(row.ms.map(|m| m.frame), 2),
                 sig(row.error.map(|e| e.rel_rmse)),
                 sig(row.error.map(|e| e.p99)),
+                sig(row.error.and_then(|e| e.lit_seen_rel_rmse)),
+                sig(row.error.and_then(|e| e.through_rel_rmse)),
                 row.note,
             );
         }
