@@ -366,6 +366,21 @@ impl MeshTracer {
         self.winding.get(m)?.as_ref().map(|w| w.contains(p))
     }
 
+    /// A lattice of medium `m`'s winding number over `cells` cubes of edge `step` from
+    /// `origin`, when its mesh is open.
+    pub fn open_lattice(
+        &self,
+        m: usize,
+        origin: DVec3,
+        step: f64,
+        cells: [u32; 3],
+    ) -> Option<crate::winding::WindingLattice> {
+        let tree = self.winding.get(m)?.as_ref()?;
+        Some(crate::winding::WindingLattice::new(
+            tree, origin, step, cells,
+        ))
+    }
+
     /// The winding number of medium `m`'s mesh at `p` when it is open.
     pub fn open_winding_number(&self, m: usize, p: DVec3) -> Option<f64> {
         self.winding.get(m)?.as_ref().map(|w| w.winding_number(p))

@@ -149,6 +149,78 @@ impl WindingTree {
     }
 }
 
+/// `|w|` of one mesh sampled at the corners of a lattice, for fast classification of points
+/// away from the surface: a cell whose eight corners are all under
+/// [`WindingLattice::OUTSIDE_BELOW`] (or all over [`WindingLattice::INSIDE_ABOVE`]) decides,
+/// anything else asks the exact tree.
+pub struct WindingLattice {
+    origin: DVec3,
+    step: f64,
+    /// Corner counts along x, y, z.
+    dims: [usize; 3],
+    values: Vec<f32>,
+}
+
+impl WindingLattice {
+    /// A cell whose corners are all below this `|w|` is outside.
+    pub const OUTSIDE_BELOW: f32 = 0.25;
+    /// A cell whose corners are all above this `|w|` is inside.
+    pub const INSIDE_ABOVE: f32 = 0.75;
+
+    /// Samples `tree` at the corners of `cells` cubes of edge `step` from `origin` (rayon).
+    pub fn new(tree: &WindingTree, origin: DVec3, step: f64, cells: [u32; 3]) -> Self {
+        use rayon::prelude::*;
+        let dims = cells.map(|c| c as usize + 1);
+        let values = (0..dims[0] * dims[1] * dims[2])
+            .into_par_iter()
+            .map(|i| {
+                let c = [
+                    i % dims[0],
+                    (i / dims[0]) % dims[1],
+                    i / (dims[0] * dims[1]),
+                ];
+                let p = origin + DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * step;
+                tree.winding_number(p).abs() as f32
+            })
+            .collect();
+        Self {
+            origin,
+            step,
+            dims,
+            values,
+        }
+    }
+
+    /// Inside or outside by the lattice: when all eight corners of the cell around `p` are
+    /// clearly inside (or all clearly outside); `None` where they disagree (the surface or a hole
+    /// passes through the cell) or `p` is outside the lattice.
+    pub fn classify(&self, p: DVec3) -> Option<bool> {
+        let g = (p - self.origin) / self.step;
+        let mut base = [0usize; 3];
+        for k in 0..3 {
+            if !(g[k] >= 0.0 && g[k] < (self.dims[k] - 1) as f64) {
+                return None;
+            }
+            base[k] = g[k].floor() as usize;
+        }
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for corner in 0..8 {
+            let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+            let (x, y, z) = (base[0] + dx, base[1] + dy, base[2] + dz);
+            let v = self.values[x + self.dims[0] * (y + self.dims[1] * z)];
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if hi < Self::OUTSIDE_BELOW {
+            Some(false)
+        } else if lo > Self::INSIDE_ABOVE {
+            Some(true)
+        } else {
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

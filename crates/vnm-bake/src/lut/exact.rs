@@ -3,6 +3,7 @@
 use glam::DVec3;
 
 use crate::trace::{Crossing, MeshTracer};
+use crate::winding::WindingLattice;
 
 /// Reusable buffers of one worker.
 #[derive(Default)]
@@ -19,6 +20,9 @@ pub struct ExactTracer<'a> {
     /// hole or a gap): a piece whose ends and midpoint disagree is halved until it is shorter
     /// than this, and each part takes its midpoint's side.
     open_resolution: f64,
+    /// Per medium, a lattice of its winding number when its mesh is open (the bake's grid):
+    /// most points are decided there, the rest by the exact tree.
+    lattices: Vec<Option<WindingLattice>>,
 }
 
 impl<'a> ExactTracer<'a> {
@@ -28,7 +32,21 @@ impl<'a> ExactTracer<'a> {
             meshes,
             channel_of_medium,
             open_resolution: 0.0,
+            lattices: Vec::new(),
         }
+    }
+
+    /// Samples every open mesh's winding number at the corners of `grid`'s voxels, so that most
+    /// classifications are a trilinear lookup (the bake; a few seconds for a large scan).
+    pub fn with_winding_lattices(mut self, grid: &crate::Grid) -> Self {
+        let origin = DVec3::from(grid.origin);
+        self.lattices = (0..self.meshes.medium_count())
+            .map(|m| {
+                self.meshes
+                    .open_lattice(m, origin, grid.voxel_size, grid.dims)
+            })
+            .collect();
+        self
     }
 
     /// Sets how finely pieces through open meshes are resolved (the bake and the reference use
@@ -94,15 +112,44 @@ impl<'a> ExactTracer<'a> {
         inside.copy_from_slice(&parity);
     }
 
-    /// The owner of the point at `t` (closed media by `parity`, open ones by winding number).
+    /// The owner of point `p` (closed media by `parity`, open ones by winding number: the
+    /// lattice where it decides, the exact tree elsewhere).
     fn owner_at(&self, inside: &mut [bool], parity: &[bool], p: DVec3) -> Option<usize> {
         inside.copy_from_slice(parity);
-        self.meshes.apply_open_media(p, inside);
+        for (m, flag) in inside.iter_mut().enumerate() {
+            if !self.meshes.is_open(m) {
+                continue;
+            }
+            let lattice = self.lattices.get(m).and_then(|l| l.as_ref());
+            if let Some(v) = lattice.and_then(|l| l.classify(p)) {
+                *flag = v;
+            } else if let Some(v) = self.meshes.open_contains(m, p) {
+                *flag = v;
+            }
+        }
         inside.iter().rposition(|i| *i)
     }
 
-    /// [`Self::add_piece`] for a scene with open meshes: bisects while the piece's ends (just
-    /// inside it) and midpoint have different owners and it is longer than `open_resolution`.
+    /// The owner of `p` by the lattices alone, or `None` where a lattice cannot tell (then the
+    /// probe is skipped: the exact tree is too slow to ask at every probe).
+    fn lattice_owner_at(
+        &self,
+        inside: &mut [bool],
+        parity: &[bool],
+        p: DVec3,
+    ) -> Option<Option<usize>> {
+        inside.copy_from_slice(parity);
+        for (m, flag) in inside.iter_mut().enumerate() {
+            if self.meshes.is_open(m) {
+                *flag = self.lattices.get(m)?.as_ref()?.classify(p)?;
+            }
+        }
+        Some(inside.iter().rposition(|i| *i))
+    }
+
+    /// [`Self::add_piece`] for a scene with open meshes: the owner of the piece's midpoint,
+    /// unless a probe at a quarter or three quarters of it (decided by the lattices) finds
+    /// another owner; then the piece is halved, down to `open_resolution`.
     fn add_open_piece(
         &self,
         inside: &mut [bool],
@@ -114,10 +161,11 @@ impl<'a> ExactTracer<'a> {
         let len = t1 - t0;
         let mid = self.owner_at(inside, parity, a + dir * (t0 + 0.5 * len));
         if len > self.open_resolution && self.open_resolution > 0.0 {
-            let near = 1e-3 * len;
-            let start = self.owner_at(inside, parity, a + dir * (t0 + near));
-            let end = self.owner_at(inside, parity, a + dir * (t1 - near));
-            if start != mid || end != mid {
+            let differs = [0.25, 0.75].iter().any(|f| {
+                self.lattice_owner_at(inside, parity, a + dir * (t0 + f * len))
+                    .is_some_and(|o| o != mid)
+            });
+            if differs {
                 let half = t0 + 0.5 * len;
                 self.add_open_piece(inside, parity, (a, dir), (t0, half), lengths);
                 self.add_open_piece(inside, parity, (a, dir), (half, t1), lengths);

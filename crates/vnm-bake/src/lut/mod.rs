@@ -133,6 +133,11 @@ pub(crate) fn compute_lut(inputs: &LutInputs, options: &crate::BakeOptions) -> L
         .collect();
     let tracer = ExactTracer::new(inputs.meshes, inputs.channel_of_medium)
         .with_open_resolution(inputs.grid.voxel_size / 8.0);
+    let tracer = if method == LutMethod::Exact && inputs.meshes.has_open() {
+        tracer.with_winding_lattices(inputs.grid)
+    } else {
+        tracer
+    };
     let sink = options.progress_sink.as_deref();
     if let Some(sink) = sink {
         sink.start(pair_count(s) as u64);
