@@ -7,49 +7,6 @@ use std::str::FromStr;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use vnm_render::Method;
 
-/// For a fieldless type with `ALL` (every value) and a `const fn name(self)`, generates `NAMES`
-/// (with visibility `$vis`), `Display` (the name) and `FromStr` (by name; the error,
-/// [`vnm_render::UnknownName`], says it is an unknown `$what` and lists `NAMES`): the same
-/// spelling rules as vnm-render's `Method` and `DisplayMode`.
-macro_rules! spelled_by_name {
-    ($vis:vis $name:ident: $what:literal) => {
-        impl $name {
-            /// Every value's name, in `ALL`'s order.
-            $vis const NAMES: [&'static str; <$name>::ALL.len()] = {
-                let mut names = [""; <$name>::ALL.len()];
-                let mut i = 0;
-                while i < names.len() {
-                    names[i] = <$name>::ALL[i].name();
-                    i += 1;
-                }
-                names
-            };
-        }
-
-        impl std::fmt::Display for $name {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.name())
-            }
-        }
-
-        impl std::str::FromStr for $name {
-            type Err = vnm_render::UnknownName;
-
-            fn from_str(s: &str) -> Result<Self, Self::Err> {
-                Self::ALL
-                    .into_iter()
-                    .find(|v| v.name() == s)
-                    .ok_or_else(|| vnm_render::UnknownName {
-                        what: $what,
-                        given: s.to_string(),
-                        accepted: &Self::NAMES,
-                    })
-            }
-        }
-    };
-}
-pub(crate) use spelled_by_name;
-
 /// What renders a frame: a GPU gather method, or the converged CPU reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RenderMethod {
@@ -100,7 +57,7 @@ impl RenderMethod {
     }
 }
 
-spelled_by_name!(pub RenderMethod: "method");
+vnm_bake::spelled_by_name!(pub RenderMethod: "method");
 
 /// clap's parser for `T`: accepts exactly the names of `values` (listed in `--help` with each
 /// one's [`RenderMethod::about`]) and turns them into `T` by `FromStr`.

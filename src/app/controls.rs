@@ -91,7 +91,7 @@ impl Compare {
     }
 }
 
-crate::method::spelled_by_name!(pub(crate) Compare: "comparison");
+vnm_bake::spelled_by_name!(pub(crate) Compare: "comparison");
 
 /// The debug views the panel and `--set view=` offer: every [`DisplayMode`] but the
 /// difference, which a comparison ([`Compare`]) turns on.

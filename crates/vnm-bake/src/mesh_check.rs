@@ -14,13 +14,18 @@ pub(crate) struct Welded {
     pub(crate) unique_count: usize,
 }
 
+/// The welding key of a position: its bits, with `-0.0` and `0.0` the same.
+fn position_key(p: DVec3) -> [u64; 3] {
+    p.to_array().map(|c| (c + 0.0).to_bits())
+}
+
 /// Identifies vertices whose positions are bit-identical (`-0.0` and `0.0` are the same).
 pub(crate) fn weld(positions: &[DVec3]) -> Welded {
     let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
     let ids = positions
         .iter()
         .map(|p| {
-            let key = p.to_array().map(|c| (c + 0.0).to_bits());
+            let key = position_key(*p);
             let next = map.len() as u32;
             *map.entry(key).or_insert(next)
         })
@@ -66,4 +71,17 @@ pub(crate) fn check(mesh: &Mesh) -> MeshReport {
         boundary_edges: edges.values().filter(|n| **n == 1).count(),
         nonmanifold_edges: edges.values().filter(|n| **n > 2).count(),
     }
+}
+
+/// Whether the triangles have an edge (after welding by position) used an odd number of times:
+/// then the surface has a boundary and crossing parity is not well defined.
+pub(crate) fn has_odd_edge(triangles: &[[DVec3; 3]]) -> bool {
+    let mut edges: HashMap<([u64; 3], [u64; 3]), u32> = HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (position_key(t[k]), position_key(t[(k + 1) % 3]));
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    edges.values().any(|n| n % 2 == 1)
 }

@@ -13,9 +13,53 @@ pub struct UnknownName {
     pub accepted: &'static [&'static str],
 }
 
+/// For a type with `ALL` (every value, an array) and a `const fn name(self)`, generates `NAMES`
+/// (every value's name in `ALL`'s order, visibility `$vis`), `Display` (the name) and `FromStr`
+/// (by name; the error, [`UnknownName`], says it is an unknown `$what` and lists `NAMES`). Used by
+/// [`named_enum!`](crate::named_enum) and by types with data (the binary's `RenderMethod`).
+#[macro_export]
+macro_rules! spelled_by_name {
+    ($vis:vis $name:ident: $what:literal) => {
+        impl $name {
+            /// Every value's name, in `ALL`'s order.
+            $vis const NAMES: [&'static str; <$name>::ALL.len()] = {
+                let mut names = [""; <$name>::ALL.len()];
+                let mut i = 0;
+                while i < names.len() {
+                    names[i] = <$name>::ALL[i].name();
+                    i += 1;
+                }
+                names
+            };
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $name {
+            type Err = $crate::UnknownName;
+
+            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+                Self::ALL
+                    .into_iter()
+                    .find(|v| v.name() == s)
+                    .ok_or_else(|| $crate::UnknownName {
+                        what: $what,
+                        given: s.to_string(),
+                        accepted: &Self::NAMES,
+                    })
+            }
+        }
+    };
+}
+
 /// Declares a fieldless enum whose variants carry a user-facing name and a stable index (the
-/// value shaders compare against), with `ALL`, `NAMES`, `name()`, `index()`, `Display` and
-/// `FromStr`. Shared by every crate of the workspace (vnm-render's `Method` and `DisplayMode`).
+/// value shaders compare against), with `ALL`, `name()`, `index()` and, by
+/// [`spelled_by_name!`](crate::spelled_by_name), `NAMES`, `Display` and `FromStr`. Shared by
+/// every crate of the workspace (vnm-render's `Method` and `DisplayMode`).
 #[macro_export]
 macro_rules! named_enum {
     (
@@ -35,9 +79,7 @@ macro_rules! named_enum {
 
         impl $name {
             /// Every variant, in declaration order.
-            pub const ALL: [$name; $name::NAMES.len()] = [$($name::$variant),+];
-            /// Every variant's name, in declaration order.
-            pub const NAMES: &'static [&'static str] = &[$($text),+];
+            pub const ALL: [$name; [$($text),+].len()] = [$($name::$variant),+];
 
             /// The name a user types for this variant.
             pub const fn name(self) -> &'static str {
@@ -50,27 +92,7 @@ macro_rules! named_enum {
             }
         }
 
-        impl std::fmt::Display for $name {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.name())
-            }
-        }
-
-        impl std::str::FromStr for $name {
-            type Err = $crate::UnknownName;
-
-            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-                Self::ALL
-                    .iter()
-                    .copied()
-                    .find(|v| v.name() == s)
-                    .ok_or_else(|| $crate::UnknownName {
-                        what: $what,
-                        given: s.to_string(),
-                        accepted: Self::NAMES,
-                    })
-            }
-        }
+        $crate::spelled_by_name!(pub $name: $what);
     };
 }
 

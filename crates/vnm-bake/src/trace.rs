@@ -135,21 +135,6 @@ pub struct MeshTracer {
     winding: Vec<Option<WindingTree>>,
 }
 
-/// Whether the triangles have an edge (after welding by position) used an odd number of times:
-/// then the surface has a boundary and crossing parity is not well defined.
-fn is_open(triangles: &[[DVec3; 3]]) -> bool {
-    let key = |p: DVec3| p.to_array().map(|c| (c + 0.0).to_bits());
-    let mut edges: std::collections::HashMap<([u64; 3], [u64; 3]), u32> =
-        std::collections::HashMap::new();
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
-            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
-    edges.values().any(|n| n % 2 == 1)
-}
-
 /// The part `[t_min, t_max]` of a line, as a BVH query.
 struct LineQuery {
     origin: DVec3,
@@ -268,7 +253,7 @@ impl MeshTracer {
                     .filter(|l| l.item.medium as usize == m)
                     .map(|l| l.item.vertices)
                     .collect();
-                is_open(&tris).then(|| WindingTree::new(tris))
+                crate::mesh_check::has_odd_edge(&tris).then(|| WindingTree::new(tris))
             })
             .collect();
         Self {
@@ -347,7 +332,11 @@ impl MeshTracer {
         for c in scratch.iter() {
             inside[c.medium as usize] ^= true;
         }
-        self.apply_open_media(p, &mut inside);
+        for (flag, tree) in inside.iter_mut().zip(&self.winding) {
+            if let Some(tree) = tree {
+                *flag = tree.contains(p);
+            }
+        }
         inside
     }
 
@@ -379,20 +368,6 @@ impl MeshTracer {
         Some(crate::winding::WindingLattice::new(
             tree, origin, step, cells,
         ))
-    }
-
-    /// The winding number of medium `m`'s mesh at `p` when it is open.
-    pub fn open_winding_number(&self, m: usize, p: DVec3) -> Option<f64> {
-        self.winding.get(m)?.as_ref().map(|w| w.winding_number(p))
-    }
-
-    /// Overwrites `inside[m]` with the winding rule at `p` for every open medium.
-    pub fn apply_open_media(&self, p: DVec3, inside: &mut [bool]) {
-        for (m, tree) in self.winding.iter().enumerate() {
-            if let (Some(tree), Some(flag)) = (tree, inside.get_mut(m)) {
-                *flag = tree.contains(p);
-            }
-        }
     }
 
     /// The nearest crossing of `origin + t dir` (`dir` unit) with `t > 0` and an exterior

@@ -7,8 +7,8 @@
 //! area-weighted centre; a cluster farther than [`FAR_FIELD_RATIO`] times its radius from `p`
 //! contributes its dipole term `A . (c - p) / (4 pi |c - p|^3)`, nearer ones are opened, and
 //! leaves are summed exactly (Van Oosterom–Strackee solid angles). Measured against the exact
-//! sum on a 1280-triangle sphere: at most 0.012 off at ratio 3, 0.0009 at 6; 4 is used, far
-//! below what the 1/2 threshold needs away from the surface.
+//! sum on a 1280-triangle sphere at 400 points inside and out: at most 0.012 off at ratio 3,
+//! 0.0082 at 4 (the ratio used), 0.0009 at 6; far below what the 1/2 threshold needs.
 
 use glam::DVec3;
 
@@ -262,7 +262,7 @@ mod tests {
             let p =
                 DVec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin()) * (0.05 + 0.01 * i as f64);
             let (fast, slow) = (tree.winding_number(p), exact(&tris, p));
-            // The dipole far field at ratio 4 (module doc).
+            // The dipole far field at ratio 4: 0.0082 measured (module doc).
             assert!((fast - slow).abs() < 0.01, "{p}: {fast} vs {slow}");
         }
     }

@@ -80,95 +80,79 @@ impl<'a> ExactTracer<'a> {
         for hit in &hits {
             if hit.t > t {
                 let end = hit.t.min(len);
-                self.add_piece(&mut scratch.inside, (a, dir), (t, end), lengths);
+                self.add_piece(&scratch.inside, (a, dir), (t, end), lengths);
                 t = end;
             }
             scratch.inside[hit.medium as usize] ^= true;
         }
         scratch.hits = hits;
         if len > t {
-            self.add_piece(&mut scratch.inside, (a, dir), (t, len), lengths);
+            self.add_piece(&scratch.inside, (a, dir), (t, len), lengths);
         }
     }
 
     /// Credits the piece `t0..t1` of the line `a + t dir` to the channel of the last medium
-    /// containing it: crossing parity for closed meshes, the winding number at the piece's
-    /// midpoint for open ones (a piece that passes through a hole or a gap without a crossing
-    /// gets its midpoint's side: see docs/DECISIONS.md).
+    /// containing it: crossing parity (`parity`) for closed meshes, the winding number at the
+    /// piece's midpoint for open ones (see [`Self::add_open_piece`] and docs/DECISIONS.md).
     fn add_piece(
         &self,
-        inside: &mut [bool],
+        parity: &[bool],
         (a, dir): (DVec3, DVec3),
         (t0, t1): (f64, f64),
         lengths: &mut [f64],
     ) {
-        if !self.meshes.has_open() {
-            self.credit(inside.iter().rposition(|i| *i), t1 - t0, lengths);
-            return;
+        if self.meshes.has_open() {
+            self.add_open_piece(parity, (a, dir), (t0, t1), lengths);
+        } else {
+            self.credit(parity.iter().rposition(|i| *i), t1 - t0, lengths);
         }
-        let parity = inside.to_vec();
-        self.add_open_piece(inside, &parity, (a, dir), (t0, t1), lengths);
-        // The running parity goes on to the next piece.
-        inside.copy_from_slice(&parity);
     }
 
-    /// The owner of point `p` (closed media by `parity`, open ones by winding number: the
-    /// lattice where it decides, the exact tree elsewhere).
-    fn owner_at(&self, inside: &mut [bool], parity: &[bool], p: DVec3) -> Option<usize> {
-        inside.copy_from_slice(parity);
-        for (m, flag) in inside.iter_mut().enumerate() {
-            if !self.meshes.is_open(m) {
-                continue;
-            }
-            let lattice = self.lattices.get(m).and_then(|l| l.as_ref());
-            if let Some(v) = lattice.and_then(|l| l.classify(p)) {
-                *flag = v;
-            } else if let Some(v) = self.meshes.open_contains(m, p) {
-                *flag = v;
-            }
-        }
-        inside.iter().rposition(|i| *i)
-    }
-
-    /// The owner of `p` by the lattices alone, or `None` where a lattice cannot tell (then the
-    /// probe is skipped: the exact tree is too slow to ask at every probe).
-    fn lattice_owner_at(
-        &self,
-        inside: &mut [bool],
-        parity: &[bool],
-        p: DVec3,
-    ) -> Option<Option<usize>> {
-        inside.copy_from_slice(parity);
-        for (m, flag) in inside.iter_mut().enumerate() {
-            if self.meshes.is_open(m) {
-                *flag = self.lattices.get(m)?.as_ref()?.classify(p)?;
+    /// The last medium containing `p`: closed media by `parity`, open ones by their winding
+    /// number (the lattice where it decides, else the exact tree when `exact`). `None` when an
+    /// open medium that matters is undecided and `exact` is off.
+    fn owner_at(&self, parity: &[bool], p: DVec3, exact: bool) -> Option<Option<usize>> {
+        for m in (0..parity.len()).rev() {
+            let contains = if self.meshes.is_open(m) {
+                let lattice = self.lattices.get(m).and_then(Option::as_ref);
+                match lattice.and_then(|l| l.classify(p)) {
+                    Some(v) => v,
+                    None if exact => self.meshes.open_contains(m, p).unwrap_or(false),
+                    None => return None,
+                }
+            } else {
+                parity[m]
+            };
+            if contains {
+                return Some(Some(m));
             }
         }
-        Some(inside.iter().rposition(|i| *i))
+        Some(None)
     }
 
     /// [`Self::add_piece`] for a scene with open meshes: the owner of the piece's midpoint,
-    /// unless a probe at a quarter or three quarters of it (decided by the lattices) finds
-    /// another owner; then the piece is halved, down to `open_resolution`.
+    /// unless a probe at a quarter or three quarters of it (decided by the lattices alone: the
+    /// exact tree is too slow to ask at every probe) finds another owner; then the piece is
+    /// halved, down to `open_resolution`.
     fn add_open_piece(
         &self,
-        inside: &mut [bool],
         parity: &[bool],
         (a, dir): (DVec3, DVec3),
         (t0, t1): (f64, f64),
         lengths: &mut [f64],
     ) {
         let len = t1 - t0;
-        let mid = self.owner_at(inside, parity, a + dir * (t0 + 0.5 * len));
+        let at = |f: f64| a + dir * (t0 + f * len);
+        let mid = self.owner_at(parity, at(0.5), true).flatten();
         if len > self.open_resolution && self.open_resolution > 0.0 {
             let differs = [0.25, 0.75].iter().any(|f| {
-                self.lattice_owner_at(inside, parity, a + dir * (t0 + f * len))
+                self.owner_at(parity, at(*f), false)
                     .is_some_and(|o| o != mid)
             });
             if differs {
                 let half = t0 + 0.5 * len;
-                self.add_open_piece(inside, parity, (a, dir), (t0, half), lengths);
-                self.add_open_piece(inside, parity, (a, dir), (half, t1), lengths);
+                self.add_open_piece(parity, (a, dir), (t0, half), lengths);
+                self.add_open_piece(parity, (a, dir), (half, t1), lengths);
                 return;
             }
         }
