@@ -48,6 +48,9 @@ enum Tau {
     /// (the out-end's error).
     ExactToStencil,
     Exact,
+    /// The LUT's chord tau as stored, plus the surface medium's sigma_t times the difference in
+    /// length at each end along the path (instead of scaling the whole chord).
+    Additive(Lookup),
 }
 
 /// One variant's image.
@@ -125,7 +128,7 @@ impl Gatherer<'_> {
                     let ft_out = vnm_render::optics::fresnel_transmittance(m.ior, n.dot(w_out));
                     let p = (frame.light_from_world * x_out.extend(1.0)).xy();
                     let stencil = match tau_of {
-                        Tau::Lut(l) if s_out != vnm_render::SENTINEL => {
+                        Tau::Lut(l) | Tau::Additive(l) if s_out != vnm_render::SENTINEL => {
                             Some(self.lookup.stencil(l, x_out, n, s_out))
                         }
                         Tau::ExactToStencil if s_out != vnm_render::SENTINEL => {
@@ -172,7 +175,24 @@ impl Gatherer<'_> {
                                 }
                                 share * x_in.distance(x_out)
                             }
-                            (Tau::Lut(_) | Tau::ExactToStencil, None) => {
+                            (Tau::Additive(_), Some(st)) => {
+                                let p_in = Vec3::from(self.bake.surface_points[s_in as usize]);
+                                let u = (x_out - x_in).normalize_or_zero();
+                                let mut t = Vec3::ZERO;
+                                for (s_j, p_j, w) in st.entries() {
+                                    let mut one = cpu::Stencil::default();
+                                    one.ids[0] = s_j;
+                                    one.points[0] = p_j;
+                                    one.weights[0] = 1.0;
+                                    one.count = 1;
+                                    let chord =
+                                        self.lookup.tau(media, &one, s_in, (p_in, p_j), m.sigma_t);
+                                    let extra = (p_in - x_in).dot(u) + (x_out - p_j).dot(u);
+                                    t += w * (chord + m.sigma_t * extra);
+                                }
+                                t.max(Vec3::ZERO)
+                            }
+                            (Tau::Lut(_) | Tau::ExactToStencil | Tau::Additive(_), None) => {
                                 m.sigma_t * x_in.distance(x_out)
                             }
                             (Tau::Exact, _) => {
@@ -376,7 +396,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Tau::ExactToStencil,
         ),
         ("exact tau, dense kernel", &dense, Tau::Exact),
+        (
+            "additive ends, smooth",
+            &gather_taps,
+            Tau::Additive(Lookup::Smooth),
+        ),
+        (
+            "additive ends, nearest",
+            &gather_taps,
+            Tau::Additive(Lookup::Nearest),
+        ),
     ] {
+        if let Ok(only) = std::env::var("LOOKUP_ERROR_ONLY") {
+            if !only.split(',').any(|o| name.contains(o)) {
+                continue;
+            }
+        }
         let clock = std::time::Instant::now();
         let (img, _) = g.gather(kernel, tau);
         eprintln!("{name}: {:.1} s", clock.elapsed().as_secs_f64());
