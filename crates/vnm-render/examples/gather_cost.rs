@@ -7,10 +7,10 @@
 //! are kept, so only the camera and gather passes run. It prints the gather pass's wall-clock
 //! milliseconds (after `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as
 //! the minimum and median of ROUNDS (default 15) for each lookup, and their ratios. Alternating
-//! the two lookups frame by frame lets a change of the machine's load hit both alike.
+//! the two lookups frame by frame, each first in every other round, lets a change of the
+//! machine's load hit both alike.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use vnm_render::{Lookup, RenderSettings, Renderer};
 
@@ -77,12 +77,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         gather_ms(&mut renderer, &settings)?;
     }
     let mut ms = [Vec::new(), Vec::new()];
-    for _ in 0..rounds {
-        for (i, lookup) in lookups.into_iter().enumerate() {
-            settings.lookup = lookup;
+    for round in 0..rounds {
+        // Each lookup goes first in every other round: neither always follows the other.
+        for k in 0..2 {
+            let i = (k + round) % 2;
+            settings.lookup = lookups[i];
             ms[i].push(gather_ms(&mut renderer, &settings)?);
         }
-        std::thread::sleep(Duration::from_millis(5));
     }
     let [smooth, nearest] = ms.map(min_and_median);
     println!("gather ms over {rounds} rounds (min, median):");
