@@ -18,9 +18,13 @@
 //!   along x_in -> each stencil endpoint, blended with the stencil's weights (the out-end's);
 //! - 41 and 64 taps of the same pattern, exact tau and the smooth LUT;
 //! - `exact tau, dense kernel`: the reference's own 1024-tap rule over the light map;
+//! - `additive ends`: the LUT's chord tau as stored plus the surface medium's sigma_t times the
+//!   difference in length at each end (instead of scaling the chord to the path);
 //!
 //! (`LOOKUP_ERROR_RADIUS=k` sets a radius of k voxels; `LOOKUP_ERROR_ROWS=1` adds each band of a
-//! 16th of the rows' share.)
+//! 16th of the rows' share; `LOOKUP_ERROR_ONLY=a,b` runs only the variants whose names contain
+//! one of the comma-separated parts; `LOOKUP_ERROR_ADAPTIVE=1` adds 41 taps where any of the 21
+//! missed the object, 21 elsewhere, with exact tau and the smooth LUT.)
 //!
 //! It reports each one's rel RMSE against the reference, split by region: pixels none of
 //! whose taps (exact paths) cross a medium other than x_out's (`outer only`), all of whose do
@@ -365,7 +369,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .join(", ")
     );
     println!("| variant | rel RMSE | outer only | mixed | inner |\n|---|---|---|---|---|");
-    let mut variants: Vec<(&str, Vec<[f32; 3]>)> = vec![("GPU (smooth LUT)", gpu_image)];
+    let mut variants: Vec<(String, Vec<[f32; 3]>)> = vec![("GPU (smooth LUT)".into(), gpu_image)];
     for (name, kernel, tau) in [
         (
             "lut smooth (CPU twin)",
@@ -415,7 +419,39 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let clock = std::time::Instant::now();
         let (img, _) = g.gather(kernel, tau);
         eprintln!("{name}: {:.1} s", clock.elapsed().as_secs_f64());
-        variants.push((name, img.radiance));
+        variants.push((name.into(), img.radiance));
+    }
+    // LOOKUP_ERROR_ADAPTIVE=1: 41 taps where any of the 21 missed the object (its outline in the
+    // light's view), 21 elsewhere; exact tau and the smooth LUT.
+    if std::env::var_os("LOOKUP_ERROR_ADAPTIVE").is_some() {
+        for (label, tau) in [
+            ("exact tau", Tau::Exact),
+            ("lut smooth", Tau::Lut(Lookup::Smooth)),
+        ] {
+            let (coarse, hits) = g.gather(&gather_taps, tau);
+            let (fine, _) = g.gather(&taps41, tau);
+            let refine: Vec<bool> = hits
+                .iter()
+                .map(|(h, _)| *h > 0 && (*h as usize) < gather_taps.len())
+                .collect();
+            let refined = (0..mask.len()).filter(|i| mask[*i] && refine[*i]).count();
+            let image = (0..coarse.radiance.len())
+                .map(|i| {
+                    if refine[i] {
+                        fine.radiance[i]
+                    } else {
+                        coarse.radiance[i]
+                    }
+                })
+                .collect();
+            variants.push((
+                format!(
+                    "{label}, 41 taps where a tap of 21 missed ({:.1} % of the pixels)",
+                    100.0 * refined as f64 / mask.iter().filter(|m| **m).count().max(1) as f64
+                ),
+                image,
+            ));
+        }
     }
     let rms_ref = (norm / mask.iter().filter(|m| **m).count().max(1) as f64).sqrt();
     for (name, img) in &variants {
