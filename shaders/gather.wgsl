@@ -22,21 +22,6 @@ var<private> gathered_tau: vec4<f32>;
 var<private> centre_tau: vec4<f32>;
 var<private> transmittance: vec4<f32>;
 
-// Mean extinction along the stored chord from surface voxel s_in's endpoint `p_in` to s_j's
-// endpoint `p_j`: the LUT's (or the light-space table's row s_j) tau over the chord's length.
-// Within one voxel (s_in == s_j) the LUT knows nothing: the surface medium's sigma_t (a straight
-// path under the surface).
-fn chord_sigma(s_in: u32, p_in: vec3<f32>, s_j: u32, p_j: vec3<f32>, surface_sigma: vec3<f32>) -> vec3<f32> {
-    let stored = distance(p_in, p_j);
-    if (s_in == s_j || !(stored > 0.0)) {
-        return surface_sigma;
-    }
-    if (scene.lut.mode == LUT_MODE_LIGHT) {
-        return table_tau(s_j, s_in) / stored;
-    }
-    return lut_tau(s_in, s_j) / stored;
-}
-
 // The surface voxels the smooth lookup blends for the current pixel (see `build_stencil`).
 var<private> stencil_ids: array<u32, 8>;
 var<private> stencil_points: array<vec3<f32>, 8>;
@@ -160,13 +145,27 @@ fn correct_stencil(x_out: vec3<f32>) {
 // `vnm` tau of one tap. The LUT gives the media's shares of the chord between stored endpoints,
 // which lie up to about a voxel from x_in and x_out; the actual path's length scales them:
 //   tau = |x_out - x_in| * sum_j w_j tau_LUT(s_in, s_j) / |p_in - p_j|
-// over the pixel's stencil (one entry, s_out, for the paper's nearest lookup).
+// over the pixel's stencil (one entry, s_out, for the paper's nearest lookup): each row read
+// gives the mean extinction along its chord, the LUT's tau (or the light-space table's row s_j)
+// over the chord's length. Within one voxel (s_in == s_j) the LUT knows nothing: the surface
+// medium's sigma_t (a straight path under the surface). One `inverseSqrt` per row, not a
+// square root and a division of three channels. CPU twin: `LutLookup::try_tau`.
 fn tau_vnm(s_in: u32, x_in: vec3<f32>, x_out: vec3<f32>, surface_sigma: vec3<f32>) -> vec3<f32> {
     let p_in = surface_point(s_in);
+    let light_table = scene.lut.mode == LUT_MODE_LIGHT;
     var sigma_mean = vec3<f32>(0.0);
     for (var j = 0u; j < stencil_count; j++) {
-        sigma_mean += stencil_weights[j]
-            * chord_sigma(s_in, p_in, stencil_ids[j], stencil_points[j], surface_sigma);
+        let s_j = stencil_ids[j];
+        let chord = stencil_points[j] - p_in;
+        let squared = dot(chord, chord);
+        let w = stencil_weights[j];
+        if (s_in == s_j || !(squared > 0.0)) {
+            sigma_mean += w * surface_sigma;
+        } else if (light_table) {
+            sigma_mean += (w * inverseSqrt(squared)) * table_tau(s_j, s_in);
+        } else {
+            sigma_mean += (w * inverseSqrt(squared)) * lut_tau(s_in, s_j);
+        }
     }
     return max(sigma_mean, vec3<f32>(0.0)) * distance(x_in, x_out);
 }

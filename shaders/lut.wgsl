@@ -40,24 +40,28 @@ fn pair_row(a: u32, b: u32) -> u32 {
 // Sum over LUT channels of sigma_t times the length in that channel's medium of the segment
 // between the stored endpoints of surface voxels a != b. Entries of one row are consecutive: each
 // 32-bit word is loaded once (a row of three U16 channels spans two words, not three loads).
+// Entries per word as a shift (bits is 8 or 16), no integer division, and the quantization step
+// applied once: a CPU adapter is instruction-bound here (docs/PERFORMANCE.md).
 fn lut_tau(a: u32, b: u32) -> vec3<f32> {
     let bits = scene.lut.bits;
-    let per_word = 32u / bits;
+    let shift = select(1u, 2u, bits == 8u);
+    let in_word = (1u << shift) - 1u;
     let mask = (1u << bits) - 1u;
     let first = pair_row(a, b) * scene.lut.channels;
-    var index = first / per_word;
+    var index = first >> shift;
     var word = lut_word(index);
-    var tau = vec3<f32>(0.0);
+    var raw_tau = vec3<f32>(0.0);
     for (var c = 0u; c < scene.lut.channels; c++) {
         let e = first + c;
-        if (e / per_word != index) {
-            index = e / per_word;
+        let at = e >> shift;
+        if (at != index) {
+            index = at;
             word = lut_word(index);
         }
-        let raw = (word >> ((e % per_word) * bits)) & mask;
-        tau += media.channel_sigma_t[c].rgb * (f32(raw) * scene.lut.scale);
+        let raw = (word >> ((e & in_word) * bits)) & mask;
+        raw_tau += media.channel_sigma_t[c].rgb * f32(raw);
     }
-    return tau;
+    return raw_tau * scene.lut.scale;
 }
 
 // `scene.lut.mode` of a light bake: the LUT words hold the light-space tau table

@@ -1,7 +1,8 @@
 //! `vnm`'s LUT lookup on the CPU, mirroring `build_stencil` and `tau_vnm` in shaders/gather.wgsl
-//! in the same f32 arithmetic: the nearest lookup (the paper's: s_out's own row) and the smooth
-//! lookup (the rows of the surface voxels around x_out on its sheet of surface, blended
-//! trilinearly on the dual grid).
+//! in the same f32 arithmetic (up to the order of a few roundings: the GPU applies the LUT's
+//! step once per row and takes `inverseSqrt`): the nearest lookup (the paper's: s_out's own
+//! row) and the smooth lookup (the rows of the surface voxels around x_out on its sheet of
+//! surface, blended trilinearly on the dual grid).
 
 use glam::{IVec3, Vec3};
 
@@ -207,21 +208,20 @@ impl<'a> LutLookup<'a> {
         let p_in = self.point(s_in);
         let mut sigma_mean = Vec3::ZERO;
         for (s_j, p_j, w) in stencil.entries() {
-            let stored = p_in.distance(p_j);
-            let chord = if s_in == s_j || stored.is_nan() || stored <= 0.0 {
-                surface_sigma
-            } else {
-                let mut tau = Vec3::ZERO;
-                for c in 0..self.bake.lut.channels {
-                    let len = match self.table {
-                        Some(table) => table.length(s_j, s_in, c)?,
-                        None => self.bake.lut.length(s_in as usize, s_j as usize, c),
-                    };
-                    tau += media.channel_sigma_t[c].truncate() * len;
-                }
-                tau / stored
-            };
-            sigma_mean += w * chord;
+            let squared = (p_j - p_in).length_squared();
+            if s_in == s_j || squared.is_nan() || squared <= 0.0 {
+                sigma_mean += w * surface_sigma;
+                continue;
+            }
+            let mut tau = Vec3::ZERO;
+            for c in 0..self.bake.lut.channels {
+                let len = match self.table {
+                    Some(table) => table.length(s_j, s_in, c)?,
+                    None => self.bake.lut.length(s_in as usize, s_j as usize, c),
+                };
+                tau += media.channel_sigma_t[c].truncate() * len;
+            }
+            sigma_mean += (w / squared.sqrt()) * tau;
         }
         Some(sigma_mean.max(Vec3::ZERO) * x_in.distance(x_out))
     }
