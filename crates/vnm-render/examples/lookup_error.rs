@@ -184,11 +184,9 @@ impl Gatherer<'_> {
                                 let u = (x_out - x_in).normalize_or_zero();
                                 let mut t = Vec3::ZERO;
                                 for (s_j, p_j, w) in st.entries() {
-                                    let mut one = cpu::Stencil::default();
-                                    one.ids[0] = s_j;
-                                    one.points[0] = p_j;
-                                    one.weights[0] = 1.0;
-                                    one.count = 1;
+                                    // s_j's row alone (the nearest lookup's stencil of s_j)
+                                    // over its own chord: the LUT's tau as stored.
+                                    let one = self.lookup.stencil(Lookup::Nearest, p_j, n, s_j);
                                     let chord =
                                         self.lookup.tau(media, &one, s_in, (p_in, p_j), m.sigma_t);
                                     let extra = (p_in - x_in).dot(u) + (x_out - p_j).dot(u);
@@ -221,6 +219,38 @@ impl Gatherer<'_> {
         let (radiance, crossings) = out.into_iter().unzip();
         (Image { radiance }, crossings)
     }
+}
+
+/// How many rows the smooth stencil reads per tap over the GPU frame's covered pixels: the mean,
+/// and the mean over runs of eight pixels along a row of their largest (a SIMD group of eight
+/// lanes runs the stencil loop as often as its longest stencil).
+fn print_stencil_sizes(g: &Gatherer, size: u32) {
+    let data = g.data;
+    let count = |i: usize| -> Option<usize> {
+        let pos = data.camera_position[i];
+        let s_out = data.camera_id[i];
+        if pos[3] <= 0.5 || s_out == vnm_render::SENTINEL {
+            return None;
+        }
+        let n = Vec3::from_slice(&data.camera_normal[i][..3]).normalize_or(Vec3::Y);
+        let x_out = Vec3::from_slice(&pos[..3]);
+        Some(g.lookup.stencil(Lookup::Smooth, x_out, n, s_out).count)
+    };
+    let counts: Vec<Option<usize>> = (0..data.camera_position.len()).map(count).collect();
+    let rows: Vec<usize> = counts.iter().flatten().copied().collect();
+    let groups: Vec<usize> = counts
+        .chunks(8)
+        .take((size as usize * size as usize) / 8)
+        .filter_map(|c| c.iter().flatten().max().copied())
+        .collect();
+    let mean = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
+    println!(
+        "smooth stencil: {:.2} rows per tap on average over {} pixels, {:.2} as the largest of \
+         eight pixels along a row",
+        mean(&rows),
+        rows.len(),
+        mean(&groups)
+    );
 }
 
 /// Pixel classes by the exact paths of the 21-tap kernel.
@@ -321,6 +351,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         lookup: LutLookup::new(&bake),
         exact,
     };
+    print_stencil_sizes(&g, size);
     let taps = data.params.frame.tap_count as usize;
     let gather_taps: Kernel = data.params.frame.taps[..taps]
         .iter()

@@ -313,8 +313,8 @@ impl MeshBvh {
             box_pad: extent * 1e-5,
             tolerance: (TRACE_TOLERANCE * grid.voxel_size * dims.length()) as f32,
             open: u32::from(!open.is_empty()),
-            // The CPU pair tracer's (`ExactTracer::bake_rule`): an eighth of a voxel, half a lattice cell.
-            open_resolution: (grid.voxel_size / 8.0) as f32,
+            // The CPU pair tracer's (`ExactTracer::bake_rule`), and half a lattice cell.
+            open_resolution: vnm_bake::ExactTracer::open_resolution_on(grid) as f32,
             sample_spacing: lattice_step / 2.0,
             lattice_origin,
             lattice_step,

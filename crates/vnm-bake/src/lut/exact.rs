@@ -73,6 +73,16 @@ pub struct ExactTracer<'a> {
 }
 
 impl<'a> ExactTracer<'a> {
+    /// How finely the bake's rule locates a transition inside a piece through an open mesh, in
+    /// voxels ([`Self::with_open_resolution`]): the exact LUT, the light-space table (CPU and
+    /// GPU tracers) and the reference all use it.
+    pub const OPEN_RESOLUTION_VOXELS: f64 = 1.0 / 8.0;
+
+    /// [`Self::OPEN_RESOLUTION_VOXELS`] on `grid`, world units.
+    pub fn open_resolution_on(grid: &crate::Grid) -> f64 {
+        grid.voxel_size * Self::OPEN_RESOLUTION_VOXELS
+    }
+
     /// A tracer over `meshes`; `channel_of_medium[m]` is medium m's channel (`None` for void).
     pub fn new(meshes: &'a MeshTracer, channel_of_medium: &'a [Option<u32>]) -> Self {
         Self {
@@ -94,8 +104,8 @@ impl<'a> ExactTracer<'a> {
         channel_of_medium: &'a [Option<u32>],
         grid: &crate::Grid,
     ) -> Self {
-        let tracer =
-            Self::new(meshes, channel_of_medium).with_open_resolution(grid.voxel_size / 8.0);
+        let tracer = Self::new(meshes, channel_of_medium)
+            .with_open_resolution(Self::open_resolution_on(grid));
         if meshes.has_open() {
             tracer.with_winding_lattices(grid)
         } else {

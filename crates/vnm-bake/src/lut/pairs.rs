@@ -36,7 +36,8 @@ pub(crate) fn lut_tracer<'a>(
     if lattices {
         ExactTracer::bake_rule(meshes, channel_of_medium, grid)
     } else {
-        ExactTracer::new(meshes, channel_of_medium).with_open_resolution(grid.voxel_size / 8.0)
+        ExactTracer::new(meshes, channel_of_medium)
+            .with_open_resolution(ExactTracer::open_resolution_on(grid))
     }
 }
 
@@ -75,7 +76,7 @@ impl PairTracer {
             channels: channel_of_medium.iter().flatten().count(),
             channel_of_medium,
             open,
-            open_resolution: bake.grid.voxel_size / 8.0,
+            open_resolution: ExactTracer::open_resolution_on(&bake.grid),
             points,
             inner,
             scale: bake.lut.scale as f64,
