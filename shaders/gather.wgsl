@@ -1,7 +1,9 @@
 // Gather pass (compute, one thread per output pixel): for every visible x_out, a normalised
 // kernel of taps around its light-space projection; one kernel for every method, only tau differs.
 //   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I exp(-tau_k) / sum_k w_k   (taps that hit)
-// Reads: camera G-buffer, light maps, LUT chunks, label and voxel-id volumes, surface points and
+// With `frame.tap_coverage`, each tap's weight w_k is its cell's mass times the share of the cell
+// on the object, from the coverage map (crates/vnm-render/src/tap_coverage.rs).
+// Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id volumes, surface points and
 // normals. Writes: linear HDR radiance.
 // CPU twin: crates/vnm-render/src/cpu/twin.rs.
 
@@ -263,6 +265,27 @@ fn tau_raymarch(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     return tau;
 }
 
+// Bilinear sample of the coverage map at light NDC q, edges clamped: (share of the kernel cell
+// around q on the object, share * mean Ft, share * mean light NDC xy of the covered part).
+// CPU twin: `tap_coverage::sample`.
+fn coverage_at(q: vec2<f32>) -> vec4<f32> {
+    let side = vec2<i32>(textureDimensions(light_coverage));
+    let block = f32(1u << frame.coverage_level);
+    let t = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * vec2<f32>(frame.light_map_size) / block
+        - vec2<f32>(0.5);
+    let i0 = floor(t);
+    let f = t - i0;
+    let base = vec2<i32>(i0);
+    let hi = side - vec2<i32>(1);
+    let a = textureLoad(light_coverage, clamp(base, vec2<i32>(0), hi), 0);
+    let b = textureLoad(light_coverage, clamp(base + vec2<i32>(1, 0), vec2<i32>(0), hi), 0);
+    let c = textureLoad(light_coverage, clamp(base + vec2<i32>(0, 1), vec2<i32>(0), hi), 0);
+    let d = textureLoad(light_coverage, clamp(base + vec2<i32>(1, 1), vec2<i32>(0), hi), 0);
+    let top = a * (1.0 - f.x) + b * f.x;
+    let bottom = c * (1.0 - f.x) + d * f.x;
+    return top * (1.0 - f.y) + bottom * f.y;
+}
+
 fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
@@ -285,7 +308,26 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     transmittance = vec4<f32>(0.0);
     for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
         let tap = frame.taps[k];
-        let texel = light_texel(p + frame.tap_radius_ndc * tap.xy);
+        let q = p + frame.tap_radius_ndc * tap.xy;
+        var texel = light_texel(q);
+        var weight = tap.z;
+        var ft_in: f32;
+        if (frame.tap_coverage != 0u) {
+            // Coverage-weighted tap (crates/vnm-render/src/tap_coverage.rs): the share of its
+            // cell on the object, the cell's mean Ft, and x_in at the tap or, where the tap's
+            // texel misses, at the covered part's centroid.
+            let cover = coverage_at(q);
+            if (!(cover.x > COVERAGE_MIN_SHARE)) {
+                continue;
+            }
+            weight *= cover.x;
+            ft_in = cover.y / cover.x;
+            if (texel.x < 0 || textureLoad(light_vnm, texel, 0).r == SENTINEL) {
+                // The centroid, nudged off texel edges (`tap_coverage::centroid`).
+                let nudge = COVERAGE_NUDGE_TEXELS * 2.0 / f32(frame.light_map_size.x);
+                texel = light_texel(cover.zw / cover.x + vec2<f32>(nudge, -nudge));
+            }
+        }
         if (texel.x < 0) {
             continue;
         }
@@ -293,7 +335,9 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         if (s_in == SENTINEL) {
             continue;
         }
-        let ft_in = textureLoad(light_irradiance, texel, 0).a;
+        if (frame.tap_coverage == 0u) {
+            ft_in = textureLoad(light_irradiance, texel, 0).a;
+        }
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
@@ -310,10 +354,10 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
             tau = m.sigma_t * distance(x_out, x_in);
         }
         let t = exp(-tau);
-        sum += tap.z * ft_in * t;
-        tau_sum += tap.z * tau;
-        t_sum += tap.z * t;
-        wsum += tap.z;
+        sum += weight * ft_in * t;
+        tau_sum += weight * tau;
+        t_sum += weight * t;
+        wsum += weight;
         if (k == 0u) {
             centre_tau = vec4<f32>(tau, 1.0);
         }

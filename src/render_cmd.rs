@@ -51,6 +51,11 @@ pub(crate) struct RenderArgs {
     /// Light-map side, texels.
     #[arg(long, default_value_t = vnm_render::DEFAULT_LIGHT_MAP)]
     pub(crate) light_map: u32,
+    /// Point taps (the paper's gather): each tap counts its whole kernel cell as on the object
+    /// or off it. By default each tap is weighted by the share of its cell on the object, from
+    /// the light maps box-filtered per frame (closer to the reference on outlines).
+    #[arg(long)]
+    pub(crate) point_taps: bool,
     /// Taps of the dense kernel of `--method reference` (with `--taps 1` the reference uses the
     /// centre tap alone: a one-tap kernel is a delta, its own converged limit).
     #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
@@ -274,6 +279,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         settings.radius = r;
     }
     settings.light_map = args.light_map;
+    settings.tap_coverage = !args.point_taps;
     if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
         bail!(
             "--taps {}: must be in 1..={}",

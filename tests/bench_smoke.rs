@@ -249,7 +249,7 @@ fn shading_cost_adds_one_term_at_a_time() {
             .collect()
     };
     let base = passes_of("transmission");
-    assert_eq!(base, ["light", "camera", "gather"], "{csv}");
+    assert_eq!(base, ["light", "tap coverage", "camera", "gather"], "{csv}");
     let mut before = base;
     for (terms, added) in [
         ("+ reflect", &["reflect"][..]),

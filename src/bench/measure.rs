@@ -37,6 +37,10 @@ pub(crate) struct MeasureConfig {
     /// Skip bakes whose LUT exceeds this many MiB (and report them as such).
     #[arg(long, default_value_t = 256)]
     pub(crate) max_lut_mib: u64,
+    /// Gather with point taps (the paper's) instead of coverage-weighted taps (the default,
+    /// `RenderSettings::tap_coverage`), for every point.
+    #[arg(long)]
+    pub(crate) point_taps: bool,
 }
 
 /// Median milliseconds per pass of the timed frames.
@@ -257,6 +261,7 @@ pub(crate) fn measure_scene(
                 let mut s = RenderSettings::new(&bake);
                 s.width = config.error_size;
                 s.height = config.error_size;
+                s.tap_coverage = !config.point_taps;
                 progress.set_message(format!(
                     "{name}: reference {0}x{0}, {1} taps (CPU)",
                     config.error_size, config.reference_taps

@@ -219,13 +219,18 @@ pub(crate) fn markdown(
         "Error images and the reference: {0}x{0}; timed frames: {1}x{1}, median of {2} after {3} \
          warm-up; times are {5}. Reference: {4} taps (CPU). `lit+seen` and `through` split the \
          rel RMSE by region: pixels whose visible face also faces the light, and pixels lit only \
-         through the medium.\n",
+         through the medium. Gather taps: {6}.\n",
         config.error_size,
         config.timing_size,
         config.frames,
         config.warmup,
         config.reference_taps,
-        machine.clock()
+        machine.clock(),
+        if config.point_taps {
+            "point taps (`--point-taps`)"
+        } else {
+            "coverage-weighted"
+        }
     );
     for scene in scenes {
         let _ = writeln!(

@@ -193,7 +193,7 @@ fn ms_of(row: &ConfigRow, pass: &str) -> Option<f64> {
 }
 
 /// The passes of the transmission term itself; the rest are the surface terms.
-const TRANSMISSION_PASSES: [&str; 3] = ["light", "camera", "gather"];
+const TRANSMISSION_PASSES: [&str; 4] = ["light", "tap coverage", "camera", "gather"];
 
 /// The row's surface terms: their ms together, and that over the same frames' gather ms (a
 /// ratio within one row, which a change of machine load between rows leaves alone).

@@ -1,31 +1,37 @@
-//! What the smooth lookup costs against the paper's nearest one, in one process:
+//! What the smooth lookup and the coverage-weighted taps cost against the paper's gather (the
+//! nearest lookup, point taps), in one process:
 //! `cargo run --release -p vnm-render --example gather_cost -- SCENE [RES] [SIZE] [ROUNDS]`.
 //!
 //! SCENE is a scene file (baked here at RES, default 60, full LUT) or a `.vnm` bake. Each round
-//! renders one frame with each lookup, alternating, at SIZE² (default 256) with the defaults of
-//! `RenderSettings::new` (21 taps, radius one voxel, 1024² map, no reflection); the light maps
-//! are kept, so only the camera and gather passes run. It prints the gather pass's wall-clock
-//! milliseconds (after `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as
-//! the minimum and median of ROUNDS (default 15) for each lookup, and their ratios. Alternating
-//! the two lookups frame by frame, each first in every other round, lets a change of the
-//! machine's load hit both alike.
+//! renders one frame with each of the four variants (smooth or nearest lookup, coverage or point
+//! taps) in turn at SIZE² (default 256) with the defaults of `RenderSettings::new` (21 taps,
+//! radius one voxel, 1024² map, no reflection); the light maps are kept, so only the camera, the
+//! coverage and the gather passes run. It prints the gather pass's wall-clock milliseconds (after
+//! `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as the minimum and median
+//! of ROUNDS (default 15) for each variant, the coverage pass's, and the ratios. The variants
+//! take turns frame by frame, each round starting one later, so that a change of the machine's
+//! load hits all alike.
 
 use std::path::PathBuf;
 
 use vnm_render::{Lookup, RenderSettings, Renderer};
 
-fn gather_ms(
+/// Wall-clock milliseconds of one frame's gather and coverage passes.
+fn pass_ms(
     renderer: &mut Renderer,
     settings: &RenderSettings,
-) -> Result<f64, Box<dyn std::error::Error>> {
+) -> Result<(f64, f64), Box<dyn std::error::Error>> {
     let timings = renderer.render(settings)?;
-    let gather = timings
-        .passes
-        .iter()
-        .find(|(name, _)| *name == "gather")
-        .map(|(_, d)| *d)
-        .ok_or("the frame has no timed gather pass")?;
-    Ok(gather.as_secs_f64() * 1e3)
+    let ms = |pass: &str| -> Result<f64, Box<dyn std::error::Error>> {
+        let d = timings
+            .passes
+            .iter()
+            .find(|(name, _)| *name == pass)
+            .map(|(_, d)| *d)
+            .ok_or_else(|| format!("the frame has no timed {pass} pass"))?;
+        Ok(d.as_secs_f64() * 1e3)
+    };
+    Ok((ms("gather")?, ms("tap coverage")?))
 }
 
 fn min_and_median(mut ms: Vec<f64>) -> (f64, f64) {
@@ -70,29 +76,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     settings.height = size;
     settings.reflect = false;
     settings.timed = true;
-    let lookups = [Lookup::Smooth, Lookup::Nearest];
-    // Warm-up: pipelines, light maps, the first use of each lookup.
-    for lookup in lookups {
+    // (lookup, coverage-weighted taps): today's default first, the paper's gather last.
+    let variants = [
+        (Lookup::Smooth, true),
+        (Lookup::Nearest, true),
+        (Lookup::Smooth, false),
+        (Lookup::Nearest, false),
+    ];
+    let name = |(lookup, coverage): (Lookup, bool)| {
+        format!(
+            "{lookup}, {}",
+            if coverage {
+                "coverage taps"
+            } else {
+                "point taps"
+            }
+        )
+    };
+    // Warm-up: pipelines, light maps, the first use of each variant.
+    for (lookup, coverage) in variants {
         settings.lookup = lookup;
-        gather_ms(&mut renderer, &settings)?;
+        settings.tap_coverage = coverage;
+        pass_ms(&mut renderer, &settings)?;
     }
-    let mut ms = [Vec::new(), Vec::new()];
+    let n = variants.len();
+    let mut gather = vec![Vec::new(); n];
+    let mut coverage_pass = Vec::new();
     for round in 0..rounds {
-        // Each lookup goes first in every other round: neither always follows the other.
-        for k in 0..2 {
-            let i = (k + round) % 2;
-            settings.lookup = lookups[i];
-            ms[i].push(gather_ms(&mut renderer, &settings)?);
+        // The variants in turn, starting one later each round: none always follows another.
+        for k in 0..n {
+            let i = (k + round) % n;
+            (settings.lookup, settings.tap_coverage) = variants[i];
+            let (g, c) = pass_ms(&mut renderer, &settings)?;
+            gather[i].push(g);
+            coverage_pass.push(c);
         }
     }
-    let [smooth, nearest] = ms.map(min_and_median);
+    let stats: Vec<(f64, f64)> = gather.into_iter().map(min_and_median).collect();
+    let (cov_min, cov_median) = min_and_median(coverage_pass);
     println!("gather ms over {rounds} rounds (min, median):");
-    println!("  smooth  {:8.2} {:8.2}", smooth.0, smooth.1);
-    println!("  nearest {:8.2} {:8.2}", nearest.0, nearest.1);
+    for (v, (min, median)) in variants.iter().zip(&stats) {
+        println!("  {:28} {min:8.2} {median:8.2}", name(*v));
+    }
+    println!("  coverage pass (every frame)  {cov_min:8.2} {cov_median:8.2}");
+    let ratio = |a: usize, b: usize| {
+        format!(
+            "{:.2}x (min), {:.2}x (median)",
+            stats[a].0 / stats[b].0,
+            stats[a].1 / stats[b].1
+        )
+    };
+    println!("  smooth / nearest, coverage taps: {}", ratio(0, 1));
+    println!("  smooth / nearest, point taps:    {}", ratio(2, 3));
     println!(
-        "  smooth / nearest: {:.2}x (min), {:.2}x (median)",
-        smooth.0 / nearest.0,
-        smooth.1 / nearest.1
+        "  the default (smooth, coverage) / the paper's (nearest, point): {}",
+        ratio(0, 3)
     );
     Ok(())
 }

@@ -20,6 +20,15 @@
 //! - `exact tau, dense kernel`: the reference's own 1024-tap rule over the light map;
 //! - `additive ends`: the LUT's chord tau as stored plus the surface medium's sigma_t times the
 //!   difference in length at each end (instead of scaling the chord to the path);
+//! - `exact from cell centre`: exact shares from the x_in at the centre of the tap's cell of a
+//!   light-space grid (1, 1/2, 1/4 voxel) to x_out: the in-end's error if a table had one
+//!   column per light-space cell instead of one per s_in; `cell to stencil`: the same with
+//!   today's out-end (exact shares from the cell's x_in to the stencil's endpoints, blended);
+//!
+//! The taps of the 21-tap variants are weighted by the GPU frame's coverage map, as the renderer
+//! does (`vnm_render::tap_coverage`); `LOOKUP_ERROR_POINT_TAPS=1` gives point taps instead
+//! (the renderer's `--point-taps`). Kernels of other sizes take point taps (the map's blocks are
+//! sized for the frame's 21).
 //!
 //! (`LOOKUP_ERROR_RADIUS=k` sets a radius of k voxels; `LOOKUP_ERROR_ROWS=1` adds each band of a
 //! 16th of the rows' share; `LOOKUP_ERROR_ONLY=a,b` runs only the variants whose names contain
@@ -37,6 +46,7 @@ use std::path::PathBuf;
 use glam::{DVec3, Vec2, Vec3, Vec4Swizzles};
 use rayon::prelude::*;
 use vnm_render::cpu::{self, LutLookup};
+use vnm_render::tap_coverage as coverage;
 use vnm_render::{FrameData, Lookup, RenderSettings, Renderer};
 
 /// Taps as `[x, y, weight]` in units of the radius.
@@ -55,6 +65,13 @@ enum Tau {
     /// The LUT's chord tau as stored, plus the surface medium's sigma_t times the difference in
     /// length at each end along the path (instead of scaling the whole chord).
     Additive(Lookup),
+    /// Exact shares from the x_in at the centre of the tap's light-space cell (cells of the given
+    /// side in voxels) to x_out: the in-end's error if a table had one column per light-space
+    /// cell instead of one per surface voxel s_in.
+    CellExact(f32),
+    /// Exact shares from the cell centre's x_in to each smooth stencil endpoint, blended: what
+    /// such a table would give with today's out-end.
+    CellToStencil(f32),
 }
 
 /// One variant's image.
@@ -79,9 +96,33 @@ struct Gatherer<'a> {
     data: &'a FrameData,
     lookup: LutLookup<'a>,
     exact: vnm_bake::ExactTracer<'a>,
+    /// The frame's coverage map, to weigh the taps as the renderer does by default
+    /// (`RenderSettings::tap_coverage`); `None` (point taps) with `LOOKUP_ERROR_POINT_TAPS=1`.
+    coverage: Option<Vec<glam::Vec4>>,
 }
 
 impl Gatherer<'_> {
+    /// The x_in (moved just inside) at the centre of the light-space cell (side `cell` voxels)
+    /// holding tap position `q`, or the tap's own `x_in` where the centre's texel sees no surface
+    /// or a surface more than a voxel from `x_in` (another sheet).
+    fn cell_x_in(&self, q: Vec2, cell: f32, x_in: Vec3) -> Vec3 {
+        let m = self.data.params.frame.light_from_world;
+        let ndc_per_world =
+            Vec2::new(m.row(0).truncate().length(), m.row(1).truncate().length()).max_element();
+        let vs = self.bake.grid.voxel_size as f32;
+        let side = cell * vs * ndc_per_world;
+        let centre = ((q / side).floor() + Vec2::splat(0.5)) * side;
+        let inside = self.data.params.light.dir * (vs * cpu::PATH_END_INSET_VOXELS as f32);
+        let Some(t) = light_texel(centre, self.data.light_map) else {
+            return x_in - inside;
+        };
+        let x = Vec3::from_slice(&self.data.light_position[t][..3]);
+        if self.data.light_vnm[t] == vnm_render::SENTINEL || x.distance(x_in) > vs {
+            return x_in - inside;
+        }
+        x - inside
+    }
+
     /// Mean extinction along a -> b from the meshes.
     fn shares(
         &self,
@@ -112,6 +153,11 @@ impl Gatherer<'_> {
         let channels = self.bake.lut.channels;
         let inset = (self.bake.grid.voxel_size * cpu::PATH_END_INSET_VOXELS) as f32;
         let w_l = data.params.light.dir;
+        // The coverage map is sized for the frame's taps: other kernels take point taps.
+        let coverage_map = self
+            .coverage
+            .as_ref()
+            .filter(|_| kernel.len() == frame.tap_count as usize);
         let out: Vec<([f32; 3], (u32, u32))> = (0..data.camera_position.len())
             .into_par_iter()
             .map_init(
@@ -135,7 +181,9 @@ impl Gatherer<'_> {
                         Tau::Lut(l) | Tau::Additive(l) if s_out != vnm_render::SENTINEL => {
                             Some(self.lookup.stencil(l, x_out, n, s_out))
                         }
-                        Tau::ExactToStencil if s_out != vnm_render::SENTINEL => {
+                        Tau::ExactToStencil | Tau::CellToStencil(_)
+                            if s_out != vnm_render::SENTINEL =>
+                        {
                             Some(self.lookup.stencil(Lookup::Smooth, x_out, n, s_out))
                         }
                         _ => None,
@@ -144,14 +192,28 @@ impl Gatherer<'_> {
                     let (mut hits, mut inner) = (0u32, 0u32);
                     for tap in kernel {
                         let q = p + frame.tap_radius_ndc * Vec2::new(tap[0], tap[1]);
-                        let Some(texel) = light_texel(q, size) else {
+                        let mut at = light_texel(q, size);
+                        let (mut weight, mut ft_mean) = (tap[2], None);
+                        if let Some(map) = coverage_map {
+                            // The renderer's coverage-weighted tap (vnm_render::tap_coverage).
+                            let cover = coverage::sample(map, size, frame.coverage_level, q);
+                            if cover.x.is_nan() || cover.x <= coverage::MIN_SHARE {
+                                continue;
+                            }
+                            weight *= cover.x;
+                            ft_mean = Some(cover.y / cover.x);
+                            if at.is_none_or(|t| data.light_vnm[t] == vnm_render::SENTINEL) {
+                                at = light_texel(coverage::centroid(cover, size), size);
+                            }
+                        }
+                        let Some(texel) = at else {
                             continue;
                         };
                         let s_in = data.light_vnm[texel];
                         if s_in == vnm_render::SENTINEL {
                             continue;
                         }
-                        let ft_in = data.light_irradiance[texel][3];
+                        let ft_in = ft_mean.unwrap_or(data.light_irradiance[texel][3]);
                         let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
                         // Exact lengths: always (they classify the pixel).
                         lengths.iter_mut().for_each(|l| *l = 0.0);
@@ -194,9 +256,26 @@ impl Gatherer<'_> {
                                 }
                                 t.max(Vec3::ZERO)
                             }
-                            (Tau::Lut(_) | Tau::ExactToStencil | Tau::Additive(_), None) => {
-                                m.sigma_t * x_in.distance(x_out)
+                            (Tau::CellExact(c), _) => {
+                                let x_cell = self.cell_x_in(q, c, x_in);
+                                self.shares(media, x_cell, b.as_vec3(), scratch)
+                                    * x_in.distance(x_out)
                             }
+                            (Tau::CellToStencil(c), Some(st)) => {
+                                let x_cell = self.cell_x_in(q, c, x_in);
+                                let mut share = Vec3::ZERO;
+                                for (_, p_j, w) in st.entries() {
+                                    share += w * self.shares(media, x_cell, p_j, scratch);
+                                }
+                                share * x_in.distance(x_out)
+                            }
+                            (
+                                Tau::Lut(_)
+                                | Tau::ExactToStencil
+                                | Tau::Additive(_)
+                                | Tau::CellToStencil(_),
+                                None,
+                            ) => m.sigma_t * x_in.distance(x_out),
                             (Tau::Exact, _) => {
                                 let mut t = DVec3::ZERO;
                                 for (c, l) in lengths.iter().enumerate() {
@@ -205,8 +284,8 @@ impl Gatherer<'_> {
                                 t.as_vec3()
                             }
                         };
-                        sum += tap[2] * ft_in * (-tau).exp();
-                        wsum += tap[2];
+                        sum += weight * ft_in * (-tau).exp();
+                        wsum += weight;
                     }
                     if wsum.is_nan() || wsum <= 0.0 {
                         return ([0.0; 3], (hits, inner));
@@ -350,6 +429,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         data: &data,
         lookup: LutLookup::new(&bake),
         exact,
+        coverage: std::env::var_os("LOOKUP_ERROR_POINT_TAPS")
+            .is_none()
+            .then(|| {
+                data.light_coverage
+                    .iter()
+                    .copied()
+                    .map(glam::Vec4::from)
+                    .collect()
+            }),
     };
     print_stencil_sizes(&g, size);
     let taps = data.params.frame.tap_count as usize;
@@ -431,6 +519,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Tau::ExactToStencil,
         ),
         ("exact tau, dense kernel", &dense, Tau::Exact),
+        (
+            "exact from cell centre (1 voxel)",
+            &gather_taps,
+            Tau::CellExact(1.0),
+        ),
+        (
+            "exact from cell centre (1/2 voxel)",
+            &gather_taps,
+            Tau::CellExact(0.5),
+        ),
+        (
+            "exact from cell centre (1/4 voxel)",
+            &gather_taps,
+            Tau::CellExact(0.25),
+        ),
+        (
+            "cell (1/2 voxel) to stencil",
+            &gather_taps,
+            Tau::CellToStencil(0.5),
+        ),
+        (
+            "cell (1/4 voxel) to stencil",
+            &gather_taps,
+            Tau::CellToStencil(0.25),
+        ),
         (
             "additive ends, smooth",
             &gather_taps,

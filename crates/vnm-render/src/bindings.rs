@@ -7,6 +7,7 @@
 //! | 0     | `frame_bindings.wgsl`  | [`crate::Renderer`]        | uniforms per frame |
 //! | 1     | `scene_bindings.wgsl`  | [`crate::scene_gpu`]       | never (upload)     |
 //! | 2     | `gather_targets.wgsl`  | the gather pass            | transient targets  |
+//! | 1     | `tap_coverage_targets.wgsl` | the coverage pass     | transient targets  |
 //! | 1     | `reflect_targets.wgsl` | the reflect pass           | transient targets  |
 //! | 1     | `environment_bindings.wgsl` | the environment pass  | targets, env maps  |
 //! | 2     | `ground_targets.wgsl`  | the ground pass            | transient targets  |
@@ -148,12 +149,31 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             read("light_irradiance", Slot::LightIrradiance),
             read("light_vnm", Slot::LightVnm),
             read("light_position", Slot::LightPosition),
+            read("light_coverage", Slot::LightCoverage),
             write("out_radiance", Slot::Radiance),
             write("out_tau", Slot::Tau),
             write("out_centre_tau", Slot::CentreTau),
             write("out_transmittance", Slot::Transmittance),
             // [0]: taps whose pair the light-space tau table lacks (label ray-march instead).
             binding("tau_fallbacks", BindingKind::Counters, c),
+        ],
+    }
+}
+
+/// Group 1 of the coverage pass: the light maps it box-filters and the coverage map it writes.
+pub(crate) fn tap_coverage_group() -> BindGroupDecl {
+    let c = wgpu::ShaderStages::COMPUTE;
+    BindGroupDecl {
+        include: "tap_coverage_targets.wgsl",
+        group: 1,
+        bindings: vec![
+            binding("light_vnm", BindingKind::Target(Slot::LightVnm), c),
+            binding(
+                "light_irradiance",
+                BindingKind::Target(Slot::LightIrradiance),
+                c,
+            ),
+            binding("out_coverage", BindingKind::Output(Slot::LightCoverage), c),
         ],
     }
 }
@@ -311,8 +331,9 @@ pub(crate) fn table_search_group() -> BindGroupDecl {
 }
 
 /// Every group, for the shader resolver and the tests.
-pub(crate) fn all_groups() -> [BindGroupDecl; 10] {
+pub(crate) fn all_groups() -> [BindGroupDecl; 11] {
     [
+        tap_coverage_group(),
         ground_targets_group(),
         frame_group(),
         scene_group(),
@@ -471,9 +492,10 @@ impl BindGroupDecl {
         self.written_slots()
             .into_iter()
             .map(|slot| {
+                let (width, height) = slot.compute_extent(size);
                 let desc = TargetDesc {
-                    width: size.width,
-                    height: size.height,
+                    width,
+                    height,
                     format: slot.format(),
                     usage: wgpu::TextureUsages::STORAGE_BINDING
                         | wgpu::TextureUsages::TEXTURE_BINDING
@@ -591,7 +613,7 @@ mod tests {
         assert!(text.contains("@group(2) @binding(0) var cam_position: texture_2d<f32>;"));
         assert!(text.contains("@group(2) @binding(2) var cam_id: texture_2d<u32>;"));
         assert!(text.contains(
-            "@group(2) @binding(7) var out_tau: texture_storage_2d<rgba16float, write>;"
+            "@group(2) @binding(8) var out_tau: texture_storage_2d<rgba16float, write>;"
         ));
         assert!(!text.contains("unsupported"));
     }

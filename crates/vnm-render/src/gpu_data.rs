@@ -152,10 +152,11 @@ gpu_struct! {
         pub raymarch_steps: u32,
         /// `vnm` LUT lookup: `LOOKUP_NEAREST` or `LOOKUP_SMOOTH` (`Lookup::index`).
         pub lookup: u32,
-        /// Padding.
-        pub _pad1: u32,
-        /// Padding.
-        pub _pad2: u32,
+        /// The coverage map's blocks are `2^coverage_level` light-map texels wide
+        /// (`tap_coverage::coverage_level`).
+        pub coverage_level: u32,
+        /// 1: taps weighted by the coverage map (`RenderSettings::tap_coverage`); 0: point taps.
+        pub tap_coverage: u32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],
     }
@@ -597,6 +598,11 @@ pub fn wgsl_constants() -> String {
         u32_const(&format!("LOOKUP_{}", l.name().to_uppercase()), l.index());
     }
     out.push_str(&format!("const PI: f32 = {:?};\n", std::f32::consts::PI));
+    out.push_str(&format!(
+        "const COVERAGE_MIN_SHARE: f32 = {:?};\nconst COVERAGE_NUDGE_TEXELS: f32 = {:?};\n",
+        crate::tap_coverage::MIN_SHARE,
+        crate::tap_coverage::CENTROID_NUDGE_TEXELS
+    ));
     out
 }
 

@@ -43,6 +43,9 @@ pub(crate) enum Slot {
     Ground,
     /// The ground's shadow transmittance: rgb T, alpha 1 on the plane.
     GroundShadow,
+    /// The light maps box-filtered for coverage-weighted taps (`crate::tap_coverage`): per
+    /// block, (share on the object, share * mean Ft, share * mean light NDC xy).
+    LightCoverage,
 }
 
 impl Slot {
@@ -65,6 +68,16 @@ impl Slot {
             | Slot::Reflect
             | Slot::Environment => F::Rgba32Float,
             Slot::Tau => F::Rgba16Float,
+            Slot::LightCoverage => F::Rgba32Float,
+        }
+    }
+
+    /// Width and height of a compute pass's output of this slot in a frame of `size`: the
+    /// coverage map's blocks for [`Slot::LightCoverage`], the output image for the rest.
+    pub(crate) fn compute_extent(self, size: FrameSize) -> (u32, u32) {
+        match self {
+            Slot::LightCoverage => (size.coverage, size.coverage),
+            _ => (size.width, size.height),
         }
     }
 }
@@ -200,6 +213,23 @@ pub(crate) struct FrameSize {
     pub(crate) width: u32,
     pub(crate) height: u32,
     pub(crate) light_map: u32,
+    /// Side of the coverage map (`tap_coverage::coverage_side`).
+    pub(crate) coverage: u32,
+}
+
+impl FrameSize {
+    /// The sizes of a frame of `settings` (and its `params`).
+    pub(crate) fn of(settings: &crate::RenderSettings, params: &crate::FrameParams) -> Self {
+        Self {
+            width: settings.width,
+            height: settings.height,
+            light_map: settings.light_map,
+            coverage: crate::tap_coverage::coverage_side(
+                settings.light_map,
+                params.frame.coverage_level,
+            ),
+        }
+    }
 }
 
 /// Everything a pass may use while recording.

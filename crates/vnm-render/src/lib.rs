@@ -58,6 +58,8 @@ pub mod shaders;
 pub mod specular;
 mod surface_pass;
 pub mod table_search;
+pub mod tap_coverage;
+mod tap_coverage_pass;
 pub mod taps;
 pub mod tonemap;
 mod trace_pass;

@@ -59,6 +59,10 @@ pub struct RenderSettings {
     pub radius: f32,
     /// Light-map side, texels.
     pub light_map: u32,
+    /// Weigh each gather tap by the share of its kernel cell on the object, from the light maps
+    /// box-filtered per frame ([`crate::tap_coverage`]; the default); off, point taps (the
+    /// paper's), each counting its whole cell as on the object or off it.
+    pub tap_coverage: bool,
     /// sigma_t per medium (painter's order), per scene unit.
     pub sigma_t: Vec<[f32; 3]>,
     /// Index of refraction per medium.
@@ -109,6 +113,7 @@ impl RenderSettings {
             taps: DEFAULT_TAPS,
             radius: bake.grid.voxel_size as f32,
             light_map: DEFAULT_LIGHT_MAP,
+            tap_coverage: true,
             sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
             ior: bake.media.iter().map(|m| m.ior).collect(),
             roughness: bake.media.iter().map(|m| m.roughness).collect(),
@@ -248,6 +253,7 @@ impl FrameParams {
         for (t, p) in taps.iter_mut().zip(crate::taps::tap_pattern(settings.taps)) {
             *t = Vec4::new(p[0], p[1], p[2], 0.0);
         }
+        let tap_radius_ndc = settings.radius / light.half_extent;
         let frame = FrameUniforms {
             clip_from_world: camera.clip_from_world,
             light_from_world: light.light_from_world,
@@ -256,13 +262,17 @@ impl FrameParams {
             light_dir: light.dir,
             tap_count: settings.taps,
             irradiance: Vec3::from(settings.irradiance),
-            tap_radius_ndc: settings.radius / light.half_extent,
+            tap_radius_ndc,
             light_map_size: UVec2::splat(settings.light_map),
             output_size: UVec2::new(settings.width, settings.height),
             raymarch_steps: settings.raymarch_steps.unwrap_or(0),
             lookup: settings.lookup.index(),
-            _pad1: 0,
-            _pad2: 0,
+            coverage_level: crate::tap_coverage::coverage_level(
+                settings.taps,
+                tap_radius_ndc,
+                settings.light_map,
+            ),
+            tap_coverage: settings.tap_coverage as u32,
             taps,
         };
         let mut media = MediaUniforms::zeroed();

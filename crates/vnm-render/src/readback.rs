@@ -46,6 +46,10 @@ pub struct FrameData {
     pub light_vnm: Vec<u32>,
     /// Light map: world position, w = 1 + medium (0 = no surface).
     pub light_position: Vec<[f32; 4]>,
+    /// The coverage map the gather's taps read (side
+    /// `tap_coverage::coverage_side(light_map, params.frame.coverage_level)`; see
+    /// [`crate::tap_coverage::coverage_map`]).
+    pub light_coverage: Vec<[f32; 4]>,
     /// tau of the centre tap (the light ray through `x_out`), alpha 1 where it hit.
     pub centre_tau: Vec<[f32; 4]>,
     /// Kernel-weighted transmittance `sum_k w_k exp(-tau_k) / sum_k w_k`, alpha 1 where a tap hit.
@@ -238,6 +242,7 @@ pub(crate) fn read_frame(
         light_irradiance: read_vec4(device, queue, pool, Slot::LightIrradiance)?,
         light_vnm: read_u32(device, queue, pool, Slot::LightVnm)?,
         light_position: read_vec4(device, queue, pool, Slot::LightPosition)?,
+        light_coverage: read_vec4(device, queue, pool, Slot::LightCoverage)?,
         centre_tau: read_vec4(device, queue, pool, Slot::CentreTau)?,
         transmittance: read_vec4(device, queue, pool, Slot::Transmittance)?,
         settings: settings.clone(),

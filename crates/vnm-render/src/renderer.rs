@@ -94,6 +94,7 @@ pub struct Renderer {
     light: SurfacePass,
     camera: SurfacePass,
     gather: GatherPass,
+    tap_coverage: crate::tap_coverage_pass::TapCoveragePass,
     reflect: ReflectPass,
     environment: EnvPass,
     light_exit: SurfacePass,
@@ -161,6 +162,7 @@ impl Renderer {
             light: crate::light_pass::light_pass(raster_layouts()),
             camera: crate::camera_pass::camera_pass(raster_layouts()),
             gather: GatherPass::new(&device, &frame_layout, scene.layout()),
+            tap_coverage: crate::tap_coverage_pass::TapCoveragePass::new(&device, &frame_layout),
             reflect: ReflectPass::new(&device, &frame_layout),
             environment: EnvPass::new(&device, &frame_layout),
             light_exit: crate::light_pass::light_exit_pass(raster_layouts()),
@@ -304,11 +306,7 @@ impl Renderer {
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
         self.queue
             .write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
-        let size = FrameSize {
-            width: settings.width,
-            height: settings.height,
-            light_map: settings.light_map,
-        };
+        let size = FrameSize::of(settings, &params);
         let timing = match (settings.timed, self.gpu_timestamps) {
             (false, _) => Timing::Off,
             (true, false) => Timing::WallClock,
@@ -561,14 +559,10 @@ impl Renderer {
         compare: Option<&CompareImage>,
         target: &wgpu::TextureView,
     ) -> Result<()> {
-        let Some((frame, _)) = &self.last else {
+        let Some((frame, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
-        let size = FrameSize {
-            width: frame.width,
-            height: frame.height,
-            light_map: frame.light_map,
-        };
+        let size = FrameSize::of(frame, params);
         let reflection = if frame.reflect {
             Some(self.targets.get(Slot::Reflect)?.view.clone())
         } else {
@@ -622,7 +616,7 @@ impl Renderer {
                 ground,
             } => {
                 // Listed in the order the graph runs independent passes: light first.
-                let mut passes: Vec<&dyn Pass> = vec![&self.gather];
+                let mut passes: Vec<&dyn Pass> = vec![&self.gather, &self.tap_coverage];
                 if light {
                     passes.push(&self.light);
                 }

@@ -1,5 +1,6 @@
-//! What the screen-space compute passes (gather, reflect, environment, ground) share: one kernel
-//! dispatched in 8x8 tiles over the frame, with the frame uniforms as group 0, the bake as group
+//! What the screen-space compute passes (gather, reflect, environment, ground, and the light-map
+//! coverage pass) share: one kernel dispatched in 8x8 tiles over its first output (the frame, or
+//! the coverage map), with the frame uniforms as group 0, the bake as group
 //! 1 for the kernels that read it, and the pass's own targets last (a [`BindGroupDecl`] whose
 //! slots the graph schedules). A pass names its kernel in a [`ScreenKernel`] and implements
 //! [`ScreenPass`] for what it adds: the resources of its rows that are not graph targets
@@ -134,11 +135,15 @@ impl<T: ScreenPass> Pass for T {
             pass.set_bind_group(1, ctx.scene.bind_group(), &[]);
         }
         pass.set_bind_group(kernel.targets.group, &targets, &[]);
-        pass.dispatch_workgroups(
-            ctx.size.width.div_ceil(TILE),
-            ctx.size.height.div_ceil(TILE),
-            1,
-        );
+        // Over the first output's extent (the output image, or the coverage map's blocks).
+        let (width, height) = kernel
+            .targets
+            .written_slots()
+            .first()
+            .map_or((ctx.size.width, ctx.size.height), |s| {
+                s.compute_extent(ctx.size)
+            });
+        pass.dispatch_workgroups(width.div_ceil(TILE), height.div_ceil(TILE), 1);
         Ok(())
     }
 }

@@ -22,6 +22,10 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("camera.wgsl", include_str!("../../../shaders/camera.wgsl")),
     ("gather.wgsl", include_str!("../../../shaders/gather.wgsl")),
     (
+        "tap_coverage.wgsl",
+        include_str!("../../../shaders/tap_coverage.wgsl"),
+    ),
+    (
         "reflect.wgsl",
         include_str!("../../../shaders/reflect.wgsl"),
     ),
@@ -61,6 +65,7 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("light.wgsl", &["vs_light", "fs_light"]),
     ("camera.wgsl", &["vs_camera", "fs_camera"]),
     ("gather.wgsl", &["cs_gather"]),
+    ("tap_coverage.wgsl", &["cs_coverage"]),
     ("reflect.wgsl", &["cs_reflect"]),
     ("display.wgsl", &["vs_display", "fs_display"]),
     ("environment.wgsl", &["cs_environment"]),

@@ -67,6 +67,21 @@ fn gpu_methods_against_the_reference_on_the_cube() {
         "smooth {} vs nearest {nearest}",
         errors[0]
     );
+    // Coverage-weighted taps (the default, measured above) beat point taps: on the outline
+    // in light space a point tap counts its whole cell as on the object or off it.
+    s.lookup = Lookup::Smooth;
+    s.tap_coverage = false;
+    let img = common::render(&mut r, &s).radiance;
+    let (point, _, _) = common::relative_error(&img, &reference);
+    eprintln!(
+        "cube_cavity Vnm (point taps) vs reference: mean rel err {point:.4} (coverage {:.4})",
+        errors[0]
+    );
+    assert!(
+        errors[0] < point,
+        "coverage {} vs point taps {point}",
+        errors[0]
+    );
 }
 
 /// Mean radiance over pixels covered in both images.

@@ -14,14 +14,23 @@ fn every_gpu_method_matches_its_cpu_twin() {
         let Some(mut r) = common::renderer(&bake) else {
             return;
         };
+        // Coverage-weighted taps (the default) for every method, point taps for vnm.
         let variants = Method::ALL
-            .map(|m| (m, Lookup::Smooth))
+            .map(|m| (m, Lookup::Smooth, true))
             .into_iter()
-            .chain([(Method::Vnm, Lookup::Nearest)]);
-        for (method, lookup) in variants {
+            .chain([
+                (Method::Vnm, Lookup::Nearest, true),
+                (Method::Vnm, Lookup::Smooth, false),
+            ]);
+        for (method, lookup, coverage) in variants {
             let mut s = common::settings(&bake, 64, 256);
             s.method = method;
             s.lookup = lookup;
+            s.tap_coverage = coverage;
+            let lookup = format!(
+                "{lookup}, {}",
+                if coverage { "coverage" } else { "point taps" }
+            );
             let frame = common::render(&mut r, &s);
             let twin = cpu::gather_twin(&bake, &frame);
             let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
@@ -44,6 +53,48 @@ fn every_gpu_method_matches_its_cpu_twin() {
             );
         }
     }
+}
+
+/// The coverage pass against `tap_coverage::coverage_map` over the same read-back light maps:
+/// the same sums in the same order, so equal up to f32 rounding (1e-6); and its level follows
+/// the kernel (blocks of 4 texels for 21 taps of radius one voxel on a 256 map at res 16).
+#[test]
+fn coverage_map_matches_its_cpu_twin() {
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    for light_map in [256, 250] {
+        let s = common::settings(&bake, 32, light_map);
+        let frame = common::render(&mut r, &s);
+        let level = frame.params.frame.coverage_level;
+        let cpu = vnm_render::tap_coverage::coverage_map(
+            &frame.light_vnm,
+            &frame.light_irradiance,
+            light_map,
+            level,
+        );
+        assert_eq!(frame.light_coverage.len(), cpu.len(), "map {light_map}");
+        let worst = frame
+            .light_coverage
+            .iter()
+            .zip(&cpu)
+            .map(|(g, c)| (glam::Vec4::from(*g) - *c).abs().max_element())
+            .fold(0.0f32, f32::max);
+        let covered = cpu.iter().filter(|c| c.x > 0.0).count();
+        eprintln!("coverage map {light_map}: level {level}, {covered} blocks on the object, worst {worst:.1e}");
+        assert!(covered > 50, "map {light_map}: {covered} covered blocks");
+        assert!(worst <= 1e-6, "map {light_map}: worst difference {worst}");
+    }
+    let s = common::settings(&bake, 32, 256);
+    let params = r.params(&s).expect("params");
+    let radius_texels = params.frame.tap_radius_ndc * 128.0;
+    let level = params.frame.coverage_level;
+    let cell = (std::f32::consts::PI / 21.0).sqrt() * radius_texels;
+    assert!(
+        (1u32 << level) as f32 <= cell && cell < (2u32 << level) as f32,
+        "level {level} for cells of {cell} texels"
+    );
 }
 
 #[test]

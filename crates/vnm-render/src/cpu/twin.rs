@@ -172,6 +172,14 @@ fn twin_pixels(
     let taps = frame.tap_count.min(crate::MAX_TAPS) as usize;
     let size = data.light_map;
     let method = data.settings.method;
+    let coverage = (frame.tap_coverage != 0).then(|| {
+        crate::tap_coverage::coverage_map(
+            &data.light_vnm,
+            &data.light_irradiance,
+            size,
+            frame.coverage_level,
+        )
+    });
     let lookup = match table {
         Some(table) => LutLookup::new(bake).with_table(table),
         None => LutLookup::new(bake),
@@ -198,7 +206,25 @@ fn twin_pixels(
             let mut wsum = 0.0f32;
             let mut centre_tau = [0.0f32; 4];
             for (k, tap) in frame.taps[..taps].iter().enumerate() {
-                let Some((tx, ty)) = light_texel(p + frame.tap_radius_ndc * tap.xy(), size) else {
+                let q = p + frame.tap_radius_ndc * tap.xy();
+                let mut at = light_texel(q, size);
+                let mut weight = tap.z;
+                let mut ft_mean = None;
+                if let Some(map) = &coverage {
+                    // Mirrors the coverage-weighted tap of `gather` (crate::tap_coverage).
+                    let cover = crate::tap_coverage::sample(map, size, frame.coverage_level, q);
+                    if cover.x.is_nan() || cover.x <= crate::tap_coverage::MIN_SHARE {
+                        continue;
+                    }
+                    weight *= cover.x;
+                    ft_mean = Some(cover.y / cover.x);
+                    let hits =
+                        at.is_some_and(|(x, y)| data.light_vnm[y * size as usize + x] != SENTINEL);
+                    if !hits {
+                        at = light_texel(crate::tap_coverage::centroid(cover, size), size);
+                    }
+                }
+                let Some((tx, ty)) = at else {
                     continue;
                 };
                 let texel = ty * size as usize + tx;
@@ -206,7 +232,7 @@ fn twin_pixels(
                 if s_in == SENTINEL {
                     continue;
                 }
-                let ft_in = data.light_irradiance[texel][3];
+                let ft_in = ft_mean.unwrap_or(data.light_irradiance[texel][3]);
                 let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
                 let tau = match (method, &stencil) {
                     (Method::Vnm, Some(stencil)) => lookup
@@ -221,9 +247,9 @@ fn twin_pixels(
                     (Method::Vnm | Method::Tsm, _) => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();
-                sum += tap.z * ft_in * t;
-                t_sum += tap.z * t;
-                wsum += tap.z;
+                sum += weight * ft_in * t;
+                t_sum += weight * t;
+                wsum += weight;
                 if k == 0 {
                     centre_tau = [tau.x, tau.y, tau.z, 1.0];
                 }
