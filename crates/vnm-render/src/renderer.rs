@@ -67,6 +67,9 @@ enum GraphPasses {
     /// shows the environment.
     Frame {
         light: bool,
+        /// The coverage pass, unless the light maps and the block level are those of the
+        /// coverage map in the pool.
+        coverage: bool,
         reflect: bool,
         environment: bool,
         light_exit: bool,
@@ -106,6 +109,9 @@ pub struct Renderer {
     gpu_timestamps: bool,
     /// What the light maps in the pool were rendered from (`None`: none valid).
     light_inputs: Option<LightInputs>,
+    /// The block level of the coverage map in the pool, made from the light maps in the pool
+    /// (`None`: none valid).
+    coverage_level: Option<u32>,
     /// Skip the light pass when its inputs have not changed (the default).
     reuse_light_maps: bool,
     /// What the light-exit maps in the pool were rendered from (`None`: none valid).
@@ -180,6 +186,7 @@ impl Renderer {
             last: None,
             gpu_timestamps: false,
             light_inputs: None,
+            coverage_level: None,
             reuse_light_maps: true,
             exit_inputs: None,
             ambient: glam::Vec3::ZERO,
@@ -318,6 +325,11 @@ impl Renderer {
         if !light_reused {
             self.light_inputs = None;
         }
+        let coverage_level = params.frame.coverage_level;
+        let coverage = !light_reused || self.coverage_level != Some(coverage_level);
+        if coverage {
+            self.coverage_level = None;
+        }
         let environment = settings.environment || settings.background;
         if environment {
             if !self.environment.has_environment() {
@@ -384,6 +396,7 @@ impl Renderer {
         }
         let which = GraphPasses::Frame {
             light: !light_reused && !light_ran,
+            coverage,
             reflect: settings.reflect,
             environment,
             light_exit,
@@ -394,6 +407,7 @@ impl Renderer {
             self.exit_inputs = Some(inputs.clone());
         }
         self.light_inputs = Some(inputs);
+        self.coverage_level = Some(coverage_level);
         self.last = Some((settings.clone(), params));
         Ok(FrameTimings {
             passes: times,
@@ -610,15 +624,19 @@ impl Renderer {
         let passes: Vec<&dyn Pass> = match which {
             GraphPasses::Frame {
                 light,
+                coverage,
                 reflect,
                 environment,
                 light_exit,
                 ground,
             } => {
                 // Listed in the order the graph runs independent passes: light first.
-                let mut passes: Vec<&dyn Pass> = vec![&self.gather, &self.tap_coverage];
+                let mut passes: Vec<&dyn Pass> = vec![&self.gather];
                 if light {
                     passes.push(&self.light);
+                }
+                if coverage {
+                    passes.push(&self.tap_coverage);
                 }
                 passes.push(&self.camera);
                 if reflect {

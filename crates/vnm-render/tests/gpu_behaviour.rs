@@ -337,7 +337,7 @@ fn light_maps_are_reused_until_the_light_changes() {
     let first = r.render(&s).unwrap();
     assert!(!first.light_reused);
     type Change = fn(&mut vnm_render::RenderSettings);
-    let changes: [(&str, Change, bool); 8] = [
+    let changes: [(&str, Change, bool); 9] = [
         ("same settings", |_| {}, true),
         (
             "camera",
@@ -347,6 +347,8 @@ fn light_maps_are_reused_until_the_light_changes() {
         ("sigma_t", |s| s.sigma_t[0] = [6.0, 1.0, 0.5], true),
         ("method", |s| s.method = vnm_render::Method::Tsm, true),
         ("taps", |s| s.taps = 9, true),
+        // A wider kernel: larger coverage blocks from the same light maps.
+        ("radius", |s| s.radius *= 4.0, true),
         (
             "light",
             |s| s.light_dir = vnm_render::direction_from_az_el(150.0, 40.0),
@@ -355,16 +357,29 @@ fn light_maps_are_reused_until_the_light_changes() {
         ("ior", |s| s.ior[0] = 1.9, false),
         ("light map", |s| s.light_map = 256, false),
     ];
+    let mut levels = vec![r.params(&s).unwrap().frame.coverage_level];
     for (what, change, reused) in changes {
         change(&mut s);
+        let level = r.params(&s).unwrap().frame.coverage_level;
         let t = r.render(&s).unwrap();
         let names: Vec<_> = t.passes.iter().map(|p| p.0).collect();
         assert_eq!(t.light_reused, reused, "{what}: {names:?}");
         assert_eq!(names.contains(&"light"), !reused, "{what}: {names:?}");
+        // The coverage map is remade with the light maps or for a new block level.
+        let new_level = levels.last() != Some(&level);
+        assert_eq!(
+            names.contains(&"tap coverage"),
+            !reused || new_level,
+            "{what}: {names:?}"
+        );
+        levels.push(level);
         let kept = r.read_frame().unwrap();
         fresh.render(&s).unwrap();
         let rerun = fresh.read_frame().unwrap();
         assert_eq!(kept.radiance, rerun.radiance, "{what}");
         assert_eq!(kept.light_vnm, rerun.light_vnm, "{what}");
+        assert_eq!(kept.light_coverage, rerun.light_coverage, "{what}");
     }
+    // The radius change gave a new level: the test saw the coverage map remade on its own.
+    assert!(levels[6] > levels[5], "levels {levels:?}");
 }
