@@ -145,6 +145,8 @@ pub(crate) struct Controls {
     pub(crate) compare: Compare,
     /// Gather taps.
     pub(crate) taps: u32,
+    /// Weigh each tap by the share of its kernel cell on the object (`RenderSettings::tap_coverage`).
+    pub(crate) tap_coverage: bool,
     /// Kernel radius, world units.
     pub(crate) radius: f32,
     /// Light-map side, texels.
@@ -215,6 +217,7 @@ impl Controls {
             lookup: defaults.lookup,
             compare: Compare::Off,
             taps: defaults.taps,
+            tap_coverage: defaults.tap_coverage,
             radius: defaults.radius,
             light_map: defaults.light_map,
             display: DisplaySettings::default(),
@@ -268,6 +271,7 @@ impl Controls {
         };
         s.lookup = self.lookup;
         s.taps = self.taps;
+        s.tap_coverage = self.tap_coverage;
         s.radius = self.radius.max(0.0);
         s.light_map = self.light_map;
         s.timed = self.timed;

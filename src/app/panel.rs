@@ -351,6 +351,13 @@ fn method_section(ui: &mut Ui, c: &mut Controls, input: &PanelInput<'_>) {
             ui.label("taps");
             ui.add(Slider::new(&mut c.taps, 1..=vnm_render::MAX_TAPS));
             ui.end_row();
+            ui.label("");
+            ui.checkbox(&mut c.tap_coverage, "coverage-weighted")
+                .on_hover_text(
+                    "each tap weighted by the share of its kernel cell on the object \
+                     (off: the paper's point taps, coarser on outlines)",
+                );
+            ui.end_row();
             ui.label("light map");
             egui::ComboBox::from_id_salt("light map")
                 .selected_text(format!("{0}×{0}", c.light_map))

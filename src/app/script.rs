@@ -30,7 +30,8 @@ Keys of `vnm view --set KEY=VALUE` (applied before frame --set-frame):
   {tone_map:<29}reflect=on|off
   env=FILE|studio  env_rotation=DEG  env_reflect=on|off  background=on|off  ground=on|off
   view={}
-  taps=N  radius=F (world units)  light_map=N  exposure=EV  render_scale=F",
+  taps=N  tap_coverage=on|off  radius=F (world units)  light_map=N  exposure=EV
+  render_scale=F",
         Compare::NAMES.join("|"),
         view.join("|")
     )
@@ -66,6 +67,7 @@ enum Change {
     Compare(Compare),
     View(DisplayMode),
     Taps(u32),
+    TapCoverage(bool),
     Radius(f32),
     LightMap(u32),
     Exposure(f32),
@@ -203,6 +205,7 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
             v => Change::View(v),
         },
         "taps" => Change::Taps(integer(value, 1..=vnm_render::MAX_TAPS)?),
+        "tap_coverage" => Change::TapCoverage(on_off(value)?),
         "radius" => Change::Radius(non_negative(value)?),
         "light_map" => Change::LightMap(integer(value, 16..=vnm_render::MAX_SIZE)?),
         "exposure" => Change::Exposure(number(value)?.clamp(-20.0, 20.0)),
@@ -258,6 +261,7 @@ pub(crate) fn apply(
         Change::Compare(c) => controls.compare = *c,
         Change::View(v) => controls.display.mode = *v,
         Change::Taps(n) => controls.taps = *n,
+        Change::TapCoverage(on) => controls.tap_coverage = *on,
         Change::Radius(v) => controls.radius = *v,
         Change::LightMap(n) => controls.light_map = *n,
         Change::Exposure(v) => controls.set_exposure_ev(*v),
@@ -322,6 +326,9 @@ mod tests {
         assert_eq!(c.method, Method::Raymarch);
         set("lookup=nearest", &mut c, &mut cam).unwrap();
         assert_eq!(c.lookup, Lookup::Nearest);
+        assert!(c.tap_coverage);
+        set("tap_coverage=off", &mut c, &mut cam).unwrap();
+        assert!(!c.tap_coverage);
         set("tone_map=clip", &mut c, &mut cam).unwrap();
         assert_eq!(c.display.tone_map, ToneMap::Clip);
         set("reflect=off", &mut c, &mut cam).unwrap();
