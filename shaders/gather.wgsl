@@ -3,8 +3,8 @@
 //   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I exp(-tau_k) / sum_k w_k   (taps that hit)
 // With `frame.tap_coverage`, each tap's weight w_k is its cell's mass times the share of the cell
 // on the object, from the coverage map (crates/vnm-render/src/tap_coverage.rs).
-// Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id volumes, surface points and
-// normals. Writes: linear HDR radiance.
+// Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id
+// volumes, surface points and normals. Writes: linear HDR radiance.
 // CPU twin: crates/vnm-render/src/cpu/twin.rs.
 
 #include "common.wgsl"

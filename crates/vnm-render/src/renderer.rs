@@ -298,8 +298,8 @@ impl Renderer {
         FrameParams::new(&self.bake, settings)
     }
 
-    /// Renders a frame: light pass, camera pass, gather, and the reflect pass when
-    /// `settings.reflect`. Targets follow the settings' sizes.
+    /// Renders a frame: light pass and coverage pass (unless their maps are reused), camera
+    /// pass, gather, and the reflect pass when `settings.reflect`. Targets follow the settings' sizes.
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
         let params = self.params(settings)?;
         let limit = self.device.limits().max_texture_dimension_2d;

@@ -15,8 +15,8 @@
 //! Interior pixels keep their taps (share 1); as the tap count grows the cells, the blocks and
 //! the difference from point taps shrink, so a dense kernel converges to the same integral the
 //! reference computes. Measured on the bottle at 60³ (`lookup_error`, docs/PERFORMANCE.md): the
-//! 21 taps with exact tau go from 1.82 % to about 1.25 % from the reference, about what 41 point
-//! taps give; the CPU twin ([`crate::cpu::gather_twin`]) mirrors this module.
+//! 21 taps with exact tau go from 1.82 % to 1.26 % from the reference, about what 41 point taps
+//! give (1.24 %); the CPU twin ([`crate::cpu::gather_twin`]) mirrors this module.
 
 use glam::{Vec2, Vec4};
 
@@ -30,11 +30,11 @@ pub const MAX_COVERAGE_LEVEL: u32 = 6;
 pub const MIN_SHARE: f32 = 1e-6;
 
 /// A tap whose own texel misses takes x_in at the texel under its covered part's centroid moved
-/// by this many texels along x and y (`COVERAGE_NUDGE_TEXELS` in WGSL). The centroid of an even
-/// number of texel centres lies on a texel edge, where the GPU's and the CPU's roundings would
-/// pick different texels; an offset that no mean of texel centres reaches keeps the choice
-/// well-conditioned (1 - 1/sqrt(2): the next edge is at least 0.29 texel away for a block of
-/// up to 4 texels, and a small fraction of a texel for larger ones).
+/// by this many texels along x and y (`COVERAGE_NUDGE_TEXELS` in WGSL). The centroid of a few
+/// texel centres often lies exactly on a texel edge (two covered texels side by side), where the
+/// GPU's and the CPU's roundings would pick different texels (the twin test caught it). Moved by
+/// 1 - 1/sqrt(2) texel, an irrational fraction, a mean of a few texel centres no longer lands on
+/// an edge; a tenth of a texel's move of x_in changes nothing measurable.
 pub const CENTROID_NUDGE_TEXELS: f32 = 0.292_893_2;
 
 /// The light NDC point whose texel a tap with coverage `cover` (a sample of the coverage map)
