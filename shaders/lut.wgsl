@@ -65,34 +65,37 @@ fn lut_tau(a: u32, b: u32) -> vec3<f32> {
 }
 
 // `scene.lut.mode` of a light bake: the LUT words hold the light-space tau table
-// (crates/vnm-render/src/light_table.rs): row offsets from word 0, each row's sorted s_in ids
-// from `ids_base`, 16-bit entries (`channels` per pair) from `entries_base`.
+// (crates/vnm-render/src/light_table.rs): a directory of two words per row from word 0 (the
+// row's first block, and the first s_in id of that block / 32; two closing words), blocks of two
+// words from `blocks_base` (a mask of the row's ids among 32 consecutive ones, the pair index of
+// the first), 16-bit entries (`channels` per pair) from `entries_base`.
 const LUT_MODE_LIGHT: u32 = 1u;
 
 // Set when a lookup of the current tap found no pair in the light-space table.
 var<private> table_missed: bool;
 
-// tau of pair (row, s_in) from the light-space table, found by binary search in row `row`;
-// sets `table_missed` (and returns 0) when the row lacks s_in.
+// tau of pair (row, s_in) from the light-space table: the row's block of s_in, its mask bit and
+// the count of the bits below it give the pair, no search; sets `table_missed` (and returns 0)
+// when the row lacks s_in. CPU mirror: `PackedTable::find` (light_table.rs).
 fn table_tau(row: u32, s_in: u32) -> vec3<f32> {
-    let ids = scene.lut.ids_base;
-    let end = lut_word(row + 1u);
-    var lo = lut_word(row);
-    var hi = end;
-    while (lo < hi) {
-        let mid = lo + (hi - lo) / 2u;
-        if (lut_word(ids + mid) < s_in) {
-            lo = mid + 1u;
-        } else {
-            hi = mid;
-        }
-    }
-    if (lo >= end || lut_word(ids + lo) != s_in) {
+    let start = lut_word(2u * row);
+    let first_block = lut_word(2u * row + 1u);
+    let end = lut_word(2u * row + 2u);
+    let block = s_in >> 5u;
+    if (block < first_block || block - first_block >= end - start) {
         table_missed = true;
         return vec3<f32>(0.0);
     }
+    let at = scene.lut.blocks_base + 2u * (start + block - first_block);
+    let mask = lut_word(at);
+    let bit = s_in & 31u;
+    if (((mask >> bit) & 1u) == 0u) {
+        table_missed = true;
+        return vec3<f32>(0.0);
+    }
+    let pair = lut_word(at + 1u) + countOneBits(mask & ((1u << bit) - 1u));
     var tau = vec3<f32>(0.0);
-    let first = lo * scene.lut.channels;
+    let first = pair * scene.lut.channels;
     for (var c = 0u; c < scene.lut.channels; c++) {
         let e = first + c;
         let word = lut_word(scene.lut.entries_base + e / 2u);

@@ -5,10 +5,11 @@
 //! SCENE is a scene file (baked here at RES, default 60, full LUT) or a `.vnm` bake. Each round
 //! renders one frame with each of the four variants (smooth or nearest lookup, coverage or point
 //! taps) in turn at SIZE² (default 256) with the defaults of `RenderSettings::new` (21 taps,
-//! radius one voxel, 1024² map, no reflection); the light maps are kept, so only the camera, the
-//! coverage and the gather passes run. It prints the gather pass's wall-clock milliseconds (after
-//! `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as the minimum and median
-//! of ROUNDS (default 15) for each variant, the coverage pass's, and the ratios. The variants
+//! radius one voxel, 1024² map, no reflection); the light maps and their coverage map are kept,
+//! so only the camera and the gather passes run, and one more frame per round re-runs the light
+//! and coverage passes to time the latter. It prints the gather pass's wall-clock milliseconds
+//! (after `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as the minimum and
+//! median of ROUNDS (default 15) for each variant, the coverage pass's, and the ratios. The variants
 //! take turns frame by frame, each round starting one later, so that a change of the machine's
 //! load hits all alike.
 
@@ -16,22 +17,20 @@ use std::path::PathBuf;
 
 use vnm_render::{Lookup, RenderSettings, Renderer};
 
-/// Wall-clock milliseconds of one frame's gather and coverage passes.
+/// Wall-clock milliseconds of pass `pass` in one frame.
 fn pass_ms(
     renderer: &mut Renderer,
     settings: &RenderSettings,
-) -> Result<(f64, f64), Box<dyn std::error::Error>> {
+    pass: &str,
+) -> Result<f64, Box<dyn std::error::Error>> {
     let timings = renderer.render(settings)?;
-    let ms = |pass: &str| -> Result<f64, Box<dyn std::error::Error>> {
-        let d = timings
-            .passes
-            .iter()
-            .find(|(name, _)| *name == pass)
-            .map(|(_, d)| *d)
-            .ok_or_else(|| format!("the frame has no timed {pass} pass"))?;
-        Ok(d.as_secs_f64() * 1e3)
-    };
-    Ok((ms("gather")?, ms("tap coverage")?))
+    let d = timings
+        .passes
+        .iter()
+        .find(|(name, _)| *name == pass)
+        .map(|(_, d)| *d)
+        .ok_or_else(|| format!("the frame has no timed {pass} pass"))?;
+    Ok(d.as_secs_f64() * 1e3)
 }
 
 fn min_and_median(mut ms: Vec<f64>) -> (f64, f64) {
@@ -97,7 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (lookup, coverage) in variants {
         settings.lookup = lookup;
         settings.tap_coverage = coverage;
-        pass_ms(&mut renderer, &settings)?;
+        pass_ms(&mut renderer, &settings, "gather")?;
     }
     let n = variants.len();
     let mut gather = vec![Vec::new(); n];
@@ -107,10 +106,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for k in 0..n {
             let i = (k + round) % n;
             (settings.lookup, settings.tap_coverage) = variants[i];
-            let (g, c) = pass_ms(&mut renderer, &settings)?;
-            gather[i].push(g);
-            coverage_pass.push(c);
+            gather[i].push(pass_ms(&mut renderer, &settings, "gather")?);
         }
+        // The coverage pass runs with the light pass: one frame per round that re-runs both.
+        renderer.reuse_light_maps(false);
+        coverage_pass.push(pass_ms(&mut renderer, &settings, "tap coverage")?);
+        renderer.reuse_light_maps(true);
     }
     let stats: Vec<(f64, f64)> = gather.into_iter().map(min_and_median).collect();
     let (cov_min, cov_median) = min_and_median(coverage_pass);
@@ -118,7 +119,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (v, (min, median)) in variants.iter().zip(&stats) {
         println!("  {:28} {min:8.2} {median:8.2}", name(*v));
     }
-    println!("  coverage pass (every frame)  {cov_min:8.2} {cov_median:8.2}");
+    println!("  coverage pass (with the light) {cov_min:6.2} {cov_median:8.2}");
     let ratio = |a: usize, b: usize| {
         format!(
             "{:.2}x (min), {:.2}x (median)",

@@ -229,8 +229,9 @@ gpu_struct! {
         /// 0: the full pair LUT; 1: a light bake's light-space tau table
         /// ([`crate::light_table`]'s layout).
         pub mode: u32,
-        /// Light table: first word of the sorted s_in ids (the row offsets start at word 0).
-        pub ids_base: u32,
+        /// Light table: first word of the rows' id blocks (the row directory starts at word 0;
+        /// [`crate::light_table`]'s layout).
+        pub blocks_base: u32,
         /// Light table: first word of the 16-bit entries.
         pub entries_base: u32,
     }

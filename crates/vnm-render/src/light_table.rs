@@ -9,10 +9,15 @@
 //! the tap radius of x_out. (A pixel whose surface id came from a neighbouring voxel can reach
 //! past it: such taps are the counted fallbacks.)
 //!
-//! Layout (u32 words, in the LUT's storage bindings): `offsets[S + 1]` from word 0, the rows'
-//! sorted s_in ids from word `ids_base`, then 16-bit entries (`channels` per pair, the bake's
-//! `lut.scale` per step, two per word, low half first) from word `entries_base`. The gather
-//! finds s_in by binary search (`table_tau` in shaders/gather.wgsl).
+//! Layout on the GPU ([`PackedTable`], u32 words in the LUT's storage bindings): from word 0 a
+//! directory of two words per row, the row's first block and the id of that block's first s_in
+//! divided by 32, and two closing words (the block count); from word `blocks_base` the blocks,
+//! two words each: a mask of which of 32 consecutive s_in ids the row holds, and the pair index
+//! of the block's first; from word `entries_base` the 16-bit entries (`channels` per pair, the
+//! bake's `lut.scale` per step, two per word, low half first). The gather finds pair (row, s_in)
+//! with two reads and a bit count, no search (`table_tau` in shaders/lut.wgsl; a row's ids span
+//! about ten times their number, so the blocks take about as many words as the ids would). On
+//! the CPU the rows keep their sorted ids ([`TauTable::find`]).
 
 use std::sync::{mpsc, Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
@@ -83,11 +88,35 @@ pub struct TableBuild {
     pub readback: Duration,
 }
 
-/// The table packed as the GPU reads it.
+/// Ids per block of the GPU layout (one mask word).
+const BLOCK_IDS: u32 = 32;
+
+/// The table packed as the GPU reads it (the module's layout).
 pub(crate) struct PackedTable {
     pub(crate) words: Vec<u32>,
-    pub(crate) ids_base: u32,
+    pub(crate) blocks_base: u32,
     pub(crate) entries_base: u32,
+}
+
+impl PackedTable {
+    /// Pair index of (row, s_in) read from the packed words as `table_tau` in shaders/lut.wgsl
+    /// reads them (for the tests: it must agree with [`TauTable::find`]).
+    pub(crate) fn find(&self, row: u32, s_in: u32) -> Option<usize> {
+        let w = &self.words;
+        let (start, first) = (w[2 * row as usize], w[2 * row as usize + 1]);
+        let end = w[2 * row as usize + 2];
+        let block = s_in / BLOCK_IDS;
+        if block < first || block - first >= end - start {
+            return None;
+        }
+        let at = (self.blocks_base + 2 * (start + block - first)) as usize;
+        let (mask, base) = (w[at], w[at + 1]);
+        let bit = s_in % BLOCK_IDS;
+        if (mask >> bit) & 1 == 0 {
+            return None;
+        }
+        Some((base + (mask & ((1u32 << bit) - 1)).count_ones()) as usize)
+    }
 }
 
 impl TauTable {
@@ -114,15 +143,52 @@ impl TauTable {
 
     /// Bytes of the packed table on the GPU.
     pub fn byte_len(&self) -> u64 {
-        4 * (self.offsets.len() + self.ids.len() + self.entries.len().div_ceil(2)) as u64
+        let directory = 2 * self.offsets.len();
+        4 * (directory + 2 * self.block_count() + self.entries.len().div_ceil(2)) as u64
+    }
+
+    /// The rows, each as its sorted ids.
+    fn rows(&self) -> impl Iterator<Item = &[u32]> + '_ {
+        self.offsets
+            .windows(2)
+            .map(|w| &self.ids[w[0] as usize..w[1] as usize])
+    }
+
+    /// Blocks of the GPU layout: per row, those from its first id's to its last id's.
+    fn block_count(&self) -> usize {
+        self.rows()
+            .map(|ids| match (ids.first(), ids.last()) {
+                (Some(lo), Some(hi)) => (hi / BLOCK_IDS - lo / BLOCK_IDS + 1) as usize,
+                _ => 0,
+            })
+            .sum()
     }
 
     pub(crate) fn pack(&self) -> PackedTable {
-        let ids_base = self.offsets.len() as u32;
-        let entries_base = ids_base + self.ids.len() as u32;
-        let mut words = Vec::with_capacity(self.byte_len() as usize / 4);
-        words.extend_from_slice(&self.offsets);
-        words.extend_from_slice(&self.ids);
+        let rows = self.offsets.len().saturating_sub(1);
+        let blocks_base = 2 * (rows as u32 + 1);
+        let blocks = self.block_count();
+        let entries_base = blocks_base + 2 * blocks as u32;
+        let mut words = vec![0u32; entries_base as usize];
+        words.reserve(self.entries.len().div_ceil(2));
+        let mut next_block = 0u32;
+        for (r, ids) in self.rows().enumerate() {
+            let first = ids.first().map_or(0, |lo| lo / BLOCK_IDS);
+            words[2 * r] = next_block;
+            words[2 * r + 1] = first;
+            for (k, id) in ids.iter().enumerate() {
+                let at = (blocks_base + 2 * (next_block + id / BLOCK_IDS - first)) as usize;
+                if words[at] == 0 {
+                    // The block's first id: its pair index.
+                    words[at + 1] = self.offsets[r] + k as u32;
+                }
+                words[at] |= 1 << (id % BLOCK_IDS);
+            }
+            if let Some(hi) = ids.last() {
+                next_block += hi / BLOCK_IDS - first + 1;
+            }
+        }
+        words[2 * rows] = next_block;
         words.extend(
             self.entries
                 .chunks(2)
@@ -130,7 +196,7 @@ impl TauTable {
         );
         PackedTable {
             words,
-            ids_base,
+            blocks_base,
             entries_base,
         }
     }
@@ -834,5 +900,50 @@ impl TableState {
         self.table = Some(table);
         self.built_for = Some(job.inputs);
         Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The GPU layout finds exactly the pairs of the sorted rows, and no other: rows empty, in
+    /// one block, across blocks, at a block's first and last bit, with gaps of whole blocks.
+    #[test]
+    fn packed_blocks_find_the_pairs_of_the_sorted_rows() {
+        let rows: [&[u32]; 6] = [
+            &[3, 4, 9, 31],
+            &[],
+            &[32, 63, 64, 200, 201, 1000],
+            &[0],
+            &[],
+            &[95, 96, 97, 5000, 5031],
+        ];
+        let mut table = TauTable {
+            channels: 1,
+            scale: 1.0,
+            ..TauTable::default()
+        };
+        table.offsets.push(0);
+        for ids in rows {
+            table.ids.extend_from_slice(ids);
+            table.offsets.push(table.ids.len() as u32);
+        }
+        table.entries = (0..table.ids.len() as u16).collect();
+        let packed = table.pack();
+        assert_eq!(4 * packed.words.len() as u64, table.byte_len());
+        for row in 0..rows.len() as u32 {
+            for s_in in 0..5100 {
+                assert_eq!(
+                    packed.find(row, s_in),
+                    table.find(row, s_in),
+                    "row {row}, s_in {s_in}"
+                );
+            }
+        }
+        // The entries follow the blocks, in pair order.
+        let e = packed.entries_base as usize;
+        assert_eq!(packed.words[e], 1 << 16);
+        assert_eq!(packed.words[e + 1], 2 | 3 << 16);
     }
 }

@@ -319,7 +319,7 @@ impl SceneGpu {
         })?;
         self.uniforms.lut.words_per_chunk = words_per_chunk as u32;
         self.uniforms.lut.chunk_count = chunk_count as u32;
-        self.uniforms.lut.ids_base = packed.ids_base;
+        self.uniforms.lut.blocks_base = packed.blocks_base;
         self.uniforms.lut.entries_base = packed.entries_base;
         self.uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vnm scene uniforms"),
