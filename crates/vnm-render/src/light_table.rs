@@ -98,10 +98,11 @@ pub(crate) struct PackedTable {
     pub(crate) entries_base: u32,
 }
 
+#[cfg(test)]
 impl PackedTable {
     /// Pair index of (row, s_in) read from the packed words as `table_tau` in shaders/lut.wgsl
     /// reads them (for the tests: it must agree with [`TauTable::find`]).
-    pub(crate) fn find(&self, row: u32, s_in: u32) -> Option<usize> {
+    fn find(&self, row: u32, s_in: u32) -> Option<usize> {
         let w = &self.words;
         let (start, first) = (w[2 * row as usize], w[2 * row as usize + 1]);
         let end = w[2 * row as usize + 2];
