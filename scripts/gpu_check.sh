@@ -8,7 +8,12 @@
 #   table_*.json / .log    light-space table builds (`vnm render --stats`): the bare Stanford
 #                          bunny at res 128 and the cube at res 60, 1024² light map, 256² image,
 #                          GPU search and tracer (auto on a GPU) and the CPU ones for comparison
-# Environment: VNM (the binary), OUT (the output folder), SKIP_BENCH=1 (tables only).
+#   gather_cost_*.log      the smooth lookup and the coverage taps against the paper's gather,
+#                          frame by frame in one process (issue 12's cost target on a GPU): the
+#                          bottle's full LUT at 60³ and its light bake at 120³, when the example
+#                          is carried too (target/release/examples/gather_cost)
+# Environment: VNM (the binary), GATHER_COST (the example), OUT (the output folder),
+# SKIP_BENCH=1 (tables only).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 VNM=${VNM:-target/release/vnm}
@@ -38,6 +43,16 @@ for scene in bunny128 cube60; do
     done
 done
 grep -h "adapter" "$WORK"/table_*.log | head -1 >> "$WORK/adapter.txt"
+GATHER_COST=${GATHER_COST:-target/release/examples/gather_cost}
+if [ -x "$GATHER_COST" ]; then
+    "$VNM" bake assets/bottle_wine.glb --res 120 --lut light -o "$WORK/bottle120.vnm" \
+        > "$WORK/bake_bottle120.log" 2>&1
+    timeout 120 "$GATHER_COST" assets/bottle_wine.glb 60 256 15 > "$WORK/gather_cost_bottle60.log" 2>&1
+    echo "gather_cost bottle60: rc $?" >> "$WORK/adapter.txt"
+    timeout 120 "$GATHER_COST" "$WORK/bottle120.vnm" 120 256 15 \
+        > "$WORK/gather_cost_bottle120_light.log" 2>&1
+    echo "gather_cost bottle120 light: rc $?" >> "$WORK/adapter.txt"
+fi
 if [ "${SKIP_BENCH:-0}" != 1 ]; then
     timeout 420 "$VNM" bench --quick --out "$WORK/bench" > "$WORK/bench.log" 2>&1
     echo "bench: rc $?" >> "$WORK/adapter.txt"
