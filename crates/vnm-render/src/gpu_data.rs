@@ -155,7 +155,8 @@ gpu_struct! {
         /// The coverage map's blocks are `2^coverage_level` light-map texels wide
         /// (`tap_coverage::coverage_level`).
         pub coverage_level: u32,
-        /// 1: taps weighted by the coverage map (`RenderSettings::tap_coverage`); 0: point taps.
+        /// 1: taps weighted by the coverage map (`RenderSettings::tap_coverage`, more than one
+        /// tap); 0: point taps.
         pub tap_coverage: u32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],

@@ -61,7 +61,8 @@ pub struct RenderSettings {
     pub light_map: u32,
     /// Weigh each gather tap by the share of its kernel cell on the object, from the light maps
     /// box-filtered per frame ([`crate::tap_coverage`]; the default); off, point taps (the
-    /// paper's), each counting its whole cell as on the object or off it.
+    /// paper's), each counting its whole cell as on the object or off it. A single tap is
+    /// always a point tap (the delta kernel, as the reference's one-tap rule).
     pub tap_coverage: bool,
     /// sigma_t per medium (painter's order), per scene unit.
     pub sigma_t: Vec<[f32; 3]>,
@@ -272,7 +273,8 @@ impl FrameParams {
                 tap_radius_ndc,
                 settings.light_map,
             ),
-            tap_coverage: settings.tap_coverage as u32,
+            // One tap is the delta kernel (as the reference's `--taps 1`): a point tap.
+            tap_coverage: (settings.tap_coverage && settings.taps > 1) as u32,
             taps,
         };
         let mut media = MediaUniforms::zeroed();

@@ -12,7 +12,8 @@
 //! - takes tau at the tap's own texel, or at the covered part's centroid where the tap's texel
 //!   misses the object (a tap just off the outline still stands for the part of its cell on it).
 //!
-//! Interior pixels keep their taps (share 1); as the tap count grows the cells, the blocks and
+//! A single tap stays a point tap (the delta kernel, as the reference's one-tap rule: see
+//! `FrameParams::new`). Interior pixels keep their taps (share 1); as the tap count grows the cells, the blocks and
 //! the difference from point taps shrink, so a dense kernel converges to the same integral the
 //! reference computes. Measured on the bottle at 60³ (`lookup_error`, docs/PERFORMANCE.md): the
 //! 21 taps with exact tau go from 1.82 % to 1.26 % from the reference, about what 41 point taps

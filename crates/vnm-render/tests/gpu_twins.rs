@@ -86,8 +86,13 @@ fn coverage_map_matches_its_cpu_twin() {
         assert!(covered > 50, "map {light_map}: {covered} covered blocks");
         assert!(worst <= 1e-6, "map {light_map}: worst difference {worst}");
     }
+    // A single tap is the delta kernel: a point tap even with coverage on.
+    let mut one = common::settings(&bake, 32, 256);
+    one.taps = 1;
+    assert_eq!(r.params(&one).expect("params").frame.tap_coverage, 0);
     let s = common::settings(&bake, 32, 256);
     let params = r.params(&s).expect("params");
+    assert_eq!(params.frame.tap_coverage, 1);
     let radius_texels = params.frame.tap_radius_ndc * 128.0;
     let level = params.frame.coverage_level;
     let cell = (std::f32::consts::PI / 21.0).sqrt() * radius_texels;
