@@ -29,6 +29,8 @@ var<private> stencil_ids: array<u32, 8>;
 var<private> stencil_points: array<vec3<f32>, 8>;
 var<private> stencil_weights: array<f32, 8>;
 var<private> stencil_count: u32;
+// With a light bake, the light-space table's directory entry of each stencil row (`table_row`).
+var<private> stencil_rows: array<vec3<u32>, 8>;
 
 // The paper's nearest lookup: s_out's row alone.
 fn stencil_of_one(s_out: u32) {
@@ -164,7 +166,7 @@ fn tau_vnm(s_in: u32, x_in: vec3<f32>, x_out: vec3<f32>, surface_sigma: vec3<f32
         if (s_in == s_j || !(squared > 0.0)) {
             sigma_mean += w * surface_sigma;
         } else if (light_table) {
-            sigma_mean += (w * inverseSqrt(squared)) * table_tau(s_j, s_in);
+            sigma_mean += (w * inverseSqrt(squared)) * table_tau_in(stencil_rows[j], s_in);
         } else {
             sigma_mean += (w * inverseSqrt(squared)) * lut_tau(s_in, s_j);
         }
@@ -297,6 +299,11 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
             build_stencil(x_out, n, s_out);
         } else {
             stencil_of_one(s_out);
+        }
+        if (scene.lut.mode == LUT_MODE_LIGHT) {
+            for (var j = 0u; j < stencil_count; j++) {
+                stencil_rows[j] = table_row(stencil_ids[j]);
+            }
         }
     }
     var sum = vec3<f32>(0.0);

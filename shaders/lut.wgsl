@@ -78,9 +78,20 @@ var<private> table_missed: bool;
 // the count of the bits below it give the pair, no search; sets `table_missed` (and returns 0)
 // when the row lacks s_in. CPU mirror: `PackedTable::find` (light_table.rs).
 fn table_tau(row: u32, s_in: u32) -> vec3<f32> {
-    let start = lut_word(2u * row);
-    let first_block = lut_word(2u * row + 1u);
-    let end = lut_word(2u * row + 2u);
+    return table_tau_in(table_row(row), s_in);
+}
+
+// Row `row`'s directory entry: (its first block, its first block's id / 32, the next row's
+// first block). A gather pixel reads it once per stencil row, not once per tap.
+fn table_row(row: u32) -> vec3<u32> {
+    return vec3<u32>(lut_word(2u * row), lut_word(2u * row + 1u), lut_word(2u * row + 2u));
+}
+
+// `table_tau` in the row whose directory entry is `dir` (`table_row`).
+fn table_tau_in(dir: vec3<u32>, s_in: u32) -> vec3<f32> {
+    let start = dir.x;
+    let first_block = dir.y;
+    let end = dir.z;
     let block = s_in >> 5u;
     if (block < first_block || block - first_block >= end - start) {
         table_missed = true;
