@@ -288,6 +288,14 @@ fn coverage_at(q: vec2<f32>) -> vec4<f32> {
     return top * (1.0 - f.y) + bottom * f.y;
 }
 
+// The VNM at `texel` (`light_texel`'s result), SENTINEL outside the map.
+fn light_vnm_at(texel: vec2<i32>) -> u32 {
+    if (texel.x < 0) {
+        return SENTINEL;
+    }
+    return textureLoad(light_vnm, texel, 0).r;
+}
+
 fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
@@ -317,6 +325,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let tap = frame.taps[k];
         let q = p + frame.tap_radius_ndc * tap.xy;
         var texel = light_texel(q);
+        var s_in = light_vnm_at(texel);
         var weight = tap.z;
         var ft_in: f32;
         if (frame.tap_coverage != 0u) {
@@ -329,16 +338,13 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
             }
             weight *= cover.x;
             ft_in = cover.y / cover.x;
-            if (texel.x < 0 || textureLoad(light_vnm, texel, 0).r == SENTINEL) {
+            if (s_in == SENTINEL) {
                 // The centroid, nudged off texel edges (`tap_coverage::centroid`).
                 let nudge = COVERAGE_NUDGE_TEXELS * 2.0 / f32(frame.light_map_size.x);
                 texel = light_texel(cover.zw / cover.x + vec2<f32>(nudge, -nudge));
+                s_in = light_vnm_at(texel);
             }
         }
-        if (texel.x < 0) {
-            continue;
-        }
-        let s_in = textureLoad(light_vnm, texel, 0).r;
         if (s_in == SENTINEL) {
             continue;
         }

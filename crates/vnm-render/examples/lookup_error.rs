@@ -80,12 +80,7 @@ struct Image {
 }
 
 fn light_texel(q: Vec2, size: u32) -> Option<usize> {
-    let s = size as f32;
-    let t = (Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * s).floor();
-    if t.x < 0.0 || t.y < 0.0 || t.x >= s || t.y >= s {
-        return None;
-    }
-    Some(t.y as usize * size as usize + t.x as usize)
+    vnm_render::view::light_map_texel(q, size).map(|(x, y)| y * size as usize + x)
 }
 
 /// Per pixel: (taps that hit, taps whose exact path crosses a channel other than x_out's).
@@ -106,11 +101,8 @@ impl Gatherer<'_> {
     /// holding tap position `q`, or the tap's own `x_in` where the centre's texel sees no surface
     /// or a surface more than a voxel from `x_in` (another sheet).
     fn cell_x_in(&self, q: Vec2, cell: f32, x_in: Vec3) -> Vec3 {
-        let m = self.data.params.frame.light_from_world;
-        let ndc_per_world =
-            Vec2::new(m.row(0).truncate().length(), m.row(1).truncate().length()).max_element();
         let vs = self.bake.grid.voxel_size as f32;
-        let side = cell * vs * ndc_per_world;
+        let side = cell * vs / self.data.params.light.half_extent;
         let centre = ((q / side).floor() + Vec2::splat(0.5)) * side;
         let inside = self.data.params.light.dir * (vs * cpu::PATH_END_INSET_VOXELS as f32);
         let Some(t) = light_texel(centre, self.data.light_map) else {

@@ -15,8 +15,9 @@
 //! two words each: a mask of which of 32 consecutive s_in ids the row holds, and the pair index
 //! of the block's first; from word `entries_base` the 16-bit entries (`channels` per pair, the
 //! bake's `lut.scale` per step, two per word, low half first). The gather finds pair (row, s_in)
-//! with two reads and a bit count, no search (`table_tau` in shaders/lut.wgsl; a row's ids span
-//! about ten times their number, so the blocks take about as many words as the ids would). On
+//! with two reads and a bit count, no search (`table_tau` in shaders/lut.wgsl; on the bottle a
+//! row's ids span 10-18 times their number, so the blocks take about as many words as the ids
+//! would: 37 and 118 words per row at 60³ and 120³ against 58 and 104 ids). On
 //! the CPU the rows keep their sorted ids ([`TauTable::find`]).
 
 use std::sync::{mpsc, Arc, Mutex, OnceLock};
@@ -239,9 +240,7 @@ impl Footprints {
                 );
                 let centre = origin + (cell + Vec3::splat(0.5)) * vs;
                 let p = (m * centre.extend(1.0)).truncate();
-                // Texel coordinates as `light_texel` in shaders/gather.wgsl computes them (y
-                // down).
-                let t = Vec2::new(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5) * size as f32;
+                let t = crate::view::light_map_coords(p.truncate(), size as u32);
                 t.is_finite().then_some(t)
             })
             .collect();

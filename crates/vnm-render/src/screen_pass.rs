@@ -24,6 +24,8 @@ pub(crate) struct ScreenKernel {
     targets: BindGroupDecl,
     targets_layout: wgpu::BindGroupLayout,
     reads: Vec<Slot>,
+    /// The slot whose extent the dispatch covers: the first the kernel writes.
+    extent_of: Option<Slot>,
 }
 
 impl ScreenKernel {
@@ -51,6 +53,7 @@ impl ScreenKernel {
             key: PipelineKey::compute(shader, entry),
             leading,
             reads: targets.read_slots(),
+            extent_of: targets.written_slots().first().copied(),
             targets_layout: targets.create_layout(device),
             targets,
         }
@@ -137,9 +140,7 @@ impl<T: ScreenPass> Pass for T {
         pass.set_bind_group(kernel.targets.group, &targets, &[]);
         // Over the first output's extent (the output image, or the coverage map's blocks).
         let (width, height) = kernel
-            .targets
-            .written_slots()
-            .first()
+            .extent_of
             .map_or((ctx.size.width, ctx.size.height), |s| {
                 s.compute_extent(ctx.size)
             });

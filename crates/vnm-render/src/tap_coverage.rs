@@ -82,12 +82,8 @@ pub fn coverage_map(vnm: &[u32], irradiance: &[[f32; 4]], light_map: u32, level:
                     if x >= n || y >= n || vnm[y * n + x] == SENTINEL {
                         continue;
                     }
-                    acc += Vec4::new(
-                        1.0,
-                        irradiance[y * n + x][3],
-                        (x as f32 + 0.5) / n as f32 * 2.0 - 1.0,
-                        1.0 - (y as f32 + 0.5) / n as f32 * 2.0,
-                    );
+                    let centre = crate::view::light_texel_centre(x, y, light_map);
+                    acc += Vec4::new(1.0, irradiance[y * n + x][3], centre.x, centre.y);
                 }
             }
             out[by * side + bx] = acc / texels;
@@ -101,7 +97,7 @@ pub fn coverage_map(vnm: &[u32], irradiance: &[[f32; 4]], light_map: u32, level:
 pub fn sample(map: &[Vec4], light_map: u32, level: u32, q: Vec2) -> Vec4 {
     let side = coverage_side(light_map, level) as i32;
     let block = (1u32 << level) as f32;
-    let t = Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * light_map as f32 / block - 0.5;
+    let t = crate::view::light_map_coords(q, light_map) / block - 0.5;
     let i0 = t.floor();
     let f = t - i0;
     let at = |dx: i32, dy: i32| {

@@ -1,7 +1,7 @@
 //! Camera and light placement: directions from azimuth/elevation, a perspective camera framing
 //! the scene and an orthographic light camera fitted to it.
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 /// Unit direction from the scene centre given azimuth (degrees, in the xz-plane from +z towards
 /// +x) and elevation (degrees above that plane), DESIGN §4.
@@ -85,6 +85,35 @@ impl CameraView {
             position,
         }
     }
+}
+
+/// Light-map coordinates, in texels with y down (texel `(i, j)` spans `[i, i + 1) x [j, j + 1)`),
+/// of light NDC point `q` on a `size`² map, as the light pass rasterizes it: the one statement
+/// of `light_texel` in shaders/common.wgsl on the CPU (the twins, the tau table's footprints,
+/// the coverage map).
+pub fn light_map_coords(q: Vec2, size: u32) -> Vec2 {
+    Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size as f32
+}
+
+/// The light-map texel `(x, y)` under light NDC point `q`, `None` outside the map (mirrors
+/// `light_texel` in shaders/common.wgsl).
+pub fn light_map_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
+    let t = light_map_coords(q, size).floor();
+    let s = size as f32;
+    if t.x < 0.0 || t.y < 0.0 || t.x >= s || t.y >= s {
+        return None;
+    }
+    Some((t.x as usize, t.y as usize))
+}
+
+/// Light NDC of the centre of texel `(x, y)` of a `size`² light map (the inverse of
+/// [`light_map_coords`] at texel centres).
+pub fn light_texel_centre(x: usize, y: usize, size: u32) -> Vec2 {
+    let n = size as f32;
+    Vec2::new(
+        (x as f32 + 0.5) / n * 2.0 - 1.0,
+        1.0 - (y as f32 + 0.5) / n * 2.0,
+    )
 }
 
 /// The orthographic light camera.

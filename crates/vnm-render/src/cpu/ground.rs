@@ -49,12 +49,11 @@ pub fn shadow_from_maps(
 ) -> Vec3 {
     let frame = &data.params.frame;
     let q = frame.light_from_world * p.extend(1.0);
-    let size = data.light_map as f32;
-    let t = (glam::Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size).floor();
-    if t.x < 0.0 || t.y < 0.0 || t.x >= size || t.y >= size {
+    let Some((tx, ty)) = crate::view::light_map_texel(glam::Vec2::new(q.x, q.y), data.light_map)
+    else {
         return Vec3::ONE;
-    }
-    let i = t.y as usize * data.light_map as usize + t.x as usize;
+    };
+    let i = ty * data.light_map as usize + tx;
     let (entry, exit) = (data.light_position[i], data.light_exit_position[i]);
     if entry[3] <= 0.5 || exit[3] <= 0.5 {
         return Vec3::ONE;

@@ -1,23 +1,14 @@
 //! The CPU twin of shaders/gather.wgsl: the same taps, weights and formulas in f32, reading the
 //! light-pass and camera-pass targets read back from the GPU.
 
-use glam::{IVec3, Vec2, Vec3, Vec4Swizzles};
+use glam::{IVec3, Vec3, Vec4Swizzles};
 
 use super::lookup::LutLookup;
 use crate::gpu_data::{GpuGrid, MediaUniforms};
 use crate::optics::fresnel_transmittance;
 use crate::readback::FrameData;
+use crate::view::light_map_texel as light_texel;
 use crate::{Method, SENTINEL};
-
-/// Light-map texel under light NDC point `q` (mirrors `light_texel` in shaders/common.wgsl).
-fn light_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
-    let s = size as f32;
-    let t = (Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * s).floor();
-    if t.x < 0.0 || t.y < 0.0 || t.x >= s || t.y >= s {
-        return None;
-    }
-    Some((t.x as usize, t.y as usize))
-}
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
 /// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `steps` = n > 0,
@@ -207,7 +198,11 @@ fn twin_pixels(
             let mut centre_tau = [0.0f32; 4];
             for (k, tap) in frame.taps[..taps].iter().enumerate() {
                 let q = p + frame.tap_radius_ndc * tap.xy();
+                let vnm_at = |at: Option<(usize, usize)>| {
+                    at.map_or(SENTINEL, |(x, y)| data.light_vnm[y * size as usize + x])
+                };
                 let mut at = light_texel(q, size);
+                let mut s_in = vnm_at(at);
                 let mut weight = tap.z;
                 let mut ft_mean = None;
                 if let Some(map) = &coverage {
@@ -218,20 +213,15 @@ fn twin_pixels(
                     }
                     weight *= cover.x;
                     ft_mean = Some(cover.y / cover.x);
-                    let hits =
-                        at.is_some_and(|(x, y)| data.light_vnm[y * size as usize + x] != SENTINEL);
-                    if !hits {
+                    if s_in == SENTINEL {
                         at = light_texel(crate::tap_coverage::centroid(cover, size), size);
+                        s_in = vnm_at(at);
                     }
                 }
-                let Some((tx, ty)) = at else {
+                let Some((tx, ty)) = at.filter(|_| s_in != SENTINEL) else {
                     continue;
                 };
                 let texel = ty * size as usize + tx;
-                let s_in = data.light_vnm[texel];
-                if s_in == SENTINEL {
-                    continue;
-                }
                 let ft_in = ft_mean.unwrap_or(data.light_irradiance[texel][3]);
                 let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
                 let tau = match (method, &stencil) {
