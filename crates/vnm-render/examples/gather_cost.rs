@@ -11,7 +11,8 @@
 //! (after `device.poll`: the adapter's timestamps are not trusted on llvmpipe) as the minimum and
 //! median of ROUNDS (default 15) for each variant, the coverage pass's, and the ratios. The variants
 //! take turns frame by frame, each round starting one later, so that a change of the machine's
-//! load hits all alike.
+//! load hits all alike. `GATHER_COST_RADIUS=r` sets the kernel radius to `r` (world units, as
+//! `vnm render --radius`), e.g. one voxel of 60³ on a finer bake.
 
 use std::path::PathBuf;
 
@@ -75,6 +76,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     settings.height = size;
     settings.reflect = false;
     settings.timed = true;
+    if let Ok(r) = std::env::var("GATHER_COST_RADIUS") {
+        settings.radius = r.parse()?;
+        println!("kernel radius {}", settings.radius);
+    }
     // (lookup, coverage-weighted taps): today's default first, the paper's gather last.
     let variants = [
         (Lookup::Smooth, true),

@@ -18,6 +18,13 @@
 //!   along x_in -> each stencil endpoint, blended with the stencil's weights (the out-end's);
 //! - 41 and 64 taps of the same pattern, exact tau and the smooth LUT;
 //! - `exact tau, dense kernel`: the reference's own 1024-tap rule over the light map;
+//! - `near out` / `near both`: the smooth LUT with the last (and first) 1-2 voxels of the path
+//!   traced exactly along the light and the same stretches taken off the stored chords;
+//!   `centre delta` / `centre ratio`: the smooth LUT shifted (scaled) per pixel by the centre
+//!   light ray's exact tau; `parallel ray at the midpoint`: exact shares along the light ray
+//!   through the light-space midpoint of x_in and x_out; `smooth at both ends`: the smooth
+//!   stencil around x_in too; `tangent taylor`: each chord's exact lengths expanded to first
+//!   order in both endpoints' tangent planes (what per-pair gradients could give);
 //! - `additive ends`: the LUT's chord tau as stored plus the surface medium's sigma_t times the
 //!   difference in length at each end (instead of scaling the chord to the path);
 //! - `exact from cell centre`: exact shares from the x_in at the centre of the tap's cell of a
@@ -72,6 +79,34 @@ enum Tau {
     /// Exact shares from the cell centre's x_in to each smooth stencil endpoint, blended: what
     /// such a table would give with today's out-end.
     CellToStencil(f32),
+    /// The smooth LUT with exact near ends: the last `len` voxels before x_out (and with
+    /// `both`, the first after x_in), traced along the light direction, replace the same
+    /// stretches at the stored chords' ends; the LUT gives only the middle. (The full LUT is
+    /// exact between the stored endpoints, so an exact middle would change nothing.)
+    /// The smooth LUT, corrected per pixel by the centre light ray's exact tau: every tap takes
+    /// `lut_k + (exact_0 - lut_0)` (`scaled`: `lut_k * exact_0 / lut_0` per channel).
+    CentreDelta {
+        scaled: bool,
+    },
+    /// Exact shares along the light ray through the light-space midpoint of x_in and x_out
+    /// (from its entry, over the path's extent along the light), scaled to the path.
+    ParallelMid,
+    /// The smooth stencil at both ends: the in-end's around x_in (s_in's stored normal), each of
+    /// its rows blended over the out-end's stencil.
+    SmoothBoth,
+    /// First-order Taylor expansion of the exact per-channel lengths of each row's chord
+    /// (p_in -> p_j) in both endpoints' tangent planes, the chord between the moved endpoints
+    /// scaled to the path: what storing per-pair gradients (two per end and channel) could give.
+    /// Gradients by central differences of step `h` voxels; `smooth`: over the smooth stencil,
+    /// else from s_out's row alone.
+    TaylorTangent {
+        h: f32,
+        smooth: bool,
+    },
+    NearEnds {
+        len: f32,
+        both: bool,
+    },
 }
 
 /// One variant's image.
@@ -113,6 +148,103 @@ impl Gatherer<'_> {
             return x_in - inside;
         }
         x - inside
+    }
+
+    /// Per-channel lengths of a -> b from the meshes.
+    fn lens(&self, a: Vec3, b: Vec3, scratch: &mut vnm_bake::TraceScratch) -> Vec<f64> {
+        let mut l = vec![0.0f64; self.bake.lut.channels];
+        self.exact
+            .lengths(a.as_dvec3(), b.as_dvec3(), &mut l, scratch);
+        l
+    }
+
+    /// First-order Taylor estimate (as tau) of x_in -> x_out's per-channel lengths from chord
+    /// p_in -> p_j, with central differences of step h in the endpoints' tangent planes (normals
+    /// `n_in`, `n_j`), scaled from the moved chord to the path.
+    #[allow(clippy::too_many_arguments)]
+    fn taylor_tangent_tau(
+        &self,
+        media: &vnm_render::gpu_data::MediaUniforms,
+        (p_in, p_j): (Vec3, Vec3),
+        (n_in, n_j): (Vec3, Vec3),
+        (x_in, x_out): (Vec3, Vec3),
+        h: f32,
+        scratch: &mut vnm_bake::TraceScratch,
+    ) -> Vec3 {
+        let base = self.lens(p_in, p_j, scratch);
+        let mut est = base.clone();
+        let (ta, tb) = (n_in.any_orthonormal_pair(), n_j.any_orthonormal_pair());
+        let (ua, ub) = (x_in - p_in, x_out - p_j);
+        let (ua, ub) = (ua - n_in * ua.dot(n_in), ub - n_j * ub.dot(n_j));
+        for (ea, eb) in [(ta.0, tb.0), (ta.1, tb.1)] {
+            let (da, db) = (ua.dot(ea) / (2.0 * h), ub.dot(eb) / (2.0 * h));
+            let ap = self.lens(p_in + ea * h, p_j, scratch);
+            let am = self.lens(p_in - ea * h, p_j, scratch);
+            let bp = self.lens(p_in, p_j + eb * h, scratch);
+            let bm = self.lens(p_in, p_j - eb * h, scratch);
+            for c in 0..est.len() {
+                est[c] += (ap[c] - am[c]) * da as f64 + (bp[c] - bm[c]) * db as f64;
+            }
+        }
+        let moved = (p_in + ua).distance(p_j + ub);
+        let scale = if moved > 0.0 {
+            x_in.distance(x_out) / moved
+        } else {
+            1.0
+        };
+        let mut t = Vec3::ZERO;
+        for (c, l) in est.iter().enumerate() {
+            t += media.channel_sigma_t[c].truncate() * l.max(0.0) as f32;
+        }
+        t * scale
+    }
+
+    /// `Tau::NearEnds`: the stretch of `len` voxels before x_out (and with `both` after x_in)
+    /// traced exactly along the light, the same stretches taken off each stencil row's stored
+    /// chord, the rest of the chords scaled to the rest of the path. `ends`: the path's ends
+    /// moved inside (a, b), then x_in and x_out.
+    #[allow(clippy::too_many_arguments)]
+    fn near_ends_tau(
+        &self,
+        media: &vnm_render::gpu_data::MediaUniforms,
+        st: &cpu::Stencil,
+        s_in: u32,
+        [a, b, x_in, x_out]: [Vec3; 4],
+        (len, both): (f32, bool),
+        (sigma, n): (Vec3, Vec3),
+        scratch: &mut vnm_bake::TraceScratch,
+    ) -> Vec3 {
+        let w_l = self.data.params.light.dir;
+        let inset = (self.bake.grid.voxel_size * cpu::PATH_END_INSET_VOXELS) as f32;
+        let l = len * self.bake.grid.voxel_size as f32;
+        let p_in = Vec3::from(self.bake.surface_points[s_in as usize]);
+        let d = x_in.distance(x_out);
+        let cut = if both { 2.0 * l } else { l };
+        let mut stretch =
+            |from: Vec3, dir: Vec3| self.shares(media, from, from + dir * l, scratch) * l;
+        let m_out = stretch(b, w_l);
+        let (m_in, n_in) = if both {
+            (stretch(a, -w_l), stretch(p_in - w_l * inset, -w_l))
+        } else {
+            (Vec3::ZERO, Vec3::ZERO)
+        };
+        let mut t = Vec3::ZERO;
+        for (s_j, p_j, w) in st.entries() {
+            let c = p_in.distance(p_j);
+            if d <= 1.5 * cut || c <= 1.5 * cut {
+                // Too short to cut: the renderer's lookup.
+                return self.lookup.tau(media, st, s_in, (x_in, x_out), sigma);
+            }
+            let chord = if s_j == s_in {
+                sigma * c
+            } else {
+                let one = self.lookup.stencil(Lookup::Nearest, p_j, n, s_j);
+                self.lookup.tau(media, &one, s_in, (p_in, p_j), sigma)
+            };
+            let n_j = stretch(p_j + w_l * inset, w_l);
+            t += w * (chord - n_j - n_in) / (c - cut);
+        }
+        (m_out + m_in + t.max(Vec3::ZERO) * (d - cut)).max(Vec3::ZERO)
     }
 
     /// Mean extinction along a -> b from the meshes.
@@ -173,11 +305,46 @@ impl Gatherer<'_> {
                         Tau::Lut(l) | Tau::Additive(l) if s_out != vnm_render::SENTINEL => {
                             Some(self.lookup.stencil(l, x_out, n, s_out))
                         }
-                        Tau::ExactToStencil | Tau::CellToStencil(_)
+                        Tau::TaylorTangent { smooth: false, .. }
+                            if s_out != vnm_render::SENTINEL =>
+                        {
+                            Some(self.lookup.stencil(Lookup::Nearest, x_out, n, s_out))
+                        }
+                        Tau::ExactToStencil
+                        | Tau::TaylorTangent { .. }
+                        | Tau::SmoothBoth
+                        | Tau::CellToStencil(_)
+                        | Tau::NearEnds { .. }
+                        | Tau::CentreDelta { .. }
                             if s_out != vnm_render::SENTINEL =>
                         {
                             Some(self.lookup.stencil(Lookup::Smooth, x_out, n, s_out))
                         }
+                        _ => None,
+                    };
+                    // The centre light ray's exact and LUT tau (CentreDelta).
+                    let centre = match (tau_of, &stencil) {
+                        (Tau::CentreDelta { .. }, Some(st)) => light_texel(p, size)
+                            .filter(|t| data.light_vnm[*t] != vnm_render::SENTINEL)
+                            .map(|t| {
+                                let x_in = Vec3::from_slice(&data.light_position[t][..3]);
+                                let a = (x_in - w_l * inset).as_dvec3();
+                                let b = (x_out + view * inset).as_dvec3();
+                                lengths.iter_mut().for_each(|l| *l = 0.0);
+                                self.exact.lengths(a, b, lengths, scratch);
+                                let mut e = DVec3::ZERO;
+                                for (c, l) in lengths.iter().enumerate() {
+                                    e += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
+                                }
+                                let lut = self.lookup.tau(
+                                    media,
+                                    st,
+                                    data.light_vnm[t],
+                                    (x_in, x_out),
+                                    m.sigma_t,
+                                );
+                                (e.as_vec3(), lut)
+                            }),
                         _ => None,
                     };
                     let (mut sum, mut wsum) = (Vec3::ZERO, 0.0f32);
@@ -261,8 +428,86 @@ impl Gatherer<'_> {
                                 }
                                 share * x_in.distance(x_out)
                             }
+                            (Tau::NearEnds { len, both }, Some(st)) => self.near_ends_tau(
+                                media,
+                                st,
+                                s_in,
+                                [a.as_vec3(), b.as_vec3(), x_in, x_out],
+                                (len, both),
+                                (m.sigma_t, n),
+                                scratch,
+                            ),
+                            (Tau::TaylorTangent { h, .. }, Some(st)) => {
+                                let vs = self.bake.grid.voxel_size as f32;
+                                let p_in = Vec3::from(self.bake.surface_points[s_in as usize]);
+                                let n_in = Vec3::from(self.bake.surface_normals[s_in as usize]);
+                                let mut t = Vec3::ZERO;
+                                for (s_j, p_j, w) in st.entries() {
+                                    let n_j = Vec3::from(self.bake.surface_normals[s_j as usize]);
+                                    t += w * self.taylor_tangent_tau(
+                                        media,
+                                        (p_in, p_j),
+                                        (n_in, n_j),
+                                        (x_in, x_out),
+                                        h * vs,
+                                        scratch,
+                                    );
+                                }
+                                t.max(Vec3::ZERO)
+                            }
+                            (Tau::SmoothBoth, Some(st)) => {
+                                let n_in = Vec3::from(self.bake.surface_normals[s_in as usize]);
+                                let ins = self.lookup.stencil(Lookup::Smooth, x_in, n_in, s_in);
+                                let mut t = Vec3::ZERO;
+                                for (s_i, _, u) in ins.entries() {
+                                    t += u * self.lookup.tau(
+                                        media,
+                                        st,
+                                        s_i,
+                                        (x_in, x_out),
+                                        m.sigma_t,
+                                    );
+                                }
+                                t.max(Vec3::ZERO)
+                            }
+                            (Tau::ParallelMid, _) => {
+                                let mid = (x_in + x_out) * 0.5;
+                                let qm = (frame.light_from_world * mid.extend(1.0)).xy();
+                                let depth = (x_in - x_out).dot(w_l);
+                                match light_texel(qm, size)
+                                    .filter(|t| data.light_vnm[*t] != vnm_render::SENTINEL)
+                                {
+                                    Some(t) if depth > 0.0 => {
+                                        let e = Vec3::from_slice(&data.light_position[t][..3])
+                                            - w_l * inset;
+                                        self.shares(media, e, e - w_l * depth, scratch)
+                                            * x_in.distance(x_out)
+                                    }
+                                    _ => {
+                                        self.shares(media, a.as_vec3(), b.as_vec3(), scratch)
+                                            * x_in.distance(x_out)
+                                    }
+                                }
+                            }
+                            (Tau::CentreDelta { scaled }, Some(st)) => {
+                                let lut =
+                                    self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t);
+                                match centre {
+                                    Some((e, l0)) if scaled => Vec3::select(
+                                        l0.cmpgt(Vec3::splat(1e-4)),
+                                        lut * e / l0,
+                                        lut + e - l0,
+                                    ),
+                                    Some((e, l0)) => (lut + e - l0).max(Vec3::ZERO),
+                                    None => lut,
+                                }
+                            }
                             (
                                 Tau::Lut(_)
+                                | Tau::TaylorTangent { .. }
+                                | Tau::SmoothBoth
+                                | Tau::CentreDelta { .. }
+                                | Tau::NearEnds { .. }
                                 | Tau::ExactToStencil
                                 | Tau::Additive(_)
                                 | Tau::CellToStencil(_),
@@ -535,6 +780,78 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "cell (1/4 voxel) to stencil",
             &gather_taps,
             Tau::CellToStencil(0.25),
+        ),
+        (
+            "parallel ray at the midpoint",
+            &gather_taps,
+            Tau::ParallelMid,
+        ),
+        ("smooth at both ends", &gather_taps, Tau::SmoothBoth),
+        (
+            "tangent taylor nearest h 0.3",
+            &gather_taps,
+            Tau::TaylorTangent {
+                h: 0.3,
+                smooth: false,
+            },
+        ),
+        (
+            "tangent taylor smooth h 0.1",
+            &gather_taps,
+            Tau::TaylorTangent {
+                h: 0.1,
+                smooth: true,
+            },
+        ),
+        (
+            "tangent taylor smooth h 0.3",
+            &gather_taps,
+            Tau::TaylorTangent {
+                h: 0.3,
+                smooth: true,
+            },
+        ),
+        (
+            "centre delta",
+            &gather_taps,
+            Tau::CentreDelta { scaled: false },
+        ),
+        (
+            "centre ratio",
+            &gather_taps,
+            Tau::CentreDelta { scaled: true },
+        ),
+        (
+            "near out 1 voxel",
+            &gather_taps,
+            Tau::NearEnds {
+                len: 1.0,
+                both: false,
+            },
+        ),
+        (
+            "near out 2 voxels",
+            &gather_taps,
+            Tau::NearEnds {
+                len: 2.0,
+                both: false,
+            },
+        ),
+        (
+            "near both 1 voxel",
+            &gather_taps,
+            Tau::NearEnds {
+                len: 1.0,
+                both: true,
+            },
+        ),
+        (
+            "near both 2 voxels",
+            &gather_taps,
+            Tau::NearEnds {
+                len: 2.0,
+                both: true,
+            },
         ),
         (
             "additive ends, smooth",
