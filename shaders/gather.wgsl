@@ -193,9 +193,9 @@ var<private> cached_count: u32;
 // cell's centroid: `tau_vnm` reads that one itself if it is not here).
 fn fill_sigma_cache(p: vec2<f32>, surface_sigma: vec3<f32>) {
     cached_count = 0u;
-    for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
+    for (var k = 0u; k < min(frame.tap_count, MAX_TAPS) && cached_count < SIGMA_CACHE_SIZE; k++) {
         let s_in = light_vnm_at(light_texel(p + frame.tap_radius_ndc * frame.taps[k].xy));
-        if (s_in == SENTINEL || cached_count == SIGMA_CACHE_SIZE) {
+        if (s_in == SENTINEL) {
             continue;
         }
         var known = false;

@@ -91,6 +91,16 @@ enum Tau {
     /// Exact shares along the light ray through the light-space midpoint of x_in and x_out
     /// (from its entry, over the path's extent along the light), scaled to the path.
     ParallelMid,
+    /// A light-space table's potential: exact shares from the x_in at the centre of the tap's
+    /// light-space cell (side `cell` voxels) to the exit points of the four cells around x_out's
+    /// light-space position (on x_out's tangent plane), blended bilinearly; today's smooth LUT
+    /// where x_out does not face away from the light.
+    LightCells(f32),
+    /// As `LightCells`, with the out-cells' exit points where the light ray through each cell's
+    /// centre last leaves the object (traced from beyond it towards the light), as a table
+    /// built from the light's exit map would have them; today's smooth LUT where one is more than
+    /// `1` voxel from x_out or x_out faces the light.
+    LightCellsExit(f32),
     /// The smooth stencil at both ends: the in-end's around x_in (s_in's stored normal), each of
     /// its rows blended over the out-end's stencil.
     SmoothBoth,
@@ -126,6 +136,8 @@ struct Gatherer<'a> {
     data: &'a FrameData,
     lookup: LutLookup<'a>,
     exact: vnm_bake::ExactTracer<'a>,
+    /// The meshes, for the exit points of `Tau::LightCellsExit`.
+    meshes: &'a vnm_bake::MeshTracer,
     /// The frame's coverage map, to weigh the taps as the renderer does by default
     /// (`RenderSettings::tap_coverage`); `None` (point taps) with `LOOKUP_ERROR_POINT_TAPS=1`.
     coverage: Option<Vec<glam::Vec4>>,
@@ -313,6 +325,8 @@ impl Gatherer<'_> {
                         Tau::ExactToStencil
                         | Tau::TaylorTangent { .. }
                         | Tau::SmoothBoth
+                        | Tau::LightCells(_)
+                        | Tau::LightCellsExit(_)
                         | Tau::CellToStencil(_)
                         | Tau::NearEnds { .. }
                         | Tau::CentreDelta { .. }
@@ -455,6 +469,74 @@ impl Gatherer<'_> {
                                 }
                                 t.max(Vec3::ZERO)
                             }
+                            (Tau::LightCells(cell), Some(st)) => {
+                                let x_cell = self.cell_x_in(q, cell, x_in);
+                                let facing = n.dot(w_l);
+                                if facing > -0.1 {
+                                    self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t)
+                                } else {
+                                    let vs = self.bake.grid.voxel_size as f32;
+                                    let side = cell * vs / self.data.params.light.half_extent;
+                                    let g = p / side - Vec2::splat(0.5);
+                                    let (base, f) = (g.floor(), g - g.floor());
+                                    let lf = frame.light_from_world;
+                                    let (r0, r1) = (lf.row(0).truncate(), lf.row(1).truncate());
+                                    let mut t = Vec3::ZERO;
+                                    for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+                                    {
+                                        let wx = if dx > 0.0 { f.x } else { 1.0 - f.x };
+                                        let wy = if dy > 0.0 { f.y } else { 1.0 - f.y };
+                                        let centre =
+                                            (base + Vec2::new(dx, dy) + Vec2::splat(0.5)) * side;
+                                        let d = centre - p;
+                                        let lateral = r0 * (d.x / r0.length_squared())
+                                            + r1 * (d.y / r1.length_squared());
+                                        let along = -n.dot(lateral) / facing;
+                                        let x_c = b.as_vec3() + lateral + w_l * along;
+                                        t += wx * wy * self.shares(media, x_cell, x_c, scratch);
+                                    }
+                                    t * x_in.distance(x_out)
+                                }
+                            }
+                            (Tau::LightCellsExit(cell), Some(st)) => {
+                                let x_cell = self.cell_x_in(q, cell, x_in);
+                                let vs = self.bake.grid.voxel_size as f32;
+                                let side = cell * vs / self.data.params.light.half_extent;
+                                let g = p / side - Vec2::splat(0.5);
+                                let (base, f) = (g.floor(), g - g.floor());
+                                let lf = frame.light_from_world;
+                                let (r0, r1) = (lf.row(0).truncate(), lf.row(1).truncate());
+                                let far = 4.0 * self.data.params.light.half_extent;
+                                let mut t = Vec3::ZERO;
+                                let mut valid = n.dot(w_l) < 0.0;
+                                for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+                                    if !valid {
+                                        break;
+                                    }
+                                    let wx = if dx > 0.0 { f.x } else { 1.0 - f.x };
+                                    let wy = if dy > 0.0 { f.y } else { 1.0 - f.y };
+                                    let centre =
+                                        (base + Vec2::new(dx, dy) + Vec2::splat(0.5)) * side;
+                                    let d = centre - p;
+                                    let lateral = r0 * (d.x / r0.length_squared())
+                                        + r1 * (d.y / r1.length_squared());
+                                    let origin = x_out + lateral - w_l * far;
+                                    let hit =
+                                        self.meshes.first_hit(origin.as_dvec3(), w_l.as_dvec3());
+                                    match hit {
+                                        Some(h) if h.point.as_vec3().distance(x_out) < vs => {
+                                            let x_c = h.point.as_vec3() + w_l * inset;
+                                            t += wx * wy * self.shares(media, x_cell, x_c, scratch);
+                                        }
+                                        _ => valid = false,
+                                    }
+                                }
+                                if valid {
+                                    t * x_in.distance(x_out)
+                                } else {
+                                    self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t)
+                                }
+                            }
                             (Tau::SmoothBoth, Some(st)) => {
                                 let n_in = Vec3::from(self.bake.surface_normals[s_in as usize]);
                                 let ins = self.lookup.stencil(Lookup::Smooth, x_in, n_in, s_in);
@@ -506,6 +588,8 @@ impl Gatherer<'_> {
                                 Tau::Lut(_)
                                 | Tau::TaylorTangent { .. }
                                 | Tau::SmoothBoth
+                                | Tau::LightCells(_)
+                                | Tau::LightCellsExit(_)
                                 | Tau::CentreDelta { .. }
                                 | Tau::NearEnds { .. }
                                 | Tau::ExactToStencil
@@ -567,6 +651,35 @@ fn print_stencil_sizes(g: &Gatherer, size: u32) {
         rows.len(),
         mean(&groups)
     );
+}
+
+/// What a light-space cell table (`Tau::LightCellsExit`) would hold for this light: rows (the
+/// cells of side 1/4, 1/3, 1/2 voxel over the light map's covered texels) and pairs (each row's
+/// in-cells within the kernel radius plus one and a half cells, a square of offsets).
+fn print_cell_table_sizes(g: &Gatherer) {
+    let data = g.data;
+    let covered = data
+        .light_vnm
+        .iter()
+        .filter(|id| **id != vnm_render::SENTINEL)
+        .count() as f64;
+    let texel = 2.0 / data.light_map as f64;
+    let vs = g.bake.grid.voxel_size;
+    let half = data.params.light.half_extent as f64;
+    let radius = data.params.frame.tap_radius_ndc as f64;
+    for cell in [0.25, 1.0 / 3.0, 0.5] {
+        let side = cell * vs / half;
+        let rows = covered * (texel / side).powi(2);
+        let reach = (radius / side + 1.5).ceil();
+        let pairs = rows * (2.0 * reach + 1.0).powi(2);
+        println!(
+            "light cells of {cell:.3} voxel: about {rows:.0} rows, offsets within {reach} cells, \
+             {:.2} M pairs, {:.1} MiB at {} u16 channels",
+            pairs / 1e6,
+            pairs * 2.0 * g.bake.lut.channels as f64 / (1 << 20) as f64,
+            g.bake.lut.channels
+        );
+    }
 }
 
 /// Pixel classes by the exact paths of the 21-tap kernel.
@@ -662,6 +775,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let channel_of_medium = bake.channel_of_medium();
     let exact = vnm_bake::ExactTracer::bake_rule(&meshes, &channel_of_medium, &bake.grid);
     let g = Gatherer {
+        meshes: &meshes,
         bake: &bake,
         data: &data,
         lookup: LutLookup::new(&bake),
@@ -677,6 +791,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }),
     };
     print_stencil_sizes(&g, size);
+    print_cell_table_sizes(&g);
     let taps = data.params.frame.tap_count as usize;
     let gather_taps: Kernel = data.params.frame.taps[..taps]
         .iter()
@@ -787,6 +902,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Tau::ParallelMid,
         ),
         ("smooth at both ends", &gather_taps, Tau::SmoothBoth),
+        ("light cells 1/4 voxel", &gather_taps, Tau::LightCells(0.25)),
+        ("light cells 1/2 voxel", &gather_taps, Tau::LightCells(0.5)),
+        ("light cells 1 voxel", &gather_taps, Tau::LightCells(1.0)),
+        (
+            "light cells at exits 1/4 voxel",
+            &gather_taps,
+            Tau::LightCellsExit(0.25),
+        ),
+        (
+            "light cells at exits 1/3 voxel",
+            &gather_taps,
+            Tau::LightCellsExit(1.0 / 3.0),
+        ),
+        (
+            "light cells at exits 1/2 voxel",
+            &gather_taps,
+            Tau::LightCellsExit(0.5),
+        ),
         (
             "tangent taylor nearest h 0.3",
             &gather_taps,
