@@ -242,6 +242,98 @@ fn tau_vnm(s_in: u32, x_in: vec3<f32>, x_out: vec3<f32>, surface_sigma: vec3<f32
     return sigma * distance(x_in, x_out);
 }
 
+// The light cell table's out-cells of the current pixel (`cells_for_pixel`): the cell of the
+// lower-left one, and the four rows and bilinear weights in the order (0, 0), (1, 0), (0, 1),
+// (1, 1). Layout: crates/vnm-render/src/light_cells.rs.
+var<private> cell_base: vec2<i32>;
+var<private> cell_rows: array<u32, 4>;
+var<private> cell_weights: array<f32, 4>;
+
+// Point `k` of cell `cell`: 0 its entry, 1 its exit (NaN where the light ray misses).
+fn cell_point(cell: u32, k: u32) -> vec3<f32> {
+    let at = scene.lut.cell_points_base + 6u * cell + 3u * k;
+    return vec3<f32>(
+        bitcast<f32>(cell_word(at)),
+        bitcast<f32>(cell_word(at + 1u)),
+        bitcast<f32>(cell_word(at + 2u)),
+    );
+}
+
+// The index of cell `c`, SENTINEL outside the grid.
+fn cell_index(c: vec2<i32>) -> u32 {
+    let g = i32(scene.lut.cell_grid);
+    if (any(c < vec2<i32>(0)) || any(c >= vec2<i32>(g))) {
+        return SENTINEL;
+    }
+    return u32(c.x + c.y * g);
+}
+
+// Whether the cell table places x_out (light NDC p): the four cells around p are rows whose exit
+// points lie within a voxel of x_out (x_out is where those light rays leave the object). Sets
+// the pixel's out-cells. CPU twin: `CellTable::pixel`.
+fn cells_for_pixel(p: vec2<f32>, x_out: vec3<f32>) -> bool {
+    let g = (p + vec2<f32>(1.0)) / scene.lut.cell_side_ndc - vec2<f32>(0.5);
+    let base_f = floor(g);
+    let f = g - base_f;
+    cell_base = vec2<i32>(base_f);
+    for (var k = 0u; k < 4u; k++) {
+        let corner = vec2<i32>(i32(k & 1u), i32(k >> 1u));
+        let cell = cell_index(cell_base + corner);
+        if (cell == SENTINEL) {
+            return false;
+        }
+        let row = cell_word(cell);
+        if (row == SENTINEL || !(distance(cell_point(cell, 1u), x_out) < scene.grid.voxel_size)) {
+            return false;
+        }
+        let wx = select(1.0 - f.x, f.x, corner.x == 1);
+        let wy = select(1.0 - f.y, f.y, corner.y == 1);
+        cell_rows[k] = row;
+        cell_weights[k] = wx * wy;
+    }
+    return true;
+}
+
+// The mean extinction along a tap's path from the cell table: the pairs of the in-cell of light
+// NDC q_in (where x_in was taken) in the pixel's four rows, blended; x < 0 where the in-cell's
+// entry is not within a voxel of x_in, the in-cell is out of reach or a pair is invalid (the tap
+// then takes the smooth lookup). CPU twin: `CellTable::mean_sigma`.
+fn cells_mean_sigma(q_in: vec2<f32>, x_in: vec3<f32>) -> vec3<f32> {
+    let in_cell = vec2<i32>(floor((q_in + vec2<f32>(1.0)) / scene.lut.cell_side_ndc));
+    let cell = cell_index(in_cell);
+    if (cell == SENTINEL || !(distance(cell_point(cell, 0u), x_in) < scene.grid.voxel_size)) {
+        return vec3<f32>(-1.0);
+    }
+    let reach = i32(scene.lut.cell_reach);
+    let side = 2 * reach + 1;
+    let per_row = u32(side * side);
+    let channels = scene.lut.channels;
+    var sigma = vec3<f32>(0.0);
+    for (var k = 0u; k < 4u; k++) {
+        let corner = vec2<i32>(i32(k & 1u), i32(k >> 1u));
+        let d = in_cell - (cell_base + corner);
+        if (any(abs(d) > vec2<i32>(reach))) {
+            return vec3<f32>(-1.0);
+        }
+        let pair = cell_rows[k] * per_row + u32((d.y + reach) * side + d.x + reach);
+        var s = vec3<f32>(0.0);
+        for (var c = 0u; c < channels; c++) {
+            let e = pair * channels + c;
+            let word = cell_word(scene.lut.cell_shares_base + e / 2u);
+            let raw = (word >> ((e % 2u) * 16u)) & 0xffffu;
+            if (raw == 0xffffu) {
+                return vec3<f32>(-1.0);
+            }
+            s += media.channel_sigma_t[c].rgb * (f32(raw) / CELL_SHARE_ONE);
+        }
+        sigma += cell_weights[k] * s;
+    }
+    return sigma;
+}
+
+// `light_cells::SHARE_ONE`: the share of a whole chord.
+const CELL_SHARE_ONE: f32 = 65534.0;
+
 fn label_sigma(v: vec3<i32>) -> vec3<f32> {
     let label = textureLoad(labels, v, 0).r;
     if (label == 0u) {
@@ -364,6 +456,32 @@ fn light_vnm_at(texel: vec2<i32>) -> u32 {
     return textureLoad(light_vnm, texel, 0).r;
 }
 
+// `vnm` tau of one tap whose x_in was taken at light NDC q_in: from the cell table where the
+// pixel uses it and it places the tap, else `tau_vnm`; a pair the light-space tau table lacks
+// takes the ray-march baseline's tau, counted.
+fn tau_vnm_tap(
+    s_in: u32,
+    q_in: vec2<f32>,
+    x_in: vec3<f32>,
+    x_out: vec3<f32>,
+    surface_sigma: vec3<f32>,
+    use_cells: bool,
+) -> vec3<f32> {
+    if (use_cells) {
+        let sigma = cells_mean_sigma(q_in, x_in);
+        if (sigma.x >= 0.0) {
+            return sigma * distance(x_in, x_out);
+        }
+    }
+    table_missed = false;
+    let tau = tau_vnm(s_in, x_in, x_out, surface_sigma);
+    if (table_missed) {
+        atomicAdd(&tau_fallbacks[0], 1u);
+        return tau_raymarch(x_in, x_out);
+    }
+    return tau;
+}
+
 fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
@@ -371,8 +489,9 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
     let method = frame.method;
     cached_count = 0u;
+    var use_cells = false;
     if (method == METHOD_VNM && s_out != SENTINEL) {
-        if (frame.lookup == LOOKUP_SMOOTH) {
+        if (frame.lookup != LOOKUP_NEAREST) {
             build_stencil(x_out, n, s_out);
         } else {
             stencil_of_one(s_out);
@@ -382,8 +501,11 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
                 stencil_rows[j] = table_row(stencil_ids[j]);
             }
         }
-        // One row (the nearest lookup) costs about what finding the voxels would.
-        if (stencil_count > 1u) {
+        use_cells = frame.lookup == LOOKUP_CELLS && scene.lut.cell_grid > 0u
+            && cells_for_pixel(p, x_out);
+        // One row (the nearest lookup) costs about what finding the voxels would; with the cell
+        // table few taps read the stencil.
+        if (stencil_count > 1u && !use_cells) {
             fill_sigma_cache(p, m.sigma_t);
         }
     }
@@ -399,6 +521,8 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let q = p + frame.tap_radius_ndc * tap.xy;
         var texel = light_texel(q);
         var s_in = light_vnm_at(texel);
+        // Where x_in is taken, in light NDC (the cell table's in-cell).
+        var q_in = q;
         var weight = tap.z;
         var ft_in: f32;
         if (frame.tap_coverage != 0u) {
@@ -414,7 +538,8 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
             if (s_in == SENTINEL) {
                 // The centroid, nudged off texel edges (`tap_coverage::centroid`).
                 let nudge = COVERAGE_NUDGE_TEXELS * 2.0 / f32(frame.light_map_size.x);
-                texel = light_texel(cover.zw / cover.x + vec2<f32>(nudge, -nudge));
+                q_in = cover.zw / cover.x + vec2<f32>(nudge, -nudge);
+                texel = light_texel(q_in);
                 s_in = light_vnm_at(texel);
             }
         }
@@ -427,13 +552,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
-            table_missed = false;
-            tau = tau_vnm(s_in, x_in, x_out, m.sigma_t);
-            if (table_missed) {
-                // A pair the light-space table lacks: the ray-march baseline's tau, counted.
-                tau = tau_raymarch(x_in, x_out);
-                atomicAdd(&tau_fallbacks[0], 1u);
-            }
+            tau = tau_vnm_tap(s_in, q_in, x_in, x_out, m.sigma_t, use_cells);
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
         } else {

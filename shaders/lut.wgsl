@@ -10,7 +10,11 @@ fn lut_word(w: u32) -> u32 {
     }
     let per = scene.lut.words_per_chunk;
     let chunk = w / per;
-    let i = w - chunk * per;
+    return chunk_word(chunk, w - chunk * per);
+}
+
+// Word `i` of LUT binding `chunk`.
+fn chunk_word(chunk: u32, i: u32) -> u32 {
     switch chunk {
         case 0u: { return lut0[i]; }
         case 1u: { return lut1[i]; }
@@ -22,6 +26,14 @@ fn lut_word(w: u32) -> u32 {
         case 7u: { return lut7[i]; }
         default: { return 0u; }
     }
+}
+
+// Word `w` of the light cell table (crates/vnm-render/src/light_cells.rs), bound from LUT
+// binding `scene.lut.cell_chunk` on.
+fn cell_word(w: u32) -> u32 {
+    let per = scene.lut.words_per_chunk;
+    let chunk = w / per;
+    return chunk_word(scene.lut.cell_chunk + chunk, w - chunk * per);
 }
 
 // Row of pair (i, j) in the upper-triangular layout, without overflowing j * (j + 1).

@@ -423,6 +423,17 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             let first = renderer.render(&settings)?;
             let mut timings = renderer.render(&settings)?;
             timings.tau_table_build = timings.tau_table_build.or(first.tau_table_build);
+            if let (Some(t), Some(cells)) = (first.cell_table_build, renderer.cell_table()) {
+                eprintln!(
+                    "  light cells {:.2} ms (first frame: {} rows of {} pairs, {} cells a side, \
+                     {:.2} MiB)",
+                    t.as_secs_f64() * 1e3,
+                    cells.row_count(),
+                    cells.offsets_per_row(),
+                    cells.grid,
+                    crate::bake_stats::mib(cells.byte_len())
+                );
+            }
             let clock = crate::render_stats::timing_name(timings.timing);
             for (pass, t) in &timings.passes {
                 eprintln!("  {pass:<7} {:8.2} ms ({clock})", t.as_secs_f64() * 1e3);

@@ -313,6 +313,10 @@ fn lookup_about(l: Lookup) -> &'static str {
             "the paper's: the row of the point's own surface voxel (a voxel staircase)"
         }
         Lookup::Smooth => "the rows of the surface voxels around the point, blended (continuous)",
+        Lookup::Cells => {
+            "light-space cells of a quarter voxel at both path ends where the light leaves the \
+             object (rebuilt when the light moves), the smooth lookup elsewhere"
+        }
     }
 }
 

@@ -356,7 +356,7 @@ mod tests {
     fn help_lists_every_name() {
         let help = help();
         assert!(help.contains("  method=vnm|tsm|raymarch      compare=off|raymarch|reference\n"));
-        assert!(help.contains("  lookup=nearest|smooth\n"));
+        assert!(help.contains("  lookup=nearest|smooth|cells\n"));
         assert!(help.contains("  tone_map=neutral|clip        reflect=on|off\n"));
         assert!(
             help.contains("  view=radiance|irradiance|vnm|ids|tau\n"),

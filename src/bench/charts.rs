@@ -103,6 +103,9 @@ fn colour(m: Method) -> RGBColor {
 /// `vnm` with the paper's nearest lookup.
 const NEAREST_COLOUR: RGBColor = RGBColor(0x94, 0x67, 0xbd);
 
+/// `vnm` with the light cell table.
+const CELLS_COLOUR: RGBColor = RGBColor(0x17, 0xbe, 0xcf);
+
 fn lut_colour(l: LutMethod) -> RGBColor {
     match l {
         LutMethod::Dda => RGBColor(0x1f, 0x77, 0xb4),
@@ -209,11 +212,11 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
                 .iter()
                 .map(|p| Circle::new(*p, 9, ShapeStyle::from(&BLACK).stroke_width(2))),
         )?;
-        // One curve per method with the default lookup, and one for vnm's nearest lookup.
+        // One curve per method with the default lookup, and one for each other vnm lookup.
         let curves = Method::ALL
             .map(|m| (m, BASE_LOOKUP))
             .into_iter()
-            .chain([(Method::Vnm, Lookup::Nearest)]);
+            .chain([(Method::Vnm, Lookup::Nearest), (Method::Vnm, Lookup::Cells)]);
         for (m, lookup) in curves {
             let pts = positive(
                 scene
@@ -225,10 +228,10 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
             if pts.is_empty() {
                 continue;
             }
-            let c = if lookup == BASE_LOOKUP {
-                colour(m)
-            } else {
-                NEAREST_COLOUR
+            let c = match lookup {
+                BASE_LOOKUP => colour(m),
+                Lookup::Cells => CELLS_COLOUR,
+                _ => NEAREST_COLOUR,
             };
             let label = super::report::method_label(m, lookup);
             chart

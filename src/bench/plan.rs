@@ -131,6 +131,11 @@ pub(crate) fn scene_points(axes: &Axes, base_res: u32) -> Vec<Point> {
         lookup: Lookup::Nearest,
         ..point(axis, Method::Vnm, bake, BASE_TAPS, BASE_LIGHT_MAP, None)
     };
+    // And with the light cell table, on the same bake.
+    let cells = |axis, bake| Point {
+        lookup: Lookup::Cells,
+        ..point(axis, Method::Vnm, bake, BASE_TAPS, BASE_LIGHT_MAP, None)
+    };
     let has = |m: Method| axes.methods.contains(&m);
     let mut points = Vec::new();
     for &m in &axes.methods {
@@ -145,6 +150,7 @@ pub(crate) fn scene_points(axes: &Axes, base_res: u32) -> Vec<Point> {
     }
     if has(Method::Vnm) {
         points.push(nearest(Axis::Baseline, base));
+        points.push(cells(Axis::Baseline, base));
     }
     for &taps in &axes.taps {
         for &m in &axes.methods {
@@ -186,6 +192,7 @@ pub(crate) fn scene_points(axes: &Axes, base_res: u32) -> Vec<Point> {
                 ));
                 if lut == BASE_LUT {
                     points.push(nearest(Axis::Res, bake));
+                    points.push(cells(Axis::Res, bake));
                 }
             }
             // The label volume does not depend on the LUT method: raymarch once per resolution.
@@ -236,8 +243,8 @@ mod tests {
                     && p.steps.is_none()
             })
             .collect();
-        // Every method, and vnm with both lookups.
-        assert_eq!(base.len(), 4);
+        // Every method, and vnm with its three lookups.
+        assert_eq!(base.len(), 5);
         assert_eq!(
             base.iter()
                 .filter(|p| p.method == Method::Vnm && p.lookup == Lookup::Nearest)
@@ -271,5 +278,13 @@ mod tests {
             .map(|p| p.bake.res)
             .collect();
         assert_eq!(nearest, [25, 16, 40, 60, 80]);
+        // The cell table beside it.
+        let cells: Vec<u32> = points
+            .iter()
+            .filter(|p| p.lookup == Lookup::Cells)
+            .inspect(|p| assert_eq!((p.method, p.bake.lut), (Method::Vnm, BASE_LUT)))
+            .map(|p| p.bake.res)
+            .collect();
+        assert_eq!(cells, [25, 16, 40, 60, 80]);
     }
 }

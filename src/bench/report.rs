@@ -119,10 +119,11 @@ fn lookup_of(row: &Row) -> String {
 }
 
 /// The method as the tables and progress messages name it: `vnm nearest` for the paper's
-/// lookup, the method's name otherwise.
+/// lookup, `vnm cells` for the light cell table, the method's name otherwise.
 pub(crate) fn method_label(method: vnm_render::Method, lookup: vnm_render::Lookup) -> String {
     match (method, lookup) {
         (vnm_render::Method::Vnm, vnm_render::Lookup::Nearest) => "vnm nearest".into(),
+        (vnm_render::Method::Vnm, vnm_render::Lookup::Cells) => "vnm cells".into(),
         (m, _) => m.to_string(),
     }
 }
@@ -397,8 +398,9 @@ pub(crate) fn targets(scenes: &[SceneResult]) -> String {
 }
 
 /// Issue #12's measurements on this run: per resolution (exact LUT), `vnm`'s rel RMSE with the
-/// smooth and the nearest lookup (the smooth one must fall with resolution), and the smooth
-/// lookup's gather cost against the nearest one's at the baseline (target <= 2x).
+/// smooth and the nearest lookup (the smooth one must fall with resolution) and with the light
+/// cell table, and the smooth and cells gathers' cost against the nearest one's at the baseline
+/// (target <= 2x).
 fn lookup_targets(scenes: &[SceneResult]) -> String {
     use vnm_render::{Lookup, Method};
     let mut out = String::from("### Smooth against nearest lookup (this run)\n\n");
@@ -445,21 +447,35 @@ fn lookup_targets(scenes: &[SceneResult]) -> String {
                 .join("; "),
             verdict(falls),
         );
-        if let (Some(s), Some(n)) = (
-            baseline_with(scene, Method::Vnm, Lookup::Smooth),
-            baseline_with(scene, Method::Vnm, Lookup::Nearest),
-        ) {
-            let (sg, ng) = (
-                s.ms.unwrap_or_default().gather,
-                n.ms.unwrap_or_default().gather,
-            );
+        let cells = rows(Lookup::Cells);
+        if !cells.is_empty() {
+            let falls = cells.windows(2).all(|w| w[1].1 <= w[0].1);
             let _ = writeln!(
                 out,
-                "  Gather at the baseline: smooth / nearest = {sg:.2} / {ng:.2} ms = {:.2}x \
-                 (target <= 2x: {}).",
-                sg / ng,
-                verdict(sg / ng <= 2.0),
+                "  With the light cell table: {} (falls with resolution: {}).",
+                cells
+                    .iter()
+                    .map(|p| format!("{}³ {}", p.0, cell(&cells, p.0)))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                verdict(falls),
             );
+        }
+        let gather = |lookup| {
+            baseline_with(scene, Method::Vnm, lookup).map(|r| r.ms.unwrap_or_default().gather)
+        };
+        if let Some(ng) = gather(Lookup::Nearest) {
+            for (name, lookup) in [("smooth", Lookup::Smooth), ("cells", Lookup::Cells)] {
+                if let Some(g) = gather(lookup) {
+                    let _ = writeln!(
+                        out,
+                        "  Gather at the baseline: {name} / nearest = {g:.2} / {ng:.2} ms = \
+                         {:.2}x (target <= 2x: {}).",
+                        g / ng,
+                        verdict(g / ng <= 2.0),
+                    );
+                }
+            }
         }
     }
     out.push('\n');

@@ -3,8 +3,8 @@
 //! `cargo run --release -p vnm-render --example gather_cost -- SCENE [RES] [SIZE] [ROUNDS]`.
 //!
 //! SCENE is a scene file (baked here at RES, default 60, full LUT) or a `.vnm` bake. Each round
-//! renders one frame with each of the four variants (smooth or nearest lookup, coverage or point
-//! taps) in turn at SIZE² (default 256) with the defaults of `RenderSettings::new` (21 taps,
+//! renders one frame with each of the five variants (smooth or nearest lookup, coverage or point
+//! taps, and the light cell table with coverage taps) in turn at SIZE² (default 256) with the defaults of `RenderSettings::new` (21 taps,
 //! radius one voxel, 1024² map, no reflection); the light maps and their coverage map are kept,
 //! so only the camera and the gather passes run, and one more frame per round re-runs the light
 //! and coverage passes to time the latter. It prints the gather pass's wall-clock milliseconds
@@ -86,6 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (Lookup::Nearest, true),
         (Lookup::Smooth, false),
         (Lookup::Nearest, false),
+        (Lookup::Cells, true),
     ];
     let name = |(lookup, coverage): (Lookup, bool)| {
         format!(
@@ -138,5 +139,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "  the default (smooth, coverage) / the paper's (nearest, point): {}",
         ratio(0, 3)
     );
+    println!("  cells, coverage / the paper's: {}", ratio(4, 3));
     Ok(())
 }

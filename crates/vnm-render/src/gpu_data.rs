@@ -235,6 +235,23 @@ gpu_struct! {
         pub blocks_base: u32,
         /// Light table: first word of the 16-bit entries.
         pub entries_base: u32,
+        /// Light cell table ([`crate::light_cells`]'s layout): the LUT binding holding its
+        /// first word; 0 when there is none (the LUT always starts at binding 0).
+        pub cell_chunk: u32,
+        /// Light cell table: cells a side.
+        pub cell_grid: u32,
+        /// Light cell table: the largest in-cell offset, cells.
+        pub cell_reach: u32,
+        /// Light cell table: cell side in light NDC.
+        pub cell_side_ndc: f32,
+        /// Light cell table: first word of the cells' entry and exit points.
+        pub cell_points_base: u32,
+        /// Light cell table: first word of the shares.
+        pub cell_shares_base: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
     }
 }
 

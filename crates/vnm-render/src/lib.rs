@@ -42,6 +42,7 @@ pub mod gpu_data;
 mod gpu_util;
 mod graph;
 pub mod ground_pass;
+pub mod light_cells;
 mod light_pass;
 pub mod light_table;
 pub mod mesh_bvh;

@@ -30,6 +30,10 @@ crate::names::named_enum! {
         /// The rows of the surface voxels around x_out on the dual grid, on x_out's sheet of
         /// surface, blended trilinearly: continuous in x_out (the default).
         Smooth = (1, "smooth"),
+        /// The smooth lookup, and where x_out is where the light rays around it leave the object,
+        /// the light-space cell table instead: both path ends placed to a quarter voxel, the
+        /// table rebuilt when the light or the kernel radius change ([`crate::light_cells`]).
+        Cells = (2, "cells"),
     }
 }
 

@@ -33,6 +33,10 @@ pub struct FrameTimings {
     /// tracers; [`crate::light_table::TableBuild`] splits it), also in `passes` as "tau table"
     /// when the frame was timed.
     pub tau_table_build: Option<Duration>,
+    /// A [`crate::Lookup::Cells`] frame that rebuilt the light cell table: the wall-clock time
+    /// of the build and upload (the first also builds the exact tracer), also in `passes` as
+    /// "light cells" when the frame was timed.
+    pub cell_table_build: Option<Duration>,
 }
 
 /// Everything the light pass reads that can change between frames: the light camera and
@@ -128,6 +132,15 @@ pub struct Renderer {
     gpu_table_search: bool,
     /// Trace the table's pairs on the GPU ([`Renderer::gpu_table_trace`]).
     gpu_table_trace: bool,
+    /// The light cell table of [`crate::Lookup::Cells`] frames and what it was built from.
+    cells: Option<(
+        crate::light_cells::CellInputs,
+        crate::light_cells::CellTable,
+    )>,
+    /// The exact tracer the cell table is built with (made by the first build).
+    cell_tracer: Option<vnm_bake::PairTracer>,
+    /// The cell table's cell side, voxels ([`crate::light_cells::DEFAULT_CELL_VOXELS`]).
+    cell_voxels: f32,
 }
 
 impl Renderer {
@@ -195,6 +208,9 @@ impl Renderer {
             async_tau_table: false,
             gpu_table_search: on_a_gpu,
             gpu_table_trace: on_a_gpu,
+            cells: None,
+            cell_tracer: None,
+            cell_voxels: crate::light_cells::DEFAULT_CELL_VOXELS,
         })
     }
 
@@ -394,6 +410,17 @@ impl Renderer {
                 }
             }
         }
+        let mut cell_table_build = None;
+        if settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells {
+            let inputs = crate::light_cells::CellInputs::of(&params, self.cell_voxels);
+            if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {
+                let build = self.rebuild_cells(inputs)?;
+                if timing != Timing::Off {
+                    times.push(("light cells", build));
+                }
+                cell_table_build = Some(build);
+            }
+        }
         let which = GraphPasses::Frame {
             light: !light_reused && !light_ran,
             coverage,
@@ -414,7 +441,44 @@ impl Renderer {
             timing,
             light_reused,
             tau_table_build,
+            cell_table_build,
         })
+    }
+
+    /// Builds the light cell table of `inputs` (the exact tracer first, at the first build) and
+    /// binds it. On failure the frame's pixels take the smooth lookup's path in the shader
+    /// (no table bound) and the error is returned.
+    fn rebuild_cells(&mut self, inputs: crate::light_cells::CellInputs) -> Result<Duration> {
+        let clock = std::time::Instant::now();
+        self.cells = None;
+        self.scene.set_cell_table(&self.device, None)?;
+        if self.cell_tracer.is_none() {
+            let tracer = vnm_bake::PairTracer::new(&self.bake)
+                .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+            self.cell_tracer = Some(tracer);
+        }
+        let tracer = self.cell_tracer.as_ref().expect("made above");
+        let table = crate::light_cells::build_cells(
+            &self.bake,
+            tracer,
+            &inputs,
+            crate::light_cells::MAX_TABLE_BYTES,
+        )?;
+        self.scene.set_cell_table(&self.device, Some(&table))?;
+        self.cells = Some((inputs, table));
+        Ok(clock.elapsed())
+    }
+
+    /// The latest light cell table ([`crate::Lookup::Cells`]; `None` before the first such
+    /// frame).
+    pub fn cell_table(&self) -> Option<&crate::light_cells::CellTable> {
+        self.cells.as_ref().map(|(_, t)| t)
+    }
+
+    /// Sets the cell table's cell side in voxels (default
+    /// [`crate::light_cells::DEFAULT_CELL_VOXELS`]); the next cells frame rebuilds it.
+    pub fn set_cell_voxels(&mut self, voxels: f32) {
+        self.cell_voxels = voxels;
     }
 
     /// Builds a light bake's tau table from the light maps in the pool and uploads it.

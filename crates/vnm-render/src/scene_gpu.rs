@@ -25,6 +25,8 @@ pub(crate) struct SceneGpu {
     views: [wgpu::TextureView; 4],
     uniform_buffer: wgpu::Buffer,
     lut_chunks: Vec<wgpu::Buffer>,
+    /// The light cell table's chunks, bound after the LUT's ([`Self::set_cell_table`]).
+    cell_chunks: Vec<wgpu::Buffer>,
     /// The gather's count of taps that fell back to the label ray-march (one u32).
     fallbacks: wgpu::Buffer,
     /// Largest bytes of one LUT binding on this device.
@@ -291,6 +293,7 @@ impl SceneGpu {
             views,
             uniform_buffer,
             lut_chunks,
+            cell_chunks: Vec::new(),
             fallbacks,
             max_binding,
             resources,
@@ -317,15 +320,94 @@ impl SceneGpu {
             }
             e => e,
         })?;
+        if chunk_count as usize + self.cell_chunks.len() > LUT_BINDINGS {
+            // The cell table no longer fits beside the new table: it is dropped (the renderer
+            // builds it again, or reports that it cannot).
+            self.cell_chunks.clear();
+            self.uniforms.lut.cell_chunk = 0;
+        }
         self.uniforms.lut.words_per_chunk = words_per_chunk as u32;
         self.uniforms.lut.chunk_count = chunk_count as u32;
         self.uniforms.lut.blocks_base = packed.blocks_base;
         self.uniforms.lut.entries_base = packed.entries_base;
+        self.resources.retain(|r| !r.tau_table);
+        self.resources.extend(lut_resources(&chunks));
+        self.lut_chunks = chunks;
+        self.rebind(device);
+        Ok(())
+    }
+
+    /// Binds `cells` (a light cell table, [`crate::light_cells`]'s layout) in the LUT bindings
+    /// after the LUT's own, or unbinds the one there with `None`. Fails when the LUT leaves too
+    /// few bindings free.
+    pub(crate) fn set_cell_table(
+        &mut self,
+        device: &wgpu::Device,
+        cells: Option<&crate::light_cells::CellTable>,
+    ) -> Result<()> {
+        let lut = &mut self.uniforms.lut;
+        self.cell_chunks.clear();
+        (
+            lut.cell_chunk,
+            lut.cell_grid,
+            lut.cell_reach,
+            lut.cell_side_ndc,
+        ) = (0, 0, 0, 0.0);
+        if let Some(cells) = cells {
+            let packed = cells.pack();
+            let per = lut.words_per_chunk as usize;
+            let free = LUT_BINDINGS - lut.chunk_count as usize;
+            let needed = packed.words.len().div_ceil(per);
+            if needed > free {
+                self.rebind(device);
+                return Err(RenderError::TooLarge(format!(
+                    "the light cell table takes {:.1} MiB, {needed} storage bindings, and the LUT \
+                     leaves {free} free; use larger cells or a smaller --radius",
+                    packed.words.len() as f64 * 4.0 / 1048576.0
+                )));
+            }
+            self.cell_chunks = packed
+                .words
+                .chunks(per)
+                .map(|words| {
+                    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("vnm light cells"),
+                        contents: bytemuck::cast_slice(words),
+                        usage: wgpu::BufferUsages::STORAGE,
+                    })
+                })
+                .collect();
+            lut.cell_chunk = lut.chunk_count;
+            lut.cell_grid = cells.grid;
+            lut.cell_reach = cells.reach;
+            lut.cell_side_ndc = cells.side_ndc;
+            lut.cell_points_base = packed.points_base;
+            lut.cell_shares_base = packed.shares_base;
+        }
+        self.rebind(device);
+        Ok(())
+    }
+
+    /// Writes the uniforms and makes group 1 again: the LUT's chunks, the cell table's after
+    /// them, placeholders past those.
+    fn rebind(&mut self, device: &wgpu::Device) {
+        if self.cell_chunks.is_empty() {
+            self.uniforms.lut.cell_chunk = 0;
+        } else {
+            self.uniforms.lut.cell_chunk = self.uniforms.lut.chunk_count;
+        }
         self.uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vnm scene uniforms"),
             contents: bytemuck::bytes_of(&self.uniforms),
             usage: wgpu::BufferUsages::UNIFORM,
         });
+        let first = self.uniforms.lut.chunk_count as usize;
+        let chunks: Vec<wgpu::Buffer> = (0..LUT_BINDINGS)
+            .map(|b| match b.checked_sub(first) {
+                Some(c) if c < self.cell_chunks.len() => self.cell_chunks[c].clone(),
+                _ => self.lut_chunks[b].clone(),
+            })
+            .collect();
         self.bind_group = scene_bind_group(
             device,
             &self.layout,
@@ -333,10 +415,12 @@ impl SceneGpu {
             &self.views,
             &chunks,
         );
-        self.resources.retain(|r| !r.tau_table);
-        self.resources.extend(lut_resources(&chunks));
-        self.lut_chunks = chunks;
-        Ok(())
+        self.resources.retain(|r| r.name != "vnm light cells");
+        self.resources.extend(
+            self.cell_chunks
+                .iter()
+                .map(|b| GpuResource::buffer("vnm light cells", b)),
+        );
     }
 
     /// The gather's fallback counter (one u32, cleared before each gather).

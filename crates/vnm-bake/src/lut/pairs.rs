@@ -119,6 +119,29 @@ impl PairTracer {
         quantize_lengths(lengths, segment, self.scale, LutFormat::U16, out);
     }
 
+    /// The nearest crossing of the exterior surface along `origin + t dir` (`dir` unit, `t > 0`;
+    /// [`MeshTracer::first_hit`]).
+    pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<crate::Hit> {
+        self.meshes.first_hit(origin, dir)
+    }
+
+    /// The per-channel lengths of each of `segments` by the bake's exact rule (the LUT's),
+    /// `channels` per segment in order, written to `out` (`segments.len() * channels` long).
+    pub fn segment_lengths(&self, segments: &[[DVec3; 2]], out: &mut [f64]) {
+        let c = self.channels.max(1);
+        let tracer = ExactTracer::new(&self.meshes, &self.channel_of_medium)
+            .with_open_resolution(self.open_resolution)
+            .with_open_state(&self.open);
+        out.par_chunks_mut(c * 256)
+            .zip(segments.par_chunks(256))
+            .for_each_init(Scratch::default, |scratch, (cells, segments)| {
+                for (cell, [a, b]) in cells.chunks_mut(c).zip(segments) {
+                    cell.iter_mut().for_each(|l| *l = 0.0);
+                    tracer.lengths(*a, *b, cell, scratch);
+                }
+            });
+    }
+
     /// The 16-bit entries of `pairs` (surface ids below [`Self::surface_count`]), `channels`
     /// per pair in pair order, written to `out` (`pairs.len() * channels` long). Equal ids give
     /// zeros.

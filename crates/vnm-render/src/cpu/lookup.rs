@@ -88,7 +88,8 @@ impl<'a> LutLookup<'a> {
     pub fn stencil(&self, lookup: Lookup, x_out: Vec3, n: Vec3, s_out: u32) -> Stencil {
         match lookup {
             Lookup::Nearest => self.stencil_of_one(s_out),
-            Lookup::Smooth => self.smooth_stencil(x_out, n, s_out),
+            // The cell table's pixels and taps that it cannot place read the smooth lookup.
+            Lookup::Smooth | Lookup::Cells => self.smooth_stencil(x_out, n, s_out),
         }
     }
 

@@ -18,4 +18,7 @@ pub use reference::{
     PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
-pub use twin::{gather_twin, gather_twin_pixels, gather_twin_with_table, raymarch_tau, TwinPixel};
+pub use twin::{
+    gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, raymarch_tau,
+    TwinPixel,
+};

@@ -144,15 +144,31 @@ pub fn gather_twin_with_table(
     data: &FrameData,
     table: Option<&crate::light_table::TauTable>,
 ) -> (Vec<TwinPixel>, u64) {
+    gather_twin_with_cells(bake, data, table, None)
+}
+
+/// [`gather_twin_with_table`] with the light cell table of a [`crate::Lookup::Cells`] frame
+/// (`Renderer::cell_table`), read as `cells_for_pixel` and `tau_cells` in shaders/gather.wgsl
+/// read it; without one such a frame is the smooth lookup's.
+pub fn gather_twin_with_cells(
+    bake: &vnm_bake::Bake,
+    data: &FrameData,
+    table: Option<&crate::light_table::TauTable>,
+    cells: Option<&crate::light_cells::CellTable>,
+) -> (Vec<TwinPixel>, u64) {
     let fallbacks = std::sync::atomic::AtomicU64::new(0);
-    let pixels = twin_pixels(bake, data, table, &fallbacks);
+    let cells = cells.filter(|_| data.settings.lookup == crate::Lookup::Cells);
+    let pixels = twin_pixels(bake, data, (table, cells), &fallbacks);
     (pixels, fallbacks.into_inner())
 }
 
 fn twin_pixels(
     bake: &vnm_bake::Bake,
     data: &FrameData,
-    table: Option<&crate::light_table::TauTable>,
+    (table, cells): (
+        Option<&crate::light_table::TauTable>,
+        Option<&crate::light_cells::CellTable>,
+    ),
     fallbacks: &std::sync::atomic::AtomicU64,
 ) -> Vec<TwinPixel> {
     let frame = &data.params.frame;
@@ -192,6 +208,10 @@ fn twin_pixels(
             let p = (light_from_world * x_out.extend(1.0)).xy();
             let stencil = (method == Method::Vnm && *s_out != SENTINEL)
                 .then(|| lookup.stencil(data.settings.lookup, x_out, n, *s_out));
+            let voxel = bake.grid.voxel_size as f32;
+            let cell_pixel = cells
+                .filter(|_| stencil.is_some())
+                .and_then(|c| Some((c, c.pixel(p, x_out, voxel)?)));
             let mut sum = Vec3::ZERO;
             let mut t_sum = Vec3::ZERO;
             let mut wsum = 0.0f32;
@@ -205,6 +225,8 @@ fn twin_pixels(
                 let mut s_in = vnm_at(at);
                 let mut weight = tap.z;
                 let mut ft_mean = None;
+                // Where x_in is taken, in light NDC (the cell table's in-cell).
+                let mut q_in = q;
                 if let Some(map) = &coverage {
                     // Mirrors the coverage-weighted tap of `gather` (crate::tap_coverage).
                     let cover = crate::tap_coverage::sample(map, size, frame.coverage_level, q);
@@ -214,7 +236,8 @@ fn twin_pixels(
                     weight *= cover.x;
                     ft_mean = Some(cover.y / cover.x);
                     if s_in == SENTINEL {
-                        at = light_texel(crate::tap_coverage::centroid(cover, size), size);
+                        q_in = crate::tap_coverage::centroid(cover, size);
+                        at = light_texel(q_in, size);
                         s_in = vnm_at(at);
                     }
                 }
@@ -224,17 +247,22 @@ fn twin_pixels(
                 let texel = ty * size as usize + tx;
                 let ft_in = ft_mean.unwrap_or(data.light_irradiance[texel][3]);
                 let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
-                let tau = match (method, &stencil) {
-                    (Method::Vnm, Some(stencil)) => lookup
+                let from_cells = cell_pixel.and_then(|(c, px)| {
+                    let sigma = c.mean_sigma(&px, q_in, x_in, voxel, &media.channel_sigma_t)?;
+                    Some(sigma * x_in.distance(x_out))
+                });
+                let tau = match (method, &stencil, from_cells) {
+                    (Method::Vnm, Some(_), Some(tau)) => tau,
+                    (Method::Vnm, Some(stencil), None) => lookup
                         .try_tau(media, stencil, s_in, (x_in, x_out), m.sigma_t)
                         .unwrap_or_else(|| {
                             fallbacks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                             raymarch_tau(bake, frame.raymarch_steps, media, x_in, x_out)
                         }),
-                    (Method::Raymarch, _) => {
+                    (Method::Raymarch, ..) => {
                         raymarch_tau(bake, frame.raymarch_steps, media, x_in, x_out)
                     }
-                    (Method::Vnm | Method::Tsm, _) => m.sigma_t * x_out.distance(x_in),
+                    (Method::Vnm | Method::Tsm, ..) => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();
                 sum += weight * ft_in * t;
