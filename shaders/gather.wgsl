@@ -482,7 +482,7 @@ fn tau_vnm_tap(
     return tau;
 }
 
-fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> {
+fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) -> vec3<f32> {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
     let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
@@ -501,8 +501,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
                 stencil_rows[j] = table_row(stencil_ids[j]);
             }
         }
-        use_cells = frame.lookup == LOOKUP_CELLS && scene.lut.cell_grid > 0u
-            && cells_for_pixel(p, x_out);
+        use_cells = cells && scene.lut.cell_grid > 0u && cells_for_pixel(p, x_out);
         // One row (the nearest lookup) costs about what finding the voxels would; with the cell
         // table few taps read the stencil.
         if (stencil_count > 1u && !use_cells) {
@@ -575,8 +574,8 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32) -> vec3<f32> 
     return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
 }
 
-@compute @workgroup_size(8, 8, 1)
-fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+// One output pixel; `cells`: the light cell table where it places the pixel (`cs_gather_cells`).
+fn shade(gid: vec3<u32>, cells: bool) {
     if (any(gid.xy >= frame.output_size)) {
         return;
     }
@@ -590,10 +589,24 @@ fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
         let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
         let s_out = textureLoad(cam_id, px, 0).r;
         let medium = u32(pos.w + 0.5) - 1u;
-        out = vec4<f32>(gather(pos.xyz, n, medium, s_out), 1.0);
+        out = vec4<f32>(gather(pos.xyz, n, medium, s_out, cells), 1.0);
     }
     textureStore(out_radiance, px, out);
     textureStore(out_tau, px, gathered_tau);
     textureStore(out_centre_tau, px, centre_tau);
     textureStore(out_transmittance, px, transmittance);
+}
+
+// Every method and lookup but `vnm` with the light cell table. Two entry points, so that the
+// shader compiler drops the cell table's code from this one (on llvmpipe it slowed the other
+// lookups by 12-20 % when it was only skipped by a uniform).
+@compute @workgroup_size(8, 8, 1)
+fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    shade(gid, false);
+}
+
+// `vnm` with `Lookup::Cells`.
+@compute @workgroup_size(8, 8, 1)
+fn cs_gather_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
+    shade(gid, true);
 }

@@ -16,16 +16,24 @@ pub(crate) struct GatherPass {
 }
 
 impl GatherPass {
+    /// The gather; with `cells`, the kernel of `vnm` with the light cell table
+    /// (`cs_gather_cells`), else the one of every other method and lookup (`cs_gather`).
     pub(crate) fn new(
         device: &wgpu::Device,
         frame_layout: &wgpu::BindGroupLayout,
         scene_layout: &wgpu::BindGroupLayout,
+        cells: bool,
     ) -> Self {
+        let entry: &'static [&'static str] = if cells {
+            &["cs_gather_cells"]
+        } else {
+            &["cs_gather"]
+        };
         Self {
             kernel: ScreenKernel::new(
                 device,
                 "gather",
-                ("gather.wgsl", &["cs_gather"]),
+                ("gather.wgsl", entry),
                 frame_layout,
                 Some(scene_layout),
                 crate::bindings::gather_targets_group(),

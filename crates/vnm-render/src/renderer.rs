@@ -78,6 +78,8 @@ enum GraphPasses {
         environment: bool,
         light_exit: bool,
         ground: bool,
+        /// The gather of `vnm` with the light cell table.
+        cells: bool,
     },
     /// The light pass alone (a light bake's tau table is built from its maps).
     Light,
@@ -101,6 +103,8 @@ pub struct Renderer {
     light: SurfacePass,
     camera: SurfacePass,
     gather: GatherPass,
+    /// The gather of `vnm` frames with the light cell table.
+    gather_cells: GatherPass,
     tap_coverage: crate::tap_coverage_pass::TapCoveragePass,
     reflect: ReflectPass,
     environment: EnvPass,
@@ -180,7 +184,8 @@ impl Renderer {
         Ok(Self {
             light: crate::light_pass::light_pass(raster_layouts()),
             camera: crate::camera_pass::camera_pass(raster_layouts()),
-            gather: GatherPass::new(&device, &frame_layout, scene.layout()),
+            gather: GatherPass::new(&device, &frame_layout, scene.layout(), false),
+            gather_cells: GatherPass::new(&device, &frame_layout, scene.layout(), true),
             tap_coverage: crate::tap_coverage_pass::TapCoveragePass::new(&device, &frame_layout),
             reflect: ReflectPass::new(&device, &frame_layout),
             environment: EnvPass::new(&device, &frame_layout),
@@ -428,6 +433,7 @@ impl Renderer {
             environment,
             light_exit,
             ground: settings.ground,
+            cells: settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells,
         };
         times.extend(self.run_graph(which, size, timing, None)?);
         if settings.ground {
@@ -693,9 +699,15 @@ impl Renderer {
                 environment,
                 light_exit,
                 ground,
+                cells,
             } => {
                 // Listed in the order the graph runs independent passes: light first.
-                let mut passes: Vec<&dyn Pass> = vec![&self.gather];
+                let gather = if cells {
+                    &self.gather_cells
+                } else {
+                    &self.gather
+                };
+                let mut passes: Vec<&dyn Pass> = vec![gather];
                 if light {
                     passes.push(&self.light);
                 }
