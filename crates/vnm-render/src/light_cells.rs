@@ -16,7 +16,7 @@
 //! four rows bilinearly; each tap reads the pair of its in-cell, found by index arithmetic, when
 //! the in-cell's entry lies within a voxel of the tap's x_in. The mean extinction of a pair is
 //! `sum_c sigma_c share_c`, so the sliders stay live; tau is that times `|x_in - x_out|`.
-//! Every other pixel and tap takes the smooth lookup. GPU: `cells_for_pixel` and `tau_cells` in
+//! Every other pixel and tap takes the smooth lookup. GPU: `cells_for_pixel` and `cells_mean_sigma` in
 //! shaders/gather.wgsl; CPU twin: [`CellTable::pixel`] and [`CellTable::mean_sigma`].
 //!
 //! Layout on the GPU (u32 words in the LUT's storage bindings, from the first chunk after the
@@ -175,7 +175,7 @@ impl CellTable {
     /// The mean extinction (rgb) along a tap's path whose x_in is `x_in`, taken at light NDC
     /// `q_in`: the four rows' pairs of its in-cell, blended. `None` where the in-cell has no
     /// entry within `voxel` of x_in, lies beyond `reach` of an out-cell, or a pair is invalid.
-    /// Mirrors `tau_cells`.
+    /// Mirrors `cells_mean_sigma`.
     pub fn mean_sigma(
         &self,
         pixel: &CellPixel,

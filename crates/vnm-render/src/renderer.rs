@@ -416,6 +416,10 @@ impl Renderer {
             }
         }
         let mut cell_table_build = None;
+        if !self.scene.cells_bound() {
+            // Never built, or unbound by a new light-space tau table that left it no room.
+            self.cells = None;
+        }
         if settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells {
             let inputs = crate::light_cells::CellInputs::of(&params, self.cell_voxels);
             if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {
@@ -452,8 +456,8 @@ impl Renderer {
     }
 
     /// Builds the light cell table of `inputs` (the exact tracer first, at the first build) and
-    /// binds it. On failure the frame's pixels take the smooth lookup's path in the shader
-    /// (no table bound) and the error is returned.
+    /// binds it. On failure no table is bound and the error is returned (the frame is not
+    /// rendered).
     fn rebuild_cells(&mut self, inputs: crate::light_cells::CellInputs) -> Result<Duration> {
         let clock = std::time::Instant::now();
         self.cells = None;

@@ -321,10 +321,9 @@ impl SceneGpu {
             e => e,
         })?;
         if chunk_count as usize + self.cell_chunks.len() > LUT_BINDINGS {
-            // The cell table no longer fits beside the new table: it is dropped (the renderer
-            // builds it again, or reports that it cannot).
+            // The cell table no longer fits beside the new table: it is unbound (the renderer
+            // sees it, `cells_bound`, and builds it again or reports that it cannot).
             self.cell_chunks.clear();
-            self.uniforms.lut.cell_chunk = 0;
         }
         self.uniforms.lut.words_per_chunk = words_per_chunk as u32;
         self.uniforms.lut.chunk_count = chunk_count as u32;
@@ -388,13 +387,21 @@ impl SceneGpu {
         Ok(())
     }
 
+    /// Whether a light cell table is bound ([`Self::set_cell_table`]; a new light-space tau
+    /// table that leaves it no room unbinds it).
+    pub(crate) fn cells_bound(&self) -> bool {
+        !self.cell_chunks.is_empty()
+    }
+
     /// Writes the uniforms and makes group 1 again: the LUT's chunks, the cell table's after
     /// them, placeholders past those.
     fn rebind(&mut self, device: &wgpu::Device) {
+        let lut = &mut self.uniforms.lut;
         if self.cell_chunks.is_empty() {
-            self.uniforms.lut.cell_chunk = 0;
+            // `cell_grid` 0: the gather reads no cell table.
+            (lut.cell_chunk, lut.cell_grid) = (0, 0);
         } else {
-            self.uniforms.lut.cell_chunk = self.uniforms.lut.chunk_count;
+            lut.cell_chunk = lut.chunk_count;
         }
         self.uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vnm scene uniforms"),

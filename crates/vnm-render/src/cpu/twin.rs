@@ -148,7 +148,7 @@ pub fn gather_twin_with_table(
 }
 
 /// [`gather_twin_with_table`] with the light cell table of a [`crate::Lookup::Cells`] frame
-/// (`Renderer::cell_table`), read as `cells_for_pixel` and `tau_cells` in shaders/gather.wgsl
+/// (`Renderer::cell_table`), read as `cells_for_pixel` and `cells_mean_sigma` in shaders/gather.wgsl
 /// read it; without one such a frame is the smooth lookup's.
 pub fn gather_twin_with_cells(
     bake: &vnm_bake::Bake,
