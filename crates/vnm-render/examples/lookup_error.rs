@@ -259,6 +259,24 @@ impl Gatherer<'_> {
         (m_out + m_in + t.max(Vec3::ZERO) * (d - cut)).max(Vec3::ZERO)
     }
 
+    /// The four light-space cells (side `cell` voxels) around light NDC `p`: each one's bilinear
+    /// weight and the world offset, across the light, from `p` to its centre.
+    fn out_cells(&self, p: Vec2, cell: f32) -> [(f32, Vec3); 4] {
+        let vs = self.bake.grid.voxel_size as f32;
+        let side = cell * vs / self.data.params.light.half_extent;
+        let g = p / side - Vec2::splat(0.5);
+        let (base, f) = (g.floor(), g - g.floor());
+        let lf = self.data.params.frame.light_from_world;
+        let (r0, r1) = (lf.row(0).truncate(), lf.row(1).truncate());
+        [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].map(|(dx, dy)| {
+            let wx = if dx > 0.0 { f.x } else { 1.0 - f.x };
+            let wy = if dy > 0.0 { f.y } else { 1.0 - f.y };
+            let d = (base + Vec2::new(dx, dy) + Vec2::splat(0.5)) * side - p;
+            let lateral = r0 * (d.x / r0.length_squared()) + r1 * (d.y / r1.length_squared());
+            (wx * wy, lateral)
+        })
+    }
+
     /// Mean extinction along a -> b from the meshes.
     fn shares(
         &self,
@@ -475,25 +493,12 @@ impl Gatherer<'_> {
                                 if facing > -0.1 {
                                     self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t)
                                 } else {
-                                    let vs = self.bake.grid.voxel_size as f32;
-                                    let side = cell * vs / self.data.params.light.half_extent;
-                                    let g = p / side - Vec2::splat(0.5);
-                                    let (base, f) = (g.floor(), g - g.floor());
-                                    let lf = frame.light_from_world;
-                                    let (r0, r1) = (lf.row(0).truncate(), lf.row(1).truncate());
                                     let mut t = Vec3::ZERO;
-                                    for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
-                                    {
-                                        let wx = if dx > 0.0 { f.x } else { 1.0 - f.x };
-                                        let wy = if dy > 0.0 { f.y } else { 1.0 - f.y };
-                                        let centre =
-                                            (base + Vec2::new(dx, dy) + Vec2::splat(0.5)) * side;
-                                        let d = centre - p;
-                                        let lateral = r0 * (d.x / r0.length_squared())
-                                            + r1 * (d.y / r1.length_squared());
+                                    for (w, lateral) in self.out_cells(p, cell) {
+                                        // The exit on x_out's tangent plane.
                                         let along = -n.dot(lateral) / facing;
                                         let x_c = b.as_vec3() + lateral + w_l * along;
-                                        t += wx * wy * self.shares(media, x_cell, x_c, scratch);
+                                        t += w * self.shares(media, x_cell, x_c, scratch);
                                     }
                                     t * x_in.distance(x_out)
                                 }
@@ -501,40 +506,24 @@ impl Gatherer<'_> {
                             (Tau::LightCellsExit(cell), Some(st)) => {
                                 let x_cell = self.cell_x_in(q, cell, x_in);
                                 let vs = self.bake.grid.voxel_size as f32;
-                                let side = cell * vs / self.data.params.light.half_extent;
-                                let g = p / side - Vec2::splat(0.5);
-                                let (base, f) = (g.floor(), g - g.floor());
-                                let lf = frame.light_from_world;
-                                let (r0, r1) = (lf.row(0).truncate(), lf.row(1).truncate());
                                 let far = 4.0 * self.data.params.light.half_extent;
-                                let mut t = Vec3::ZERO;
-                                let mut valid = n.dot(w_l) < 0.0;
-                                for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
-                                    if !valid {
-                                        break;
-                                    }
-                                    let wx = if dx > 0.0 { f.x } else { 1.0 - f.x };
-                                    let wy = if dy > 0.0 { f.y } else { 1.0 - f.y };
-                                    let centre =
-                                        (base + Vec2::new(dx, dy) + Vec2::splat(0.5)) * side;
-                                    let d = centre - p;
-                                    let lateral = r0 * (d.x / r0.length_squared())
-                                        + r1 * (d.y / r1.length_squared());
+                                let mut t = Some(Vec3::ZERO).filter(|_| n.dot(w_l) < 0.0);
+                                for (w, lateral) in self.out_cells(p, cell) {
                                     let origin = x_out + lateral - w_l * far;
-                                    let hit =
-                                        self.meshes.first_hit(origin.as_dvec3(), w_l.as_dvec3());
-                                    match hit {
-                                        Some(h) if h.point.as_vec3().distance(x_out) < vs => {
-                                            let x_c = h.point.as_vec3() + w_l * inset;
-                                            t += wx * wy * self.shares(media, x_cell, x_c, scratch);
-                                        }
-                                        _ => valid = false,
-                                    }
+                                    let hit = self
+                                        .meshes
+                                        .first_hit(origin.as_dvec3(), w_l.as_dvec3())
+                                        .map(|h| h.point.as_vec3())
+                                        .filter(|x| x.distance(x_out) < vs);
+                                    t = t.zip(hit).map(|(t, x)| {
+                                        t + w * self.shares(media, x_cell, x + w_l * inset, scratch)
+                                    });
                                 }
-                                if valid {
-                                    t * x_in.distance(x_out)
-                                } else {
-                                    self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t)
+                                match t {
+                                    Some(t) => t * x_in.distance(x_out),
+                                    None => {
+                                        self.lookup.tau(media, st, s_in, (x_in, x_out), m.sigma_t)
+                                    }
                                 }
                             }
                             (Tau::SmoothBoth, Some(st)) => {
