@@ -64,7 +64,7 @@ pub const SOURCES: &[(&str, &str)] = &[
 pub const PASSES: &[(&str, &[&str])] = &[
     ("light.wgsl", &["vs_light", "fs_light"]),
     ("camera.wgsl", &["vs_camera", "fs_camera"]),
-    ("gather.wgsl", &["cs_gather"]),
+    ("gather.wgsl", &["cs_gather", "cs_gather_cells"]),
     ("tap_coverage.wgsl", &["cs_coverage"]),
     ("reflect.wgsl", &["cs_reflect"]),
     ("display.wgsl", &["vs_display", "fs_display"]),
