@@ -25,6 +25,10 @@
 //!   through the light-space midpoint of x_in and x_out; `smooth at both ends`: the smooth
 //!   stencil around x_in too; `tangent taylor`: each chord's exact lengths expanded to first
 //!   order in both endpoints' tangent planes (what per-pair gradients could give);
+//! - `light cells` / `light cells at exits`: the potential of a light-space cell table (what
+//!   `--lookup cells` built): exact shares from the tap's in-cell x_in to the exits of the four
+//!   cells around x_out, blended bilinearly (exits on x_out's tangent plane, or traced); the
+//!   table's size for this light is printed first;
 //! - `additive ends`: the LUT's chord tau as stored plus the surface medium's sigma_t times the
 //!   difference in length at each end (instead of scaling the chord to the path);
 //! - `exact from cell centre`: exact shares from the x_in at the centre of the tap's cell of a
