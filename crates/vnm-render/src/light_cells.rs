@@ -314,7 +314,7 @@ pub fn build_cells(
     if bytes > max_bytes {
         return Err(RenderError::TooLarge(format!(
             "the light cell table would take {:.1} MiB ({} rows of {per_row} pairs), over {:.1} \
-             MiB; use larger cells or a smaller --radius",
+             MiB; lower --radius or use --lookup smooth",
             bytes as f64 / 1048576.0,
             row_cells.len(),
             max_bytes as f64 / 1048576.0

@@ -361,7 +361,7 @@ impl SceneGpu {
                 self.rebind(device);
                 return Err(RenderError::TooLarge(format!(
                     "the light cell table takes {:.1} MiB, {needed} storage bindings, and the LUT \
-                     leaves {free} free; use larger cells or a smaller --radius",
+                     leaves {free} free; lower --radius or use --lookup smooth",
                     packed.words.len() as f64 * 4.0 / 1048576.0
                 )));
             }
