@@ -599,7 +599,7 @@ fn shade(gid: vec3<u32>, cells: bool) {
 
 // Every method and lookup but `vnm` with the light cell table. Two entry points, so that the
 // shader compiler drops the cell table's code from this one (on llvmpipe it slowed the other
-// lookups by 12-20 % when it was only skipped by a uniform).
+// lookups by 14-23 % when it was only skipped by a uniform).
 @compute @workgroup_size(8, 8, 1)
 fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     shade(gid, false);

@@ -133,7 +133,7 @@ impl CellTable {
 
     /// Bytes on the GPU.
     pub fn byte_len(&self) -> u64 {
-        4 * self.pack().words.len() as u64
+        packed_bytes(self.rows.len(), self.shares.len())
     }
 
     /// Cell coordinates (fractional, centres at `k + 1/2`) of light NDC `q`.
@@ -240,6 +240,12 @@ impl CellTable {
     }
 }
 
+/// Bytes of the packed table of `cells` cells and `shares` shares: a row word and six point
+/// words per cell, two shares per word (what [`CellTable::pack`] writes).
+fn packed_bytes(cells: usize, shares: usize) -> u64 {
+    4 * (7 * cells + shares.div_ceil(2)) as u64
+}
+
 /// A cell table as u32 words (the module's layout).
 pub(crate) struct PackedCells {
     pub(crate) words: Vec<u32>,
@@ -310,7 +316,7 @@ pub fn build_cells(
     }
     let span = 2 * reach as i32 + 1;
     let per_row = (span * span) as usize;
-    let bytes = (row_cells.len() * per_row * channels * 2 + cell_count * 28) as u64;
+    let bytes = packed_bytes(cell_count, row_cells.len() * per_row * channels);
     if bytes > max_bytes {
         return Err(RenderError::TooLarge(format!(
             "the light cell table would take {:.1} MiB ({} rows of {per_row} pairs), over {:.1} \
@@ -418,6 +424,7 @@ mod tests {
             build_time: Duration::ZERO,
         };
         let packed = table.pack();
+        assert_eq!(table.byte_len(), 4 * packed.words.len() as u64);
         let w = &packed.words;
         assert_eq!(&w[..cells], &table.rows[..]);
         for c in 0..cells {

@@ -420,7 +420,8 @@ impl Renderer {
             // Never built, or unbound by a new light-space tau table that left it no room.
             self.cells = None;
         }
-        if settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells {
+        let cells = settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells;
+        if cells {
             let inputs = crate::light_cells::CellInputs::of(&params, self.cell_voxels);
             if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {
                 let build = self.rebuild_cells(inputs)?;
@@ -437,7 +438,7 @@ impl Renderer {
             environment,
             light_exit,
             ground: settings.ground,
-            cells: settings.method == Method::Vnm && settings.lookup == crate::Lookup::Cells,
+            cells,
         };
         times.extend(self.run_graph(which, size, timing, None)?);
         if settings.ground {
@@ -461,22 +462,40 @@ impl Renderer {
     fn rebuild_cells(&mut self, inputs: crate::light_cells::CellInputs) -> Result<Duration> {
         let clock = std::time::Instant::now();
         self.cells = None;
-        self.scene.set_cell_table(&self.device, None)?;
+        let built = self.build_cells(&inputs).and_then(|table| {
+            self.scene.set_cell_table(&self.device, Some(&table))?;
+            Ok(table)
+        });
+        match built {
+            Ok(table) => {
+                self.cells = Some((inputs, table));
+                Ok(clock.elapsed())
+            }
+            Err(e) => {
+                // The old table was for other inputs: unbind it.
+                self.scene.set_cell_table(&self.device, None)?;
+                Err(e)
+            }
+        }
+    }
+
+    /// The light cell table of `inputs` (the exact tracer is made at the first call).
+    fn build_cells(
+        &mut self,
+        inputs: &crate::light_cells::CellInputs,
+    ) -> Result<crate::light_cells::CellTable> {
         if self.cell_tracer.is_none() {
             let tracer = vnm_bake::PairTracer::new(&self.bake)
                 .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
             self.cell_tracer = Some(tracer);
         }
         let tracer = self.cell_tracer.as_ref().expect("made above");
-        let table = crate::light_cells::build_cells(
+        crate::light_cells::build_cells(
             &self.bake,
             tracer,
-            &inputs,
+            inputs,
             crate::light_cells::MAX_TABLE_BYTES,
-        )?;
-        self.scene.set_cell_table(&self.device, Some(&table))?;
-        self.cells = Some((inputs, table));
-        Ok(clock.elapsed())
+        )
     }
 
     /// The latest light cell table ([`crate::Lookup::Cells`]; `None` before the first such

@@ -119,6 +119,13 @@ impl PairTracer {
         quantize_lengths(lengths, segment, self.scale, LutFormat::U16, out);
     }
 
+    /// The exact tracer of the bake's rule over these meshes (the LUT's).
+    fn exact(&self) -> ExactTracer<'_> {
+        ExactTracer::new(&self.meshes, &self.channel_of_medium)
+            .with_open_resolution(self.open_resolution)
+            .with_open_state(&self.open)
+    }
+
     /// The nearest crossing of the exterior surface along `origin + t dir` (`dir` unit, `t > 0`;
     /// [`MeshTracer::first_hit`]).
     pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<crate::Hit> {
@@ -129,9 +136,7 @@ impl PairTracer {
     /// `channels` per segment in order, written to `out` (`segments.len() * channels` long).
     pub fn segment_lengths(&self, segments: &[[DVec3; 2]], out: &mut [f64]) {
         let c = self.channels.max(1);
-        let tracer = ExactTracer::new(&self.meshes, &self.channel_of_medium)
-            .with_open_resolution(self.open_resolution)
-            .with_open_state(&self.open);
+        let tracer = self.exact();
         out.par_chunks_mut(c * 256)
             .zip(segments.par_chunks(256))
             .for_each_init(Scratch::default, |scratch, (cells, segments)| {
@@ -147,9 +152,7 @@ impl PairTracer {
     /// zeros.
     pub fn trace(&self, pairs: &[[u32; 2]], out: &mut [u16]) {
         let c = self.channels.max(1);
-        let tracer = ExactTracer::new(&self.meshes, &self.channel_of_medium)
-            .with_open_resolution(self.open_resolution)
-            .with_open_state(&self.open);
+        let tracer = self.exact();
         out.par_chunks_mut(c * 256)
             .zip(pairs.par_chunks(256))
             .for_each_init(

@@ -187,6 +187,7 @@ fn twin_pixels(
             frame.coverage_level,
         )
     });
+    let voxel = bake.grid.voxel_size as f32;
     let lookup = match table {
         Some(table) => LutLookup::new(bake).with_table(table),
         None => LutLookup::new(bake),
@@ -208,7 +209,6 @@ fn twin_pixels(
             let p = (light_from_world * x_out.extend(1.0)).xy();
             let stencil = (method == Method::Vnm && *s_out != SENTINEL)
                 .then(|| lookup.stencil(data.settings.lookup, x_out, n, *s_out));
-            let voxel = bake.grid.voxel_size as f32;
             let cell_pixel = cells
                 .filter(|_| stencil.is_some())
                 .and_then(|c| Some((c, c.pixel(p, x_out, voxel)?)));
