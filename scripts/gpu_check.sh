@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The device check of docs/PERFORMANCE.md ("On a real GPU"): one script for a session that is
+# The device check of docs/PERFORMANCE.md ("Real GPU"): one script for a session that is
 # lent a GPU machine. It needs a release binary built here (`cargo build --release`; the device
 # machine cannot download crates) carried as target/release/vnm, and writes one archive,
 # $OUT/gpu_check.tar.gz, holding:
@@ -9,7 +9,7 @@
 #                          bunny at res 128 and the cube at res 60, 1024² light map, 256² image,
 #                          GPU search and tracer (auto on a GPU) and the CPU ones for comparison
 #   gather_cost_*.log      the smooth lookup and the coverage taps against the paper's gather,
-#                          frame by frame in one process (issue 12's cost target on a GPU): the
+#                          frame by frame in one process (the smooth lookup's cost against the nearest, on a GPU): the
 #                          bottle's full LUT at 60³ and its light bake at 120³, when the example
 #                          is carried too (target/release/examples/gather_cost)
 # Environment: VNM (the binary), GATHER_COST (the example), OUT (the output folder),

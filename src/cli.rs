@@ -4,7 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::{app, bake_cmd, bench_cmd, inspect_cmd, render_cmd};
+use crate::app;
+use crate::commands::{bake, bench, inspect, render};
 
 /// Real-time rendering of heterogeneous translucent objects (Voxel Number Map).
 #[derive(Parser)]
@@ -17,13 +18,13 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Bake a scene (glTF, OBJ or scene TOML) into a .vnm file.
-    Bake(bake_cmd::BakeArgs),
+    Bake(bake::BakeArgs),
     /// Print the header and statistics of a .vnm file.
-    Inspect(inspect_cmd::InspectArgs),
+    Inspect(inspect::InspectArgs),
     /// Render a scene or bake headless to PNG (and EXR).
-    Render(render_cmd::RenderArgs),
+    Render(render::RenderArgs),
     /// Measure speed (and, for rendering, error).
-    Bench(bench_cmd::BenchArgs),
+    Bench(bench::BenchArgs),
     /// Open the interactive viewer (the default when no subcommand is given).
     View(app::ViewArgs),
 }
@@ -42,10 +43,10 @@ pub fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Bake(args)) => bake_cmd::run(&args),
-        Some(Command::Inspect(args)) => inspect_cmd::run(&args),
-        Some(Command::Render(args)) => render_cmd::run(&args),
-        Some(Command::Bench(args)) => bench_cmd::run(&args),
+        Some(Command::Bake(args)) => bake::run(&args),
+        Some(Command::Inspect(args)) => inspect::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::View(args)) => app::run(&args),
         None => app::run_default(),
     };
@@ -53,7 +54,31 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
+            if let Some(advice) = advice(&e) {
+                eprintln!("hint: {advice}");
+            }
             ExitCode::FAILURE
         }
     }
+}
+
+/// What to change on the command line when the renderer says something does not fit: each of
+/// its remedies as the flag that applies it.
+fn advice(e: &anyhow::Error) -> Option<String> {
+    use vnm_render::Remedy;
+    let render = e
+        .chain()
+        .find_map(|c| c.downcast_ref::<vnm_render::RenderError>())?;
+    let flags: Vec<&str> = render
+        .remedies()
+        .iter()
+        .map(|r| match r {
+            Remedy::LowerResolution => "bake at a lower --res",
+            Remedy::SmallerLightMap => "lower --light-map",
+            Remedy::SmallerRadius => "lower --radius",
+            Remedy::SmoothLookup => "--lookup smooth",
+            Remedy::SimplerMeshes => "simplify the meshes",
+        })
+        .collect();
+    (!flags.is_empty()).then(|| flags.join(", or "))
 }

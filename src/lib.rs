@@ -8,16 +8,13 @@
 pub mod aov_exr;
 mod app;
 mod args;
-mod bake_cmd;
+mod atomic_file;
 mod bake_stats;
 mod bench;
-mod bench_cmd;
 pub mod cli;
+mod commands;
 mod compare;
-mod inspect_cmd;
 mod method;
-mod render_cmd;
-mod render_stats;
 mod scene_cache;
 mod supersample;
 

@@ -42,7 +42,7 @@ fn bar(ui: &mut Ui, colour: impl Fn(f32) -> [f32; 3], labels: [String; 3]) {
 pub(crate) fn tau(ui: &mut Ui, tau_max: f32) {
     bar(
         ui,
-        vnm_render::display_pass::heat_colour,
+        vnm_render::model::display::heat_colour,
         [
             "τ 0".to_string(),
             format!("{:.3}", tau_max * 0.5),
@@ -56,7 +56,7 @@ pub(crate) fn tau(ui: &mut Ui, tau_max: f32) {
 pub(crate) fn difference(ui: &mut Ui, scale: f32) {
     bar(
         ui,
-        |t| vnm_render::display_pass::diverging_colour(t * 2.0 - 1.0),
+        |t| vnm_render::model::display::diverging_colour(t * 2.0 - 1.0),
         [
             format!("−{scale:.3}"),
             "0".to_string(),

@@ -91,7 +91,7 @@ impl LoadJob {
                     let mut renderer = Renderer::new(device, queue, std::sync::Arc::new(bake))?;
                     // A light bake's tau table is rebuilt when the light moves: on a worker
                     // thread, so that the UI keeps going meanwhile.
-                    renderer.async_tau_table(true)?;
+                    renderer.set_table_build(vnm_render::TableBuildMode::Background)?;
                     Ok(Loaded {
                         path,
                         renderer,

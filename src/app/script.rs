@@ -1,7 +1,7 @@
 //! Scripted changes for tests and docs: `--set KEY=VALUE`, parsed (and checked) on the command
 //! line, then applied to the controls and the camera exactly as the side panel would change them.
 
-use vnm_render::tonemap::ToneMap;
+use vnm_render::model::tonemap::ToneMap;
 use vnm_render::{DisplayMode, Lookup, Method};
 
 use super::controls::{

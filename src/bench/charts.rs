@@ -12,8 +12,8 @@ use plotters::prelude::*;
 use vnm_bake::LutMethod;
 use vnm_render::{Lookup, Method};
 
-use super::measure::{Row, SceneResult};
 use super::plan::{Axis, BASE_LOOKUP};
+use super::results::{method_label, LutRow, Row, SceneResult};
 
 const SIZE: (u32, u32) = (900, 600);
 const FONT: &str = "sans-serif";
@@ -233,7 +233,7 @@ fn speed_error_chart(scene: &SceneResult, path: &Path) -> anyhow::Result<()> {
                 Lookup::Cells => CELLS_COLOUR,
                 _ => NEAREST_COLOUR,
             };
-            let label = super::report::method_label(m, lookup);
+            let label = method_label(m, lookup);
             chart
                 .draw_series(LineSeries::new(pareto_front(&pts), c.stroke_width(2)))?
                 .label(label)
@@ -388,25 +388,21 @@ pub(crate) fn write_all(scenes: &[SceneResult], dir: &Path) -> anyhow::Result<Ve
 
 /// `vnm bench lut`'s chart of one scene: memory (file and GPU MiB) and relative RMSE against
 /// voxel resolution, `--lut full` and `--lut light`.
-pub(crate) fn lut_mode_chart(
-    name: &str,
-    rows: &[super::lut_sweep::LutRow],
-    path: &Path,
-) -> anyhow::Result<()> {
+pub(crate) fn lut_mode_chart(name: &str, rows: &[LutRow], path: &Path) -> anyhow::Result<()> {
     use vnm_bake::LutMode;
     register_font()?;
     let full = RGBColor(0xff, 0x7f, 0x0e);
     let light = RGBColor(0x1f, 0x77, 0xb4);
-    let series = |mode: LutMode, value: &dyn Fn(&super::lut_sweep::LutRow) -> Option<f64>| {
+    let series = |mode: LutMode, value: &dyn Fn(&LutRow) -> Option<f64>| {
         positive(
             rows.iter()
                 .filter(|r| r.mode == mode && r.note.is_empty())
                 .filter_map(|r| Some((r.res as f64, value(r)?))),
         )
     };
-    let file = |r: &super::lut_sweep::LutRow| Some(r.file_mib);
-    let gpu = |r: &super::lut_sweep::LutRow| Some(r.gpu_mib);
-    let error = |r: &super::lut_sweep::LutRow| r.rel_rmse;
+    let file = |r: &LutRow| Some(r.file_mib);
+    let gpu = |r: &LutRow| Some(r.gpu_mib);
+    let error = |r: &LutRow| r.rel_rmse;
     let memory = [
         ("full: file", series(LutMode::Full, &file), full, true),
         ("full: GPU", series(LutMode::Full, &gpu), full, false),

@@ -11,7 +11,9 @@ use anyhow::Context;
 use vnm_bake::{BakeOptions, LutMode};
 use vnm_render::{cpu, RenderSettings, Renderer};
 
+use super::charts::lut_mode_chart;
 use super::metrics;
+use super::results::LutRow;
 use crate::bake_stats::mib;
 
 /// What `vnm bench lut` measures.
@@ -44,44 +46,6 @@ pub(crate) struct LutSweepArgs {
     /// Output directory.
     #[arg(long, default_value = "bench-lut")]
     pub(crate) out: PathBuf,
-}
-
-/// One measured (scene, resolution, mode).
-#[derive(Clone, Debug)]
-pub(crate) struct LutRow {
-    pub(crate) scene: String,
-    pub(crate) res: u32,
-    pub(crate) mode: LutMode,
-    pub(crate) surface_voxels: usize,
-    pub(crate) bake_s: f64,
-    pub(crate) file_mib: f64,
-    pub(crate) gpu_mib: f64,
-    pub(crate) table_mib: f64,
-    pub(crate) table_ms: Option<f64>,
-    pub(crate) gather_ms: Option<f64>,
-    pub(crate) rel_rmse: Option<f64>,
-    pub(crate) fallbacks: u32,
-    pub(crate) note: String,
-}
-
-impl LutRow {
-    fn empty(scene: &str, res: u32, mode: LutMode, note: String) -> Self {
-        Self {
-            scene: scene.into(),
-            res,
-            mode,
-            surface_voxels: 0,
-            bake_s: 0.0,
-            file_mib: 0.0,
-            gpu_mib: 0.0,
-            table_mib: 0.0,
-            table_ms: None,
-            gather_ms: None,
-            rel_rmse: None,
-            fallbacks: 0,
-            note,
-        }
-    }
 }
 
 fn short(e: &anyhow::Error) -> String {
@@ -177,7 +141,7 @@ pub(crate) fn bench_lut(args: &LutSweepArgs) -> anyhow::Result<()> {
             "lut-{}.png",
             name.rsplit_once('.').map_or(name.as_str(), |(s, _)| s)
         ));
-        super::charts::lut_mode_chart(name, scene_rows, &chart)?;
+        lut_mode_chart(name, scene_rows, &chart)?;
         println!("wrote {}", chart.display());
     }
     Ok(())

@@ -14,83 +14,8 @@ use vnm_render::{cpu, RenderSettings, Renderer};
 
 use super::metrics::{self, ErrorStats};
 use super::plan::{BakeKey, Point};
+use super::results::{method_label, MeasureConfig, PassMs, Row, SceneResult};
 use crate::bake_stats::BakeStats;
-
-/// How to measure: the options of `vnm bench` of the same names.
-#[derive(Clone, Debug, clap::Args)]
-pub(crate) struct MeasureConfig {
-    /// Side of the error images and of the CPU reference, pixels.
-    #[arg(long, default_value_t = 160)]
-    pub(crate) error_size: u32,
-    /// Side of the timed frames, pixels.
-    #[arg(long, default_value_t = 256)]
-    pub(crate) timing_size: u32,
-    /// Timed frames per point (7 with --quick); the median is reported.
-    #[arg(long, default_value_t = 15, default_value_if("quick", "true", "7"))]
-    pub(crate) frames: u32,
-    /// Untimed warm-up frames per point (1 with --quick).
-    #[arg(long, default_value_t = 3, default_value_if("quick", "true", "1"))]
-    pub(crate) warmup: u32,
-    /// Taps of the reference's dense kernel.
-    #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
-    pub(crate) reference_taps: u32,
-    /// Skip bakes whose LUT exceeds this many MiB (and report them as such).
-    #[arg(long, default_value_t = 256)]
-    pub(crate) max_lut_mib: u64,
-    /// Gather with point taps (the paper's) instead of coverage-weighted taps (the default,
-    /// `RenderSettings::tap_coverage`), for every point.
-    #[arg(long)]
-    pub(crate) point_taps: bool,
-}
-
-/// Median milliseconds per pass of the timed frames.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct PassMs {
-    /// Light pass.
-    pub(crate) light: f64,
-    /// Camera (G-buffer) pass.
-    pub(crate) camera: f64,
-    /// Gather pass.
-    pub(crate) gather: f64,
-    /// Median of the per-frame sum of all passes.
-    pub(crate) frame: f64,
-}
-
-/// One measured point.
-#[derive(Clone, Debug)]
-pub(crate) struct Row {
-    /// The configuration.
-    pub(crate) point: Point,
-    /// Its bake.
-    pub(crate) bake: BakeStats,
-    /// Timings (`None` when the point could not be rendered).
-    pub(crate) ms: Option<PassMs>,
-    /// Error against the reference.
-    pub(crate) error: Option<ErrorStats>,
-    /// Why a measurement is missing, or empty.
-    pub(crate) note: String,
-}
-
-/// Everything measured on one scene.
-#[derive(Clone, Debug)]
-pub(crate) struct SceneResult {
-    /// File name of the scene.
-    pub(crate) name: String,
-    /// Baseline resolution.
-    pub(crate) base_res: u32,
-    /// Kernel radius (world units) shared by every point and the reference.
-    pub(crate) radius: f32,
-    /// Seconds the reference took.
-    pub(crate) reference_s: f64,
-    /// The reference's convergence estimate (its difference from a quarter of its taps).
-    pub(crate) reference_convergence: Option<cpu::Convergence>,
-    /// Pixels covered in the reference.
-    pub(crate) reference_pixels: usize,
-    /// Pixels in the object mask (covered in the reference and by the camera pass).
-    pub(crate) mask_pixels: usize,
-    /// One row per point.
-    pub(crate) rows: Vec<Row>,
-}
 
 /// `settings` for `point` at `size`² (the baseline's radius, media and views).
 fn point_settings(base: &RenderSettings, point: &Point, size: u32, timed: bool) -> RenderSettings {
@@ -311,7 +236,7 @@ pub(crate) fn measure_scene(
         for p in &here {
             progress.set_message(format!(
                 "{name}: error of {} {}³ {} taps {} map {}",
-                super::report::method_label(p.method, p.lookup),
+                method_label(p.method, p.lookup),
                 key.res,
                 p.taps,
                 p.light_map,

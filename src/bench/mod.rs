@@ -1,8 +1,9 @@
 //! `vnm bench`: speed against error. The sweep ([`plan`]) around each scene's baseline, its
-//! measurement on the headless adapter ([`measure`], errors by [`metrics`]), and its outputs:
-//! results.csv and results.md ([`report`]) and PNG charts ([`charts`]). `vnm bench bake` is
-//! [`bake_speed`]; `vnm bench lut` (full against light bakes over resolution) is [`lut_sweep`];
-//! `vnm bench shading` (what the surface terms cost next to the gather) is [`shading_cost`].
+//! measurement on the headless adapter ([`measure`], errors by [`metrics`]) into rows
+//! ([`results`]), and its outputs: results.csv and results.md ([`report`]) and PNG charts
+//! ([`charts`]). `vnm bench bake` is [`bake_speed`]; `vnm bench lut` (full against light bakes
+//! over resolution) is [`lut_sweep`]; `vnm bench shading` (what the surface terms cost next to
+//! the gather) is [`shading_cost`].
 
 pub(crate) mod bake_speed;
 mod charts;
@@ -11,6 +12,7 @@ mod measure;
 mod metrics;
 pub(crate) mod plan;
 mod report;
+mod results;
 pub(crate) mod shading_cost;
 
 use std::path::PathBuf;
@@ -18,8 +20,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
-pub(crate) use measure::MeasureConfig;
 pub(crate) use plan::Axes;
+pub(crate) use results::MeasureConfig;
 
 /// A sweep to run.
 #[derive(Clone, Debug)]

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::measure::{MeasureConfig, Row, SceneResult};
+use super::results::{method_label, MeasureConfig, Row, SceneResult};
 
 /// The machine and adapter of a run, recorded in every CSV row and in the Markdown header.
 #[derive(Clone, Debug)]
@@ -115,16 +115,6 @@ fn lookup_of(row: &Row) -> String {
     match row.point.method {
         vnm_render::Method::Vnm => row.point.lookup.to_string(),
         _ => "-".into(),
-    }
-}
-
-/// The method as the tables and progress messages name it: `vnm nearest` for the paper's
-/// lookup, `vnm cells` for the light cell table, the method's name otherwise.
-pub(crate) fn method_label(method: vnm_render::Method, lookup: vnm_render::Lookup) -> String {
-    match (method, lookup) {
-        (vnm_render::Method::Vnm, vnm_render::Lookup::Nearest) => "vnm nearest".into(),
-        (vnm_render::Method::Vnm, vnm_render::Lookup::Cells) => "vnm cells".into(),
-        (m, _) => m.to_string(),
     }
 }
 
@@ -317,7 +307,7 @@ fn verdict(ok: bool) -> &'static str {
     }
 }
 
-/// The issue's targets, evaluated on this run's baseline rows: `vnm` gather within 1.3x of
+/// The product's speed and accuracy targets, evaluated on this run's baseline rows: `vnm` gather within 1.3x of
 /// `tsm`, `vnm` relative RMSE at least 3x lower than `tsm`, and `vnm` faster than `raymarch` at
 /// equal or lower relative RMSE (baseline against baseline, then any `vnm` point against the
 /// `raymarch` baseline).
@@ -397,7 +387,7 @@ pub(crate) fn targets(scenes: &[SceneResult]) -> String {
     out
 }
 
-/// Issue #12's measurements on this run: per resolution (exact LUT), `vnm`'s rel RMSE with the
+/// The lookups' measurements on this run: per resolution (exact LUT), `vnm`'s rel RMSE with the
 /// smooth and the nearest lookup (the smooth one must fall with resolution) and with the light
 /// cell table, and the smooth and cells gathers' cost against the nearest one's at the baseline
 /// (target <= 2x).

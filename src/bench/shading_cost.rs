@@ -1,4 +1,4 @@
-//! `vnm bench shading`: what the surface terms of issue 13 cost next to the transmission term.
+//! `vnm bench shading`: what the surface terms (reflection, environment, ground) cost next to the transmission term.
 //! Per scene, one bake and one renderer with the built-in studio environment; frames of the
 //! same view with the terms added one at a time (the transmission term alone, + the reflection
 //! of the light, + the environment's reflection and background, + the ground plane with its

@@ -1,6 +1,8 @@
-//! Project tasks: `cargo xtask test [ARGS]`, `cargo xtask assets`.
+//! Project tasks: `cargo xtask test [--lint] [ARGS]`, `cargo xtask layers`, `cargo xtask assets`.
 
+#[cfg(feature = "assets")]
 mod assets;
+mod layers;
 mod libtest;
 mod setup;
 mod test;
@@ -11,10 +13,17 @@ fn main() -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("test") => test::run(&args[1..]),
+        #[cfg(feature = "assets")]
         Some("assets") => assets::generate(&workspace_root().join("assets")),
+        #[cfg(not(feature = "assets"))]
+        Some("assets") => Err(anyhow::anyhow!(
+            "the asset generator is behind xtask's `assets` feature: \
+             cargo run --release -p xtask --features assets -- assets"
+        )),
+        Some("layers") => layers::run(),
         _ => {
             eprintln!(
-                "usage: cargo xtask <task>\n\n  test [ARGS]  install what the tests need (as root), then fmt check, clippy -D warnings,\n               every test with its time, the doc tests; ARGS (a name filter, libtest flags)\n               go to every test binary\n  assets       regenerate the bundled scenes in assets/"
+                "usage: cargo xtask <task>\n\n  test [--lint] [ARGS]  install what the tests need (as root), then fmt check, every test\n               with its time (release profile: what `cargo run --release` built is reused),\n               the doc tests; --lint adds clippy -D warnings after them (CI does);\n               ARGS (a name filter, libtest flags) go to every test binary\n  layers       check that every crate imports only downward (docs/ARCHITECTURE.md)\n  assets       regenerate the bundled scenes in assets/"
             );
             return std::process::ExitCode::from(2);
         }

@@ -1,5 +1,5 @@
 //! What the tests need from outside cargo, and installing it: Mesa's lavapipe (a software Vulkan
-//! adapter), Xvfb (tests/app_screenshot.rs runs the desktop app under `xvfb-run` when no display
+//! adapter), Xvfb (tests/e2e/app_screenshot.rs runs the desktop app under `xvfb-run` when no display
 //! is set), the X11 client libraries that winit loads at run time for that app, and python3 with
 //! numpy and safetensors (tests/format_doc.rs runs the Python example of docs/FORMAT.md).
 //!
@@ -77,7 +77,7 @@ fn system_packages() -> Vec<SystemPackage> {
     if std::env::var_os("DISPLAY").is_none() {
         packages.push(SystemPackage {
             name: "xvfb",
-            purpose: "a virtual X display for tests/app_screenshot.rs",
+            purpose: "a virtual X display for tests/e2e/app_screenshot.rs",
             provides: vec!["Xvfb".into(), "xvfb-run".into()],
         });
     }
@@ -89,7 +89,7 @@ fn system_packages() -> Vec<SystemPackage> {
     ] {
         packages.push(SystemPackage {
             name,
-            purpose: "an X11 library the desktop app loads (tests/app_screenshot.rs)",
+            purpose: "an X11 library the desktop app loads (tests/e2e/app_screenshot.rs)",
             provides: vec![multiarch_lib(library)],
         });
     }

@@ -1,6 +1,12 @@
-//! `cargo xtask test`: set the machine up (see [`crate::setup`]), then check formatting, run
-//! clippy with warnings denied, run every test binary with per-test times, run the doc tests, and
-//! print the slowest tests and the totals.
+//! `cargo xtask test [--lint]`: set the machine up (see [`crate::setup`]), then check
+//! formatting, run every test binary with per-test times, run the doc tests, with `--lint` run
+//! clippy with warnings denied, and print the slowest tests and the totals.
+//!
+//! Everything builds in the release profile, so that after `cargo run --release` the tests
+//! compile only the workspace's own crates and test binaries (the dependencies are the ones the
+//! viewer's build made). Clippy is a check build of its own (cargo keeps check metadata apart
+//! from built libraries), so it runs only when asked: CI asks (`.ci/run`), and it runs last, on
+//! the release profile, after the tests have reported.
 //!
 //! Stable libtest prints no per-test times, so the test binaries are built with
 //! `cargo test --no-run` and run here with `RUSTC_BOOTSTRAP=1` (read by libtest at run time to
@@ -30,24 +36,33 @@ const LIBTEST_FAILED: i32 = 101;
 /// How many of the slowest tests are listed at the end.
 const SLOWEST: usize = 10;
 
-/// Runs the whole task; `extra` (a test name filter, libtest flags) goes to every test binary.
-pub(crate) fn run(extra: &[String]) -> Result<()> {
+/// The feature that builds xtask's asset generator with the workspace, so its tests run too.
+const XTASK_ASSETS: &str = "xtask/assets";
+
+/// The clippy step: every target of the workspace, warnings denied, on the tests' profile.
+const CLIPPY: [&str; 9] = [
+    "clippy",
+    "--release",
+    "--workspace",
+    "--all-targets",
+    "--features",
+    XTASK_ASSETS,
+    "--",
+    "-D",
+    "warnings",
+];
+
+/// Runs the whole task. `args`: `--lint` (clippy after the tests), then a test name filter or
+/// libtest flags for every test binary.
+pub(crate) fn run(args: &[String]) -> Result<()> {
     let started = Instant::now();
+    let lint = args.iter().any(|a| a == "--lint");
+    let extra: Vec<String> = args.iter().filter(|a| *a != "--lint").cloned().collect();
+    let extra = extra.as_slice();
     crate::setup::ensure_prerequisites()?;
     let runtime = RuntimeDir::create()?;
     let cargo = Cargo::new(crate::workspace_root(), runtime.path().to_path_buf());
     cargo.step("format", &["fmt", "--all", "--", "--check"])?;
-    cargo.step(
-        "clippy",
-        &[
-            "clippy",
-            "--workspace",
-            "--all-targets",
-            "--",
-            "-D",
-            "warnings",
-        ],
-    )?;
     let binaries = cargo.build_tests()?;
     println!("xtask test: running {} test binaries", binaries.len());
     let width = binaries.iter().map(|b| b.name.len()).max().unwrap_or(0);
@@ -55,17 +70,38 @@ pub(crate) fn run(extra: &[String]) -> Result<()> {
         .iter()
         .map(|b| run_and_report(b, extra, runtime.path(), width))
         .collect();
-    let mut doc_args = vec!["test", "--workspace", "--doc"];
+    let mut doc_args = vec![
+        "test",
+        "--release",
+        "--workspace",
+        "--features",
+        XTASK_ASSETS,
+        "--doc",
+    ];
     if !extra.is_empty() {
         doc_args.push("--");
         doc_args.extend(extra.iter().map(String::as_str));
     }
     let docs_ok = cargo.step_ok("doc tests", &doc_args)?;
-    summarize(&runs, docs_ok, started)
+    let lint_ok = if lint {
+        Some(cargo.step_ok("clippy", &CLIPPY)?)
+    } else {
+        println!(
+            "xtask test: clippy not run (`cargo xtask test --lint` runs it after the tests; CI does)"
+        );
+        None
+    };
+    summarize(&runs, docs_ok, lint_ok, started)
 }
 
-/// Prints the slowest tests, what failed and the totals; an error when anything failed.
-fn summarize(runs: &[BinaryRun], docs_ok: bool, started: Instant) -> Result<()> {
+/// Prints the slowest tests, what failed and the totals; an error when anything failed
+/// (`lint_ok`: clippy's verdict, `None` when it did not run).
+fn summarize(
+    runs: &[BinaryRun],
+    docs_ok: bool,
+    lint_ok: Option<bool>,
+    started: Instant,
+) -> Result<()> {
     print_slowest(runs);
     let mut total = Tally::default();
     let mut failed = Vec::new();
@@ -80,7 +116,11 @@ fn summarize(runs: &[BinaryRun], docs_ok: bool, started: Instant) -> Result<()> 
     }
     if !docs_ok {
         total.failed += 1;
-        failed.push("the doc tests (cargo test --workspace --doc)".into());
+        failed.push("the doc tests (cargo test --release --workspace --doc)".into());
+    }
+    if lint_ok == Some(false) {
+        total.failed += 1;
+        failed.push(format!("clippy (cargo {})", CLIPPY.join(" ")));
     }
     if !failed.is_empty() {
         println!("\nfailed:");
@@ -314,7 +354,10 @@ impl Cargo {
         // Like `--message-format=json`, with compiler diagnostics rendered on stderr by cargo.
         let args = [
             "test",
+            "--release",
             "--workspace",
+            "--features",
+            XTASK_ASSETS,
             "--no-run",
             "--message-format=json-render-diagnostics",
         ];

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::bake::{Bake, BakeTimings, BakedMesh, MediumInfo};
 use crate::error::{BakeError, Result};
 use crate::grid::Grid;
-use crate::lut::{pair_count, Lut, LutData, LutMethod, LutMode};
+use crate::table::{pair_count, Lut, LutData, LutMethod, LutMode};
 
 /// `format` metadata value.
 pub const FORMAT: &str = "vnm-bake";

@@ -37,9 +37,9 @@ impl InsideRule {
         }
     }
 
-    /// Updates a line's running `count` for this medium at a crossing whose
-    /// [`crate::Crossing::winding`] is `winding`; [`counted_inside`] reads it. Meaningless (but
-    /// harmless) for [`InsideRule::Winding`].
+    /// Updates a line's running `count` for this medium at a crossing of sign `winding` (the
+    /// crossing's own `winding`: `+1` leaving, `-1` entering); [`counted_inside`] reads it.
+    /// Meaningless (but harmless) for [`InsideRule::Winding`].
     pub(crate) fn step(&self, count: &mut i32, winding: i8) {
         match self {
             Self::Parity => *count ^= 1,

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::scene::Mesh;
+use crate::mesh::Mesh;
 
 /// Vertices identified by bit-identical position.
 pub(crate) struct Welded {
@@ -107,6 +107,18 @@ pub(crate) fn closure(triangles: &[[DVec3; 3]]) -> Closure {
         Closure::Oriented
     } else {
         Closure::Unoriented
+    }
+}
+
+impl Mesh {
+    /// How the mesh closes up (see [`Closure`]).
+    pub(crate) fn closure(&self) -> Closure {
+        let triangles: Vec<[DVec3; 3]> = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| self.positions[i as usize]))
+            .collect();
+        closure(&triangles)
     }
 }
 

@@ -96,29 +96,5 @@ macro_rules! named_enum {
     };
 }
 
-#[cfg(test)]
-mod tests {
-    use crate::{LutFormat, LutMethod};
-
-    #[test]
-    fn names_round_trip_through_text_and_serde() {
-        for m in LutMethod::ALL {
-            assert_eq!(m.name().parse::<LutMethod>(), Ok(m));
-            assert_eq!(m.to_string(), m.name());
-            assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{m}\""));
-        }
-        for f in LutFormat::ALL {
-            assert_eq!(f.name().parse::<LutFormat>(), Ok(f));
-            let json = format!("\"{f}\"");
-            assert_eq!(serde_json::from_str::<LutFormat>(&json).unwrap(), f);
-        }
-        assert_eq!(LutMethod::NAMES, ["dda", "exact"]);
-        assert_eq!(LutFormat::NAMES, ["u16", "u8"]);
-    }
-
-    #[test]
-    fn unknown_names_list_the_choices() {
-        let e = "rt".parse::<LutMethod>().unwrap_err().to_string();
-        assert_eq!(e, "unknown LUT method \"rt\" (expected one of: dda, exact)");
-    }
-}
+// The crate's own modules name the macro by its module, like any other item.
+pub(crate) use named_enum;

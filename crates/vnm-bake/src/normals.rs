@@ -11,12 +11,16 @@
 //!
 //! Both split vertices where a position needs several normals; positions and winding are kept,
 //! so the geometry (labels, surface, lengths) does not change.
+//!
+//! A mesh still missing some normals after import gets area-weighted smooth ones
+//! ([`Mesh::fill_missing_normals`], the last step of validating a scene).
 
 use std::collections::HashMap;
 
 use glam::{DVec3, Vec3};
 
-use crate::scene::Mesh;
+use crate::mesh::Mesh;
+use crate::mesh_check::weld;
 
 /// Faces meeting at more than this angle (degrees) keep their own normals by default.
 pub const DEFAULT_CREASE_ANGLE_DEG: f64 = 40.0;
@@ -29,7 +33,7 @@ pub fn flat_normals(mesh: &Mesh) -> Mesh {
 /// `mesh` with crease-angle normals (see the module doc); `crease_deg` in 0..=180.
 pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
     let cos_crease = crease_deg.clamp(0.0, 180.0).to_radians().cos();
-    let welded = crate::mesh_check::weld(&mesh.positions);
+    let welded = weld(&mesh.positions);
     let unit: Vec<DVec3> = mesh
         .triangles
         .iter()
@@ -86,6 +90,35 @@ pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
         out.triangles.push(corners);
     }
     out
+}
+
+impl Mesh {
+    /// Computes area-weighted smooth normals for vertices that lack one (all of them when
+    /// `normals` is empty); vertices sharing a position share the normal.
+    pub fn fill_missing_normals(&mut self) {
+        if self.normals.len() == self.positions.len() {
+            return;
+        }
+        let welded = weld(&self.positions);
+        let mut accum = vec![DVec3::ZERO; welded.unique_count];
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.positions[i as usize]);
+            let n = (b - a).cross(c - a);
+            for i in t {
+                accum[welded.ids[*i as usize] as usize] += n;
+            }
+        }
+        self.normals = (0..self.positions.len())
+            .map(|i| {
+                let n = accum[welded.ids[i] as usize];
+                if n.length_squared() > 0.0 {
+                    n.normalize().as_vec3()
+                } else {
+                    Vec3::Y
+                }
+            })
+            .collect();
+    }
 }
 
 #[cfg(test)]

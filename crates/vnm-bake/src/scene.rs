@@ -2,20 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 use crate::error::{BakeError, Result};
-
-/// A triangle mesh in world space (scene units).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Mesh {
-    /// Vertex positions.
-    pub positions: Vec<DVec3>,
-    /// Unit shading normals, one per vertex.
-    pub normals: Vec<Vec3>,
-    /// Counter-clockwise (seen from outside) vertex index triples.
-    pub triangles: Vec<[u32; 3]>,
-}
+use crate::mesh::Mesh;
 
 /// One region of the scene: a mesh bounding it and what fills it.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,71 +87,6 @@ pub fn roughness_from_phong_exponent(ns: f32) -> f32 {
         0.0
     };
     (2.0 / (ns + 2.0)).sqrt().sqrt()
-}
-
-impl Mesh {
-    /// How the mesh closes up (see [`crate::mesh_check::Closure`]).
-    pub(crate) fn closure(&self) -> crate::mesh_check::Closure {
-        let triangles: Vec<[DVec3; 3]> = self
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| self.positions[i as usize]))
-            .collect();
-        crate::mesh_check::closure(&triangles)
-    }
-
-    /// Axis-aligned bounds `(min, max)`, or `None` for an empty mesh.
-    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
-        let first = *self.positions.first()?;
-        Some(
-            self.positions
-                .iter()
-                .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
-        )
-    }
-
-    /// Appends `other`, offsetting its indices; normals are kept only when both meshes have them
-    /// for every vertex (otherwise they are recomputed by [`Mesh::fill_missing_normals`]).
-    pub fn append(&mut self, other: &Mesh) {
-        let base = self.positions.len() as u32;
-        let normals_complete = self.normals.len() == self.positions.len()
-            && other.normals.len() == other.positions.len();
-        self.positions.extend_from_slice(&other.positions);
-        if normals_complete {
-            self.normals.extend_from_slice(&other.normals);
-        } else {
-            self.normals.clear();
-        }
-        self.triangles
-            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
-    }
-
-    /// Computes area-weighted smooth normals for vertices that lack one (all of them when
-    /// `normals` is empty); vertices sharing a position share the normal.
-    pub fn fill_missing_normals(&mut self) {
-        if self.normals.len() == self.positions.len() {
-            return;
-        }
-        let welded = crate::mesh_check::weld(&self.positions);
-        let mut accum = vec![DVec3::ZERO; welded.unique_count];
-        for t in &self.triangles {
-            let [a, b, c] = t.map(|i| self.positions[i as usize]);
-            let n = (b - a).cross(c - a);
-            for i in t {
-                accum[welded.ids[*i as usize] as usize] += n;
-            }
-        }
-        self.normals = (0..self.positions.len())
-            .map(|i| {
-                let n = accum[welded.ids[i] as usize];
-                if n.length_squared() > 0.0 {
-                    n.normalize().as_vec3()
-                } else {
-                    Vec3::Y
-                }
-            })
-            .collect();
-    }
 }
 
 impl Scene {

@@ -4,7 +4,8 @@
 
 use glam::DVec3;
 
-use crate::scene::{Medium, Mesh, Scene};
+use crate::mesh::Mesh;
+use crate::scene::{Medium, Scene};
 use crate::shapes::{cube, icosphere};
 
 fn medium(name: &str, mesh: Mesh, sigma_t: [f32; 3], ior: f32, is_void: bool) -> Medium {

@@ -1,6 +1,6 @@
 //! The bake's mesh as the renderers draw it: one shading normal and one medium per vertex, and
 //! the exterior (rendered) triangles. The GPU's vertex and index buffers and the CPU reference's
-//! ray hits ([`crate::MeshTracer::from_bake`]) both come from here, so they shade the same
+//! ray hits (the mesh tracer built from a bake) both come from here, so they shade the same
 //! normals.
 
 use glam::Vec3;

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::scene::Mesh;
+use crate::mesh::Mesh;
 
 /// An icosphere of `radius` at `centre`: an icosahedron subdivided `subdivisions` times at edge
 /// midpoints pushed onto the sphere; closed, counter-clockwise outward, unit vertex normals.

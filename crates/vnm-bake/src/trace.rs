@@ -22,7 +22,8 @@ use nalgebra::{Point3, Vector3};
 use crate::bake::Bake;
 use crate::error::Result;
 use crate::inside::{counted_inside, InsideRule};
-use crate::scene::{Mesh, Scene};
+use crate::mesh::Mesh;
+use crate::scene::Scene;
 
 /// An axis-aligned box as a BVH leaf: what both BVHs of a tracer are built over.
 #[derive(Clone, Debug)]
@@ -89,7 +90,7 @@ pub struct Crossing {
     /// Signed distance from the line origin, in scene units.
     pub t: f64,
     /// The triangle crossed: its index among the triangles of every medium, media in order
-    /// (the order of [`crate::BakedMesh::triangles`]).
+    /// (the order of [`crate::bake::BakedMesh::triangles`]).
     pub triangle: u32,
     /// Index of the medium whose mesh was crossed.
     pub medium: u16,
@@ -107,7 +108,7 @@ pub struct Hit {
     pub t: f64,
     /// World position.
     pub point: DVec3,
-    /// Interpolated unit shading normal ([`crate::BakedMesh::shading_vertices`]).
+    /// Interpolated unit shading normal ([`crate::bake::BakedMesh::shading_vertices`]).
     pub normal: DVec3,
     /// Medium of the triangle (of its first vertex, as the GPU reads it).
     pub medium: u32,
@@ -192,7 +193,7 @@ impl MeshTracer {
 
     /// A tracer over the meshes of `bake`, exterior surface included: what the renderers need
     /// for exact ray queries. Fails on a mesh whose attributes do not match its triangles (see
-    /// [`crate::BakedMesh::shading_vertices`]).
+    /// [`crate::bake::BakedMesh::shading_vertices`]).
     pub fn from_bake(bake: &Bake) -> Result<Self> {
         let mesh = &bake.mesh;
         let vertices = mesh.shading_vertices()?;

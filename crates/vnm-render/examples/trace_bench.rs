@@ -59,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let d = vnm_render::headless_device()?;
     let start = Instant::now();
-    let mut bvh = vnm_render::mesh_bvh::MeshBvh::build(&bake)?;
+    let mut bvh = vnm_render::trace::mesh_bvh::MeshBvh::build(&bake)?;
     let build = start.elapsed().as_secs_f64();
     if let Some(reason) = bvh.unsupported.take() {
         println!("GPU: not exact for this scene ({reason}); timing the traversal anyway");
@@ -74,7 +74,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let n = gpu.status.iter().filter(|s| **s & bit != 0).count();
         format!("{:.2} %", 100.0 * n as f64 / count as f64)
     };
-    use vnm_render::gpu_data::{TRACE_ASK, TRACE_OVERFLOW, TRACE_UNCERTAIN};
+    use vnm_render::model::gpu_data::{TRACE_ASK, TRACE_OVERFLOW, TRACE_UNCERTAIN};
     println!(
         "GPU ({}): BVH and lattices {build:.3} s, {:.0} pairs/s; flagged {:.2} % (ask {}, \
          grazing {}, overflow {})",

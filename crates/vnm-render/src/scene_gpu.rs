@@ -3,12 +3,12 @@
 
 use wgpu::util::DeviceExt;
 
-use crate::error::{RenderError, Result};
-use crate::resources::GpuResource;
+use crate::error::{Amount, Remedy, RenderError, Result};
+use crate::gpu::resources::GpuResource;
 use bytemuck::Zeroable;
 
-use crate::gpu_data::{GpuGrid, GpuLut, GpuVertex, SceneUniforms, MAX_MEDIA};
-use crate::LUT_BINDINGS;
+use crate::model::gpu_data::{GpuGrid, GpuLut, GpuVertex, SceneUniforms, MAX_MEDIA};
+use crate::model::limits::LUT_BINDINGS;
 
 /// GPU resources that depend only on the bake, and the bind group (group 1) that holds them,
 /// built once at upload. Passes read them only through [`SceneGpu::bind_group`] and the mesh
@@ -40,17 +40,18 @@ fn lut_chunks(
     device: &wgpu::Device,
     bytes: &[u8],
     max_binding: u64,
-    what: &str,
+    (what, remedies): (&str, &[Remedy]),
 ) -> Result<(Vec<wgpu::Buffer>, u64, u64)> {
     let total_words = bytes.len().div_ceil(4).max(1) as u64;
     let words_per_chunk = ((max_binding / 4) & !63).min(u32::MAX as u64 / 2).max(64);
     let chunk_count = total_words.div_ceil(words_per_chunk);
     if chunk_count > LUT_BINDINGS as u64 {
-        return Err(RenderError::TooLarge(format!(
-            "{what} takes {:.1} MiB, over {LUT_BINDINGS} storage bindings of {:.1} MiB",
-            bytes.len() as f64 / 1048576.0,
-            max_binding as f64 / 1048576.0
-        )));
+        return Err(RenderError::too_large(
+            what,
+            Amount::Bytes(bytes.len() as u64),
+            Amount::Bytes(LUT_BINDINGS as u64 * words_per_chunk * 4),
+            remedies,
+        ));
     }
     let init = |label: &str, contents: &[u8]| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -106,12 +107,21 @@ impl SceneGpu {
         let max_binding = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        if limits.max_storage_buffers_per_shader_stage < crate::REQUIRED_STORAGE_BUFFERS {
-            return Err(RenderError::TooLarge(format!(
-                "this device offers {} storage buffers per shader stage; the gather needs {}",
-                limits.max_storage_buffers_per_shader_stage,
-                crate::REQUIRED_STORAGE_BUFFERS
-            )));
+        if limits.max_storage_buffers_per_shader_stage
+            < crate::model::limits::REQUIRED_STORAGE_BUFFERS
+        {
+            return Err(RenderError::too_large(
+                "the gather's storage buffers",
+                Amount::Count(
+                    u64::from(crate::model::limits::REQUIRED_STORAGE_BUFFERS),
+                    "storage buffers per shader stage",
+                ),
+                Amount::Count(
+                    u64::from(limits.max_storage_buffers_per_shader_stage),
+                    "(this device's limit)",
+                ),
+                &[],
+            ));
         }
         let (vertices, indices) = mesh_arrays(bake)?;
         if indices.is_empty() {
@@ -141,24 +151,28 @@ impl SceneGpu {
         // The LUT as u32 words, split into chunks of at most `max_binding` bytes; a light bake
         // has none until its first table is built.
         let (bytes, lut_bits, mode): (&[u8], u32, u32) = match &bake.lut.data {
-            vnm_bake::LutData::U16(v) => (bytemuck::cast_slice(v), 16, LUT_MODE_FULL),
-            vnm_bake::LutData::U8(v) => (v, 8, LUT_MODE_FULL),
-            vnm_bake::LutData::Light => (&[], 16, LUT_MODE_LIGHT),
+            vnm_bake::LutData::U16(v) => {
+                (bytemuck::cast_slice(v), 16, vnm_bake::LutMode::Full.index())
+            }
+            vnm_bake::LutData::U8(v) => (v, 8, vnm_bake::LutMode::Full.index()),
+            vnm_bake::LutData::Light => (&[], 16, vnm_bake::LutMode::Light.index()),
         };
-        let (lut_chunks, words_per_chunk, chunk_count) =
-            lut_chunks(device, bytes, max_binding, "the LUT").map_err(|e| match e {
-                RenderError::TooLarge(m) => {
-                    RenderError::TooLarge(format!("{m}; bake at a lower --res"))
-                }
-                e => e,
-            })?;
+        let (lut_chunks, words_per_chunk, chunk_count) = lut_chunks(
+            device,
+            bytes,
+            max_binding,
+            ("the LUT", &[Remedy::LowerResolution]),
+        )?;
 
         let [nx, ny, nz] = bake.grid.dims;
         let max3 = limits.max_texture_dimension_3d;
         if nx > max3 || ny > max3 || nz > max3 {
-            return Err(RenderError::TooLarge(format!(
-                "the label volume {nx}x{ny}x{nz} exceeds the 3D texture limit {max3}"
-            )));
+            return Err(RenderError::too_large(
+                format!("the label volume ({nx}x{ny}x{nz})"),
+                Amount::Count(u64::from(nx.max(ny).max(nz)), "texels a side"),
+                Amount::Count(u64::from(max3), "texels a side"),
+                &[Remedy::LowerResolution],
+            ));
         }
         if bake.labels.len() != bake.grid.voxel_count() {
             return Err(RenderError::InvalidBake(
@@ -196,9 +210,12 @@ impl SceneGpu {
         let width = s.clamp(1, SURFACE_POINT_TEXTURE_WIDTH);
         let height = s.div_ceil(width).max(1);
         if height > limits.max_texture_dimension_2d {
-            return Err(RenderError::TooLarge(format!(
-                "{s} surface points do not fit a {width}x{height} texture"
-            )));
+            return Err(RenderError::too_large(
+                format!("the {s} surface points' texture ({width} texels wide)"),
+                Amount::Count(u64::from(height), "rows"),
+                Amount::Count(u64::from(limits.max_texture_dimension_2d), "rows"),
+                &[Remedy::LowerResolution],
+            ));
         }
         // Surface points and their outward normals, texel (id % width, id / width).
         let per_surface_voxel = |label: &str, values: &[[f32; 3]], w: f32| {
@@ -208,7 +225,7 @@ impl SceneGpu {
             }
             device.create_texture_with_data(
                 queue,
-                &crate::gpu_util::texture_2d(
+                &crate::gpu::util::texture_2d(
                     label,
                     (width, height),
                     wgpu::TextureFormat::Rgba32Float,
@@ -252,7 +269,7 @@ impl SceneGpu {
             view(&surface_normal_texture),
             view(&labels),
         ];
-        let layout = crate::bindings::scene_group().create_layout(device);
+        let layout = crate::program::bindings::scene_group().create_layout(device);
         let bind_group = scene_bind_group(device, &layout, &uniform_buffer, &views, &lut_chunks);
         let fallbacks = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("vnm tau fallbacks"),
@@ -305,21 +322,14 @@ impl SceneGpu {
     pub(crate) fn set_tau_table(
         &mut self,
         device: &wgpu::Device,
-        table: &crate::light_table::TauTable,
+        packed: &PackedTable,
     ) -> Result<()> {
-        let packed = table.pack();
         let (chunks, words_per_chunk, chunk_count) = lut_chunks(
             device,
             bytemuck::cast_slice(&packed.words),
             self.max_binding,
-            "the light-space tau table",
-        )
-        .map_err(|e| match e {
-            RenderError::TooLarge(m) => {
-                RenderError::TooLarge(format!("{m}; lower --light-map or --radius"))
-            }
-            e => e,
-        })?;
+            ("the light-space tau table", TAU_TABLE_REMEDIES),
+        )?;
         if chunk_count as usize + self.cell_chunks.len() > LUT_BINDINGS {
             // The cell table no longer fits beside the new table: it is unbound (the renderer
             // sees it, `cells_bound`, and builds it again or reports that it cannot).
@@ -336,13 +346,13 @@ impl SceneGpu {
         Ok(())
     }
 
-    /// Binds `cells` (a light cell table, [`crate::light_cells`]'s layout) in the LUT bindings
+    /// Binds `cells` (a light cell table, [`crate::tables::cell_table`]'s layout) in the LUT bindings
     /// after the LUT's own, or unbinds the one there with `None`. Fails when the LUT leaves too
     /// few bindings free.
     pub(crate) fn set_cell_table(
         &mut self,
         device: &wgpu::Device,
-        cells: Option<&crate::light_cells::CellTable>,
+        cells: Option<&PackedCells>,
     ) -> Result<()> {
         let lut = &mut self.uniforms.lut;
         self.cell_chunks.clear();
@@ -352,18 +362,21 @@ impl SceneGpu {
             lut.cell_reach,
             lut.cell_side_ndc,
         ) = (0, 0, 0, 0.0);
-        if let Some(cells) = cells {
-            let packed = cells.pack();
+        if let Some(packed) = cells {
             let per = lut.words_per_chunk as usize;
             let free = LUT_BINDINGS - lut.chunk_count as usize;
             let needed = packed.words.len().div_ceil(per);
             if needed > free {
                 self.rebind(device);
-                return Err(RenderError::TooLarge(format!(
-                    "the light cell table takes {:.1} MiB, {needed} storage bindings, and the LUT \
-                     leaves {free} free; lower --radius or use --lookup smooth",
-                    packed.words.len() as f64 * 4.0 / 1048576.0
-                )));
+                return Err(RenderError::too_large(
+                    format!(
+                        "the light cell table ({:.1} MiB) beside the LUT",
+                        packed.words.len() as f64 * 4.0 / 1048576.0
+                    ),
+                    Amount::Count(needed as u64, "storage bindings"),
+                    Amount::Count(free as u64, "bindings the LUT leaves free"),
+                    CELL_TABLE_REMEDIES,
+                ));
             }
             self.cell_chunks = packed
                 .words
@@ -377,9 +390,9 @@ impl SceneGpu {
                 })
                 .collect();
             lut.cell_chunk = lut.chunk_count;
-            lut.cell_grid = cells.grid;
-            lut.cell_reach = cells.reach;
-            lut.cell_side_ndc = cells.side_ndc;
+            lut.cell_grid = packed.grid;
+            lut.cell_reach = packed.reach;
+            lut.cell_side_ndc = packed.side_ndc;
             lut.cell_points_base = packed.points_base;
             lut.cell_shares_base = packed.shares_base;
         }
@@ -444,10 +457,36 @@ impl SceneGpu {
     }
 }
 
-/// The LUT mode values of `Lut.mode` in shaders/gather.wgsl.
-pub(crate) const LUT_MODE_FULL: u32 = 0;
-/// A light bake: the LUT words hold the light-space tau table.
-pub(crate) const LUT_MODE_LIGHT: u32 = 1;
+/// What makes a light-space tau table smaller: fewer texels, fewer pairs under the kernel.
+pub(crate) const TAU_TABLE_REMEDIES: &[Remedy] = &[Remedy::SmallerLightMap, Remedy::SmallerRadius];
+/// What makes a light cell table smaller, or avoids it.
+pub(crate) const CELL_TABLE_REMEDIES: &[Remedy] = &[Remedy::SmallerRadius, Remedy::SmoothLookup];
+
+/// A light-space tau table packed as the gather reads it (`table_tau` in shaders/lut.wgsl): a
+/// row directory, then 32-id presence blocks, then the pairs' u16 lengths two to a word.
+pub(crate) struct PackedTable {
+    pub(crate) words: Vec<u32>,
+    /// Word index of the first presence block.
+    pub(crate) blocks_base: u32,
+    /// Word index of the first pair's lengths.
+    pub(crate) entries_base: u32,
+}
+
+/// A light cell table packed as the gather reads it (`cells_for_pixel` in shaders/gather.wgsl):
+/// a row word per cell, six point words per cell, then the shares two to a word.
+pub(crate) struct PackedCells {
+    pub(crate) words: Vec<u32>,
+    /// Word index of the first cell's entry and exit points.
+    pub(crate) points_base: u32,
+    /// Word index of the first share.
+    pub(crate) shares_base: u32,
+    /// Cells per side of the table's light-NDC square.
+    pub(crate) grid: u32,
+    /// In-cell offsets each row holds, per side of the centre.
+    pub(crate) reach: u32,
+    /// Side of a cell in light NDC.
+    pub(crate) side_ndc: f32,
+}
 
 fn lut_resources(chunks: &[wgpu::Buffer]) -> impl Iterator<Item = GpuResource> + '_ {
     chunks
@@ -455,7 +494,7 @@ fn lut_resources(chunks: &[wgpu::Buffer]) -> impl Iterator<Item = GpuResource> +
         .map(|b| GpuResource::buffer("vnm lut chunk", b).in_tau_table())
 }
 
-/// Group 1 from its resources, in the rows of [`crate::bindings::scene_group`].
+/// Group 1 from its resources, in the rows of [`crate::program::bindings::scene_group`].
 fn scene_bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
@@ -466,7 +505,7 @@ fn scene_bind_group(
     let mut resources = vec![uniforms.as_entire_binding()];
     resources.extend(views.iter().map(wgpu::BindingResource::TextureView));
     resources.extend(lut_chunks.iter().map(|b| b.as_entire_binding()));
-    crate::bindings::scene_group().create_group(device, layout, resources)
+    crate::program::bindings::scene_group().create_group(device, layout, resources)
 }
 
 impl SceneGpu {

@@ -6,8 +6,10 @@ use std::path::Path;
 use glam::{DMat4, DVec3, Vec3};
 use serde::Deserialize;
 
+use super::file_name::scene_from_file;
 use crate::error::{BakeError, Result};
-use crate::scene::{Medium, Mesh, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
+use crate::mesh::Mesh;
+use crate::scene::{Medium, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
 #[derive(Debug, Default, Deserialize)]
@@ -69,7 +71,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
             stack.push((child, world_from_local));
         }
     }
-    Ok(super::scene_from_file(path, media, warnings))
+    Ok(scene_from_file(path, media, warnings))
 }
 
 fn read_primitive(

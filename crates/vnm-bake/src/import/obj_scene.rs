@@ -4,19 +4,20 @@
 //! (per scene unit) and `vnm_void 1`; the index of refraction is the standard `Ni`. A material
 //! without `vnm_sigma_t` gets sigma_t = 0 (as glTF without KHR_materials_volume). Roughness is
 //! `Pr` (the PBR extension of MTL) or, without it, derived from the Phong exponent `Ns`
-//! ([`crate::roughness_from_phong_exponent`]); neither gives [`crate::DEFAULT_ROUGHNESS`].
+//! ([`roughness_from_phong_exponent`]); neither gives [`DEFAULT_ROUGHNESS`].
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{DVec3, Vec3};
 
+use super::file_name::scene_from_file;
+use super::options::ImportOptions;
 use crate::error::{BakeError, Result};
-use crate::scene::{
-    roughness_from_phong_exponent, Medium, Mesh, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS,
-};
+use crate::mesh::Mesh;
+use crate::scene::{roughness_from_phong_exponent, Medium, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
 
-pub(super) fn load(path: &Path, import: &super::ImportOptions) -> Result<Scene> {
+pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -96,7 +97,7 @@ pub(super) fn load(path: &Path, import: &super::ImportOptions) -> Result<Scene> 
         };
         media[index].mesh.append(&part);
     }
-    Ok(super::scene_from_file(path, media, warnings))
+    Ok(scene_from_file(path, media, warnings))
 }
 
 fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium> {

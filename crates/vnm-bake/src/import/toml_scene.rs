@@ -4,6 +4,9 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use super::file_name::file_stem;
+use super::mesh_file::load_mesh_file;
+use super::options::ImportOptions;
 use crate::error::{BakeError, Result};
 use crate::scene::{resolve_relative, Medium, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
 
@@ -30,7 +33,7 @@ struct MediumToml {
     is_void: bool,
 }
 
-pub(super) fn load(path: &Path, options: &super::ImportOptions) -> Result<Scene> {
+pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
     let text = std::fs::read_to_string(path).map_err(|e| BakeError::io(path, e))?;
     let parsed: SceneToml = toml::from_str(&text)
         .map_err(|e| BakeError::scene(path, format!("invalid scene TOML: {e}")))?;
@@ -49,7 +52,7 @@ pub(super) fn load(path: &Path, options: &super::ImportOptions) -> Result<Scene>
             ));
         }
         let mesh_path = resolve_relative(path, &m.mesh);
-        let mesh = super::load_mesh_file(&mesh_path, options)
+        let mesh = load_mesh_file(&mesh_path, options)
             .map_err(|e| BakeError::scene(path, format!("medium \"{}\": mesh: {e}", m.name)))?;
         media.push(Medium {
             name: m.name,
@@ -65,7 +68,7 @@ pub(super) fn load(path: &Path, options: &super::ImportOptions) -> Result<Scene>
         });
     }
     Ok(Scene {
-        name: parsed.name.unwrap_or_else(|| super::file_stem(path)),
+        name: parsed.name.unwrap_or_else(|| file_stem(path)),
         media,
         warnings: Vec::new(),
     })

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use glam::DVec3;
 
+use crate::grid::Grid;
 use crate::inside::counted_inside;
 use crate::trace::{Crossing, MeshTracer};
 use crate::winding::{Side, WindingLattice};
@@ -79,7 +80,7 @@ impl<'a> ExactTracer<'a> {
     pub const OPEN_RESOLUTION_VOXELS: f64 = 1.0 / 8.0;
 
     /// [`Self::OPEN_RESOLUTION_VOXELS`] on `grid`, world units.
-    pub fn open_resolution_on(grid: &crate::Grid) -> f64 {
+    pub fn open_resolution_on(grid: &Grid) -> f64 {
         grid.voxel_size * Self::OPEN_RESOLUTION_VOXELS
     }
 
@@ -102,7 +103,7 @@ impl<'a> ExactTracer<'a> {
     pub fn bake_rule(
         meshes: &'a MeshTracer,
         channel_of_medium: &'a [Option<u32>],
-        grid: &crate::Grid,
+        grid: &Grid,
     ) -> Self {
         let tracer = Self::new(meshes, channel_of_medium)
             .with_open_resolution(Self::open_resolution_on(grid));
@@ -117,7 +118,7 @@ impl<'a> ExactTracer<'a> {
     /// piece of segment through an open mesh can be sampled every half voxel, mostly by lookups
     /// (the bake and the reference; a few seconds for a large scan). Without lattices a piece
     /// takes the side of its midpoint.
-    pub fn with_winding_lattices(mut self, grid: &crate::Grid) -> Self {
+    pub fn with_winding_lattices(mut self, grid: &Grid) -> Self {
         let origin = DVec3::from(grid.origin);
         self.lattices = (0..self.meshes.medium_count())
             .map(|m| {

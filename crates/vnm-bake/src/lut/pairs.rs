@@ -7,11 +7,13 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::exact::{ExactTracer, OpenState, Scratch};
-use super::quantize::{quantize_lengths, LutFormat};
+use super::quantize::quantize_lengths;
 use crate::bake::Bake;
 use crate::error::Result;
 use crate::grid::Grid;
-use crate::trace::MeshTracer;
+use crate::table::LutFormat;
+use crate::trace::{Hit, MeshTracer};
+use crate::winding::WindingLattice;
 
 /// The endpoints moved `grid.voxel_size * 1e-4` against their outward normals: a segment between
 /// two points of one flat face then runs inside the medium instead of along its boundary, where
@@ -91,7 +93,7 @@ impl PairTracer {
     /// Per medium, the winding lattice this tracer decides its open mesh by (`None` for a
     /// closed mesh; empty when no mesh is open): what another tracer of the same rule (the
     /// GPU's) must read.
-    pub fn winding_lattices(&self) -> &[Option<crate::winding::WindingLattice>] {
+    pub fn winding_lattices(&self) -> &[Option<WindingLattice>] {
         self.open.lattices()
     }
 
@@ -128,7 +130,7 @@ impl PairTracer {
 
     /// The nearest crossing of the exterior surface along `origin + t dir` (`dir` unit, `t > 0`;
     /// [`MeshTracer::first_hit`]).
-    pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<crate::Hit> {
+    pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
         self.meshes.first_hit(origin, dir)
     }
 

@@ -1,40 +1,6 @@
 //! Quantization of lengths to LUT entries.
 
-crate::named_enum! {
-    /// Entry type of the LUT.
-    #[derive(serde::Serialize, serde::Deserialize)]
-    #[serde(rename_all = "lowercase")]
-    pub enum LutFormat: "LUT format" {
-        /// 16 bits per entry: a step of diagonal / 65535 (the default).
-        U16 = (0, "u16"),
-        /// 8 bits per entry: a step of diagonal / 255.
-        U8 = (1, "u8"),
-    }
-}
-
-impl LutFormat {
-    /// Largest entry value.
-    pub fn max_value(self) -> u16 {
-        match self {
-            Self::U16 => u16::MAX,
-            Self::U8 => u8::MAX as u16,
-        }
-    }
-
-    /// Bytes per entry.
-    pub fn bytes(self) -> usize {
-        match self {
-            Self::U16 => 2,
-            Self::U8 => 1,
-        }
-    }
-
-    /// The quantization step for a grid whose diagonal is `diagonal`: no segment between two
-    /// points of the grid is longer, so no entry saturates.
-    pub fn scale_for(self, diagonal: f64) -> f64 {
-        diagonal / self.max_value() as f64
-    }
-}
+use crate::table::LutFormat;
 
 /// Quantizes per-channel lengths so that each entry is within one step of `length / scale`
 /// and their sum never exceeds `segment / scale` (largest-remainder rounding): the sum of the

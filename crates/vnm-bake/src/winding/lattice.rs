@@ -4,7 +4,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::WindingTree;
+use super::tree::WindingTree;
 
 /// What a [`WindingLattice`] says about a point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -429,53 +429,4 @@ fn fine_surface_masks(
         }
     }
     masks
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::shapes::icosphere;
-
-    /// Where the lattice answers, it agrees with the exact tree except within a small band of
-    /// `|w|` around 1/2 (the trilinear interpolation of smooth cells); it answers most points.
-    #[test]
-    fn the_lattice_agrees_with_the_tree_where_it_answers() {
-        // A unit sphere with a 60-degree cap cut off around -y: a large hole, so much of the
-        // inside is ambiguous.
-        let mesh = icosphere(DVec3::ZERO, 1.0, 3);
-        let tris: Vec<[DVec3; 3]> = mesh
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| mesh.positions[i as usize]))
-            .filter(|t| t.iter().map(|v| v.y).sum::<f64>() / 3.0 > -0.5)
-            .collect();
-        let tree = WindingTree::new(tris);
-        let origin = DVec3::splat(-1.2);
-        let lattice = WindingLattice::new(&tree, origin, 0.15, [16; 3]);
-        assert!(lattice.split_cells() > 0);
-        let (mut answered, mut wrong, mut worst) = (0, 0, 0.0f64);
-        let n = 4000;
-        for i in 0..n {
-            let t = i as f64;
-            let f = DVec3::new(
-                (t * 0.618_034).fract(),
-                (t * 0.754_877).fract(),
-                (t * 0.569_840).fract(),
-            );
-            let p = origin + f * 2.4;
-            let w = tree.winding_number(p).abs();
-            if let Side::Known(inside) = lattice.side(p) {
-                answered += 1;
-                if inside != (w > 0.5) {
-                    wrong += 1;
-                    worst = worst.max((w - 0.5).abs());
-                }
-            }
-        }
-        eprintln!("answered {answered} of {n}, {wrong} wrong, worst |w| - 1/2 = {worst:.4}");
-        assert!(answered > n * 3 / 4, "{answered}");
-        // Measured: 2 of 4000 wrong, within 0.0035 of 1/2 (cells 0.15 across, radius 1).
-        assert!(worst < 0.03, "{worst}");
-        assert!(wrong * 100 < n, "{wrong}");
-    }
 }

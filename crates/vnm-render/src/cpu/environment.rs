@@ -1,17 +1,17 @@
 //! CPU twin of the environment pass (shaders/environment.wgsl): the environment reflected by
-//! every visible point of the camera G-buffer ([`crate::env_prefilter::reflect_environment`]
+//! every visible point of the camera G-buffer ([`crate::model::env_prefilter::reflect_environment`]
 //! with the surface medium's ior and roughness) and, elsewhere, the environment in the camera
 //! ray's direction; and the same terms for the reference ([`add_environment`],
 //! [`background`]).
 
 use glam::Vec3;
 
-use crate::aov::Aovs;
-use crate::env_map::rotate_y;
-use crate::env_pass::camera_ray;
-use crate::env_prefilter::{reflect_environment, PrefilteredEnv};
-use crate::params::{FrameParams, RenderSettings};
-use crate::readback::FrameData;
+use crate::model::aov::Aovs;
+use crate::model::env_map::rotate_y;
+use crate::model::env_prefilter::{reflect_environment, PrefilteredEnv};
+use crate::model::frame_data::FrameData;
+use crate::model::params::{FrameParams, RenderSettings};
+use crate::model::view::camera_ray;
 
 /// The environment reflected at world point `x` of normal `n` in medium `medium` (painter's
 /// index) for the frame `params`, as `settings` rotates and scales the environment.

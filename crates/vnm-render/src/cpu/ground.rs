@@ -6,11 +6,11 @@
 use glam::{DVec3, Vec3};
 
 use crate::error::{RenderError, Result};
-use crate::ground_pass::{ground_plane, GROUND_ALBEDO};
-use crate::optics::fresnel_transmittance;
-use crate::params::FrameParams;
-use crate::readback::FrameData;
-use crate::SENTINEL;
+use crate::model::frame_data::FrameData;
+use crate::model::ground::{ground_plane, GROUND_ALBEDO};
+use crate::model::limits::SENTINEL;
+use crate::model::optics::fresnel_transmittance;
+use crate::model::params::FrameParams;
 
 /// The floor point seen through pixel `(x, y)` of the frame and its weight (the plane fades out
 /// over its last fifth), or `None` where the ray misses the plane (mirrors `cs_ground`).
@@ -22,7 +22,7 @@ pub fn floor_point(
 ) -> Option<(Vec3, f32)> {
     let (height, centre, radius) = ground_plane(&bake.mesh.positions);
     let origin = params.frame.camera_position;
-    let dir = crate::camera_ray(params.frame.clip_from_world, size.0, size.1, x, y);
+    let dir = crate::model::view::camera_ray(params.frame.clip_from_world, size.0, size.1, x, y);
     // NaN counts as a miss.
     if origin.y.partial_cmp(&height) != Some(std::cmp::Ordering::Greater)
         || dir.y.is_nan()
@@ -40,16 +40,17 @@ pub fn floor_point(
 /// Mirrors `shadow_transmittance`: the light-map and light-exit-map texels under floor point
 /// `p`, the LUT's tau between their surface ids scaled to the chord, both Ft. A light bake reads
 /// its light-space `table` instead (row s_exit at s_enter; the entry medium's sigma_t where the
-/// table lacks the pair): pass the renderer's ([`crate::Renderer::tau_table`]).
+/// table lacks the pair): pass the renderer's ([`crate::renderer::Renderer::tau_table`]).
 pub fn shadow_from_maps(
     bake: &vnm_bake::Bake,
     data: &FrameData,
-    table: Option<&crate::light_table::TauTable>,
+    table: Option<&crate::tables::tau_table::TauTable>,
     p: Vec3,
 ) -> Vec3 {
     let frame = &data.params.frame;
     let q = frame.light_from_world * p.extend(1.0);
-    let Some((tx, ty)) = crate::view::light_map_texel(glam::Vec2::new(q.x, q.y), data.light_map)
+    let Some((tx, ty)) =
+        crate::model::view::light_map_texel(glam::Vec2::new(q.x, q.y), data.light_map)
     else {
         return Vec3::ONE;
     };
@@ -91,7 +92,7 @@ pub fn shadow_from_maps(
 pub fn ground_twin(
     bake: &vnm_bake::Bake,
     data: &FrameData,
-    table: Option<&crate::light_table::TauTable>,
+    table: Option<&crate::tables::tau_table::TauTable>,
     ambient: Vec3,
 ) -> Vec<[f32; 4]> {
     let (w, h) = (data.width, data.height);
@@ -127,7 +128,7 @@ pub fn exact_shadows(
     let channel_of_medium = bake.channel_of_medium();
     let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
     let w_l = params.frame.light_dir.as_dvec3();
-    let (_, radius) = crate::view::bounding_sphere(&bake.mesh.positions);
+    let (_, radius) = crate::model::view::bounding_sphere(&bake.mesh.positions);
     let media = &params.media;
     let ft = |hit: &vnm_bake::Hit| {
         fresnel_transmittance(

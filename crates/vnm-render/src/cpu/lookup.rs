@@ -6,8 +6,8 @@
 
 use glam::{IVec3, Vec3};
 
-use crate::gpu_data::{GpuGrid, MediaUniforms};
-use crate::{Lookup, SENTINEL};
+use crate::model::gpu_data::{GpuGrid, MediaUniforms};
+use crate::{model::limits::SENTINEL, model::params::Lookup};
 
 /// Ridge of the smooth stencil's first-order correction, squared voxels (`STENCIL_RIDGE` in
 /// shaders/gather.wgsl).
@@ -42,7 +42,7 @@ pub struct LutLookup<'a> {
     grid: GpuGrid,
     voxel_ids: Vec<u32>,
     /// A light bake's light-space tau table, read in place of the LUT.
-    table: Option<&'a crate::light_table::TauTable>,
+    table: Option<&'a crate::tables::tau_table::TauTable>,
 }
 
 impl<'a> LutLookup<'a> {
@@ -58,7 +58,7 @@ impl<'a> LutLookup<'a> {
 
     /// Reads pair lengths from `table` (a light bake's light-space tau table) instead of the
     /// bake's LUT, as the gather does for a light bake.
-    pub fn with_table(mut self, table: &'a crate::light_table::TauTable) -> Self {
+    pub fn with_table(mut self, table: &'a crate::tables::tau_table::TauTable) -> Self {
         self.table = Some(table);
         self
     }

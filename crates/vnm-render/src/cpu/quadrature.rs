@@ -1,5 +1,5 @@
 //! The reference's own kernel quadrature, independent of the gather's Vogel taps
-//! ([`crate::taps::tap_pattern`]): a polar product rule over the unit disk for the same kernel,
+//! ([`crate::model::taps::tap_pattern`]): a polar product rule over the unit disk for the same kernel,
 //! weight `exp(-2 r^2)` (radius in units of R), so the reference checks the gather's quadrature
 //! instead of sharing it.
 //!

@@ -18,16 +18,15 @@ use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
 
 use super::quadrature::reference_kernel;
-use crate::aov::{facing, AovPixel, Aovs};
 use crate::error::{RenderError, Result};
-use crate::optics::fresnel_transmittance;
-use crate::params::{FrameParams, RenderSettings};
+use crate::model::aov::{facing, AovPixel, Aovs};
+use crate::model::optics::fresnel_transmittance;
+use crate::model::params::{FrameParams, RenderSettings};
 
 /// Taps of the dense kernel by default.
 pub const DEFAULT_REFERENCE_TAPS: u32 = 1024;
 
-/// How far path ends are moved inside the medium, in voxels (the bake's endpoint inset).
-pub const PATH_END_INSET_VOXELS: f64 = 1e-4;
+pub use crate::model::limits::PATH_END_INSET_VOXELS;
 
 /// How converged a reference image is: its difference from the same image with a quarter of the
 /// taps, over the object's pixels. For a converging quadrature this bounds the error of the
@@ -113,7 +112,7 @@ fn render(
         bake.grid
             .voxel_of(p)
             .map(|v| surface_ids[bake.grid.linear(v)])
-            .filter(|id| *id != crate::SENTINEL)
+            .filter(|id| *id != crate::model::limits::SENTINEL)
             .map_or(-1.0, |id| id as f32)
     };
     let unproject = |m: &Mat4, x: f64, y: f64, z: f64| {

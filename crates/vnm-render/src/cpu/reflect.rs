@@ -1,16 +1,16 @@
 //! CPU twin of the reflect pass (shaders/reflect.wgsl): the surface reflection of the light per
-//! pixel of the camera G-buffer, [`crate::specular::specular_reflectance`] times the light's
+//! pixel of the camera G-buffer, [`crate::model::specular::specular_reflectance`] times the light's
 //! irradiance, with the surface medium's ior and roughness from the frame's media uniforms,
 //! dropped where the light map says the light does not reach the point; and the same term for
 //! the reference, shadowed by ray casts instead ([`add_reflection`]).
 
 use glam::{DVec3, Vec2, Vec3};
 
-use crate::aov::Aovs;
 use crate::error::{RenderError, Result};
-use crate::params::FrameParams;
-use crate::readback::FrameData;
-use crate::specular::specular_reflectance;
+use crate::model::aov::Aovs;
+use crate::model::frame_data::FrameData;
+use crate::model::params::FrameParams;
+use crate::model::specular::specular_reflectance;
 
 /// The normal `n` (any length) as the reflect pass shades it: unit, turned to the viewer at
 /// `v` (from the point towards the camera).

@@ -4,11 +4,11 @@
 use glam::{IVec3, Vec3, Vec4Swizzles};
 
 use super::lookup::LutLookup;
-use crate::gpu_data::{GpuGrid, MediaUniforms};
-use crate::optics::fresnel_transmittance;
-use crate::readback::FrameData;
-use crate::view::light_map_texel as light_texel;
-use crate::{Method, SENTINEL};
+use crate::model::frame_data::FrameData;
+use crate::model::gpu_data::{GpuGrid, MediaUniforms};
+use crate::model::optics::fresnel_transmittance;
+use crate::model::view::light_map_texel as light_texel;
+use crate::{model::limits::SENTINEL, model::params::Method};
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
 /// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `steps` = n > 0,
@@ -142,22 +142,22 @@ pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPi
 pub fn gather_twin_with_table(
     bake: &vnm_bake::Bake,
     data: &FrameData,
-    table: Option<&crate::light_table::TauTable>,
+    table: Option<&crate::tables::tau_table::TauTable>,
 ) -> (Vec<TwinPixel>, u64) {
     gather_twin_with_cells(bake, data, table, None)
 }
 
-/// [`gather_twin_with_table`] with the light cell table of a [`crate::Lookup::Cells`] frame
+/// [`gather_twin_with_table`] with the light cell table of a [`crate::model::params::Lookup::Cells`] frame
 /// (`Renderer::cell_table`), read as `cells_for_pixel` and `cells_mean_sigma` in shaders/gather.wgsl
 /// read it; without one such a frame is the smooth lookup's.
 pub fn gather_twin_with_cells(
     bake: &vnm_bake::Bake,
     data: &FrameData,
-    table: Option<&crate::light_table::TauTable>,
-    cells: Option<&crate::light_cells::CellTable>,
+    table: Option<&crate::tables::tau_table::TauTable>,
+    cells: Option<&crate::tables::cell_table::CellTable>,
 ) -> (Vec<TwinPixel>, u64) {
     let fallbacks = std::sync::atomic::AtomicU64::new(0);
-    let cells = cells.filter(|_| data.settings.lookup == crate::Lookup::Cells);
+    let cells = cells.filter(|_| data.settings.lookup == crate::model::params::Lookup::Cells);
     let pixels = twin_pixels(bake, data, (table, cells), &fallbacks);
     (pixels, fallbacks.into_inner())
 }
@@ -166,8 +166,8 @@ fn twin_pixels(
     bake: &vnm_bake::Bake,
     data: &FrameData,
     (table, cells): (
-        Option<&crate::light_table::TauTable>,
-        Option<&crate::light_cells::CellTable>,
+        Option<&crate::tables::tau_table::TauTable>,
+        Option<&crate::tables::cell_table::CellTable>,
     ),
     fallbacks: &std::sync::atomic::AtomicU64,
 ) -> Vec<TwinPixel> {
@@ -176,11 +176,11 @@ fn twin_pixels(
     let light_from_world = frame.light_from_world;
     let camera_pos = frame.camera_position;
     let irradiance = frame.irradiance;
-    let taps = frame.tap_count.min(crate::MAX_TAPS) as usize;
+    let taps = frame.tap_count.min(crate::model::limits::MAX_TAPS) as usize;
     let size = data.light_map;
     let method = data.settings.method;
     let coverage = (frame.tap_coverage != 0).then(|| {
-        crate::tap_coverage::coverage_map(
+        crate::model::tap_coverage::coverage_map(
             &data.light_vnm,
             &data.light_irradiance,
             size,
@@ -228,15 +228,16 @@ fn twin_pixels(
                 // Where x_in is taken, in light NDC (the cell table's in-cell).
                 let mut q_in = q;
                 if let Some(map) = &coverage {
-                    // Mirrors the coverage-weighted tap of `gather` (crate::tap_coverage).
-                    let cover = crate::tap_coverage::sample(map, size, frame.coverage_level, q);
-                    if cover.x.is_nan() || cover.x <= crate::tap_coverage::MIN_SHARE {
+                    // Mirrors the coverage-weighted tap of `gather` (crate::model::tap_coverage).
+                    let cover =
+                        crate::model::tap_coverage::sample(map, size, frame.coverage_level, q);
+                    if cover.x.is_nan() || cover.x <= crate::model::tap_coverage::MIN_SHARE {
                         continue;
                     }
                     weight *= cover.x;
                     ft_mean = Some(cover.y / cover.x);
                     if s_in == SENTINEL {
-                        q_in = crate::tap_coverage::centroid(cover, size);
+                        q_in = crate::model::tap_coverage::centroid(cover, size);
                         at = light_texel(q_in, size);
                         s_in = vnm_at(at);
                     }

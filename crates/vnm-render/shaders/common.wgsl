@@ -1,0 +1,67 @@
+// Shared by the light, camera and gather passes: the generated constants, uniform structs and
+// frame bindings (crates/vnm-render/src/model/gpu_data.rs, bindings.rs), the vertex layout and optics.
+
+#include "gpu_types.wgsl"
+#include "frame_bindings.wgsl"
+
+// Mirrors `GpuVertex` (crates/vnm-render/src/model/gpu_data.rs); the naga test checks it.
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) medium: u32,
+}
+
+struct Varyings {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) @interpolate(flat) medium: u32,
+}
+
+fn transform_vertex(v: VertexIn, clip_from_world: mat4x4<f32>) -> Varyings {
+    var out: Varyings;
+    out.clip = clip_from_world * vec4<f32>(v.position, 1.0);
+    out.world = v.position;
+    out.normal = v.normal;
+    out.medium = v.medium;
+    return out;
+}
+
+// Texel of the light maps under light NDC point `q` (y down, as the light pass rasterizes), or
+// (-1, -1) outside the map. Mirrored on the CPU by the twins and the tau table's pair search.
+fn light_texel(q: vec2<f32>) -> vec2<i32> {
+    let size = vec2<f32>(frame.light_map_size);
+    let t = floor(vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size);
+    if (any(t < vec2<f32>(0.0)) || any(t >= size)) {
+        return vec2<i32>(-1);
+    }
+    return vec2<i32>(t);
+}
+
+fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
+    let l2 = dot(v, v);
+    if (l2 > 1e-30) {
+        return v * inverseSqrt(l2);
+    }
+    return vec3<f32>(0.0, 1.0, 0.0);
+}
+
+// 1 - Fresnel reflectance of an unpolarized ray entering a dielectric of relative index `eta`,
+// `cos_i` the cosine with the normal on the exterior side. 0 at grazing; never NaN.
+fn fresnel_transmittance(eta_in: f32, cos_in: f32) -> f32 {
+    let eta = max(eta_in, 1e-3);
+    let cos_i = clamp(abs(cos_in), 0.0, 1.0);
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0) {
+        return 0.0;
+    }
+    let cos_t = sqrt(1.0 - sin2_t);
+    let rs_den = cos_i + eta * cos_t;
+    let rp_den = eta * cos_i + cos_t;
+    if (rs_den <= 0.0 || rp_den <= 0.0) {
+        return 0.0;
+    }
+    let rs = (cos_i - eta * cos_t) / rs_den;
+    let rp = (eta * cos_i - cos_t) / rp_den;
+    return clamp(1.0 - 0.5 * (rs * rs + rp * rp), 0.0, 1.0);
+}

@@ -1,0 +1,114 @@
+// Environment pass (compute, one invocation per output pixel): the environment reflected by the
+// visible surface, F(n.v) P(R, roughness) with F = 1 - Ft (the transmission's Fresnel) and P the
+// prefiltered environment (split sum, docs/DECISIONS.md "Environment"), and on pixels the object does
+// not cover the environment in the camera ray's direction (the background).
+// Reads: camera position (w = 1 + medium), camera normal; the environment's level 0 (the map)
+// and its prefiltered levels (2D array: roughness 0.25, 0.5, 0.75, 1, then diffuse), filtered
+// by a sampler that wraps in u and clamps in v; frame, media and environment uniforms.
+// Writes: out_environment (rgb radiance; alpha 1 on the object, 0 on the background).
+// CPU twin: crates/vnm-render/src/model/env_prefilter.rs (`reflect_environment`) and cpu/environment.rs.
+
+#include "common.wgsl"
+#include "environment_bindings.wgsl"
+
+// Number of specular levels above level 0 (LEVEL_ROUGHNESS in env_prefilter.rs).
+const SPECULAR_LEVELS: f32 = 4.0;
+
+fn env_uv(d_in: vec3<f32>) -> vec2<f32> {
+    // Rotated into the environment's frame (rotate_y(d, -rotation) in env_map.rs).
+    let c = env.rotation_cos;
+    let s = env.rotation_sin;
+    let d = vec3<f32>(c * d_in.x - s * d_in.z, d_in.y, c * d_in.z + s * d_in.x);
+    let l2 = dot(d, d);
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (l2 > 1e-30) {
+        n = d * inverseSqrt(l2);
+    }
+    let u = atan2(n.x, n.z) / (2.0 * PI) + 0.5;
+    let v = acos(clamp(n.y, -1.0, 1.0)) / PI;
+    return vec2<f32>(u, v);
+}
+
+fn env_level(uv: vec2<f32>, level: u32) -> vec3<f32> {
+    if (level == 0u) {
+        return textureSampleLevel(env_sky, env_sampler, uv, 0.0).rgb;
+    }
+    return textureSampleLevel(env_levels, env_sampler, uv, i32(level) - 1, 0.0).rgb;
+}
+
+// P(d, roughness): the two levels around the roughness blended linearly (`specular` in
+// env_prefilter.rs).
+fn env_specular(d: vec3<f32>, roughness: f32) -> vec3<f32> {
+    let r = select(1.0, clamp(roughness, 0.0, 1.0), roughness == roughness);
+    let t = r * SPECULAR_LEVELS;
+    let k = min(u32(floor(t)), u32(SPECULAR_LEVELS) - 1u);
+    let f = t - f32(k);
+    let uv = env_uv(d);
+    let a = env_level(uv, k);
+    if (f > 0.0) {
+        return mix(a, env_level(uv, k + 1u), f);
+    }
+    return a;
+}
+
+fn reflect_environment(n_in: vec3<f32>, v_in: vec3<f32>, eta: f32, roughness: f32) -> vec3<f32> {
+    var v = vec3<f32>(0.0);
+    if (dot(v_in, v_in) > 1e-30) {
+        v = normalize(v_in);
+    }
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (dot(n_in, n_in) > 1e-30) {
+        n = normalize(n_in);
+    }
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
+    let f = 1.0 - fresnel_transmittance(eta, n_dot_v);
+    if (!(f > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    var r = 2.0 * n_dot_v * n - v;
+    if (dot(r, r) > 1e-30) {
+        r = normalize(r);
+    } else {
+        r = n;
+    }
+    let l = env_specular(r, roughness) * f;
+    return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
+}
+
+// The world direction of the camera ray through pixel `px` (centre).
+fn camera_ray(px: vec2<u32>) -> vec3<f32> {
+    let size = vec2<f32>(frame.output_size);
+    let uv = (vec2<f32>(px) + vec2<f32>(0.5)) / size;
+    let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
+    let near = env.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+    let far = env.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    return far.xyz / far.w - near.xyz / near.w;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_environment(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= frame.output_size.x || gid.y >= frame.output_size.y) {
+        return;
+    }
+    let px = vec2<i32>(gid.xy);
+    let pos = textureLoad(cam_position, px, 0);
+    if (pos.w <= 0.5) {
+        var bg = vec3<f32>(0.0);
+        if (env.background != 0u) {
+            bg = env_level(env_uv(camera_ray(gid.xy)), 0u) * env.intensity;
+        }
+        textureStore(out_environment, px, vec4<f32>(bg, 0.0));
+        return;
+    }
+    var l = vec3<f32>(0.0);
+    if (env.reflect != 0u) {
+        let medium = media.medium[u32(round(pos.w - 1.0))];
+        let n = textureLoad(cam_normal, px, 0).xyz;
+        l = reflect_environment(n, frame.camera_position - pos.xyz, medium.ior, medium.roughness)
+            * env.intensity;
+    }
+    textureStore(out_environment, px, vec4<f32>(l, 1.0));
+}

@@ -1,0 +1,214 @@
+// Gather pass (compute, one thread per output pixel): for every visible x_out, a normalised
+// kernel of taps around its light-space projection; one kernel for every method, only tau differs.
+//   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I exp(-tau_k) / sum_k w_k   (taps that hit)
+// With `frame.tap_coverage`, each tap's weight w_k is its cell's mass times the share of the cell
+// on the object, from the coverage map (crates/vnm-render/src/model/tap_coverage.rs).
+// Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id
+// volumes, surface points and normals. Writes: linear HDR radiance.
+// CPU twin: crates/vnm-render/src/cpu/twin.rs.
+
+#include "common.wgsl"
+
+#include "scene.wgsl"
+#include "lut.wgsl"
+#include "gather_targets.wgsl"
+
+// Outputs (gather_targets.wgsl): out_radiance (linear HDR, alpha = coverage); out_tau (rgb:
+// kernel-weighted mean tau over the taps that hit, a: 1 where any tap hit; debug views);
+// out_centre_tau (rgb: tau of the centre tap, the light ray through x_out; AOV); out_transmittance
+// (rgb: sum_k w_k exp(-tau_k) / sum_k w_k; AOV).
+
+// The mean tau of the latest `gather` call (written to `out_tau`).
+var<private> gathered_tau: vec4<f32>;
+// The centre tap's tau and the kernel's transmittance of the latest `gather` call.
+var<private> centre_tau: vec4<f32>;
+var<private> transmittance: vec4<f32>;
+
+#include "gather_stencil.wgsl"
+#include "gather_vnm_tau.wgsl"
+#include "gather_cells.wgsl"
+#include "raymarch.wgsl"
+
+// Bilinear sample of the coverage map at light NDC q, edges clamped: (share of the kernel cell
+// around q on the object, share * mean Ft, share * mean light NDC xy of the covered part).
+// CPU twin: `tap_coverage::sample`.
+fn coverage_at(q: vec2<f32>) -> vec4<f32> {
+    let side = vec2<i32>(textureDimensions(light_coverage));
+    let block = f32(1u << frame.coverage_level);
+    let t = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * vec2<f32>(frame.light_map_size) / block
+        - vec2<f32>(0.5);
+    let i0 = floor(t);
+    let f = t - i0;
+    let base = vec2<i32>(i0);
+    let hi = side - vec2<i32>(1);
+    let a = textureLoad(light_coverage, clamp(base, vec2<i32>(0), hi), 0);
+    let b = textureLoad(light_coverage, clamp(base + vec2<i32>(1, 0), vec2<i32>(0), hi), 0);
+    let c = textureLoad(light_coverage, clamp(base + vec2<i32>(0, 1), vec2<i32>(0), hi), 0);
+    let d = textureLoad(light_coverage, clamp(base + vec2<i32>(1, 1), vec2<i32>(0), hi), 0);
+    let top = a * (1.0 - f.x) + b * f.x;
+    let bottom = c * (1.0 - f.x) + d * f.x;
+    return top * (1.0 - f.y) + bottom * f.y;
+}
+
+// The VNM at `texel` (`light_texel`'s result), SENTINEL outside the map.
+fn light_vnm_at(texel: vec2<i32>) -> u32 {
+    if (texel.x < 0) {
+        return SENTINEL;
+    }
+    return textureLoad(light_vnm, texel, 0).r;
+}
+
+// `vnm` tau of one tap whose x_in was taken at light NDC q_in: from the cell table where the
+// pixel uses it and it places the tap, else `tau_vnm`; a pair the light-space tau table lacks
+// takes the ray-march baseline's tau, counted.
+fn tau_vnm_tap(
+    s_in: u32,
+    q_in: vec2<f32>,
+    x_in: vec3<f32>,
+    x_out: vec3<f32>,
+    surface_sigma: vec3<f32>,
+    use_cells: bool,
+) -> vec3<f32> {
+    if (use_cells) {
+        let sigma = cells_mean_sigma(q_in, x_in);
+        if (sigma.x >= 0.0) {
+            return sigma * distance(x_in, x_out);
+        }
+    }
+    table_missed = false;
+    let tau = tau_vnm(s_in, x_in, x_out, surface_sigma);
+    if (table_missed) {
+        atomicAdd(&tau_fallbacks[0], 1u);
+        return tau_raymarch(x_in, x_out);
+    }
+    return tau;
+}
+
+fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) -> vec3<f32> {
+    let w_out = safe_normalize(frame.camera_position - x_out);
+    let m = media.medium[medium];
+    let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
+    let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
+    let method = frame.method;
+    cached_count = 0u;
+    var use_cells = false;
+    if (method == METHOD_VNM && s_out != SENTINEL) {
+        if (frame.lookup != LOOKUP_NEAREST) {
+            build_stencil(x_out, n, s_out);
+        } else {
+            stencil_of_one(s_out);
+        }
+        if (scene.lut.mode == LUT_MODE_LIGHT) {
+            for (var j = 0u; j < stencil_count; j++) {
+                stencil_rows[j] = table_row(stencil_ids[j]);
+            }
+        }
+        use_cells = cells && scene.lut.cell_grid > 0u && cells_for_pixel(p, x_out);
+        // One row (the nearest lookup) costs about what finding the voxels would; with the cell
+        // table few taps read the stencil.
+        if (stencil_count > 1u && !use_cells) {
+            fill_sigma_cache(p, m.sigma_t);
+        }
+    }
+    var sum = vec3<f32>(0.0);
+    var tau_sum = vec3<f32>(0.0);
+    var t_sum = vec3<f32>(0.0);
+    var wsum = 0.0;
+    gathered_tau = vec4<f32>(0.0);
+    centre_tau = vec4<f32>(0.0);
+    transmittance = vec4<f32>(0.0);
+    for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
+        let tap = frame.taps[k];
+        let q = p + frame.tap_radius_ndc * tap.xy;
+        var texel = light_texel(q);
+        var s_in = light_vnm_at(texel);
+        // Where x_in is taken, in light NDC (the cell table's in-cell).
+        var q_in = q;
+        var weight = tap.z;
+        var ft_in: f32;
+        if (frame.tap_coverage != 0u) {
+            // Coverage-weighted tap (crates/vnm-render/src/model/tap_coverage.rs): the share of its
+            // cell on the object, the cell's mean Ft, and x_in at the tap or, where the tap's
+            // texel misses, at the covered part's centroid.
+            let cover = coverage_at(q);
+            if (!(cover.x > COVERAGE_MIN_SHARE)) {
+                continue;
+            }
+            weight *= cover.x;
+            ft_in = cover.y / cover.x;
+            if (s_in == SENTINEL) {
+                // The centroid, nudged off texel edges (`tap_coverage::centroid`).
+                let nudge = COVERAGE_NUDGE_TEXELS * 2.0 / f32(frame.light_map_size.x);
+                q_in = cover.zw / cover.x + vec2<f32>(nudge, -nudge);
+                texel = light_texel(q_in);
+                s_in = light_vnm_at(texel);
+            }
+        }
+        if (s_in == SENTINEL) {
+            continue;
+        }
+        if (frame.tap_coverage == 0u) {
+            ft_in = textureLoad(light_irradiance, texel, 0).a;
+        }
+        let x_in = textureLoad(light_position, texel, 0).xyz;
+        var tau: vec3<f32>;
+        if (method == METHOD_VNM && s_out != SENTINEL) {
+            tau = tau_vnm_tap(s_in, q_in, x_in, x_out, m.sigma_t, use_cells);
+        } else if (method == METHOD_RAYMARCH) {
+            tau = tau_raymarch(x_in, x_out);
+        } else {
+            tau = m.sigma_t * distance(x_out, x_in);
+        }
+        let t = exp(-tau);
+        sum += weight * ft_in * t;
+        tau_sum += weight * tau;
+        t_sum += weight * t;
+        wsum += weight;
+        if (k == 0u) {
+            centre_tau = vec4<f32>(tau, 1.0);
+        }
+    }
+    if (!(wsum > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    gathered_tau = vec4<f32>(tau_sum / wsum, 1.0);
+    transmittance = vec4<f32>(t_sum / wsum, 1.0);
+    return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
+}
+
+// One output pixel; `cells`: the light cell table where it places the pixel (`cs_gather_cells`).
+fn shade(gid: vec3<u32>, cells: bool) {
+    if (any(gid.xy >= frame.output_size)) {
+        return;
+    }
+    let px = vec2<i32>(gid.xy);
+    let pos = textureLoad(cam_position, px, 0);
+    var out = vec4<f32>(0.0);
+    gathered_tau = vec4<f32>(0.0);
+    centre_tau = vec4<f32>(0.0);
+    transmittance = vec4<f32>(0.0);
+    if (pos.w > 0.5) {
+        let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
+        let s_out = textureLoad(cam_id, px, 0).r;
+        let medium = u32(pos.w + 0.5) - 1u;
+        out = vec4<f32>(gather(pos.xyz, n, medium, s_out, cells), 1.0);
+    }
+    textureStore(out_radiance, px, out);
+    textureStore(out_tau, px, gathered_tau);
+    textureStore(out_centre_tau, px, centre_tau);
+    textureStore(out_transmittance, px, transmittance);
+}
+
+// Every method and lookup but `vnm` with the light cell table. Two entry points, so that the
+// shader compiler drops the cell table's code from this one (on llvmpipe it slowed the other
+// lookups by 14-23 % when it was only skipped by a uniform).
+@compute @workgroup_size(8, 8, 1)
+fn cs_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    shade(gid, false);
+}
+
+// `vnm` with `Lookup::Cells`.
+@compute @workgroup_size(8, 8, 1)
+fn cs_gather_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
+    shade(gid, true);
+}

@@ -1,0 +1,128 @@
+//! Per-pixel arbitrary output variables (AOVs) of a frame, for every method including the CPU
+//! reference: what `vnm render --aov` writes.
+
+use glam::Vec3;
+
+use crate::model::frame_data::FrameData;
+use crate::model::limits::SENTINEL;
+
+/// One pixel's AOVs. Every field is 0 where `mask` is 0, except `surface_id` (-1 there).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AovPixel {
+    /// Linear radiance (the same numbers as the radiance image): `reflect + transmit`.
+    pub radiance: [f32; 3],
+    /// The surface reflection: of the light, plus of the environment when the frame reflects
+    /// it (0 where the frame has neither).
+    pub reflect: [f32; 3],
+    /// The transmission term: the light through the object, the VNM gather (or the reference).
+    pub transmit: [f32; 3],
+    /// Index (painter's order) of the medium whose surface is seen; `None` off the object.
+    pub medium: Option<u32>,
+    /// World position of the visible surface point `x_out`.
+    pub position: [f32; 3],
+    /// Unit shading normal at `x_out`, facing the camera's side of the surface.
+    pub normal: [f32; 3],
+    /// 1 where the pixel sees the object.
+    pub mask: f32,
+    /// Surface voxel id used for `x_out`, as a float; -1 where none.
+    pub surface_id: f32,
+    /// Optical thickness of the centre tap (the light ray through `x_out`), as the method
+    /// computed it.
+    pub centre_tau: [f32; 3],
+    /// Kernel-weighted transmittance `sum_k w_k exp(-tau_k) / sum_k w_k` of the method.
+    pub transmittance: [f32; 3],
+}
+
+impl Default for AovPixel {
+    fn default() -> Self {
+        Self {
+            radiance: [0.0; 3],
+            reflect: [0.0; 3],
+            transmit: [0.0; 3],
+            medium: None,
+            position: [0.0; 3],
+            normal: [0.0; 3],
+            mask: 0.0,
+            surface_id: -1.0,
+            centre_tau: [0.0; 3],
+            transmittance: [0.0; 3],
+        }
+    }
+}
+
+/// The AOVs of a whole image, row-major, top row first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Aovs {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` pixels.
+    pub pixels: Vec<AovPixel>,
+}
+
+/// A normal turned to face the viewer at `camera`.
+pub(crate) fn facing(normal: Vec3, point: Vec3, camera: Vec3) -> Vec3 {
+    let n = normal.normalize_or(Vec3::Y);
+    if n.dot(camera - point) < 0.0 {
+        -n
+    } else {
+        n
+    }
+}
+
+impl Aovs {
+    /// The AOVs of a GPU frame, read back with [`crate::renderer::Renderer::read_frame`]: radiance is
+    /// the frame's reflection + transmission ([`FrameData::shaded`]).
+    pub fn from_frame(data: &FrameData) -> Self {
+        let camera = data.params.frame.camera_position;
+        let pixels = (0..data.radiance.len())
+            .map(|i| {
+                let pos = data.camera_position[i];
+                if pos[3] <= 0.5 {
+                    return AovPixel::default();
+                }
+                let p = Vec3::from_slice(&pos[..3]);
+                let n = facing(Vec3::from_slice(&data.camera_normal[i][..3]), p, camera);
+                let id = data.camera_id[i];
+                let r = data.radiance[i];
+                let (l, e) = (data.reflect[i], data.environment[i]);
+                let s = [l[0] + e[0], l[1] + e[1], l[2] + e[2]];
+                let (tau, t) = (data.centre_tau[i], data.transmittance[i]);
+                AovPixel {
+                    radiance: [r[0] + s[0], r[1] + s[1], r[2] + s[2]],
+                    reflect: [s[0], s[1], s[2]],
+                    transmit: [r[0], r[1], r[2]],
+                    medium: Some((pos[3] - 1.0).round() as u32),
+                    position: p.to_array(),
+                    normal: n.to_array(),
+                    mask: 1.0,
+                    surface_id: if id == SENTINEL { -1.0 } else { id as f32 },
+                    centre_tau: [tau[0], tau[1], tau[2]],
+                    transmittance: [t[0], t[1], t[2]],
+                }
+            })
+            .collect();
+        Self {
+            width: data.width,
+            height: data.height,
+            pixels,
+        }
+    }
+
+    /// Linear radiance with alpha = mask.
+    pub fn radiance_rgba(&self) -> Vec<[f32; 4]> {
+        self.pixels
+            .iter()
+            .map(|p| [p.radiance[0], p.radiance[1], p.radiance[2], p.mask])
+            .collect()
+    }
+
+    /// The transmission term with alpha = mask.
+    pub fn transmit_rgba(&self) -> Vec<[f32; 4]> {
+        self.pixels
+            .iter()
+            .map(|p| [p.transmit[0], p.transmit[1], p.transmit[2], p.mask])
+            .collect()
+    }
+}

@@ -1,0 +1,113 @@
+//! One frame's targets on the CPU, as the renderer reads them back.
+
+use crate::model::params::{FrameParams, RenderSettings};
+
+/// Every target of one frame, row-major, top row first.
+#[derive(Clone, Debug)]
+pub struct FrameData {
+    /// Output width.
+    pub width: u32,
+    /// Output height.
+    pub height: u32,
+    /// Light-map side.
+    pub light_map: u32,
+    /// Linear radiance of the transmission term (the gather), alpha = coverage. The radiance
+    /// shown and written is [`FrameData::shaded`].
+    pub radiance: Vec<[f32; 4]>,
+    /// Surface reflection of the light (the reflect pass), alpha 1 on the object; all zero when
+    /// the frame was rendered without reflection (`RenderSettings::reflect` off).
+    pub reflect: Vec<[f32; 4]>,
+    /// The environment pass: its reflection on object pixels (alpha 1), the background on the
+    /// others (alpha 0); all zero when the frame had neither (`RenderSettings::environment`,
+    /// `RenderSettings::background` off).
+    pub environment: Vec<[f32; 4]>,
+    /// The ground (rgb radiance, alpha its weight over the background) and its shadow
+    /// transmittance (rgb, alpha 1 on the plane); empty when the frame had no ground.
+    pub ground: Vec<[f32; 4]>,
+    /// See [`FrameData::ground`].
+    pub ground_shadow: Vec<[f32; 4]>,
+    /// Light-exit map (Ft, surface id, position; empty when the frame had no ground).
+    pub light_exit_ft: Vec<[f32; 4]>,
+    /// See [`FrameData::light_exit_ft`].
+    pub light_exit_id: Vec<u32>,
+    /// See [`FrameData::light_exit_ft`].
+    pub light_exit_position: Vec<[f32; 4]>,
+    /// Camera G-buffer: world position, w = 1 + medium (0 = background).
+    pub camera_position: Vec<[f32; 4]>,
+    /// Camera G-buffer: unit normal.
+    pub camera_normal: Vec<[f32; 4]>,
+    /// Camera G-buffer: surface id `s_out` ([`crate::model::limits::SENTINEL`] where none).
+    pub camera_id: Vec<u32>,
+    /// Light map: rgb `E`, alpha `Ft`.
+    pub light_irradiance: Vec<[f32; 4]>,
+    /// Voxel Number Map.
+    pub light_vnm: Vec<u32>,
+    /// Light map: world position, w = 1 + medium (0 = no surface).
+    pub light_position: Vec<[f32; 4]>,
+    /// The coverage map the gather's taps read (side
+    /// `tap_coverage::coverage_side(light_map, params.frame.coverage_level)`; see
+    /// [`crate::model::tap_coverage::coverage_map`]).
+    pub light_coverage: Vec<[f32; 4]>,
+    /// tau of the centre tap (the light ray through `x_out`), alpha 1 where it hit.
+    pub centre_tau: Vec<[f32; 4]>,
+    /// Kernel-weighted transmittance `sum_k w_k exp(-tau_k) / sum_k w_k`, alpha 1 where a tap hit.
+    pub transmittance: Vec<[f32; 4]>,
+    /// The settings of the frame.
+    pub settings: RenderSettings,
+    /// The parameters of the frame.
+    pub params: FrameParams,
+}
+
+impl FrameData {
+    /// The radiance of the frame: reflection of the light + reflection of the environment +
+    /// transmission on object pixels (rgb), alpha = the transmission's coverage. Without
+    /// reflection and environment it is [`FrameData::radiance`] exactly.
+    pub fn shaded(&self) -> Vec<[f32; 4]> {
+        self.radiance
+            .iter()
+            .zip(self.reflect.iter().zip(&self.environment))
+            .map(|(t, (r, e))| {
+                if t[3] > 0.5 {
+                    [
+                        t[0] + r[0] + e[0],
+                        t[1] + r[1] + e[1],
+                        t[2] + r[2] + e[2],
+                        t[3],
+                    ]
+                } else {
+                    *t
+                }
+            })
+            .collect()
+    }
+
+    /// What lies behind the object on every pixel it does not cover, as
+    /// [`crate::model::tonemap::to_srgb8_over`] takes it: rgb radiance (the ground over the
+    /// environment) and alpha its weight over the flat background (1 with the environment, the
+    /// ground's weight without); 0 on covered pixels. `None` when the frame shows neither
+    /// (`RenderSettings::background`, `RenderSettings::ground` off).
+    pub fn background(&self) -> Option<Vec<[f32; 4]>> {
+        let s = &self.settings;
+        if !(s.background || s.ground) {
+            return None;
+        }
+        let none = [0.0f32; 4];
+        Some(
+            (0..self.radiance.len())
+                .map(|i| {
+                    if self.radiance[i][3] > 0.5 {
+                        return none;
+                    }
+                    let g = self.ground.get(i).copied().unwrap_or(none);
+                    if s.background {
+                        let e = self.environment[i];
+                        let mix = |c: usize| e[c] + (g[c] - e[c]) * g[3];
+                        [mix(0), mix(1), mix(2), 1.0]
+                    } else {
+                        g
+                    }
+                })
+                .collect(),
+        )
+    }
+}

@@ -1,0 +1,19 @@
+//! The renderer's fixed limits and defaults, shared by the CPU and the GPU sides (the WGSL
+//! constants are generated from these).
+
+/// Surface id where the light (or camera) sees no surface voxel.
+pub const SENTINEL: u32 = u32::MAX;
+/// Default number of gather taps.
+pub const DEFAULT_TAPS: u32 = 21;
+/// Largest number of gather taps on the GPU.
+pub const MAX_TAPS: u32 = 64;
+/// Default light-map size (texels per side).
+pub const DEFAULT_LIGHT_MAP: u32 = 1024;
+/// Number of storage bindings the LUT may be split across.
+pub const LUT_BINDINGS: usize = 8;
+/// Storage buffers the gather binds: the LUT's and the tau-fallback counter. A device that
+/// offers fewer per shader stage is refused at upload.
+pub const REQUIRED_STORAGE_BUFFERS: u32 = LUT_BINDINGS as u32 + 1;
+/// How far path ends are moved inside the medium, in voxels (the bake's endpoint inset; the
+/// reference and the cell table's exact paths).
+pub const PATH_END_INSET_VOXELS: f64 = 1e-4;

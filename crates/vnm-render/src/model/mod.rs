@@ -1,0 +1,21 @@
+//! Pure CPU maths and settings: render settings and their uniforms, views, taps, optics,
+//! the specular lobe, tone mapping, environment maps, tap coverage and AOVs. No wgpu device.
+
+pub mod aov;
+pub mod choices;
+pub mod display;
+pub mod env_map;
+pub mod env_prefilter;
+pub mod frame_data;
+pub mod gpu_data;
+pub mod ground;
+pub mod limits;
+pub mod names;
+pub mod optics;
+pub mod params;
+pub mod specular;
+pub mod tap_coverage;
+pub mod taps;
+pub mod tonemap;
+pub mod view;
+pub mod wgsl_struct;

@@ -1,0 +1,286 @@
+//! Frame parameters: settings and bake turned into the exact uniforms the GPU reads, shared by
+//! the GPU passes, their CPU twins and the reference.
+
+use bytemuck::Zeroable;
+use glam::{UVec2, Vec3, Vec4};
+
+use crate::error::{RenderError, Result};
+use crate::model::gpu_data::{FrameUniforms, GpuMedium, MediaUniforms, MAX_MEDIA};
+use crate::model::limits::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
+use crate::model::view::{bounding_sphere, CameraView, LightView};
+
+pub use crate::model::choices::{Lookup, Method};
+
+/// Largest image or light-map side accepted.
+pub const MAX_SIZE: u32 = 16384;
+
+/// Everything that may change from frame to frame; none of it needs a re-bake or a new pipeline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Output width, pixels.
+    pub width: u32,
+    /// Output height, pixels.
+    pub height: u32,
+    /// Unit direction from the scene centre towards the camera.
+    pub camera_dir: Vec3,
+    /// Unit direction from the scene centre towards the light.
+    pub light_dir: Vec3,
+    /// RGB irradiance of the light.
+    pub irradiance: [f32; 3],
+    /// The gather method.
+    pub method: Method,
+    /// How `vnm` reads the LUT (other methods ignore it).
+    pub lookup: Lookup,
+    /// Gather taps, 1..=64.
+    pub taps: u32,
+    /// Kernel radius, world units.
+    pub radius: f32,
+    /// Light-map side, texels.
+    pub light_map: u32,
+    /// Weigh each gather tap by the share of its kernel cell on the object, from the light maps
+    /// box-filtered per frame ([`crate::model::tap_coverage`]; the default); off, point taps (the
+    /// paper's), each counting its whole cell as on the object or off it. A single tap is
+    /// always a point tap (the delta kernel, as the reference's one-tap rule).
+    pub tap_coverage: bool,
+    /// sigma_t per medium (painter's order), per scene unit.
+    pub sigma_t: Vec<[f32; 3]>,
+    /// Index of refraction per medium.
+    pub ior: Vec<f32>,
+    /// Perceptual surface roughness per medium, in [0, 1].
+    pub roughness: Vec<f32>,
+    /// Add the surface reflection of the light (the reflect pass) to the radiance; off, the
+    /// radiance is the transmission term alone, exactly as before reflection existed.
+    pub reflect: bool,
+    /// Add the environment's reflection (the environment pass) to the radiance (off by
+    /// default: the image of vnm before the environment existed).
+    pub environment: bool,
+    /// Show the environment on the pixels the object does not cover (off by default: the flat
+    /// [`crate::model::tonemap::BACKGROUND`]).
+    pub background: bool,
+    /// Add the ground plane under the object with its coloured shadow (off by default).
+    pub ground: bool,
+    /// Rotation of the environment about +y, degrees (positive turns +z towards +x).
+    pub env_rotation: f32,
+    /// Linear factor on the environment's radiance.
+    pub env_intensity: f32,
+    /// Wait for each pass and measure it (wall clock after `device.poll`).
+    pub timed: bool,
+    /// Camera zoom: 1 frames the scene's bounding sphere, 2 is twice as close.
+    pub zoom: f32,
+    /// `raymarch` only: `None` (the default) walks every voxel the segment crosses (exact DDA);
+    /// `Some(n)` takes `n` equal steps along the segment, each sampling the label at its midpoint
+    /// (cost proportional to `n`, error falling as `n` grows), 1..=[`MAX_RAYMARCH_STEPS`].
+    pub raymarch_steps: Option<u32>,
+}
+
+/// Largest fixed step count of `raymarch`.
+pub const MAX_RAYMARCH_STEPS: u32 = 4096;
+
+impl RenderSettings {
+    /// Defaults for `bake`: 256², camera 30°/20°, light 200°/30°, irradiance pi (so a lit point
+    /// with no attenuation is about 1), 21 taps, radius one voxel, light map 1024, the bake's media,
+    /// surface reflection on.
+    pub fn new(bake: &vnm_bake::Bake) -> Self {
+        Self {
+            width: 256,
+            height: 256,
+            camera_dir: crate::model::view::direction_from_az_el(30.0, 20.0),
+            light_dir: crate::model::view::direction_from_az_el(200.0, 30.0),
+            irradiance: [std::f32::consts::PI; 3],
+            method: Method::Vnm,
+            lookup: Lookup::Smooth,
+            taps: DEFAULT_TAPS,
+            radius: bake.grid.voxel_size as f32,
+            light_map: DEFAULT_LIGHT_MAP,
+            tap_coverage: true,
+            sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
+            ior: bake.media.iter().map(|m| m.ior).collect(),
+            roughness: bake.media.iter().map(|m| m.roughness).collect(),
+            reflect: true,
+            environment: false,
+            background: false,
+            ground: false,
+            env_rotation: 0.0,
+            env_intensity: 1.0,
+            timed: true,
+            zoom: 1.0,
+            raymarch_steps: None,
+        }
+    }
+
+    /// Checks ranges; every error names the setting.
+    pub fn validate(&self, bake: &vnm_bake::Bake) -> Result<()> {
+        let bad = |m: String| Err(RenderError::InvalidSettings(m));
+        for (what, v) in [
+            ("width", self.width),
+            ("height", self.height),
+            ("light map", self.light_map),
+        ] {
+            if v == 0 || v > MAX_SIZE {
+                return bad(format!("{what} {v} is out of range 1..={MAX_SIZE}"));
+            }
+        }
+        if !(1..=MAX_TAPS).contains(&self.taps) {
+            return bad(format!("taps {} is out of range 1..={MAX_TAPS}", self.taps));
+        }
+        if let Some(n) = self.raymarch_steps {
+            if !(1..=MAX_RAYMARCH_STEPS).contains(&n) {
+                return bad(format!(
+                    "raymarch steps {n} is out of range 1..={MAX_RAYMARCH_STEPS}"
+                ));
+            }
+        }
+        if !(self.zoom.is_finite() && self.zoom > 0.0) {
+            return bad(format!("zoom {} must be finite and > 0", self.zoom));
+        }
+        if !self.env_rotation.is_finite() {
+            return bad(format!(
+                "environment rotation {} must be finite",
+                self.env_rotation
+            ));
+        }
+        if !(self.env_intensity.is_finite() && self.env_intensity >= 0.0) {
+            return bad(format!(
+                "environment intensity {} must be finite and >= 0",
+                self.env_intensity
+            ));
+        }
+        if !(self.radius.is_finite() && self.radius >= 0.0) {
+            return bad(format!("radius {} must be finite and >= 0", self.radius));
+        }
+        for (what, d) in [("camera", self.camera_dir), ("light", self.light_dir)] {
+            if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
+                return bad(format!("{what} direction {d} is not a unit vector"));
+            }
+        }
+        if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
+            return bad(format!(
+                "irradiance {:?} must be finite and >= 0",
+                self.irradiance
+            ));
+        }
+        if bake.media.len() >= MAX_MEDIA {
+            return bad(format!(
+                "{} media: at most {} fit the media uniforms",
+                bake.media.len(),
+                MAX_MEDIA - 1
+            ));
+        }
+        if self.sigma_t.len() != bake.media.len()
+            || self.ior.len() != bake.media.len()
+            || self.roughness.len() != bake.media.len()
+        {
+            return bad(format!(
+                "sigma_t, ior and roughness need one entry per medium ({})",
+                bake.media.len()
+            ));
+        }
+        for (m, r) in bake.media.iter().zip(&self.roughness) {
+            if !(0.0..=1.0).contains(r) {
+                return bad(format!(
+                    "roughness {r} of medium \"{}\" must be in [0, 1]",
+                    m.name
+                ));
+            }
+        }
+        for (m, (s, ior)) in bake.media.iter().zip(self.sigma_t.iter().zip(&self.ior)) {
+            if s.iter().any(|c| !c.is_finite() || *c < 0.0) {
+                return bad(format!(
+                    "sigma_t {s:?} of medium \"{}\" must be finite and >= 0",
+                    m.name
+                ));
+            }
+            if !(ior.is_finite() && *ior > 0.0) {
+                return bad(format!(
+                    "ior {ior} of medium \"{}\" must be finite and > 0",
+                    m.name
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The uniforms and views of one frame.
+#[derive(Clone, Debug)]
+pub struct FrameParams {
+    /// The camera.
+    pub camera: CameraView,
+    /// The light camera.
+    pub light: LightView,
+    /// Exactly what the shaders read as `frame`.
+    pub frame: FrameUniforms,
+    /// Exactly what the shaders read as `media`.
+    pub media: MediaUniforms,
+}
+
+impl FrameParams {
+    /// The parameters of `settings` for `bake` (validated).
+    pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
+        settings.validate(bake)?;
+        let (centre, radius) = bounding_sphere(&bake.mesh.positions);
+        let camera = CameraView::framing_zoomed(
+            settings.camera_dir,
+            centre,
+            radius,
+            settings.width,
+            settings.height,
+            settings.zoom,
+        );
+        let light = LightView::fitted(settings.light_dir, centre, radius);
+        let mut taps = [Vec4::ZERO; MAX_TAPS as usize];
+        for (t, p) in taps
+            .iter_mut()
+            .zip(crate::model::taps::tap_pattern(settings.taps))
+        {
+            *t = Vec4::new(p[0], p[1], p[2], 0.0);
+        }
+        let tap_radius_ndc = settings.radius / light.half_extent;
+        let frame = FrameUniforms {
+            clip_from_world: camera.clip_from_world,
+            light_from_world: light.light_from_world,
+            camera_position: camera.position,
+            method: settings.method.index(),
+            light_dir: light.dir,
+            tap_count: settings.taps,
+            irradiance: Vec3::from(settings.irradiance),
+            tap_radius_ndc,
+            light_map_size: UVec2::splat(settings.light_map),
+            output_size: UVec2::new(settings.width, settings.height),
+            raymarch_steps: settings.raymarch_steps.unwrap_or(0),
+            lookup: settings.lookup.index(),
+            coverage_level: crate::model::tap_coverage::coverage_level(
+                settings.taps,
+                tap_radius_ndc,
+                settings.light_map,
+            ),
+            // One tap is the delta kernel (as the reference's `--taps 1`): a point tap.
+            tap_coverage: (settings.tap_coverage && settings.taps > 1) as u32,
+            taps,
+        };
+        let mut media = MediaUniforms::zeroed();
+        for (i, m) in bake.media.iter().enumerate() {
+            let sigma_t = match m.channel {
+                Some(_) => Vec3::from(settings.sigma_t[i]),
+                None => Vec3::ZERO,
+            };
+            media.medium[i] = GpuMedium {
+                sigma_t,
+                ior: settings.ior[i],
+                roughness: settings.roughness[i],
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
+            };
+            if let Some(c) = m.channel {
+                media.channel_sigma_t[c as usize] = sigma_t.extend(0.0);
+            }
+        }
+        Ok(Self {
+            camera,
+            light,
+            frame,
+            media,
+        })
+    }
+}

@@ -1,0 +1,187 @@
+//! Camera and light placement: directions from azimuth/elevation, a perspective camera framing
+//! the scene and an orthographic light camera fitted to it.
+
+use glam::{Mat4, Vec2, Vec3};
+
+/// Unit direction from the scene centre given azimuth (degrees, in the xz-plane from +z towards
+/// +x) and elevation (degrees above that plane), DESIGN §4.
+pub fn direction_from_az_el(azimuth_deg: f32, elevation_deg: f32) -> Vec3 {
+    let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
+    Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos()).normalize_or(Vec3::Z)
+}
+
+/// An up vector that is not parallel to `dir`.
+fn up_for(dir: Vec3) -> Vec3 {
+    if dir.y.abs() > 0.999 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    }
+}
+
+/// Bounding sphere `(centre, radius)` of the points (radius at least a tiny positive value).
+pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(Vec3::from(*p));
+        hi = hi.max(Vec3::from(*p));
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (Vec3::ZERO, 1.0);
+    }
+    let centre = (lo + hi) * 0.5;
+    (
+        centre,
+        ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE * 1e6),
+    )
+}
+
+/// A perspective camera looking at the scene centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraView {
+    /// Clip space from world space (wgpu depth 0..1).
+    pub clip_from_world: Mat4,
+    /// Camera position.
+    pub position: Vec3,
+}
+
+/// Vertical field of view of the camera, degrees.
+pub const CAMERA_FOV_Y_DEG: f32 = 35.0;
+
+impl CameraView {
+    /// A camera in direction `dir` (unit, from the centre towards the camera) framing the sphere
+    /// `(centre, radius)` in a `width x height` image.
+    pub fn framing(dir: Vec3, centre: Vec3, radius: f32, width: u32, height: u32) -> Self {
+        Self::framing_zoomed(dir, centre, radius, width, height, 1.0)
+    }
+
+    /// [`Self::framing`] with the camera `zoom` times closer to the centre (1 frames the whole
+    /// sphere; values below 1 move away, above 1 move in; non-finite or non-positive means 1).
+    pub fn framing_zoomed(
+        dir: Vec3,
+        centre: Vec3,
+        radius: f32,
+        width: u32,
+        height: u32,
+        zoom: f32,
+    ) -> Self {
+        let zoom = if zoom.is_finite() && zoom > 0.0 {
+            zoom
+        } else {
+            1.0
+        };
+        let aspect = width.max(1) as f32 / height.max(1) as f32;
+        let fov_y = CAMERA_FOV_Y_DEG.to_radians();
+        let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
+        let half = 0.5 * fov_y.min(fov_x);
+        let distance = radius / half.sin() * 1.05 / zoom;
+        let position = centre + dir * distance;
+        let near = (distance - radius * 1.1).max(distance * 1e-3);
+        let far = distance + radius * 1.1;
+        let clip_from_view = Mat4::perspective_rh(fov_y, aspect, near, far);
+        let view_from_world = Mat4::look_at_rh(position, centre, up_for(dir));
+        Self {
+            clip_from_world: clip_from_view * view_from_world,
+            position,
+        }
+    }
+}
+
+/// Light-map coordinates, in texels with y down (texel `(i, j)` spans `[i, i + 1) x [j, j + 1)`),
+/// of light NDC point `q` on a `size`² map, as the light pass rasterizes it: the one statement
+/// of `light_texel` in shaders/common.wgsl on the CPU (the twins, the tau table's footprints,
+/// the coverage map).
+pub fn light_map_coords(q: Vec2, size: u32) -> Vec2 {
+    Vec2::new(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * size as f32
+}
+
+/// The light-map texel `(x, y)` under light NDC point `q`, `None` outside the map (mirrors
+/// `light_texel` in shaders/common.wgsl).
+pub fn light_map_texel(q: Vec2, size: u32) -> Option<(usize, usize)> {
+    let t = light_map_coords(q, size).floor();
+    let s = size as f32;
+    if t.x < 0.0 || t.y < 0.0 || t.x >= s || t.y >= s {
+        return None;
+    }
+    Some((t.x as usize, t.y as usize))
+}
+
+/// Light NDC of the centre of texel `(x, y)` of a `size`² light map (the inverse of
+/// [`light_map_coords`] at texel centres).
+pub fn light_texel_centre(x: usize, y: usize, size: u32) -> Vec2 {
+    let n = size as f32;
+    Vec2::new(
+        (x as f32 + 0.5) / n * 2.0 - 1.0,
+        1.0 - (y as f32 + 0.5) / n * 2.0,
+    )
+}
+
+/// The orthographic light camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightView {
+    /// Light clip space from world space: NDC xy in [-1, 1] over `2 half_extent` world units.
+    pub light_from_world: Mat4,
+    /// Unit direction towards the light.
+    pub dir: Vec3,
+    /// World units from the centre of the light map to its edge.
+    pub half_extent: f32,
+}
+
+impl LightView {
+    /// A light in direction `dir` fitted to the sphere `(centre, radius)`.
+    pub fn fitted(dir: Vec3, centre: Vec3, radius: f32) -> Self {
+        let half_extent = radius * 1.02;
+        let eye = centre + dir * (2.0 * radius);
+        let view_from_world = Mat4::look_at_rh(eye, centre, up_for(dir));
+        let clip_from_view = Mat4::orthographic_rh(
+            -half_extent,
+            half_extent,
+            -half_extent,
+            half_extent,
+            0.5 * radius,
+            3.5 * radius,
+        );
+        Self {
+            light_from_world: clip_from_view * view_from_world,
+            dir,
+            half_extent,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn azimuth_elevation_convention() {
+        assert!(direction_from_az_el(0.0, 0.0).distance(Vec3::Z) < 1e-6);
+        assert!(direction_from_az_el(90.0, 0.0).distance(Vec3::X) < 1e-6);
+        assert!(direction_from_az_el(0.0, 90.0).distance(Vec3::Y) < 1e-6);
+    }
+
+    #[test]
+    fn light_maps_the_sphere_inside_ndc() {
+        let light = LightView::fitted(direction_from_az_el(0.0, 90.0), Vec3::ZERO, 1.0);
+        for p in [Vec3::X, -Vec3::X, Vec3::Z, -Vec3::Y, Vec3::Y] {
+            let c = light.light_from_world.project_point3(p);
+            assert!(
+                c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && (0.0..=1.0).contains(&c.z),
+                "{p} -> {c}"
+            );
+        }
+    }
+}
+
+/// The world direction of the camera ray through the centre of pixel `(x, y)` of a
+/// `width x height` frame whose camera is `clip_from_world` (mirrors `camera_ray` in
+/// shaders/environment.wgsl).
+pub fn camera_ray(clip_from_world: glam::Mat4, width: u32, height: u32, x: u32, y: u32) -> Vec3 {
+    let world_from_clip = clip_from_world.inverse();
+    let u = (x as f32 + 0.5) / width as f32;
+    let v = (y as f32 + 0.5) / height as f32;
+    let (nx, ny) = (u * 2.0 - 1.0, 1.0 - v * 2.0);
+    let near = world_from_clip * glam::Vec4::new(nx, ny, 0.0, 1.0);
+    let far = world_from_clip * glam::Vec4::new(nx, ny, 1.0, 1.0);
+    far.truncate() / far.w - near.truncate() / near.w
+}

@@ -1,0 +1,255 @@
+//! The display pass: the latest frame of a [`Renderer`] (linear HDR radiance) or one of its debug
+//! views, tone-mapped into an Rgba8UnormSrgb texture that a UI shows (shaders/display.wgsl).
+//!
+//! Radiance is reflection + transmission ([`crate::model::frame_data::FrameData::shaded`]) through
+//! [`crate::model::tonemap::tone_map`] (exposure, then the chosen curve, Khronos PBR Neutral by default)
+//! over [`crate::model::tonemap::BACKGROUND`], exactly as [`crate::model::tonemap::to_srgb8`] writes PNGs. The
+//! difference view compares the transmission term alone (what the comparison images hold). The
+//! debug views are the irradiance map, the Voxel Number Map and the camera's surface ids in false
+//! colour, a heat map of the kernel's mean tau and a signed difference against a comparison
+//! image ([`CompareImage`]).
+//!
+//! The colour maps used on the GPU have CPU twins here ([`heat_colour`], [`diverging_colour`])
+//! so that a legend drawn by the UI matches the image.
+
+use crate::error::{RenderError, Result};
+use crate::graph::{Pass, PassContext};
+use crate::model::display::{DisplayMode, DisplaySettings};
+use crate::model::gpu_data::DisplayUniforms;
+use crate::program::bindings::{BindGroupDecl, BindingKind};
+use crate::program::pipelines::{Pipeline, PipelineKey};
+use crate::program::slots::TargetDesc;
+use crate::program::slots::{FrameSize, Slot};
+use crate::scene_gpu::SceneGpu;
+
+/// Format of the display output.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// A linear radiance image (Rgba32Float, alpha = coverage) to compare the frame against.
+pub struct CompareImage {
+    pub(crate) texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
+impl CompareImage {
+    pub(crate) fn create(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+        device.create_texture(&crate::gpu::util::texture_2d(
+            "vnm compare",
+            (width.max(1), height.max(1)),
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            &[],
+        ))
+    }
+
+    pub(crate) fn from_texture(texture: wgpu::Texture) -> Self {
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self { texture, view }
+    }
+
+    /// Uploads `pixels` (`width * height`, top row first), e.g. the CPU reference.
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        width: u32,
+        height: u32,
+        pixels: &[[f32; 4]],
+    ) -> Result<Self> {
+        if width == 0 || height == 0 || pixels.len() != width as usize * height as usize {
+            return Err(RenderError::InvalidSettings(format!(
+                "comparison image of {} pixels is not {width}x{height}",
+                pixels.len()
+            )));
+        }
+        let texture = Self::create(device, width, height);
+        queue.write_texture(
+            texture.as_image_copy(),
+            bytemuck::cast_slice(pixels),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(width * 16),
+                rows_per_image: Some(height),
+            },
+            texture.size(),
+        );
+        Ok(Self::from_texture(texture))
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.texture.width(), self.texture.height())
+    }
+}
+
+/// The display pass of the graph: reads the latest frame's radiance, tau, surface ids and light
+/// maps (kept in the renderer's target pool) and draws into a view outside the graph. Run by
+/// [`Renderer::display`].
+pub(crate) struct DisplayPass {
+    bindings: BindGroupDecl,
+    layout: wgpu::BindGroupLayout,
+    reads: Vec<Slot>,
+    uniforms: wgpu::Buffer,
+    placeholder: CompareImage,
+    /// The comparison image of the next run (the placeholder when `None`).
+    compare: Option<wgpu::TextureView>,
+    /// The reflection of the next run (the black placeholder when `None`: a frame without).
+    reflection: Option<wgpu::TextureView>,
+    /// The environment term of the next run (the black placeholder when `None`).
+    environment: Option<wgpu::TextureView>,
+    /// The ground of the next run (the placeholder when `None`).
+    ground: Option<wgpu::TextureView>,
+}
+
+impl DisplayPass {
+    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
+        let bindings = crate::program::bindings::display_group();
+        let reads = bindings.read_slots();
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("vnm display"),
+            size: std::mem::size_of::<DisplayUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            layout: bindings.create_layout(device),
+            bindings,
+            reads,
+            uniforms,
+            placeholder: CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?,
+            compare: None,
+            reflection: None,
+            environment: None,
+            ground: None,
+        })
+    }
+
+    /// Sets what the next run shows; `frame` is the latest frame's settings and `reflection`
+    /// its reflect target, if it had one.
+    pub(crate) fn prepare(
+        &mut self,
+        queue: &wgpu::Queue,
+        frame: &crate::model::params::RenderSettings,
+        settings: &DisplaySettings,
+        compare: Option<&CompareImage>,
+        reflection: Option<wgpu::TextureView>,
+        (environment, ground): (Option<wgpu::TextureView>, Option<wgpu::TextureView>),
+    ) {
+        let mut mode = settings.mode;
+        if mode == DisplayMode::Difference && compare.is_none() {
+            mode = DisplayMode::Radiance;
+        }
+        let (cw, ch) = compare.unwrap_or(&self.placeholder).size();
+        let bg = crate::model::tonemap::BACKGROUND.map(|c| srgb_decode(c as f32 / 255.0));
+        let uniforms = DisplayUniforms {
+            mode: mode.index(),
+            light_map_size: frame.light_map,
+            view_size: glam::UVec2::new(frame.width, frame.height),
+            compare_size: glam::UVec2::new(cw, ch),
+            exposure: settings.exposure,
+            difference_scale: settings.difference_scale,
+            background: glam::Vec3::from(bg),
+            tau_max: settings.tau_max,
+            tone_map: settings.tone_map.index(),
+            env_background: u32::from(frame.background && environment.is_some()),
+            _pad1: 0,
+            _pad2: 0,
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        self.compare = compare.map(|c| c.view.clone());
+        self.reflection = reflection;
+        self.environment = environment;
+        self.ground = ground;
+    }
+}
+
+impl Pass<SceneGpu> for DisplayPass {
+    fn name(&self) -> &'static str {
+        "display"
+    }
+
+    fn reads(&self) -> &[Slot] {
+        &self.reads
+    }
+
+    fn writes(&self, _size: FrameSize) -> Vec<(Slot, TargetDesc)> {
+        // Draws into the caller's view (`PassContext::external`), not a graph target.
+        Vec::new()
+    }
+
+    fn pipeline_key(&self) -> PipelineKey {
+        PipelineKey {
+            shader: "display.wgsl",
+            entries: &["vs_display", "fs_display"],
+            color_formats: vec![DISPLAY_FORMAT],
+            depth_format: None,
+        }
+    }
+
+    fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
+        crate::program::pipelines::render_pipeline(device, key, &[&self.layout], &[])
+    }
+
+    fn record(
+        &self,
+        ctx: &PassContext<'_, SceneGpu>,
+        pipeline: &Pipeline,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()> {
+        let pipeline = pipeline.render("display")?;
+        let Some(target) = ctx.external else {
+            return Err(RenderError::Gpu("display: no view to draw into".into()));
+        };
+        let compare = self.compare.as_ref().unwrap_or(&self.placeholder.view);
+        let reflection = self.reflection.as_ref().unwrap_or(&self.placeholder.view);
+        let environment = self.environment.as_ref().unwrap_or(&self.placeholder.view);
+        let ground = self.ground.as_ref().unwrap_or(&self.placeholder.view);
+        let resources = ctx.resources(&self.bindings, |b| match (b.kind, b.name) {
+            (BindingKind::Uniform(_), _) => Some(self.uniforms.as_entire_binding()),
+            (BindingKind::FloatTexture, "compare") => {
+                Some(wgpu::BindingResource::TextureView(compare))
+            }
+            (BindingKind::FloatTexture, "reflection") => {
+                Some(wgpu::BindingResource::TextureView(reflection))
+            }
+            (BindingKind::FloatTexture, "environment") => {
+                Some(wgpu::BindingResource::TextureView(environment))
+            }
+            (BindingKind::FloatTexture, "ground") => {
+                Some(wgpu::BindingResource::TextureView(ground))
+            }
+            _ => None,
+        })?;
+        let group = self
+            .bindings
+            .create_group(ctx.device, &self.layout, resources);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("vnm display"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: ctx.render_timestamps(),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        pass.draw(0..3, 0..1);
+        Ok(())
+    }
+}
+
+/// The inverse of [`crate::model::tonemap::srgb_encode`] for a value in [0, 1].
+fn srgb_decode(c: f32) -> f32 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}

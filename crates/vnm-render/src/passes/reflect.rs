@@ -1,0 +1,33 @@
+//! The reflect pass: the surface reflection of the light at every visible point of the camera
+//! G-buffer (shaders/reflect.wgsl, compute), into [`crate::program::slots::Slot::Reflect`], shadowed by
+//! the light map. Reads the frame and media uniforms (group 0), the camera G-buffer and the light
+//! map's positions (group 1, [`crate::program::bindings::reflect_targets_group`]); the bake is not needed.
+//! CPU twin: [`crate::cpu::reflect_twin`].
+
+use crate::passes::screen::{ScreenKernel, ScreenPass};
+
+/// The reflect pass.
+pub(crate) struct ReflectPass {
+    kernel: ScreenKernel,
+}
+
+impl ReflectPass {
+    pub(crate) fn new(device: &wgpu::Device, frame_layout: &wgpu::BindGroupLayout) -> Self {
+        Self {
+            kernel: ScreenKernel::new(
+                device,
+                "reflect",
+                ("reflect.wgsl", &["cs_reflect"]),
+                frame_layout,
+                None,
+                crate::program::bindings::reflect_targets_group(),
+            ),
+        }
+    }
+}
+
+impl ScreenPass for ReflectPass {
+    fn kernel(&self) -> &ScreenKernel {
+        &self.kernel
+    }
+}

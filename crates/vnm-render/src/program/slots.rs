@@ -1,0 +1,126 @@
+//! The frame's transient resources by name, their formats and the sizes that decide them.
+
+/// A transient resource of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Slot {
+    LightIrradiance,
+    LightVnm,
+    LightPosition,
+    LightDepth,
+    CameraPosition,
+    CameraNormal,
+    CameraId,
+    CameraDepth,
+    Radiance,
+    /// Mean tau of the gather kernel (debug views).
+    Tau,
+    /// tau of the centre tap (AOV).
+    CentreTau,
+    /// Kernel-weighted transmittance (AOV).
+    Transmittance,
+    /// Surface reflection of the light (the reflect pass), rgb; alpha 1 on the object.
+    Reflect,
+    /// The environment pass: its reflection on the object (alpha 1), the background elsewhere
+    /// (alpha 0).
+    Environment,
+    /// Light-exit map: Ft at the surface where each light ray leaves the object (r).
+    LightExitFt,
+    /// Light-exit map: surface id of the exit point.
+    LightExitId,
+    /// Light-exit map: world position of the exit point, w = 1 + medium.
+    LightExitPosition,
+    /// Light-exit map: reversed depth.
+    LightExitDepth,
+    /// The ground plane: rgb radiance, alpha its weight over the background.
+    Ground,
+    /// The ground's shadow transmittance: rgb T, alpha 1 on the plane.
+    GroundShadow,
+    /// The light maps box-filtered for coverage-weighted taps (`crate::model::tap_coverage`): per
+    /// block, (share on the object, share * mean Ft, share * mean light NDC xy).
+    LightCoverage,
+}
+
+impl Slot {
+    /// The texture format of the slot: the one place it is written (passes, bind group tables
+    /// and generated WGSL read it from here).
+    pub(crate) fn format(self) -> wgpu::TextureFormat {
+        use wgpu::TextureFormat as F;
+        match self {
+            // 16-bit float: the light pass's three targets must fit 32 bytes per sample.
+            Slot::LightIrradiance => F::Rgba16Float,
+            Slot::LightVnm | Slot::CameraId | Slot::LightExitId => F::R32Uint,
+            Slot::LightPosition | Slot::CameraPosition | Slot::LightExitPosition => F::Rgba32Float,
+            Slot::LightDepth | Slot::CameraDepth | Slot::LightExitDepth => F::Depth32Float,
+            Slot::LightExitFt => F::Rgba16Float,
+            Slot::Ground | Slot::GroundShadow => F::Rgba32Float,
+            Slot::CameraNormal => F::Rgba16Float,
+            Slot::Radiance
+            | Slot::CentreTau
+            | Slot::Transmittance
+            | Slot::Reflect
+            | Slot::Environment => F::Rgba32Float,
+            Slot::Tau => F::Rgba16Float,
+            Slot::LightCoverage => F::Rgba32Float,
+        }
+    }
+
+    /// Width and height of a compute pass's output of this slot in a frame of `size`: the
+    /// coverage map's blocks for [`Slot::LightCoverage`], the output image for the rest.
+    pub(crate) fn compute_extent(self, size: FrameSize) -> (u32, u32) {
+        match self {
+            Slot::LightCoverage => (size.coverage, size.coverage),
+            _ => (size.width, size.height),
+        }
+    }
+}
+
+/// Sizes that decide every transient target of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct FrameSize {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) light_map: u32,
+    /// Side of the coverage map (`tap_coverage::coverage_side`).
+    pub(crate) coverage: u32,
+}
+
+impl FrameSize {
+    /// The sizes of a frame of `settings` (and its `params`).
+    pub(crate) fn of(
+        settings: &crate::model::params::RenderSettings,
+        params: &crate::model::params::FrameParams,
+    ) -> Self {
+        Self {
+            width: settings.width,
+            height: settings.height,
+            light_map: settings.light_map,
+            coverage: crate::model::tap_coverage::coverage_side(
+                settings.light_map,
+                params.frame.coverage_level,
+            ),
+        }
+    }
+}
+
+/// What a transient texture is; equal descriptors share a texture across frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct TargetDesc {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) format: wgpu::TextureFormat,
+    pub(crate) usage: wgpu::TextureUsages,
+}
+
+impl TargetDesc {
+    /// A render attachment of `slot` that can also be read by a later pass and copied back.
+    pub(crate) fn attachment(width: u32, height: u32, slot: Slot) -> Self {
+        Self {
+            width,
+            height,
+            format: slot.format(),
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! A frame: the uniforms written, what must run decided (light maps and tables reused while
+//! their inputs hold), the graph run.
+
+use super::*;
+
+impl Renderer {
+    /// Renders a frame: light pass and coverage pass (unless their maps are reused), camera
+    /// pass, gather, and the reflect pass when `settings.reflect`. Targets follow the settings' sizes.
+    pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
+        let params = self.params(settings)?;
+        let limit = self.device.limits().max_texture_dimension_2d;
+        if settings.width.max(settings.height).max(settings.light_map) > limit {
+            return Err(RenderError::InvalidSettings(format!(
+                "a side of {} texels exceeds this device's limit of {limit}",
+                settings.width.max(settings.height).max(settings.light_map)
+            )));
+        }
+        self.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
+        self.queue
+            .write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
+        let size = FrameSize::of(settings, &params);
+        let timing = match (settings.timed, self.gpu_timestamps) {
+            (false, _) => Timing::Off,
+            (true, false) => Timing::WallClock,
+            (true, true) => Timing::GpuTimestamps,
+        };
+        let inputs = LightInputs::of(&params, self.bake.media.len());
+        let light_reused = self.reuse_light_maps && self.light_inputs.as_ref() == Some(&inputs);
+        // Until this frame's light pass has run, the maps in the pool match nothing.
+        if !light_reused {
+            self.light_inputs = None;
+        }
+        let coverage_level = params.frame.coverage_level;
+        let coverage = !light_reused || self.coverage_level != Some(coverage_level);
+        if coverage {
+            self.coverage_level = None;
+        }
+        let environment = settings.environment || settings.background;
+        if environment {
+            if !self.environment.has_environment() {
+                let studio = PrefilteredEnv::new(&crate::model::env_map::EnvMap::studio());
+                self.set_environment(&studio);
+            }
+            self.environment
+                .prepare(&self.queue, settings, params.frame.clip_from_world);
+        }
+        let exit_reused = self.reuse_light_maps && self.exit_inputs.as_ref() == Some(&inputs);
+        let light_exit = settings.ground && !exit_reused;
+        if light_exit {
+            self.exit_inputs = None;
+        }
+        if settings.ground {
+            let (height, centre, radius) =
+                crate::model::ground::ground_plane(&self.bake.mesh.positions);
+            let ambient = if environment {
+                self.ambient * settings.env_intensity
+            } else {
+                glam::Vec3::ZERO
+            };
+            self.ground.prepare(
+                &self.queue,
+                &crate::model::gpu_data::GroundUniforms {
+                    world_from_clip: params.frame.clip_from_world.inverse(),
+                    albedo: glam::Vec3::from(crate::model::ground::GROUND_ALBEDO),
+                    height,
+                    centre,
+                    radius,
+                    ambient,
+                    shadow: 1,
+                },
+            );
+        }
+        let table_inputs =
+            crate::tables::tau_table::TableInputs::of(&params, self.table_margin_voxels);
+        let mut times = Vec::new();
+        let mut tau_table_build = None;
+        // Whether the light pass already ran this frame (a table is built from its maps).
+        let mut light_ran = false;
+        if settings.method == Method::Vnm && self.light_table.is_some() {
+            if self.table_build == TableBuildMode::Background {
+                tau_table_build = self.take_finished_table()?;
+            }
+            let state = self.light_table.as_ref().expect("checked above");
+            let background = self.table_build == TableBuildMode::Background;
+            let wanted = state.stale(&table_inputs)
+                && state.building_for() != Some(&table_inputs)
+                && !(background && state.building());
+            if wanted {
+                if !light_reused {
+                    times = self.run_graph(&[FramePass::Light], size, timing, None)?;
+                    light_ran = true;
+                }
+                if self.table_build == TableBuildMode::Background {
+                    self.start_table_job(&table_inputs)?;
+                } else {
+                    let build = self.rebuild_light_table(&table_inputs)?;
+                    if timing != Timing::Off {
+                        times.push(("tau table", build));
+                    }
+                    tau_table_build = Some(build);
+                }
+            }
+        }
+        let mut cell_table_build = None;
+        if !self.scene.cells_bound() {
+            // Never built, or unbound by a new light-space tau table that left it no room.
+            self.cells = None;
+        }
+        let cells = settings.method == Method::Vnm
+            && settings.lookup == crate::model::params::Lookup::Cells;
+        if cells {
+            let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
+            if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {
+                let build = self.rebuild_cells(inputs)?;
+                if timing != Timing::Off {
+                    times.push(("light cells", build));
+                }
+                cell_table_build = Some(build);
+            }
+        }
+        // Listed in the order the graph runs independent passes: light first.
+        let gather = if cells {
+            FramePass::GatherCells
+        } else {
+            FramePass::Gather
+        };
+        let passes: Vec<FramePass> = [
+            (gather, true),
+            (FramePass::Light, !light_reused && !light_ran),
+            (FramePass::Coverage, coverage),
+            (FramePass::Camera, true),
+            (FramePass::Reflect, settings.reflect),
+            (FramePass::Environment, environment),
+            (FramePass::LightExit, light_exit),
+            (FramePass::Ground, settings.ground),
+        ]
+        .into_iter()
+        .filter_map(|(pass, runs)| runs.then_some(pass))
+        .collect();
+        times.extend(self.run_graph(&passes, size, timing, None)?);
+        if settings.ground {
+            self.exit_inputs = Some(inputs.clone());
+        }
+        self.light_inputs = Some(inputs);
+        self.coverage_level = Some(coverage_level);
+        self.last = Some((settings.clone(), params));
+        Ok(FrameTimings {
+            passes: times,
+            timing,
+            light_reused,
+            tau_table_build,
+            cell_table_build,
+        })
+    }
+
+    /// Executes `passes` (fields of `self`, so the pool and cache are borrowed apart from them).
+    pub(super) fn run_graph(
+        &mut self,
+        passes: &[FramePass],
+        size: FrameSize,
+        timing: Timing,
+        external: Option<&wgpu::TextureView>,
+    ) -> Result<graph::PassTimes> {
+        let run = GraphRun {
+            device: &self.device,
+            queue: &self.queue,
+            scene: &self.scene,
+            frame: &self.frame_group,
+            external,
+            size,
+            timing,
+        };
+        let passes: Vec<&dyn Pass<SceneGpu>> = passes
+            .iter()
+            .map(|pass| -> &dyn Pass<SceneGpu> {
+                match pass {
+                    FramePass::Light => &self.light,
+                    FramePass::Coverage => &self.tap_coverage,
+                    FramePass::Camera => &self.camera,
+                    FramePass::Gather => &self.gather,
+                    FramePass::GatherCells => &self.gather_cells,
+                    FramePass::Reflect => &self.reflect,
+                    FramePass::Environment => &self.environment,
+                    FramePass::LightExit => &self.light_exit,
+                    FramePass::Ground => &self.ground,
+                    FramePass::Display => &self.display,
+                }
+            })
+            .collect();
+        graph::execute(&run, &mut self.targets, &mut self.pipelines, &passes)
+    }
+}

@@ -1,0 +1,344 @@
+//! The renderer: the bake on the GPU, the passes, the target pool and the pipeline cache.
+
+mod frame;
+mod output;
+mod read_frame;
+pub(crate) mod table_job;
+mod tables;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use crate::error::{RenderError, Result};
+use crate::graph::{self, GraphRun, Pass, PipelineCache, TargetPool, Timing};
+use crate::model::choices::{Processor, TableBuildMode};
+use crate::model::display::DisplaySettings;
+use crate::model::env_prefilter::PrefilteredEnv;
+use crate::model::frame_data::FrameData;
+use crate::model::gpu_data::{FrameUniforms, MediaUniforms, SceneUniforms};
+use crate::model::params::{FrameParams, Method, RenderSettings};
+use crate::passes::display::{CompareImage, DisplayPass};
+use crate::passes::environment::EnvPass;
+use crate::passes::gather::GatherPass;
+use crate::passes::ground::GroundPass;
+use crate::passes::reflect::ReflectPass;
+use crate::passes::surface::SurfacePass;
+use crate::program::slots::{FrameSize, Slot};
+use crate::scene_gpu::SceneGpu;
+
+/// Wall-clock time of each pass of the latest frame (after `device.poll`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameTimings {
+    /// `(pass name, time)` in execution order; empty when the frame was not timed.
+    pub passes: Vec<(&'static str, Duration)>,
+    /// How they were measured.
+    pub timing: Timing,
+    /// The light pass did not run: the light maps of an earlier frame were still valid (the
+    /// light, the light-map size and the media's ior had not changed).
+    pub light_reused: bool,
+    /// A light bake's frame that rebuilt the light-space tau table: the wall-clock time of the
+    /// rebuild (pair search, exact tracing, read-back, upload; the first also builds the pair
+    /// tracers; [`crate::tables::tau_table::TableBuild`] splits it), also in `passes` as "tau table"
+    /// when the frame was timed.
+    pub tau_table_build: Option<Duration>,
+    /// A [`crate::model::choices::Lookup::Cells`] frame that rebuilt the light cell table: the wall-clock time
+    /// of the build and upload (the first also builds the exact tracer), also in `passes` as
+    /// "light cells" when the frame was timed.
+    pub cell_table_build: Option<Duration>,
+}
+
+/// Everything the light pass reads that can change between frames: the light camera and
+/// direction, the irradiance, the light-map size and every medium's ior (Ft at the surface).
+/// sigma_t, the camera, the kernel and the method are not among them.
+#[derive(Clone, Debug, PartialEq)]
+struct LightInputs {
+    light_from_world: glam::Mat4,
+    light_dir: glam::Vec3,
+    irradiance: glam::Vec3,
+    light_map: u32,
+    ior: Vec<f32>,
+}
+
+impl LightInputs {
+    fn of(params: &FrameParams, media: usize) -> Self {
+        Self {
+            light_from_world: params.frame.light_from_world,
+            light_dir: params.frame.light_dir,
+            irradiance: params.frame.irradiance,
+            light_map: params.frame.light_map_size.x,
+            ior: params.media.medium[..media].iter().map(|m| m.ior).collect(),
+        }
+    }
+}
+
+/// A pass of the renderer's graph. A run of the graph is a list of them; the graph orders
+/// them by what they read and write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FramePass {
+    /// The irradiance map and the VNM from the light (a light bake's tau table is built from
+    /// them; a frame whose light inputs are unchanged reuses them).
+    Light,
+    /// The light maps box-filtered for coverage-weighted taps (reused with the light maps while
+    /// the block level holds).
+    Coverage,
+    /// The visible surface from the camera.
+    Camera,
+    /// The gather of every method (`vnm` through the LUT or the light-space tau table).
+    Gather,
+    /// The gather of `vnm` with the light cell table ([`crate::model::choices::Lookup::Cells`]).
+    GatherCells,
+    /// The surface reflection of the light.
+    Reflect,
+    /// The environment's reflection and the background.
+    Environment,
+    /// The farthest surface from the light (the ground's shadow reads it).
+    LightExit,
+    /// The ground plane and its coloured shadow.
+    Ground,
+    /// The latest frame, or a debug view, into a view outside the graph.
+    Display,
+}
+
+/// Renders one bake; the CLI and the app both use it.
+///
+/// Owns the frame uniforms (group 0), the scene on the GPU (group 1, built once), the passes,
+/// the target pool and the pipeline cache. Per frame only the uniforms and the transient
+/// targets change.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    bake: Arc<vnm_bake::Bake>,
+    scene: SceneGpu,
+    frame_buffer: wgpu::Buffer,
+    media_buffer: wgpu::Buffer,
+    frame_group: wgpu::BindGroup,
+    light: SurfacePass,
+    camera: SurfacePass,
+    gather: GatherPass,
+    /// The gather of `vnm` frames with the light cell table.
+    gather_cells: GatherPass,
+    tap_coverage: crate::passes::coverage::TapCoveragePass,
+    reflect: ReflectPass,
+    environment: EnvPass,
+    light_exit: SurfacePass,
+    ground: GroundPass,
+    display: DisplayPass,
+    targets: TargetPool,
+    pipelines: PipelineCache,
+    last: Option<(RenderSettings, FrameParams)>,
+    gpu_timestamps: bool,
+    /// What the light maps in the pool were rendered from (`None`: none valid).
+    light_inputs: Option<LightInputs>,
+    /// The block level of the coverage map in the pool, made from the light maps in the pool
+    /// (`None`: none valid).
+    coverage_level: Option<u32>,
+    /// Skip the light pass when its inputs have not changed (the default).
+    reuse_light_maps: bool,
+    /// What the light-exit maps in the pool were rendered from (`None`: none valid).
+    exit_inputs: Option<LightInputs>,
+    /// The environment's diffuse radiance straight up (the ground's ambient light).
+    ambient: glam::Vec3,
+    /// A light bake's light-space tau table (`None` for a full bake).
+    light_table: Option<crate::renderer::table_job::TableState>,
+    /// Margin of the table's rows beyond the kernel radius, voxels.
+    table_margin_voxels: f32,
+    /// When the table is built ([`Renderer::set_table_build`]).
+    table_build: TableBuildMode,
+    /// Where the table's pairs are searched ([`Renderer::set_table_search`]).
+    table_search: Processor,
+    /// Where the table's pairs are traced ([`Renderer::set_table_trace`]).
+    table_trace: Processor,
+    /// The light cell table of [`crate::model::choices::Lookup::Cells`] frames and what it was built from.
+    cells: Option<(
+        crate::tables::cell_table::CellInputs,
+        crate::tables::cell_table::CellTable,
+    )>,
+    /// The exact tracer the cell table is built with (made by the first build).
+    cell_tracer: Option<vnm_bake::PairTracer>,
+    /// The cell table's cell side, voxels ([`crate::tables::cell_table::DEFAULT_CELL_VOXELS`]).
+    cell_voxels: f32,
+}
+
+impl Renderer {
+    /// Uploads `bake` (mesh, LUT split across storage bindings, voxel-to-surface-id map, labels).
+    /// The bake is shared, not copied: the app hands the same `Arc` to its reference jobs.
+    pub fn new(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        bake: Arc<vnm_bake::Bake>,
+    ) -> Result<Self> {
+        let scene = SceneGpu::new(&device, &queue, &bake)?;
+        let bake_is_light = bake.lut.mode() == vnm_bake::LutMode::Light;
+        let uniform = |label: &str, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let frame_buffer = uniform("vnm frame", std::mem::size_of::<FrameUniforms>());
+        let media_buffer = uniform("vnm media", std::mem::size_of::<MediaUniforms>());
+        let frame_decl = crate::program::bindings::frame_group();
+        let frame_layout = frame_decl.create_layout(&device);
+        let frame_group = frame_decl.create_group(
+            &device,
+            &frame_layout,
+            vec![
+                frame_buffer.as_entire_binding(),
+                media_buffer.as_entire_binding(),
+            ],
+        );
+        let raster_layouts = || [frame_layout.clone(), scene.layout().clone()];
+        // On a CPU adapter (llvmpipe) the native search and tracer are faster than the emulated
+        // compute passes (docs/DECISIONS.md, "pair search on the GPU", "tracer by adapter").
+        let on_a_gpu = if device.adapter_info().device_type == wgpu::DeviceType::Cpu {
+            Processor::Cpu
+        } else {
+            Processor::Gpu
+        };
+        Ok(Self {
+            light: crate::passes::light::light_pass(raster_layouts()),
+            camera: crate::passes::camera::camera_pass(raster_layouts()),
+            gather: GatherPass::new(&device, &frame_layout, scene.layout(), false),
+            gather_cells: GatherPass::new(&device, &frame_layout, scene.layout(), true),
+            tap_coverage: crate::passes::coverage::TapCoveragePass::new(&device, &frame_layout),
+            reflect: ReflectPass::new(&device, &frame_layout),
+            environment: EnvPass::new(&device, &frame_layout),
+            light_exit: crate::passes::light::light_exit_pass(raster_layouts()),
+            ground: GroundPass::new(&device, &frame_layout, scene.layout()),
+            display: DisplayPass::new(&device, &queue)?,
+            device,
+            queue,
+            bake,
+            scene,
+            frame_buffer,
+            media_buffer,
+            frame_group,
+            targets: TargetPool::default(),
+            pipelines: PipelineCache::default(),
+            last: None,
+            gpu_timestamps: false,
+            light_inputs: None,
+            coverage_level: None,
+            reuse_light_maps: true,
+            exit_inputs: None,
+            ambient: glam::Vec3::ZERO,
+            light_table: (bake_is_light).then(Default::default),
+            table_margin_voxels: crate::tables::tau_table::DEFAULT_MARGIN_VOXELS,
+            table_build: TableBuildMode::InFrame,
+            table_search: on_a_gpu,
+            table_trace: on_a_gpu,
+            cells: None,
+            cell_tracer: None,
+            cell_voxels: crate::tables::cell_table::DEFAULT_CELL_VOXELS,
+        })
+    }
+
+    /// Whether a frame whose light inputs (light, light-map size, ior) equal the previous
+    /// frame's reuses its light maps instead of re-running the light pass (on by default). Turn
+    /// it off to time the light pass in every frame (the bench, `vnm render`).
+    pub fn reuse_light_maps(&mut self, on: bool) {
+        self.reuse_light_maps = on;
+    }
+
+    /// The environment the frames reflect and show (see [`RenderSettings::environment`]):
+    /// replaces the previous one. Until one is set, frames that need one get the built-in studio
+    /// ([`crate::model::env_map::EnvMap::studio`]).
+    pub fn set_environment(&mut self, env: &PrefilteredEnv) {
+        self.environment
+            .set_environment(&self.device, &self.queue, env);
+        self.ambient = env.diffuse(glam::Vec3::Y);
+    }
+
+    /// A light bake's tau-table rows reach this many voxels past the kernel radius
+    /// ([`crate::tables::tau_table::DEFAULT_MARGIN_VOXELS`] by default, what the lookups read): less
+    /// makes a smaller table and more taps that fall back to the label ray-march.
+    pub fn set_tau_table_margin(&mut self, voxels: f32) {
+        self.table_margin_voxels = voxels.max(0.0);
+    }
+
+    /// Where a light bake's tau table is searched: on the GPU, in the light map where it was
+    /// rendered ([`crate::tables::gpu_search`]; the default on a GPU), or on the CPU from the
+    /// light map read back ([`crate::tables::cpu_search::candidate_rows`], the twin; the default
+    /// on a CPU adapter such as llvmpipe, where it is faster). Either gives the same table; the
+    /// next table built uses the setting.
+    pub fn set_table_search(&mut self, on: Processor) {
+        self.table_search = on;
+    }
+
+    /// Where a light bake's table pairs are traced: on the GPU
+    /// ([`crate::trace::gpu_tracer::GpuPairTracer`], where it supports the scene; the pairs it
+    /// flags on the CPU; the default on a GPU) or all on the CPU (`vnm_bake::PairTracer` on
+    /// rayon; the default on a CPU adapter such as llvmpipe, where it was 1.6 to 7 times as
+    /// fast). The tables agree within two quantization steps per entry; the next table built
+    /// uses the setting.
+    pub fn set_table_trace(&mut self, on: Processor) {
+        self.table_trace = on;
+    }
+
+    /// Times frames with GPU timestamp queries instead of the wall clock. Refused when the device
+    /// lacks `TIMESTAMP_QUERY`; on llvmpipe the readings are wrong (use the wall clock there, as
+    /// [`crate::gpu::device::headless_device`] arranges by enabling timestamps only on real GPUs).
+    pub fn use_gpu_timestamps(&mut self, on: bool) -> Result<()> {
+        if on
+            && !self
+                .device
+                .features()
+                .contains(wgpu::Features::TIMESTAMP_QUERY)
+        {
+            return Err(RenderError::InvalidSettings(
+                "this device was created without TIMESTAMP_QUERY".into(),
+            ));
+        }
+        self.gpu_timestamps = on;
+        Ok(())
+    }
+
+    /// The bake being rendered.
+    pub fn bake(&self) -> &Arc<vnm_bake::Bake> {
+        &self.bake
+    }
+
+    /// The device.
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// Number of storage bindings the LUT occupies.
+    pub fn lut_bindings(&self) -> u32 {
+        self.scene.uniforms().lut.chunk_count
+    }
+
+    /// What the shaders read as `scene` (grid and LUT packing on this device).
+    pub fn scene_uniforms(&self) -> &SceneUniforms {
+        self.scene.uniforms()
+    }
+
+    /// Every buffer and texture this renderer holds on the GPU: the bake (the tau table among
+    /// them), the uniforms and the targets of the latest frame.
+    pub fn gpu_resources(&self) -> Vec<crate::gpu::resources::GpuResource> {
+        let mut all = self.scene.resources().to_vec();
+        all.push(crate::gpu::resources::GpuResource::buffer(
+            "vnm frame",
+            &self.frame_buffer,
+        ));
+        all.push(crate::gpu::resources::GpuResource::buffer(
+            "vnm media",
+            &self.media_buffer,
+        ));
+        all.extend(self.environment.resources());
+        all.extend(self.targets.resources());
+        all
+    }
+
+    /// The parameters `settings` gives (the uniforms the passes will read).
+    pub fn params(&self, settings: &RenderSettings) -> Result<FrameParams> {
+        FrameParams::new(&self.bake, settings)
+    }
+}

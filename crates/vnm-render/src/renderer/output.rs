@@ -1,0 +1,100 @@
+//! What a frame gives: the display pass into a view, the targets as textures, the read-back.
+
+use super::*;
+
+impl Renderer {
+    /// Draws the latest frame, or one of its debug views, into `target` (a [`crate::passes::display::DISPLAY_FORMAT`]
+    /// view of the frame's output size) through the graph's display pass. `compare` is used by
+    /// [`crate::model::display::DisplayMode::Difference`]; without it that view shows plain radiance.
+    pub fn display(
+        &mut self,
+        settings: &DisplaySettings,
+        compare: Option<&CompareImage>,
+        target: &wgpu::TextureView,
+    ) -> Result<()> {
+        let Some((frame, params)) = &self.last else {
+            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
+        };
+        let size = FrameSize::of(frame, params);
+        let reflection = if frame.reflect {
+            Some(self.targets.get(Slot::Reflect)?.view.clone())
+        } else {
+            None
+        };
+        let environment = if frame.environment || frame.background {
+            Some(self.targets.get(Slot::Environment)?.view.clone())
+        } else {
+            None
+        };
+        let ground = if frame.ground {
+            Some(self.targets.get(Slot::Ground)?.view.clone())
+        } else {
+            None
+        };
+        self.display.prepare(
+            &self.queue,
+            frame,
+            settings,
+            compare,
+            reflection,
+            (environment, ground),
+        );
+        self.run_graph(&[FramePass::Display], size, Timing::Off, Some(target))?;
+        Ok(())
+    }
+
+    /// The linear HDR radiance of the latest frame's transmission term, the gather's output
+    /// (Rgba32Float; alpha = coverage); the reflection is kept apart.
+    pub fn radiance_texture(&self) -> Result<&wgpu::Texture> {
+        Ok(&self.targets.get(Slot::Radiance)?.texture)
+    }
+
+    /// The VNM light map of the latest frame (R32Uint: the surface id seen by each light-map
+    /// texel, [`crate::model::limits::SENTINEL`] where none).
+    pub fn light_vnm_texture(&self) -> Result<&wgpu::Texture> {
+        Ok(&self.targets.get(Slot::LightVnm)?.texture)
+    }
+
+    /// The kernel's mean tau of the latest frame (Rgba16Float: rgb tau, alpha 1 where a tap hit).
+    pub fn tau_texture(&self) -> Result<&wgpu::Texture> {
+        Ok(&self.targets.get(Slot::Tau)?.texture)
+    }
+
+    /// The settings and parameters of the latest frame.
+    pub fn last_frame(&self) -> Option<&(RenderSettings, FrameParams)> {
+        self.last.as_ref()
+    }
+
+    /// Reads every target of the latest frame back to the CPU.
+    pub fn read_frame(&self) -> Result<FrameData> {
+        let Some((settings, params)) = &self.last else {
+            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
+        };
+        read_frame::read_frame(&self.device, &self.queue, &self.targets, settings, params)
+    }
+}
+
+impl CompareImage {
+    /// Copies the latest radiance of `renderer` (e.g. a `raymarch` frame) on the GPU, reusing
+    /// `previous` when its size matches.
+    pub fn copy_radiance(renderer: &Renderer, previous: Option<Self>) -> Result<Self> {
+        let source = renderer.radiance_texture()?;
+        let texture = match previous {
+            Some(p) if p.texture.size() == source.size() => p.texture,
+            _ => Self::create(renderer.device(), source.width(), source.height()),
+        };
+        let mut encoder =
+            renderer
+                .device()
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("vnm compare copy"),
+                });
+        encoder.copy_texture_to_texture(
+            source.as_image_copy(),
+            texture.as_image_copy(),
+            source.size(),
+        );
+        renderer.queue().submit([encoder.finish()]);
+        Ok(Self::from_texture(texture))
+    }
+}

@@ -1,0 +1,86 @@
+//! Reads a frame's targets back from the pool into a [`FrameData`].
+
+use crate::error::Result;
+use crate::gpu::readback::{read_u32_texture, read_vec4_texture};
+use crate::graph::TargetPool;
+use crate::model::frame_data::FrameData;
+use crate::model::params::{FrameParams, RenderSettings};
+use crate::program::slots::Slot;
+
+/// The f32 texels of `slot`'s target.
+fn read_vec4(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    slot: Slot,
+) -> Result<Vec<[f32; 4]>> {
+    read_vec4_texture(
+        device,
+        queue,
+        &pool.get(slot)?.texture,
+        &format!("{slot:?}"),
+    )
+}
+
+/// The u32 texels of `slot`'s target.
+pub(crate) fn read_u32(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    slot: Slot,
+) -> Result<Vec<u32>> {
+    read_u32_texture(device, queue, &pool.get(slot)?.texture)
+}
+
+/// Every target of the latest frame of `settings` and `params`.
+pub(crate) fn read_frame(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pool: &TargetPool,
+    settings: &RenderSettings,
+    params: &FrameParams,
+) -> Result<FrameData> {
+    let read_if = |on: bool, slot: Slot| -> Result<Vec<[f32; 4]>> {
+        if on {
+            read_vec4(device, queue, pool, slot)
+        } else {
+            Ok(Vec::new())
+        }
+    };
+    Ok(FrameData {
+        width: settings.width,
+        height: settings.height,
+        light_map: settings.light_map,
+        radiance: read_vec4(device, queue, pool, Slot::Radiance)?,
+        reflect: if settings.reflect {
+            read_vec4(device, queue, pool, Slot::Reflect)?
+        } else {
+            vec![[0.0; 4]; settings.width as usize * settings.height as usize]
+        },
+        environment: if settings.environment || settings.background {
+            read_vec4(device, queue, pool, Slot::Environment)?
+        } else {
+            vec![[0.0; 4]; settings.width as usize * settings.height as usize]
+        },
+        ground: read_if(settings.ground, Slot::Ground)?,
+        ground_shadow: read_if(settings.ground, Slot::GroundShadow)?,
+        light_exit_ft: read_if(settings.ground, Slot::LightExitFt)?,
+        light_exit_id: if settings.ground {
+            read_u32(device, queue, pool, Slot::LightExitId)?
+        } else {
+            Vec::new()
+        },
+        light_exit_position: read_if(settings.ground, Slot::LightExitPosition)?,
+        camera_position: read_vec4(device, queue, pool, Slot::CameraPosition)?,
+        camera_normal: read_vec4(device, queue, pool, Slot::CameraNormal)?,
+        camera_id: read_u32(device, queue, pool, Slot::CameraId)?,
+        light_irradiance: read_vec4(device, queue, pool, Slot::LightIrradiance)?,
+        light_vnm: read_u32(device, queue, pool, Slot::LightVnm)?,
+        light_position: read_vec4(device, queue, pool, Slot::LightPosition)?,
+        light_coverage: read_vec4(device, queue, pool, Slot::LightCoverage)?,
+        centre_tau: read_vec4(device, queue, pool, Slot::CentreTau)?,
+        transmittance: read_vec4(device, queue, pool, Slot::Transmittance)?,
+        settings: settings.clone(),
+        params: params.clone(),
+    })
+}

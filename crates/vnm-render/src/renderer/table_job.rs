@@ -1,0 +1,155 @@
+//! A light bake's tau table as the renderer keeps it: the pair tracers, the latest table and
+//! what it was built from, and the build running on a worker thread.
+
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::Instant;
+
+use crate::error::{RenderError, Result};
+use crate::tables::build::{BuildOptions, LightMap, Tracers};
+use crate::tables::tau_table::{TableInputs, TauTable};
+
+/// The tracers, built by whichever build needs them first (the render thread or a worker).
+type SharedTracers = Arc<Mutex<Option<Arc<Tracers>>>>;
+
+fn shared_tracers(
+    slot: &SharedTracers,
+    device: &wgpu::Device,
+    bake: &vnm_bake::Bake,
+) -> Result<Arc<Tracers>> {
+    let mut slot = slot.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(t) = slot.as_ref() {
+        return Ok(t.clone());
+    }
+    let t = Arc::new(Tracers::new(device, bake)?);
+    *slot = Some(t.clone());
+    Ok(t)
+}
+
+/// A table being built on a worker thread, for `inputs`.
+struct TableJob {
+    inputs: TableInputs,
+    started: Instant,
+    result: mpsc::Receiver<Result<TauTable>>,
+}
+
+/// A light bake's table as the renderer keeps it: the pair tracers (built at the first table)
+/// and the latest table with what it was built from; in asynchronous mode also the build
+/// running on a worker thread.
+#[derive(Default)]
+pub(crate) struct TableState {
+    tracers: SharedTracers,
+    built_for: Option<TableInputs>,
+    table: Option<TauTable>,
+    job: Option<TableJob>,
+}
+
+impl TableState {
+    /// Whether a frame with `inputs` needs a new table.
+    pub(crate) fn stale(&self, inputs: &TableInputs) -> bool {
+        self.built_for.as_ref() != Some(inputs)
+    }
+
+    /// The latest table.
+    pub(crate) fn table(&self) -> Option<&TauTable> {
+        self.table.as_ref()
+    }
+
+    /// Builds the table for `inputs` from `light_map` on this thread (the first call also
+    /// builds the pair tracers; flagged pairs go to the CPU).
+    pub(crate) fn rebuild(
+        &mut self,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        bake: &vnm_bake::Bake,
+        light_map: &LightMap,
+        inputs: &TableInputs,
+        options: BuildOptions,
+    ) -> Result<&TauTable> {
+        self.built_for = None;
+        self.table = None;
+        let tracers = shared_tracers(&self.tracers, device, bake)?;
+        let table = tracers.build(queue, bake, light_map, inputs, options)?;
+        self.built_for = Some(inputs.clone());
+        Ok(self.table.insert(table))
+    }
+
+    /// Whether a worker thread is building a table.
+    pub(crate) fn building(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Inputs of the table being built, if any.
+    pub(crate) fn building_for(&self) -> Option<&TableInputs> {
+        self.job.as_ref().map(|j| &j.inputs)
+    }
+
+    /// Starts building the table for `inputs` from `light_map` on a worker thread (the tracers
+    /// too, the first time; a texture must be the job's own copy, as later frames redraw the
+    /// light map). The latest table stays in use meanwhile: its entries stay
+    /// exact (a row's lengths do not depend on the light), and taps it lacks fall back to the
+    /// label ray-march. Call [`Self::poll`] each frame.
+    pub(crate) fn start(
+        &mut self,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        bake: &Arc<vnm_bake::Bake>,
+        light_map: LightMap,
+        inputs: &TableInputs,
+        options: BuildOptions,
+    ) -> Result<()> {
+        let (send, result) = mpsc::channel();
+        let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
+        let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
+        std::thread::Builder::new()
+            .name("vnm tau table".into())
+            .spawn(move || {
+                let built = shared_tracers(&tracers, &device, &bake)
+                    .and_then(|t| t.build(&queue, &bake, &light_map, &job_inputs, options));
+                // The renderer may be gone; then nobody wants the table.
+                let _ = send.send(built);
+            })
+            .map_err(|e| RenderError::Gpu(format!("cannot start the tau-table worker: {e}")))?;
+        self.job = Some(TableJob {
+            inputs: inputs.clone(),
+            started: Instant::now(),
+            result,
+        });
+        Ok(())
+    }
+
+    /// Takes the worker's table when it is ready (then `true`: it is the latest table, to be
+    /// uploaded). A failed build is returned as the error (and
+    /// the job is dropped). The finished table's `build_time` is the wall time since
+    /// [`Self::start`].
+    pub(crate) fn poll(&mut self) -> Result<bool> {
+        let Some(job) = self.job.as_ref() else {
+            return Ok(false);
+        };
+        match job.result.try_recv() {
+            Ok(built) => self.finish(Ok(built)),
+            Err(mpsc::TryRecvError::Empty) => Ok(false),
+            Err(mpsc::TryRecvError::Disconnected) => self.finish(Err(mpsc::RecvError)),
+        }
+    }
+
+    /// Waits for the worker's table, as [`Self::poll`] takes it.
+    pub(crate) fn wait(&mut self) -> Result<bool> {
+        let Some(job) = self.job.as_ref() else {
+            return Ok(false);
+        };
+        let received = job.result.recv();
+        self.finish(received)
+    }
+
+    fn finish(
+        &mut self,
+        received: std::result::Result<Result<TauTable>, mpsc::RecvError>,
+    ) -> Result<bool> {
+        let job = self.job.take().expect("a job to finish");
+        let mut table = received.map_err(|_| {
+            RenderError::Gpu("the tau-table worker stopped without a table".into())
+        })??;
+        table.build_time = job.started.elapsed();
+        self.table = Some(table);
+        self.built_for = Some(job.inputs);
+        Ok(true)
+    }
+}

@@ -1,0 +1,125 @@
+//! The light cell table of `Lookup::Cells` on the bottle: its CPU twin, its error against the
+//! CPU reference next to the smooth lookup's, and what rebuilds it.
+
+use crate::common;
+
+use std::sync::Arc;
+
+use glam::{Vec3, Vec4Swizzles};
+use vnm_render::{cpu, Lookup, RenderSettings};
+
+const RES: u32 = 30;
+const SIZE: u32 = 64;
+const LIGHT_MAP: u32 = 512;
+
+fn bottle() -> Arc<vnm_bake::Bake> {
+    common::bake_bundled("bottle_wine.glb", &common::options(RES))
+}
+
+fn settings(bake: &vnm_bake::Bake, lookup: Lookup) -> RenderSettings {
+    let mut s = common::settings(bake, SIZE, LIGHT_MAP);
+    s.lookup = lookup;
+    s
+}
+
+/// The GPU and the twin read the same table alike (the twins' usual tolerance); the table places
+/// most of the pixels lit through the bottle (the test would pass vacuously otherwise), and the
+/// picture is not the smooth lookup's.
+#[test]
+fn cells_match_their_twin_and_place_the_back_lit_pixels() {
+    let bake = bottle();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let frame = common::render(&mut r, &settings(&bake, Lookup::Cells));
+    let table = r.cell_table().expect("a cells frame builds the table");
+    let (twin, _) = cpu::gather_twin_with_cells(&bake, &frame, None, Some(table));
+    let twin: Vec<[f32; 4]> = twin.into_iter().map(|p| p.radiance).collect();
+    let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
+    eprintln!(
+        "cells: {} rows, grid {}, reach {}; GPU vs twin over {n} px: mean {mean:.2e}, p99 {p99:.2e}",
+        table.row_count(),
+        table.grid,
+        table.reach
+    );
+    assert!(
+        n > 300 && mean < 1e-3 && p99 < 1e-2,
+        "mean {mean} p99 {p99} n {n}"
+    );
+
+    let voxel = bake.grid.voxel_size as f32;
+    let light_from_world = frame.params.frame.light_from_world;
+    let (mut covered, mut placed) = (0usize, 0usize);
+    for pos in &frame.camera_position {
+        if pos[3] <= 0.5 {
+            continue;
+        }
+        covered += 1;
+        let x_out = Vec3::from_slice(&pos[..3]);
+        let p = (light_from_world * x_out.extend(1.0)).xy();
+        placed += table.pixel(p, x_out, voxel).is_some() as usize;
+    }
+    eprintln!("cells place {placed} of {covered} covered pixels");
+    // The default view sees the bottle from the side away from the light: most of it.
+    assert!(placed * 2 > covered, "{placed} of {covered}");
+
+    let smooth = common::render(&mut r, &settings(&bake, Lookup::Smooth)).radiance;
+    let (differ, _, _) = common::relative_error(&frame.radiance, &smooth);
+    assert!(differ > 1e-3, "cells and smooth agree to {differ}");
+}
+
+/// Against the CPU reference (256 taps) on the bottle, the cell table's picture is closer than
+/// the smooth lookup's: the wine's edge inside the kernel is placed to a quarter voxel at both
+/// path ends instead of a voxel's endpoint (at 256² and 60³: 1.47 % against 3.37 % rel RMSE,
+/// docs/PERFORMANCE.md). Bound: at most 80 % of the smooth lookup's mean relative error.
+#[test]
+fn cells_beat_the_smooth_lookup_against_the_reference() {
+    let bake = bottle();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let reference =
+        cpu::reference(&bake, &settings(&bake, Lookup::Smooth), 256).expect("reference");
+    let mut error = |lookup| {
+        let img = common::render(&mut r, &settings(&bake, lookup)).radiance;
+        let (mean, p99, n) = common::relative_error(&img, &reference);
+        eprintln!("bottle {RES}³ {lookup} vs reference: {n} px, mean {mean:.4}, p99 {p99:.4}");
+        mean
+    };
+    let (smooth, cells) = (error(Lookup::Smooth), error(Lookup::Cells));
+    assert!(cells < 0.8 * smooth, "cells {cells} vs smooth {smooth}");
+}
+
+/// The table follows the light and the kernel radius; sigma_t (a slider) and the camera leave
+/// it as it is.
+#[test]
+fn only_the_light_and_the_radius_rebuild_the_cells() {
+    let bake = bottle();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let base = settings(&bake, Lookup::Cells);
+    let rebuilt = |r: &mut vnm_render::Renderer, s: &RenderSettings| {
+        r.render(s).expect("render").cell_table_build.is_some()
+    };
+    assert!(
+        rebuilt(&mut r, &base),
+        "the first cells frame builds the table"
+    );
+    assert!(!rebuilt(&mut r, &base));
+    let mut s = base.clone();
+    s.sigma_t[0] = [1.0, 2.0, 3.0];
+    s.camera_dir = Vec3::new(0.3, 0.2, 1.0).normalize();
+    assert!(
+        !rebuilt(&mut r, &s),
+        "sigma_t and the camera keep the table"
+    );
+    let mut s = base.clone();
+    s.light_dir = Vec3::new(-0.4, 0.5, -1.0).normalize();
+    assert!(rebuilt(&mut r, &s), "a new light rebuilds it");
+    let mut s = base.clone();
+    s.radius *= 1.5;
+    assert!(rebuilt(&mut r, &s), "a new radius rebuilds it");
+    // The smooth lookup neither builds nor needs it.
+    assert!(!rebuilt(&mut r, &settings(&bake, Lookup::Smooth)));
+}

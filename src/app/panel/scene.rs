@@ -1,0 +1,194 @@
+//! The sections of what is rendered: the scene, its media, the light and the environment.
+
+use std::path::PathBuf;
+
+use egui::{RichText, Slider, Ui};
+
+use super::io::{PanelActions, PanelInput};
+use super::widgets::{file_name, section};
+use crate::app::controls::{Controls, MAX_DENSITY};
+
+pub(super) fn scene_section(
+    ui: &mut Ui,
+    path_text: &mut String,
+    bake_res: &mut u32,
+    input: &PanelInput<'_>,
+    actions: &mut PanelActions,
+) {
+    section(ui, "Scene", |ui| {
+        ui.horizontal(|ui| {
+            let h = ui.spacing().interact_size.y;
+            let button = 50.0;
+            let w = (ui.available_width() - button - ui.spacing().item_spacing.x).max(60.0);
+            let edit = ui.add_sized(
+                [w, h],
+                egui::TextEdit::singleline(path_text).hint_text(".glb .gltf .obj .toml .vnm"),
+            );
+            let open = ui
+                .add_sized([button, h], egui::Button::new("Open"))
+                .clicked();
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if open || enter {
+                actions.open = Some(PathBuf::from(path_text.trim()));
+            }
+        });
+        ui.add(
+            Slider::new(bake_res, vnm_bake::MIN_RES..=vnm_bake::MAX_RES.min(128))
+                .text("bake voxels"),
+        )
+        .on_hover_text(
+            "Voxels along the longest axis, used when a scene (not a .vnm) is opened; bakes \
+             are cached",
+        );
+        ui.small("or drop a file on the window");
+        if let Some((path, stage, elapsed, fraction)) = input.loading {
+            ui.horizontal_wrapped(|ui| {
+                ui.spinner();
+                ui.label(format!(
+                    "{}: {stage}… {:.1} s",
+                    file_name(path),
+                    elapsed.as_secs_f32()
+                ));
+            });
+            if let Some(f) = fraction {
+                ui.add(egui::ProgressBar::new(f).text(format!("LUT {:.0} %", f * 100.0)));
+            }
+        }
+        if let Some(s) = input.scene {
+            ui.label(format!(
+                "{} ({} voxels, {})",
+                file_name(&s.path),
+                s.bake.res,
+                s.bake.method
+            ));
+        }
+    });
+}
+
+pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {
+    section(ui, "Media", |ui| {
+        if c.media.is_empty() {
+            ui.label("This scene has no non-void medium.");
+        }
+        for m in &mut c.media {
+            ui.push_id(m.index, |ui| {
+                ui.label(RichText::new(&m.name).strong());
+                egui::Grid::new("medium").num_columns(2).show(ui, |ui| {
+                    ui.label("extinction colour");
+                    ui.color_edit_button_rgb(&mut m.colour)
+                        .on_hover_text("sigma_t per channel relative to the largest (linear RGB)");
+                    ui.end_row();
+                    ui.label("density");
+                    ui.add(
+                        Slider::new(&mut m.density, 0.0..=MAX_DENSITY)
+                            .logarithmic(true)
+                            .smallest_positive(0.01)
+                            .suffix(" /unit"),
+                    );
+                    ui.end_row();
+                    ui.label("index of refraction");
+                    ui.add(Slider::new(&mut m.ior, 1.0..=3.0));
+                    ui.end_row();
+                    ui.label("roughness");
+                    ui.add(Slider::new(&mut m.roughness, 0.0..=1.0))
+                        .on_hover_text(
+                        "surface roughness of the reflection (glTF roughnessFactor; 0 = mirror)",
+                    );
+                    ui.end_row();
+                });
+                let s = m.sigma_t();
+                ui.small(format!(
+                    "σt = ({:.3}, {:.3}, {:.3}) per scene unit",
+                    s[0], s[1], s[2]
+                ));
+                ui.separator();
+            });
+        }
+    });
+}
+
+pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
+    section(ui, "Light", |ui| {
+        egui::Grid::new("light").num_columns(2).show(ui, |ui| {
+            ui.label("azimuth");
+            ui.add(Slider::new(&mut c.light.azimuth_deg, 0.0..=360.0).suffix("°"));
+            ui.end_row();
+            ui.label("elevation");
+            ui.add(Slider::new(&mut c.light.elevation_deg, -90.0..=90.0).suffix("°"));
+            ui.end_row();
+            ui.label("irradiance");
+            ui.add(
+                Slider::new(&mut c.light_intensity, 0.0..=100.0)
+                    .logarithmic(true)
+                    .smallest_positive(0.01),
+            )
+            .on_hover_text("E (π lights a white diffuser to radiance 1)");
+            ui.end_row();
+            ui.label("colour");
+            ui.color_edit_button_rgb(&mut c.light_colour);
+            ui.end_row();
+            ui.label("reflection");
+            ui.checkbox(&mut c.reflect, "surface highlight")
+                .on_hover_text("the light reflected by the surface (GGX, Fresnel 1 - Ft)");
+            ui.end_row();
+        });
+    });
+    environment_section(ui, c);
+}
+
+fn environment_section(ui: &mut Ui, c: &mut Controls) {
+    section(ui, "Environment", |ui| {
+        ui.horizontal(|ui| {
+            let h = ui.spacing().interact_size.y;
+            let button = 50.0;
+            let spacing = ui.spacing().item_spacing.x;
+            let w = (ui.available_width() - 2.0 * (button + spacing)).max(60.0);
+            let edit = ui.add_sized(
+                [w, h],
+                egui::TextEdit::singleline(&mut c.env_text).hint_text(".hdr .exr (empty: studio)"),
+            );
+            let open = ui
+                .add_sized([button, h], egui::Button::new("Open"))
+                .on_hover_text("load this equirectangular HDR environment")
+                .clicked();
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if open || enter {
+                let text = c.env_text.trim();
+                c.env_file = (!text.is_empty()).then(|| PathBuf::from(text));
+            }
+            if ui
+                .add_sized([button, h], egui::Button::new("Studio"))
+                .on_hover_text("the built-in procedural studio")
+                .clicked()
+            {
+                c.env_file = None;
+                c.env_text.clear();
+            }
+        });
+        let shown = match &c.env_file {
+            Some(p) => file_name(p),
+            None => "built-in studio".to_string(),
+        };
+        ui.label(format!("environment: {shown}"));
+        if let Some(e) = &c.env_error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        egui::Grid::new("environment")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("rotation");
+                ui.add(Slider::new(&mut c.env_rotation, -180.0..=180.0).suffix("°"));
+                ui.end_row();
+                ui.label("reflection");
+                ui.checkbox(&mut c.environment, "environment")
+                    .on_hover_text(
+                    "the environment reflected by the surface (prefiltered GGX, Fresnel 1 - Ft)",
+                );
+                ui.end_row();
+                ui.label("background");
+                ui.checkbox(&mut c.background, "show the environment")
+                    .on_hover_text("off: the flat dark background");
+                ui.end_row();
+            });
+    });
+}

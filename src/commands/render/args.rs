@@ -1,0 +1,145 @@
+//! The arguments of `vnm render` and their value parsers.
+
+use std::path::PathBuf;
+
+use vnm_render::model::tonemap::ToneMap;
+use vnm_render::{cpu, DisplaySettings, Lookup, Method};
+
+use crate::args::{parse_size, AzEl};
+use crate::method::{lookup_parser, render_method_parser, RenderMethod};
+
+/// Render one frame headless.
+#[derive(clap::Args, Debug)]
+pub(crate) struct RenderArgs {
+    /// Scene (.glb, .gltf, .obj, .toml) or bake (.vnm); the bundled cube_cavity when omitted.
+    pub(crate) scene: Option<PathBuf>,
+    /// Gather method.
+    #[arg(long, value_parser = render_method_parser(), default_value_t = RenderMethod::Gpu(Method::Vnm))]
+    pub(crate) method: RenderMethod,
+    /// `vnm`'s LUT lookup: `smooth` (the rows of the surface voxels around each point, blended;
+    /// the default) or `nearest` (the paper's: the point's own voxel).
+    #[arg(long, value_parser = lookup_parser())]
+    pub(crate) lookup: Option<Lookup>,
+    /// Image size WxH, pixels.
+    #[arg(long, default_value = "512x512", value_parser = parse_image_size)]
+    pub(crate) size: (u32, u32),
+    /// Light direction AZ,EL in degrees (azimuth from +z towards +x, elevation above xz);
+    /// the renderer's default light when omitted (200,30).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) light: Option<AzEl>,
+    /// Camera direction AZ,EL in degrees, looking at the scene centre; the renderer's default
+    /// camera when omitted (30,20).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) camera: Option<AzEl>,
+    /// Extinction of a medium per scene unit: NAME=R,G,B (or NAME=S); repeatable.
+    #[arg(long = "sigma-t", value_name = "NAME=R,G,B")]
+    pub(crate) sigma_t: Vec<String>,
+    /// Surface roughness of a medium's reflection, 0..=1: NAME=R; repeatable.
+    #[arg(long, value_name = "NAME=R")]
+    pub(crate) roughness: Vec<String>,
+    /// Voxels along the longest axis when baking a scene.
+    #[arg(long, default_value_t = vnm_bake::BakeOptions::default().res)]
+    pub(crate) res: u32,
+    /// Gather taps (1..=64).
+    #[arg(long, default_value_t = vnm_render::DEFAULT_TAPS)]
+    pub(crate) taps: u32,
+    /// Kernel radius in world units (default: one voxel of the bake).
+    #[arg(long)]
+    pub(crate) radius: Option<f32>,
+    /// Light-map side, texels.
+    #[arg(long, default_value_t = vnm_render::DEFAULT_LIGHT_MAP)]
+    pub(crate) light_map: u32,
+    /// Point taps (the paper's gather): each tap counts its whole kernel cell as on the object
+    /// or off it. By default each tap is weighted by the share of its cell on the object, from
+    /// the light maps box-filtered per frame (closer to the reference on outlines).
+    #[arg(long)]
+    pub(crate) point_taps: bool,
+    /// Taps of the dense kernel of `--method reference` (with `--taps 1` the reference uses the
+    /// centre tap alone: a one-tap kernel is a delta, its own converged limit).
+    #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]
+    pub(crate) reference_taps: u32,
+    /// Exposure applied before the tone map of the PNG.
+    #[arg(long, default_value_t = DisplaySettings::default().exposure)]
+    pub(crate) exposure: f32,
+    /// Tone-mapping curve of the PNG: `neutral` (Khronos PBR Neutral) or `clip` (exposure, then
+    /// clamp to [0, 1], as before the curve existed). The EXRs stay linear.
+    #[arg(long, default_value_t = ToneMap::default(), value_parser = parse_tone_map)]
+    pub(crate) tone_map: ToneMap,
+    /// Leave out the surface reflection of the light and of the environment: the radiance is
+    /// the transmission term alone (with --no-background, the image of vnm before reflection
+    /// existed).
+    #[arg(long)]
+    pub(crate) no_reflect: bool,
+    /// Equirectangular environment (.hdr or .exr) the surface reflects and the background
+    /// shows; the built-in procedural studio when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) env: Option<PathBuf>,
+    /// Rotation of the environment about the vertical axis, degrees.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        value_name = "DEG"
+    )]
+    pub(crate) env_rotation: f32,
+    /// Show the flat background instead of the environment behind the object.
+    #[arg(long)]
+    pub(crate) no_background: bool,
+    /// Add a ground plane under the object receiving its coloured shadow (GPU methods; off by
+    /// default, so the image of earlier versions stays the default).
+    #[arg(long, overrides_with = "no_ground")]
+    pub(crate) ground: bool,
+    /// No ground plane (the default).
+    #[arg(long, overrides_with = "ground")]
+    pub(crate) no_ground: bool,
+    /// Output PNG (tone-mapped sRGB).
+    #[arg(short, long)]
+    pub(crate) output: PathBuf,
+    /// Also write the linear HDR radiance as OpenEXR (RGBA f32, alpha = coverage).
+    #[arg(long)]
+    pub(crate) exr: Option<PathBuf>,
+    /// Render N x N samples per pixel and average them (a box filter against aliased edges and
+    /// highlights), 1..=4; for the PNG, the EXR and --compare, not with --aov.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub(crate) supersample: u32,
+    /// Compare with a reference image (an RGBA OpenEXR of the same size, e.g. from `vnm render
+    /// --method reference --exr REF.exr`): prints the relative RMSE over the pixels both cover.
+    #[arg(long, value_name = "REF.exr")]
+    pub(crate) compare: Option<PathBuf>,
+    /// With --compare: also write a heat map of the per-pixel error (PNG).
+    #[arg(long, requires = "compare", value_name = "FILE.png")]
+    pub(crate) error_map: Option<PathBuf>,
+    /// The relative error at the top of the --error-map scale (0.1 = 10 % of the reference's RMS).
+    #[arg(long, default_value_t = 0.1)]
+    pub(crate) error_scale: f64,
+    /// Also write what the GPU frame cost and holds as JSON: adapter, ms per pass, bytes of
+    /// every GPU resource, `gpu_bytes` and `tau_table_bytes` (GPU methods only).
+    #[arg(long, value_name = "FILE.json")]
+    pub(crate) stats: Option<PathBuf>,
+    /// A light bake: where the tau table's pairs are searched: `gpu` (a compute pass over the
+    /// light map), `cpu` (the light map read back; the twin) or `auto` (the GPU unless the
+    /// adapter is a CPU such as llvmpipe, where the CPU is faster). The table is the same.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
+    pub(crate) table_search: String,
+    /// A light bake: where the tau table's pairs are traced: `gpu` (the WGSL tracer where it
+    /// supports the scene, the pairs it flags on the CPU), `cpu` (the exact tracer on every
+    /// core) or `auto` (the GPU unless the adapter is a CPU, where the CPU was 1.6 to 7 times
+    /// as fast). Entries agree within two quantization steps.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
+    pub(crate) table_trace: String,
+    /// Also write per-pixel AOVs as one multi-channel f32 OpenEXR: R G B, P.X P.Y P.Z,
+    /// N.X N.Y N.Z, mask, surface_id, tau.R tau.G tau.B (centre tap), T.R T.G T.B (kernel),
+    /// reflect.R reflect.G reflect.B, transmit.R transmit.G transmit.B (docs/AOV.md).
+    #[arg(long)]
+    pub(crate) aov: Option<PathBuf>,
+}
+
+fn parse_tone_map(s: &str) -> Result<ToneMap, String> {
+    s.parse()
+        .map_err(|e: vnm_render::UnknownName| e.to_string())
+}
+
+fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
+    let sides = 1..=vnm_render::MAX_SIZE;
+    parse_size("--size ", s, sides.clone(), sides)
+}

@@ -1,0 +1,81 @@
+//! `vnm render --sigma-t NAME=R,G,B` and `--roughness NAME=R`: per-medium overrides of the
+//! bake's settings.
+
+use anyhow::{bail, Context};
+use vnm_render::RenderSettings;
+
+/// Splits a `flag` value `NAME=VALUE` (`form` names the VALUE in the message) into the index of
+/// the medium NAME of `bake` and VALUE; an error names the flag and lists the media.
+fn medium_spec<'a>(
+    bake: &vnm_bake::Bake,
+    flag: &str,
+    form: &str,
+    spec: &'a str,
+) -> anyhow::Result<(usize, &'a str)> {
+    let (name, value) = spec
+        .split_once('=')
+        .with_context(|| format!("{flag} {spec}: expected NAME={form}"))?;
+    let index = bake
+        .media
+        .iter()
+        .position(|m| m.name == name)
+        .with_context(|| {
+            let names: Vec<_> = bake.media.iter().map(|m| m.name.as_str()).collect();
+            format!(
+                "{flag} {spec}: no medium named \"{name}\" (media: {})",
+                names.join(", ")
+            )
+        })?;
+    Ok((index, value))
+}
+
+/// Applies `--roughness NAME=R` overrides.
+pub(super) fn apply_roughness(
+    settings: &mut RenderSettings,
+    bake: &vnm_bake::Bake,
+    specs: &[String],
+) -> anyhow::Result<()> {
+    for spec in specs {
+        let (index, value) = medium_spec(bake, "--roughness", "R", spec)?;
+        let r: f32 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|r| (0.0..=1.0).contains(r))
+            .with_context(|| format!("--roughness {spec}: R must be a number in 0..=1"))?;
+        settings.roughness[index] = r;
+    }
+    Ok(())
+}
+
+/// Applies `--sigma-t NAME=R,G,B` overrides.
+pub(super) fn apply_sigma_t(
+    settings: &mut RenderSettings,
+    bake: &vnm_bake::Bake,
+    specs: &[String],
+) -> anyhow::Result<()> {
+    for spec in specs {
+        let (index, value) = medium_spec(bake, "--sigma-t", "R,G,B", spec)?;
+        let parts: Vec<f32> = value
+            .split(',')
+            .map(|v| v.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("--sigma-t {spec}: not a number"))?;
+        let rgb = match parts[..] {
+            [s] => [s; 3],
+            [r, g, b] => [r, g, b],
+            _ => bail!("--sigma-t {spec}: give one value or R,G,B"),
+        };
+        if rgb.iter().any(|c| !c.is_finite() || *c < 0.0) {
+            bail!("--sigma-t {spec}: values must be finite and >= 0");
+        }
+        if bake.media[index].channel.is_none() {
+            eprintln!(
+                "note: --sigma-t {spec}: \"{}\" is void (empty space); its sigma_t is ignored",
+                bake.media[index].name
+            );
+        }
+        settings.sigma_t[index] = rgb;
+    }
+    Ok(())
+}

@@ -1,0 +1,312 @@
+//! `vnm render`: one headless frame of a scene or bake with any method, to PNG (+ linear EXR).
+//! Its arguments ([`args`]), the per-medium overrides ([`media`]), the files it writes
+//! ([`outputs`]) and the `--stats` JSON ([`stats`]).
+
+mod args;
+mod media;
+mod outputs;
+mod stats;
+
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use vnm_render::{cpu, Processor, RenderSettings, Renderer};
+
+pub(crate) use args::RenderArgs;
+use media::{apply_roughness, apply_sigma_t};
+use outputs::write_outputs;
+use stats::{stats_json, timing_name};
+
+use crate::atomic_file::write_atomically;
+use crate::method::RenderMethod;
+
+/// Runs `vnm render`.
+pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let path = args
+        .scene
+        .clone()
+        .unwrap_or_else(crate::scene_cache::default_scene_path);
+    let options = vnm_bake::BakeOptions {
+        res: args.res,
+        progress: true,
+        ..Default::default()
+    };
+    let clock = Instant::now();
+    let bake = std::sync::Arc::new(
+        crate::scene_cache::load_bake(&path, &options)
+            .with_context(|| format!("loading {}", path.display()))?,
+    );
+    eprintln!(
+        "scene {}: {} media, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
+        path.display(),
+        bake.media.len(),
+        bake.surface_voxels.len(),
+        crate::bake_stats::mib(bake.lut.byte_len() as u64),
+        clock.elapsed().as_secs_f64()
+    );
+    let mut settings = RenderSettings::new(&bake);
+    if !(1..=4).contains(&args.supersample) {
+        bail!("--supersample {}: must be in 1..=4", args.supersample);
+    }
+    if args.supersample > 1 && args.aov.is_some() {
+        bail!("--aov writes per-sample values: use it without --supersample");
+    }
+    let (width, height) = args.size;
+    let factor = args.supersample;
+    if width.max(height) * factor > vnm_render::MAX_SIZE {
+        bail!(
+            "--size {width}x{height} with --supersample {factor} exceeds {} samples a side",
+            vnm_render::MAX_SIZE
+        );
+    }
+    (settings.width, settings.height) = (width * factor, height * factor);
+    if let Some(light) = args.light {
+        settings.light_dir = light.direction();
+    }
+    if let Some(camera) = args.camera {
+        settings.camera_dir = camera.direction();
+    }
+    if let Some(lookup) = args.lookup {
+        settings.lookup = lookup;
+    }
+    settings.taps = args.taps;
+    if let Some(r) = args.radius {
+        if !(r.is_finite() && r >= 0.0) {
+            bail!("--radius {r}: must be finite and >= 0");
+        }
+        settings.radius = r;
+    }
+    settings.light_map = args.light_map;
+    settings.tap_coverage = !args.point_taps;
+    if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
+        bail!(
+            "--taps {}: must be in 1..={}",
+            args.taps,
+            vnm_render::MAX_TAPS
+        );
+    }
+    if args.light_map == 0 || args.light_map > vnm_render::MAX_SIZE {
+        bail!(
+            "--light-map {}: must be in 1..={}",
+            args.light_map,
+            vnm_render::MAX_SIZE
+        );
+    }
+    if !(args.exposure.is_finite() && args.exposure > 0.0) {
+        bail!("--exposure {}: must be finite and > 0", args.exposure);
+    }
+    apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
+    apply_roughness(&mut settings, &bake, &args.roughness)?;
+    settings.reflect = !args.no_reflect;
+    settings.environment = !args.no_reflect;
+    settings.background = !args.no_background;
+    settings.ground = args.ground && !args.no_ground;
+    if settings.ground && args.method == RenderMethod::Reference {
+        bail!("--ground is drawn by the GPU passes: use it with a GPU method, not the reference");
+    }
+    if !args.env_rotation.is_finite() {
+        bail!("--env-rotation {}: must be finite", args.env_rotation);
+    }
+    settings.env_rotation = args.env_rotation;
+    // Read the environment before any work: a bad file fails before any output.
+    let env = if settings.environment || settings.background || settings.ground {
+        let clock = Instant::now();
+        let map = match &args.env {
+            Some(path) => vnm_render::EnvMap::load(path)?,
+            None => vnm_render::EnvMap::studio(),
+        };
+        let env = vnm_render::PrefilteredEnv::new(&map);
+        eprintln!(
+            "environment {} ({}x{}): read and prefiltered in {:.1} ms",
+            args.env
+                .as_deref()
+                .map_or("studio (built in)".to_string(), |p| p.display().to_string()),
+            map.width,
+            map.height,
+            clock.elapsed().as_secs_f64() * 1e3
+        );
+        Some(env)
+    } else {
+        None
+    };
+    if !(args.error_scale.is_finite() && args.error_scale > 0.0) {
+        bail!("--error-scale {}: must be finite and > 0", args.error_scale);
+    }
+    // Read the reference first: a bad one fails before any work or output.
+    let reference = match &args.compare {
+        Some(path) => {
+            let image = crate::compare::read_exr(path)?;
+            if (image.width, image.height) != (width as usize, height as usize) {
+                bail!(
+                    "{}: {}x{} pixels, but this render is {}x{}",
+                    path.display(),
+                    image.width,
+                    image.height,
+                    width,
+                    height
+                );
+            }
+            Some(image)
+        }
+        None => None,
+    };
+
+    if args.stats.is_some() && args.method == RenderMethod::Reference {
+        bail!("--stats measures the GPU passes: use it with a GPU method, not the reference");
+    }
+    let mut stats = None;
+    let mut background: Option<Vec<[f32; 4]>> = None;
+    let aovs = match args.method {
+        RenderMethod::Reference => {
+            let clock = Instant::now();
+            // One tap is a delta kernel, which is its own converged limit.
+            let taps = if settings.taps == 1 {
+                1
+            } else {
+                args.reference_taps
+            };
+            let (mut img, convergence) = cpu::reference_with_convergence(&bake, &settings, taps)?;
+            let params = vnm_render::FrameParams::new(&bake, &settings)?;
+            if settings.reflect {
+                cpu::add_reflection(&mut img, &bake, &params)?;
+            }
+            if let Some(env) = &env {
+                if settings.environment {
+                    cpu::add_environment(&mut img, env, &settings, &params);
+                }
+                if settings.background {
+                    let behind = cpu::background(env, &settings, &params);
+                    background = Some(behind.iter().map(|b| b.extend(1.0).to_array()).collect());
+                }
+            }
+            eprintln!(
+                "reference (CPU, {taps} taps): {:.1} ms",
+                clock.elapsed().as_secs_f64() * 1e3
+            );
+            if let Some(c) = convergence {
+                eprintln!(
+                    "reference convergence: {} taps vs {}: rel RMS difference {:.2e}",
+                    c.taps, c.coarse_taps, c.rel_rms_difference
+                );
+            }
+            img
+        }
+        RenderMethod::Gpu(method) => {
+            settings.method = method;
+            let d = vnm_render::headless_device()?;
+            eprintln!(
+                "adapter: {} ({:?}, {:?})",
+                d.adapter.name, d.adapter.backend, d.adapter.device_type
+            );
+            let mut renderer = Renderer::new(d.device, d.queue, bake.clone())?;
+            renderer.use_gpu_timestamps(d.timestamps)?;
+            if let Some(env) = &env {
+                renderer.set_environment(env);
+            }
+            // The timed frame is a whole frame: its light pass runs too.
+            renderer.reuse_light_maps(false);
+            match args.table_search.as_str() {
+                "gpu" => renderer.set_table_search(Processor::Gpu),
+                "cpu" => renderer.set_table_search(Processor::Cpu),
+                _ => {}
+            }
+            match args.table_trace.as_str() {
+                "gpu" => renderer.set_table_trace(Processor::Gpu),
+                "cpu" => renderer.set_table_trace(Processor::Cpu),
+                _ => {}
+            }
+            eprintln!("LUT in {} storage binding(s)", renderer.lut_bindings());
+            // The first frame builds pipelines and targets; time the second.
+            // A light bake's first frame builds its tau table, which the second reuses.
+            let first = renderer.render(&settings)?;
+            let mut timings = renderer.render(&settings)?;
+            timings.tau_table_build = timings.tau_table_build.or(first.tau_table_build);
+            if let (Some(t), Some(cells)) = (first.cell_table_build, renderer.cell_table()) {
+                eprintln!(
+                    "  light cells {:.2} ms (first frame: {} rows of {} pairs, {} cells a side, \
+                     {:.2} MiB)",
+                    t.as_secs_f64() * 1e3,
+                    cells.row_count(),
+                    cells.offsets_per_row(),
+                    cells.grid,
+                    crate::bake_stats::mib(cells.byte_len())
+                );
+            }
+            let clock = timing_name(timings.timing);
+            for (pass, t) in &timings.passes {
+                eprintln!("  {pass:<7} {:8.2} ms ({clock})", t.as_secs_f64() * 1e3);
+            }
+            if let (Some(t), Some(table)) = (timings.tau_table_build, renderer.tau_table()) {
+                let b = &table.build;
+                let on = |gpu: bool| if gpu { "GPU" } else { "CPU" };
+                eprintln!(
+                    "  tau table {:.2} ms (first frame: search {:.2} ms on the {}, trace {:.2} ms \
+                     on the {}, read-back {:.2} ms; {} pairs, {:.2} MiB, {} row(s) and {} \
+                     pair(s) left to the CPU), {} tap(s) fell back to the ray-march",
+                    t.as_secs_f64() * 1e3,
+                    b.search.as_secs_f64() * 1e3,
+                    on(b.gpu_search),
+                    b.trace.as_secs_f64() * 1e3,
+                    on(b.gpu_trace),
+                    b.readback.as_secs_f64() * 1e3,
+                    table.pair_count(),
+                    crate::bake_stats::mib(table.byte_len()),
+                    b.flagged_rows,
+                    b.flagged_pairs,
+                    renderer.tau_fallbacks()?
+                );
+            }
+            if args.stats.is_some() {
+                stats = Some(stats_json(&d.adapter, &settings, &renderer, &timings)?);
+            }
+            let frame = renderer.read_frame()?;
+            background = frame.background();
+            vnm_render::Aovs::from_frame(&frame)
+        }
+    };
+    let radiance = crate::supersample::box_downsample(
+        &aovs.radiance_rgba(),
+        aovs.width as usize,
+        factor as usize,
+    );
+    if let Some(p) = radiance.iter().find(|p| p.iter().any(|c| !c.is_finite())) {
+        bail!("internal error: non-finite pixel {p:?}");
+    }
+    let background = background.map(|b| {
+        crate::supersample::box_downsample_behind(
+            &b,
+            &aovs.radiance_rgba(),
+            aovs.width as usize,
+            factor as usize,
+        )
+    });
+    let error_map = match (&reference, &args.compare) {
+        (Some(reference), Some(path)) => {
+            let c = crate::compare::compare(&radiance, &reference.pixels)
+                .with_context(|| format!("comparing with {}", path.display()))?;
+            println!(
+                "compared with {}: {} px, rel RMSE {:.4}, mean ratio {:.4}",
+                path.display(),
+                c.pixels,
+                c.rel_rmse,
+                c.mean_ratio
+            );
+            args.error_map
+                .is_some()
+                .then(|| crate::compare::error_map(&radiance, &reference.pixels, args.error_scale))
+        }
+        _ => None,
+    };
+    write_outputs(
+        args,
+        (width, height),
+        &aovs,
+        (&radiance, background.as_deref()),
+        error_map.as_deref(),
+    )?;
+    if let (Some(path), Some(json)) = (&args.stats, &stats) {
+        write_atomically(path, json)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}

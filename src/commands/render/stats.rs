@@ -1,0 +1,123 @@
+//! `vnm render --stats FILE.json`: what a GPU frame cost and what it holds on the GPU — the
+//! adapter, ms per pass, the bytes of every GPU resource and of the tau table.
+
+use std::collections::BTreeMap;
+
+use anyhow::Context;
+use serde::Serialize;
+use vnm_render::{FrameTimings, RenderSettings, Renderer, Timing};
+
+/// The JSON document.
+#[derive(Serialize)]
+struct RenderStats<'a> {
+    adapter: Adapter<'a>,
+    method: String,
+    lookup: String,
+    size: [u32; 2],
+    light_map: u32,
+    /// How the passes were timed.
+    timing: &'static str,
+    /// Milliseconds per pass.
+    ms: BTreeMap<&'static str, f64>,
+    gpu_resources: Vec<Resource>,
+    gpu_bytes: u64,
+    tau_table_bytes: u64,
+    /// A light bake: the latest tau-table rebuild, ms (wall clock; `null` for a full bake).
+    tau_table_build_ms: Option<f64>,
+    /// A light bake: (row, s_in) pairs of the tau table.
+    tau_table_pairs: Option<usize>,
+    /// A light bake: the rebuild's pair search, ms (GPU: its passes and the counts' read-back;
+    /// CPU: the light map's read-back and the search).
+    tau_table_search_ms: Option<f64>,
+    /// A light bake: the rebuild's tracing and quantization, ms.
+    tau_table_trace_ms: Option<f64>,
+    /// A light bake: the rebuild's read-back of lengths and ids after a GPU search, ms.
+    tau_table_readback_ms: Option<f64>,
+    /// A light bake: whether the pairs were searched on the GPU.
+    tau_table_gpu_search: Option<bool>,
+    /// A light bake: whether the pairs were traced on the GPU.
+    tau_table_gpu_trace: Option<bool>,
+    /// Taps of the frame whose pair the light-space table lacked (label ray-march instead).
+    tau_fallbacks: u32,
+}
+
+#[derive(Serialize)]
+struct Adapter<'a> {
+    name: &'a str,
+    backend: String,
+    device_type: String,
+    driver: &'a str,
+    driver_info: &'a str,
+}
+
+#[derive(Serialize)]
+struct Resource {
+    name: String,
+    bytes: u64,
+    tau_table: bool,
+}
+
+/// How `timing` measured.
+pub(crate) fn timing_name(timing: Timing) -> &'static str {
+    match timing {
+        Timing::GpuTimestamps => "GPU timestamps",
+        Timing::WallClock => "wall clock after device.poll",
+        Timing::Off => "not timed",
+    }
+}
+
+/// The stats of the frame `timings` measured, as pretty JSON.
+pub(crate) fn stats_json(
+    adapter: &wgpu::AdapterInfo,
+    settings: &RenderSettings,
+    renderer: &Renderer,
+    timings: &FrameTimings,
+) -> anyhow::Result<String> {
+    let resources = renderer.gpu_resources();
+    let stats = RenderStats {
+        adapter: Adapter {
+            name: &adapter.name,
+            backend: format!("{:?}", adapter.backend),
+            device_type: format!("{:?}", adapter.device_type),
+            driver: &adapter.driver,
+            driver_info: &adapter.driver_info,
+        },
+        method: settings.method.to_string(),
+        lookup: settings.lookup.to_string(),
+        size: [settings.width, settings.height],
+        light_map: settings.light_map,
+        timing: timing_name(timings.timing),
+        ms: timings
+            .passes
+            .iter()
+            .map(|(pass, t)| (*pass, t.as_secs_f64() * 1e3))
+            .collect(),
+        gpu_bytes: resources.iter().map(|r| r.bytes).sum(),
+        tau_table_build_ms: timings.tau_table_build.map(|t| t.as_secs_f64() * 1e3),
+        tau_table_pairs: renderer.tau_table().map(|t| t.pair_count()),
+        tau_table_search_ms: renderer.tau_table().map(|t| ms(t.build.search)),
+        tau_table_trace_ms: renderer.tau_table().map(|t| ms(t.build.trace)),
+        tau_table_readback_ms: renderer.tau_table().map(|t| ms(t.build.readback)),
+        tau_table_gpu_search: renderer.tau_table().map(|t| t.build.gpu_search),
+        tau_table_gpu_trace: renderer.tau_table().map(|t| t.build.gpu_trace),
+        tau_fallbacks: renderer.tau_fallbacks()?,
+        tau_table_bytes: resources
+            .iter()
+            .filter(|r| r.tau_table)
+            .map(|r| r.bytes)
+            .sum(),
+        gpu_resources: resources
+            .into_iter()
+            .map(|r| Resource {
+                name: r.name,
+                bytes: r.bytes,
+                tau_table: r.tau_table,
+            })
+            .collect(),
+    };
+    Ok(serde_json::to_string_pretty(&stats).context("encoding the stats")? + "\n")
+}
+
+fn ms(t: std::time::Duration) -> f64 {
+    t.as_secs_f64() * 1e3
+}

@@ -1,0 +1,266 @@
+//! End-to-end tests of `vnm bake` and `vnm inspect`: real files in, real .vnm out, and every
+//! kind of bad input refused with a message naming the file and the problem, a non-zero exit
+//! and no output file.
+
+use std::path::{Path, PathBuf};
+
+use crate::common::{ok, s, stderr, vnm};
+
+/// An OBJ cube of edge 2 centred at the origin (with outward faces) plus, optionally, extra
+/// lines appended verbatim.
+fn cube_obj(extra: &str) -> String {
+    let mut s = String::from("mtllib cube.mtl\no cube\nusemtl jelly\n");
+    for i in 0..8 {
+        let c = |b: i32| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
+        s += &format!("v {} {} {}\n", c(0), c(1), c(2));
+    }
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        s += &format!("f {} {} {} {}\n", f[0], f[1], f[2], f[3]);
+    }
+    s + extra
+}
+
+struct Dir(tempfile::TempDir);
+
+impl Dir {
+    fn new() -> Self {
+        Dir(tempfile::tempdir().expect("temp dir"))
+    }
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.0.path().join(name);
+        std::fs::write(&p, text).expect("write");
+        p
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.path().join(name)
+    }
+    /// The OBJ cube `cube.obj` with the material `mtl` as `cube.mtl`; returns the OBJ.
+    fn cube(&self, mtl: &str) -> PathBuf {
+        self.write("cube.mtl", mtl);
+        self.write("cube.obj", &cube_obj(""))
+    }
+    /// The OBJ cube with the material `mtl`, baked at `res` into `cube.vnm`; returns the .vnm
+    /// and what the bake printed.
+    fn baked_cube(&self, mtl: &str, res: u32) -> (PathBuf, String) {
+        let obj = self.cube(mtl);
+        let out = self.path("cube.vnm");
+        let res = res.to_string();
+        let o = vnm(&["bake", s(&obj), "--res", &res, "-o", s(&out), "--quiet"]);
+        ok(&o);
+        (out, String::from_utf8_lossy(&o.stdout).into_owned())
+    }
+}
+
+/// Runs a bake that must fail: non-zero exit, a message containing every `needles`, no output.
+fn assert_refused(dir: &Dir, scene: &Path, extra: &[&str], needles: &[&str]) {
+    let out = dir.path("out.vnm");
+    let mut args = vec!["bake", s(scene), "-o", s(&out), "--quiet"];
+    args.extend_from_slice(extra);
+    let o = vnm(&args);
+    let err = stderr(&o);
+    assert!(
+        !o.status.success(),
+        "bake of {} should fail; stderr: {err}",
+        scene.display()
+    );
+    for n in needles {
+        assert!(err.contains(n), "message lacks {n:?}: {err}");
+    }
+    assert!(!out.exists(), "a partial output file was left behind");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.0.path())
+        .expect("list")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn bakes_obj_and_toml_and_inspects() {
+    let dir = Dir::new();
+    let (out, text) = dir.baked_cube("newmtl jelly\nNi 1.33\nvnm_sigma_t 1 2 3\n", 12);
+    assert!(text.contains("S = ") && text.contains("[jelly]"), "{text}");
+
+    let o = vnm(&["inspect", s(&out), "--json"]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("inspect --json is JSON");
+    assert_eq!(j["format"], "vnm-bake");
+    assert_eq!(j["channels"], 1);
+    assert_eq!(j["media"][0]["name"], "jelly");
+    assert!((j["media"][0]["ior"].as_f64().unwrap() - 1.33).abs() < 1e-6);
+    let sigma: Vec<f64> = serde_json::from_value(j["media"][0]["sigma_t"].clone()).unwrap();
+    assert_eq!(sigma, vec![1.0, 2.0, 3.0]);
+
+    let o = vnm(&["inspect", s(&out), "--pair", "0", "5", "--json"]);
+    ok(&o);
+    let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let seg = p["segment_length"].as_f64().unwrap();
+    let len = p["lengths"][0]["length"].as_f64().unwrap();
+    assert!(len <= seg + 1e-6 && len >= 0.0, "{p}");
+    let o = vnm(&["inspect", s(&out), "--pair", "0", "999999"]);
+    assert!(!o.status.success() && stderr(&o).contains("--pair"));
+
+    // The same cube through a scene TOML with a void cavity (another cube) inside.
+    let inner: String = cube_obj("")
+        .lines()
+        .map(|l| {
+            if let Some(rest) = l.strip_prefix("v ") {
+                let v: Vec<f64> = rest
+                    .split(' ')
+                    .map(|x| x.parse::<f64>().unwrap() * 0.4)
+                    .collect();
+                format!("v {} {} {}", v[0], v[1], v[2])
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    dir.write("inner.obj", &inner);
+    let toml = dir.write(
+        "scene.toml",
+        "name = \"box with cavity\"\n[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [2.0, 3.0, 4.0]\nior = 1.4\n[[medium]]\nname = \"cavity\"\nmesh = \"inner.obj\"\nvoid = true\n",
+    );
+    let out2 = dir.path("scene.vnm");
+    let o = vnm(&[
+        "bake",
+        s(&toml),
+        "--res",
+        "12",
+        "--method",
+        "exact",
+        "-o",
+        s(&out2),
+        "--quiet",
+    ]);
+    ok(&o);
+    let o = vnm(&["inspect", s(&out2), "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["channels"], 1, "the void gets no channel");
+    assert_eq!(j["media"][1]["void"], true);
+    assert_eq!(j["method"], "exact");
+}
+
+#[test]
+fn bad_inputs_are_refused_cleanly() {
+    let dir = Dir::new();
+    let good = dir.cube("newmtl jelly\nvnm_sigma_t 1 2 3\n");
+
+    assert_refused(&dir, &dir.path("missing.obj"), &[], &["missing.obj"]);
+    let stl = dir.write("model.stl", "solid x\nendsolid x\n");
+    assert_refused(&dir, &stl, &[], &["model.stl", "unknown scene format"]);
+    let gltf = dir.write("broken.gltf", "{ \"asset\": { \"version\": ");
+    assert_refused(&dir, &gltf, &[], &["broken.gltf", "glTF"]);
+    let glb = dir.write("broken.glb", "glTF\u{2}\u{0}\u{0}\u{0}garbage");
+    assert_refused(&dir, &glb, &[], &["broken.glb"]);
+    let obj = dir.write("range.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+    assert_refused(&dir, &obj, &[], &["range.obj"]);
+    let nan = dir.write("nan.obj", &cube_obj("v nan 0 0\nf 1 2 9\n"));
+    assert_refused(&dir, &nan, &[], &["nan.obj", "not finite"]);
+    let inf = dir.write("inf.obj", &cube_obj("v inf 0 0\nf 1 2 9\n"));
+    assert_refused(&dir, &inf, &[], &["inf.obj", "not finite"]);
+    let empty = dir.write("empty.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    assert_refused(&dir, &empty, &[], &["empty.obj"]);
+    let toml = dir.write("bad.toml", "[[medium]\nname = 1");
+    assert_refused(&dir, &toml, &[], &["bad.toml", "TOML"]);
+    let neg = dir.write(
+        "neg.toml",
+        "[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [1.0, -2.0, 0.0]\n",
+    );
+    assert_refused(&dir, &neg, &[], &["neg.toml", "jelly", "sigma_t"]);
+    let nan_sigma = dir.write(
+        "nans.toml",
+        "[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [nan, 1.0, 1.0]\n",
+    );
+    assert_refused(&dir, &nan_sigma, &[], &["nans.toml", "sigma_t"]);
+    let no_mesh = dir.write(
+        "nomesh.toml",
+        "[[medium]]\nname = \"jelly\"\nmesh = \"nothere.obj\"\nsigma_t = [1.0, 1.0, 1.0]\n",
+    );
+    assert_refused(&dir, &no_mesh, &[], &["nomesh.toml", "nothere.obj"]);
+    let unknown = dir.write(
+        "unknown.toml",
+        "[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma = [1.0, 1.0, 1.0]\n",
+    );
+    assert_refused(&dir, &unknown, &[], &["unknown.toml", "sigma"]);
+    let mtl_bad = dir.write("badmtl.obj", &cube_obj("").replace("cube.mtl", "bad.mtl"));
+    dir.write("bad.mtl", "newmtl jelly\nvnm_sigma_t 1 x 3\n");
+    assert_refused(&dir, &mtl_bad, &[], &["badmtl.obj", "vnm_sigma_t"]);
+
+    assert_refused(&dir, &good, &["--res", "0"], &["--res 0"]);
+    assert_refused(&dir, &good, &["--res", "100000"], &["--res 100000"]);
+    assert_refused(
+        &dir,
+        &good,
+        &["--res", "30", "--max-lut-mib", "0.5"],
+        &["MiB", "--res", "fits"],
+    );
+    assert_refused(&dir, &good, &["--max-lut-mib", "nan"], &["--max-lut-mib"]);
+    assert_refused(
+        &dir,
+        &good,
+        &["--crease-angle", "200"],
+        &["crease angle 200"],
+    );
+}
+
+#[test]
+fn damaged_bake_files_are_refused() {
+    let dir = Dir::new();
+    let (out, _) = dir.baked_cube("newmtl jelly\nvnm_sigma_t 1 2 3\n", 8);
+    let bytes = std::fs::read(&out).unwrap();
+
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "truncated.vnm",
+            bytes[..bytes.len() / 2].to_vec(),
+            "truncated",
+        ),
+        ("tiny.vnm", bytes[..4].to_vec(), "too short"),
+        (
+            "foreign.vnm",
+            b"PK\x03\x04 this is a zip file, not a bake".to_vec(),
+            "not a valid .vnm",
+        ),
+        (
+            "version.vnm",
+            replace(&bytes, b"\"version\":\"1\"", b"\"version\":\"9\""),
+            "version \"9\"",
+        ),
+        (
+            "format.vnm",
+            replace(
+                &bytes,
+                b"\"format\":\"vnm-bake\"",
+                b"\"format\":\"vnm-xxxx\"",
+            ),
+            "format",
+        ),
+    ];
+    for (name, data, needle) in cases {
+        let p = dir.0.path().join(name);
+        std::fs::write(&p, data).unwrap();
+        let o = vnm(&["inspect", s(&p)]);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{name} accepted");
+        assert!(err.contains(name) && err.contains(needle), "{name}: {err}");
+    }
+}
+
+fn replace(hay: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
+    let at = hay
+        .windows(from.len())
+        .position(|w| w == from)
+        .unwrap_or_else(|| panic!("{:?} not in file", String::from_utf8_lossy(from)));
+    let mut out = hay[..at].to_vec();
+    out.extend_from_slice(to);
+    out.extend_from_slice(&hay[at + from.len()..]);
+    out
+}

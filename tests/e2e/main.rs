@@ -1,0 +1,11 @@
+//! The vnm binary end to end, one test binary: the CLI (bake, render, inspect, bench), the viewer under Xvfb, outputs and hard cases.
+
+mod app_screenshot;
+mod bench_smoke;
+mod cli_bake;
+mod common;
+mod format_doc;
+mod hard_cases;
+mod render_aov;
+mod render_environment;
+mod render_outputs;
