@@ -1,6 +1,6 @@
 //! `cargo xtask test [--lint]`: set the machine up (see [`crate::setup`]), then check
 //! formatting, run every test binary with per-test times, run the doc tests, with `--lint` run
-//! clippy with warnings denied, and print the slowest tests and the totals.
+//! clippy and rustdoc with warnings denied, and print the slowest tests and the totals.
 //!
 //! Everything builds in the release profile, so that after `cargo run --release` the tests
 //! compile only the workspace's own crates and test binaries (the dependencies are the ones the
@@ -35,6 +35,9 @@ const LIBTEST_JSON: [&str; 5] = [
 const LIBTEST_FAILED: i32 = 101;
 /// How many of the slowest tests are listed at the end.
 const SLOWEST: usize = 10;
+
+/// The docs step (with `--lint`, warnings denied): every crate's API docs, links resolved.
+const DOCS: [&str; 5] = ["doc", "--release", "--workspace", "--no-deps", "--quiet"];
 
 /// The feature that builds xtask's asset generator with the workspace, so its tests run too.
 const XTASK_ASSETS: &str = "xtask/assets";
@@ -84,7 +87,9 @@ pub(crate) fn run(args: &[String]) -> Result<()> {
     }
     let docs_ok = cargo.step_ok("doc tests", &doc_args)?;
     let lint_ok = if lint {
-        Some(cargo.step_ok("clippy", &CLIPPY)?)
+        let clippy = cargo.step_ok("clippy", &CLIPPY)?;
+        let docs = cargo.step_ok_with_env("docs", &DOCS, ("RUSTDOCFLAGS", "-D warnings"))?;
+        Some(clippy && docs)
     } else {
         println!(
             "xtask test: clippy not run (`cargo xtask test --lint` runs it after the tests; CI does)"
@@ -120,7 +125,11 @@ fn summarize(
     }
     if lint_ok == Some(false) {
         total.failed += 1;
-        failed.push(format!("clippy (cargo {})", CLIPPY.join(" ")));
+        failed.push(format!(
+            "the lints (cargo {}; RUSTDOCFLAGS=\"-D warnings\" cargo {})",
+            CLIPPY.join(" "),
+            DOCS.join(" ")
+        ));
     }
     if !failed.is_empty() {
         println!("\nfailed:");
@@ -333,9 +342,26 @@ impl Cargo {
 
     /// Runs one step with its output on the terminal; whether it succeeded.
     fn step_ok(&self, name: &str, args: &[&str]) -> Result<bool> {
+        self.run_step(name, self.command(args), args)
+    }
+
+    /// [`Self::step_ok`] with one more environment variable.
+    fn step_ok_with_env(
+        &self,
+        name: &str,
+        args: &[&str],
+        (key, value): (&str, &str),
+    ) -> Result<bool> {
+        let mut command = self.command(args);
+        command.env(key, value);
+        eprintln!("xtask test: {name}: {key}={value:?}");
+        self.run_step(name, command, args)
+    }
+
+    /// Runs `command` (cargo `args`) with its output on the terminal; whether it succeeded.
+    fn run_step(&self, name: &str, mut command: Command, args: &[&str]) -> Result<bool> {
         eprintln!("xtask test: {name}: cargo {}", args.join(" "));
-        let status = self
-            .command(args)
+        let status = command
             .status()
             .with_context(|| format!("running cargo {}", args.join(" ")))?;
         Ok(status.success())

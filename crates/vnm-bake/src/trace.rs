@@ -367,7 +367,7 @@ impl MeshTracer {
     }
 
     /// Whether medium `m`'s mesh is closed with flipped triangles, so that its inside is the
-    /// crossing parity rather than the signed crossing count ([`crate::inside`]).
+    /// crossing parity rather than the signed crossing count (`inside`).
     pub fn is_parity(&self, m: usize) -> bool {
         self.rules
             .get(m)

@@ -187,11 +187,10 @@ fn code_only(src: &str) -> String {
 
 /// Whether the `'` at `i` opens a char literal (not a lifetime).
 fn is_char_literal(b: &[u8], i: usize) -> bool {
-    match (b.get(i + 1), b.get(i + 2)) {
-        (Some(b'\\'), _) => true,
-        (Some(_), Some(b'\'')) => true,
-        _ => false,
-    }
+    matches!(
+        (b.get(i + 1), b.get(i + 2)),
+        (Some(b'\\'), _) | (Some(_), Some(b'\''))
+    )
 }
 
 /// Blanks the string literal at `i` (plain or raw) into `out`; the index after it.
@@ -441,7 +440,7 @@ pub(crate) fn check(order: &LayerOrder) -> Result<Vec<String>> {
         let code = code_only(text);
         for import in imports_of(from, &code, &children) {
             let to = target_module(&import.path, &mods);
-            let shown = format!("{}::{}", display(from), import.path.join("::"));
+            let shown = format!("{} uses crate::{}", display(from), import.path.join("::"));
             if to.is_empty() {
                 if from.is_empty() || import.path.is_empty() {
                     continue;
@@ -466,7 +465,7 @@ pub(crate) fn check(order: &LayerOrder) -> Result<Vec<String>> {
         }
     }
     for cycle in cycles(&edges) {
-        let names: Vec<String> = cycle.iter().map(|m| display(m)).collect();
+        let names: Vec<String> = cycle.iter().map(display).collect();
         problems.push(format!("import loop: {}", names.join(" -> ")));
     }
     Ok(problems)

@@ -173,8 +173,8 @@ impl<'a> ExactTracer<'a> {
     /// The whole line through `a` and `b` is intersected with every mesh from outside the scene,
     /// so inside/outside of each closed mesh along the segment follows from the crossings
     /// before each point (their signed count, or their parity for a mesh with flipped
-    /// triangles; [`crate::inside`]), and of each open mesh from its generalized winding number
-    /// along the piece ([`Self::add_open_piece`]); each piece between crossings belongs to the
+    /// triangles; `inside`), and of each open mesh from its generalized winding number
+    /// along the piece (`Self::add_open_piece`); each piece between crossings belongs to the
     /// last medium containing it.
     pub fn lengths(&self, a: DVec3, b: DVec3, lengths: &mut [f64], scratch: &mut Scratch) {
         let len = a.distance(b);

@@ -1,6 +1,6 @@
 //! Every struct and constant shared with WGSL, defined once, here.
 //!
-//! Each uniform struct is declared with [`gpu_struct!`]: a `#[repr(C)]` bytemuck `Pod` Rust
+//! Each uniform struct is declared with `gpu_struct!`: a `#[repr(C)]` bytemuck `Pod` Rust
 //! struct with named, documented fields, whose WGSL declaration is *generated* from the same
 //! field list ([`GpuStruct::wgsl_decl`]). The shaders include the generated text as
 //! `#include "gpu_types.wgsl"` ([`crate::program::shaders`]), together with the shared constants

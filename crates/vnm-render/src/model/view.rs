@@ -149,6 +149,19 @@ impl LightView {
     }
 }
 
+/// The world direction of the camera ray through the centre of pixel `(x, y)` of a
+/// `width x height` frame whose camera is `clip_from_world` (mirrors `camera_ray` in
+/// shaders/environment.wgsl).
+pub fn camera_ray(clip_from_world: glam::Mat4, width: u32, height: u32, x: u32, y: u32) -> Vec3 {
+    let world_from_clip = clip_from_world.inverse();
+    let u = (x as f32 + 0.5) / width as f32;
+    let v = (y as f32 + 0.5) / height as f32;
+    let (nx, ny) = (u * 2.0 - 1.0, 1.0 - v * 2.0);
+    let near = world_from_clip * glam::Vec4::new(nx, ny, 0.0, 1.0);
+    let far = world_from_clip * glam::Vec4::new(nx, ny, 1.0, 1.0);
+    far.truncate() / far.w - near.truncate() / near.w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,17 +184,4 @@ mod tests {
             );
         }
     }
-}
-
-/// The world direction of the camera ray through the centre of pixel `(x, y)` of a
-/// `width x height` frame whose camera is `clip_from_world` (mirrors `camera_ray` in
-/// shaders/environment.wgsl).
-pub fn camera_ray(clip_from_world: glam::Mat4, width: u32, height: u32, x: u32, y: u32) -> Vec3 {
-    let world_from_clip = clip_from_world.inverse();
-    let u = (x as f32 + 0.5) / width as f32;
-    let v = (y as f32 + 0.5) / height as f32;
-    let (nx, ny) = (u * 2.0 - 1.0, 1.0 - v * 2.0);
-    let near = world_from_clip * glam::Vec4::new(nx, ny, 0.0, 1.0);
-    let far = world_from_clip * glam::Vec4::new(nx, ny, 1.0, 1.0);
-    far.truncate() / far.w - near.truncate() / near.w
 }

@@ -5,7 +5,7 @@
 //! includes of the same file are dropped), recursively. Besides the files in shaders/, the
 //! resolver serves *generated* includes made from the Rust definitions: `gpu_types.wgsl`
 //! (constants and uniform structs, [`crate::model::gpu_data`]) and one `*_bindings.wgsl` per bind
-//! group ([`crate::program::bindings`]).
+//! group (`program::bindings`).
 
 use crate::error::{RenderError, Result};
 

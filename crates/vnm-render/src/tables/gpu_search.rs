@@ -11,7 +11,7 @@
 //!    row past the bound (a test may lower it, [`TableSearch::set_row_bound`]) or too large
 //!    for one workgroup is flagged ([`ROW_FLAGGED`]). The S counts come back (4 bytes a row).
 //! 3. The CPU sums them into the offsets and refuses a table over the device's budget
-//!    ([`crate::tables::tau_table::check_table_size`]); flagged rows are searched on the CPU from the
+//!    (`tau_table::check_table_size`); flagged rows are searched on the CPU from the
 //!    light map (read back only then) and their ids uploaded.
 //! 4. `cs_write_rows`: the same search again, each id written at its offset plus its rank (the
 //!    number of smaller ids in the set): the row sorted.
@@ -19,7 +19,7 @@
 //!    offsets, its segment between the two surface voxels' inner points, as
 //!    [`vnm_bake::PairTracer::segment`] gives it, for [`crate::trace::gpu_tracer::GpuPairTracer::encode`].
 //!
-//! Buffers (group 0, [`crate::program::bindings::table_search_group`]): `row_texel` (vec2 f32 a row),
+//! Buffers (group 0, `program::bindings::table_search_group`): `row_texel` (vec2 f32 a row),
 //! `row_words` (the counts, then the S + 1 offsets), `row_ids` (u32 a pair), `inner_points`
 //! (vec4 f32, w = 1, a surface voxel), `pair_segments` (two vec4 a pair), `search_status` (one
 //! counter: rows whose two searches disagreed, always 0 unless the device misbehaves).

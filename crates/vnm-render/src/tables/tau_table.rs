@@ -9,7 +9,7 @@
 //! the tap radius of x_out. (A pixel whose surface id came from a neighbouring voxel can reach
 //! past it: such taps are the counted fallbacks.)
 //!
-//! Layout on the GPU ([`PackedTable`], u32 words in the LUT's storage bindings): from word 0 a
+//! Layout on the GPU (`scene_gpu::PackedTable`, u32 words in the LUT's storage bindings): from word 0 a
 //! directory of two words per row, the row's first block and the id of that block's first s_in
 //! divided by 32, and two closing words (the block count); from word `blocks_base` the blocks,
 //! two words each: a mask of which of 32 consecutive s_in ids the row holds, and the pair index
@@ -70,7 +70,7 @@ pub struct TauTable {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TableBuild {
     /// The pair search ran on the GPU ([`crate::tables::gpu_search`]); otherwise on the CPU
-    /// ([`candidate_rows`]) from a light map read back.
+    /// ([`crate::tables::cpu_search::candidate_rows`]) from a light map read back.
     pub gpu_search: bool,
     /// The pairs were traced on the GPU ([`crate::trace::gpu_tracer::GpuPairTracer`]).
     pub gpu_trace: bool,
@@ -79,7 +79,7 @@ pub struct TableBuild {
     /// Pairs the GPU tracer flagged, traced on the CPU.
     pub flagged_pairs: usize,
     /// The search: on the GPU its two passes and the counts' read-back; on the CPU the light
-    /// map's read-back and [`candidate_rows`].
+    /// map's read-back and [`crate::tables::cpu_search::candidate_rows`].
     pub search: Duration,
     /// The tracing (GPU passes until done, or the CPU tracer) and the quantization.
     pub trace: Duration,

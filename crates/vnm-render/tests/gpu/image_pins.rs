@@ -62,11 +62,14 @@ fn small(bake: &vnm_bake::Bake) -> RenderSettings {
     s
 }
 
+/// A named change of the small settings.
+type Variant<'a> = (&'a str, &'a dyn Fn(&mut RenderSettings));
+
 /// Renders each named variant of `bake` and records its hash under `scene/variant`.
 fn pin_scene(
     scene: &str,
     bake: Arc<vnm_bake::Bake>,
-    variants: &[(&str, &dyn Fn(&mut RenderSettings))],
+    variants: &[Variant<'_>],
     env: &PrefilteredEnv,
     out: &mut BTreeMap<String, u64>,
 ) {
