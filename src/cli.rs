@@ -62,10 +62,19 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// What to change on the command line when the renderer says something does not fit: each of
-/// its remedies as the flag that applies it.
+/// What to change on the command line when the baker or the renderer says something does not
+/// fit: the resolution that fits, or each of the renderer's remedies as the flag that applies it.
 fn advice(e: &anyhow::Error) -> Option<String> {
     use vnm_render::Remedy;
+    if let Some(vnm_bake::BakeError::LutTooLarge { fits_res, .. }) = e
+        .chain()
+        .find_map(|c| c.downcast_ref::<vnm_bake::BakeError>())
+    {
+        return Some(match fits_res {
+            Some(r) => format!("--res {r} fits, or raise --max-lut-mib"),
+            None => "raise --max-lut-mib, or use --lut light".into(),
+        });
+    }
     let render = e
         .chain()
         .find_map(|c| c.downcast_ref::<vnm_render::RenderError>())?;

@@ -66,8 +66,13 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {}: {w}", args.scene.display());
     }
-    let bake = vnm_bake::bake(&scene, &options)
-        .with_context(|| format!("{}: cannot bake", args.scene.display()))?;
+    let bake = vnm_bake::bake(&scene, &options).with_context(|| {
+        format!(
+            "{}: cannot bake at --res {}",
+            args.scene.display(),
+            args.res
+        )
+    })?;
     vnm_bake::write_bake(&bake, &args.output)?;
     let stats = BakeStats::of(&bake, clock.elapsed().as_secs_f64());
     let t = stats.timings;

@@ -33,9 +33,33 @@ pub enum BakeError {
     /// The bake options are out of range.
     #[error("{0}")]
     InvalidOptions(String),
-    /// The LUT would not fit the size budget or a device limit.
-    #[error("{0}")]
-    TooLarge(String),
+    /// The LUT would not fit the size budget or a GPU index: what it would take at `res`, and
+    /// the largest resolution that fits, if any. The CLI turns `fits_res` into `--res` advice.
+    #[error(
+        "at a resolution of {res} the scene has {surface_voxels} surface voxels and the LUT would \
+         take {:.1} MiB ({pairs} pairs x {channels} channel(s) x {entry_bytes} byte(s)), {}; {}",
+        mib(*lut_bytes),
+        over_what(*pairs, *lut_bytes, *budget_bytes),
+        fits_text(*fits_res)
+    )]
+    LutTooLarge {
+        /// The resolution asked for (voxels along the longest axis).
+        res: u32,
+        /// Surface voxels at `res`.
+        surface_voxels: usize,
+        /// Pairs of surface voxels (rows of the LUT).
+        pairs: usize,
+        /// LUT channels (non-void media).
+        channels: usize,
+        /// Bytes per entry.
+        entry_bytes: usize,
+        /// Bytes the LUT would take.
+        lut_bytes: u64,
+        /// The size budget (`BakeOptions::max_lut_bytes`).
+        budget_bytes: u64,
+        /// The largest resolution whose LUT fits, if any.
+        fits_res: Option<u32>,
+    },
     /// A bake's mesh is inconsistent: triangle attributes that do not match its triangles, or
     /// indices past its vertices.
     #[error("{0}")]
@@ -73,6 +97,33 @@ impl BakeError {
             path: path.into(),
             source,
         }
+    }
+}
+
+/// Bytes as MiB.
+fn mib(bytes: u64) -> f64 {
+    bytes as f64 / (1024.0 * 1024.0)
+}
+
+/// Which limit a LUT of `pairs` pairs and `bytes` bytes passes.
+fn over_what(pairs: usize, bytes: u64, budget: u64) -> String {
+    if pairs > u32::MAX as usize {
+        format!(
+            "more pairs than the 2^32 a GPU index can address (and {:.1} MiB against a budget of \
+             {:.1} MiB)",
+            mib(bytes),
+            mib(budget)
+        )
+    } else {
+        format!("over the size budget of {:.1} MiB", mib(budget))
+    }
+}
+
+/// `a resolution of 37 fits`, or that none does.
+fn fits_text(fits_res: Option<u32>) -> String {
+    match fits_res {
+        Some(r) => format!("a resolution of {r} fits"),
+        None => "no resolution fits".into(),
     }
 }
 

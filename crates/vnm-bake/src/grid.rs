@@ -29,7 +29,8 @@ impl Grid {
     pub fn fit(lo: DVec3, hi: DVec3, res: u32) -> Result<Grid> {
         if !(MIN_RES..=MAX_RES).contains(&res) {
             return Err(BakeError::InvalidOptions(format!(
-                "--res {res} is out of range: use {MIN_RES}..={MAX_RES} voxels along the longest axis"
+                "a resolution of {res} is out of range: use {MIN_RES}..={MAX_RES} voxels along the \
+                 longest axis"
             )));
         }
         let extent = hi - lo;

@@ -160,7 +160,6 @@ fn baked_mesh(scene: &Scene, surface: &Surface) -> BakedMesh {
 
 /// The over-budget error, naming the largest resolution that fits.
 fn too_large(scene: &Scene, options: &BakeOptions, s: usize, bytes: u64) -> BakeError {
-    let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
     let channels = scene.channel_count();
     let fits = |res: u32| -> Option<bool> {
         let pre = prepass(scene, res).ok()?;
@@ -181,29 +180,14 @@ fn too_large(scene: &Scene, options: &BakeOptions, s: usize, bytes: u64) -> Bake
         }
         res = (res as f64 * 0.95) as u32;
     }
-    let hint = match suggestion {
-        Some(r) => format!("--res {r} fits"),
-        None => "no resolution fits".into(),
-    };
-    let limit = if pair_count(s) > u32::MAX as usize {
-        format!(
-            "more pairs than the 2^32 a GPU index can address (and {:.1} MiB against a budget \
-             of {:.1} MiB)",
-            mib(bytes),
-            mib(options.max_lut_bytes)
-        )
-    } else {
-        format!(
-            "over the budget of {:.1} MiB (--max-lut-mib)",
-            mib(options.max_lut_bytes)
-        )
-    };
-    BakeError::TooLarge(format!(
-        "at --res {} the scene has {s} surface voxels and the LUT would take {:.1} MiB \
-         ({} pairs x {channels} channel(s) x {} byte(s)), {limit}; {hint}",
-        options.res,
-        mib(bytes),
-        pair_count(s),
-        options.format.bytes(),
-    ))
+    BakeError::LutTooLarge {
+        res: options.res,
+        surface_voxels: s,
+        pairs: pair_count(s),
+        channels,
+        entry_bytes: options.format.bytes(),
+        lut_bytes: bytes,
+        budget_bytes: options.max_lut_bytes,
+        fits_res: suggestion,
+    }
 }

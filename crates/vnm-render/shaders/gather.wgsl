@@ -18,11 +18,16 @@
 // out_centre_tau (rgb: tau of the centre tap, the light ray through x_out; AOV); out_transmittance
 // (rgb: sum_k w_k exp(-tau_k) / sum_k w_k; AOV).
 
-// The mean tau of the latest `gather` call (written to `out_tau`).
-var<private> gathered_tau: vec4<f32>;
-// The centre tap's tau and the kernel's transmittance of the latest `gather` call.
-var<private> centre_tau: vec4<f32>;
-var<private> transmittance: vec4<f32>;
+// What `gather` gives for one pixel: the radiance and the AOVs written beside it.
+struct Gathered {
+    radiance: vec3<f32>,
+    // Kernel-weighted mean tau (written to `out_tau`).
+    mean_tau: vec4<f32>,
+    // The centre tap's tau.
+    centre_tau: vec4<f32>,
+    // The kernel's transmittance.
+    transmittance: vec4<f32>,
+}
 
 #include "gather_stencil.wgsl"
 #include "gather_vnm_tau.wgsl"
@@ -62,6 +67,9 @@ fn light_vnm_at(texel: vec2<i32>) -> u32 {
 // pixel uses it and it places the tap, else `tau_vnm`; a pair the light-space tau table lacks
 // takes the ray-march baseline's tau, counted.
 fn tau_vnm_tap(
+    stencil: ptr<function, Stencil>,
+    cache: ptr<function, SigmaCache>,
+    cells: ptr<function, CellPixel>,
     s_in: u32,
     q_in: vec2<f32>,
     x_in: vec3<f32>,
@@ -70,53 +78,55 @@ fn tau_vnm_tap(
     use_cells: bool,
 ) -> vec3<f32> {
     if (use_cells) {
-        let sigma = cells_mean_sigma(q_in, x_in);
-        if (sigma.x >= 0.0) {
-            return sigma * distance(x_in, x_out);
+        let sigma = cells_mean_sigma(cells, q_in, x_in);
+        if (sigma.found) {
+            return sigma.value * distance(x_in, x_out);
         }
     }
-    table_missed = false;
-    let tau = tau_vnm(s_in, x_in, x_out, surface_sigma);
-    if (table_missed) {
+    let tau = tau_vnm(stencil, cache, s_in, x_in, x_out, surface_sigma);
+    if (!tau.found) {
         atomicAdd(&tau_fallbacks[0], 1u);
         return tau_raymarch(x_in, x_out);
     }
-    return tau;
+    return tau.value;
 }
 
-fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) -> vec3<f32> {
+fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) -> Gathered {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
     let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
     let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
     let method = frame.method;
-    cached_count = 0u;
+    var stencil: Stencil;
+    var cache: SigmaCache;
+    var cell_pixel: CellPixel;
     var use_cells = false;
     if (method == METHOD_VNM && s_out != SENTINEL) {
         if (frame.lookup != LOOKUP_NEAREST) {
-            build_stencil(x_out, n, s_out);
+            build_stencil(&stencil, x_out, n, s_out);
         } else {
-            stencil_of_one(s_out);
+            stencil_of_one(&stencil, s_out);
         }
         if (scene.lut.mode == LUT_MODE_LIGHT) {
-            for (var j = 0u; j < stencil_count; j++) {
-                stencil_rows[j] = table_row(stencil_ids[j]);
+            for (var j = 0u; j < stencil.count; j++) {
+                stencil.rows[j] = table_row(stencil.ids[j]);
             }
         }
-        use_cells = cells && scene.lut.cell_grid > 0u && cells_for_pixel(p, x_out);
+        if (cells && scene.lut.cell_grid > 0u) {
+            cell_pixel = cells_for_pixel(p, x_out);
+            use_cells = cell_pixel.found;
+        }
         // One row (the nearest lookup) costs about what finding the voxels would; with the cell
         // table few taps read the stencil.
-        if (stencil_count > 1u && !use_cells) {
-            fill_sigma_cache(p, m.sigma_t);
+        if (stencil.count > 1u && !use_cells) {
+            fill_sigma_cache(&cache, &stencil, p, m.sigma_t);
         }
     }
     var sum = vec3<f32>(0.0);
     var tau_sum = vec3<f32>(0.0);
     var t_sum = vec3<f32>(0.0);
     var wsum = 0.0;
-    gathered_tau = vec4<f32>(0.0);
-    centre_tau = vec4<f32>(0.0);
-    transmittance = vec4<f32>(0.0);
+    var result: Gathered;
     for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
         let tap = frame.taps[k];
         let q = p + frame.tap_radius_ndc * tap.xy;
@@ -153,7 +163,17 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
         let x_in = textureLoad(light_position, texel, 0).xyz;
         var tau: vec3<f32>;
         if (method == METHOD_VNM && s_out != SENTINEL) {
-            tau = tau_vnm_tap(s_in, q_in, x_in, x_out, m.sigma_t, use_cells);
+            tau = tau_vnm_tap(
+                &stencil,
+                &cache,
+                &cell_pixel,
+                s_in,
+                q_in,
+                x_in,
+                x_out,
+                m.sigma_t,
+                use_cells,
+            );
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
         } else {
@@ -165,15 +185,16 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
         t_sum += weight * t;
         wsum += weight;
         if (k == 0u) {
-            centre_tau = vec4<f32>(tau, 1.0);
+            result.centre_tau = vec4<f32>(tau, 1.0);
         }
     }
     if (!(wsum > 0.0)) {
-        return vec3<f32>(0.0);
+        return result;
     }
-    gathered_tau = vec4<f32>(tau_sum / wsum, 1.0);
-    transmittance = vec4<f32>(t_sum / wsum, 1.0);
-    return frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
+    result.mean_tau = vec4<f32>(tau_sum / wsum, 1.0);
+    result.transmittance = vec4<f32>(t_sum / wsum, 1.0);
+    result.radiance = frame.irradiance.rgb * (ft_out / PI) * sum / wsum;
+    return result;
 }
 
 // One output pixel; `cells`: the light cell table where it places the pixel (`cs_gather_cells`).
@@ -184,19 +205,18 @@ fn shade(gid: vec3<u32>, cells: bool) {
     let px = vec2<i32>(gid.xy);
     let pos = textureLoad(cam_position, px, 0);
     var out = vec4<f32>(0.0);
-    gathered_tau = vec4<f32>(0.0);
-    centre_tau = vec4<f32>(0.0);
-    transmittance = vec4<f32>(0.0);
+    var g: Gathered;
     if (pos.w > 0.5) {
         let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
         let s_out = textureLoad(cam_id, px, 0).r;
         let medium = u32(pos.w + 0.5) - 1u;
-        out = vec4<f32>(gather(pos.xyz, n, medium, s_out, cells), 1.0);
+        g = gather(pos.xyz, n, medium, s_out, cells);
+        out = vec4<f32>(g.radiance, 1.0);
     }
     textureStore(out_radiance, px, out);
-    textureStore(out_tau, px, gathered_tau);
-    textureStore(out_centre_tau, px, centre_tau);
-    textureStore(out_transmittance, px, transmittance);
+    textureStore(out_tau, px, g.mean_tau);
+    textureStore(out_centre_tau, px, g.centre_tau);
+    textureStore(out_transmittance, px, g.transmittance);
 }
 
 // Every method and lookup but `vnm` with the light cell table. Two entry points, so that the

@@ -1,20 +1,22 @@
 // The smooth lookup's stencil (part of gather.wgsl): the surface voxels whose rows a pixel
 // blends, their weights, and the first-order correction of the weights.
 
-// The surface voxels the smooth lookup blends for the current pixel (see `build_stencil`).
-var<private> stencil_ids: array<u32, 8>;
-var<private> stencil_points: array<vec3<f32>, 8>;
-var<private> stencil_weights: array<f32, 8>;
-var<private> stencil_count: u32;
-// With a light bake, the light-space table's directory entry of each stencil row (`table_row`).
-var<private> stencil_rows: array<vec3<u32>, 8>;
+// The surface voxels whose rows a pixel blends (`build_stencil`): their ids, endpoints and
+// weights, and with a light bake the light-space table's directory entry of each (`table_row`).
+struct Stencil {
+    ids: array<u32, 8>,
+    points: array<vec3<f32>, 8>,
+    weights: array<f32, 8>,
+    rows: array<vec3<u32>, 8>,
+    count: u32,
+}
 
-// The paper's nearest lookup: s_out's row alone.
-fn stencil_of_one(s_out: u32) {
-    stencil_ids[0] = s_out;
-    stencil_points[0] = surface_point(s_out);
-    stencil_weights[0] = 1.0;
-    stencil_count = 1u;
+// The paper's nearest lookup into `s`: s_out's row alone.
+fn stencil_of_one(s: ptr<function, Stencil>, s_out: u32) {
+    (*s).ids[0] = s_out;
+    (*s).points[0] = surface_point(s_out);
+    (*s).weights[0] = 1.0;
+    (*s).count = 1u;
 }
 
 // How much surface voxel `id` lies on the sheet of surface through x (unit normal n): 1 when its
@@ -27,13 +29,13 @@ fn sheet_weight(id: u32, x: vec3<f32>, n: vec3<f32>) -> f32 {
     return smoothstep(0.25, 0.5, facing) * (1.0 - smoothstep(0.5, 1.0, offset));
 }
 
-// The smooth lookup's stencil for x_out (normal n, surface voxel s_out): the eight voxels whose
+// The smooth lookup's stencil `s` for x_out (normal n, surface voxel s_out): the eight voxels whose
 // centres are the corners of the dual-grid cell holding x_out, those that are surface voxels on
 // x_out's sheet (s_out's own voxel too: a voxel that a thin wall fills holds one endpoint, maybe
 // on the other side), with trilinear weights renormalised over them; with no weight left, s_out
 // alone (the paper's lookup).
-fn build_stencil(x_out: vec3<f32>, n: vec3<f32>, s_out: u32) {
-    stencil_count = 0u;
+fn build_stencil(s: ptr<function, Stencil>, x_out: vec3<f32>, n: vec3<f32>, s_out: u32) {
+    (*s).count = 0u;
     let dims = vec3<i32>(scene.grid.dims);
     let g = (x_out - scene.grid.origin) / scene.grid.voxel_size - vec3<f32>(0.5);
     let base = vec3<i32>(floor(g));
@@ -54,20 +56,20 @@ fn build_stencil(x_out: vec3<f32>, n: vec3<f32>, s_out: u32) {
         if (!(w > 0.0)) {
             continue;
         }
-        stencil_ids[stencil_count] = id;
-        stencil_points[stencil_count] = surface_point(id);
-        stencil_weights[stencil_count] = w;
-        stencil_count += 1u;
+        (*s).ids[(*s).count] = id;
+        (*s).points[(*s).count] = surface_point(id);
+        (*s).weights[(*s).count] = w;
+        (*s).count += 1u;
         total += w;
     }
     if (!(total > 1e-6)) {
-        stencil_of_one(s_out);
+        stencil_of_one(s, s_out);
         return;
     }
-    for (var j = 0u; j < stencil_count; j++) {
-        stencil_weights[j] /= total;
+    for (var j = 0u; j < (*s).count; j++) {
+        (*s).weights[j] /= total;
     }
-    correct_stencil(x_out);
+    correct_stencil(s, x_out);
 }
 
 // Regularisation of `correct_stencil`'s moment matrix, in squared voxels: directions along which
@@ -75,7 +77,7 @@ fn build_stencil(x_out: vec3<f32>, n: vec3<f32>, s_out: u32) {
 // extrapolated along.
 const STENCIL_RIDGE: f32 = 0.01;
 
-// First-order correction of the stencil's weights. Trilinear weights on the voxel centres
+// First-order correction of stencil `s`'s weights. Trilinear weights on the voxel centres
 // reproduce a linear function of the centres, but the rows are values at the endpoints, which sit
 // up to a voxel from the centres: the blend is then the value at the weighted mean endpoint m,
 // not at x_out. Re-weighting w_j <- w_j (1 + l . (p_j - m)), with l solving
@@ -83,21 +85,21 @@ const STENCIL_RIDGE: f32 = 0.01;
 // moves the weighted mean endpoint to x_out (up to the ridge), so a linear variation of the
 // media's shares along the surface is blended exactly. Weights may turn negative (extrapolation);
 // `tau_vnm` clamps tau at 0. CPU twin: `LutLookup::correct` (same arithmetic).
-fn correct_stencil(x_out: vec3<f32>) {
-    if (stencil_count < 2u) {
+fn correct_stencil(s: ptr<function, Stencil>, x_out: vec3<f32>) {
+    if ((*s).count < 2u) {
         return;
     }
     let vs = scene.grid.voxel_size;
     var mean = vec3<f32>(0.0);
-    for (var j = 0u; j < stencil_count; j++) {
-        mean += stencil_weights[j] * stencil_points[j];
+    for (var j = 0u; j < (*s).count; j++) {
+        mean += (*s).weights[j] * (*s).points[j];
     }
     // Symmetric moment matrix: xx, yy, zz, xy, xz, yz.
     var c0 = vec3<f32>(STENCIL_RIDGE);
     var c1 = vec3<f32>(0.0);
-    for (var j = 0u; j < stencil_count; j++) {
-        let d = (stencil_points[j] - mean) / vs;
-        let w = stencil_weights[j];
+    for (var j = 0u; j < (*s).count; j++) {
+        let d = ((*s).points[j] - mean) / vs;
+        let w = (*s).weights[j];
         c0 += w * d * d;
         c1 += w * vec3<f32>(d.x * d.y, d.x * d.z, d.y * d.z);
     }
@@ -118,7 +120,7 @@ fn correct_stencil(x_out: vec3<f32>) {
         a01 * b.x + a11 * b.y + a12 * b.z,
         a02 * b.x + a12 * b.y + a22 * b.z,
     ) / det;
-    for (var j = 0u; j < stencil_count; j++) {
-        stencil_weights[j] *= 1.0 + dot(l, (stencil_points[j] - mean) / vs);
+    for (var j = 0u; j < (*s).count; j++) {
+        (*s).weights[j] *= 1.0 + dot(l, ((*s).points[j] - mean) / vs);
     }
 }

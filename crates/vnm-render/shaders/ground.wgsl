@@ -45,10 +45,9 @@ fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
         let stored = distance(surface_point(s_in), surface_point(s_out));
         if (stored > 0.0) {
             if (scene.lut.mode == LUT_MODE_LIGHT) {
-                table_missed = false;
-                let tau = table_tau(s_out, s_in);
-                if (!table_missed) {
-                    sigma = tau / stored;
+                let read = table_tau(s_out, s_in);
+                if (read.found) {
+                    sigma = read.value / stored;
                 }
             } else {
                 sigma = lut_tau(s_in, s_out) / stored;

@@ -83,13 +83,20 @@ fn lut_tau(a: u32, b: u32) -> vec3<f32> {
 // the first), 16-bit entries (`channels` per pair) from `entries_base`. `scene.lut.mode` is
 // LUT_MODE_LIGHT there (generated, like LUT_MODE_FULL, from vnm_bake::LutMode).
 
-// Set when a lookup of the current tap found no pair in the light-space table.
-var<private> table_missed: bool;
+// A read of the light-space table, or a value made from such reads: the value, and whether the
+// table held every pair it needed (a pair it lacks reads as zero).
+struct TableRead {
+    value: vec3<f32>,
+    found: bool,
+}
+
+// The read of a pair the table lacks.
+const TABLE_MISS = TableRead(vec3<f32>(0.0), false);
 
 // tau of pair (row, s_in) from the light-space table: the row's block of s_in, its mask bit and
-// the count of the bits below it give the pair, no search; sets `table_missed` (and returns 0)
-// when the row lacks s_in. CPU mirror: `PackedTable::find` (light_table.rs).
-fn table_tau(row: u32, s_in: u32) -> vec3<f32> {
+// the count of the bits below it give the pair, no search; not found (and 0) when the row lacks
+// s_in. CPU mirror: `PackedTable::find` (tables/tau_table.rs).
+fn table_tau(row: u32, s_in: u32) -> TableRead {
     return table_tau_in(table_row(row), s_in);
 }
 
@@ -100,21 +107,19 @@ fn table_row(row: u32) -> vec3<u32> {
 }
 
 // `table_tau` in the row whose directory entry is `dir` (`table_row`).
-fn table_tau_in(dir: vec3<u32>, s_in: u32) -> vec3<f32> {
+fn table_tau_in(dir: vec3<u32>, s_in: u32) -> TableRead {
     let start = dir.x;
     let first_block = dir.y;
     let end = dir.z;
     let block = s_in >> 5u;
     if (block < first_block || block - first_block >= end - start) {
-        table_missed = true;
-        return vec3<f32>(0.0);
+        return TABLE_MISS;
     }
     let at = scene.lut.blocks_base + 2u * (start + block - first_block);
     let mask = lut_word(at);
     let bit = s_in & 31u;
     if (((mask >> bit) & 1u) == 0u) {
-        table_missed = true;
-        return vec3<f32>(0.0);
+        return TABLE_MISS;
     }
     let pair = lut_word(at + 1u) + countOneBits(mask & ((1u << bit) - 1u));
     var tau = vec3<f32>(0.0);
@@ -125,5 +130,5 @@ fn table_tau_in(dir: vec3<u32>, s_in: u32) -> vec3<f32> {
         let raw = (word >> ((e % 2u) * 16u)) & 0xffffu;
         tau += media.channel_sigma_t[c].rgb * (f32(raw) * scene.lut.scale);
     }
-    return tau;
+    return TableRead(tau, true);
 }

@@ -6,8 +6,9 @@
 
 use glam::{IVec3, Vec3};
 
+use crate::model::choices::Lookup;
 use crate::model::gpu_data::{GpuGrid, MediaUniforms};
-use crate::{model::limits::SENTINEL, model::params::Lookup};
+use crate::model::limits::SENTINEL;
 
 /// Ridge of the smooth stencil's first-order correction, squared voxels (`STENCIL_RIDGE` in
 /// shaders/gather.wgsl).
@@ -196,7 +197,7 @@ impl<'a> LutLookup<'a> {
             .unwrap_or(Vec3::NAN)
     }
 
-    /// [`Self::tau`], `None` when a pair is missing from the light-space table (`table_missed`
+    /// [`Self::tau`], `None` when a pair is missing from the light-space table (a `TableRead` not found
     /// in shaders/gather.wgsl: the gather then takes the label ray-march's tau).
     pub fn try_tau(
         &self,

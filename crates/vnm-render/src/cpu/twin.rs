@@ -4,11 +4,12 @@
 use glam::{IVec3, Vec3, Vec4Swizzles};
 
 use super::lookup::LutLookup;
+use crate::model::choices::Method;
 use crate::model::frame_data::FrameData;
 use crate::model::gpu_data::{GpuGrid, MediaUniforms};
+use crate::model::limits::SENTINEL;
 use crate::model::optics::fresnel_transmittance;
 use crate::model::view::light_map_texel as light_texel;
-use crate::{model::limits::SENTINEL, model::params::Method};
 
 /// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
 /// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `steps` = n > 0,
@@ -147,7 +148,7 @@ pub fn gather_twin_with_table(
     gather_twin_with_cells(bake, data, table, None)
 }
 
-/// [`gather_twin_with_table`] with the light cell table of a [`crate::model::params::Lookup::Cells`] frame
+/// [`gather_twin_with_table`] with the light cell table of a [`crate::model::choices::Lookup::Cells`] frame
 /// (`Renderer::cell_table`), read as `cells_for_pixel` and `cells_mean_sigma` in shaders/gather.wgsl
 /// read it; without one such a frame is the smooth lookup's.
 pub fn gather_twin_with_cells(
@@ -157,7 +158,7 @@ pub fn gather_twin_with_cells(
     cells: Option<&crate::tables::cell_table::CellTable>,
 ) -> (Vec<TwinPixel>, u64) {
     let fallbacks = std::sync::atomic::AtomicU64::new(0);
-    let cells = cells.filter(|_| data.settings.lookup == crate::model::params::Lookup::Cells);
+    let cells = cells.filter(|_| data.settings.lookup == crate::model::choices::Lookup::Cells);
     let pixels = twin_pixels(bake, data, (table, cells), &fallbacks);
     (pixels, fallbacks.into_inner())
 }

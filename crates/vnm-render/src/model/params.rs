@@ -9,7 +9,7 @@ use crate::model::gpu_data::{FrameUniforms, GpuMedium, MediaUniforms, MAX_MEDIA}
 use crate::model::limits::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
 use crate::model::view::{bounding_sphere, CameraView, LightView};
 
-pub use crate::model::choices::{Lookup, Method};
+use crate::model::choices::{Lookup, Method};
 
 /// Largest image or light-map side accepted.
 pub const MAX_SIZE: u32 = 16384;

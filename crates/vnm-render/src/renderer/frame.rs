@@ -108,7 +108,7 @@ impl Renderer {
             self.cells = None;
         }
         let cells = settings.method == Method::Vnm
-            && settings.lookup == crate::model::params::Lookup::Cells;
+            && settings.lookup == crate::model::choices::Lookup::Cells;
         if cells {
             let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
             if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {

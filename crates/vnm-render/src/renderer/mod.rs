@@ -11,12 +11,12 @@ use std::time::Duration;
 
 use crate::error::{RenderError, Result};
 use crate::graph::{self, GraphRun, Pass, PipelineCache, TargetPool, Timing};
-use crate::model::choices::{Processor, TableBuildMode};
+use crate::model::choices::{Method, Processor, TableBuildMode};
 use crate::model::display::DisplaySettings;
 use crate::model::env_prefilter::PrefilteredEnv;
 use crate::model::frame_data::FrameData;
 use crate::model::gpu_data::{FrameUniforms, MediaUniforms, SceneUniforms};
-use crate::model::params::{FrameParams, Method, RenderSettings};
+use crate::model::params::{FrameParams, RenderSettings};
 use crate::passes::display::{CompareImage, DisplayPass};
 use crate::passes::environment::EnvPass;
 use crate::passes::gather::GatherPass;

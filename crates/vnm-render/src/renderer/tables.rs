@@ -50,7 +50,7 @@ impl Renderer {
         )
     }
 
-    /// The latest light cell table ([`crate::model::params::Lookup::Cells`]; `None` before the first such
+    /// The latest light cell table ([`crate::model::choices::Lookup::Cells`]; `None` before the first such
     /// frame).
     pub fn cell_table(&self) -> Option<&crate::tables::cell_table::CellTable> {
         self.cells.as_ref().map(|(_, t)| t)

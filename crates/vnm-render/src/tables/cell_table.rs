@@ -1,4 +1,4 @@
-//! The light-space cell table of [`crate::model::params::Lookup::Cells`]: for one light, the media's
+//! The light-space cell table of [`crate::model::choices::Lookup::Cells`]: for one light, the media's
 //! shares along chords between points a fraction of a voxel apart on the light's NDC plane, so
 //! that neither end of a tap's path is moved to a voxel's endpoint.
 //!
