@@ -1,7 +1,7 @@
 //! The hard cases of DESIGN §6, end to end through `vnm bake` and `vnm render`: each either works
 //! within a stated bound or fails with a clear message; never a NaN or inf pixel, never a panic,
 //! never a partial file. (NaN/inf vertices, malformed files and over-budget LUTs are in
-//! tests/cli_bake.rs; GPU-vs-CPU bounds in crates/vnm-render/tests.)
+//! cli_bake.rs; GPU-vs-CPU bounds in crates/vnm-render/tests.)
 
 use crate::common;
 

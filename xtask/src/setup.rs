@@ -1,7 +1,7 @@
 //! What the tests need from outside cargo, and installing it: Mesa's lavapipe (a software Vulkan
 //! adapter), Xvfb (tests/e2e/app_screenshot.rs runs the desktop app under `xvfb-run` when no display
 //! is set), the X11 client libraries that winit loads at run time for that app, and python3 with
-//! numpy and safetensors (tests/format_doc.rs runs the Python example of docs/FORMAT.md).
+//! numpy and safetensors (tests/e2e/format_doc.rs runs the Python example of docs/FORMAT.md).
 //!
 //! As root, what is missing is installed with apt-get and pip; otherwise the task fails with the
 //! commands to run.
@@ -158,7 +158,7 @@ fn not_root_message(missing: &[SystemPackage], python_ok: bool) -> String {
     }
     if !python_ok {
         what.push(format!(
-            "python3 with {} (tests/format_doc.rs)",
+            "python3 with {} (tests/e2e/format_doc.rs)",
             PYTHON_MODULES.join(" and ")
         ));
         commands.push(format!(
@@ -186,7 +186,7 @@ fn install_python_modules(apt: &mut Apt) -> Result<()> {
         apt.install("python3-pip")?;
     }
     eprintln!(
-        "xtask test: installing {} (tests/format_doc.rs): python3 -m pip install {}",
+        "xtask test: installing {} (tests/e2e/format_doc.rs): python3 -m pip install {}",
         PYTHON_MODULES.join(" and "),
         PYTHON_MODULES.join(" ")
     );

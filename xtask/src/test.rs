@@ -342,7 +342,8 @@ impl Cargo {
 
     /// Runs one step with its output on the terminal; whether it succeeded.
     fn step_ok(&self, name: &str, args: &[&str]) -> Result<bool> {
-        self.run_step(name, self.command(args), args)
+        eprintln!("xtask test: {name}: cargo {}", args.join(" "));
+        run_status(self.command(args), args)
     }
 
     /// [`Self::step_ok`] with one more environment variable.
@@ -352,19 +353,13 @@ impl Cargo {
         args: &[&str],
         (key, value): (&str, &str),
     ) -> Result<bool> {
+        eprintln!(
+            "xtask test: {name}: {key}={value:?} cargo {}",
+            args.join(" ")
+        );
         let mut command = self.command(args);
         command.env(key, value);
-        eprintln!("xtask test: {name}: {key}={value:?}");
-        self.run_step(name, command, args)
-    }
-
-    /// Runs `command` (cargo `args`) with its output on the terminal; whether it succeeded.
-    fn run_step(&self, name: &str, mut command: Command, args: &[&str]) -> Result<bool> {
-        eprintln!("xtask test: {name}: cargo {}", args.join(" "));
-        let status = command
-            .status()
-            .with_context(|| format!("running cargo {}", args.join(" ")))?;
-        Ok(status.success())
+        run_status(command, args)
     }
 
     /// Runs one step that must succeed.
@@ -403,6 +398,14 @@ impl Cargo {
         }
         Ok(binaries)
     }
+}
+
+/// Runs `command` (cargo `args`) with its output on the terminal; whether it succeeded.
+fn run_status(mut command: Command, args: &[&str]) -> Result<bool> {
+    let status = command
+        .status()
+        .with_context(|| format!("running cargo {}", args.join(" ")))?;
+    Ok(status.success())
 }
 
 /// A private (0700) `XDG_RUNTIME_DIR` for the children, removed when dropped.

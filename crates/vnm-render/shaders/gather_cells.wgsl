@@ -98,5 +98,5 @@ fn cells_mean_sigma(
     return TableRead(sigma, true);
 }
 
-// `light_cells::SHARE_ONE`: the share of a whole chord.
+// `cell_table::SHARE_ONE` (tables/cell_table.rs): the share of a whole chord.
 const CELL_SHARE_ONE: f32 = 65534.0;

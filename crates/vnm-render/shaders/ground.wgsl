@@ -40,7 +40,7 @@ fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
     let chord = distance(entry.xyz, exit.xyz);
     var sigma = media.medium[u32(round(entry.w - 1.0))].sigma_t;
     // The pair LUT, or a light bake's table: row s_out (its footprint holds the entry texel's
-    // id, see light_table.rs) at s_in; the entry medium's sigma_t where the table lacks it.
+    // id, see tables/cpu_search.rs) at s_in; the entry medium's sigma_t where the table lacks it.
     if (s_in != SENTINEL && s_out != SENTINEL && s_in != s_out) {
         let stored = distance(surface_point(s_in), surface_point(s_out));
         if (stored > 0.0) {

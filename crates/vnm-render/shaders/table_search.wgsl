@@ -1,6 +1,6 @@
 // The light-space tau table's pair search (crates/vnm-render/src/tables/gpu_search.rs): for every
 // surface voxel (a row), the sorted distinct surface ids of the VNM light map within the row's
-// light-space footprint, texel by texel as `candidate_rows` in light_table.rs tests them; then
+// light-space footprint, texel by texel as `candidate_rows` in tables/cpu_search.rs tests them; then
 // the (row, s_in) pairs expanded into the pair tracer's segments.
 //
 // The footprint test `dx * dx + dy * dy > r2` is decided as the CPU decides it (two rounded

@@ -27,14 +27,6 @@ pub(crate) struct LayerOrder {
 /// A module path inside a crate (`["renderer", "frame"]`; empty for the crate root).
 type ModPath = Vec<String>;
 
-/// One import found in a file.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub(crate) struct Import {
-    from: ModPath,
-    /// The path as written, resolved from the crate root (`["model", "view", "camera_ray"]`).
-    path: ModPath,
-}
-
 /// `cargo xtask layers`: checks every crate and prints what breaks the order.
 pub(crate) fn run() -> Result<()> {
     let root = crate::workspace_root();
@@ -165,18 +157,7 @@ fn code_only(src: &str) -> String {
         } else if b[i] == b'"' || (b[i] == b'r' && matches!(b.get(i + 1), Some(b'"' | b'#'))) {
             i = skip_string(b, i, &mut out);
         } else if b[i] == b'\'' && is_char_literal(b, i) {
-            out.push(b' ');
-            i += 1;
-            while i < b.len() && b[i] != b'\'' {
-                if b[i] == b'\\' {
-                    out.push(b' ');
-                    i += 1;
-                }
-                out.push(b' ');
-                i += 1;
-            }
-            out.push(b' ');
-            i += 1;
+            i = blank_quoted(b, i, b'\'', &mut out);
         } else {
             out.push(b[i]);
             i += 1;
@@ -194,7 +175,7 @@ fn is_char_literal(b: &[u8], i: usize) -> bool {
 }
 
 /// Blanks the string literal at `i` (plain or raw) into `out`; the index after it.
-fn skip_string(b: &[u8], mut i: usize, out: &mut Vec<u8>) -> usize {
+fn skip_string(b: &[u8], i: usize, out: &mut Vec<u8>) -> usize {
     if b[i] == b'r' {
         let mut hashes = 0;
         let mut j = i + 1;
@@ -220,9 +201,15 @@ fn skip_string(b: &[u8], mut i: usize, out: &mut Vec<u8>) -> usize {
         );
         return end;
     }
+    blank_quoted(b, i, b'"', out)
+}
+
+/// Blanks the `quote`-delimited literal at `i` (escapes included, line breaks kept) into
+/// `out`; the index after it.
+fn blank_quoted(b: &[u8], mut i: usize, quote: u8, out: &mut Vec<u8>) -> usize {
     out.push(b' ');
     i += 1;
-    while i < b.len() && b[i] != b'"' {
+    while i < b.len() && b[i] != quote {
         if b[i] == b'\\' {
             out.push(b' ');
             i += 1;
@@ -350,9 +337,10 @@ fn module_at(file: &ModPath, inline: &[(std::ops::Range<usize>, String)], at: us
     m
 }
 
-/// The imports of file module `from` written in `code`, resolved from the crate root (paths
-/// inside its inline modules, such as `mod tests`, relative to those).
-fn imports_of(from: &ModPath, code: &str, children: &BTreeSet<String>) -> Vec<Import> {
+/// The paths file module `from` imports in `code`, resolved from the crate root
+/// (`["model", "view", "camera_ray"]`; paths inside its inline modules, such as `mod tests`,
+/// relative to those).
+fn imports_of(from: &ModPath, code: &str, children: &BTreeSet<String>) -> Vec<ModPath> {
     let inline = inline_modules(code);
     let mut out = Vec::new();
     for prefix in ["crate::", "super::", "self::"] {
@@ -373,12 +361,7 @@ fn imports_of(from: &ModPath, code: &str, children: &BTreeSet<String>) -> Vec<Im
                 rest = r;
             }
             for tail in paths_at(rest) {
-                let mut path = base.clone();
-                path.extend(tail);
-                out.push(Import {
-                    from: from.clone(),
-                    path,
-                });
+                out.push([base.as_slice(), &tail].concat());
             }
         }
     }
@@ -391,12 +374,7 @@ fn imports_of(from: &ModPath, code: &str, children: &BTreeSet<String>) -> Vec<Im
         if let Some(id) = ident(rest.trim_start()) {
             if children.contains(id) {
                 for tail in paths_at(rest) {
-                    let mut path = from.clone();
-                    path.extend(tail);
-                    out.push(Import {
-                        from: from.clone(),
-                        path,
-                    });
+                    out.push([from.as_slice(), &tail].concat());
                 }
             }
         }
@@ -438,16 +416,16 @@ pub(crate) fn check(order: &LayerOrder) -> Result<Vec<String>> {
             .map(|m| m[from.len()].clone())
             .collect();
         let code = code_only(text);
-        for import in imports_of(from, &code, &children) {
-            let to = target_module(&import.path, &mods);
-            let shown = format!("{} uses crate::{}", display(from), import.path.join("::"));
+        for path in imports_of(from, &code, &children) {
+            let to = target_module(&path, &mods);
+            let shown = format!("{} uses crate::{}", display(from), path.join("::"));
             if to.is_empty() {
-                if from.is_empty() || import.path.is_empty() {
+                if from.is_empty() || path.is_empty() {
                     continue;
                 }
                 problems.push(format!(
                     "{shown}: `{}` is a crate-root item; import it from its module",
-                    import.path[0]
+                    path[0]
                 ));
                 continue;
             }

@@ -104,10 +104,7 @@ fn downward_imports_pass_and_an_unlisted_module_fails() {
 fn super_in_an_inline_module_is_the_file_and_dollar_crate_is_no_import() {
     let from: ModPath = vec!["a".into()];
     let code = "macro_rules! m { () => { $crate::X } }\nmod tests {\n    use super::f;\n}\n";
-    let got: Vec<ModPath> = imports_of(&from, code, &BTreeSet::new())
-        .into_iter()
-        .map(|i| i.path)
-        .collect();
+    let got = imports_of(&from, code, &BTreeSet::new());
     assert_eq!(got, vec![vec!["a".to_string(), "f".to_string()]]);
 }
 
@@ -115,10 +112,7 @@ fn super_in_an_inline_module_is_the_file_and_dollar_crate_is_no_import() {
 fn brace_groups_and_super_paths_resolve() {
     let from: ModPath = vec!["a".into(), "b".into()];
     let code = "use super::{c::D, e::{F, G}};\nlet x = crate::h::i(1);";
-    let got: Vec<ModPath> = imports_of(&from, code, &BTreeSet::new())
-        .into_iter()
-        .map(|i| i.path)
-        .collect();
+    let got = imports_of(&from, code, &BTreeSet::new());
     let want: Vec<ModPath> = [
         vec!["h", "i"],
         vec!["a", "c", "D"],

@@ -2,7 +2,7 @@
 //! every surface voxel (a row), the sorted distinct surface ids of the VNM light map within the
 //! row's light-space footprint, read from the light map where it already is (a texture), never
 //! from a CPU copy. CPU twin: [`crate::tables::cpu_search::candidate_rows`], texel by texel and bit for
-//! bit (tests/light_table.rs).
+//! bit (tests/gpu/light_table.rs).
 //!
 //! 1. The CPU places each row's footprint (its centre in light-map texels, O(S), the same f32
 //!    arithmetic as the twin: a GPU fma in the projection would move footprint edges).

@@ -1,6 +1,6 @@
 //! The pair-trace pass (shaders/trace_pairs.wgsl, compute): for each pair of points, the exact
 //! per-channel lengths of the segment between them through the meshes, on the GPU. CPU twin:
-//! [`vnm_bake::ExactTracer`] (the tests compare both, tests/gpu_trace.rs).
+//! [`vnm_bake::ExactTracer`] (the tests compare both, tests/gpu/gpu_trace.rs).
 //!
 //! Group 0 is the tracer's scene ([`crate::program::bindings::mesh_bvh_group`], uploaded once from a
 //! [`MeshBvh`]); another pass calling `trace_segment` (shaders/mesh_trace.wgsl) binds the same

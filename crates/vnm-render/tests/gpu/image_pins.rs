@@ -67,16 +67,15 @@ type Variant<'a> = (&'a str, &'a dyn Fn(&mut RenderSettings));
 
 /// Renders each named variant of `bake` and records its hash under `scene/variant`.
 fn pin_scene(
+    gpu: &vnm_render::HeadlessDevice,
     scene: &str,
     bake: Arc<vnm_bake::Bake>,
     variants: &[Variant<'_>],
     env: &PrefilteredEnv,
     out: &mut BTreeMap<String, u64>,
 ) {
-    let Some(device) = common::device() else {
-        return;
-    };
-    let mut renderer = Renderer::new(device.device, device.queue, bake.clone()).expect("renderer");
+    let mut renderer =
+        Renderer::new(gpu.device.clone(), gpu.queue.clone(), bake.clone()).expect("renderer");
     renderer.set_environment(env);
     for (name, tweak) in variants {
         let mut s = small(&bake);
@@ -88,9 +87,9 @@ fn pin_scene(
 
 #[test]
 fn bench_scene_images_are_pinned() {
-    if common::device().is_none() {
+    let Some(gpu) = common::device() else {
         return;
-    }
+    };
     let env = PrefilteredEnv::new(&EnvMap::studio());
     let mut hashes = BTreeMap::new();
     let full = |res| BakeOptions {
@@ -99,6 +98,7 @@ fn bench_scene_images_are_pinned() {
     };
     let cube = common::bake_bundled("cube_cavity.glb", &full(25));
     pin_scene(
+        &gpu,
         "cube",
         cube,
         &[
@@ -128,6 +128,7 @@ fn bench_scene_images_are_pinned() {
     );
     let bottle = common::bake_bundled("bottle_wine.glb", &full(30));
     pin_scene(
+        &gpu,
         "bottle",
         bottle,
         &[
@@ -150,6 +151,7 @@ fn bench_scene_images_are_pinned() {
         },
     );
     pin_scene(
+        &gpu,
         "bottle-light-bake",
         bottle_light,
         &[
@@ -161,6 +163,7 @@ fn bench_scene_images_are_pinned() {
     );
     let bunny = common::bake_bundled("bunny_in_resin/bunny_in_resin.toml", &full(25));
     pin_scene(
+        &gpu,
         "bunny",
         bunny,
         &[

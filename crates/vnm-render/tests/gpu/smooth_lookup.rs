@@ -1,5 +1,5 @@
 //! `vnm`'s smooth LUT lookup against the paper's nearest one, on the CPU (the GPU matches these
-//! functions: tests/gpu_twins.rs): continuous in x_out and closer to the exact path through the
+//! functions: gpu_twins.rs): continuous in x_out and closer to the exact path through the
 //! meshes, and never blending a row from the other side of a wall thinner than a voxel.
 
 use crate::common;
