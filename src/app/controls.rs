@@ -164,6 +164,9 @@ pub(crate) struct Controls {
     pub(crate) timed: bool,
     /// Re-render every frame.
     pub(crate) continuous: bool,
+    /// Progressive frames: a cheap preview while anything moves, the full-quality frame once
+    /// still (`crate::app::progressive`).
+    pub(crate) progressive: bool,
 }
 
 impl Controls {
@@ -226,6 +229,7 @@ impl Controls {
             reference_taps: REFERENCE_TAPS,
             timed: defaults.timed,
             continuous: false,
+            progressive: true,
         };
         match previous {
             Some(p) => Self {

@@ -8,10 +8,12 @@ mod legend;
 mod loader;
 mod orbit;
 mod panel;
+mod progressive;
 mod reference_job;
 mod screenshot;
 mod script;
 mod stats;
+mod view_blit;
 mod viewer;
 mod viewport;
 
@@ -54,6 +56,17 @@ pub(crate) struct ViewArgs {
     /// Re-render every frame even when nothing changed (to measure frames per second).
     #[arg(long)]
     pub(crate) continuous: bool,
+    /// With `--screenshot`: turn the camera by DEG degrees before each of the `--frames`
+    /// frames, then stop; the screenshot is of the final frame, and the JSON line adds
+    /// `fps_moving` (preview frames per second during the turn) and `converge_ms` (from the
+    /// stop until the final frame was shown).
+    #[arg(
+        long,
+        value_name = "DEG",
+        requires = "screenshot",
+        allow_hyphen_values = true
+    )]
+    pub(crate) orbit: Option<f32>,
     /// Equirectangular environment (.hdr or .exr) the surface reflects and the background
     /// shows; the built-in studio when omitted.
     #[arg(long, value_name = "FILE")]
@@ -83,6 +96,11 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
     if args.screenshot.is_some() && args.frames == 0 {
         anyhow::bail!("--frames must be at least 1");
     }
+    if let Some(deg) = args.orbit {
+        if !deg.is_finite() || deg.abs() > 360.0 {
+            anyhow::bail!("--orbit {deg}: give the degrees per frame, from -360 to 360");
+        }
+    }
     let scene = args
         .scene
         .clone()
@@ -103,6 +121,9 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
         wgpu_options: device::wgpu_configuration(),
+        // Dithering costs every pixel of the window some arithmetic, which on a software
+        // adapter is frame time; the UI is flat colours and the 3D view is already 8-bit.
+        dithering: false,
         ..Default::default()
     };
     let config = viewer::Config {
@@ -117,6 +138,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         script: args.set.clone(),
         script_frame: args.set_frame.max(1),
         continuous: args.continuous || args.screenshot.is_some(),
+        orbit: args.orbit,
         env,
         outcome: Arc::clone(&outcome),
     };

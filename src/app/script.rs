@@ -31,7 +31,7 @@ Keys of `vnm view --set KEY=VALUE` (applied before frame --set-frame):
   env=FILE|studio  env_rotation=DEG  env_reflect=on|off  background=on|off  ground=on|off
   view={}
   taps=N  tap_coverage=on|off  radius=F (world units)  light_map=N  exposure=EV
-  render_scale=F",
+  render_scale=F  progressive=on|off",
         Compare::NAMES.join("|"),
         view.join("|")
     )
@@ -68,6 +68,7 @@ enum Change {
     View(DisplayMode),
     Taps(u32),
     TapCoverage(bool),
+    Progressive(bool),
     Radius(f32),
     LightMap(u32),
     Exposure(f32),
@@ -206,6 +207,7 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         },
         "taps" => Change::Taps(integer(value, 1..=vnm_render::MAX_TAPS)?),
         "tap_coverage" => Change::TapCoverage(on_off(value)?),
+        "progressive" => Change::Progressive(on_off(value)?),
         "radius" => Change::Radius(non_negative(value)?),
         "light_map" => Change::LightMap(integer(value, 16..=vnm_render::MAX_SIZE)?),
         "exposure" => Change::Exposure(number(value)?.clamp(-20.0, 20.0)),
@@ -262,6 +264,7 @@ pub(crate) fn apply(
         Change::View(v) => controls.display.mode = *v,
         Change::Taps(n) => controls.taps = *n,
         Change::TapCoverage(on) => controls.tap_coverage = *on,
+        Change::Progressive(on) => controls.progressive = *on,
         Change::Radius(v) => controls.radius = *v,
         Change::LightMap(n) => controls.light_map = *n,
         Change::Exposure(v) => controls.set_exposure_ev(*v),
@@ -329,6 +332,9 @@ mod tests {
         assert!(c.tap_coverage);
         set("tap_coverage=off", &mut c, &mut cam).unwrap();
         assert!(!c.tap_coverage);
+        assert!(c.progressive);
+        set("progressive=off", &mut c, &mut cam).unwrap();
+        assert!(!c.progressive);
         set("tone_map=clip", &mut c, &mut cam).unwrap();
         assert_eq!(c.display.tone_map, ToneMap::Clip);
         set("reflect=off", &mut c, &mut cam).unwrap();

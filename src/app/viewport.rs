@@ -1,6 +1,6 @@
 //! The 3D view: the renderer's frame, tone-mapped by the display pass into an app-owned
-//! Rgba8UnormSrgb texture registered with egui-wgpu, re-rendered only when its settings or size
-//! change (or every frame when asked to).
+//! Rgba8UnormSrgb texture that [`view_blit`] draws into the window, re-rendered only when its
+//! settings or size change (or every frame when asked to).
 
 use std::time::{Duration, Instant};
 
@@ -9,18 +9,14 @@ use vnm_render::{
 };
 
 use super::controls::Compare;
+use super::view_blit::{self, BlitSource};
 
-/// egui samples its textures as sRGB-encoded values, so it gets a non-sRGB view of the display
-/// pass's Rgba8UnormSrgb output (same bytes, no decode).
-const EGUI_VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
-/// The texture egui shows.
+/// The texture the window shows.
 struct ViewTexture {
     /// The display pass's target (encodes sRGB on write).
     view: wgpu::TextureView,
-    /// What egui samples (keeps the view texture alive for egui's bind group).
-    _egui_view: wgpu::TextureView,
-    id: egui::TextureId,
+    /// The same texture bound for the blit, in the window's encoding.
+    blit: BlitSource,
     size: (u32, u32),
 }
 
@@ -66,55 +62,47 @@ impl Viewport {
         self.raymarch = None;
     }
 
-    /// The egui texture of the view, once something was drawn.
-    pub(crate) fn texture_id(&self) -> Option<egui::TextureId> {
-        self.drawn.as_ref().and(self.texture.as_ref().map(|t| t.id))
+    /// The paint callback that draws the latest frame over `rect`, once something was drawn.
+    pub(crate) fn paint_callback(&self, rect: egui::Rect) -> Option<egui::PaintCallback> {
+        let texture = self.drawn.as_ref().and(self.texture.as_ref())?;
+        Some(texture.blit.paint_callback(rect))
     }
 
-    fn ensure_texture(&mut self, rs: &egui_wgpu::RenderState, width: u32, height: u32) {
+    fn ensure_texture(
+        &mut self,
+        rs: &egui_wgpu::RenderState,
+        width: u32,
+        height: u32,
+    ) -> anyhow::Result<()> {
         if self
             .texture
             .as_ref()
             .is_some_and(|t| t.size == (width, height))
         {
-            return;
+            return Ok(());
         }
+        let read_format = view_blit::read_format(rs);
         let texture = rs.device.create_texture(&vnm_render::texture_2d(
             "vnm view",
             (width, height),
             DISPLAY_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            &[EGUI_VIEW_FORMAT],
+            &[read_format],
         ));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(EGUI_VIEW_FORMAT),
+        let read_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(read_format),
             ..Default::default()
         });
-        let mut egui_renderer = rs.renderer.write();
-        let id = match &self.texture {
-            Some(old) => {
-                egui_renderer.update_egui_texture_from_wgpu_texture(
-                    &rs.device,
-                    &egui_view,
-                    wgpu::FilterMode::Linear,
-                    old.id,
-                );
-                old.id
-            }
-            None => egui_renderer.register_native_texture(
-                &rs.device,
-                &egui_view,
-                wgpu::FilterMode::Linear,
-            ),
-        };
+        let blit = BlitSource::new(rs, &read_view)
+            .ok_or_else(|| anyhow::anyhow!("the view's blit pipeline was not installed"))?;
         self.texture = Some(ViewTexture {
             view,
-            _egui_view: egui_view,
-            id,
+            blit,
             size: (width, height),
         });
         self.drawn = None;
+        Ok(())
     }
 
     /// Draws `settings` (its width and height are the texture's) if anything changed since the
@@ -132,7 +120,7 @@ impl Viewport {
         force: bool,
     ) -> anyhow::Result<Option<FrameReport>> {
         let clock = Instant::now();
-        self.ensure_texture(rs, settings.width, settings.height);
+        self.ensure_texture(rs, settings.width, settings.height)?;
         let next = Drawn {
             settings: settings.clone(),
             display: *display,

@@ -1,7 +1,8 @@
 //! End-to-end test of the desktop app: `vnm view --screenshot` in a real window (under Xvfb when
 //! no display is set) on the bundled scene, before and after moving a sigma_t slider through the
-//! `--set` hook. Both runs share the test binary's bake cache: the first bakes the scene, the
-//! second reads the cached bake.
+//! `--set` hook, and after a scripted orbit (`--orbit`), whose final frame must be the frame of
+//! a still camera at the same place. The runs share the test binary's bake cache: the first
+//! bakes the scene, the others read the cached bake.
 
 use crate::common;
 
@@ -17,6 +18,8 @@ struct Summary {
     panel: [u32; 4],
     frames: u64,
     fps: f64,
+    /// The whole JSON line.
+    json: serde_json::Value,
 }
 
 fn run_view(out: &Path, extra: &[&str]) -> Summary {
@@ -63,6 +66,7 @@ fn run_view(out: &Path, extra: &[&str]) -> Summary {
         panel: rect("panel"),
         frames: json["frames"].as_u64().unwrap_or(0),
         fps: json["fps"].as_f64().unwrap_or(0.0),
+        json,
     }
 }
 
@@ -150,6 +154,42 @@ fn under_display() {
         .filter(|(p, q)| differs(**p, *q, 8))
         .count();
     assert!(panel_changed > 0, "the slider in the panel did not move");
+
+    // A scripted orbit: three turns of 10 degrees from the default 30, previews while it turns,
+    // then the final frame, which is the frame of a camera that stood at 60 degrees all along
+    // (the same renderer and settings: equal within one 8-bit step, the display's rounding).
+    let orbit = dir.path().join("orbit.png");
+    let still = dir.path().join("still.png");
+    let o = run_view(&orbit, &["--orbit", "10"]);
+    assert_eq!(o.json["state"], "final", "{}", o.json);
+    let fps_moving = o.json["fps_moving"].as_f64().unwrap_or(0.0);
+    let converge_ms = o.json["converge_ms"].as_f64().unwrap_or(-1.0);
+    assert!(
+        fps_moving > 0.0 && converge_ms > 0.0,
+        "no motion measured: {}",
+        o.json
+    );
+    eprintln!("orbit: {fps_moving:.1} fps moving, converged in {converge_ms:.0} ms");
+    let q = run_view(&still, &["--set", "camera.azimuth=60"]);
+    assert_eq!(q.view, o.view, "same layout expected");
+    let (o_image, q_image) = (
+        image::open(&orbit).expect("screenshot PNG").to_rgba8(),
+        image::open(&still).expect("screenshot PNG").to_rgba8(),
+    );
+    let (o_view, q_view) = (pixels(&o_image, o.view), pixels(&q_image, o.view));
+    let off = o_view
+        .iter()
+        .zip(&q_view)
+        .filter(|(p, q)| differs(**p, **q, 1))
+        .count();
+    assert_eq!(
+        off, 0,
+        "{off} view pixels differ between the orbit's final frame and a still camera"
+    );
+    assert!(
+        o_view.iter().zip(&view).any(|(p, q)| differs(*p, *q, 8)),
+        "the orbit did not turn the camera"
+    );
 }
 
 #[test]
@@ -163,18 +203,32 @@ fn app_renders_the_bundled_scene_and_reacts_to_sigma_t() {
         "xvfb-run started this test without setting DISPLAY"
     );
     let me = std::env::current_exe().expect("test executable");
-    let status = Command::new("xvfb-run")
+    // libtest names a test by its path inside the binary's crate.
+    let name = format!(
+        "{}::app_renders_the_bundled_scene_and_reacts_to_sigma_t",
+        module_path!().split_once("::").map_or("", |(_, m)| m)
+    );
+    let output = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(me)
-        .args([
-            "--exact",
-            "app_renders_the_bundled_scene_and_reacts_to_sigma_t",
-            "--nocapture",
-        ])
+        .args(["--exact", &name, "--nocapture"])
         .env(UNDER_XVFB, "1")
-        .status();
-    match status {
-        Ok(s) => assert!(s.success(), "the app test failed under xvfb-run"),
+        .output();
+    match output {
+        Ok(o) => {
+            let stdout = String::from_utf8_lossy(&o.stdout);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            eprintln!("{stderr}");
+            assert!(
+                o.status.success(),
+                "the app test failed under xvfb-run:\n{stdout}"
+            );
+            // A filter that matched nothing would pass too.
+            assert!(
+                stdout.contains("1 passed"),
+                "the app test did not run under xvfb-run ({name}):\n{stdout}"
+            );
+        }
         Err(e) => panic!(
             "no DISPLAY and xvfb-run could not be started ({e}); install it with \
              `apt-get install -y xvfb`, or run the test on a display"

@@ -56,6 +56,8 @@ pub(crate) struct PanelInput<'a> {
     pub(crate) max_light_map: u32,
     /// Size of the rendered frame, pixels.
     pub(crate) frame_size: (u32, u32),
+    /// What the latest frame is (`None` before the first) and, while moving, the preview's size.
+    pub(crate) frame_state: Option<(crate::app::progressive::FrameState, Option<(u32, u32)>)>,
 }
 
 /// What the user asked for this frame.

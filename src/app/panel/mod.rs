@@ -28,7 +28,7 @@ pub(crate) fn show(
 ) -> PanelActions {
     let mut actions = PanelActions::default();
     egui::ScrollArea::vertical()
-        .auto_shrink([false; 2])
+        .auto_shrink([true, false])
         .show(ui, |ui| {
             ui.heading("vnm");
             scene_section(ui, path_text, bake_res, input, &mut actions);

@@ -203,6 +203,11 @@ pub(super) fn view_section(
             }
             ui.checkbox(&mut c.continuous, "render every frame");
         });
+        ui.checkbox(&mut c.progressive, "progressive")
+            .on_hover_text(
+                "while the camera, the light or a slider moves: a preview at half the width and \
+             height, at most 5 taps and the nearest lookup; the full-quality frame once still",
+            );
         ui.checkbox(&mut c.timed, "time each pass (waits for the GPU)");
         ui.small("drag: orbit · scroll: zoom · R: reset");
     });

@@ -16,17 +16,13 @@ pub(super) fn scene_section(
     actions: &mut PanelActions,
 ) {
     section(ui, "Scene", |ui| {
-        ui.horizontal(|ui| {
-            let h = ui.spacing().interact_size.y;
-            let button = 50.0;
-            let w = (ui.available_width() - button - ui.spacing().item_spacing.x).max(60.0);
-            let edit = ui.add_sized(
-                [w, h],
-                egui::TextEdit::singleline(path_text).hint_text(".glb .gltf .obj .toml .vnm"),
+        button_row(ui, |ui| {
+            let open = ui.button("Open").clicked();
+            let edit = ui.add(
+                egui::TextEdit::singleline(path_text)
+                    .hint_text(".glb .gltf .obj .toml .vnm")
+                    .desired_width(f32::INFINITY),
             );
-            let open = ui
-                .add_sized([button, h], egui::Button::new("Open"))
-                .clicked();
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if open || enter {
                 actions.open = Some(PathBuf::from(path_text.trim()));
@@ -138,31 +134,28 @@ pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
 
 fn environment_section(ui: &mut Ui, c: &mut Controls) {
     section(ui, "Environment", |ui| {
-        ui.horizontal(|ui| {
-            let h = ui.spacing().interact_size.y;
-            let button = 50.0;
-            let spacing = ui.spacing().item_spacing.x;
-            let w = (ui.available_width() - 2.0 * (button + spacing)).max(60.0);
-            let edit = ui.add_sized(
-                [w, h],
-                egui::TextEdit::singleline(&mut c.env_text).hint_text(".hdr .exr (empty: studio)"),
-            );
-            let open = ui
-                .add_sized([button, h], egui::Button::new("Open"))
-                .on_hover_text("load this equirectangular HDR environment")
-                .clicked();
-            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            if open || enter {
-                let text = c.env_text.trim();
-                c.env_file = (!text.is_empty()).then(|| PathBuf::from(text));
-            }
+        button_row(ui, |ui| {
             if ui
-                .add_sized([button, h], egui::Button::new("Studio"))
+                .button("Studio")
                 .on_hover_text("the built-in procedural studio")
                 .clicked()
             {
                 c.env_file = None;
                 c.env_text.clear();
+            }
+            let open = ui
+                .button("Open")
+                .on_hover_text("load this equirectangular HDR environment")
+                .clicked();
+            let edit = ui.add(
+                egui::TextEdit::singleline(&mut c.env_text)
+                    .hint_text(".hdr .exr (empty: studio)")
+                    .desired_width(f32::INFINITY),
+            );
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if open || enter {
+                let text = c.env_text.trim();
+                c.env_file = (!text.is_empty()).then(|| PathBuf::from(text));
             }
         });
         let shown = match &c.env_file {
@@ -191,4 +184,12 @@ fn environment_section(ui: &mut Ui, c: &mut Controls) {
                 ui.end_row();
             });
     });
+}
+
+/// A row laid out right to left, one widget high: its buttons first, then a text edit of
+/// `desired_width(f32::INFINITY)` in the rest. (A text edit's frame lies outside its desired
+/// width, so a width computed from the row widened the resizable panel every frame.)
+fn button_row(ui: &mut Ui, add: impl FnOnce(&mut Ui)) {
+    let size = egui::vec2(ui.available_width(), ui.spacing().interact_size.y);
+    ui.allocate_ui_with_layout(size, egui::Layout::right_to_left(egui::Align::Center), add);
 }

@@ -45,6 +45,18 @@ pub(super) fn stats_section(ui: &mut Ui, input: &PanelInput<'_>) {
                 ui.label("frame size");
                 ui.label(format!("{}×{} px", input.frame_size.0, input.frame_size.1));
                 ui.end_row();
+                if let Some((state, preview)) = input.frame_state {
+                    ui.label("frame");
+                    match preview {
+                        Some((w, h)) => ui.label(format!("{} {w}×{h} px", state.label())),
+                        None => ui.label(state.label()),
+                    }
+                    .on_hover_text(
+                        "progressive frames: a cheap preview while anything moves, the \
+                         full-quality frame (what vnm render gives) once still",
+                    );
+                    ui.end_row();
+                }
                 let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
                 ui.label("GPU memory");
                 ui.label(format!("{:.2} MiB", mib(st.gpu_bytes)))

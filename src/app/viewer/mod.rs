@@ -14,6 +14,7 @@ use super::controls::{Compare, Controls};
 use super::loader::{self, LoadJob, Loaded};
 use super::orbit::OrbitCamera;
 use super::panel::{self, PanelInput, ReferenceStatus, SceneInfo};
+use super::progressive::{FrameState, Progressive};
 use super::reference_job::{reference_size, ReferenceJob};
 use super::screenshot::{self, PendingShot, PixelRect};
 use super::script::{self, Assignment};
@@ -39,6 +40,8 @@ pub(crate) struct Config {
     pub(crate) script_frame: u32,
     /// Render every frame.
     pub(crate) continuous: bool,
+    /// `--orbit`: degrees the camera turns before each of the first `frames` frames.
+    pub(crate) orbit: Option<f32>,
     /// The environment of `--env`, read and prefiltered before the window opened.
     pub(crate) env: Option<(PathBuf, vnm_render::PrefilteredEnv)>,
     /// The error a `--screenshot` run ends with, if any.
@@ -88,6 +91,12 @@ pub(crate) struct Viewer {
     env: Option<(Option<PathBuf>, vnm_render::PrefilteredEnv)>,
     /// Which environment the scene's renderer holds (`None`: none uploaded yet).
     env_uploaded: Option<Option<PathBuf>>,
+    /// Previews while anything moves, the full-quality frame once still.
+    progressive: Progressive,
+    /// The preview's size while moving (for the panel).
+    preview_size: Option<(u32, u32)>,
+    /// Camera turns of `--orbit` done so far.
+    orbit_steps: u32,
 }
 
 fn px_rect(r: egui::Rect, ppp: f32) -> PixelRect {
@@ -109,6 +118,7 @@ impl Viewer {
         })?;
         let info = rs.adapter.get_info();
         let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
+        super::view_blit::install(&rs);
         let viewport = Viewport::new();
         let mut app = Self {
             adapter,
@@ -133,6 +143,9 @@ impl Viewer {
             frame_size: (0, 0),
             env: config.env.clone().map(|(p, e)| (Some(p), e)),
             env_uploaded: None,
+            progressive: Progressive::default(),
+            preview_size: None,
+            orbit_steps: 0,
             rs,
             config,
         };
@@ -208,6 +221,7 @@ impl Viewer {
             info,
         });
         self.viewport.reset();
+        self.progressive.reset();
         self.stats = Stats::default();
         self.reference = None;
         self.reference_job = None;
@@ -287,8 +301,23 @@ impl Viewer {
                 .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
                 .collect::<serde_json::Map<_, _>>(),
             "method": controls.map(|c| c.method.name()),
+            "state": self.progressive.state().map(FrameState::label),
             "adapter": self.adapter,
         });
+        let mut summary = summary;
+        if let (Some(deg), Some(map)) = (self.config.orbit, summary.as_object_mut()) {
+            let motion = self.progressive.motion();
+            map.insert("orbit_deg".into(), serde_json::json!(deg));
+            map.insert(
+                "moving_frames".into(),
+                serde_json::json!(motion.moving_frames),
+            );
+            map.insert("fps_moving".into(), serde_json::json!(motion.fps_moving()));
+            map.insert(
+                "converge_ms".into(),
+                serde_json::json!(motion.converge_ms()),
+            );
+        }
         println!("{summary}");
     }
 
@@ -316,6 +345,19 @@ impl Viewer {
         for f in failures {
             self.fail(ctx, f);
         }
+    }
+
+    /// `--orbit DEG`: turns the camera by DEG before each of the first `--frames` frames of the
+    /// loaded scene, then lets it stop.
+    fn orbit_step(&mut self) {
+        let Some(deg) = self.config.orbit else {
+            return;
+        };
+        if self.scene.is_none() || self.orbit_steps >= self.config.frames {
+            return;
+        }
+        self.camera.azimuth_deg = (self.camera.azimuth_deg + deg).rem_euclid(360.0);
+        self.orbit_steps += 1;
     }
 
     fn start_reference(&mut self, ctx: &egui::Context) {
@@ -376,6 +418,7 @@ impl Viewer {
             last_shot: self.last_shot.as_deref(),
             max_light_map: self.rs.device.limits().max_texture_dimension_2d,
             frame_size: self.frame_size,
+            frame_state: self.progressive.state().map(|s| (s, self.preview_size)),
         };
         let response = egui::Panel::left("controls")
             .resizable(true)
@@ -427,9 +470,14 @@ impl Viewer {
         let Some(path) = self.config.screenshot.clone() else {
             return;
         };
-        // A light bake's screenshot waits for the tau table of its light (built on a worker).
+        // The screenshot is of a final frame: the motion (`--orbit`, `--set`) has stopped, the
+        // full-quality frame is in, and a light bake's tau table of its light (built on a
+        // worker) too.
+        let orbit_done = self.config.orbit.is_none() || self.orbit_steps >= self.config.frames;
         if self.shot.is_none()
             && self.stats.frames >= self.config.frames as u64
+            && orbit_done
+            && self.progressive.state() == Some(FrameState::Final)
             && !self.stats.tau_table_building
         {
             self.shot = Some((PendingShot::request(ctx, path, None), true));
@@ -443,8 +491,13 @@ impl eframe::App for Viewer {
         self.poll_jobs(&ctx);
         self.handle_drops(&ctx);
         self.apply_script(&ctx);
+        self.orbit_step();
         let actions = self.side_panel(ui);
-        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        // No fill: the 3D view covers the panel (on a software adapter every covered pixel
+        // drawn twice costs frame time).
+        egui::CentralPanel::default()
+            .frame(egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT))
+            .show(ui, |ui| self.central(ui));
         self.handle_actions(&ctx, actions);
         self.scripted_screenshot(&ctx);
         if self.loading.is_some() || self.reference_job.is_some() || self.shot.is_some() {

@@ -1,11 +1,12 @@
 //! The central panel of the [`Viewer`]: the 3D view, its messages and drop target, the camera
 //! input, the environment the renderer holds and the frame it renders.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::{px_rect, Viewer};
 use crate::app::controls::{Compare, MAX_RENDER_SCALE};
 use crate::app::orbit::OrbitCamera;
+use crate::app::progressive::FrameState;
 
 impl Viewer {
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {
@@ -46,10 +47,9 @@ impl Viewer {
         self.view_px = px_rect(rect, ppp);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         self.render_view(&ctx, rect, ppp);
-        match self.viewport.texture_id() {
-            Some(id) if self.scene.is_some() => {
-                egui::Image::from_texture(egui::load::SizedTexture::new(id, rect.size()))
-                    .paint_at(ui, rect);
+        match self.viewport.paint_callback(rect) {
+            Some(callback) if self.scene.is_some() => {
+                ui.painter().add(callback);
             }
             _ => {
                 let text = if self.loading.is_some() {
@@ -152,7 +152,12 @@ impl Viewer {
         let w = ((rect.width() * scale).round() as u32).clamp(1, limit);
         let h = ((rect.height() * scale).round() as u32).clamp(1, limit);
         self.frame_size = (w, h);
-        let settings = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        let full = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        let (state, settings) = self
+            .progressive
+            .frame(&full, controls.progressive, Instant::now());
+        self.preview_size =
+            (state == FrameState::Moving).then_some((settings.width, settings.height));
         let display = controls.display_settings();
         let reference = match (&self.reference, controls.compare) {
             (Some(r), Compare::Reference) => Some((&r.image, r.version)),
@@ -174,6 +179,21 @@ impl Viewer {
         let building = scene.renderer.tau_table_building();
         match result {
             Ok(Some(report)) if report.rendered => {
+                self.progressive.shown(
+                    state,
+                    (settings.width, settings.height),
+                    !building,
+                    report.elapsed,
+                    Instant::now(),
+                );
+                tracing::debug!(
+                    "{:?} frame {}x{}: {:.1} ms, passes {:?}",
+                    state,
+                    settings.width,
+                    settings.height,
+                    report.elapsed.as_secs_f64() * 1e3,
+                    report.timings.passes
+                );
                 self.stats.record(
                     &report.timings.passes,
                     report.timings.light_reused,
@@ -201,6 +221,9 @@ impl Viewer {
         self.stats.tau_table_building = building;
         if force {
             ctx.request_repaint();
+        } else if let Some(wait) = self.progressive.until_settled(Instant::now()) {
+            // Moving: render the final frame once the settings have held still.
+            ctx.request_repaint_after(wait);
         } else if building {
             // Render again shortly: the frame that finds the table built installs it.
             ctx.request_repaint_after(Duration::from_millis(100));
