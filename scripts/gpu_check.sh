@@ -8,6 +8,11 @@
 #   table_*.json / .log    light-space table builds (`vnm render --stats`): the bare Stanford
 #                          bunny at res 128 and the cube at res 60, 1024² light map, 256² image,
 #                          GPU search and tracer (auto on a GPU) and the CPU ones for comparison
+#   viewer_*.json          the viewer (`vnm view --screenshot`, under xvfb-run when there is no
+#                          DISPLAY; the JSON names the adapter it got): a scripted orbit of the
+#                          bundled cube in a 1920x1080 window (fps_moving, converge_ms, frame_ms
+#                          of the final frames), and the light-change latency of the bunny's
+#                          light bake (tau_table_build_ms after the light moves at frame 3)
 #   gather_cost_*.log      the smooth lookup and the coverage taps against the paper's gather,
 #                          frame by frame in one process (the smooth lookup's cost against the nearest, on a GPU): the
 #                          bottle's full LUT at 60³ and its light bake at 120³, when the example
@@ -43,6 +48,21 @@ for scene in bunny128 cube60; do
     done
 done
 grep -h "adapter" "$WORK"/table_*.log | head -1 >> "$WORK/adapter.txt"
+view() {
+    if [ -n "${DISPLAY:-}" ]; then "$VNM" view "$@"; else xvfb-run -a -s "-screen 0 1920x1080x24" "$VNM" view "$@"; fi
+}
+if [ -n "${DISPLAY:-}" ] || command -v xvfb-run > /dev/null; then
+    timeout 180 bash -c "$(declare -f view); VNM=$VNM; view --window-size 1920x1080 \
+        --screenshot $WORK/viewer_orbit.png --frames 30 --orbit 3" 2> "$WORK/viewer_orbit.log" \
+        | tail -1 > "$WORK/viewer_orbit.json"
+    echo "viewer orbit 1920x1080: $(cat "$WORK/viewer_orbit.json")" >> "$WORK/adapter.txt"
+    timeout 300 bash -c "$(declare -f view); VNM=$VNM; view $WORK/bunny128.vnm \
+        --screenshot $WORK/viewer_light.png --frames 3 --set light.azimuth=230 --set-frame 3" \
+        2> "$WORK/viewer_light.log" | tail -1 > "$WORK/viewer_light.json"
+    echo "viewer light change: $(cat "$WORK/viewer_light.json")" >> "$WORK/adapter.txt"
+else
+    echo "viewer: skipped (no DISPLAY and no xvfb-run)" >> "$WORK/adapter.txt"
+fi
 GATHER_COST=${GATHER_COST:-target/release/examples/gather_cost}
 if [ -x "$GATHER_COST" ]; then
     "$VNM" bake assets/bottle_wine.glb --res 120 --lut light -o "$WORK/bottle120.vnm" \

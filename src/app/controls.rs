@@ -217,7 +217,9 @@ impl Controls {
             env_text: String::new(),
             env_error: None,
             method: defaults.method,
-            lookup: defaults.lookup,
+            // The most accurate lookup; its table is built on a worker thread (the smooth lookup
+            // meanwhile), so the light slider does not wait for it.
+            lookup: Lookup::Cells,
             compare: Compare::Off,
             taps: defaults.taps,
             tap_coverage: defaults.tap_coverage,
@@ -341,13 +343,16 @@ pub(crate) mod tests {
             expected.height,
         );
         assert!(s.light_dir.distance(expected.light_dir) < 1e-6, "{s:?}");
+        assert_eq!(s.lookup, Lookup::Cells);
         assert_eq!(
             RenderSettings {
                 light_dir: expected.light_dir,
-                // The app shows the environment, its reflection and the ground by default.
+                // The app shows the environment, its reflection and the ground by default, and
+                // takes the cell table's lookup (the renderer's default is the smooth one).
                 environment: false,
                 background: false,
                 ground: false,
+                lookup: expected.lookup,
                 ..s
             },
             expected

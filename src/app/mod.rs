@@ -40,7 +40,9 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value = "1280x800", value_parser = parse_window_size)]
     pub(crate) window_size: (u32, u32),
     /// Render N frames of the loaded scene, save the window to this PNG and exit; prints a JSON
-    /// line with the layout (physical pixels) and the measured frame rate.
+    /// line with the layout (physical pixels), the measured frame rate and the latest table
+    /// builds (`tau_table_build_ms`, `cell_table_build_ms`: from the light change to the table
+    /// in place, on its worker thread). The screenshot waits for the final frame.
     #[arg(long, value_name = "OUT.png")]
     pub(crate) screenshot: Option<PathBuf>,
     /// Frames rendered before `--screenshot` is taken.

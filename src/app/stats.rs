@@ -34,6 +34,11 @@ pub(crate) struct Stats {
     /// A light bake's tau table is being rebuilt (frames meanwhile use the latest one, and the
     /// label ray-march for the taps it lacks).
     pub(crate) tau_table_building: bool,
+    /// The latest build of the light cell table (`cells` lookup; when the light, light-map size
+    /// or kernel radius changed), ms of wall clock on its worker thread.
+    pub(crate) cell_table_build_ms: Option<f64>,
+    /// The light cell table is being rebuilt (frames meanwhile take the smooth lookup).
+    pub(crate) cell_table_building: bool,
     /// The (frame size, light-map side) those bytes were counted for.
     pub(crate) memory_sizes: Option<((u32, u32), u32)>,
 }

@@ -79,6 +79,19 @@ pub(super) fn stats_section(ui: &mut Ui, input: &PanelInput<'_>) {
                     ui.label(built);
                 }
                 ui.end_row();
+                if st.cell_table_building || st.cell_table_build_ms.is_some() {
+                    ui.label("cell table");
+                    let built = st
+                        .cell_table_build_ms
+                        .map_or(String::new(), |ms| format!("built in {ms:.1} ms"));
+                    if st.cell_table_building {
+                        ui.label(format!("{built}; rebuilding for the new light"))
+                            .on_hover_text("meanwhile the frame takes the smooth lookup");
+                    } else {
+                        ui.label(built);
+                    }
+                    ui.end_row();
+                }
                 if let Some(s) = input.scene {
                     let b = BakeStats::of(&s.bake, 0.0);
                     let bits = lut_bits(&s.bake);

@@ -302,6 +302,8 @@ impl Viewer {
                 .collect::<serde_json::Map<_, _>>(),
             "method": controls.map(|c| c.method.name()),
             "state": self.progressive.state().map(FrameState::label),
+            "tau_table_build_ms": self.stats.tau_table_build_ms,
+            "cell_table_build_ms": self.stats.cell_table_build_ms,
             "adapter": self.adapter,
         });
         let mut summary = summary;
@@ -347,13 +349,21 @@ impl Viewer {
         }
     }
 
-    /// `--orbit DEG`: turns the camera by DEG before each of the first `--frames` frames of the
-    /// loaded scene, then lets it stop.
+    /// `--orbit DEG`: turns the camera by DEG before each of `--frames` frames, then lets it
+    /// stop. The turn starts once the loaded scene's first frame is complete (its tables
+    /// built), as a user's drag would, so that the motion measures frames and not the scene's
+    /// first table builds.
     fn orbit_step(&mut self) {
         let Some(deg) = self.config.orbit else {
             return;
         };
         if self.scene.is_none() || self.orbit_steps >= self.config.frames {
+            return;
+        }
+        let settled = self.stats.frames > 0
+            && !self.stats.tau_table_building
+            && !self.stats.cell_table_building;
+        if self.orbit_steps == 0 && !settled {
             return;
         }
         self.camera.azimuth_deg = (self.camera.azimuth_deg + deg).rem_euclid(360.0);
@@ -479,6 +489,7 @@ impl Viewer {
             && orbit_done
             && self.progressive.state() == Some(FrameState::Final)
             && !self.stats.tau_table_building
+            && !self.stats.cell_table_building
         {
             self.shot = Some((PendingShot::request(ctx, path, None), true));
         }

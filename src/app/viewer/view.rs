@@ -163,10 +163,12 @@ impl Viewer {
             (Some(r), Compare::Reference) => Some((&r.image, r.version)),
             _ => None,
         };
-        // While a light bake's tau table is built on its worker thread, every frame renders
-        // (with the latest table and the ray-march for what it lacks) until the new one is in.
+        // While a table is built on its worker thread (a light bake's tau table, the cell
+        // table), frames use what there is (the latest tau table and the ray-march for what it
+        // lacks; the smooth lookup until the cell table is in); the frame after a table is done
+        // renders again to install it.
         let force = self.config.continuous || controls.continuous;
-        let waiting_for_table = scene.renderer.tau_table_building();
+        let table_done = scene.renderer.table_job_finished();
         let result = self.viewport.update(
             &self.rs,
             &mut scene.renderer,
@@ -174,9 +176,13 @@ impl Viewer {
             &display,
             controls.compare,
             reference,
-            force || waiting_for_table,
+            force || table_done,
         );
-        let building = scene.renderer.tau_table_building();
+        let (tau_building, cells_building) = (
+            scene.renderer.tau_table_building(),
+            scene.renderer.cell_table_building(),
+        );
+        let building = tau_building || cells_building;
         match result {
             Ok(Some(report)) if report.rendered => {
                 self.progressive.shown(
@@ -205,8 +211,12 @@ impl Viewer {
                 if let Some(t) = report.timings.tau_table_build {
                     self.stats.tau_table_build_ms = Some(t.as_secs_f64() * 1e3);
                 }
+                if let Some(t) = report.timings.cell_table_build {
+                    self.stats.cell_table_build_ms = Some(t.as_secs_f64() * 1e3);
+                }
                 if self.stats.memory_sizes != Some(sizes)
                     || report.timings.tau_table_build.is_some()
+                    || report.timings.cell_table_build.is_some()
                 {
                     self.stats
                         .record_memory(&scene.renderer.gpu_resources(), sizes);
@@ -218,14 +228,15 @@ impl Viewer {
                 self.fail(ctx, message);
             }
         }
-        self.stats.tau_table_building = building;
+        self.stats.tau_table_building = tau_building;
+        self.stats.cell_table_building = cells_building;
         if force {
             ctx.request_repaint();
         } else if let Some(wait) = self.progressive.until_settled(Instant::now()) {
             // Moving: render the final frame once the settings have held still.
             ctx.request_repaint_after(wait);
         } else if building {
-            // Render again shortly: the frame that finds the table built installs it.
+            // Look again shortly: the frame after the table is done installs it.
             ctx.request_repaint_after(Duration::from_millis(100));
         }
     }

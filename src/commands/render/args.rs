@@ -16,8 +16,11 @@ pub(crate) struct RenderArgs {
     /// Gather method.
     #[arg(long, value_parser = render_method_parser(), default_value_t = RenderMethod::Gpu(Method::Vnm))]
     pub(crate) method: RenderMethod,
-    /// `vnm`'s LUT lookup: `smooth` (the rows of the surface voxels around each point, blended;
-    /// the default) or `nearest` (the paper's: the point's own voxel).
+    /// `vnm`'s LUT lookup: `cells` (the default: the light cell table, exact entry and exit
+    /// points on a quarter-voxel grid in light space, the smooth lookup where it places nothing;
+    /// the smooth lookup with a warning where the table would be too large), `smooth` (the rows
+    /// of the surface voxels around each point, blended) or `nearest` (the paper's: the point's
+    /// own voxel).
     #[arg(long, value_parser = lookup_parser())]
     pub(crate) lookup: Option<Lookup>,
     /// Image size WxH, pixels.

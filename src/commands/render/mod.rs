@@ -10,7 +10,7 @@ mod stats;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use vnm_render::{cpu, Processor, RenderSettings, Renderer};
+use vnm_render::{cpu, Lookup, Processor, RenderSettings, Renderer};
 
 pub(crate) use args::RenderArgs;
 use media::{apply_roughness, apply_sigma_t};
@@ -66,9 +66,9 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(camera) = args.camera {
         settings.camera_dir = camera.direction();
     }
-    if let Some(lookup) = args.lookup {
-        settings.lookup = lookup;
-    }
+    // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
+    // smooth lookup where that table would be too large.
+    settings.lookup = args.lookup.unwrap_or(Lookup::Cells);
     settings.taps = args.taps;
     if let Some(r) = args.radius {
         if !(r.is_finite() && r >= 0.0) {
@@ -205,6 +205,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             }
             // The timed frame is a whole frame: its light pass runs too.
             renderer.reuse_light_maps(false);
+            renderer.set_cell_fallback(args.lookup.is_none());
             match args.table_search.as_str() {
                 "gpu" => renderer.set_table_search(Processor::Gpu),
                 "cpu" => renderer.set_table_search(Processor::Cpu),

@@ -83,7 +83,11 @@ pub(crate) fn stats_json(
             driver_info: &adapter.driver_info,
         },
         method: settings.method.to_string(),
-        lookup: settings.lookup.to_string(),
+        lookup: if settings.lookup == vnm_render::Lookup::Cells && renderer.cells_refused() {
+            format!("{} (its table too large: smooth)", settings.lookup)
+        } else {
+            settings.lookup.to_string()
+        },
         size: [settings.width, settings.height],
         light_map: settings.light_map,
         timing: timing_name(timings.timing),

@@ -105,18 +105,56 @@ impl Renderer {
         let mut cell_table_build = None;
         if !self.scene.cells_bound() {
             // Never built, or unbound by a new light-space tau table that left it no room.
-            self.cells = None;
+            self.cells.forget();
         }
-        let cells = settings.method == Method::Vnm
+        let mut cells = settings.method == Method::Vnm
             && settings.lookup == crate::model::choices::Lookup::Cells;
         if cells {
             let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
-            if self.cells.as_ref().map(|(i, _)| i) != Some(&inputs) {
-                let build = self.rebuild_cells(inputs)?;
-                if timing != Timing::Off {
-                    times.push(("light cells", build));
+            if self.cells_refused.as_ref() == Some(&inputs) {
+                cells = false;
+            } else {
+                self.cells_refused = None;
+                let refused = |e: &RenderError| {
+                    matches!(e, RenderError::TooLarge { remedies, .. }
+                        if remedies.contains(&crate::error::Remedy::SmoothLookup))
+                };
+                if self.table_build == TableBuildMode::Background {
+                    // The latest finished table is bound; one for this light is started unless
+                    // one is being built (the frame after it starts the one for the light then).
+                    match self.take_finished_cells() {
+                        Ok(build) => cell_table_build = build,
+                        Err(e) if self.cell_fallback && refused(&e) => {
+                            tracing::warn!("{e}: the smooth lookup instead");
+                            self.cells_refused = Some(inputs.clone());
+                        }
+                        Err(e) => return Err(e),
+                    }
+                    if self.cells_refused.is_none()
+                        && !self.cells.matches(&inputs)
+                        && !self.cells.building()
+                    {
+                        self.start_cell_job(&inputs)?;
+                    }
+                    // A table for another light places nothing right: the smooth lookup
+                    // meanwhile.
+                    cells = self.cells.matches(&inputs);
+                } else if !self.cells.matches(&inputs) {
+                    match self.rebuild_cells(inputs.clone()) {
+                        Ok(build) => {
+                            if timing != Timing::Off {
+                                times.push(("light cells", build));
+                            }
+                            cell_table_build = Some(build);
+                        }
+                        Err(e) if self.cell_fallback && refused(&e) => {
+                            tracing::warn!("{e}: the smooth lookup instead");
+                            self.cells_refused = Some(inputs);
+                            cells = false;
+                        }
+                        Err(e) => return Err(e),
+                    }
                 }
-                cell_table_build = Some(build);
             }
         }
         // Listed in the order the graph runs independent passes: light first.

@@ -1,5 +1,6 @@
 //! The renderer: the bake on the GPU, the passes, the target pool and the pipeline cache.
 
+mod cell_job;
 mod frame;
 mod output;
 mod read_frame;
@@ -148,15 +149,16 @@ pub struct Renderer {
     table_search: Processor,
     /// Where the table's pairs are traced ([`Renderer::set_table_trace`]).
     table_trace: Processor,
-    /// The light cell table of [`crate::model::choices::Lookup::Cells`] frames and what it was built from.
-    cells: Option<(
-        crate::tables::cell_table::CellInputs,
-        crate::tables::cell_table::CellTable,
-    )>,
-    /// The exact tracer the cell table is built with (made by the first build).
-    cell_tracer: Option<vnm_bake::PairTracer>,
+    /// The light cell table of [`crate::model::choices::Lookup::Cells`] frames: the latest
+    /// (bound) and what it was built from, its tracers, the build on a worker thread.
+    cells: crate::renderer::cell_job::CellState,
     /// The cell table's cell side, voxels ([`crate::tables::cell_table::DEFAULT_CELL_VOXELS`]).
     cell_voxels: f32,
+    /// `cells` frames whose table is refused as too large take the smooth lookup
+    /// ([`Renderer::set_cell_fallback`]).
+    cell_fallback: bool,
+    /// The light whose cell table was refused (its frames take the smooth lookup).
+    cells_refused: Option<crate::tables::cell_table::CellInputs>,
 }
 
 impl Renderer {
@@ -229,9 +231,10 @@ impl Renderer {
             table_build: TableBuildMode::InFrame,
             table_search: on_a_gpu,
             table_trace: on_a_gpu,
-            cells: None,
-            cell_tracer: None,
+            cells: Default::default(),
             cell_voxels: crate::tables::cell_table::DEFAULT_CELL_VOXELS,
+            cell_fallback: false,
+            cells_refused: None,
         })
     }
 

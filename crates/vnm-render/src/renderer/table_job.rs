@@ -1,6 +1,7 @@
 //! A light bake's tau table as the renderer keeps it: the pair tracers, the latest table and
 //! what it was built from, and the build running on a worker thread.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::Instant;
 
@@ -9,9 +10,9 @@ use crate::tables::build::{BuildOptions, LightMap, Tracers};
 use crate::tables::tau_table::{TableInputs, TauTable};
 
 /// The tracers, built by whichever build needs them first (the render thread or a worker).
-type SharedTracers = Arc<Mutex<Option<Arc<Tracers>>>>;
+pub(super) type SharedTracers = Arc<Mutex<Option<Arc<Tracers>>>>;
 
-fn shared_tracers(
+pub(super) fn shared_tracers(
     slot: &SharedTracers,
     device: &wgpu::Device,
     bake: &vnm_bake::Bake,
@@ -29,6 +30,8 @@ fn shared_tracers(
 struct TableJob {
     inputs: TableInputs,
     started: Instant,
+    /// Set by the worker once its result is sent.
+    done: Arc<AtomicBool>,
     result: mpsc::Receiver<Result<TauTable>>,
 }
 
@@ -77,6 +80,13 @@ impl TableState {
         self.job.is_some()
     }
 
+    /// Whether the worker has finished (its table waits for [`Self::poll`]).
+    pub(crate) fn finished(&self) -> bool {
+        self.job
+            .as_ref()
+            .is_some_and(|j| j.done.load(Ordering::Acquire))
+    }
+
     /// Inputs of the table being built, if any.
     pub(crate) fn building_for(&self) -> Option<&TableInputs> {
         self.job.as_ref().map(|j| &j.inputs)
@@ -96,6 +106,8 @@ impl TableState {
         options: BuildOptions,
     ) -> Result<()> {
         let (send, result) = mpsc::channel();
+        let done = Arc::new(AtomicBool::new(false));
+        let worker_done = done.clone();
         let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
         let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
         std::thread::Builder::new()
@@ -105,11 +117,13 @@ impl TableState {
                     .and_then(|t| t.build(&queue, &bake, &light_map, &job_inputs, options));
                 // The renderer may be gone; then nobody wants the table.
                 let _ = send.send(built);
+                worker_done.store(true, Ordering::Release);
             })
             .map_err(|e| RenderError::Gpu(format!("cannot start the tau-table worker: {e}")))?;
         self.job = Some(TableJob {
             inputs: inputs.clone(),
             started: Instant::now(),
+            done,
             result,
         });
         Ok(())

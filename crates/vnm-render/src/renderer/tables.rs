@@ -4,7 +4,7 @@
 use super::*;
 
 impl Renderer {
-    /// Builds the light cell table of `inputs` (the exact tracer first, at the first build) and
+    /// Builds the light cell table of `inputs` (its tracers first, at the first build) and
     /// binds it. On failure no table is bound and the error is returned (the frame is not
     /// rendered).
     pub(super) fn rebuild_cells(
@@ -12,48 +12,108 @@ impl Renderer {
         inputs: crate::tables::cell_table::CellInputs,
     ) -> Result<Duration> {
         let clock = std::time::Instant::now();
-        self.cells = None;
-        let built = self.build_cells(&inputs).and_then(|table| {
-            self.scene
-                .set_cell_table(&self.device, Some(&table.pack()))?;
-            Ok(table)
-        });
-        match built {
-            Ok(table) => {
-                self.cells = Some((inputs, table));
-                Ok(clock.elapsed())
-            }
+        let built = self
+            .cells
+            .build(
+                (&self.device, &self.queue),
+                &self.bake,
+                &inputs,
+                self.table_trace,
+            )
+            .map(|table| table.pack());
+        match built.and_then(|packed| self.scene.set_cell_table(&self.device, Some(&packed))) {
+            Ok(()) => Ok(clock.elapsed()),
             Err(e) => {
                 // The old table was for other inputs: unbind it.
+                self.cells.forget();
                 self.scene.set_cell_table(&self.device, None)?;
                 Err(e)
             }
         }
     }
 
-    /// The light cell table of `inputs` (the exact tracer is made at the first call).
-    pub(super) fn build_cells(
+    /// Starts building the light cell table of `inputs` on a worker thread
+    /// ([`Self::set_table_build`]); frames use the smooth lookup until it is bound.
+    pub(super) fn start_cell_job(
         &mut self,
         inputs: &crate::tables::cell_table::CellInputs,
-    ) -> Result<crate::tables::cell_table::CellTable> {
-        if self.cell_tracer.is_none() {
-            let tracer = vnm_bake::PairTracer::new(&self.bake)
-                .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-            self.cell_tracer = Some(tracer);
-        }
-        let tracer = self.cell_tracer.as_ref().expect("made above");
-        crate::tables::cell_table::build_cells(
+    ) -> Result<()> {
+        self.cells.start(
+            (&self.device, &self.queue),
             &self.bake,
-            tracer,
             inputs,
-            crate::tables::cell_table::MAX_TABLE_BYTES,
+            self.table_trace,
         )
+    }
+
+    /// Binds the worker's cell table if it has finished; its build time (wall clock since it
+    /// started) when it has. A failed build unbinds the old table and is returned.
+    pub(super) fn take_finished_cells(&mut self) -> Result<Option<Duration>> {
+        let finished = match self.cells.poll() {
+            Ok(Some(table)) => Ok((table.pack(), table.build_time)),
+            Ok(None) => return Ok(None),
+            Err(e) => Err(e),
+        };
+        self.bind_finished_cells(finished)
+    }
+
+    fn bind_finished_cells(
+        &mut self,
+        finished: Result<(crate::scene_gpu::PackedCells, Duration)>,
+    ) -> Result<Option<Duration>> {
+        match finished.and_then(|(packed, time)| {
+            self.scene.set_cell_table(&self.device, Some(&packed))?;
+            Ok(time)
+        }) {
+            Ok(time) => Ok(Some(time)),
+            Err(e) => {
+                self.cells.forget();
+                self.scene.set_cell_table(&self.device, None)?;
+                Err(e)
+            }
+        }
+    }
+
+    /// With `on`, a `cells` frame whose light cell table would be too large (the table's
+    /// [`RenderError::TooLarge`], whose remedies name the smooth lookup) takes the smooth lookup
+    /// instead of failing, with a warning; [`Self::cells_refused`] says so. Off by default: the
+    /// CLI turns it on where the lookup is its default, the viewer always.
+    pub fn set_cell_fallback(&mut self, on: bool) {
+        self.cell_fallback = on;
+    }
+
+    /// Whether the latest `cells` frame took the smooth lookup because its cell table was
+    /// refused as too large ([`Self::set_cell_fallback`]).
+    pub fn cells_refused(&self) -> bool {
+        self.cells_refused.is_some()
+    }
+
+    /// Whether a table built on a worker thread ([`Self::set_table_build`]) is ready for the
+    /// next frame to install: a frame rendered now would differ from the one before.
+    pub fn table_job_finished(&self) -> bool {
+        self.cells.finished() || self.light_table.as_ref().is_some_and(|t| t.finished())
+    }
+
+    /// Whether a worker thread is building the light cell table ([`Self::set_table_build`]).
+    pub fn cell_table_building(&self) -> bool {
+        self.cells.building()
+    }
+
+    /// Waits for a light cell table being built on a worker thread and binds it; its build
+    /// time, or `None` when none was being built.
+    pub fn wait_cell_table(&mut self) -> Result<Option<Duration>> {
+        let finished = match self.cells.wait() {
+            Ok(Some(table)) => Ok((table.pack(), table.build_time)),
+            Ok(None) => return Ok(None),
+            Err(e) => Err(e),
+        };
+        self.bind_finished_cells(finished)
     }
 
     /// The latest light cell table ([`crate::model::choices::Lookup::Cells`]; `None` before the first such
     /// frame).
     pub fn cell_table(&self) -> Option<&crate::tables::cell_table::CellTable> {
-        self.cells.as_ref().map(|(_, t)| t)
+        self.cells.table().map(|(_, t)| t)
     }
 
     /// Sets the cell table's cell side in voxels (default
@@ -156,8 +216,10 @@ impl Renderer {
         Ok(table.build_time)
     }
 
-    /// Builds a light bake's tau table on a worker thread instead of within [`Self::render`]
-    /// (off by default; the viewer turns it on so that moving the light does not stop the UI).
+    /// Builds a light bake's tau table and the light cell table on worker threads instead of
+    /// within [`Self::render`] (off by default; the viewer turns it on so that moving the light
+    /// does not stop the UI). Until a cell table for the frame's light is in, `cells` frames
+    /// take the smooth lookup.
     /// Meanwhile frames use the latest table: its entries stay exact (a row's lengths do not
     /// depend on the light) and taps it lacks take the label ray-march, counted in
     /// [`Self::tau_fallbacks`]. A frame installs a finished table (its
@@ -166,6 +228,7 @@ impl Renderer {
     pub fn set_table_build(&mut self, mode: TableBuildMode) -> Result<()> {
         if mode == TableBuildMode::InFrame {
             self.wait_tau_table()?;
+            self.wait_cell_table()?;
         }
         self.table_build = mode;
         Ok(())

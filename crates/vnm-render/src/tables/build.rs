@@ -379,6 +379,61 @@ impl Tracers {
             .as_ref()
     }
 
+    /// The CPU tracer (the twin, the fallback, and the meshes' first hits).
+    pub(crate) fn cpu(&self) -> &vnm_bake::PairTracer {
+        &self.cpu
+    }
+
+    /// Exact per-channel lengths of `segments` into `lengths` (`channels` a segment, world
+    /// units): on the GPU when `trace` asks for it and the GPU tracer supports the scene (in f32;
+    /// the segments it flags as uncertain are traced again on the CPU), else on the CPU (f64).
+    pub(crate) fn segment_lengths(
+        &self,
+        queue: &wgpu::Queue,
+        bake: &vnm_bake::Bake,
+        segments: &[[glam::DVec3; 2]],
+        trace: Processor,
+        lengths: &mut [f64],
+    ) -> Result<()> {
+        let channels = self.cpu.channels();
+        let gpu = match trace {
+            Processor::Gpu => self.gpu(queue, bake).filter(|g| g.channels() == channels),
+            Processor::Cpu => None,
+        };
+        let Some(gpu) = gpu.filter(|_| channels > 0 && !segments.is_empty()) else {
+            self.cpu.segment_lengths(segments, lengths);
+            return Ok(());
+        };
+        let pairs: Vec<(Vec3, Vec3)> = segments
+            .iter()
+            .map(|[a, b]| (a.as_vec3(), b.as_vec3()))
+            .collect();
+        let traced = gpu.trace(queue, &pairs)?;
+        let mut redo = Vec::new();
+        for (i, status) in traced.status.iter().enumerate() {
+            if *status == crate::model::gpu_data::TRACE_OK {
+                for (out, l) in lengths[i * channels..(i + 1) * channels]
+                    .iter_mut()
+                    .zip(traced.pair(i))
+                {
+                    *out = f64::from(*l);
+                }
+            } else {
+                redo.push(i);
+            }
+        }
+        if !redo.is_empty() {
+            let again: Vec<[glam::DVec3; 2]> = redo.iter().map(|i| segments[*i]).collect();
+            let mut exact = vec![0.0; again.len() * channels];
+            self.cpu.segment_lengths(&again, &mut exact);
+            for (n, i) in redo.iter().enumerate() {
+                lengths[i * channels..(i + 1) * channels]
+                    .copy_from_slice(&exact[n * channels..(n + 1) * channels]);
+            }
+        }
+        Ok(())
+    }
+
     /// The table for `inputs` from `light_map`: searched on the GPU when it is there and the
     /// search can take it, else on the CPU (the light map read back); traced on the GPU when
     /// `trace` asks for it and the GPU tracer supports the scene, else on the CPU.

@@ -258,14 +258,18 @@ fn within(a: Vec3, b: Vec3, voxel: f32) -> bool {
 /// Rows traced per batch (bounds the temporary lengths to a few MiB).
 const ROWS_PER_BATCH: usize = 2048;
 
-/// Builds the cell table of `inputs` from `tracer`'s meshes, exactly. Refuses cells that are not
-/// positive and finite, more than [`MAX_GRID`] cells a side, or a table over `max_bytes`.
-pub fn build_cells(
+/// Builds the cell table of `inputs` from `tracers`' meshes, exactly: the cells' entry and exit
+/// points on the CPU, the pairs' lengths where `trace` says (on the GPU where its tracer supports
+/// the scene, with the CPU for the segments it flags). Refuses cells that are not positive and
+/// finite, more than [`MAX_GRID`] cells a side, or a table over `max_bytes`.
+pub(crate) fn build_cells(
     bake: &vnm_bake::Bake,
-    tracer: &vnm_bake::PairTracer,
+    (tracers, queue): (&crate::tables::build::Tracers, &wgpu::Queue),
+    trace: crate::model::choices::Processor,
     inputs: &CellInputs,
     max_bytes: u64,
 ) -> Result<CellTable> {
+    let tracer = tracers.cpu();
     let clock = Instant::now();
     let voxel = bake.grid.voxel_size as f32;
     if !(inputs.cell_voxels.is_finite() && inputs.cell_voxels > 0.0) {
@@ -357,7 +361,7 @@ pub fn build_cells(
         }
         lengths.clear();
         lengths.resize(segments.len() * channels, 0.0f64);
-        tracer.segment_lengths(&segments, &mut lengths);
+        tracers.segment_lengths(queue, bake, &segments, trace, &mut lengths)?;
         for ((pair, [a, b]), l) in pairs
             .iter()
             .zip(&segments)

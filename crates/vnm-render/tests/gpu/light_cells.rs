@@ -123,3 +123,71 @@ fn only_the_light_and_the_radius_rebuild_the_cells() {
     // The smooth lookup neither builds nor needs it.
     assert!(!rebuilt(&mut r, &settings(&bake, Lookup::Smooth)));
 }
+
+/// Built on a worker thread (the viewer's mode), the cell table arrives a few frames late:
+/// frames meanwhile take the smooth lookup (bit for bit), and once it is in, the frame is the
+/// synchronous renderer's bit for bit; a new light starts a new build, its frames smooth until
+/// that one is in.
+#[test]
+fn a_background_cell_table_arrives_late_and_then_matches() {
+    let bake = bottle();
+    let (Some(mut sync), Some(mut r)) = (common::renderer(&bake), common::renderer(&bake)) else {
+        return;
+    };
+    r.set_table_build(vnm_render::TableBuildMode::Background)
+        .unwrap();
+    let cells = settings(&bake, Lookup::Cells);
+    let smooth = settings(&bake, Lookup::Smooth);
+    // The first cells frame starts the build and takes the smooth lookup (a build that is
+    // already done is only installed by the next frame).
+    let first = common::render(&mut r, &cells);
+    assert!(r.cell_table_building());
+    assert_eq!(first.radiance, common::render(&mut sync, &smooth).radiance);
+    assert!(r.wait_cell_table().unwrap().is_some());
+    assert!(!r.cell_table_building() && r.cell_table().is_some());
+    let frame = common::render(&mut r, &cells);
+    assert_eq!(frame.radiance, common::render(&mut sync, &cells).radiance);
+
+    let mut moved = cells.clone();
+    moved.light_dir = vnm_render::direction_from_az_el(140.0, 35.0);
+    let mut moved_smooth = moved.clone();
+    moved_smooth.lookup = Lookup::Smooth;
+    let during = common::render(&mut r, &moved);
+    assert!(r.cell_table_building());
+    assert_eq!(
+        during.radiance,
+        common::render(&mut sync, &moved_smooth).radiance
+    );
+    // Turning the worker off waits for its build; the next frame uses it.
+    r.set_table_build(vnm_render::TableBuildMode::InFrame)
+        .unwrap();
+    assert!(!r.cell_table_building());
+    let frame = common::render(&mut r, &moved);
+    assert_eq!(frame.radiance, common::render(&mut sync, &moved).radiance);
+}
+
+/// A cell table over its size limit (here a kernel of 30 voxels) is refused with the sizes and
+/// the smooth lookup named as the remedy; with the fallback on (where the lookup is the CLI's
+/// default, and in the viewer) the frame takes the smooth lookup instead, bit for bit, and says
+/// so.
+#[test]
+fn a_cell_table_too_large_is_refused_or_falls_back_to_smooth() {
+    let bake = bottle();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let mut s = settings(&bake, Lookup::Cells);
+    s.radius = 30.0 * bake.grid.voxel_size as f32;
+    let err = r.render(&s).expect_err("the table is too large");
+    assert!(
+        matches!(&err, vnm_render::RenderError::TooLarge { remedies, .. }
+            if remedies.contains(&vnm_render::Remedy::SmoothLookup)),
+        "{err}"
+    );
+    r.set_cell_fallback(true);
+    let frame = common::render(&mut r, &s);
+    assert!(r.cells_refused());
+    let mut smooth = s.clone();
+    smooth.lookup = Lookup::Smooth;
+    assert_eq!(frame.radiance, common::render(&mut r, &smooth).radiance);
+}
