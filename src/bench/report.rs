@@ -384,6 +384,106 @@ pub(crate) fn targets(scenes: &[SceneResult]) -> String {
         }
     }
     out.push_str(&lookup_targets(scenes));
+    out.push_str(&equal_error(scenes));
+    out
+}
+
+/// How a configuration is named in [`equal_error`].
+fn point_name(r: &Row) -> String {
+    use vnm_render::Method;
+    match (r.point.method, r.point.steps) {
+        (Method::Vnm, _) => format!("vnm ({} lookup)", r.point.lookup),
+        (Method::Raymarch, Some(n)) => format!("raymarch ({n} steps)"),
+        (Method::Raymarch, None) => "raymarch (DDA)".to_string(),
+        (m, _) => m.to_string(),
+    }
+}
+
+/// Speed at equal error, per scene: for each of `vnm`'s lookups at the baseline, the cheapest
+/// measured point of every other method (tsm, raymarch at each step count, vnm's other lookups)
+/// whose rel RMSE is at most that lookup's, and how much faster `vnm` is than it; or that no
+/// point of that method reaches the error (and its best).
+pub(crate) fn equal_error(scenes: &[SceneResult]) -> String {
+    use vnm_render::{Lookup, Method};
+    let mut out = String::from(
+        "\n### Speed at equal error (this run)\n\nGather ms of the cheapest point of each other \
+         method at or under `vnm`'s rel RMSE (every measured point counts: taps, light maps, \
+         resolutions, step counts).\n\n",
+    );
+    let measured = |r: &Row| Some((r.ms?.gather, r.error?.rel_rmse));
+    for scene in scenes {
+        for lookup in [Lookup::Cells, Lookup::Smooth, Lookup::Nearest] {
+            let Some(vnm) = baseline_with(scene, Method::Vnm, lookup) else {
+                continue;
+            };
+            let Some((vt, ve)) = measured(vnm) else {
+                continue;
+            };
+            let _ = writeln!(
+                out,
+                "- {}, vnm ({lookup} lookup) at the baseline: gather {vt:.2} ms, rel RMSE {:.2} %.",
+                scene.name,
+                ve * 100.0
+            );
+            let others: [(&str, Box<dyn Fn(&Row) -> bool>); 3] = [
+                ("tsm", Box::new(|r: &Row| r.point.method == Method::Tsm)),
+                (
+                    "raymarch",
+                    Box::new(|r: &Row| r.point.method == Method::Raymarch),
+                ),
+                (
+                    "vnm with another lookup",
+                    Box::new(move |r: &Row| {
+                        r.point.method == Method::Vnm && r.point.lookup != lookup
+                    }),
+                ),
+            ];
+            for (name, of) in others {
+                let points: Vec<(&Row, f64, f64)> = scene
+                    .rows
+                    .iter()
+                    .filter(|r| of(r))
+                    .filter_map(|r| measured(r).map(|(t, e)| (r, t, e)))
+                    .collect();
+                if points.is_empty() {
+                    continue;
+                }
+                let reaching = points
+                    .iter()
+                    .filter(|(_, _, e)| *e <= ve)
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                match reaching {
+                    Some(&(r, t, e)) => {
+                        let _ = writeln!(
+                            out,
+                            "  - {name}: {} ({}³, {} taps) reaches it at {t:.2} ms ({:.2} %): vnm \
+                             is {:.2}x {}.",
+                            point_name(r),
+                            r.point.bake.res,
+                            r.point.taps,
+                            e * 100.0,
+                            if t >= vt { t / vt } else { vt / t },
+                            if t >= vt { "faster" } else { "slower" },
+                        );
+                    }
+                    None => {
+                        let (r, t, e) = points
+                            .iter()
+                            .min_by(|a, b| a.2.total_cmp(&b.2))
+                            .expect("not empty");
+                        let _ = writeln!(
+                            out,
+                            "  - {name}: never reaches it; its best is {} ({}³) at {:.2} % in \
+                             {t:.2} ms.",
+                            point_name(r),
+                            r.point.bake.res,
+                            e * 100.0,
+                        );
+                    }
+                }
+            }
+        }
+    }
     out
 }
 
@@ -475,6 +575,80 @@ fn lookup_targets(scenes: &[SceneResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn row(
+        method: vnm_render::Method,
+        lookup: vnm_render::Lookup,
+        steps: Option<u32>,
+        gather: f64,
+        rel_rmse: f64,
+    ) -> Row {
+        use super::super::plan::{Axis, BakeKey, Point};
+        Row {
+            point: Point {
+                axis: if steps.is_some() {
+                    Axis::Steps
+                } else {
+                    Axis::Baseline
+                },
+                method,
+                bake: BakeKey {
+                    res: 25,
+                    lut: vnm_bake::LutMethod::Exact,
+                },
+                taps: 21,
+                light_map: 1024,
+                steps,
+                lookup,
+            },
+            bake: Default::default(),
+            ms: Some(crate::bench::results::PassMs {
+                gather,
+                ..Default::default()
+            }),
+            error: Some(crate::bench::metrics::ErrorStats {
+                rel_rmse,
+                p99: 0.0,
+                pixels: 1,
+                lit_seen_rel_rmse: None,
+                through_rel_rmse: None,
+            }),
+            note: String::new(),
+        }
+    }
+
+    /// The cheapest point at or under vnm's error is named with the speed ratio; a method that
+    /// never gets there is named with its best.
+    #[test]
+    fn equal_error_names_the_cheapest_point_that_reaches_vnm() {
+        use vnm_render::{Lookup, Method};
+        let scene = SceneResult {
+            name: "cube".into(),
+            base_res: 25,
+            radius: 1.0,
+            reference_s: 0.0,
+            reference_convergence: None,
+            reference_pixels: 1,
+            mask_pixels: 1,
+            rows: vec![
+                row(Method::Vnm, Lookup::Cells, None, 10.0, 0.010),
+                row(Method::Tsm, Lookup::Smooth, None, 5.0, 0.100),
+                row(Method::Raymarch, Lookup::Smooth, Some(8), 20.0, 0.050),
+                row(Method::Raymarch, Lookup::Smooth, Some(64), 80.0, 0.009),
+                row(Method::Raymarch, Lookup::Smooth, Some(128), 160.0, 0.005),
+            ],
+        };
+        let text = equal_error(&[scene]);
+        assert!(
+            text.contains("vnm (cells lookup) at the baseline: gather 10.00 ms, rel RMSE 1.00 %"),
+            "{text}"
+        );
+        assert!(text.contains("raymarch (64 steps) (25³, 21 taps) reaches it at 80.00 ms (0.90 %): vnm is 8.00x faster"), "{text}");
+        assert!(
+            text.contains("tsm: never reaches it; its best is tsm (25³) at 10.00 % in 5.00 ms"),
+            "{text}"
+        );
+    }
 
     #[test]
     fn csv_fields_are_quoted_when_needed() {
