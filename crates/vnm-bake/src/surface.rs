@@ -46,13 +46,22 @@ pub(crate) fn build_surface(
     let triangle_exterior: Vec<Vec<Option<ExteriorSide>>> = scene
         .media
         .iter()
-        .map(|m| {
+        .enumerate()
+        .map(|(medium, m)| {
             m.mesh
                 .triangles
                 .par_iter()
                 .map_init(Vec::new, |scratch, t| {
                     let [a, b, c] = t.map(|i| m.mesh.positions[i as usize]);
-                    faces_exterior(scene, grid, labels, exterior, meshes, [a, b, c], scratch)
+                    faces_exterior(
+                        scene,
+                        grid,
+                        labels,
+                        exterior,
+                        meshes,
+                        (medium, [a, b, c]),
+                        scratch,
+                    )
                 })
                 .collect()
         })
@@ -117,7 +126,7 @@ fn faces_exterior(
     labels: &[u8],
     exterior: &[bool],
     meshes: &MeshTracer,
-    tri: [DVec3; 3],
+    (own, tri): (usize, [DVec3; 3]),
     scratch: &mut Vec<Crossing>,
 ) -> Option<ExteriorSide> {
     let normal = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
@@ -125,8 +134,7 @@ fn faces_exterior(
     let centroid = (tri[0] + tri[1] + tri[2]) / 3.0;
     let eps = grid.voxel_size * 1e-3;
     // The non-void medium owning a point, if any (painter's order).
-    let solid = |p: DVec3, scratch: &mut Vec<_>| {
-        let inside = meshes.containing_media(p, scratch);
+    let solid = |inside: &[bool]| {
         inside
             .iter()
             .rposition(|i| *i)
@@ -135,7 +143,8 @@ fn faces_exterior(
     };
     let front = centroid + n * eps;
     let back = centroid - n * eps;
-    match (solid(front, scratch), solid(back, scratch)) {
+    let (front_in, back_in) = meshes.containing_media_beside(own, &tri, (front, back), scratch);
+    match (solid(&front_in), solid(&back_in)) {
         (Some(medium), None) if in_exterior(grid, labels, exterior, back) => Some(ExteriorSide {
             outward: -n,
             medium,

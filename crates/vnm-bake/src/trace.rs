@@ -328,20 +328,76 @@ impl MeshTracer {
     /// with flipped triangles, the parity) of crossings along a fixed oblique ray for closed
     /// meshes, the generalized winding number for open ones ([`MeshTracer::open_contains`]).
     pub fn containing_media(&self, p: DVec3, scratch: &mut Vec<Crossing>) -> Vec<bool> {
+        let counts = self.closed_counts(p, scratch);
+        (0..self.medium_count)
+            .map(|m| match self.rules[m].tree() {
+                Some(tree) => tree.contains(p),
+                None => counted_inside(counts[m]),
+            })
+            .collect()
+    }
+
+    /// Which media contain `front` and `back`, two points just either side of triangle `tri`
+    /// of medium `own` (closer to it than to any other triangle), as [`Self::containing_media`]
+    /// at each. An open `own` medium's winding number is asked once: at `back` it is the value
+    /// at `front` less the triangle's own jump (its solid angles at the two points), since the
+    /// other triangles' contributions are continuous across it. That halves the exterior-face
+    /// test on open scans, which is most of their bake.
+    pub(crate) fn containing_media_beside(
+        &self,
+        own: usize,
+        tri: &[DVec3; 3],
+        (front, back): (DVec3, DVec3),
+        scratch: &mut Vec<Crossing>,
+    ) -> (Vec<bool>, Vec<bool>) {
+        let (front_counts, back_counts) = (
+            self.closed_counts(front, scratch),
+            self.closed_counts(back, scratch),
+        );
+        let mut front_in = Vec::with_capacity(self.medium_count);
+        let mut back_in = Vec::with_capacity(self.medium_count);
+        for m in 0..self.medium_count {
+            let (f, b) = match self.rules[m].tree() {
+                Some(tree) if m == own => {
+                    let w_front = tree.winding_number(front);
+                    let jump = (crate::winding::solid_angle(tri, front)
+                        - crate::winding::solid_angle(tri, back))
+                        / (4.0 * std::f64::consts::PI);
+                    let w_back = w_front - jump;
+                    // Near the threshold (an open boundary) the tree decides at `back` itself,
+                    // so that the shortcut never changes an answer the tree would give.
+                    let w_back = if (w_back.abs() - 0.5).abs() < BESIDE_MARGIN {
+                        tree.winding_number(back)
+                    } else {
+                        w_back
+                    };
+                    (w_front.abs() > 0.5, w_back.abs() > 0.5)
+                }
+                Some(tree) => (tree.contains(front), tree.contains(back)),
+                None => (
+                    counted_inside(front_counts[m]),
+                    counted_inside(back_counts[m]),
+                ),
+            };
+            front_in.push(f);
+            back_in.push(b);
+        }
+        (front_in, back_in)
+    }
+
+    /// The crossing counts of each closed medium along the containment ray from `p` (zeros,
+    /// with no ray cast, when every medium is open: their trees decide).
+    fn closed_counts(&self, p: DVec3, scratch: &mut Vec<Crossing>) -> Vec<i32> {
+        let mut counts = vec![0i32; self.medium_count];
+        if self.all_open() {
+            return counts;
+        }
         scratch.clear();
         self.crossings(p, CONTAINMENT_DIR.normalize(), 0.0, f64::INFINITY, scratch);
-        let mut counts = vec![0i32; self.medium_count];
         for c in scratch.iter() {
             self.step(c, &mut counts);
         }
         counts
-            .iter()
-            .zip(&self.rules)
-            .map(|(count, rule)| match rule.tree() {
-                Some(tree) => tree.contains(p),
-                None => counted_inside(*count),
-            })
-            .collect()
     }
 
     /// Updates `counts` (one per medium, 0 before the first crossing of a line) at crossing `c`:
@@ -421,6 +477,11 @@ impl MeshTracer {
         })
     }
 }
+
+/// Within this of the threshold 1/2, [`MeshTracer::containing_media_beside`] asks the winding
+/// tree at the second point instead of deriving it from the first (the derivation is off by
+/// the other triangles' change over the two points' distance, and the tree by up to 0.0082).
+const BESIDE_MARGIN: f64 = 0.1;
 
 /// An oblique direction unlikely to be aligned with modelled geometry.
 const CONTAINMENT_DIR: DVec3 = DVec3::new(

@@ -108,7 +108,8 @@ impl WindingTree {
             return 0.0;
         }
         let mut omega = 0.0;
-        let mut stack = vec![0usize];
+        let mut stack = Vec::with_capacity(64);
+        stack.push(0usize);
         while let Some(i) = stack.pop() {
             let node = &self.nodes[i];
             let d = node.centre - p;
