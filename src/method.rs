@@ -49,7 +49,9 @@ impl RenderMethod {
             RenderMethod::Gpu(Method::Tsm) => {
                 "Translucent Shadow Maps: sigma_t of the surface medium times the straight distance"
             }
-            RenderMethod::Gpu(Method::Raymarch) => "DDA (or fixed steps) through the label volume",
+            RenderMethod::Gpu(Method::Raymarch) => {
+                "a ray-march (DDA, or fixed steps) through the media's distance fields"
+            }
             RenderMethod::Reference => {
                 "The converged CPU reference (dense kernel, exact tau from the meshes)"
             }

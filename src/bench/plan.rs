@@ -22,7 +22,7 @@ pub(crate) struct Axes {
     pub(crate) taps: Vec<u32>,
     /// Light-map sides.
     pub(crate) light_map: Vec<u32>,
-    /// Fixed raymarch step counts (the baseline raymarch is the exact DDA).
+    /// Fixed raymarch step counts (the baseline raymarch is the DDA, `--raymarch-steps 0`).
     pub(crate) steps: Vec<u32>,
     /// Methods measured.
     pub(crate) methods: Vec<Method>,
@@ -101,7 +101,7 @@ pub(crate) struct Point {
     pub(crate) taps: u32,
     /// Light-map side.
     pub(crate) light_map: u32,
-    /// Raymarch steps (`None`: exact DDA; always `None` for other methods).
+    /// Raymarch steps (`None`: the DDA; always `None` for other methods).
     pub(crate) steps: Option<u32>,
     /// `vnm`'s LUT lookup (the default, smooth, for every other method).
     pub(crate) lookup: Lookup,
@@ -195,7 +195,7 @@ pub(crate) fn scene_points(axes: &Axes, base_res: u32) -> Vec<Point> {
                     points.push(cells(Axis::Res, bake));
                 }
             }
-            // The label volume does not depend on the LUT method: raymarch once per resolution.
+            // The ray-march's volumes do not depend on the LUT method: raymarch once per resolution.
             if has(Method::Raymarch) && lut == BASE_LUT {
                 points.push(point(
                     Axis::Res,

@@ -44,7 +44,7 @@ enum BenchWhat {
 }
 
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
-/// resolution, 21 taps, a 1024² light map, exact-DDA raymarch, `exact` LUT).
+/// resolution, 21 taps, a 1024² light map, the default (DDA) raymarch, `exact` LUT).
 #[derive(clap::Args)]
 struct SweepArgs {
     /// Fewer points per axis and fewer frames (a few minutes on a software adapter).

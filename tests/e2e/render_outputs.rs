@@ -163,7 +163,8 @@ fn stats_name_the_adapter_the_passes_and_every_gpu_resource() {
         .collect();
     for name in [
         "vnm voxel ids",
-        "vnm labels",
+        "vnm raymarch cells",
+        "vnm raymarch field",
         "target Radiance",
         "target LightVnm",
     ] {

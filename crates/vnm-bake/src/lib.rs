@@ -13,12 +13,14 @@
 //! 5. `bake`, `options`: a bake as data ([`Bake`]) and what to bake ([`BakeOptions`]).
 //! 6. `shading`, `trace`: a bake's mesh as the renderers shade it, the mesh ray tracer.
 //! 7. `voxelize`, `surface`, `lut`: labels, surface voxels and points, the pair lengths.
-//! 8. `pipeline`: [`bake()`], which runs 7 in order within a size budget.
-//! 9. `bakefile`, `import`, `scenes`: the .vnm file, scene files, scenes built in code.
+//! 8. `fields`: each medium's signed distance at the voxel corners ([`MediumFields`]).
+//! 9. `pipeline`: [`bake()`], which runs 7 in order within a size budget.
+//! 10. `bakefile`, `import`, `scenes`: the .vnm file, scene files, scenes built in code.
 
 mod bake;
 mod bakefile;
 mod error;
+mod fields;
 mod grid;
 mod import;
 mod inside;
@@ -42,6 +44,7 @@ pub mod winding;
 pub use bake::{Bake, BakeTimings, BakedMesh, MediumInfo};
 pub use bakefile::{parse_bake, read_bake, write_bake, FORMAT, LAYOUT, LIGHT_LAYOUT, VERSION};
 pub use error::{BakeError, Result};
+pub use fields::{MediumFields, FIELD_BAND_VOXELS};
 pub use grid::{Grid, MAX_RES, MIN_RES};
 pub use import::{load_scene, load_scene_with, ImportOptions, SceneFormat};
 pub use lut::dda::dda_lengths;

@@ -7,7 +7,7 @@
 //! pixel, `K` taps ([`model::taps::tap_pattern`]) of radius `R` around the light-space
 //! projection of `x_out`: `L = (1/pi) Ft(eta, w_out) sum_k w_k Ft_in,k I exp(-tau_k)`, with
 //! `tau` from the baked table ([`Method::Vnm`]), the light depth ([`Method::Tsm`]) or a march
-//! through the label volume ([`Method::Raymarch`]). The kernel integrates the flux over
+//! through the media's distance fields ([`Method::Raymarch`], [`model::raymarch_field`]). The kernel integrates the flux over
 //! light-space area, so it stays finite at grazing light. The **reflect**, **environment** and
 //! **ground** passes add the surface's GGX reflection, the environment and the ground plane
 //! with its coloured shadow. A `--lut light` bake carries no pair table: the renderer builds the

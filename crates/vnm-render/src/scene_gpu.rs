@@ -1,5 +1,6 @@
 //! The bake on the GPU: exterior mesh, voxel-to-surface-id map, surface points, the LUT split
-//! across storage buffers of at most the device's binding size, and the label volume.
+//! across storage buffers of at most the device's binding size, and the ray-march's volumes
+//! (cell codes and the media's distance fields, [`crate::model::raymarch_field`]).
 
 use wgpu::util::DeviceExt;
 
@@ -7,8 +8,9 @@ use crate::error::{Amount, Remedy, RenderError, Result};
 use crate::gpu::resources::GpuResource;
 use bytemuck::Zeroable;
 
-use crate::model::gpu_data::{GpuGrid, GpuLut, GpuVertex, SceneUniforms, MAX_MEDIA};
+use crate::model::gpu_data::{GpuGrid, GpuLut, GpuRaymarch, GpuVertex, SceneUniforms, MAX_MEDIA};
 use crate::model::limits::LUT_BINDINGS;
+use crate::model::raymarch_field::RaymarchVolume;
 
 /// GPU resources that depend only on the bake, and the bind group (group 1) that holds them,
 /// built once at upload. Passes read them only through [`SceneGpu::bind_group`] and the mesh
@@ -21,13 +23,13 @@ pub(crate) struct SceneGpu {
     layout: wgpu::BindGroupLayout,
     bind_group: wgpu::BindGroup,
     /// The resources of every binding but the LUT chunks: uniforms, voxel ids, surface points,
-    /// surface normals, labels (group 1's rows in order).
-    views: [wgpu::TextureView; 4],
+    /// surface normals, the ray-march's cell codes and fields (group 1's rows in order).
+    views: [wgpu::TextureView; 5],
     uniform_buffer: wgpu::Buffer,
     lut_chunks: Vec<wgpu::Buffer>,
     /// The light cell table's chunks, bound after the LUT's ([`Self::set_cell_table`]).
     cell_chunks: Vec<wgpu::Buffer>,
-    /// The gather's count of taps that fell back to the label ray-march (one u32).
+    /// The gather's count of taps that fell back to the ray-march (one u32).
     fallbacks: wgpu::Buffer,
     /// Largest bytes of one LUT binding on this device.
     max_binding: u64,
@@ -179,15 +181,29 @@ impl SceneGpu {
                 "label count does not match the grid".into(),
             ));
         }
-        let volume = |label: &str, format: wgpu::TextureFormat, data: &[u8]| {
+        let raymarch = RaymarchVolume::from_bake(bake)?;
+        let [cx, cy, cz] = raymarch.corner_dims();
+        let field_depth = cz * raymarch.layers;
+        if cx > max3 || cy > max3 || field_depth > max3 {
+            return Err(RenderError::too_large(
+                format!(
+                    "the ray-march's distance fields ({cx}x{cy}x{cz} corners, {} layer(s) of four media)",
+                    raymarch.layers
+                ),
+                Amount::Count(u64::from(field_depth), "texels deep"),
+                Amount::Count(u64::from(max3), "texels a side"),
+                &[Remedy::LowerResolution],
+            ));
+        }
+        let volume = |label: &str, format: wgpu::TextureFormat, size: [u32; 3], data: &[u8]| {
             device.create_texture_with_data(
                 queue,
                 &wgpu::TextureDescriptor {
                     label: Some(label),
                     size: wgpu::Extent3d {
-                        width: nx,
-                        height: ny,
-                        depth_or_array_layers: nz,
+                        width: size[0],
+                        height: size[1],
+                        depth_or_array_layers: size[2],
                     },
                     mip_level_count: 1,
                     sample_count: 1,
@@ -200,10 +216,22 @@ impl SceneGpu {
                 data,
             )
         };
-        let labels = volume("vnm labels", wgpu::TextureFormat::R8Uint, &bake.labels);
+        let raymarch_cells = volume(
+            "vnm raymarch cells",
+            wgpu::TextureFormat::R16Uint,
+            [nx, ny, nz],
+            bytemuck::cast_slice(&raymarch.cells),
+        );
+        let raymarch_field = volume(
+            "vnm raymarch field",
+            wgpu::TextureFormat::Rgba16Uint,
+            [cx, cy, field_depth],
+            bytemuck::cast_slice(&raymarch.field),
+        );
         let voxel_ids = volume(
             "vnm voxel ids",
             wgpu::TextureFormat::R32Uint,
+            [nx, ny, nz],
             bytemuck::cast_slice(&bake.voxel_surface_ids()),
         );
         let s = bake.surface_points.len() as u32;
@@ -256,6 +284,11 @@ impl SceneGpu {
                 mode,
                 ..Zeroable::zeroed()
             },
+            raymarch: GpuRaymarch {
+                media: raymarch.media,
+                layers: raymarch.layers,
+                ..Zeroable::zeroed()
+            },
         };
         let uniform_buffer = init(
             "vnm scene uniforms",
@@ -267,7 +300,8 @@ impl SceneGpu {
             view(&voxel_ids),
             view(&surface_point_texture),
             view(&surface_normal_texture),
-            view(&labels),
+            view(&raymarch_cells),
+            view(&raymarch_field),
         ];
         let layout = crate::program::bindings::scene_group().create_layout(device);
         let bind_group = scene_bind_group(device, &layout, &uniform_buffer, &views, &lut_chunks);
@@ -294,7 +328,8 @@ impl SceneGpu {
             GpuResource::buffer("vnm exterior indices", &indices_buffer),
             GpuResource::buffer("vnm scene uniforms", &uniform_buffer),
             GpuResource::texture("vnm voxel ids", &voxel_ids),
-            GpuResource::texture("vnm labels", &labels),
+            GpuResource::texture("vnm raymarch cells", &raymarch_cells),
+            GpuResource::texture("vnm raymarch field", &raymarch_field),
             GpuResource::texture("vnm surface points", &surface_point_texture),
             GpuResource::texture("vnm surface normals", &surface_normal_texture),
             GpuResource::buffer("vnm tau fallbacks", &fallbacks),
@@ -499,7 +534,7 @@ fn scene_bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     uniforms: &wgpu::Buffer,
-    views: &[wgpu::TextureView; 4],
+    views: &[wgpu::TextureView; 5],
     lut_chunks: &[wgpu::Buffer],
 ) -> wgpu::BindGroup {
     let mut resources = vec![uniforms.as_entire_binding()];
@@ -519,7 +554,8 @@ impl SceneGpu {
         &self.layout
     }
 
-    /// Group 1: scene uniforms, voxel ids, surface points, labels, LUT chunks.
+    /// Group 1: scene uniforms, voxel ids, surface points and normals, the ray-march's volumes,
+    /// LUT chunks.
     pub(crate) fn bind_group(&self) -> &wgpu::BindGroup {
         &self.bind_group
     }

@@ -54,6 +54,11 @@ pub(crate) struct RenderArgs {
     /// the light maps box-filtered per frame (closer to the reference on outlines).
     #[arg(long)]
     pub(crate) point_taps: bool,
+    /// `--method raymarch`: N > 0 equal steps along each path, the media's distance fields
+    /// sampled at each midpoint; 0 (the default) a DDA over the voxels, exact in the voxels no
+    /// surface crosses, the fields sampled 8 times in the others (1..=4096, or 0).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub(crate) raymarch_steps: u32,
     /// Taps of the dense kernel of `--method reference` (with `--taps 1` the reference uses the
     /// centre tap alone: a one-tap kernel is a delta, its own converged limit).
     #[arg(long, default_value_t = cpu::DEFAULT_REFERENCE_TAPS)]

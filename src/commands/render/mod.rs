@@ -78,6 +78,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     settings.light_map = args.light_map;
     settings.tap_coverage = !args.point_taps;
+    settings.raymarch_steps = (args.raymarch_steps > 0).then_some(args.raymarch_steps);
     if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
         bail!(
             "--taps {}: must be in 1..={}",

@@ -37,7 +37,7 @@ struct RenderStats<'a> {
     tau_table_gpu_search: Option<bool>,
     /// A light bake: whether the pairs were traced on the GPU.
     tau_table_gpu_trace: Option<bool>,
-    /// Taps of the frame whose pair the light-space table lacked (label ray-march instead).
+    /// Taps of the frame whose pair the light-space table lacked (ray-march instead).
     tau_fallbacks: u32,
 }
 

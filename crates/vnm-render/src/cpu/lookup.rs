@@ -198,7 +198,7 @@ impl<'a> LutLookup<'a> {
     }
 
     /// [`Self::tau`], `None` when a pair is missing from the light-space table (a `TableRead` not found
-    /// in shaders/gather.wgsl: the gather then takes the label ray-march's tau).
+    /// in shaders/gather.wgsl: the gather then takes the ray-march's tau).
     pub fn try_tau(
         &self,
         media: &MediaUniforms,

@@ -5,6 +5,7 @@ mod environment;
 mod ground;
 mod lookup;
 mod quadrature;
+mod raymarch;
 mod reference;
 mod reflect;
 mod twin;
@@ -13,12 +14,12 @@ pub use environment::{add_environment, background, environment_at, environment_t
 pub use ground::{exact_shadows, floor_point, ground_twin, shadow_from_maps};
 pub use lookup::{LutLookup, Stencil, STENCIL_SIZE};
 pub use quadrature::{reference_kernel, rule_shape};
+pub use raymarch::{field_sigma, raymarch_tau};
 pub use reference::{
     reference, reference_aovs, reference_with_convergence, Convergence, DEFAULT_REFERENCE_TAPS,
     PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use twin::{
-    gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, raymarch_tau,
-    TwinPixel,
+    gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, TwinPixel,
 };

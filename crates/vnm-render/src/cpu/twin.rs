@@ -1,116 +1,17 @@
 //! The CPU twin of shaders/gather.wgsl: the same taps, weights and formulas in f32, reading the
 //! light-pass and camera-pass targets read back from the GPU.
 
-use glam::{IVec3, Vec3, Vec4Swizzles};
+use glam::{Vec3, Vec4Swizzles};
 
 use super::lookup::LutLookup;
+use super::raymarch::raymarch_tau;
 use crate::model::choices::Method;
 use crate::model::frame_data::FrameData;
-use crate::model::gpu_data::{GpuGrid, MediaUniforms};
+use crate::model::gpu_data::GpuGrid;
 use crate::model::limits::SENTINEL;
 use crate::model::optics::fresnel_transmittance;
+use crate::model::raymarch_field::RaymarchVolume;
 use crate::model::view::light_map_texel as light_texel;
-
-/// Amanatides–Woo DDA of sigma_t through the label volume from `a` to `b` (mirrors
-/// `tau_raymarch` in shaders/gather.wgsl, in the same f32 arithmetic); with `steps` = n > 0,
-/// n equal steps sampling the label at each midpoint instead.
-pub fn raymarch_tau(
-    bake: &vnm_bake::Bake,
-    steps: u32,
-    media: &MediaUniforms,
-    a: Vec3,
-    b: Vec3,
-) -> Vec3 {
-    let grid = GpuGrid::of(bake);
-    let vs = grid.voxel_size;
-    let origin = grid.origin;
-    let dims_u = grid.dims.to_array();
-    let dims = Vec3::new(dims_u[0] as f32, dims_u[1] as f32, dims_u[2] as f32);
-    let g0 = (a - origin) / vs;
-    let g1 = (b - origin) / vs;
-    let d = g1 - g0;
-    let len = d.length();
-    if len.is_nan() || len <= 0.0 {
-        return Vec3::ZERO;
-    }
-    let dir = d / len;
-    let (mut t0, mut t1) = (0.0f32, len);
-    for k in 0..3 {
-        if dir[k].abs() < 1e-12 {
-            if g0[k] < 0.0 || g0[k] > dims[k] {
-                return Vec3::ZERO;
-            }
-        } else {
-            let ta = (0.0 - g0[k]) / dir[k];
-            let tb = (dims[k] - g0[k]) / dir[k];
-            t0 = t0.max(ta.min(tb));
-            t1 = t1.min(ta.max(tb));
-        }
-    }
-    if t0 >= t1 {
-        return Vec3::ZERO;
-    }
-    let hi = IVec3::new(dims_u[0] as i32, dims_u[1] as i32, dims_u[2] as i32) - 1;
-    let sigma = |v: IVec3| -> Vec3 {
-        let linear =
-            v.x as usize + dims_u[0] as usize * (v.y as usize + dims_u[1] as usize * v.z as usize);
-        match bake.labels[linear] {
-            0 => Vec3::ZERO,
-            l => media.medium[l as usize - 1].sigma_t,
-        }
-    };
-    if steps > 0 {
-        // Fixed step count: `steps` equal steps over the clipped segment, label at each midpoint.
-        let dt = (t1 - t0) / steps as f32;
-        let mut acc = Vec3::ZERO;
-        for i in 0..steps {
-            let q = g0 + dir * (t0 + (i as f32 + 0.5) * dt);
-            acc += sigma(q.floor().as_ivec3().clamp(IVec3::ZERO, hi));
-        }
-        return acc * (dt * vs);
-    }
-    let p = g0 + dir * t0;
-    let mut v = p.floor().as_ivec3().clamp(IVec3::ZERO, hi);
-    let mut step = IVec3::ZERO;
-    let mut t_max = Vec3::splat(3.4e38);
-    let mut t_delta = Vec3::splat(3.4e38);
-    for k in 0..3 {
-        if dir[k].abs() >= 1e-12 {
-            if dir[k] > 0.0 {
-                step[k] = 1;
-                t_max[k] = t0 + ((v[k] + 1) as f32 - p[k]) / dir[k];
-            } else {
-                step[k] = -1;
-                t_max[k] = t0 + (v[k] as f32 - p[k]) / dir[k];
-            }
-            t_delta[k] = (1.0 / dir[k]).abs();
-        }
-    }
-    let mut tau = Vec3::ZERO;
-    let mut t = t0;
-    let max_steps = dims_u[0] + dims_u[1] + dims_u[2] + 3;
-    for _ in 0..max_steps {
-        let t_next = t_max.x.min(t_max.y).min(t_max.z.min(t1));
-        tau += sigma(v) * ((t_next - t).max(0.0) * vs);
-        if t_next >= t1 {
-            break;
-        }
-        let axis = if t_max.x <= t_max.y && t_max.x <= t_max.z {
-            0
-        } else if t_max.y <= t_max.z {
-            1
-        } else {
-            2
-        };
-        v[axis] += step[axis];
-        t_max[axis] += t_delta[axis];
-        if v[axis] < 0 || v[axis] > hi[axis] {
-            break;
-        }
-        t = t_next;
-    }
-    tau
-}
 
 /// One pixel of the CPU twin: what the gather pass writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -138,7 +39,7 @@ pub fn gather_twin_pixels(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<TwinPi
 }
 
 /// [`gather_twin_pixels`] for a light bake: pair lengths from `table` (the renderer's
-/// light-space tau table for this frame's light), a missing pair taking the label ray-march's
+/// light-space tau table for this frame's light), a missing pair taking the ray-march's
 /// tau; also returns the number of such taps (the gather's `tau_fallbacks`).
 pub fn gather_twin_with_table(
     bake: &vnm_bake::Bake,
@@ -189,6 +90,16 @@ fn twin_pixels(
         )
     });
     let voxel = bake.grid.voxel_size as f32;
+    let grid = GpuGrid::of(bake);
+    // The ray-march's volumes, built on the first tap that needs them (`raymarch`, or a pair
+    // a light table lacks); a bake whose meshes cannot be sampled marches its labels.
+    let volume = std::sync::OnceLock::new();
+    let march = |x_in: Vec3, x_out: Vec3| {
+        let volume = volume.get_or_init(|| {
+            RaymarchVolume::from_bake(bake).unwrap_or_else(|_| RaymarchVolume::from_labels(bake))
+        });
+        raymarch_tau(&grid, volume, frame.raymarch_steps, media, x_in, x_out)
+    };
     let lookup = match table {
         Some(table) => LutLookup::new(bake).with_table(table),
         None => LutLookup::new(bake),
@@ -259,11 +170,9 @@ fn twin_pixels(
                         .try_tau(media, stencil, s_in, (x_in, x_out), m.sigma_t)
                         .unwrap_or_else(|| {
                             fallbacks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                            raymarch_tau(bake, frame.raymarch_steps, media, x_in, x_out)
+                            march(x_in, x_out)
                         }),
-                    (Method::Raymarch, ..) => {
-                        raymarch_tau(bake, frame.raymarch_steps, media, x_in, x_out)
-                    }
+                    (Method::Raymarch, ..) => march(x_in, x_out),
                     (Method::Vnm | Method::Tsm, ..) => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();

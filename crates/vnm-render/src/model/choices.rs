@@ -7,7 +7,7 @@ crate::model::names::named_enum! {
         Vnm = (0, "vnm"),
         /// tau = sigma_t(surface medium) |x_out - x_in| (Translucent Shadow Maps).
         Tsm = (1, "tsm"),
-        /// tau by DDA through the label volume.
+        /// tau by a ray-march through the media's distance fields (DDA or fixed steps).
         Raymarch = (2, "raymarch"),
     }
 }

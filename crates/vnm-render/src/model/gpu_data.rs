@@ -46,7 +46,8 @@ gpu_struct! {
         pub light_map_size: UVec2,
         /// Output width and height, pixels.
         pub output_size: UVec2,
-        /// `raymarch` step count: 0 walks every voxel (exact DDA), n > 0 takes n midpoint steps.
+        /// `raymarch` step count: n > 0 takes n midpoint steps; 0 walks every voxel (a DDA,
+        /// the fields sampled in the voxels a surface may cross).
         pub raymarch_steps: u32,
         /// `vnm` LUT lookup: `LOOKUP_NEAREST` or `LOOKUP_SMOOTH` (`Lookup::index`).
         pub lookup: u32,
@@ -154,12 +155,29 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// The ray-march's volumes (`raymarch_cells`, `raymarch_field`;
+    /// [`crate::model::raymarch_field`]).
+    pub struct GpuRaymarch as "Raymarch" {
+        /// Media with a distance field (all of the bake's, in painter's order).
+        pub media: u32,
+        /// Texel layers of the field, four media each.
+        pub layers: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+    }
+}
+
+gpu_struct! {
     /// What depends only on the bake (group 1, binding `scene`); written once at upload.
     pub struct SceneUniforms as "Scene" {
         /// The voxel grid.
         pub grid: GpuGrid,
         /// The LUT packing.
         pub lut: GpuLut,
+        /// The ray-march's volumes.
+        pub raymarch: GpuRaymarch,
     }
 }
 
@@ -464,6 +482,7 @@ pub fn wgsl_structs() -> String {
         MediaUniforms::wgsl_decl(),
         GpuGrid::wgsl_decl(),
         GpuLut::wgsl_decl(),
+        GpuRaymarch::wgsl_decl(),
         SceneUniforms::wgsl_decl(),
         DisplayUniforms::wgsl_decl(),
         EnvUniforms::wgsl_decl(),
@@ -518,6 +537,17 @@ pub fn wgsl_constants() -> String {
     for m in vnm_bake::LutMode::ALL {
         u32_const(&format!("LUT_MODE_{}", m.name().to_uppercase()), m.index());
     }
+    // The ray-march's volumes (crate::model::raymarch_field).
+    {
+        use crate::model::raymarch_field as rf;
+        u32_const("RAYMARCH_MIXED", rf::RAYMARCH_MIXED);
+        u32_const("FIELD_ZERO", rf::FIELD_ZERO);
+        u32_const("MIXED_VOXEL_SAMPLES", rf::MIXED_VOXEL_SAMPLES);
+        out.push_str(&format!(
+            "const FIELD_INSIDE_BELOW_STEPS: f32 = {:?};\n",
+            rf::FIELD_INSIDE_BELOW_STEPS
+        ));
+    }
     out.push_str(&format!("const PI: f32 = {:?};\n", std::f32::consts::PI));
     out.push_str(&format!(
         "const COVERAGE_MIN_SHARE: f32 = {:?};\nconst COVERAGE_NUDGE_TEXELS: f32 = {:?};\n",
@@ -547,6 +577,7 @@ pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<GpuField>)> {
         one::<MediaUniforms>(),
         one::<GpuGrid>(),
         one::<GpuLut>(),
+        one::<GpuRaymarch>(),
         one::<SceneUniforms>(),
         one::<DisplayUniforms>(),
         one::<EnvUniforms>(),

@@ -1,5 +1,6 @@
 //! Pure CPU maths and settings: render settings and their uniforms, views, taps, optics,
-//! the specular lobe, tone mapping, environment maps, tap coverage and AOVs. No wgpu device.
+//! the specular lobe, tone mapping, environment maps, tap coverage, the ray-march's volumes
+//! and AOVs. No wgpu device.
 
 pub mod aov;
 pub mod choices;
@@ -13,6 +14,7 @@ pub mod limits;
 pub mod names;
 pub mod optics;
 pub mod params;
+pub mod raymarch_field;
 pub mod specular;
 pub mod tap_coverage;
 pub mod taps;

@@ -67,9 +67,12 @@ pub struct RenderSettings {
     pub timed: bool,
     /// Camera zoom: 1 frames the scene's bounding sphere, 2 is twice as close.
     pub zoom: f32,
-    /// `raymarch` only: `None` (the default) walks every voxel the segment crosses (exact DDA);
-    /// `Some(n)` takes `n` equal steps along the segment, each sampling the label at its midpoint
-    /// (cost proportional to `n`, error falling as `n` grows), 1..=[`MAX_RAYMARCH_STEPS`].
+    /// `raymarch` only: `Some(n)` takes `n` equal steps along the segment, each sampling the
+    /// media's distance fields at its midpoint ([`crate::model::raymarch_field`]; cost
+    /// proportional to `n`, error falling as `n` grows), 1..=[`MAX_RAYMARCH_STEPS`]; `None` (the
+    /// default) walks every voxel the segment crosses (a DDA): `sigma_t * length` in the voxels
+    /// no surface crosses, 8 midpoint samples of the fields in the others (about what 64 steps
+    /// give, at a DDA's cost).
     pub raymarch_steps: Option<u32>,
 }
 

@@ -37,7 +37,7 @@ pub(crate) enum BindingKind {
     FloatTexture,
     /// A 2D float texture of the bake (surface points, surface normals).
     SceneFloatTexture,
-    /// A 3D u32 texture of the bake (labels, voxel-to-surface ids).
+    /// A 3D u32 texture of the bake (voxel-to-surface ids, the ray-march's volumes).
     SceneUintVolume,
     /// A write-only storage texture of the slot's format.
     Output(Slot),
@@ -99,8 +99,8 @@ const LUT_NAMES: [&str; LUT_BINDINGS] = [
 
 /// Group 1: everything that depends only on the bake. The raster passes and the gather read the
 /// voxel-to-surface-id volume and the surface points and normals (textures); the gather alone the
-/// LUT (storage buffers) and labels, so each stage stays within the default eight storage
-/// buffers.
+/// LUT (storage buffers) and the ray-march's volumes, so each stage stays within the default
+/// eight storage buffers.
 pub(crate) fn scene_group() -> BindGroupDecl {
     let fragment = wgpu::ShaderStages::FRAGMENT;
     let compute = wgpu::ShaderStages::COMPUTE;
@@ -121,7 +121,8 @@ pub(crate) fn scene_group() -> BindGroupDecl {
             BindingKind::SceneFloatTexture,
             fragment | compute,
         ),
-        binding("labels", BindingKind::SceneUintVolume, compute),
+        binding("raymarch_cells", BindingKind::SceneUintVolume, compute),
+        binding("raymarch_field", BindingKind::SceneUintVolume, compute),
     ];
     bindings.extend(
         LUT_NAMES
@@ -155,7 +156,7 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             write("out_tau", Slot::Tau),
             write("out_centre_tau", Slot::CentreTau),
             write("out_transmittance", Slot::Transmittance),
-            // [0]: taps whose pair the light-space tau table lacks (label ray-march instead).
+            // [0]: taps whose pair the light-space tau table lacks (ray-march instead).
             binding("tau_fallbacks", BindingKind::Counters, c),
         ],
     }

@@ -110,7 +110,16 @@ fn fixed_step_raymarch_matches_its_cpu_twin() {
     };
     let mut exact = common::settings(&bake, 64, 256);
     exact.method = Method::Raymarch;
-    let dda = common::render(&mut r, &exact).radiance;
+    let dda_frame = common::render(&mut r, &exact);
+    // The DDA (`raymarch_steps` None) against its twin too.
+    let twin = cpu::gather_twin(&bake, &dda_frame);
+    let (mean, p99, n) = common::relative_error(&dda_frame.radiance, &twin);
+    eprintln!("raymarch DDA: {n} px, mean rel err {mean:.2e}, p99 {p99:.2e}");
+    assert!(
+        n > 500 && mean < 1e-3 && p99 < 1e-2,
+        "DDA: mean {mean}, p99 {p99}"
+    );
+    let dda = dda_frame.radiance;
     for steps in [1, 7, 64] {
         let mut s = exact.clone();
         s.raymarch_steps = Some(steps);
@@ -129,9 +138,9 @@ fn fixed_step_raymarch_matches_its_cpu_twin() {
         }
         assert!(ok, "raymarch {steps} steps: mean {mean}, p99 {p99}, {n} px");
         if steps == 64 {
-            // Many fixed steps converge to the exact DDA.
+            // Many fixed steps converge to the DDA (exact in the voxels no surface crosses).
             let (mean, _, _) = common::relative_error(&frame.radiance, &dda);
-            assert!(mean < 0.05, "64 steps vs exact DDA: mean rel err {mean}");
+            assert!(mean < 0.01, "64 steps vs the DDA: mean rel err {mean}");
         }
     }
     let mut bad = exact.clone();

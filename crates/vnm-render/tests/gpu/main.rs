@@ -11,5 +11,6 @@ mod gpu_twins;
 mod image_pins;
 mod light_cells;
 mod light_table;
+mod raymarch;
 mod smooth_lookup;
 mod table_search;
