@@ -599,6 +599,46 @@ mod tests {
     use super::*;
     use crate::shapes::cuboid;
 
+    /// An icosphere with the triangles above `cut` removed (an open mesh).
+    fn open_sphere(centre: DVec3, radius: f64, cut: f64) -> crate::mesh::Mesh {
+        let mut m = crate::shapes::icosphere(centre, radius, 3);
+        let positions = m.positions.clone();
+        m.triangles
+            .retain(|t| t.iter().map(|i| positions[*i as usize].y).sum::<f64>() / 3.0 < cut);
+        m
+    }
+
+    /// The one-query shortcut of the exterior-face test gives, for every triangle of two open
+    /// media (one inside the other, each with a hole; points near the holes' rims sit near the
+    /// threshold) and a closed one, the answers of two full queries.
+    #[test]
+    fn containing_media_beside_answers_as_two_queries() {
+        let outer = open_sphere(DVec3::ZERO, 1.0, 0.8);
+        let inner = open_sphere(DVec3::new(0.1, 0.0, 0.0), 0.5, 0.3);
+        let closed = cuboid(DVec3::splat(-0.2), DVec3::splat(0.2), 2);
+        let meshes = [(0, &outer), (1, &inner), (2, &closed)];
+        let set = MeshTracer::new(meshes);
+        assert!(set.is_open(0) && set.is_open(1) && !set.is_open(2));
+        let mut scratch = Vec::new();
+        let mut checked = 0;
+        for (medium, mesh) in meshes {
+            for t in &mesh.triangles {
+                let tri = t.map(|i| mesh.positions[i as usize]);
+                let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize();
+                let c = (tri[0] + tri[1] + tri[2]) / 3.0;
+                let (front, back) = (c + n * 1e-5, c - n * 1e-5);
+                let beside = set.containing_media_beside(medium, &tri, (front, back), &mut scratch);
+                let full = (
+                    set.containing_media(front, &mut scratch),
+                    set.containing_media(back, &mut scratch),
+                );
+                assert_eq!(beside, full, "medium {medium}, triangle {tri:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000, "{checked} triangles");
+    }
+
     #[test]
     fn lines_through_edges_and_vertices_cross_a_closed_cube_twice() {
         let cube = cuboid(DVec3::ZERO, DVec3::ONE, 1);
