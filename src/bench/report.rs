@@ -425,20 +425,17 @@ pub(crate) fn equal_error(scenes: &[SceneResult]) -> String {
                 scene.name,
                 ve * 100.0
             );
-            let others: [(&str, Box<dyn Fn(&Row) -> bool>); 3] = [
-                ("tsm", Box::new(|r: &Row| r.point.method == Method::Tsm)),
-                (
-                    "raymarch",
-                    Box::new(|r: &Row| r.point.method == Method::Raymarch),
-                ),
-                (
-                    "vnm with another lookup",
-                    Box::new(move |r: &Row| {
-                        r.point.method == Method::Vnm && r.point.lookup != lookup
-                    }),
-                ),
+            // What `vnm` is compared with: a method, or `vnm` with another lookup.
+            let others = [
+                ("tsm", Some(Method::Tsm)),
+                ("raymarch", Some(Method::Raymarch)),
+                ("vnm with another lookup", None),
             ];
-            for (name, of) in others {
+            for (name, method) in others {
+                let of = |r: &Row| match method {
+                    Some(m) => r.point.method == m,
+                    None => r.point.method == Method::Vnm && r.point.lookup != lookup,
+                };
                 let points: Vec<(&Row, f64, f64)> = scene
                     .rows
                     .iter()
