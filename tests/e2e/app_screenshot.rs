@@ -160,7 +160,8 @@ fn under_display() {
     // (the same renderer and settings: equal within one 8-bit step, the display's rounding).
     let orbit = dir.path().join("orbit.png");
     let still = dir.path().join("still.png");
-    let o = run_view(&orbit, &["--orbit", "10"]);
+    // The smooth lookup: neither run waits for a cell table (the default's is tested above).
+    let o = run_view(&orbit, &["--orbit", "10", "--set", "lookup=smooth"]);
     assert_eq!(o.json["state"], "final", "{}", o.json);
     let fps_moving = o.json["fps_moving"].as_f64().unwrap_or(0.0);
     let converge_ms = o.json["converge_ms"].as_f64().unwrap_or(-1.0);
@@ -170,7 +171,10 @@ fn under_display() {
         o.json
     );
     eprintln!("orbit: {fps_moving:.1} fps moving, converged in {converge_ms:.0} ms");
-    let q = run_view(&still, &["--set", "camera.azimuth=60"]);
+    let q = run_view(
+        &still,
+        &["--set", "camera.azimuth=60", "--set", "lookup=smooth"],
+    );
     assert_eq!(q.view, o.view, "same layout expected");
     let (o_image, q_image) = (
         image::open(&orbit).expect("screenshot PNG").to_rgba8(),
