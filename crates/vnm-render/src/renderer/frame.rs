@@ -109,6 +109,14 @@ impl Renderer {
         }
         let mut cells = settings.method == Method::Vnm
             && settings.lookup == crate::model::choices::Lookup::Cells;
+        if !cells && self.table_build == TableBuildMode::Background {
+            // A finished build is installed whatever this frame's lookup: it would otherwise
+            // stay finished (`table_job_finished`) and ask for frames until a cells frame.
+            match self.take_finished_cells() {
+                Ok(build) => cell_table_build = build,
+                Err(e) => tracing::warn!("light cell table: {e}"),
+            }
+        }
         if cells {
             let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
             if self.cells_refused.as_ref() == Some(&inputs) {

@@ -4,6 +4,7 @@
 use crate::common;
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use glam::{Vec3, Vec4Swizzles};
 use vnm_render::{cpu, Lookup, RenderSettings};
@@ -158,7 +159,14 @@ fn a_background_cell_table_arrives_late_and_then_matches() {
         during.radiance,
         common::render(&mut sync, &moved_smooth).radiance
     );
-    // Turning the worker off waits for its build; the next frame uses it.
+    // A smooth frame installs a finished build too (nothing is left waiting for a cells frame).
+    let started = Instant::now();
+    while !r.table_job_finished() && started.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    common::render(&mut r, &moved_smooth);
+    assert!(!r.table_job_finished() && !r.cell_table_building());
+    // Turning the worker off (nothing to wait for now); the next cells frame uses the table.
     r.set_table_build(vnm_render::TableBuildMode::InFrame)
         .unwrap();
     assert!(!r.cell_table_building());
