@@ -32,7 +32,7 @@ pub(crate) struct Stats {
     /// kernel radius changed), ms of wall clock on its worker thread.
     pub(crate) tau_table_build_ms: Option<f64>,
     /// A light bake's tau table is being rebuilt (frames meanwhile use the latest one, and the
-    /// label ray-march for the taps it lacks).
+    /// ray-march for the taps it lacks).
     pub(crate) tau_table_building: bool,
     /// The latest build of the light cell table (`cells` lookup; when the light, light-map size
     /// or kernel radius changed), ms of wall clock on its worker thread.

@@ -73,7 +73,7 @@ pub(super) fn stats_section(ui: &mut Ui, input: &PanelInput<'_>) {
                     ui.label(format!("{built}; rebuilding for the new light"))
                         .on_hover_text(
                             "meanwhile the latest table is used, and taps it lacks take the \
-                             label ray-march",
+                             ray-march",
                         );
                 } else {
                     ui.label(built);

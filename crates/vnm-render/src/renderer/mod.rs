@@ -256,7 +256,7 @@ impl Renderer {
 
     /// A light bake's tau-table rows reach this many voxels past the kernel radius
     /// ([`crate::tables::tau_table::DEFAULT_MARGIN_VOXELS`] by default, what the lookups read): less
-    /// makes a smaller table and more taps that fall back to the label ray-march.
+    /// makes a smaller table and more taps that fall back to the ray-march.
     pub fn set_tau_table_margin(&mut self, voxels: f32) {
         self.table_margin_voxels = voxels.max(0.0);
     }

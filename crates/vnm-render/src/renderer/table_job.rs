@@ -96,7 +96,7 @@ impl TableState {
     /// too, the first time; a texture must be the job's own copy, as later frames redraw the
     /// light map). The latest table stays in use meanwhile: its entries stay
     /// exact (a row's lengths do not depend on the light), and taps it lacks fall back to the
-    /// label ray-march. Call [`Self::poll`] each frame.
+    /// ray-march. Call [`Self::poll`] each frame.
     pub(crate) fn start(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),

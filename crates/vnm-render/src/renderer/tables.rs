@@ -221,7 +221,7 @@ impl Renderer {
     /// does not stop the UI). Until a cell table for the frame's light is in, `cells` frames
     /// take the smooth lookup.
     /// Meanwhile frames use the latest table: its entries stay exact (a row's lengths do not
-    /// depend on the light) and taps it lacks take the label ray-march, counted in
+    /// depend on the light) and taps it lacks take the ray-march, counted in
     /// [`Self::tau_fallbacks`]. A frame installs a finished table (its
     /// [`FrameTimings::tau_table_build`] says so) and starts the next build when the light has
     /// moved on since. Turning it off waits for a running build.
@@ -265,7 +265,7 @@ impl Renderer {
     }
 
     /// Taps of the latest gather whose pair the light-space tau table lacked (each took the
-    /// label ray-march's tau instead); 0 for a full bake.
+    /// ray-march's tau instead); 0 for a full bake.
     pub fn tau_fallbacks(&self) -> Result<u32> {
         let fallbacks = self.scene.fallbacks();
         let bytes = crate::gpu::util::read_back(

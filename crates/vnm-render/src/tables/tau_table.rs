@@ -120,7 +120,7 @@ impl TauTable {
     }
 
     /// Length in channel `c` of the chord between row `row`'s endpoint and `s_in`'s; `None` when
-    /// the pair is not in the table (the gather then falls back to the label ray-march).
+    /// the pair is not in the table (the gather then falls back to the ray-march).
     pub fn length(&self, row: u32, s_in: u32, c: usize) -> Option<f32> {
         let e = self.find(row, s_in)?;
         Some(self.entries[e * self.channels + c] as f32 * self.scale)

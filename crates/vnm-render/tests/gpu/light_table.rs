@@ -120,7 +120,7 @@ fn light_bake_matches_the_full_lut_and_its_twin() {
 }
 
 /// Rows cut to the kernel radius (no margin) miss pairs the smooth stencil reads: those taps
-/// are counted, take the label ray-march's tau, and the CPU twin counts the same.
+/// are counted, take the ray-march's tau, and the CPU twin counts the same.
 #[test]
 fn missing_pairs_fall_back_and_are_counted() {
     let light = bake(vnm_bake::LutMode::Light);
@@ -184,7 +184,7 @@ fn only_light_map_and_kernel_changes_rebuild_the_table() {
 }
 
 /// Built on a worker thread (the viewer's mode), the table arrives a few frames late: frames
-/// meanwhile use the latest table and the label ray-march for the taps it lacks (counted), a
+/// meanwhile use the latest table and the ray-march for the taps it lacks (counted), a
 /// light that moves during a build starts the next build only when that one is in, and once in,
 /// the frame is the synchronous renderer's bit for bit.
 #[test]
