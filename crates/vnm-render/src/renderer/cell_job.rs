@@ -1,22 +1,19 @@
 //! The light cell table as the renderer keeps it: its tracers, the table bound for the gather
 //! and what it was built from, and the build running on a worker thread.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
-use std::time::Instant;
+use std::sync::Arc;
+use std::time::Duration;
 
-use crate::error::{RenderError, Result};
+use crate::error::Result;
 use crate::model::choices::Processor;
 use crate::renderer::table_job::{shared_tracers, SharedTracers};
+use crate::renderer::worker::Worker;
 use crate::tables::cell_table::{build_cells, CellInputs, CellTable, MAX_TABLE_BYTES};
 
 /// A cell table being built on a worker thread, for `inputs`.
 struct CellJob {
     inputs: CellInputs,
-    started: Instant,
-    /// Set by the worker once its result is sent.
-    done: Arc<AtomicBool>,
-    result: mpsc::Receiver<Result<CellTable>>,
+    worker: Worker<CellTable>,
 }
 
 /// The cell table's tracers (made by the first build, on whichever thread runs it), the latest
@@ -51,9 +48,7 @@ impl CellState {
 
     /// Whether the worker has finished (its table waits for [`Self::poll`]).
     pub(crate) fn finished(&self) -> bool {
-        self.job
-            .as_ref()
-            .is_some_and(|j| j.done.load(Ordering::Acquire))
+        self.job.as_ref().is_some_and(|j| j.worker.finished())
     }
 
     /// Builds the table for `inputs` on this thread; it becomes the latest.
@@ -79,27 +74,15 @@ impl CellState {
         inputs: &CellInputs,
         trace: Processor,
     ) -> Result<()> {
-        let (send, result) = mpsc::channel();
-        let done = Arc::new(AtomicBool::new(false));
-        let worker_done = done.clone();
         let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
         let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
-        std::thread::Builder::new()
-            .name("vnm cell table".into())
-            .spawn(move || {
-                let built = shared_tracers(&tracers, &device, &bake).and_then(|t| {
-                    build_cells(&bake, (&t, &queue), trace, &job_inputs, MAX_TABLE_BYTES)
-                });
-                // The renderer may be gone; then nobody wants the table.
-                let _ = send.send(built);
-                worker_done.store(true, Ordering::Release);
-            })
-            .map_err(|e| RenderError::Gpu(format!("cannot start the cell-table worker: {e}")))?;
+        let worker = Worker::spawn("cell table", move || {
+            shared_tracers(&tracers, &device, &bake)
+                .and_then(|t| build_cells(&bake, (&t, &queue), trace, &job_inputs, MAX_TABLE_BYTES))
+        })?;
         self.job = Some(CellJob {
             inputs: inputs.clone(),
-            started: Instant::now(),
-            done,
-            result,
+            worker,
         });
         Ok(())
     }
@@ -108,34 +91,27 @@ impl CellState {
     /// returned (its `build_time` the wall time since [`Self::start`]). A failed build is
     /// returned as the error (and the job is dropped).
     pub(crate) fn poll(&mut self) -> Result<Option<&CellTable>> {
-        let Some(job) = self.job.as_ref() else {
-            return Ok(None);
-        };
-        match job.result.try_recv() {
-            Ok(built) => self.finish(Ok(built)),
-            Err(mpsc::TryRecvError::Empty) => Ok(None),
-            Err(mpsc::TryRecvError::Disconnected) => self.finish(Err(mpsc::RecvError)),
+        match self.job.as_ref().and_then(|j| j.worker.try_take()) {
+            Some(taken) => self.finish(taken),
+            None => Ok(None),
         }
     }
 
     /// Waits for the worker's table, as [`Self::poll`] takes it.
     pub(crate) fn wait(&mut self) -> Result<Option<&CellTable>> {
-        let Some(job) = self.job.as_ref() else {
-            return Ok(None);
-        };
-        let received = job.result.recv();
-        self.finish(received)
+        match self.job.as_ref().map(|j| j.worker.take()) {
+            Some(taken) => self.finish(taken),
+            None => Ok(None),
+        }
     }
 
     fn finish(
         &mut self,
-        received: std::result::Result<Result<CellTable>, mpsc::RecvError>,
+        (built, time): (Result<CellTable>, Duration),
     ) -> Result<Option<&CellTable>> {
         let job = self.job.take().expect("a job to finish");
-        let mut table = received.map_err(|_| {
-            RenderError::Gpu("the cell-table worker stopped without a table".into())
-        })??;
-        table.build_time = job.started.elapsed();
+        let mut table = built?;
+        table.build_time = time;
         Ok(Some(&self.table.insert((job.inputs, table)).1))
     }
 }

@@ -6,6 +6,7 @@ mod output;
 mod read_frame;
 pub(crate) mod table_job;
 mod tables;
+mod worker;
 
 use std::sync::Arc;
 use std::time::Duration;

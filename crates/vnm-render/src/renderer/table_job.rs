@@ -1,11 +1,10 @@
 //! A light bake's tau table as the renderer keeps it: the pair tracers, the latest table and
 //! what it was built from, and the build running on a worker thread.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
-use std::time::Instant;
+use std::sync::{Arc, Mutex};
 
-use crate::error::{RenderError, Result};
+use crate::error::Result;
+use crate::renderer::worker::Worker;
 use crate::tables::build::{BuildOptions, LightMap, Tracers};
 use crate::tables::tau_table::{TableInputs, TauTable};
 
@@ -29,10 +28,7 @@ pub(super) fn shared_tracers(
 /// A table being built on a worker thread, for `inputs`.
 struct TableJob {
     inputs: TableInputs,
-    started: Instant,
-    /// Set by the worker once its result is sent.
-    done: Arc<AtomicBool>,
-    result: mpsc::Receiver<Result<TauTable>>,
+    worker: Worker<TauTable>,
 }
 
 /// A light bake's table as the renderer keeps it: the pair tracers (built at the first table)
@@ -82,9 +78,7 @@ impl TableState {
 
     /// Whether the worker has finished (its table waits for [`Self::poll`]).
     pub(crate) fn finished(&self) -> bool {
-        self.job
-            .as_ref()
-            .is_some_and(|j| j.done.load(Ordering::Acquire))
+        self.job.as_ref().is_some_and(|j| j.worker.finished())
     }
 
     /// Inputs of the table being built, if any.
@@ -105,26 +99,15 @@ impl TableState {
         inputs: &TableInputs,
         options: BuildOptions,
     ) -> Result<()> {
-        let (send, result) = mpsc::channel();
-        let done = Arc::new(AtomicBool::new(false));
-        let worker_done = done.clone();
         let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
         let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
-        std::thread::Builder::new()
-            .name("vnm tau table".into())
-            .spawn(move || {
-                let built = shared_tracers(&tracers, &device, &bake)
-                    .and_then(|t| t.build(&queue, &bake, &light_map, &job_inputs, options));
-                // The renderer may be gone; then nobody wants the table.
-                let _ = send.send(built);
-                worker_done.store(true, Ordering::Release);
-            })
-            .map_err(|e| RenderError::Gpu(format!("cannot start the tau-table worker: {e}")))?;
+        let worker = Worker::spawn("tau table", move || {
+            shared_tracers(&tracers, &device, &bake)
+                .and_then(|t| t.build(&queue, &bake, &light_map, &job_inputs, options))
+        })?;
         self.job = Some(TableJob {
             inputs: inputs.clone(),
-            started: Instant::now(),
-            done,
-            result,
+            worker,
         });
         Ok(())
     }
@@ -134,34 +117,24 @@ impl TableState {
     /// the job is dropped). The finished table's `build_time` is the wall time since
     /// [`Self::start`].
     pub(crate) fn poll(&mut self) -> Result<bool> {
-        let Some(job) = self.job.as_ref() else {
-            return Ok(false);
-        };
-        match job.result.try_recv() {
-            Ok(built) => self.finish(Ok(built)),
-            Err(mpsc::TryRecvError::Empty) => Ok(false),
-            Err(mpsc::TryRecvError::Disconnected) => self.finish(Err(mpsc::RecvError)),
+        match self.job.as_ref().and_then(|j| j.worker.try_take()) {
+            Some(taken) => self.finish(taken),
+            None => Ok(false),
         }
     }
 
     /// Waits for the worker's table, as [`Self::poll`] takes it.
     pub(crate) fn wait(&mut self) -> Result<bool> {
-        let Some(job) = self.job.as_ref() else {
-            return Ok(false);
-        };
-        let received = job.result.recv();
-        self.finish(received)
+        match self.job.as_ref().map(|j| j.worker.take()) {
+            Some(taken) => self.finish(taken),
+            None => Ok(false),
+        }
     }
 
-    fn finish(
-        &mut self,
-        received: std::result::Result<Result<TauTable>, mpsc::RecvError>,
-    ) -> Result<bool> {
+    fn finish(&mut self, (built, time): (Result<TauTable>, std::time::Duration)) -> Result<bool> {
         let job = self.job.take().expect("a job to finish");
-        let mut table = received.map_err(|_| {
-            RenderError::Gpu("the tau-table worker stopped without a table".into())
-        })??;
-        table.build_time = job.started.elapsed();
+        let mut table = built?;
+        table.build_time = time;
         self.table = Some(table);
         self.built_for = Some(job.inputs);
         Ok(true)

@@ -12,24 +12,13 @@ impl Renderer {
         inputs: crate::tables::cell_table::CellInputs,
     ) -> Result<Duration> {
         let clock = std::time::Instant::now();
+        let trace = self.table_trace;
         let built = self
             .cells
-            .build(
-                (&self.device, &self.queue),
-                &self.bake,
-                &inputs,
-                self.table_trace,
-            )
-            .map(|table| table.pack());
-        match built.and_then(|packed| self.scene.set_cell_table(&self.device, Some(&packed))) {
-            Ok(()) => Ok(clock.elapsed()),
-            Err(e) => {
-                // The old table was for other inputs: unbind it.
-                self.cells.forget();
-                self.scene.set_cell_table(&self.device, None)?;
-                Err(e)
-            }
-        }
+            .build((&self.device, &self.queue), &self.bake, &inputs, trace)
+            .map(|table| Some((table.pack(), Duration::ZERO)));
+        self.bind_cells(built)?;
+        Ok(clock.elapsed())
     }
 
     /// Starts building the light cell table of `inputs` on a worker thread
@@ -38,40 +27,39 @@ impl Renderer {
         &mut self,
         inputs: &crate::tables::cell_table::CellInputs,
     ) -> Result<()> {
-        self.cells.start(
-            (&self.device, &self.queue),
-            &self.bake,
-            inputs,
-            self.table_trace,
-        )
+        let trace = self.table_trace;
+        self.cells
+            .start((&self.device, &self.queue), &self.bake, inputs, trace)
     }
 
     /// Binds the worker's cell table if it has finished; its build time (wall clock since it
     /// started) when it has. A failed build unbinds the old table and is returned.
     pub(super) fn take_finished_cells(&mut self) -> Result<Option<Duration>> {
-        let finished = match self.cells.poll() {
-            Ok(Some(table)) => Ok((table.pack(), table.build_time)),
-            Ok(None) => return Ok(None),
-            Err(e) => Err(e),
-        };
-        self.bind_finished_cells(finished)
+        let taken = self
+            .cells
+            .poll()
+            .map(|t| t.map(|t| (t.pack(), t.build_time)));
+        self.bind_cells(taken)
     }
 
-    fn bind_finished_cells(
+    /// Binds a cell table just built (packed, with its build time), if any; a failed build
+    /// unbinds the old table (it was for other inputs) and is returned.
+    fn bind_cells(
         &mut self,
-        finished: Result<(crate::scene_gpu::PackedCells, Duration)>,
+        built: Result<Option<(crate::scene_gpu::PackedCells, Duration)>>,
     ) -> Result<Option<Duration>> {
-        match finished.and_then(|(packed, time)| {
-            self.scene.set_cell_table(&self.device, Some(&packed))?;
-            Ok(time)
-        }) {
-            Ok(time) => Ok(Some(time)),
-            Err(e) => {
-                self.cells.forget();
-                self.scene.set_cell_table(&self.device, None)?;
-                Err(e)
+        let bound = built.and_then(|built| match built {
+            Some((packed, time)) => {
+                self.scene.set_cell_table(&self.device, Some(&packed))?;
+                Ok(Some(time))
             }
+            None => Ok(None),
+        });
+        if bound.is_err() {
+            self.cells.forget();
+            self.scene.set_cell_table(&self.device, None)?;
         }
+        bound
     }
 
     /// With `on`, a `cells` frame whose light cell table would be too large (the table's
@@ -102,12 +90,11 @@ impl Renderer {
     /// Waits for a light cell table being built on a worker thread and binds it; its build
     /// time, or `None` when none was being built.
     pub fn wait_cell_table(&mut self) -> Result<Option<Duration>> {
-        let finished = match self.cells.wait() {
-            Ok(Some(table)) => Ok((table.pack(), table.build_time)),
-            Ok(None) => return Ok(None),
-            Err(e) => Err(e),
-        };
-        self.bind_finished_cells(finished)
+        let taken = self
+            .cells
+            .wait()
+            .map(|t| t.map(|t| (t.pack(), t.build_time)));
+        self.bind_cells(taken)
     }
 
     /// The latest light cell table ([`crate::model::choices::Lookup::Cells`]; `None` before the first such
