@@ -209,6 +209,12 @@ impl Progressive {
         Some(SETTLE.saturating_sub(now.duration_since(t)))
     }
 
+    /// The size of the latest preview shown while the view is moving (`None` once final).
+    pub(crate) fn preview_size(&self) -> Option<(u32, u32)> {
+        self.preview_size
+            .filter(|_| self.state == Some(FrameState::Moving))
+    }
+
     /// The latest state handed out.
     pub(crate) fn state(&self) -> Option<FrameState> {
         self.state

@@ -195,26 +195,8 @@ impl SceneGpu {
                 &[Remedy::LowerResolution],
             ));
         }
-        let volume = |label: &str, format: wgpu::TextureFormat, size: [u32; 3], data: &[u8]| {
-            device.create_texture_with_data(
-                queue,
-                &wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d {
-                        width: size[0],
-                        height: size[1],
-                        depth_or_array_layers: size[2],
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D3,
-                    format,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                data,
-            )
+        let volume = |label: &str, format, size, data: &[u8]| {
+            crate::gpu::util::volume_with_data((device, queue), label, format, size, data)
         };
         let raymarch_cells = volume(
             "vnm raymarch cells",

@@ -93,8 +93,6 @@ pub(crate) struct Viewer {
     env_uploaded: Option<Option<PathBuf>>,
     /// Previews while anything moves, the full-quality frame once still.
     progressive: Progressive,
-    /// The preview's size while moving (for the panel).
-    preview_size: Option<(u32, u32)>,
     /// Camera turns of `--orbit` done so far.
     orbit_steps: u32,
 }
@@ -144,7 +142,6 @@ impl Viewer {
             env: config.env.clone().map(|(p, e)| (Some(p), e)),
             env_uploaded: None,
             progressive: Progressive::default(),
-            preview_size: None,
             orbit_steps: 0,
             rs,
             config,
@@ -428,7 +425,10 @@ impl Viewer {
             last_shot: self.last_shot.as_deref(),
             max_light_map: self.rs.device.limits().max_texture_dimension_2d,
             frame_size: self.frame_size,
-            frame_state: self.progressive.state().map(|s| (s, self.preview_size)),
+            frame_state: self
+                .progressive
+                .state()
+                .map(|s| (s, self.progressive.preview_size())),
         };
         let response = egui::Panel::left("controls")
             .resizable(true)

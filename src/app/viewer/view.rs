@@ -6,7 +6,6 @@ use std::time::{Duration, Instant};
 use super::{px_rect, Viewer};
 use crate::app::controls::{Compare, MAX_RENDER_SCALE};
 use crate::app::orbit::OrbitCamera;
-use crate::app::progressive::FrameState;
 
 impl Viewer {
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {
@@ -156,8 +155,6 @@ impl Viewer {
         let (state, settings) = self
             .progressive
             .frame(&full, controls.progressive, Instant::now());
-        self.preview_size =
-            (state == FrameState::Moving).then_some((settings.width, settings.height));
         let display = controls.display_settings();
         let reference = match (&self.reference, controls.compare) {
             (Some(r), Compare::Reference) => Some((&r.image, r.version)),

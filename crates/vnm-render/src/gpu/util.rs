@@ -1,5 +1,5 @@
 //! Small wgpu helpers the passes share: pipeline builders from a [`PipelineKey`], a plain 2D
-//! texture descriptor, and reading a buffer back to the CPU.
+//! texture descriptor, a 3D texture with its data, and reading a buffer back to the CPU.
 
 use crate::error::{RenderError, Result};
 
@@ -25,6 +25,37 @@ pub fn texture_2d<'a>(
         usage,
         view_formats,
     }
+}
+
+/// A sampled (`TEXTURE_BINDING`), single-level 3D texture of `size` texels, filled with `data`
+/// (x fastest, then y, then z).
+pub(crate) fn volume_with_data(
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    label: &str,
+    format: wgpu::TextureFormat,
+    size: [u32; 3],
+    data: &[u8],
+) -> wgpu::Texture {
+    use wgpu::util::DeviceExt;
+    device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: size[0],
+                height: size[1],
+                depth_or_array_layers: size[2],
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        data,
+    )
 }
 
 /// Records copies into a new `MAP_READ` buffer of `size` bytes with `record`, submits them,

@@ -102,69 +102,10 @@ impl Renderer {
                 }
             }
         }
-        let mut cell_table_build = None;
-        if !self.scene.cells_bound() {
-            // Never built, or unbound by a new light-space tau table that left it no room.
-            self.cells.forget();
-        }
-        let mut cells = settings.method == Method::Vnm
+        let wants_cells = settings.method == Method::Vnm
             && settings.lookup == crate::model::choices::Lookup::Cells;
-        if !cells && self.table_build == TableBuildMode::Background {
-            // A finished build is installed whatever this frame's lookup: it would otherwise
-            // stay finished (`table_job_finished`) and ask for frames until a cells frame.
-            match self.take_finished_cells() {
-                Ok(build) => cell_table_build = build,
-                Err(e) => tracing::warn!("light cell table: {e}"),
-            }
-        }
-        if cells {
-            let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
-            if self.cells_refused.as_ref() == Some(&inputs) {
-                cells = false;
-            } else {
-                self.cells_refused = None;
-                let refused = |e: &RenderError| {
-                    matches!(e, RenderError::TooLarge { remedies, .. }
-                        if remedies.contains(&crate::error::Remedy::SmoothLookup))
-                };
-                if self.table_build == TableBuildMode::Background {
-                    // The latest finished table is bound; one for this light is started unless
-                    // one is being built (the frame after it starts the one for the light then).
-                    match self.take_finished_cells() {
-                        Ok(build) => cell_table_build = build,
-                        Err(e) if self.cell_fallback && refused(&e) => {
-                            tracing::warn!("{e}: the smooth lookup instead");
-                            self.cells_refused = Some(inputs.clone());
-                        }
-                        Err(e) => return Err(e),
-                    }
-                    if self.cells_refused.is_none()
-                        && !self.cells.matches(&inputs)
-                        && !self.cells.building()
-                    {
-                        self.start_cell_job(&inputs)?;
-                    }
-                    // A table for another light places nothing right: the smooth lookup
-                    // meanwhile.
-                    cells = self.cells.matches(&inputs);
-                } else if !self.cells.matches(&inputs) {
-                    match self.rebuild_cells(inputs.clone()) {
-                        Ok(build) => {
-                            if timing != Timing::Off {
-                                times.push(("light cells", build));
-                            }
-                            cell_table_build = Some(build);
-                        }
-                        Err(e) if self.cell_fallback && refused(&e) => {
-                            tracing::warn!("{e}: the smooth lookup instead");
-                            self.cells_refused = Some(inputs);
-                            cells = false;
-                        }
-                        Err(e) => return Err(e),
-                    }
-                }
-            }
-        }
+        let (cells, cell_table_build) =
+            self.prepare_cells(wants_cells, &params, timing, &mut times)?;
         // Listed in the order the graph runs independent passes: light first.
         let gather = if cells {
             FramePass::GatherCells
@@ -198,6 +139,67 @@ impl Renderer {
             tau_table_build,
             cell_table_build,
         })
+    }
+
+    /// The light cell table for a frame that `wants` it: built in the frame, or on its worker
+    /// ([`TableBuildMode::Background`]; a finished build is installed by any frame); refused as
+    /// too large, with [`Renderer::set_cell_fallback`], it leaves the frame to the smooth lookup.
+    /// Whether the frame uses the table, and the build time of a table installed now.
+    fn prepare_cells(
+        &mut self,
+        wants: bool,
+        params: &FrameParams,
+        timing: Timing,
+        times: &mut graph::PassTimes,
+    ) -> Result<(bool, Option<Duration>)> {
+        if !self.scene.cells_bound() {
+            // Never built, or unbound by a new light-space tau table that left it no room.
+            self.cells.forget();
+        }
+        let background = self.table_build == TableBuildMode::Background;
+        if !wants {
+            if background {
+                // Installed whatever this frame's lookup: a finished build would otherwise stay
+                // finished (`table_job_finished`) and ask for frames until a cells frame.
+                match self.take_finished_cells() {
+                    Ok(build) => return Ok((false, build)),
+                    Err(e) => tracing::warn!("light cell table: {e}"),
+                }
+            }
+            return Ok((false, None));
+        }
+        let inputs = crate::tables::cell_table::CellInputs::of(params, self.cell_voxels);
+        if self.cells_refused.as_ref() == Some(&inputs) {
+            return Ok((false, None));
+        }
+        self.cells_refused = None;
+        let built = if background {
+            self.take_finished_cells()
+        } else if self.cells.matches(&inputs) {
+            Ok(None)
+        } else {
+            self.rebuild_cells(inputs.clone()).map(|build| {
+                if timing != Timing::Off {
+                    times.push(("light cells", build));
+                }
+                Some(build)
+            })
+        };
+        let build = match built {
+            Ok(build) => build,
+            Err(e) if self.cell_fallback && refused_for_size(&e) => {
+                tracing::warn!("{e}: the smooth lookup instead");
+                self.cells_refused = Some(inputs);
+                return Ok((false, None));
+            }
+            Err(e) => return Err(e),
+        };
+        if background && !self.cells.matches(&inputs) && !self.cells.building() {
+            // The frame after a running build starts the one for the light then.
+            self.start_cell_job(&inputs)?;
+        }
+        // A table for another light places nothing right: the smooth lookup meanwhile.
+        Ok((self.cells.matches(&inputs), build))
     }
 
     /// Executes `passes` (fields of `self`, so the pool and cache are borrowed apart from them).
@@ -236,4 +238,10 @@ impl Renderer {
             .collect();
         graph::execute(&run, &mut self.targets, &mut self.pipelines, &passes)
     }
+}
+
+/// Whether `e` is a table refused for its size that the smooth lookup avoids.
+fn refused_for_size(e: &RenderError) -> bool {
+    matches!(e, RenderError::TooLarge { remedies, .. }
+        if remedies.contains(&crate::error::Remedy::SmoothLookup))
 }

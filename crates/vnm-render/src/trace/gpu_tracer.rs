@@ -135,23 +135,11 @@ impl GpuPairTracer {
             } else {
                 ([1; 3], &[[0, 0]])
             };
-        let lattice = device.create_texture_with_data(
-            queue,
-            &wgpu::TextureDescriptor {
-                label: Some("trace lattice"),
-                size: wgpu::Extent3d {
-                    width: size[0],
-                    height: size[1],
-                    depth_or_array_layers: size[2],
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D3,
-                format: wgpu::TextureFormat::Rg32Uint,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
+        let lattice = crate::gpu::util::volume_with_data(
+            (device, queue),
+            "trace lattice",
+            wgpu::TextureFormat::Rg32Uint,
+            size,
             bytemuck::cast_slice(texels),
         );
         let lattice_view = lattice.create_view(&Default::default());
