@@ -52,7 +52,8 @@ pub(crate) struct ViewArgs {
     /// `medium.jelly.density=200`, `light.azimuth=90`, `method=tsm`; see `vnm view --help-set`.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = script::parse_assignment)]
     pub(crate) set: Vec<Assignment>,
-    /// Rendered frame (1-based) before which the `--set` changes apply.
+    /// Rendered frame (1-based) before which the `--set` changes apply; past 1, not before the
+    /// first frame is complete (its tables built), so that the change measures its own rebuild.
     #[arg(long, default_value_t = 1)]
     pub(crate) set_frame: u32,
     /// Re-render every frame even when nothing changed (to measure frames per second).
@@ -139,7 +140,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         frames: args.frames,
         script: args.set.clone(),
         script_frame: args.set_frame.max(1),
-        continuous: args.continuous || args.screenshot.is_some(),
+        continuous: args.continuous,
         orbit: args.orbit,
         env,
         outcome: Arc::clone(&outcome),

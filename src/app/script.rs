@@ -17,7 +17,8 @@ pub(crate) fn help() -> String {
     let view: Vec<_> = debug_views().map(DisplayMode::name).collect();
     format!(
         "\
-Keys of `vnm view --set KEY=VALUE` (applied before frame --set-frame):
+Keys of `vnm view --set KEY=VALUE` (applied before frame --set-frame; past 1, once the
+first frame's tables are built):
   medium.NAME.density=F        extinction of the largest channel, per scene unit
   medium.NAME.colour=R,G,B     relative extinction per channel (scaled so the largest is 1)
   medium.NAME.sigma_t=R,G,B    extinction per channel, per scene unit

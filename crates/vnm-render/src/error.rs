@@ -59,6 +59,10 @@ pub enum RenderError {
     /// A GPU command failed (validation, out of memory, lost device, readback).
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// A build on a worker thread was stopped because its result was no longer wanted (the
+    /// light moved on): what it was building.
+    #[error("{0} abandoned: no longer wanted")]
+    Abandoned(&'static str),
 }
 
 /// An amount in a [`RenderError::TooLarge`].

@@ -38,7 +38,8 @@ pub(crate) struct Config {
     pub(crate) script: Vec<Assignment>,
     /// Frame before which they apply.
     pub(crate) script_frame: u32,
-    /// Render every frame.
+    /// Render every frame (`--continuous`; a `--screenshot` run forces frames only while
+    /// [`Viewer::scripted_frames_due`]).
     pub(crate) continuous: bool,
     /// `--orbit`: degrees the camera turns before each of the first `frames` frames.
     pub(crate) orbit: Option<f32>,
@@ -327,8 +328,26 @@ impl Viewer {
         }
     }
 
+    /// Whether the loaded scene's first frame is complete: rendered, with its tables built.
+    fn first_frame_complete(&self) -> bool {
+        self.stats.frames > 0 && !self.stats.tau_table_building && !self.stats.cell_table_building
+    }
+
+    /// Whether a `--screenshot` run still forces frames: until its `--frames` are rendered.
+    /// Afterwards frames render as in the interactive viewer (on a change such as a `--set` or
+    /// an `--orbit` step, or to install a finished table), so that waiting for a table does not
+    /// render frames that share its cores.
+    pub(super) fn scripted_frames_due(&self) -> bool {
+        self.config.screenshot.is_some() && self.stats.frames < self.config.frames as u64
+    }
+
     fn apply_script(&mut self, ctx: &egui::Context) {
         if self.script_done || self.stats.frames + 1 < self.config.script_frame as u64 {
+            return;
+        }
+        // A change after the first frame waits for its tables, as a user would: it then
+        // measures its own rebuild.
+        if self.config.script_frame > 1 && !self.first_frame_complete() {
             return;
         }
         let Some(controls) = self.controls.as_mut() else {
@@ -357,10 +376,7 @@ impl Viewer {
         if self.scene.is_none() || self.orbit_steps >= self.config.frames {
             return;
         }
-        let settled = self.stats.frames > 0
-            && !self.stats.tau_table_building
-            && !self.stats.cell_table_building;
-        if self.orbit_steps == 0 && !settled {
+        if self.orbit_steps == 0 && !self.first_frame_complete() {
             return;
         }
         self.camera.azimuth_deg = (self.camera.azimuth_deg + deg).rem_euclid(360.0);
@@ -511,7 +527,10 @@ impl eframe::App for Viewer {
             .show(ui, |ui| self.central(ui));
         self.handle_actions(&ctx, actions);
         self.scripted_screenshot(&ctx);
-        if self.loading.is_some() || self.reference_job.is_some() || self.shot.is_some() {
+        // A `--screenshot` run looks again until its shot is taken (a frame that renders
+        // nothing new costs only the window).
+        let shot_pending = self.config.screenshot.is_some() || self.shot.is_some();
+        if self.loading.is_some() || self.reference_job.is_some() || shot_pending {
             ctx.request_repaint_after(Duration::from_millis(100));
         }
     }

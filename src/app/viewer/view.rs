@@ -143,6 +143,7 @@ impl Viewer {
 
     fn render_view(&mut self, ctx: &egui::Context, rect: egui::Rect, ppp: f32) {
         self.sync_environment(ctx);
+        let scripted = self.scripted_frames_due();
         let (Some(scene), Some(controls)) = (self.scene.as_mut(), self.controls.as_ref()) else {
             return;
         };
@@ -164,7 +165,7 @@ impl Viewer {
         // table), frames use what there is (the latest tau table and the ray-march for what it
         // lacks; the smooth lookup until the cell table is in); the frame after a table is done
         // renders again to install it.
-        let force = self.config.continuous || controls.continuous;
+        let force = self.config.continuous || controls.continuous || scripted;
         let table_done = scene.renderer.table_job_finished();
         let result = self.viewport.update(
             &self.rs,

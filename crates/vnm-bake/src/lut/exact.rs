@@ -21,7 +21,7 @@ pub struct Scratch {
 }
 
 /// The last medium containing a point, if any.
-type Owner = Option<usize>;
+pub(crate) type Owner = Option<usize>;
 
 /// The crossings at the two ends of a piece of segment (when it ends at one): the one it starts
 /// after, and the one it ends before.
@@ -34,9 +34,11 @@ enum Connected {
     /// No answer: the point takes its neighbours' owner.
     Defer,
     /// The side of the crossed triangle at an end of the point's piece, where that crossing is
-    /// of the medium asked about and the cell knows on which side its inside lies; else the
-    /// exact tree.
+    /// of the medium asked about and the cell knows on which side its inside lies; else no
+    /// answer.
     Resolve(Ends),
+    /// As `Resolve`, else the exact tree.
+    ResolveOrExact(Ends),
     /// The exact tree.
     Exact,
 }
@@ -177,6 +179,23 @@ impl<'a> ExactTracer<'a> {
     /// along the piece (`Self::add_open_piece`); each piece between crossings belongs to the
     /// last medium containing it.
     pub fn lengths(&self, a: DVec3, b: DVec3, lengths: &mut [f64], scratch: &mut Scratch) {
+        self.lengths_between(a, b, [None, None], lengths, scratch);
+    }
+
+    /// [`Self::lengths`] between two points whose owners are known (`end_owners`, `None` where
+    /// not): the LUT's endpoints, each just on the solid side of an exterior triangle, owned by
+    /// the medium there ([`crate::bake::Bake::surface_medium`]). A piece that reaches such an
+    /// end without a crossing is connected to it, so where the lattices cannot decide the piece
+    /// (every sample in a cell holding surface) it takes that end's owner instead of asking the
+    /// exact tree: most short chords along a scan's surface (docs/DECISIONS.md).
+    pub fn lengths_between(
+        &self,
+        a: DVec3,
+        b: DVec3,
+        end_owners: [Option<Owner>; 2],
+        lengths: &mut [f64],
+        scratch: &mut Scratch,
+    ) {
         let len = a.distance(b);
         if len == 0.0 {
             return;
@@ -204,7 +223,8 @@ impl<'a> ExactTracer<'a> {
                     before.filter(|c| c.t == t),
                     Some(*hit).filter(|c| c.t == end),
                 ];
-                self.add_piece((a, dir), (t, end), ends, lengths, scratch);
+                let owner = reached_owner(end_owners, ends, (t == 0.0, end == len));
+                self.add_piece((a, dir), (t, end), (ends, owner), lengths, scratch);
                 t = end;
             }
             self.meshes.step(hit, &mut scratch.counts);
@@ -213,19 +233,21 @@ impl<'a> ExactTracer<'a> {
         scratch.hits = hits;
         if len > t {
             let ends = [before.filter(|c| c.t == t), None];
-            self.add_piece((a, dir), (t, len), ends, lengths, scratch);
+            let owner = reached_owner(end_owners, ends, (t == 0.0, true));
+            self.add_piece((a, dir), (t, len), (ends, owner), lengths, scratch);
         }
     }
 
     /// Credits the piece `t0..t1` of the line `a + t dir` to the channel of the last medium
     /// containing it: by the crossing counts (`scratch.counts`) for closed meshes, the winding
     /// number along the piece for open ones (see [`Self::add_open_piece`] and
-    /// docs/DECISIONS.md).
+    /// docs/DECISIONS.md). `ends` are the crossings it lies between, and the owner of the
+    /// segment's end it reaches without a crossing, if known.
     fn add_piece(
         &self,
         line: (DVec3, DVec3),
         (t0, t1): (f64, f64),
-        ends: Ends,
+        ends: (Ends, Option<Owner>),
         lengths: &mut [f64],
         scratch: &mut Scratch,
     ) {
@@ -256,6 +278,9 @@ impl<'a> ExactTracer<'a> {
                     (Side::Known(v), _) => v,
                     (Side::Connected(_), Connected::Defer) => return None,
                     (Side::Connected(sign), Connected::Resolve(ends)) => {
+                        side_of_crossing(m, sign, ends)?
+                    }
+                    (Side::Connected(sign), Connected::ResolveOrExact(ends)) => {
                         side_of_crossing(m, sign, ends).unwrap_or_else(exact)
                     }
                     (Side::Connected(_), Connected::Exact) | (Side::Ask, _) => exact(),
@@ -279,13 +304,14 @@ impl<'a> ExactTracer<'a> {
     /// lattice calls connected take the owner of the nearest decided sample before them (after
     /// them at the start), and so do the parts of the piece outside those bounds; a piece with
     /// no decided sample takes its midpoint's owner (in a connected cell: the side of the
-    /// triangle crossed at an end of the piece, else the exact tree). Each change of owner
-    /// between two samples is located by bisection down to `open_resolution`.
+    /// triangle crossed at an end of the piece, else the owner of the segment's end it reaches,
+    /// `reached`, else the exact tree). Each change of owner between two samples is located by
+    /// bisection down to `open_resolution`.
     fn add_open_piece(
         &self,
         (a, dir): (DVec3, DVec3),
         (t0, t1): (f64, f64),
-        ends: Ends,
+        (ends, reached): (Ends, Option<Owner>),
         lengths: &mut [f64],
         scratch: &mut Scratch,
     ) {
@@ -304,8 +330,15 @@ impl<'a> ExactTracer<'a> {
             (0..n).map(|k| self.owner_at(counts, a + dir * at(k as f64), Connected::Defer)),
         );
         let Some(first) = scratch.samples.iter().flatten().next().copied() else {
-            let owner = self.owner_at(counts, a + dir * (t0 + 0.5 * len), Connected::Resolve(ends));
-            self.credit(owner.flatten(), len, lengths);
+            let mid = a + dir * (t0 + 0.5 * len);
+            let owner = self
+                .owner_at(counts, mid, Connected::Resolve(ends))
+                .or(reached)
+                .unwrap_or_else(|| {
+                    self.owner_at(counts, mid, Connected::ResolveOrExact(ends))
+                        .flatten()
+                });
+            self.credit(owner, len, lengths);
             return;
         };
         let mut current = first;
@@ -357,6 +390,23 @@ impl<'a> ExactTracer<'a> {
                 lengths[c as usize] += piece;
             }
         }
+    }
+}
+
+/// The owner of the segment's end that a piece reaches without a crossing (`at_ends`: whether it
+/// starts at the segment's start and ends at its end; `ends`: the crossings it lies between),
+/// from the known `end_owners`; `None` where it reaches none, its owner is not known, or it
+/// reaches both and they disagree.
+fn reached_owner(
+    end_owners: [Option<Owner>; 2],
+    ends: Ends,
+    at_ends: (bool, bool),
+) -> Option<Owner> {
+    let start = end_owners[0].filter(|_| at_ends.0 && ends[0].is_none());
+    let end = end_owners[1].filter(|_| at_ends.1 && ends[1].is_none());
+    match (start, end) {
+        (Some(s), Some(e)) => (s == e).then_some(s),
+        (s, e) => s.or(e),
     }
 }
 

@@ -92,7 +92,13 @@ pub(crate) fn compute_lut(inputs: &LutInputs, options: &BakeOptions) -> Lut {
                     LutMethod::Dda => {
                         dda_lengths(inputs.grid, &dda_labels, &label_channel, a, b, lengths)
                     }
-                    LutMethod::Exact => tracer.lengths(inner[i], inner[j], lengths, scratch),
+                    LutMethod::Exact => tracer.lengths_between(
+                        inner[i],
+                        inner[j],
+                        [i, j].map(|k| Some(Some(inputs.point_media[k] as usize))),
+                        lengths,
+                        scratch,
+                    ),
                 }
                 let cell = &mut out[i * channels..(i + 1) * channels];
                 quantize_lengths(lengths, a.distance(b), scale, format, cell);

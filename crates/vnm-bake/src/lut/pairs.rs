@@ -54,6 +54,8 @@ pub struct PairTracer {
     open_resolution: f64,
     points: Vec<DVec3>,
     inner: Vec<DVec3>,
+    /// The medium on the solid side of each surface point: the owner of its inner point.
+    media: Vec<u32>,
     scale: f64,
     channels: usize,
 }
@@ -81,6 +83,7 @@ impl PairTracer {
             open_resolution: ExactTracer::open_resolution_on(&bake.grid),
             points,
             inner,
+            media: bake.surface_medium.clone(),
             scale: bake.lut.scale as f64,
         })
     }
@@ -166,7 +169,13 @@ impl PairTracer {
                         if i != j {
                             // The LUT's orientation: from the lower id to the higher.
                             let (a, b) = (i.min(j), i.max(j));
-                            tracer.lengths(self.inner[a], self.inner[b], lengths, scratch);
+                            tracer.lengths_between(
+                                self.inner[a],
+                                self.inner[b],
+                                [a, b].map(|k| Some(Some(self.media[k] as usize))),
+                                lengths,
+                                scratch,
+                            );
                         }
                         let segment = self.points[i].distance(self.points[j]);
                         quantize_lengths(lengths, segment, self.scale, LutFormat::U16, cell);

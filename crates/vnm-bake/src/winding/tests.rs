@@ -37,14 +37,17 @@ fn closed_sphere_is_one_inside_and_zero_outside() {
     ] {
         assert!(tree.winding_number(p).abs() < 0.01, "{p}");
     }
-    // The far field agrees with the exact sum everywhere we look.
-    for i in 0..200 {
+    // The far field agrees with the exact sum everywhere we look, near the surface too.
+    let mut worst = 0.0f64;
+    for i in 0..400 {
         let t = i as f64 * 0.37;
-        let p = DVec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin()) * (0.05 + 0.01 * i as f64);
-        let (fast, slow) = (tree.winding_number(p), exact(&tris, p));
-        // The dipole far field at ratio 4: 0.0082 measured (module doc).
-        assert!((fast - slow).abs() < 0.01, "{p}: {fast} vs {slow}");
+        let p = DVec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin()).normalize()
+            * (0.02 + 0.005 * i as f64);
+        worst = worst.max((tree.winding_number(p) - exact(&tris, p)).abs());
     }
+    // Second-order terms at ratio 2: 0.0034 measured (module doc; the dipole alone at ratio 4
+    // was 0.0082).
+    assert!(worst < 0.005, "{worst}");
 }
 
 #[test]

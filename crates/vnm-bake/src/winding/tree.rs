@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 /// A cluster is far when its centre is this many radii from the query point.
-pub const FAR_FIELD_RATIO: f64 = 4.0;
+pub const FAR_FIELD_RATIO: f64 = 2.0;
 
 /// Triangles per leaf.
 const LEAF_SIZE: usize = 8;
@@ -17,8 +17,96 @@ struct Node {
     radius: f64,
     /// `sum_t (b - a) x (c - a) / 2` over the cluster.
     area_vector: DVec3,
+    /// The far field's first- and second-order moments about `centre`.
+    moments: Moments,
     /// Leaf: triangle range; inner: children.
     children: Children,
+}
+
+/// A cluster's moments about its centre `c` for the far field's Taylor terms (after Barill et
+/// al. 2018), each triangle `t` with area vector `A_t`, centroid offset `d_t = x_t - c` and
+/// vertex offsets `v - c`:
+/// - `first[i][j] = sum_t A_t,i d_t,j`,
+/// - `second[i][jk] = sum_t A_t,i / 12 (sum_v (v - c)_j (v - c)_k + 9 d_t,j d_t,k)`, the `jk`
+///   pairs packed as xx, yy, zz, xy, xz, yz (the exact second moment of each triangle over its
+///   area, times its unit normal).
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    first: [[f64; 3]; 3],
+    second: [[f64; 6]; 3],
+}
+
+/// The packed index of the symmetric pair `(j, k)` in [`Moments::second`].
+const PAIR: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+
+impl Moments {
+    /// The moments of `triangles` about `centre`.
+    fn of(triangles: &[[DVec3; 3]], centre: DVec3) -> Self {
+        let mut m = Self::default();
+        for [a, b, c] in triangles {
+            let area = ((*b - *a).cross(*c - *a) * 0.5).to_array();
+            let d = ((*a + *b + *c) / 3.0 - centre).to_array();
+            let v = [*a, *b, *c].map(|v| (v - centre).to_array());
+            let mut outer = [0.0; 6];
+            for j in 0..3 {
+                for k in j..3 {
+                    outer[PAIR[j][k]] = (v[0][j] * v[0][k]
+                        + v[1][j] * v[1][k]
+                        + v[2][j] * v[2][k]
+                        + 9.0 * d[j] * d[k])
+                        / 12.0;
+                }
+            }
+            for ((first, second), a) in m.first.iter_mut().zip(&mut m.second).zip(area) {
+                for (f, d) in first.iter_mut().zip(d) {
+                    *f += a * d;
+                }
+                for (s, o) in second.iter_mut().zip(outer) {
+                    *s += a * o;
+                }
+            }
+        }
+        m
+    }
+
+    /// The first- and second-order terms of the cluster's solid angle seen from `r = c - p`
+    /// at distance `dist`: the Taylor terms of `sum_t integral n . (x - p) / |x - p|^3 dA`
+    /// about the centre.
+    fn terms(&self, r: DVec3, dist: f64) -> f64 {
+        let r = r.to_array();
+        let inv2 = 1.0 / (dist * dist);
+        let inv3 = inv2 / dist;
+        let inv5 = inv3 * inv2;
+        let inv7 = inv5 * inv2;
+        // First order: J_ij N_ij, J = I / |r|^3 - 3 r r^T / |r|^5.
+        let (mut trace, mut rnr) = (0.0, 0.0);
+        for i in 0..3 {
+            trace += self.first[i][i];
+            for j in 0..3 {
+                rnr += r[i] * self.first[i][j] * r[j];
+            }
+        }
+        let first = trace * inv3 - 3.0 * rnr * inv5;
+        // Second order: H_ijk S_ijk / 2, H = -3 (d_ij r_k + d_ik r_j + d_jk r_i) / |r|^5
+        // + 15 r_i r_j r_k / |r|^7.
+        let (mut mixed, mut traced, mut cubic) = (0.0, 0.0, 0.0);
+        for i in 0..3 {
+            let s = &self.second[i];
+            for k in 0..3 {
+                mixed += r[k] * s[PAIR[i][k]];
+            }
+            traced += r[i] * (s[0] + s[1] + s[2]);
+            let mut rsr = 0.0;
+            for j in 0..3 {
+                for k in 0..3 {
+                    rsr += r[j] * s[PAIR[j][k]] * r[k];
+                }
+            }
+            cubic += r[i] * rsr;
+        }
+        let second = 0.5 * (-3.0 * (2.0 * mixed + traced) * inv5 + 15.0 * cubic * inv7);
+        first + second
+    }
 }
 
 enum Children {
@@ -87,6 +175,7 @@ impl WindingTree {
             centre,
             radius,
             area_vector,
+            moments: Moments::of(tris, centre),
             children: Children::Leaf(range.clone()),
         });
         if range.len() > LEAF_SIZE {
@@ -115,8 +204,10 @@ impl WindingTree {
             let d = node.centre - p;
             let dist = d.length();
             if dist > FAR_FIELD_RATIO * node.radius {
-                // The cluster as one dipole: its area vector at its centre.
-                omega += node.area_vector.dot(d) / (dist * dist * dist);
+                // The cluster's dipole (its area vector at its centre) and the Taylor terms of
+                // its moments.
+                omega +=
+                    node.area_vector.dot(d) / (dist * dist * dist) + node.moments.terms(d, dist);
                 continue;
             }
             match &node.children {

@@ -43,3 +43,64 @@ fn the_stanford_bunny_matches_winding_truth() {
     );
     assert!(share >= 0.995, "{share}");
 }
+
+/// The pair tracer gives a piece that reaches a segment's end without a crossing, where the
+/// winding lattice cannot decide it, that end's medium (the one on the solid side of its surface
+/// point) instead of asking the exact tree at its midpoint. On the bunny's short chords along
+/// its surface, where that happens most (the light-space table's pairs), the two rules agree:
+/// measured 100 % of the pairs' entries equal; asserted at least 99.5 % equal and every entry
+/// within a voxel.
+#[test]
+fn the_end_owner_shortcut_agrees_with_the_exact_tree() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/bunny_in_resin/stanford-bunny.obj");
+    let scene = load_scene(&path).unwrap();
+    let mut opts = options(24, LutMethod::Exact);
+    opts.lut = vnm_bake::LutMode::Light;
+    let b = bake(&scene, &opts).unwrap();
+    let tracer = vnm_bake::PairTracer::new(&b).unwrap();
+    let voxel = b.grid.voxel_size;
+    let s = b.surface_voxels.len() as u32;
+    // Every 5th surface voxel with each one within three voxels of it.
+    let baked = &b;
+    let pairs: Vec<[u32; 2]> = (0..s)
+        .step_by(5)
+        .flat_map(|i| {
+            let p = baked.surface_point(i as usize);
+            (0..s)
+                .filter(move |&j| {
+                    j != i && baked.surface_point(j as usize).distance(p) < 3.0 * voxel
+                })
+                .map(move |j| [i, j])
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert!(pairs.len() > 10_000, "{}", pairs.len());
+    let mut shortcut = vec![0u16; pairs.len()];
+    tracer.trace(&pairs, &mut shortcut);
+    let segments: Vec<[glam::DVec3; 2]> = pairs
+        .iter()
+        .map(|[i, j]| {
+            let (a, b) = tracer.segment(*i, *j);
+            [a, b]
+        })
+        .collect();
+    let mut lengths = vec![0.0; pairs.len()];
+    tracer.segment_lengths(&segments, &mut lengths);
+    let (mut equal, mut worst) = (0, 0.0f64);
+    for (k, [i, j]) in pairs.iter().enumerate() {
+        let mut tree = [0u16];
+        tracer.quantize(*i, *j, &lengths[k..k + 1], &mut tree);
+        equal += usize::from(tree[0] == shortcut[k]);
+        let step = f64::from(tracer.scale());
+        worst = worst.max((f64::from(tree[0]) - f64::from(shortcut[k])).abs() * step / voxel);
+    }
+    let share = equal as f64 / pairs.len() as f64;
+    eprintln!(
+        "bunny at res 24: {:.3}% of {} short chords equal by both rules, worst {worst:.3} voxel",
+        share * 100.0,
+        pairs.len()
+    );
+    assert!(share >= 0.995, "{share}");
+    assert!(worst <= 1.0, "{worst}");
+}

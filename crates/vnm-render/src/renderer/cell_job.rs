@@ -1,6 +1,7 @@
 //! The light cell table as the renderer keeps it: its tracers, the table bound for the gather
 //! and what it was built from, and the build running on a worker thread.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -14,6 +15,8 @@ use crate::tables::cell_table::{build_cells, CellInputs, CellTable, MAX_TABLE_BY
 struct CellJob {
     inputs: CellInputs,
     worker: Worker<CellTable>,
+    /// Set to make the worker give up at its next batch of rows.
+    stop: Arc<AtomicBool>,
 }
 
 /// The cell table's tracers (made by the first build, on whichever thread runs it), the latest
@@ -61,7 +64,8 @@ impl CellState {
     ) -> Result<&CellTable> {
         self.table = None;
         let tracers = shared_tracers(&self.tracers, device, bake)?;
-        let table = build_cells(bake, (&tracers, queue), trace, inputs, MAX_TABLE_BYTES)?;
+        let limits = (MAX_TABLE_BYTES, &AtomicBool::new(false));
+        let table = build_cells(bake, (&tracers, queue), trace, inputs, limits)?;
         Ok(&self.table.insert((inputs.clone(), table)).1)
     }
 
@@ -76,15 +80,37 @@ impl CellState {
     ) -> Result<()> {
         let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
         let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
+        let stop = Arc::new(AtomicBool::new(false));
+        let worker_stop = stop.clone();
         let worker = Worker::spawn("cell table", move || {
-            shared_tracers(&tracers, &device, &bake)
-                .and_then(|t| build_cells(&bake, (&t, &queue), trace, &job_inputs, MAX_TABLE_BYTES))
+            shared_tracers(&tracers, &device, &bake).and_then(|t| {
+                let limits = (MAX_TABLE_BYTES, worker_stop.as_ref());
+                build_cells(&bake, (&t, &queue), trace, &job_inputs, limits)
+            })
         })?;
         self.job = Some(CellJob {
             inputs: inputs.clone(),
             worker,
+            stop,
         });
         Ok(())
+    }
+
+    /// Stops a build for other inputs than `inputs` (a light that has moved on): its worker
+    /// gives up at its next batch of rows, so that the next build does not share the cores
+    /// with it. Whether one was stopped.
+    pub(crate) fn abandon_unless(&mut self, inputs: &CellInputs) -> bool {
+        if self
+            .job
+            .as_ref()
+            .is_some_and(|j| &j.inputs != inputs && !j.worker.finished())
+        {
+            if let Some(job) = self.job.take() {
+                job.stop.store(true, Ordering::Relaxed);
+            }
+            return true;
+        }
+        false
     }
 
     /// Takes the worker's table when it is ready: it becomes the latest, to be bound, and is

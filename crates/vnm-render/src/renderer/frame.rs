@@ -194,7 +194,14 @@ impl Renderer {
             }
             Err(e) => return Err(e),
         };
-        if background && !self.cells.matches(&inputs) && !self.cells.building() {
+        // A build for a light that has moved on is stopped. A light bake's tau table goes
+        // first: both builds trace on the same cores, and until the cell table is in, frames
+        // take the smooth lookup, which reads the tau table.
+        if background && self.cells.abandon_unless(&inputs) {
+            tracing::debug!("light cell table: the build for the previous light stopped");
+        }
+        let tau_building = self.light_table.as_ref().is_some_and(|t| t.building());
+        if background && !self.cells.matches(&inputs) && !self.cells.building() && !tau_building {
             // The frame after a running build starts the one for the light then.
             self.start_cell_job(&inputs)?;
         }

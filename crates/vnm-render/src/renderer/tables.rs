@@ -206,7 +206,8 @@ impl Renderer {
     /// Builds a light bake's tau table and the light cell table on worker threads instead of
     /// within [`Self::render`] (off by default; the viewer turns it on so that moving the light
     /// does not stop the UI). Until a cell table for the frame's light is in, `cells` frames
-    /// take the smooth lookup.
+    /// take the smooth lookup; a light bake's cell table starts once its tau table is in (the
+    /// two would share the cores).
     /// Meanwhile frames use the latest table: its entries stay exact (a row's lengths do not
     /// depend on the light) and taps it lacks take the ray-march, counted in
     /// [`Self::tau_fallbacks`]. A frame installs a finished table (its

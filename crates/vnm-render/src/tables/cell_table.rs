@@ -24,6 +24,7 @@
 //! f32 per cell (entry xyz, exit xyz; NaN where none); from `shares_base` the shares, `channels`
 //! per pair, pairs row by row over the offsets (dy major), two per word, low half first.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{IVec2, Mat4, Vec2, Vec3};
@@ -261,13 +262,14 @@ const ROWS_PER_BATCH: usize = 2048;
 /// Builds the cell table of `inputs` from `tracers`' meshes, exactly: the cells' entry and exit
 /// points on the CPU, the pairs' lengths where `trace` says (on the GPU where its tracer supports
 /// the scene, with the CPU for the segments it flags). Refuses cells that are not positive and
-/// finite, more than [`MAX_GRID`] cells a side, or a table over `max_bytes`.
+/// finite, more than [`MAX_GRID`] cells a side, or a table over `max_bytes`. Gives up with
+/// [`RenderError::Abandoned`] between two batches of rows once `stop` is set.
 pub(crate) fn build_cells(
     bake: &vnm_bake::Bake,
     (tracers, queue): (&crate::tables::build::Tracers, &wgpu::Queue),
     trace: crate::model::choices::Processor,
     inputs: &CellInputs,
-    max_bytes: u64,
+    (max_bytes, stop): (u64, &AtomicBool),
 ) -> Result<CellTable> {
     let tracer = tracers.cpu();
     let clock = Instant::now();
@@ -339,6 +341,9 @@ pub(crate) fn build_cells(
         .chunks(ROWS_PER_BATCH)
         .zip(shares.chunks_mut(ROWS_PER_BATCH * per_row * channels.max(1)))
     {
+        if stop.load(Ordering::Relaxed) {
+            return Err(RenderError::Abandoned("the light cell table"));
+        }
         // The batch's valid pairs: (pair within the batch, segment).
         let mut pairs = Vec::new();
         let mut segments = Vec::new();
