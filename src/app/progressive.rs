@@ -36,6 +36,10 @@ pub(crate) enum FrameState {
     /// The settings held still: the full-quality frame (or, with progressive frames off, every
     /// frame).
     Final,
+    /// The settings held still, but a light bake's tau table for them is being built: the
+    /// preview stays ([`Progressive::hold`]), as a full frame would ray-march most of its taps
+    /// on the cores the build needs.
+    Waiting,
 }
 
 impl FrameState {
@@ -44,6 +48,7 @@ impl FrameState {
         match self {
             FrameState::Moving => "moving: preview",
             FrameState::Final => "final",
+            FrameState::Waiting => "still: preview until the tau table is in",
         }
     }
 }
@@ -157,9 +162,20 @@ impl Progressive {
         self.state = Some(state);
         let settings = match state {
             FrameState::Moving => preview_settings(full, PREVIEW_SCALES[self.preview_step]),
-            FrameState::Final => full.clone(),
+            FrameState::Final | FrameState::Waiting => full.clone(),
         };
         (state, settings)
+    }
+
+    /// Turns a final frame of `full` into a [`FrameState::Waiting`] one: the current preview.
+    /// The next [`Self::frame`] is final again if nothing moved, so the full frame renders as
+    /// soon as the caller stops holding.
+    pub(crate) fn hold(&mut self, full: &RenderSettings) -> (FrameState, RenderSettings) {
+        self.state = Some(FrameState::Waiting);
+        (
+            FrameState::Waiting,
+            preview_settings(full, PREVIEW_SCALES[self.preview_step]),
+        )
     }
 
     /// Records that a frame of `state` and `size` was rendered in `cost` and shown at `now`;
@@ -197,6 +213,7 @@ impl Progressive {
                     self.motion.final_at = Some(now);
                 }
             }
+            FrameState::Waiting => {}
         }
     }
 
@@ -302,6 +319,42 @@ mod tests {
         let ms = p.motion().converge_ms().expect("a final frame was shown");
         assert!(
             (ms - (SETTLE.as_secs_f64() * 1e3 + 40.0)).abs() < 1e-6,
+            "{ms}"
+        );
+    }
+
+    /// A still view held while a table builds shows the preview and is not final (no screenshot,
+    /// no convergence yet); once the caller stops holding, the same settings give the final
+    /// frame and the convergence time runs to it.
+    #[test]
+    fn a_held_view_shows_the_preview_until_released() {
+        let full = settings();
+        let mut p = Progressive::default();
+        let t0 = Instant::now();
+        p.frame(&full, true, t0);
+        let mut moved = full.clone();
+        moved.light_dir = glam::Vec3::new(0.5, 0.5, 0.2).normalize();
+        let (state, preview) = p.frame(&moved, true, t0 + Duration::from_millis(1));
+        assert_eq!(state, FrameState::Moving);
+        let t1 = t0 + Duration::from_millis(1) + SETTLE;
+        let (state, _) = p.frame(&moved, true, t1);
+        assert_eq!(state, FrameState::Final);
+        let (state, held) = p.hold(&moved);
+        assert_eq!(
+            (state, p.state()),
+            (FrameState::Waiting, Some(FrameState::Waiting))
+        );
+        assert_eq!(held, preview);
+        assert_eq!(p.until_settled(t1), None);
+        p.shown(state, (held.width, held.height), false, PREVIEW_BUDGET, t1);
+        assert_eq!(p.motion().converge_ms(), None);
+        let t2 = t1 + Duration::from_secs(8);
+        let (state, s) = p.frame(&moved, true, t2);
+        assert_eq!((state, &s), (FrameState::Final, &moved));
+        p.shown(state, (s.width, s.height), true, PREVIEW_BUDGET, t2);
+        let ms = p.motion().converge_ms().expect("the final frame was shown");
+        assert!(
+            (ms - 8000.0 - SETTLE.as_secs_f64() * 1e3).abs() < 1e-6,
             "{ms}"
         );
     }

@@ -496,13 +496,14 @@ impl Viewer {
         let Some(path) = self.config.screenshot.clone() else {
             return;
         };
-        // The screenshot is of a final frame: the motion (`--orbit`, `--set`) has stopped, the
+        // The screenshot is of a final frame: the motion (`--orbit`, `--set`) is done, the
         // full-quality frame is in, and a light bake's tau table of its light (built on a
         // worker) too.
         let orbit_done = self.config.orbit.is_none() || self.orbit_steps >= self.config.frames;
         if self.shot.is_none()
             && self.stats.frames >= self.config.frames as u64
             && orbit_done
+            && self.script_done
             && self.progressive.state() == Some(FrameState::Final)
             && !self.stats.tau_table_building
             && !self.stats.cell_table_building
@@ -527,11 +528,12 @@ impl eframe::App for Viewer {
             .show(ui, |ui| self.central(ui));
         self.handle_actions(&ctx, actions);
         self.scripted_screenshot(&ctx);
-        // A `--screenshot` run looks again until its shot is taken (a frame that renders
-        // nothing new costs only the window).
-        let shot_pending = self.config.screenshot.is_some() || self.shot.is_some();
-        if self.loading.is_some() || self.reference_job.is_some() || shot_pending {
+        if self.loading.is_some() || self.reference_job.is_some() || self.shot.is_some() {
             ctx.request_repaint_after(Duration::from_millis(100));
+        } else if self.config.screenshot.is_some() {
+            // A `--screenshot` run looks again until its shot is taken (a frame that renders
+            // nothing new costs only the window).
+            ctx.request_repaint_after(Duration::from_millis(250));
         }
     }
 }

@@ -6,6 +6,11 @@ use std::time::{Duration, Instant};
 use super::{px_rect, Viewer};
 use crate::app::controls::{Compare, MAX_RENDER_SCALE};
 use crate::app::orbit::OrbitCamera;
+use crate::app::progressive::FrameState;
+
+/// How often the window looks whether a table being built on its worker is done: each look
+/// redraws the window (about 28 ms of the two cores on llvmpipe), which the build shares.
+const TABLE_POLL: Duration = Duration::from_millis(250);
 
 impl Viewer {
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {
@@ -153,9 +158,19 @@ impl Viewer {
         let h = ((rect.height() * scale).round() as u32).clamp(1, limit);
         self.frame_size = (w, h);
         let full = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
-        let (state, settings) = self
-            .progressive
-            .frame(&full, controls.progressive, Instant::now());
+        let (mut state, mut settings) =
+            self.progressive
+                .frame(&full, controls.progressive, Instant::now());
+        // While a light bake's tau table is built for these settings, the still view keeps its
+        // preview; the frame after the build is done installs the table and renders in full.
+        let table_done = scene.renderer.table_job_finished();
+        if state == FrameState::Final
+            && controls.progressive
+            && scene.renderer.tau_table_building()
+            && !table_done
+        {
+            (state, settings) = self.progressive.hold(&full);
+        }
         let display = controls.display_settings();
         let reference = match (&self.reference, controls.compare) {
             (Some(r), Compare::Reference) => Some((&r.image, r.version)),
@@ -166,7 +181,6 @@ impl Viewer {
         // lacks; the smooth lookup until the cell table is in); the frame after a table is done
         // renders again to install it.
         let force = self.config.continuous || controls.continuous || scripted;
-        let table_done = scene.renderer.table_job_finished();
         let result = self.viewport.update(
             &self.rs,
             &mut scene.renderer,
@@ -233,9 +247,10 @@ impl Viewer {
         } else if let Some(wait) = self.progressive.until_settled(Instant::now()) {
             // Moving: render the final frame once the settings have held still.
             ctx.request_repaint_after(wait);
-        } else if building {
-            // Look again shortly: the frame after the table is done installs it.
-            ctx.request_repaint_after(Duration::from_millis(100));
+        } else if building || state == FrameState::Waiting {
+            // Look again shortly: the frame after the table is done installs it (and renders
+            // the full frame a held preview stood for).
+            ctx.request_repaint_after(TABLE_POLL);
         }
     }
 }
