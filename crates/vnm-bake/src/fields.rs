@@ -13,7 +13,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::bake::Bake;
-use crate::error::{BakeError, Result};
+use crate::error::Result;
 use crate::grid::Grid;
 use crate::surface::closest_point_on_triangle;
 use crate::trace::MeshTracer;
@@ -37,36 +37,14 @@ pub struct MediumFields {
 }
 
 impl MediumFields {
-    /// The fields of `bake`'s meshes on its grid (rayon). Fails on a mesh whose triangles name
-    /// a vertex or a medium that does not exist.
+    /// The fields of `bake`'s meshes on its grid (rayon). Fails where [`MeshTracer::from_bake`]
+    /// does: a mesh whose attributes do not match its triangles.
     pub fn from_bake(bake: &Bake) -> Result<Self> {
-        let mesh = &bake.mesh;
-        let invalid = |what: String| BakeError::InvalidOptions(format!("bake mesh: {what}"));
-        if mesh.triangle_medium.len() != mesh.triangles.len() {
-            return Err(invalid(format!(
-                "{} triangle media for {} triangles",
-                mesh.triangle_medium.len(),
-                mesh.triangles.len()
-            )));
-        }
-        let mut triangles = Vec::with_capacity(mesh.triangles.len());
-        for (t, m) in mesh.triangles.iter().zip(&mesh.triangle_medium) {
-            let vertex = |i: u32| {
-                mesh.positions
-                    .get(i as usize)
-                    .map(|p| glam::Vec3::from(*p).as_dvec3())
-                    .ok_or_else(|| invalid(format!("vertex {i} of {}", mesh.positions.len())))
-            };
-            if *m as usize >= bake.media.len() {
-                return Err(invalid(format!("medium {m} of {}", bake.media.len())));
-            }
-            triangles.push(([vertex(t[0])?, vertex(t[1])?, vertex(t[2])?], *m as u16));
-        }
-        Ok(Self::new(
-            &bake.grid,
-            &MeshTracer::from_triangles(triangles.clone(), bake.media.len()),
-            &triangles,
-        ))
+        let meshes = MeshTracer::from_bake(bake)?;
+        let triangles: Vec<([DVec3; 3], u16)> = (0..meshes.triangle_count() as u32)
+            .map(|id| meshes.triangle(id))
+            .collect();
+        Ok(Self::new(&bake.grid, &meshes, &triangles))
     }
 
     /// The fields of the media of `meshes` (its `triangles`, with their media) on `grid`.
@@ -125,9 +103,9 @@ const TIE_VOXELS: f64 = 1e-7;
 
 /// The distance in voxels from every corner to `triangles`, capped at [`FIELD_BAND_VOXELS`]:
 /// the distance to the nearest triangle's plane, the largest of them where several are nearest
-/// (a corner whose nearest point is an edge or a vertex), and at least half the distance. On a face it is the distance itself;
-/// outside a convex edge it is the larger of the two faces' plane distances instead of the
-/// distance to the edge, so that the trilinear zero set keeps the edge sharp instead of
+/// (a corner whose nearest point is an edge or a vertex), and at least half the distance. On a
+/// face it is the distance itself; outside a convex edge it is the larger of the two faces'
+/// plane distances instead of the distance to the edge, so that the trilinear zero set keeps the edge sharp instead of
 /// rounding it by up to a voxel (docs/DECISIONS.md). Each triangle visits the corners within
 /// the band of its bounds, one slice of corners (constant z) per task.
 fn unsigned_band(grid: &Grid, dims: [u32; 3], triangles: &[[DVec3; 3]]) -> Vec<f32> {

@@ -223,12 +223,6 @@ impl MeshTracer {
         Ok(tracer)
     }
 
-    /// A tracer over `(vertices, medium)` triangles of `medium_count` media, for crossings only
-    /// (as [`MeshTracer::new`]).
-    pub(crate) fn from_triangles(triangles: Vec<([DVec3; 3], u16)>, medium_count: usize) -> Self {
-        Self::build(triangles, medium_count)
-    }
-
     /// The tracer over `(vertices, medium)` triangles, without an exterior surface.
     fn build(triangles: Vec<([DVec3; 3], u16)>, medium_count: usize) -> Self {
         let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);

@@ -10,11 +10,16 @@ use crate::common::*;
 use rayon::prelude::*;
 use vnm_bake::{bake, load_scene, LutMethod};
 
-#[test]
-fn the_stanford_bunny_matches_winding_truth() {
+/// The bundled Stanford bunny, as `vnm bake` imports it.
+fn stanford_bunny() -> vnm_bake::Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/bunny_in_resin/stanford-bunny.obj");
-    let scene = load_scene(&path).unwrap();
+    load_scene(&path).unwrap()
+}
+
+#[test]
+fn the_stanford_bunny_matches_winding_truth() {
+    let scene = stanford_bunny();
     assert_eq!(scene.media.len(), 1);
     assert!(
         scene.warnings.iter().any(|w| w.contains("open")),
@@ -52,9 +57,7 @@ fn the_stanford_bunny_matches_winding_truth() {
 /// within a voxel.
 #[test]
 fn the_end_owner_shortcut_agrees_with_the_exact_tree() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/bunny_in_resin/stanford-bunny.obj");
-    let scene = load_scene(&path).unwrap();
+    let scene = stanford_bunny();
     let mut opts = options(24, LutMethod::Exact);
     opts.lut = vnm_bake::LutMode::Light;
     let b = bake(&scene, &opts).unwrap();

@@ -114,6 +114,7 @@ impl RaymarchVolume {
         }
         label
     }
+
     /// The volumes without fields: every voxel its label (the staircase of the labels), for a
     /// bake whose meshes cannot be sampled.
     pub fn from_labels(bake: &vnm_bake::Bake) -> Self {

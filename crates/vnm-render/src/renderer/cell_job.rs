@@ -64,8 +64,15 @@ impl CellState {
     ) -> Result<&CellTable> {
         self.table = None;
         let tracers = shared_tracers(&self.tracers, device, bake)?;
-        let limits = (MAX_TABLE_BYTES, &AtomicBool::new(false));
-        let table = build_cells(bake, (&tracers, queue), trace, inputs, limits)?;
+        let never = AtomicBool::new(false);
+        let table = build_cells(
+            bake,
+            (&tracers, queue),
+            trace,
+            inputs,
+            MAX_TABLE_BYTES,
+            &never,
+        )?;
         Ok(&self.table.insert((inputs.clone(), table)).1)
     }
 
@@ -84,8 +91,8 @@ impl CellState {
         let worker_stop = stop.clone();
         let worker = Worker::spawn("cell table", move || {
             shared_tracers(&tracers, &device, &bake).and_then(|t| {
-                let limits = (MAX_TABLE_BYTES, worker_stop.as_ref());
-                build_cells(&bake, (&t, &queue), trace, &job_inputs, limits)
+                let (inputs, stop) = (&job_inputs, worker_stop.as_ref());
+                build_cells(&bake, (&t, &queue), trace, inputs, MAX_TABLE_BYTES, stop)
             })
         })?;
         self.job = Some(CellJob {
@@ -100,17 +107,13 @@ impl CellState {
     /// gives up at its next batch of rows, so that the next build does not share the cores
     /// with it. Whether one was stopped.
     pub(crate) fn abandon_unless(&mut self, inputs: &CellInputs) -> bool {
-        if self
+        let stale = self
             .job
-            .as_ref()
-            .is_some_and(|j| &j.inputs != inputs && !j.worker.finished())
-        {
-            if let Some(job) = self.job.take() {
-                job.stop.store(true, Ordering::Relaxed);
-            }
-            return true;
+            .take_if(|j| &j.inputs != inputs && !j.worker.finished());
+        if let Some(job) = &stale {
+            job.stop.store(true, Ordering::Relaxed);
         }
-        false
+        stale.is_some()
     }
 
     /// Takes the worker's table when it is ready: it becomes the latest, to be bound, and is

@@ -269,7 +269,8 @@ pub(crate) fn build_cells(
     (tracers, queue): (&crate::tables::build::Tracers, &wgpu::Queue),
     trace: crate::model::choices::Processor,
     inputs: &CellInputs,
-    (max_bytes, stop): (u64, &AtomicBool),
+    max_bytes: u64,
+    stop: &AtomicBool,
 ) -> Result<CellTable> {
     let tracer = tracers.cpu();
     let clock = Instant::now();

@@ -174,6 +174,30 @@ fn a_background_cell_table_arrives_late_and_then_matches() {
     assert_eq!(frame.radiance, common::render(&mut sync, &moved).radiance);
 }
 
+/// A light that moves while its cell table is built on the worker stops that build and starts
+/// the one for the new light: the table waited for is the new light's, and its frame is the
+/// synchronous renderer's bit for bit (a finished build for the old light would leave the
+/// frame on the smooth lookup).
+#[test]
+fn a_moved_light_stops_the_running_cell_build() {
+    let bake = bottle();
+    let (Some(mut sync), Some(mut r)) = (common::renderer(&bake), common::renderer(&bake)) else {
+        return;
+    };
+    r.set_table_build(vnm_render::TableBuildMode::Background)
+        .unwrap();
+    let cells = settings(&bake, Lookup::Cells);
+    common::render(&mut r, &cells);
+    assert!(r.cell_table_building());
+    let mut moved = cells.clone();
+    moved.light_dir = vnm_render::direction_from_az_el(140.0, 35.0);
+    common::render(&mut r, &moved);
+    assert!(r.cell_table_building());
+    assert!(r.wait_cell_table().unwrap().is_some());
+    let frame = common::render(&mut r, &moved);
+    assert_eq!(frame.radiance, common::render(&mut sync, &moved).radiance);
+}
+
 /// A cell table over its size limit (here a kernel of 30 voxels) is refused with the sizes and
 /// the smooth lookup named as the remedy; with the fallback on (where the lookup is the CLI's
 /// default, and in the viewer) the frame takes the smooth lookup instead, bit for bit, and says
