@@ -1,4 +1,4 @@
-//! The one mesh ray tracer of vnm, over BVHs from the `bvh` crate, built once per tracer: every
+//! The one mesh ray tracer of vnm, over compact BVHs ([`line_bvh`]), built once per tracer: every
 //! crossing of a line with the meshes (inside/outside tests, the `exact` LUT method, the exact
 //! tau of the CPU reference) and the first hit of a ray with the exterior surface, with the
 //! shading normal the GPU interpolates (the CPU reference's camera and light rays).
@@ -13,56 +13,16 @@
 //! crossed and the side it crossed from ([`Crossing::winding`]), so that signed counts (winding
 //! numbers) and per-triangle queries can be built on the same traversal.
 
-use bvh::aabb::{Aabb, Bounded, IntersectsAabb};
-use bvh::bounding_hierarchy::BHShape;
-use bvh::bvh::Bvh;
+mod line_bvh;
+
 use glam::{DVec3, Vec3};
-use nalgebra::{Point3, Vector3};
 
 use crate::bake::Bake;
 use crate::error::Result;
 use crate::inside::{counted_inside, InsideRule};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-
-/// An axis-aligned box as a BVH leaf: what both BVHs of a tracer are built over.
-#[derive(Clone, Debug)]
-struct Leaf<T> {
-    /// What the box holds.
-    item: T,
-    aabb: Aabb<f64, 3>,
-    node_index: usize,
-}
-
-impl<T> Leaf<T> {
-    fn new(item: T, lo: DVec3, hi: DVec3) -> Self {
-        Self {
-            item,
-            aabb: Aabb::with_bounds(point(lo), point(hi)),
-            node_index: 0,
-        }
-    }
-}
-
-impl<T> Bounded<f64, 3> for Leaf<T> {
-    fn aabb(&self) -> Aabb<f64, 3> {
-        self.aabb
-    }
-}
-
-impl<T> BHShape<f64, 3> for Leaf<T> {
-    fn set_bh_node_index(&mut self, index: usize) {
-        self.node_index = index;
-    }
-    fn bh_node_index(&self) -> usize {
-        self.node_index
-    }
-}
-
-/// A BVH over `leaves`, or none when there are no leaves.
-fn build_bvh<T>(leaves: &mut [Leaf<T>]) -> Option<Bvh<f64, 3>> {
-    (!leaves.is_empty()).then(|| Bvh::build(leaves))
-}
+use line_bvh::{Line, LineBvh};
 
 /// One triangle of one medium.
 #[derive(Clone, Copy, Debug)]
@@ -122,50 +82,16 @@ pub struct Hit {
 /// Built once (from a [`Scene`]'s meshes for the bake, from a [`Bake`] for the renderers) and
 /// shared by any number of threads: queries take `&self` and caller-owned scratch space.
 pub struct MeshTracer {
-    triangles: Vec<Leaf<Triangle>>,
-    bvh: Option<Bvh<f64, 3>>,
+    /// Every triangle, in leaf order under its BVH.
+    triangles: LineBvh<Triangle>,
+    /// Position of each triangle (by id) among `triangles`' items.
+    slot: Vec<u32>,
     medium_count: usize,
-    /// Padding added to every box, relative to the scene size, so that conservative box tests
-    /// never lose a triangle the line touches.
-    pad: f64,
-    exterior: Vec<Leaf<ExteriorTriangle>>,
-    exterior_bvh: Option<Bvh<f64, 3>>,
+    exterior: LineBvh<ExteriorTriangle>,
     /// Per medium, how it decides inside/outside ([`crate::inside`]): the signed crossing count
     /// (oriented closed meshes), crossing parity (closed ones with flipped triangles) or a
     /// winding-number tree (open ones).
     rules: Vec<InsideRule>,
-}
-
-/// The part `[t_min, t_max]` of a line, as a BVH query.
-struct LineQuery {
-    origin: DVec3,
-    inv_dir: DVec3,
-    t_min: f64,
-    t_max: f64,
-    pad: f64,
-}
-
-impl IntersectsAabb<f64, 3> for LineQuery {
-    fn intersects_aabb(&self, aabb: &Aabb<f64, 3>) -> bool {
-        let (mut lo, mut hi) = (self.t_min, self.t_max);
-        for a in 0..3 {
-            let (o, inv) = (self.origin[a], self.inv_dir[a]);
-            let (b0, b1) = (aabb.min[a] - self.pad, aabb.max[a] + self.pad);
-            if inv.is_infinite() {
-                if o < b0 || o > b1 {
-                    return false;
-                }
-                continue;
-            }
-            let (t0, t1) = ((b0 - o) * inv, (b1 - o) * inv);
-            lo = lo.max(t0.min(t1));
-            hi = hi.min(t0.max(t1));
-            if lo > hi {
-                return false;
-            }
-        }
-        true
-    }
 }
 
 impl MeshTracer {
@@ -205,7 +131,7 @@ impl MeshTracer {
             .map(|(t, m)| (t.map(position), *m as u16))
             .collect();
         let mut tracer = Self::build(triangles, bake.media.len());
-        tracer.exterior = mesh
+        let exterior: Vec<(ExteriorTriangle, DVec3, DVec3)> = mesh
             .exterior_triangles()
             .map(|(id, t)| {
                 let v = t.map(position);
@@ -216,17 +142,17 @@ impl MeshTracer {
                     normals: t.map(|i| Vec3::from(vertices[i as usize].normal).as_dvec3()),
                     medium: vertices[t[0] as usize].medium,
                 };
-                Leaf::new(shading, lo - pad, hi + pad)
+                (shading, lo - pad, hi + pad)
             })
             .collect();
-        tracer.exterior_bvh = build_bvh(&mut tracer.exterior);
+        tracer.exterior = LineBvh::build(&exterior, 0.0);
         Ok(tracer)
     }
 
     /// The tracer over `(vertices, medium)` triangles, without an exterior surface.
     fn build(triangles: Vec<([DVec3; 3], u16)>, medium_count: usize) -> Self {
         let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        let mut triangles: Vec<Leaf<Triangle>> = triangles
+        let boxed: Vec<(Triangle, DVec3, DVec3)> = triangles
             .into_iter()
             .enumerate()
             .map(|(id, (vertices, medium))| {
@@ -239,31 +165,36 @@ impl MeshTracer {
                     medium,
                     id: id as u32,
                 };
-                Leaf::new(triangle, tmin, tmax)
+                (triangle, tmin, tmax)
             })
             .collect();
-        let size = if triangles.is_empty() {
+        // Every box is padded by this, relative to the scene size, so that the box tests never
+        // lose a triangle the line touches.
+        let size = if boxed.is_empty() {
             1.0
         } else {
             (hi - lo).max_element().max(f64::MIN_POSITIVE)
         };
         let rules = (0..medium_count)
             .map(|m| {
-                let tris: Vec<[DVec3; 3]> = triangles
+                let tris: Vec<[DVec3; 3]> = boxed
                     .iter()
-                    .filter(|l| l.item.medium as usize == m)
-                    .map(|l| l.item.vertices)
+                    .filter(|(t, _, _)| t.medium as usize == m)
+                    .map(|(t, _, _)| t.vertices)
                     .collect();
                 InsideRule::for_triangles(tris)
             })
             .collect();
+        let triangles = LineBvh::build(&boxed, size * 1e-9);
+        let mut slot = vec![0u32; boxed.len()];
+        for (at, t) in triangles.items().iter().enumerate() {
+            slot[t.id as usize] = at as u32;
+        }
         Self {
-            bvh: build_bvh(&mut triangles),
             triangles,
+            slot,
             medium_count,
-            pad: size * 1e-9,
-            exterior: Vec::new(),
-            exterior_bvh: None,
+            exterior: LineBvh::build(&[], 0.0),
             rules,
         }
     }
@@ -275,12 +206,12 @@ impl MeshTracer {
 
     /// Number of triangles (of every medium).
     pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
+        self.slot.len()
     }
 
     /// The vertices and the medium of triangle `id` (as in [`Crossing::triangle`]).
     pub fn triangle(&self, id: u32) -> ([DVec3; 3], u16) {
-        let t = &self.triangles[id as usize].item;
+        let t = &self.triangles.items()[self.slot[id as usize] as usize];
         (t.vertices, t.medium)
     }
 
@@ -294,19 +225,10 @@ impl MeshTracer {
         t_max: f64,
         out: &mut Vec<Crossing>,
     ) {
-        let Some(bvh) = &self.bvh else {
-            return;
-        };
         let (u, v) = perpendicular_basis(dir);
-        let query = LineQuery {
-            origin,
-            inv_dir: dir.recip(),
-            t_min,
-            t_max,
-            pad: self.pad,
-        };
-        for leaf in bvh.traverse_iterator(&query, &self.triangles) {
-            let rel = leaf.item.vertices.map(|p| p - origin);
+        let line = Line::new(origin, dir, t_min, t_max);
+        self.triangles.for_each_on(&line, |triangle| {
+            let rel = triangle.vertices.map(|p| p - origin);
             let p2 = rel.map(|r| [r.dot(u), r.dot(v)]);
             if let Some((bary, along)) = origin_in_triangle(p2) {
                 let t = bary[0] * rel[0].dot(dir)
@@ -315,13 +237,13 @@ impl MeshTracer {
                 if t >= t_min && t <= t_max {
                     out.push(Crossing {
                         t,
-                        triangle: leaf.item.id,
-                        medium: leaf.item.medium,
+                        triangle: triangle.id,
+                        medium: triangle.medium,
                         winding: if along { 1 } else { -1 },
                     });
                 }
             }
-        }
+        });
     }
 
     /// Which media contain `p` by the winding rule: the signed count (or, for a closed mesh
@@ -454,26 +376,18 @@ impl MeshTracer {
     /// triangle (either side), with the shading normal interpolated as the GPU does; `None`
     /// when the ray misses, or for a tracer built without an exterior surface.
     pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
-        let bvh = self.exterior_bvh.as_ref()?;
-        let ray = bvh::ray::Ray::new(point(origin), Vector3::new(dir.x, dir.y, dir.z));
-        let mut best: Option<(f64, f64, f64, &ExteriorTriangle)> = None;
-        for leaf in bvh.traverse(&ray, &self.exterior) {
-            let vertices = &self.triangles[leaf.item.triangle as usize].item.vertices;
-            if let Some((t, u, v)) = intersect(origin, dir, vertices) {
-                if best.is_none_or(|b| t < b.0) {
-                    best = Some((t, u, v, &leaf.item));
-                }
-            }
-        }
-        best.map(|(t, u, v, tri)| {
-            let n = tri.normals[0] * (1.0 - u - v) + tri.normals[1] * u + tri.normals[2] * v;
-            Hit {
-                t,
-                point: origin + dir * t,
-                normal: n.try_normalize().unwrap_or(DVec3::Y),
-                medium: tri.medium,
-                triangle: tri.triangle,
-            }
+        let line = Line::new(origin, dir, 0.0, f64::INFINITY);
+        let (t, (u, v, tri)) = self.exterior.nearest(line, |tri| {
+            let (vertices, _) = self.triangle(tri.triangle);
+            intersect(origin, dir, &vertices).map(|(t, u, v)| (t, (u, v, *tri)))
+        })?;
+        let n = tri.normals[0] * (1.0 - u - v) + tri.normals[1] * u + tri.normals[2] * v;
+        Some(Hit {
+            t,
+            point: origin + dir * t,
+            normal: n.try_normalize().unwrap_or(DVec3::Y),
+            medium: tri.medium,
+            triangle: tri.triangle,
         })
     }
 }
@@ -489,10 +403,6 @@ const CONTAINMENT_DIR: DVec3 = DVec3::new(
     0.5773502691896258 + 1.3e-3,
     0.5773502691896258 - 2.9e-3,
 );
-
-fn point(v: DVec3) -> Point3<f64> {
-    Point3::new(v.x, v.y, v.z)
-}
 
 /// An orthonormal pair perpendicular to unit `dir`; exactly the other two axes when `dir` is an
 /// axis, so that axis-aligned lines project vertices without rounding. `(u, v, dir)` is

@@ -243,8 +243,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 let on = |gpu: bool| if gpu { "GPU" } else { "CPU" };
                 eprintln!(
                     "  tau table {:.2} ms (first frame: search {:.2} ms on the {}, trace {:.2} ms \
-                     on the {}, read-back {:.2} ms; {} pairs, {:.2} MiB, {} row(s) and {} \
-                     pair(s) left to the CPU), {} tap(s) fell back to the ray-march",
+                     on the {}, read-back {:.2} ms; {} pairs, {} of them mirrored, {:.2} MiB, {} \
+                     row(s) and {} pair(s) left to the CPU), {} tap(s) fell back to the ray-march",
                     t.as_secs_f64() * 1e3,
                     b.search.as_secs_f64() * 1e3,
                     on(b.gpu_search),
@@ -252,6 +252,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     on(b.gpu_trace),
                     b.readback.as_secs_f64() * 1e3,
                     table.pair_count(),
+                    b.mirrored_pairs,
                     crate::bake_stats::mib(table.byte_len()),
                     b.flagged_rows,
                     b.flagged_pairs,

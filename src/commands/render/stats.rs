@@ -31,6 +31,8 @@ struct RenderStats<'a> {
     tau_table_search_ms: Option<f64>,
     /// A light bake: the rebuild's tracing and quantization, ms.
     tau_table_trace_ms: Option<f64>,
+    /// A light bake: pairs copied from their reverse pair in the table instead of traced.
+    tau_table_mirrored_pairs: Option<usize>,
     /// A light bake: the rebuild's read-back of lengths and ids after a GPU search, ms.
     tau_table_readback_ms: Option<f64>,
     /// A light bake: whether the pairs were searched on the GPU.
@@ -101,6 +103,7 @@ pub(crate) fn stats_json(
         tau_table_pairs: renderer.tau_table().map(|t| t.pair_count()),
         tau_table_search_ms: renderer.tau_table().map(|t| ms(t.build.search)),
         tau_table_trace_ms: renderer.tau_table().map(|t| ms(t.build.trace)),
+        tau_table_mirrored_pairs: renderer.tau_table().map(|t| t.build.mirrored_pairs),
         tau_table_readback_ms: renderer.tau_table().map(|t| ms(t.build.readback)),
         tau_table_gpu_search: renderer.tau_table().map(|t| t.build.gpu_search),
         tau_table_gpu_trace: renderer.tau_table().map(|t| t.build.gpu_trace),

@@ -38,7 +38,8 @@ struct TableJob {
 pub(crate) struct TableState {
     tracers: SharedTracers,
     built_for: Option<TableInputs>,
-    table: Option<TauTable>,
+    /// Shared with a running build, which carries its pairs over.
+    table: Option<Arc<TauTable>>,
     job: Option<TableJob>,
 }
 
@@ -50,11 +51,12 @@ impl TableState {
 
     /// The latest table.
     pub(crate) fn table(&self) -> Option<&TauTable> {
-        self.table.as_ref()
+        self.table.as_deref()
     }
 
     /// Builds the table for `inputs` from `light_map` on this thread (the first call also
-    /// builds the pair tracers; flagged pairs go to the CPU).
+    /// builds the pair tracers; flagged pairs go to the CPU; the latest table's pairs carry
+    /// over).
     pub(crate) fn rebuild(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),
@@ -64,11 +66,17 @@ impl TableState {
         options: BuildOptions,
     ) -> Result<&TauTable> {
         self.built_for = None;
-        self.table = None;
+        let previous = self.table.take();
         let tracers = shared_tracers(&self.tracers, device, bake)?;
-        let table = tracers.build(queue, bake, light_map, inputs, options)?;
+        let table = tracers.build(
+            (queue, bake),
+            light_map,
+            inputs,
+            previous.as_deref(),
+            options,
+        )?;
         self.built_for = Some(inputs.clone());
-        Ok(self.table.insert(table))
+        Ok(self.table.insert(Arc::new(table)))
     }
 
     /// Whether a worker thread is building a table.
@@ -88,7 +96,7 @@ impl TableState {
 
     /// Starts building the table for `inputs` from `light_map` on a worker thread (the tracers
     /// too, the first time; a texture must be the job's own copy, as later frames redraw the
-    /// light map). The latest table stays in use meanwhile: its entries stay
+    /// light map). The latest table stays in use meanwhile (and its pairs carry over): its entries stay
     /// exact (a row's lengths do not depend on the light), and taps it lacks fall back to the
     /// ray-march. Call [`Self::poll`] each frame.
     pub(crate) fn start(
@@ -101,9 +109,12 @@ impl TableState {
     ) -> Result<()> {
         let (device, queue, bake) = (device.clone(), queue.clone(), bake.clone());
         let (tracers, job_inputs) = (self.tracers.clone(), inputs.clone());
+        let previous = self.table.clone();
         let worker = Worker::spawn("tau table", move || {
-            shared_tracers(&tracers, &device, &bake)
-                .and_then(|t| t.build(&queue, &bake, &light_map, &job_inputs, options))
+            shared_tracers(&tracers, &device, &bake).and_then(|t| {
+                let previous = previous.as_deref();
+                t.build((&queue, &bake), &light_map, &job_inputs, previous, options)
+            })
         })?;
         self.job = Some(TableJob {
             inputs: inputs.clone(),
@@ -134,8 +145,14 @@ impl TableState {
     fn finish(&mut self, (built, time): (Result<TauTable>, std::time::Duration)) -> Result<bool> {
         let job = self.job.take().expect("a job to finish");
         let mut table = built?;
+        tracing::debug!(
+            "tau table built in {time:?} on a worker (search {:?}, trace {:?}, its own work {:?})",
+            table.build.search,
+            table.build.trace,
+            table.build_time
+        );
         table.build_time = time;
-        self.table = Some(table);
+        self.table = Some(Arc::new(table));
         self.built_for = Some(job.inputs);
         Ok(true)
     }

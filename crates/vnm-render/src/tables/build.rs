@@ -9,14 +9,17 @@ use glam::Vec3;
 use crate::error::{RenderError, Result};
 use crate::model::choices::Processor;
 use crate::tables::cpu_search::candidate_rows;
+use crate::tables::reuse::{PairSources, ReuseCounts};
 use crate::tables::tau_table::{check_table_size, TableBuild, TableInputs, TauTable};
 
 /// Builds the table: candidate rows from `vnm`, lengths from `tracer` (rayon), or from `gpu`
-/// where given (its flagged pairs on the CPU). Refuses a table over `max_bytes` with a message
-/// naming the settings to lower.
+/// where given (its flagged pairs on the CPU). On the CPU, pairs that `previous` (an earlier
+/// table of the same bake, traced on the CPU) holds, and pairs whose reverse the table holds,
+/// are copied instead of traced ([`crate::tables::reuse`]): the same entries bit for bit.
+/// Refuses a table over `max_bytes` with a message naming the settings to lower.
 pub fn build_table(
     bake: &vnm_bake::Bake,
-    tracer: &vnm_bake::PairTracer,
+    (tracer, previous): (&vnm_bake::PairTracer, Option<&TauTable>),
     gpu: Option<(&crate::trace::gpu_tracer::GpuPairTracer, &wgpu::Queue)>,
     vnm: &[u32],
     inputs: &TableInputs,
@@ -35,11 +38,14 @@ pub fn build_table(
     let mut entries = vec![0u16; pairs.len() * channels];
     let traced = Instant::now();
     let mut flagged_pairs = 0;
+    let mut reuse = ReuseCounts::default();
     match gpu {
         Some((gpu, queue)) if channels > 0 => {
             flagged_pairs = trace_on_gpu(tracer, gpu, queue, &pairs, &mut entries)?
         }
-        _ if channels > 0 => tracer.trace(&pairs, &mut entries),
+        _ if channels > 0 => {
+            reuse = trace_new_pairs(tracer, (&offsets, &ids, &pairs), previous, &mut entries)
+        }
         _ => {}
     }
     Ok(TauTable {
@@ -54,11 +60,39 @@ pub fn build_table(
             gpu_trace: gpu.is_some() && channels > 0,
             flagged_rows: 0,
             flagged_pairs,
+            carried_pairs: reuse.carried,
+            mirrored_pairs: reuse.mirrored,
             search,
             trace: traced.elapsed(),
             readback: Duration::ZERO,
         },
     })
+}
+
+/// Traces on the CPU the pairs of `rows` (offsets, ids and the pairs they list) that neither
+/// `previous` nor their reverse gives, and fills `entries` with every pair's.
+fn trace_new_pairs(
+    tracer: &vnm_bake::PairTracer,
+    (offsets, ids, pairs): (&[u32], &[u32], &[[u32; 2]]),
+    previous: Option<&TauTable>,
+    entries: &mut [u16],
+) -> ReuseCounts {
+    let channels = tracer.channels();
+    // Entries carry over only between tables traced alike, quantized alike.
+    let previous = previous
+        .filter(|p| !p.build.gpu_trace && p.channels == channels && p.scale == tracer.scale());
+    let plan = PairSources::plan(offsets, ids, previous);
+    let traced_pairs: Vec<[u32; 2]> = plan.to_trace().iter().map(|k| pairs[*k]).collect();
+    let mut traced = vec![0u16; traced_pairs.len() * channels];
+    tracer.trace(&traced_pairs, &mut traced);
+    let counts = plan.fill(channels, &traced, previous, entries);
+    tracing::debug!(
+        "tau table: {} pairs traced, {} carried over from the previous table, {} mirrored",
+        counts.traced,
+        counts.carried,
+        counts.mirrored
+    );
+    counts
 }
 
 /// Traces `pairs` with the GPU tracer (the same segments and quantization as
@@ -136,13 +170,13 @@ const GPU_TRACE_CHUNK: usize = 1 << 18;
 
 /// Builds the table on the GPU: the pair search ([`crate::tables::gpu_search`]) in `light_map` (the
 /// VNM light map as rendered), the pairs expanded into segments and traced by `gpu` where given
-/// (flagged pairs on the CPU), else by `tracer`; the ids and lengths read back and quantized as
-/// [`build_table`] does. `None` when the search must run on the CPU instead (a buffer past one
+/// (flagged pairs on the CPU), else by `tracer` (with `previous` as [`build_table`] takes it);
+/// the ids and lengths read back and quantized as [`build_table`] does. `None` when the search must run on the CPU instead (a buffer past one
 /// storage binding; logged). Refuses a table over `max_bytes` as [`build_table`] does.
 #[allow(clippy::too_many_arguments)]
 pub fn build_table_on_gpu(
     bake: &vnm_bake::Bake,
-    tracer: &vnm_bake::PairTracer,
+    (tracer, previous): (&vnm_bake::PairTracer, Option<&TauTable>),
     search: &crate::tables::gpu_search::TableSearch,
     gpu: Option<&crate::trace::gpu_tracer::GpuPairTracer>,
     (device, queue): (&wgpu::Device, &wgpu::Queue),
@@ -174,6 +208,7 @@ pub fn build_table_on_gpu(
     }
     let mut entries = vec![0u16; pairs.len() * channels];
     let mut flagged_pairs = 0;
+    let mut reuse = ReuseCounts::default();
     let gpu = gpu.filter(|_| channels > 0);
     if let Some(gpu) = gpu {
         let chunk = GPU_TRACE_CHUNK.min(pairs.len().max(1));
@@ -232,7 +267,7 @@ pub fn build_table_on_gpu(
         }
     } else if channels > 0 {
         let started = Instant::now();
-        tracer.trace(&pairs, &mut entries);
+        reuse = trace_new_pairs(tracer, (&offsets, &ids, &pairs), previous, &mut entries);
         trace = started.elapsed();
     }
     Ok(Some(TauTable {
@@ -247,6 +282,8 @@ pub fn build_table_on_gpu(
             gpu_trace: gpu.is_some(),
             flagged_rows: rows.flagged_rows,
             flagged_pairs,
+            carried_pairs: reuse.carried,
+            mirrored_pairs: reuse.mirrored,
             search: search_time,
             trace,
             readback,
@@ -436,13 +473,14 @@ impl Tracers {
 
     /// The table for `inputs` from `light_map`: searched on the GPU when it is there and the
     /// search can take it, else on the CPU (the light map read back); traced on the GPU when
-    /// `trace` asks for it and the GPU tracer supports the scene, else on the CPU.
+    /// `trace` asks for it and the GPU tracer supports the scene, else on the CPU, where the
+    /// pairs of `previous` (the table before, for another light) are carried over.
     pub(crate) fn build(
         &self,
-        queue: &wgpu::Queue,
-        bake: &vnm_bake::Bake,
+        (queue, bake): (&wgpu::Queue, &vnm_bake::Bake),
         light_map: &LightMap,
         inputs: &TableInputs,
+        previous: Option<&TauTable>,
         options: BuildOptions,
     ) -> Result<TauTable> {
         let BuildOptions { max_bytes, trace } = options;
@@ -457,7 +495,14 @@ impl Tracers {
                 if let Some(search) = search {
                     let device = (&self.device, queue);
                     if let Some(table) = build_table_on_gpu(
-                        bake, &self.cpu, search, gpu, device, texture, inputs, max_bytes,
+                        bake,
+                        (&self.cpu, previous),
+                        search,
+                        gpu,
+                        device,
+                        texture,
+                        inputs,
+                        max_bytes,
                     )? {
                         return Ok(table);
                     }
@@ -470,7 +515,7 @@ impl Tracers {
         };
         build_table(
             bake,
-            &self.cpu,
+            (&self.cpu, previous),
             gpu.map(|g| (g, queue)),
             &vnm,
             inputs,

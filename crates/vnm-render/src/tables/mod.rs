@@ -5,4 +5,5 @@ pub mod build;
 pub mod cell_table;
 pub mod cpu_search;
 pub mod gpu_search;
+pub(crate) mod reuse;
 pub mod tau_table;

@@ -78,6 +78,10 @@ pub struct TableBuild {
     pub flagged_rows: usize,
     /// Pairs the GPU tracer flagged, traced on the CPU.
     pub flagged_pairs: usize,
+    /// Pairs copied from the previous table instead of traced ([`crate::tables::reuse`]).
+    pub carried_pairs: usize,
+    /// Pairs copied from their reverse pair in this table instead of traced.
+    pub mirrored_pairs: usize,
     /// The search: on the GPU its two passes and the counts' read-back; on the CPU the light
     /// map's read-back and [`crate::tables::cpu_search::candidate_rows`].
     pub search: Duration,

@@ -85,8 +85,15 @@ fn light_bake_matches_the_full_lut_and_its_twin() {
         assert!(rl.tau_table_on_gpu());
         let tracer = vnm_bake::PairTracer::new(&light).unwrap();
         let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
-        let on_cpu =
-            build::build_table(&light, &tracer, None, &frame.light_vnm, &inputs, u64::MAX).unwrap();
+        let on_cpu = build::build_table(
+            &light,
+            (&tracer, None),
+            None,
+            &frame.light_vnm,
+            &inputs,
+            u64::MAX,
+        )
+        .unwrap();
         assert_eq!((&on_cpu.offsets, &on_cpu.ids), (&table.offsets, &table.ids));
         // A renderer told to trace on the CPU builds exactly the CPU's table.
         let cpu_frame = common::render(&mut rl_cpu, &settings(&light, lookup));
@@ -257,8 +264,15 @@ fn the_bunnys_table_traced_on_the_gpu_equals_the_cpus() {
     let table = r.tau_table().expect("a light bake's table");
     let tracer = vnm_bake::PairTracer::new(&light).unwrap();
     let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
-    let on_cpu =
-        build::build_table(&light, &tracer, None, &frame.light_vnm, &inputs, u64::MAX).unwrap();
+    let on_cpu = build::build_table(
+        &light,
+        (&tracer, None),
+        None,
+        &frame.light_vnm,
+        &inputs,
+        u64::MAX,
+    )
+    .unwrap();
     assert_eq!((&on_cpu.offsets, &on_cpu.ids), (&table.offsets, &table.ids));
     assert!(table.pair_count() > 1000, "{}", table.pair_count());
     let steps = entry_steps(&on_cpu.entries, &table.entries);
@@ -273,5 +287,51 @@ fn the_bunnys_table_traced_on_the_gpu_equals_the_cpus() {
     assert!(
         steps.iter().all(|d| *d <= 1) && off * 100 <= steps.len(),
         "{off}"
+    );
+}
+
+/// A moved light's table, traced on the CPU, copies the pairs the table before it holds and the
+/// pairs whose reverse it holds instead of tracing them (`tables::reuse`), and equals the table
+/// built from scratch for that light entry for entry.
+#[test]
+fn a_moved_lights_table_carries_pairs_over_and_equals_a_fresh_one() {
+    let light = bake(vnm_bake::LutMode::Light);
+    let Some(mut r) = common::renderer(&light) else {
+        return;
+    };
+    r.set_table_trace(Processor::Cpu);
+    let mut s = settings(&light, Lookup::Smooth);
+    s.light_dir = vnm_render::direction_from_az_el(30.0, 45.0);
+    common::render(&mut r, &s);
+    let first = r.tau_table().expect("a light bake's table").clone();
+    assert_eq!(first.build.carried_pairs, 0, "nothing to carry over yet");
+    s.light_dir = vnm_render::direction_from_az_el(42.0, 45.0);
+    let frame = common::render(&mut r, &s);
+    let moved = r.tau_table().expect("a light bake's table");
+    let tracer = vnm_bake::PairTracer::new(&light).unwrap();
+    let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
+    let fresh = build::build_table(
+        &light,
+        (&tracer, None),
+        None,
+        &frame.light_vnm,
+        &inputs,
+        u64::MAX,
+    )
+    .unwrap();
+    let b = &moved.build;
+    eprintln!(
+        "moved light: {} pairs, {} carried over, {} mirrored (fresh: {} mirrored)",
+        moved.pair_count(),
+        b.carried_pairs,
+        b.mirrored_pairs,
+        fresh.build.mirrored_pairs
+    );
+    assert_ne!(moved.ids, first.ids, "the light moved: other pairs");
+    assert!(b.carried_pairs > 0 && b.carried_pairs < moved.pair_count());
+    assert!(fresh.build.mirrored_pairs > 0);
+    assert_eq!(
+        (&moved.offsets, &moved.ids, &moved.entries),
+        (&fresh.offsets, &fresh.ids, &fresh.entries)
     );
 }

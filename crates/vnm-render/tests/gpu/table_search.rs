@@ -113,8 +113,15 @@ fn the_gpu_built_table_equals_the_read_back_one() {
             .supports_scene()
             .then_some((&gpu_tracer, r.queue()));
         assert_eq!(gpu.is_some(), table.build.gpu_trace, "{name}");
-        let expected =
-            build::build_table(bake, &tracer, gpu, &frame.light_vnm, &inputs, u64::MAX).unwrap();
+        let expected = build::build_table(
+            bake,
+            (&tracer, None),
+            gpu,
+            &frame.light_vnm,
+            &inputs,
+            u64::MAX,
+        )
+        .unwrap();
         eprintln!(
             "{name}: {} pairs, traced on the {}",
             table.pair_count(),
@@ -149,12 +156,19 @@ fn an_oversized_table_is_refused_by_the_gpu_search() {
     )
     .unwrap();
     let texture = r.light_vnm_texture().unwrap();
-    let expected = build::build_table(&cube, &tracer, None, &frame.light_vnm, &inputs, 1024)
-        .expect_err("refused on the CPU")
-        .to_string();
+    let expected = build::build_table(
+        &cube,
+        (&tracer, None),
+        None,
+        &frame.light_vnm,
+        &inputs,
+        1024,
+    )
+    .expect_err("refused on the CPU")
+    .to_string();
     let gpu = build::build_table_on_gpu(
         &cube,
-        &tracer,
+        (&tracer, None),
         &search,
         None,
         (r.device(), r.queue()),
