@@ -15,9 +15,11 @@ use rayon::prelude::*;
 use crate::bake::Bake;
 use crate::error::Result;
 use crate::grid::Grid;
+use crate::lut::pairs::PairTracer;
 use crate::surface::closest_point_on_triangle;
 use crate::trace::MeshTracer;
 use crate::voxelize::inside_votes;
+use crate::winding::WindingLattice;
 
 /// Distances are computed up to this many voxels from a medium's surface and clamped to it
 /// beyond: every corner of a voxel the surface passes through lies within `sqrt(3)` voxels of
@@ -44,11 +46,30 @@ impl MediumFields {
         let triangles: Vec<([DVec3; 3], u16)> = (0..meshes.triangle_count() as u32)
             .map(|id| meshes.triangle(id))
             .collect();
-        Ok(Self::new(&bake.grid, &meshes, &triangles))
+        Ok(Self::new(&bake.grid, &meshes, &triangles, &[]))
     }
 
-    /// The fields of the media of `meshes` (its `triangles`, with their media) on `grid`.
-    pub(crate) fn new(grid: &Grid, meshes: &MeshTracer, triangles: &[([DVec3; 3], u16)]) -> Self {
+    /// [`Self::from_bake`] from the meshes of a pair tracer of `bake`, which holds them already,
+    /// and the sign of each open medium from the tracer's winding lattice, whose corners are
+    /// the voxel corners: the tree's value there rounded to f32, so a corner's side differs
+    /// from [`Self::from_bake`]'s only where `|w|` lies within 3e-8 of 1/2.
+    pub fn from_pair_tracer(bake: &Bake, tracer: &PairTracer) -> Self {
+        let meshes = tracer.meshes();
+        let triangles: Vec<([DVec3; 3], u16)> = (0..meshes.triangle_count() as u32)
+            .map(|id| meshes.triangle(id))
+            .collect();
+        Self::new(&bake.grid, meshes, &triangles, tracer.winding_lattices())
+    }
+
+    /// The fields of the media of `meshes` (its `triangles`, with their media) on `grid`; an
+    /// open medium with a lattice in `lattices` (on `grid`'s corners) takes its sign from the
+    /// lattice's corner values, the others from the winding tree.
+    pub(crate) fn new(
+        grid: &Grid,
+        meshes: &MeshTracer,
+        triangles: &[([DVec3; 3], u16)],
+        lattices: &[Option<WindingLattice>],
+    ) -> Self {
         let corner_dims = grid.dims.map(|d| d + 1);
         let corners = corner_dims.iter().map(|d| *d as usize).product::<usize>();
         let votes = inside_votes(grid, meshes, 0.0, corner_dims);
@@ -61,8 +82,15 @@ impl MediumFields {
                     .collect();
                 let mut field = unsigned_band(grid, corner_dims, &own);
                 let open = meshes.is_open(m);
+                let on_corners = lattices.get(m).and_then(Option::as_ref).filter(|l| {
+                    l.corner_dims() == corner_dims.map(|d| d as usize)
+                        && l.origin() == grid.origin()
+                        && l.step() == grid.voxel_size
+                });
                 field.par_iter_mut().enumerate().for_each(|(i, d)| {
-                    let inside = if open {
+                    let inside = if let Some(lattice) = on_corners {
+                        lattice.corner_values()[i].abs() > 0.5
+                    } else if open {
                         let p = corner_point(grid, corner_coords(i, corner_dims));
                         meshes.open_contains(m, p).unwrap_or(false)
                     } else {
@@ -191,7 +219,7 @@ mod tests {
             .iter()
             .map(|t| (t.map(|i| sphere.positions[i as usize]), 0))
             .collect();
-        let fields = MediumFields::new(&grid, &meshes, &triangles);
+        let fields = MediumFields::new(&grid, &meshes, &triangles, &[]);
         let outer = &fields.distance[0];
         let mut checked = 0;
         for (i, d) in outer.iter().enumerate() {

@@ -100,10 +100,13 @@ pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<
 }
 
 impl SceneGpu {
+    /// Uploads `bake`; `fields` gives its meshes' distance fields for the ray-march (asked once
+    /// the bake has passed the cheap checks).
     pub(crate) fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         bake: &vnm_bake::Bake,
+        fields: impl FnOnce() -> Result<vnm_bake::MediumFields>,
     ) -> Result<Self> {
         let limits = device.limits();
         let max_binding = limits
@@ -181,7 +184,9 @@ impl SceneGpu {
                 "label count does not match the grid".into(),
             ));
         }
-        let raymarch = RaymarchVolume::from_bake(bake)?;
+        let clock = std::time::Instant::now();
+        let raymarch = RaymarchVolume::from_fields(bake, &fields()?);
+        tracing::debug!("ray-march fields built in {:?}", clock.elapsed());
         let [cx, cy, cz] = raymarch.corner_dims();
         let field_depth = cz * raymarch.layers;
         if cx > max3 || cy > max3 || field_depth > max3 {

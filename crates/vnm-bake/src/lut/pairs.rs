@@ -88,6 +88,11 @@ impl PairTracer {
         })
     }
 
+    /// The meshes it traces (built from the bake, exterior surface included).
+    pub fn meshes(&self) -> &MeshTracer {
+        &self.meshes
+    }
+
     /// Channels per pair.
     pub fn channels(&self) -> usize {
         self.channels

@@ -1,6 +1,6 @@
 //! A compact BVH for line queries, walked without a stack: what [`super::MeshTracer`] traverses.
 //!
-//! The `bvh` crate builds the hierarchy (SAH, one item a leaf); it is then flattened depth
+//! The `bvh` crate builds the hierarchy (SAH, one item a leaf, on rayon's pool); it is then flattened depth
 //! first into 32-byte nodes, subtrees of at most [`LEAF_ITEMS`] items collapsed into one leaf,
 //! and the items stored in leaf order. Each node keeps its box in f32, rounded outwards and
 //! padded (so a line that touches an item's f64 box always enters every box above it), and the
@@ -135,7 +135,9 @@ impl<T: Copy> LineBvh<T> {
                 node_index: 0,
             })
             .collect();
-        let bvh = Bvh::build(&mut shapes);
+        // The split of each node is the same whichever thread builds it: the tree is the
+        // sequential build's.
+        let bvh = Bvh::build_with_executor(&mut shapes, bvh::bvh::rayon_executor);
         let mut out = Flattening {
             tree: &bvh.nodes,
             shapes: &shapes,

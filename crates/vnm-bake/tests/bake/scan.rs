@@ -107,3 +107,23 @@ fn the_end_owner_shortcut_agrees_with_the_exact_tree() {
     assert!(share >= 0.995, "{share}");
     assert!(worst <= 1.0, "{worst}");
 }
+
+/// The distance fields of a light bake built from its pair tracer (the meshes it holds, each open
+/// medium's sign from its winding lattice) are those built from the bake alone (the tree asked
+/// at every corner). They could differ only at a corner where `|w|` lies within f32 rounding
+/// of 1/2; the bunny has none: asserted identical.
+#[test]
+fn fields_from_the_pair_tracer_equal_fields_from_the_bake() {
+    let scene = stanford_bunny();
+    let mut opts = options(20, LutMethod::Exact);
+    opts.lut = vnm_bake::LutMode::Light;
+    let b = bake(&scene, &opts).unwrap();
+    let tracer = vnm_bake::PairTracer::new(&b).unwrap();
+    assert!(tracer.winding_lattices().iter().any(Option::is_some));
+    let shared = vnm_bake::MediumFields::from_pair_tracer(&b, &tracer);
+    let own = vnm_bake::MediumFields::from_bake(&b).unwrap();
+    assert_eq!(shared.corner_dims, own.corner_dims);
+    let inside = own.distance[0].iter().filter(|d| **d < 0.0).count();
+    assert!(inside > 1000, "{inside} corners inside");
+    assert_eq!(shared, own);
+}

@@ -60,6 +60,12 @@ impl RaymarchVolume {
     pub fn from_bake(bake: &vnm_bake::Bake) -> Result<Self> {
         let fields = vnm_bake::MediumFields::from_bake(bake)
             .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+        Ok(Self::from_fields(bake, &fields))
+    }
+
+    /// The volumes of `bake` from its meshes' `fields` (built on `bake`'s grid) and the cell
+    /// codes they give.
+    pub fn from_fields(bake: &vnm_bake::Bake, fields: &vnm_bake::MediumFields) -> Self {
         let dims = bake.grid.dims;
         let media = fields.distance.len();
         let layers = media.div_ceil(FIELD_MEDIA_PER_TEXEL).max(1);
@@ -87,7 +93,7 @@ impl RaymarchVolume {
         volume.cells = (0..bake.grid.voxel_count())
             .map(|i| volume.cell_code(bake.grid.coords(i)))
             .collect();
-        Ok(volume)
+        volume
     }
 
     /// The code of voxel `v`: [`RAYMARCH_MIXED`] where a medium's corners disagree on its side,

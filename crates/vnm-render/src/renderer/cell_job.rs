@@ -19,9 +19,9 @@ struct CellJob {
     stop: Arc<AtomicBool>,
 }
 
-/// The cell table's tracers (made by the first build, on whichever thread runs it), the latest
-/// table with its inputs, and the build on a worker thread, if any.
-#[derive(Default)]
+/// The cell table's tracers (shared with the tau table, made by whichever needs them first, on
+/// whichever thread runs it), the latest table with its inputs, and the build on a worker
+/// thread, if any.
 pub(crate) struct CellState {
     tracers: SharedTracers,
     table: Option<(CellInputs, CellTable)>,
@@ -29,6 +29,15 @@ pub(crate) struct CellState {
 }
 
 impl CellState {
+    /// No table yet; the tracers from `tracers`.
+    pub(crate) fn new(tracers: SharedTracers) -> Self {
+        Self {
+            tracers,
+            table: None,
+            job: None,
+        }
+    }
+
     /// The latest table and what it was built from.
     pub(crate) fn table(&self) -> Option<&(CellInputs, CellTable)> {
         self.table.as_ref()

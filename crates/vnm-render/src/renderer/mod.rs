@@ -160,6 +160,8 @@ pub struct Renderer {
     cell_fallback: bool,
     /// The light whose cell table was refused (its frames take the smooth lookup).
     cells_refused: Option<crate::tables::cell_table::CellInputs>,
+    /// The pair tracers both tables use, built by the first that needs them.
+    tracers: table_job::SharedTracers,
 }
 
 impl Renderer {
@@ -170,8 +172,20 @@ impl Renderer {
         queue: wgpu::Queue,
         bake: Arc<vnm_bake::Bake>,
     ) -> Result<Self> {
-        let scene = SceneGpu::new(&device, &queue, &bake)?;
         let bake_is_light = bake.lut.mode() == vnm_bake::LutMode::Light;
+        // One set of pair tracers for the tau table and the cell table. A light bake builds
+        // them now: its first frame needs them, and the ray-march's fields take the meshes and
+        // the open media's winding lattices from them instead of building their own.
+        let tracers = table_job::SharedTracers::default();
+        let scene = SceneGpu::new(&device, &queue, &bake, || {
+            if bake_is_light {
+                let t = table_job::shared_tracers(&tracers, &device, &bake)?;
+                Ok(vnm_bake::MediumFields::from_pair_tracer(&bake, t.cpu()))
+            } else {
+                vnm_bake::MediumFields::from_bake(&bake)
+                    .map_err(|e| RenderError::InvalidBake(e.to_string()))
+            }
+        })?;
         let uniform = |label: &str, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -227,12 +241,13 @@ impl Renderer {
             reuse_light_maps: true,
             exit_inputs: None,
             ambient: glam::Vec3::ZERO,
-            light_table: (bake_is_light).then(Default::default),
+            light_table: (bake_is_light).then(|| table_job::TableState::new(tracers.clone())),
             table_margin_voxels: crate::tables::tau_table::DEFAULT_MARGIN_VOXELS,
             table_build: TableBuildMode::InFrame,
             table_search: on_a_gpu,
             table_trace: on_a_gpu,
-            cells: Default::default(),
+            cells: cell_job::CellState::new(tracers.clone()),
+            tracers,
             cell_voxels: crate::tables::cell_table::DEFAULT_CELL_VOXELS,
             cell_fallback: false,
             cells_refused: None,

@@ -31,10 +31,9 @@ struct TableJob {
     worker: Worker<TauTable>,
 }
 
-/// A light bake's table as the renderer keeps it: the pair tracers (built at the first table)
-/// and the latest table with what it was built from; in asynchronous mode also the build
-/// running on a worker thread.
-#[derive(Default)]
+/// A light bake's table as the renderer keeps it: the pair tracers (shared with the cell table,
+/// built by whichever needs them first) and the latest table with what it was built from; in
+/// asynchronous mode also the build running on a worker thread.
 pub(crate) struct TableState {
     tracers: SharedTracers,
     built_for: Option<TableInputs>,
@@ -44,6 +43,16 @@ pub(crate) struct TableState {
 }
 
 impl TableState {
+    /// No table yet; the tracers from `tracers`.
+    pub(crate) fn new(tracers: SharedTracers) -> Self {
+        Self {
+            tracers,
+            built_for: None,
+            table: None,
+            job: None,
+        }
+    }
+
     /// Whether a frame with `inputs` needs a new table.
     pub(crate) fn stale(&self, inputs: &TableInputs) -> bool {
         self.built_for.as_ref() != Some(inputs)

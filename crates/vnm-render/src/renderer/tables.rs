@@ -116,7 +116,10 @@ impl Renderer {
     ) -> Result<Duration> {
         let clock = std::time::Instant::now();
         let (light_map, options) = self.table_source(false)?;
-        let state = self.light_table.get_or_insert_with(Default::default);
+        let tracers = self.tracers.clone();
+        let state = self
+            .light_table
+            .get_or_insert_with(|| table_job::TableState::new(tracers));
         let table = state.rebuild(
             (&self.device, &self.queue),
             &self.bake,
@@ -136,7 +139,10 @@ impl Renderer {
     ) -> Result<()> {
         // The job's own copy of the light map: later frames redraw it.
         let (light_map, options) = self.table_source(true)?;
-        let state = self.light_table.get_or_insert_with(Default::default);
+        let tracers = self.tracers.clone();
+        let state = self
+            .light_table
+            .get_or_insert_with(|| table_job::TableState::new(tracers));
         state.start(
             (&self.device, &self.queue),
             &self.bake,

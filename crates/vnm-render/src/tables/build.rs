@@ -356,8 +356,10 @@ impl Tracers {
     /// Builds the CPU tracer (the meshes' BVH and, for open meshes, their winding lattices, which
     /// a GPU tracer shares) and the GPU search.
     pub(crate) fn new(device: &wgpu::Device, bake: &vnm_bake::Bake) -> Result<Self> {
+        let clock = Instant::now();
         let cpu =
             vnm_bake::PairTracer::new(bake).map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+        tracing::debug!("CPU pair tracer built in {:?}", clock.elapsed());
         let search = match crate::tables::gpu_search::TableSearch::new(device, &inner_points(&cpu))
         {
             Ok(s) => Some(s),
@@ -384,11 +386,11 @@ impl Tracers {
         self.gpu
             .get_or_init(|| {
                 let lattices = self.cpu.winding_lattices();
-                match crate::trace::gpu_tracer::GpuPairTracer::with_lattices(
+                match crate::trace::gpu_tracer::GpuPairTracer::with_pair_tracer(
                     &self.device,
                     queue,
                     bake,
-                    lattices,
+                    &self.cpu,
                 ) {
                     Ok(t) if t.supports_scene() => {
                         if lattices.iter().any(Option::is_some) {

@@ -84,15 +84,16 @@ impl GpuPairTracer {
         Self::from_bvh(device, queue, MeshBvh::build(bake)?)
     }
 
-    /// [`Self::new`] with the winding lattices of a CPU tracer of the same bake
-    /// ([`vnm_bake::PairTracer::winding_lattices`]), so that both decide open meshes alike.
-    pub fn with_lattices(
+    /// [`Self::new`] from the meshes and the winding lattices of a CPU tracer of the same bake
+    /// ([`vnm_bake::PairTracer::winding_lattices`]), so that both decide open meshes alike
+    /// and neither is built twice.
+    pub fn with_pair_tracer(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         bake: &vnm_bake::Bake,
-        lattices: &[Option<vnm_bake::winding::WindingLattice>],
+        tracer: &vnm_bake::PairTracer,
     ) -> Result<Self> {
-        Self::from_bvh(device, queue, MeshBvh::with_lattices(bake, lattices)?)
+        Self::from_bvh(device, queue, MeshBvh::with_pair_tracer(bake, tracer)?)
     }
 
     /// Uploads a BVH built by [`MeshBvh::build`] and creates the pipeline; its

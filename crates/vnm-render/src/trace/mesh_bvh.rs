@@ -1,9 +1,9 @@
 //! The CPU half of the GPU mesh tracer (shaders/mesh_trace.wgsl): a BVH over the triangles of
-//! every medium of a bake, built with the `bvh` crate (SAH, one triangle per leaf) and flattened
-//! depth first into [`GpuBvhNode`]s, which the shader walks without a stack; the triangles in
-//! the bake's order with their medium ([`GpuTraceTriangle`]); and per medium the inside rule and
-//! channel ([`TraceUniforms`]), taken from the CPU tracer ([`vnm_bake::MeshTracer`]) so both
-//! resolve media by the same rule.
+//! every medium of a bake, built with the `bvh` crate (SAH, one triangle per leaf, on rayon)
+//! and flattened depth first into [`GpuBvhNode`]s, which the shader walks without a stack; the
+//! triangles in the bake's order with their medium ([`GpuTraceTriangle`]); and per medium the
+//! inside rule and channel ([`TraceUniforms`]), taken from the CPU tracer
+//! ([`vnm_bake::MeshTracer`]) so both resolve media by the same rule.
 //!
 //! Buffer layouts (std430, the generated structs of [`crate::model::gpu_data`]):
 //! - `trace_nodes: array<BvhNode>`, 32 bytes a node, `3 T - 2` nodes for `T` triangles (each
@@ -183,17 +183,18 @@ impl MeshBvh {
         Self::build_with(bake, None)
     }
 
-    /// [`Self::build`] with the lattices a CPU tracer already holds
-    /// ([`vnm_bake::PairTracer::winding_lattices`]: per medium, `Some` exactly for the open
-    /// ones), so both decide by the same lattices without sampling them twice.
-    pub fn with_lattices(
-        bake: &vnm_bake::Bake,
-        lattices: &[Option<WindingLattice>],
-    ) -> Result<Self> {
-        Self::build_with(bake, Some(lattices))
+    /// [`Self::build`] with the media's inside rules and the lattices a CPU tracer of the same
+    /// bake already holds ([`vnm_bake::PairTracer::meshes`] and
+    /// [`vnm_bake::PairTracer::winding_lattices`]: per medium, `Some` exactly for the open
+    /// ones), so both decide by the same lattices without building them twice.
+    pub fn with_pair_tracer(bake: &vnm_bake::Bake, tracer: &vnm_bake::PairTracer) -> Result<Self> {
+        Self::build_with(bake, Some((tracer.meshes(), tracer.winding_lattices())))
     }
 
-    fn build_with(bake: &vnm_bake::Bake, given: Option<&[Option<WindingLattice>]>) -> Result<Self> {
+    fn build_with(
+        bake: &vnm_bake::Bake,
+        given: Option<(&vnm_bake::MeshTracer, &[Option<WindingLattice>])>,
+    ) -> Result<Self> {
         let mesh = &bake.mesh;
         let invalid = |what: String| RenderError::InvalidBake(format!("mesh: {what}"));
         if mesh.triangle_medium.len() != mesh.triangles.len() {
@@ -253,8 +254,15 @@ impl MeshBvh {
                 .max(lo.abs().max(hi.abs()).max_element())
         };
 
-        let tracer = vnm_bake::MeshTracer::from_bake(bake)
-            .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+        let own;
+        let (tracer, given) = match given {
+            Some((tracer, lattices)) => (tracer, Some(lattices)),
+            None => {
+                own = vnm_bake::MeshTracer::from_bake(bake)
+                    .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+                (&own, None)
+            }
+        };
         let channel_of_medium = bake.channel_of_medium();
         let unsupported = (medium_count > MAX_TRACE_MEDIA).then(|| {
             format!("{medium_count} media (the GPU tracer resolves at most {MAX_TRACE_MEDIA})")
@@ -400,7 +408,7 @@ fn flatten(triangles: &[GpuTraceTriangle]) -> Vec<GpuBvhNode> {
             node_index: 0,
         })
         .collect();
-    let bvh = Bvh::build(&mut leaves);
+    let bvh = Bvh::build_with_executor(&mut leaves, bvh::bvh::rayon_executor);
     bvh.flatten_custom(&|aabb: &Aabb<f32, 3>, entry, exit, shape| {
         if entry == u32::MAX {
             GpuBvhNode {
