@@ -289,7 +289,7 @@ fn outward(aabb: &Aabb<f64, 3>) -> ([f32; 3], [f32; 3]) {
         let x = aabb.min[a];
         let f = x as f32;
         if f64::from(f) > x {
-            f.next_down()
+            step_down(f)
         } else {
             f
         }
@@ -298,12 +298,23 @@ fn outward(aabb: &Aabb<f64, 3>) -> ([f32; 3], [f32; 3]) {
         let x = aabb.max[a];
         let f = x as f32;
         if f64::from(f) < x {
-            f.next_up()
+            -step_down(-f)
         } else {
             f
         }
     });
     (lo, hi)
+}
+
+/// The largest f32 below finite `f` (`f32::next_down`, which needs Rust 1.86).
+fn step_down(f: f32) -> f32 {
+    if f == 0.0 {
+        -f32::from_bits(1)
+    } else if f > 0.0 {
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
 }
 
 fn point(v: DVec3) -> Point3<f64> {
@@ -437,6 +448,17 @@ mod tests {
             .unwrap();
         assert_eq!(best.1, brute.1);
         assert_eq!(best.0, brute.0);
+    }
+
+    #[test]
+    fn step_down_is_the_next_f32_below() {
+        for f in [1.0f32, -1.0, 0.0, 0.1, -3.5e-20, 1e30] {
+            let d = step_down(f);
+            assert!(d < f, "{f}");
+            // Nothing lies between them: halfway rounds to one of the two.
+            let mid = (f64::from(d) + f64::from(f)) / 2.0;
+            assert!(mid as f32 == d || mid as f32 == f, "{f}");
+        }
     }
 
     #[test]

@@ -15,7 +15,7 @@ use crate::tables::tau_table::{check_table_size, TableBuild, TableInputs, TauTab
 /// Builds the table: candidate rows from `vnm`, lengths from `tracer` (rayon), or from `gpu`
 /// where given (its flagged pairs on the CPU). On the CPU, pairs that `previous` (an earlier
 /// table of the same bake, traced on the CPU) holds, and pairs whose reverse the table holds,
-/// are copied instead of traced ([`crate::tables::reuse`]): the same entries bit for bit.
+/// are copied instead of traced (`tables::reuse`): the same entries bit for bit.
 /// Refuses a table over `max_bytes` with a message naming the settings to lower.
 pub fn build_table(
     bake: &vnm_bake::Bake,

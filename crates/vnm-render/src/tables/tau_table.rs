@@ -78,7 +78,7 @@ pub struct TableBuild {
     pub flagged_rows: usize,
     /// Pairs the GPU tracer flagged, traced on the CPU.
     pub flagged_pairs: usize,
-    /// Pairs copied from the previous table instead of traced ([`crate::tables::reuse`]).
+    /// Pairs copied from the previous table instead of traced (`tables::reuse`).
     pub carried_pairs: usize,
     /// Pairs copied from their reverse pair in this table instead of traced.
     pub mirrored_pairs: usize,
