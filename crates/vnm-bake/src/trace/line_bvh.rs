@@ -45,6 +45,8 @@ pub(super) struct Line {
     parallel: [bool; 3],
     /// Per axis, whether the line runs towards lower values (it enters a box at its `hi`).
     negative: [bool; 3],
+    /// No axis is parallel: the box test needs no special case.
+    oblique: bool,
     pub(super) t_min: f64,
     pub(super) t_max: f64,
 }
@@ -53,14 +55,39 @@ impl Line {
     /// The line through `origin` along `dir` (unit or not), from `t_min` to `t_max`.
     pub(super) fn new(origin: DVec3, dir: DVec3, t_min: f64, t_max: f64) -> Self {
         let inv_dir = dir.recip();
+        let parallel = inv_dir.to_array().map(f64::is_infinite);
         Self {
             origin,
             inv_dir,
-            parallel: inv_dir.to_array().map(f64::is_infinite),
+            parallel,
             negative: inv_dir.to_array().map(|i| i < 0.0),
+            oblique: !parallel.contains(&true),
             t_min,
             t_max,
         }
+    }
+
+    /// [`Self::meets`] for an oblique line, unrolled and without branches: every product is
+    /// finite, and each slab's ends are ordered by comparison. The same answer as
+    /// [`Self::meets`] (the same products, the same maxima and minima).
+    #[inline(always)]
+    fn meets_oblique(&self, lo: &[f32; 3], hi: &[f32; 3]) -> bool {
+        let slab = |a: usize| {
+            let (o, inv) = (self.origin[a], self.inv_dir[a]);
+            let t0 = (f64::from(lo[a]) - o) * inv;
+            let t1 = (f64::from(hi[a]) - o) * inv;
+            if t0 < t1 {
+                (t0, t1)
+            } else {
+                (t1, t0)
+            }
+        };
+        let max = |a: f64, b: f64| if a > b { a } else { b };
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
+        let near = max(max(self.t_min, n0), max(n1, n2));
+        let far = min(min(self.t_max, f0), min(f1, f2));
+        near <= far
     }
 
     /// Whether the line's part meets the box `lo..hi` (the slab test; plain comparisons, as
@@ -162,10 +189,20 @@ impl<T: Copy> LineBvh<T> {
 
     /// Calls `visit` with every item whose box the line's part meets (and maybe others near it).
     #[inline]
-    pub(super) fn for_each_on(&self, line: &Line, mut visit: impl FnMut(&T)) {
+    pub(super) fn for_each_on(&self, line: &Line, visit: impl FnMut(&T)) {
+        if line.oblique {
+            self.walk(|n| line.meets_oblique(&n.lo, &n.hi), visit);
+        } else {
+            self.walk(|n| line.meets(&n.lo, &n.hi), visit);
+        }
+    }
+
+    /// Calls `visit` with the items of every leaf whose box, and every box above it, `meets`.
+    #[inline(always)]
+    fn walk(&self, meets: impl Fn(&Node) -> bool, mut visit: impl FnMut(&T)) {
         let mut i = 0;
         while let Some(node) = self.nodes.get(i) {
-            if !line.meets(&node.lo, &node.hi) {
+            if !meets(node) {
                 i = node.skip as usize;
                 continue;
             }
@@ -187,7 +224,12 @@ impl<T: Copy> LineBvh<T> {
         let mut best: Option<(f64, H)> = None;
         let mut i = 0;
         while let Some(node) = self.nodes.get(i) {
-            if !line.meets(&node.lo, &node.hi) {
+            let meets = if line.oblique {
+                line.meets_oblique(&node.lo, &node.hi)
+            } else {
+                line.meets(&node.lo, &node.hi)
+            };
+            if !meets {
                 i = node.skip as usize;
                 continue;
             }
@@ -380,6 +422,19 @@ mod tests {
         let pad = 1e-9;
         let bvh = LineBvh::build(&items, pad);
         assert_eq!(bvh.items().len(), items.len());
+        let mut seed = 11u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            f64::from(seed >> 8) / f64::from(1u32 << 24)
+        };
+        // Random oblique segments through the lattice (the unrolled test's case).
+        let random: Vec<Line> = (0..200)
+            .map(|_| {
+                let origin = DVec3::new(next(), next(), next()) * 12.0;
+                let dir = (DVec3::new(next(), next(), next()) - 0.5).normalize();
+                Line::new(origin, dir, -next() * 3.0, next() * 6.0)
+            })
+            .collect();
         let lines = [
             Line::new(DVec3::new(-1.0, 3.3, 4.1), DVec3::X, 0.0, 20.0),
             Line::new(DVec3::new(2.0, 2.0, -1.0), DVec3::Z, 1.0, 5.0),
@@ -396,14 +451,14 @@ mod tests {
                 6.0,
             ),
         ];
-        for line in &lines {
+        let mut met = 0;
+        for line in lines.iter().chain(&random) {
             let expected = brute(&items, line, pad);
             let mut got = Vec::new();
             bvh.for_each_on(line, |i| got.push(*i));
             got.sort_unstable();
             // Every item the line meets is visited; the walk may visit others near it (leaves
             // hold up to four items, and a leaf's box is their union), but prunes the rest.
-            assert!(!expected.is_empty());
             for i in &expected {
                 assert!(got.binary_search(i).is_ok(), "item {i} missed");
             }
