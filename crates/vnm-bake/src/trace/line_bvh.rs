@@ -1,13 +1,13 @@
 //! A compact BVH for line queries, walked without a stack: what [`super::MeshTracer`] traverses.
 //!
-//! The `bvh` crate builds the hierarchy (SAH, one item a leaf, on rayon's pool); it is then flattened depth
-//! first into 32-byte nodes, subtrees of at most [`LEAF_ITEMS`] items collapsed into one leaf,
-//! and the items stored in leaf order. Each node keeps its box in f32, rounded outwards and
-//! padded (so a line that touches an item's f64 box always enters every box above it), and the
-//! index of the node after its subtree. A walk runs forward through the array, jumping past a
-//! subtree whose box the line misses. On a 1.1 M-triangle scan the nodes take 18 MiB where
-//! the `bvh` crate's tree takes 260: the walk reads a tenth of the memory, which is what a
-//! line query costs there.
+//! The `bvh` crate builds the hierarchy (SAH, one item a leaf, on rayon's pool); it is then
+//! flattened depth first into 32-byte nodes, subtrees of at most [`LEAF_ITEMS`] items collapsed
+//! into one leaf, and the items stored in leaf order. Each node keeps its box in f32, rounded
+//! outwards and padded (so a line that touches an item's f64 box always enters every box above
+//! it), and the index of the node after its subtree. A walk runs forward through the array,
+//! jumping past a subtree whose box the line misses. On a 1.1 M-triangle scan the 655 k nodes
+//! take 20 MiB where the `bvh` crate's 2.2 M take about 270: the walk reads a tenth of the
+//! memory, which is what a line query costs there.
 //!
 //! Box tests are done in f64 on the f32 corners, so the only rounding is the corners' outward
 //! one: no item whose padded box the line meets is ever skipped.

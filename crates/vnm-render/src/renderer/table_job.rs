@@ -105,9 +105,9 @@ impl TableState {
 
     /// Starts building the table for `inputs` from `light_map` on a worker thread (the tracers
     /// too, the first time; a texture must be the job's own copy, as later frames redraw the
-    /// light map). The latest table stays in use meanwhile (and its pairs carry over): its entries stay
-    /// exact (a row's lengths do not depend on the light), and taps it lacks fall back to the
-    /// ray-march. Call [`Self::poll`] each frame.
+    /// light map). The latest table stays in use meanwhile, and its pairs carry over: its
+    /// entries stay exact (a row's lengths do not depend on the light), and taps it lacks fall
+    /// back to the ray-march. Call [`Self::poll`] each frame.
     pub(crate) fn start(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),

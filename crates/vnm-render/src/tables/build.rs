@@ -171,8 +171,9 @@ const GPU_TRACE_CHUNK: usize = 1 << 18;
 /// Builds the table on the GPU: the pair search ([`crate::tables::gpu_search`]) in `light_map` (the
 /// VNM light map as rendered), the pairs expanded into segments and traced by `gpu` where given
 /// (flagged pairs on the CPU), else by `tracer` (with `previous` as [`build_table`] takes it);
-/// the ids and lengths read back and quantized as [`build_table`] does. `None` when the search must run on the CPU instead (a buffer past one
-/// storage binding; logged). Refuses a table over `max_bytes` as [`build_table`] does.
+/// the ids and lengths read back and quantized as [`build_table`] does. `None` when the search
+/// must run on the CPU instead (a buffer past one storage binding; logged). Refuses a table
+/// over `max_bytes` as [`build_table`] does.
 #[allow(clippy::too_many_arguments)]
 pub fn build_table_on_gpu(
     bake: &vnm_bake::Bake,
