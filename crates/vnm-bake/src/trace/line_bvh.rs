@@ -468,7 +468,9 @@ mod tests {
                 got.len(),
                 items.len()
             );
+            met += usize::from(!expected.is_empty());
         }
+        assert!(met > 100, "only {met} lines meet a box");
     }
 
     #[test]
