@@ -330,10 +330,12 @@ impl<'a> ExactTracer<'a> {
             (0..n).map(|k| self.owner_at(counts, a + dir * at(k as f64), Connected::Defer)),
         );
         let Some(first) = scratch.samples.iter().flatten().next().copied() else {
+            // The owner of the segment's end the piece reaches comes first: the side of a
+            // crossing tells only where its triangle separates inside from outside, not where
+            // pieces of an open mesh cut into each other (`w` from 2 to 1 across it).
             let mid = a + dir * (t0 + 0.5 * len);
-            let owner = self
-                .owner_at(counts, mid, Connected::Resolve(ends))
-                .or(reached)
+            let owner = reached
+                .or_else(|| self.owner_at(counts, mid, Connected::Resolve(ends)))
                 .unwrap_or_else(|| {
                     self.owner_at(counts, mid, Connected::ResolveOrExact(ends))
                         .flatten()

@@ -100,8 +100,16 @@ impl WindingLattice {
         let values = sample(tree, origin, step, dims);
         let cell_dims = cells.map(|c| c as usize);
         let surface = surface_cells(&tree.triangles, origin, step, cell_dims);
+        // The mesh's open boundary, each edge as a degenerate triangle for the box tests: `w`
+        // passes 1/2 there without a crossing (the surface of `w = 1/2` spans each hole from
+        // its rim), so a cell it touches is never connected.
+        let rim_edges = boundary_edges(&tree.triangles);
+        let rim = surface_cells(&rim_edges, origin, step, cell_dims);
         let mut cells: Vec<Cell> = (0..surface.len())
             .map(|i| {
+                if rim[i] {
+                    return Cell::Ask;
+                }
                 classify(
                     &corner_values(&values, dims, coords(i, cell_dims)),
                     surface[i],
@@ -122,6 +130,7 @@ impl WindingLattice {
             .collect();
         let fine_step = step / FINE as f64;
         let fine_surface = fine_surface_masks(&tree.triangles, origin, step, cell_dims, &split);
+        let fine_rim = fine_surface_masks(&rim_edges, origin, step, cell_dims, &split);
         let fine: Vec<FineCells> = split
             .par_iter()
             .enumerate()
@@ -133,6 +142,9 @@ impl WindingLattice {
                     .map(|k| {
                         let c = coords(k, [FINE; 3]);
                         let has_surface = fine_surface[slot] >> k & 1 == 1;
+                        if fine_rim[slot] >> k & 1 == 1 {
+                            return Cell::Ask;
+                        }
                         classify(&corner_values(&values, [FINE + 1; 3], c), has_surface)
                     })
                     .collect();
@@ -305,15 +317,20 @@ fn read(cell: Cell, frac: [f64; 3], corners: impl Fn() -> [f32; 8]) -> Side {
     }
 }
 
-/// The sign of the corners of `w` that are clearly inside (`|w| > 3/4`), 0 if there are none or
-/// they disagree.
+/// The sign of the corners of `w` that are clearly inside (`|w| > 3/4`), 0 if there are none,
+/// they disagree, or no corner is clearly outside: a crossing's side tells inside from outside
+/// only where the surface separates the two (where pieces of an open mesh cut into each other,
+/// `w` steps from 2 to 1 across a triangle, inside on both sides).
 fn inside_sign(corners: &[f32; 8]) -> i8 {
     let inside = || {
         corners
             .iter()
             .filter(|w| w.abs() > WindingLattice::INSIDE_ABOVE)
     };
-    if inside().next().is_none() {
+    let outside = corners
+        .iter()
+        .any(|w| w.abs() < WindingLattice::OUTSIDE_BELOW);
+    if inside().next().is_none() || !outside {
         0
     } else if inside().all(|w| *w > 0.0) {
         1
@@ -322,6 +339,29 @@ fn inside_sign(corners: &[f32; 8]) -> i8 {
     } else {
         0
     }
+}
+
+/// The edges of `triangles` that only one triangle uses (vertices matched by position), each
+/// as a degenerate triangle `[a, b, b]`.
+fn boundary_edges(triangles: &[[DVec3; 3]]) -> Vec<[DVec3; 3]> {
+    /// A vertex position by its bits.
+    type Key = [u64; 3];
+    let key = |p: DVec3| -> Key { p.to_array().map(f64::to_bits) };
+    // Per edge (its two ends' keys in order), how many triangles use it, and its ends.
+    let mut uses: std::collections::HashMap<(Key, Key), (u32, [DVec3; 2])> =
+        std::collections::HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (ka, kb) = (key(a), key(b));
+            let edge = if ka <= kb { (ka, kb) } else { (kb, ka) };
+            uses.entry(edge).or_insert((0, [a, b])).0 += 1;
+        }
+    }
+    uses.into_values()
+        .filter(|(n, _)| *n == 1)
+        .map(|(_, [a, b])| [a, b, b])
+        .collect()
 }
 
 /// The eight corner values of the cell at `base` in a box of `dims` corners, x fastest.

@@ -149,3 +149,60 @@ fn a_single_open_sheet_warns_with_the_ambiguous_share() {
     let ball = vnm_bake::shapes::icosphere(DVec3::ZERO, 1.0, 2);
     assert!(vnm_bake::ambiguous_share(&ball) < 0.05);
 }
+
+/// A body with a spout, as the Newell teapot's pieces are: a sphere open at the top (a hole where
+/// a lid would sit) and an open tube that cuts through its wall, from inside the sphere to
+/// outside, both of one medium. Inside the sphere the tube's inside has `w` near 2 and steps to
+/// 1 across the tube's wall (inside on both sides), and `w` passes 1/2 around both of the tube's
+/// rims without a crossing. Before the lattice kept its rims' cells from being connected, took
+/// the side of a crossing only where inside and outside corners meet, and let a piece take the
+/// owner of the end it reaches first, the teapot itself (common-3d-test-models `teapot.obj`, not
+/// bundled: it states no licence) had 21 of 300 pairs at res 40 more than a voxel off, worst 9.2
+/// voxels; after, none (worst 0.21).
+fn body_with_spout() -> Mesh {
+    let centre = DVec3::ZERO;
+    let sphere = vnm_bake::shapes::icosphere(centre, 1.0, 3);
+    let mut mesh = sphere.clone();
+    mesh.triangles.retain(|t| {
+        let c = t
+            .iter()
+            .map(|i| sphere.positions[*i as usize])
+            .sum::<DVec3>()
+            / 3.0;
+        c.normalize().angle_between(DVec3::Y) > 25f64.to_radians()
+    });
+    // The spout: a tube of radius 0.25 along a tilted axis from 0.4 inside to 1.8 outside.
+    let axis = DVec3::new(1.0, 0.45, 0.2).normalize();
+    let u = axis.cross(DVec3::Z).normalize();
+    let v = axis.cross(u);
+    let (n, rings) = (24u32, 8u32);
+    let first = mesh.positions.len() as u32;
+    for r in 0..=rings {
+        let along = 0.4 + 1.4 * r as f64 / rings as f64;
+        for k in 0..n {
+            let a = k as f64 * std::f64::consts::TAU / n as f64;
+            mesh.positions
+                .push(axis * along + (u * a.cos() + v * a.sin()) * 0.25);
+        }
+    }
+    for r in 0..rings {
+        for k in 0..n {
+            let (a, b) = (first + r * n + k, first + r * n + (k + 1) % n);
+            let (c, d) = (a + n, b + n);
+            // Outward wound: the tube's normal points away from its axis.
+            mesh.triangles.push([a, b, d]);
+            mesh.triangles.push([a, d, c]);
+        }
+    }
+    mesh
+}
+
+#[test]
+fn a_body_with_a_spout_cutting_into_it_matches_winding_truth() {
+    let share = share_within_a_voxel(body_with_spout(), 24, 300);
+    eprintln!(
+        "body with spout: {:.2}% of pairs within a voxel",
+        share * 100.0
+    );
+    assert!(share >= 0.995, "{share}");
+}
