@@ -20,8 +20,9 @@ pub enum Side {
     /// behind the cell's triangles (outward wound), `-1` in front of them, `0` when no corner is
     /// inside (or they disagree).
     Connected(i8),
-    /// Its cell holds surface and a corner is near 1/2 (a hole's rim, a gap), also in the finer
-    /// cells it is split into: ask the exact tree.
+    /// Its cell holds surface and a corner is near 1/2 (a hole's rim, a gap), or an open
+    /// boundary edge passes through it, also in the finer cells it is split into: ask the exact
+    /// tree.
     Ask,
 }
 
@@ -37,7 +38,8 @@ pub enum Cell {
     Smooth,
     /// Surface, every corner clear: [`Side::Connected`] with this sign.
     Connected(i8),
-    /// Surface and an ambiguous corner (finer cells only): ask the exact tree.
+    /// Surface and an ambiguous corner, or an open boundary edge (finer cells only; a coarse
+    /// cell of either kind is split): ask the exact tree.
     Ask,
     /// An ambiguous cell with surface, split into [`FINE`]³ cells: index into
     /// [`WindingLattice::fine_cells`].
