@@ -22,6 +22,14 @@ fn share_within_a_voxel(mesh: Mesh, res: u32, pairs: usize) -> f64 {
     winding_truth::share_within_a_voxel(&b, &tris, &sample_pairs(b.surface_voxels.len(), pairs))
 }
 
+/// Asserts that at least 99.5 % of 300 sampled pairs of `mesh` at `res` are within a voxel of
+/// the truth (printed as `what`).
+fn assert_matches_truth(what: &str, mesh: Mesh, res: u32) {
+    let share = share_within_a_voxel(mesh, res, 300);
+    eprintln!("{what}: {:.2}% of pairs within a voxel", share * 100.0);
+    assert!(share >= 0.995, "{what}: {share}");
+}
+
 /// A sphere with five holes of `hole_deg` around its base, as a scan's supports leave them.
 fn sphere_with_holes(hole_deg: f64) -> Mesh {
     let centre = DVec3::new(0.08, -0.05, 0.03);
@@ -50,12 +58,7 @@ fn sphere_with_holes(hole_deg: f64) -> Mesh {
 
 #[test]
 fn sphere_with_five_holes_matches_winding_truth() {
-    let share = share_within_a_voxel(sphere_with_holes(18.0), 16, 300);
-    eprintln!(
-        "sphere with 18 degree holes: {:.2}% of pairs within a voxel",
-        share * 100.0
-    );
-    assert!(share >= 0.995, "{share}");
+    assert_matches_truth("sphere with 18 degree holes", sphere_with_holes(18.0), 16);
 }
 
 /// Holes of 28 degrees (a fifth of the base open): behind them `|w|` falls under 1/2 inside the
@@ -63,12 +66,7 @@ fn sphere_with_five_holes_matches_winding_truth() {
 /// 99.67 % (crossing parity alone: 95.0 %; midpoints and two probes per piece: 96.0 %).
 #[test]
 fn sphere_with_large_holes_matches_winding_truth() {
-    let share = share_within_a_voxel(sphere_with_holes(28.0), 16, 300);
-    eprintln!(
-        "sphere with 28 degree holes: {:.2}% of pairs within a voxel",
-        share * 100.0
-    );
-    assert!(share >= 0.995, "{share}");
+    assert_matches_truth("sphere with 28 degree holes", sphere_with_holes(28.0), 16);
 }
 
 /// A cup (side and bottom, open rim) of radius 1 and height 2, and a separate lid disk just
@@ -112,12 +110,7 @@ fn vessel_with_lid() -> Mesh {
 
 #[test]
 fn open_rim_vessel_with_a_separate_lid_matches_winding_truth() {
-    let share = share_within_a_voxel(vessel_with_lid(), 16, 300);
-    eprintln!(
-        "vessel with lid: {:.2}% of pairs within a voxel",
-        share * 100.0
-    );
-    assert!(share >= 0.995, "{share}");
+    assert_matches_truth("vessel with lid", vessel_with_lid(), 16);
 }
 
 #[test]
@@ -199,10 +192,5 @@ fn body_with_spout() -> Mesh {
 
 #[test]
 fn a_body_with_a_spout_cutting_into_it_matches_winding_truth() {
-    let share = share_within_a_voxel(body_with_spout(), 24, 300);
-    eprintln!(
-        "body with spout: {:.2}% of pairs within a voxel",
-        share * 100.0
-    );
-    assert!(share >= 0.995, "{share}");
+    assert_matches_truth("body with spout", body_with_spout(), 24);
 }

@@ -17,6 +17,15 @@ fn stanford_bunny() -> vnm_bake::Scene {
     load_scene(&path).unwrap()
 }
 
+/// A light bake of the bunny at `res` and its pair tracer.
+fn light_bake_and_tracer(res: u32) -> (vnm_bake::Bake, vnm_bake::PairTracer) {
+    let mut opts = options(res, LutMethod::Exact);
+    opts.lut = vnm_bake::LutMode::Light;
+    let b = bake(&stanford_bunny(), &opts).unwrap();
+    let tracer = vnm_bake::PairTracer::new(&b).unwrap();
+    (b, tracer)
+}
+
 #[test]
 fn the_stanford_bunny_matches_winding_truth() {
     let scene = stanford_bunny();
@@ -57,11 +66,7 @@ fn the_stanford_bunny_matches_winding_truth() {
 /// within a voxel.
 #[test]
 fn the_end_owner_shortcut_agrees_with_the_exact_tree() {
-    let scene = stanford_bunny();
-    let mut opts = options(24, LutMethod::Exact);
-    opts.lut = vnm_bake::LutMode::Light;
-    let b = bake(&scene, &opts).unwrap();
-    let tracer = vnm_bake::PairTracer::new(&b).unwrap();
+    let (b, tracer) = light_bake_and_tracer(24);
     let voxel = b.grid.voxel_size;
     let s = b.surface_voxels.len() as u32;
     // Every 5th surface voxel with each one within three voxels of it.
@@ -114,11 +119,7 @@ fn the_end_owner_shortcut_agrees_with_the_exact_tree() {
 /// of 1/2; the bunny has none: asserted identical.
 #[test]
 fn fields_from_the_pair_tracer_equal_fields_from_the_bake() {
-    let scene = stanford_bunny();
-    let mut opts = options(20, LutMethod::Exact);
-    opts.lut = vnm_bake::LutMode::Light;
-    let b = bake(&scene, &opts).unwrap();
-    let tracer = vnm_bake::PairTracer::new(&b).unwrap();
+    let (b, tracer) = light_bake_and_tracer(20);
     assert!(tracer.winding_lattices().iter().any(Option::is_some));
     let shared = vnm_bake::MediumFields::from_pair_tracer(&b, &tracer);
     let own = vnm_bake::MediumFields::from_bake(&b).unwrap();

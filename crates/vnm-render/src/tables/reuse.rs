@@ -87,9 +87,8 @@ impl PairSources {
             match *source {
                 Source::Trace => {
                     counts.traced += 1;
-                    if let Some(cell) = next.next() {
-                        entries[k * c..(k + 1) * c].copy_from_slice(cell);
-                    }
+                    let cell = next.next().expect("one traced cell per pair to trace");
+                    entries[k * c..(k + 1) * c].copy_from_slice(cell);
                 }
                 Source::Previous(p) => {
                     counts.carried += 1;

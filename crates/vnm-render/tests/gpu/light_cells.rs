@@ -125,6 +125,17 @@ fn only_the_light_and_the_radius_rebuild_the_cells() {
     assert!(!rebuilt(&mut r, &settings(&bake, Lookup::Smooth)));
 }
 
+/// Two renderers of `bake`: one building its tables within the frame, one on worker threads
+/// (the viewer's mode); `None` without an adapter.
+fn synchronous_and_background(
+    bake: &vnm_bake::Bake,
+) -> Option<(vnm_render::Renderer, vnm_render::Renderer)> {
+    let (sync, mut r) = (common::renderer(bake)?, common::renderer(bake)?);
+    r.set_table_build(vnm_render::TableBuildMode::Background)
+        .unwrap();
+    Some((sync, r))
+}
+
 /// Built on a worker thread (the viewer's mode), the cell table arrives a few frames late:
 /// frames meanwhile take the smooth lookup (bit for bit), and once it is in, the frame is the
 /// synchronous renderer's bit for bit; a new light starts a new build, its frames smooth until
@@ -132,11 +143,9 @@ fn only_the_light_and_the_radius_rebuild_the_cells() {
 #[test]
 fn a_background_cell_table_arrives_late_and_then_matches() {
     let bake = bottle();
-    let (Some(mut sync), Some(mut r)) = (common::renderer(&bake), common::renderer(&bake)) else {
+    let Some((mut sync, mut r)) = synchronous_and_background(&bake) else {
         return;
     };
-    r.set_table_build(vnm_render::TableBuildMode::Background)
-        .unwrap();
     let cells = settings(&bake, Lookup::Cells);
     let smooth = settings(&bake, Lookup::Smooth);
     // The first cells frame starts the build and takes the smooth lookup (a build that is
@@ -181,11 +190,9 @@ fn a_background_cell_table_arrives_late_and_then_matches() {
 #[test]
 fn a_moved_light_stops_the_running_cell_build() {
     let bake = bottle();
-    let (Some(mut sync), Some(mut r)) = (common::renderer(&bake), common::renderer(&bake)) else {
+    let Some((mut sync, mut r)) = synchronous_and_background(&bake) else {
         return;
     };
-    r.set_table_build(vnm_render::TableBuildMode::Background)
-        .unwrap();
     let cells = settings(&bake, Lookup::Cells);
     common::render(&mut r, &cells);
     assert!(r.cell_table_building());

@@ -33,6 +33,21 @@ fn entry_steps(a: &[u16], b: &[u16]) -> Vec<i32> {
         .collect()
 }
 
+/// The table a fresh CPU pair tracer builds from `frame`'s light map (no table before it).
+fn fresh_cpu_table(bake: &vnm_bake::Bake, frame: &vnm_render::FrameData) -> tau_table::TauTable {
+    let tracer = vnm_bake::PairTracer::new(bake).unwrap();
+    let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
+    build::build_table(
+        bake,
+        (&tracer, None),
+        None,
+        &frame.light_vnm,
+        &inputs,
+        u64::MAX,
+    )
+    .unwrap()
+}
+
 fn settings(bake: &vnm_bake::Bake, lookup: Lookup) -> RenderSettings {
     let mut s = common::settings(bake, SIZE, LIGHT_MAP);
     s.method = Method::Vnm;
@@ -83,17 +98,7 @@ fn light_bake_matches_the_full_lut_and_its_twin() {
         // The cube is closed: the GPU tracer traced the table. The CPU pair tracer, given the
         // same light map, finds the same pairs and entries within two steps (f32 crossings).
         assert!(rl.tau_table_on_gpu());
-        let tracer = vnm_bake::PairTracer::new(&light).unwrap();
-        let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
-        let on_cpu = build::build_table(
-            &light,
-            (&tracer, None),
-            None,
-            &frame.light_vnm,
-            &inputs,
-            u64::MAX,
-        )
-        .unwrap();
+        let on_cpu = fresh_cpu_table(&light, &frame);
         assert_eq!((&on_cpu.offsets, &on_cpu.ids), (&table.offsets, &table.ids));
         // A renderer told to trace on the CPU builds exactly the CPU's table.
         let cpu_frame = common::render(&mut rl_cpu, &settings(&light, lookup));
@@ -262,17 +267,7 @@ fn the_bunnys_table_traced_on_the_gpu_equals_the_cpus() {
         "the bunny's table should be traced on the GPU"
     );
     let table = r.tau_table().expect("a light bake's table");
-    let tracer = vnm_bake::PairTracer::new(&light).unwrap();
-    let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
-    let on_cpu = build::build_table(
-        &light,
-        (&tracer, None),
-        None,
-        &frame.light_vnm,
-        &inputs,
-        u64::MAX,
-    )
-    .unwrap();
+    let on_cpu = fresh_cpu_table(&light, &frame);
     assert_eq!((&on_cpu.offsets, &on_cpu.ids), (&table.offsets, &table.ids));
     assert!(table.pair_count() > 1000, "{}", table.pair_count());
     let steps = entry_steps(&on_cpu.entries, &table.entries);
@@ -308,17 +303,7 @@ fn a_moved_lights_table_carries_pairs_over_and_equals_a_fresh_one() {
     s.light_dir = vnm_render::direction_from_az_el(42.0, 45.0);
     let frame = common::render(&mut r, &s);
     let moved = r.tau_table().expect("a light bake's table");
-    let tracer = vnm_bake::PairTracer::new(&light).unwrap();
-    let inputs = tau_table::TableInputs::of(&frame.params, tau_table::DEFAULT_MARGIN_VOXELS);
-    let fresh = build::build_table(
-        &light,
-        (&tracer, None),
-        None,
-        &frame.light_vnm,
-        &inputs,
-        u64::MAX,
-    )
-    .unwrap();
+    let fresh = fresh_cpu_table(&light, &frame);
     let b = &moved.build;
     eprintln!(
         "moved light: {} pairs, {} carried over, {} mirrored (fresh: {} mirrored)",
