@@ -25,13 +25,52 @@ pub struct Medium {
     pub is_void: bool,
 }
 
-/// An ordered list of media; later media override earlier ones where interiors overlap.
+/// What an opaque surface is made of: glTF's metallic-roughness model, shaded with the same GGX
+/// lobe, environment and lights as the translucent surfaces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpaqueMaterial {
+    /// Linear base colour, RGB in [0, 1] (glTF `baseColorFactor`, MTL `Kd`).
+    pub base_color: [f32; 3],
+    /// Metalness in [0, 1]: 0 a dielectric (diffuse base colour, F0 = 0.04), 1 a metal (F0 = the
+    /// base colour, no diffuse).
+    pub metallic: f32,
+    /// Perceptual roughness in [0, 1] (the GGX alpha is its square).
+    pub roughness: f32,
+}
+
+impl Default for OpaqueMaterial {
+    /// glTF's default material: white, fully metallic and rough.
+    fn default() -> Self {
+        Self {
+            base_color: [1.0; 3],
+            metallic: 1.0,
+            roughness: 1.0,
+        }
+    }
+}
+
+/// A surface light does not enter (a floor, a table, a wall): drawn, shaded and casting shadows,
+/// never voxelized or baked.
 #[derive(Clone, Debug, PartialEq)]
+pub struct OpaqueSurface {
+    /// Name shown to users (the node's or material's name).
+    pub name: String,
+    /// Its triangles, in scene space; open meshes and single-sided sheets are fine.
+    pub mesh: Mesh,
+    /// What it is made of.
+    pub material: OpaqueMaterial,
+}
+
+/// An ordered list of media; later media override earlier ones where interiors overlap. The
+/// opaque surfaces around them are kept beside the media and never baked.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Scene {
     /// Human-readable name.
     pub name: String,
     /// Media in painter's order.
     pub media: Vec<Medium>,
+    /// Opaque surfaces (drawn and shaded, not baked).
+    pub opaque: Vec<OpaqueSurface>,
     /// Warnings raised while importing (open meshes, degenerate triangles, ...).
     pub warnings: Vec<String>,
 }

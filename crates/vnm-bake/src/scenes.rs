@@ -47,6 +47,7 @@ pub fn cube_cavity(cavity: bool) -> Scene {
         .into(),
         media,
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }
 
@@ -71,5 +72,6 @@ pub fn nested_spheres() -> Scene {
             ),
         ],
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }

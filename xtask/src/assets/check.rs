@@ -40,6 +40,7 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
         name: scene.name.to_owned(),
         media,
         warnings: Vec::new(),
+        opaque: Vec::new(),
     }
 }
 
@@ -114,6 +115,7 @@ mod tests {
             name: "test".to_owned(),
             media: vec![medium],
             warnings: Vec::new(),
+            opaque: Vec::new(),
         };
         check_scene(scene, Path::new("test.glb"))
     }

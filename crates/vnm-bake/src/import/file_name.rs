@@ -9,6 +9,7 @@ pub(super) fn scene_from_file(path: &Path, media: Vec<Medium>, warnings: Vec<Str
     Scene {
         name: file_stem(path),
         media,
+        opaque: Vec::new(),
         warnings,
     }
 }

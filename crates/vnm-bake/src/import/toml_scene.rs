@@ -71,5 +71,6 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
         name: parsed.name.unwrap_or_else(|| file_stem(path)),
         media,
         warnings: Vec::new(),
+        opaque: Vec::new(),
     })
 }

@@ -178,6 +178,7 @@ fn slab_under_cube() -> vnm_bake::Scene {
             ),
         ],
         warnings: Vec::new(),
+        opaque: Vec::new(),
     }
 }
 

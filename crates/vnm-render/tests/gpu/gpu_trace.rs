@@ -199,6 +199,7 @@ fn nested_and_overlapping() -> Scene {
             medium("flipped", flipped, false),
         ],
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }
 
@@ -237,6 +238,7 @@ fn cube_row(n: usize) -> Scene {
         name: "cube row".into(),
         media: vec![medium("row", mesh, false)],
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }
 
@@ -358,6 +360,7 @@ fn open_box() -> Scene {
         name: "open box".into(),
         media: vec![medium("open", mesh, false)],
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }
 

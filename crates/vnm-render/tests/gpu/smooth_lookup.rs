@@ -132,6 +132,7 @@ fn thin_walled_cup(wall: f64) -> Scene {
             medium("inside", inner, [0.0; 3], true),
         ],
         warnings: vec![],
+        opaque: Vec::new(),
     }
 }
 

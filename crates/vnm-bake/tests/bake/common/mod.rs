@@ -37,6 +37,7 @@ pub fn scene(media: Vec<Medium>) -> Scene {
         name: "test".into(),
         media,
         warnings: Vec::new(),
+        opaque: Vec::new(),
     }
     .validate(std::path::Path::new("test-scene"))
     .expect("valid test scene")
