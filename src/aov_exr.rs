@@ -8,7 +8,7 @@ use vnm_render::{AovPixel, Aovs};
 
 /// The names of the channels `vnm render --aov` writes, in the order of their values per pixel
 /// (the file itself lists them sorted, as OpenEXR requires); documented in docs/AOV.md.
-pub const CHANNELS: [&str; 23] = [
+pub const CHANNELS: [&str; 24] = [
     "R",
     "G",
     "B",
@@ -32,10 +32,11 @@ pub const CHANNELS: [&str; 23] = [
     "transmit.R",
     "transmit.G",
     "transmit.B",
+    "object_id",
 ];
 
 /// The values of one pixel, in the order of [`CHANNELS`].
-fn channel_values(p: &AovPixel) -> [f32; 23] {
+fn channel_values(p: &AovPixel) -> [f32; 24] {
     let [r, g, b] = p.radiance;
     let [px, py, pz] = p.position;
     let [nx, ny, nz] = p.normal;
@@ -67,6 +68,7 @@ fn channel_values(p: &AovPixel) -> [f32; 23] {
         lr,
         lg,
         lb,
+        p.object_id,
     ]
 }
 

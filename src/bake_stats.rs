@@ -8,6 +8,15 @@ pub(crate) fn mib(bytes: u64) -> f64 {
     bytes as f64 / (1024.0 * 1024.0)
 }
 
+/// Bytes of `bake`'s main tensors: the LUT, the voxel labels, the surface voxels and their
+/// endpoints.
+pub(crate) fn bake_bytes(bake: &Bake) -> u64 {
+    let [x, y, z] = bake.grid.dims;
+    bake.lut.byte_len() as u64
+        + x as u64 * y as u64 * z as u64
+        + bake.surface_voxels.len() as u64 * (4 + 12)
+}
+
 /// Bits per LUT entry of `bake`.
 pub(crate) fn lut_bits(bake: &Bake) -> usize {
     bake.lut.format().bytes() * 8

@@ -47,13 +47,31 @@ pub(crate) fn default_scene_path() -> PathBuf {
     }
 }
 
+/// A scene ready to render: the bake of its translucent media and the opaque surfaces around
+/// them (never baked; none for a .vnm file).
+pub(crate) struct SceneBake {
+    /// The translucent media's bake.
+    pub(crate) bake: Bake,
+    /// The opaque surfaces, in scene space.
+    pub(crate) opaque: Vec<vnm_bake::OpaqueSurface>,
+}
+
 /// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
 /// reads the bake cached for the same scene content and options.
 pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Bake> {
+    Ok(load_scene_bake(path, options)?.bake)
+}
+
+/// [`load_bake`] with the scene's opaque surfaces.
+pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<SceneBake> {
     if is_bake_file(path) {
-        return Ok(vnm_bake::read_bake(path)?);
+        return Ok(SceneBake {
+            bake: vnm_bake::read_bake(path)?,
+            opaque: Vec::new(),
+        });
     }
-    let scene = vnm_bake::load_scene(path)?;
+    let mut scene = vnm_bake::load_scene(path)?;
+    let opaque = std::mem::take(&mut scene.opaque);
     for w in &scene.warnings {
         tracing::warn!("{}: {w}", path.display());
     }
@@ -61,7 +79,10 @@ pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Ba
     if let Some(cache) = &cache {
         if let Ok(bake) = vnm_bake::read_bake(cache) {
             tracing::info!("using cached bake {}", cache.display());
-            return Ok(with_scene_defaults(bake, &scene));
+            return Ok(SceneBake {
+                bake: with_scene_defaults(bake, &scene),
+                opaque,
+            });
         }
     }
     let bake =
@@ -74,7 +95,7 @@ pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Ba
             tracing::warn!("could not cache the bake: {e:#}");
         }
     }
-    Ok(bake)
+    Ok(SceneBake { bake, opaque })
 }
 
 /// Whether a path names a bake file.

@@ -86,20 +86,23 @@ impl LoadJob {
                 } else {
                     "baking (or reading the cached bake)"
                 });
-                let result = crate::scene_cache::load_bake(&path, &options).and_then(|bake| {
-                    set("uploading to the GPU");
-                    let mut renderer = Renderer::new(device, queue, std::sync::Arc::new(bake))?;
-                    // A light bake's tau table and the cell table are rebuilt when the light
-                    // moves: on worker threads, so that the UI keeps going meanwhile.
-                    renderer.set_table_build(vnm_render::TableBuildMode::Background)?;
-                    // A cell table too large for the device: the smooth lookup, with a warning.
-                    renderer.set_cell_fallback(true);
-                    Ok(Loaded {
-                        path,
-                        renderer,
-                        elapsed: started.elapsed(),
-                    })
-                });
+                let result =
+                    crate::scene_cache::load_scene_bake(&path, &options).and_then(|scene| {
+                        set("uploading to the GPU");
+                        let mut renderer =
+                            Renderer::new(device, queue, std::sync::Arc::new(scene.bake))?;
+                        renderer.set_opaque(&scene.opaque)?;
+                        // A light bake's tau table and the cell table are rebuilt when the light
+                        // moves: on worker threads, so that the UI keeps going meanwhile.
+                        renderer.set_table_build(vnm_render::TableBuildMode::Background)?;
+                        // A cell table too large for the device: the smooth lookup, with a warning.
+                        renderer.set_cell_fallback(true);
+                        Ok(Loaded {
+                            path,
+                            renderer,
+                            elapsed: started.elapsed(),
+                        })
+                    });
                 let _ = tx.send(result);
                 ctx.request_repaint();
             });

@@ -111,6 +111,34 @@ impl MeshTracer {
         Self::build(triangles, medium_count)
     }
 
+    /// A tracer over `(index, mesh)` pairs whose every triangle is a surface a ray can hit
+    /// ([`MeshTracer::first_hit`]; the hit's `medium` is the pair's index), with the meshes'
+    /// normals interpolated (the face normal where a mesh has none): the opaque surfaces of a
+    /// scene, which the renderers' references cast rays against.
+    pub fn from_surfaces<'a>(meshes: impl IntoIterator<Item = (usize, &'a Mesh)>) -> Self {
+        let meshes: Vec<(usize, &Mesh)> = meshes.into_iter().collect();
+        let mut tracer = Self::new(meshes.iter().copied());
+        let mut exterior = Vec::new();
+        for (index, mesh) in &meshes {
+            for t in &mesh.triangles {
+                let v = t.map(|i| mesh.positions[i as usize]);
+                let face = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or(DVec3::Y);
+                let normals =
+                    t.map(|i| mesh.normals.get(i as usize).map_or(face, |n| n.as_dvec3()));
+                let (lo, hi) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
+                let pad = (hi - lo).max_element() * 1e-9 + 1e-12;
+                let shading = ExteriorTriangle {
+                    triangle: exterior.len() as u32,
+                    normals,
+                    medium: *index as u32,
+                };
+                exterior.push((shading, lo - pad, hi + pad));
+            }
+        }
+        tracer.exterior = LineBvh::build(&exterior, 0.0);
+        tracer
+    }
+
     /// A tracer over the media of `scene`, for crossings only (the bake's, before it knows which
     /// triangles face the exterior).
     pub fn from_scene(scene: &Scene) -> Self {

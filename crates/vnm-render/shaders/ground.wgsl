@@ -1,22 +1,29 @@
-// Ground pass (compute, one invocation per output pixel): a diffuse plane under the object's
-// bounds, seen where the object does not cover the pixel, lit by the directional light through
-// the object and by the environment's diffuse radiance:
-//   L = albedo / pi * E (n . w_l)+ T + albedo * ambient,
+// Ground pass (compute, one invocation per output pixel): what lies around the object, lit by
+// the directional light through it and by the environment's diffuse radiance: the opaque
+// surfaces of the camera G-buffer (position w = -(1 + surface)) and the ground plane under the
+// object's bounds, wherever the camera ray meets it nearer than any opaque surface.
+//   plane:  L = albedo / pi * E (n . w_l)+ T V + albedo * ambient
+//   opaque: L = f(v, w_l) (n . w_l)+ E T V + c_diff * ambient   (glTF metallic-roughness: GGX
+//           with Schlick's Fresnel from F0 = mix(0.04, base, metallic), (1 - F) c_diff / pi)
 //   T = Ft(entry) exp(-tau(s_enter, s_exit)) Ft(exit)
 // with s_enter, x_in, Ft(entry) from the light map (the VNM) and s_exit, x_exit, Ft(exit) from the
-// light-exit map at the floor point's light texel, and tau the gather's LUT lookup scaled to the
+// light-exit map at the point's light texel, and tau the gather's LUT lookup scaled to the
 // actual chord: |x_exit - x_in| tau_LUT(s_enter, s_exit) / |p_enter - p_exit| (a light bake's
 // table row s_exit at s_enter; the entry medium's sigma_t within one voxel, without a surface id
-// or where the table lacks the pair). The plane fades out over its last fifth.
-// Reads: camera position (coverage), light maps, light-exit maps, LUT; frame, media, ground
-// uniforms. Writes: out_ground (rgb radiance, a = the plane's weight over the background) and
-// out_ground_shadow (rgb T, a = 1 on the plane).
+// or where the table lacks the pair); V the opaque surfaces' shadow map (opaque_light.wgsl).
+// The plane fades out over its last fifth, over the opaque surface behind it if there is one.
+// Reads: camera position and normal, light maps, light-exit maps, the shadow map, LUT; frame,
+// media, ground uniforms, the opaque surfaces' materials. Writes: out_ground (rgb radiance, a =
+// the weight over the background: 1 on an opaque surface) and out_ground_shadow (rgb T V, a = 1
+// where the plane or an opaque surface is seen).
 // CPU twin: crates/vnm-render/src/cpu/ground.rs.
 
 #include "common.wgsl"
 #include "scene.wgsl"
 #include "lut.wgsl"
 #include "ground_targets.wgsl"
+#include "ggx.wgsl"
+#include "opaque_light.wgsl"
 
 // The transmittance of the light's path through the object to floor point `p`.
 fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
@@ -57,12 +64,79 @@ fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
     return ft_in * ft_out * exp(-sigma * chord);
 }
 
-// The plane's radiance and weight and its shadow transmittance seen through pixel `gid` (zero
-// where the object covers the pixel or the ray misses the plane).
+// The glTF metallic-roughness BRDF times (n . l) at a surface of normal `n_in` (turned to the
+// viewer), seen from `v_in` and lit from `l_in`: radiance per unit perpendicular irradiance.
+// Zero when the light is behind the surface; never NaN. CPU mirror: `opaque_reflectance` in
+// crates/vnm-render/src/model/specular.rs.
+fn opaque_reflectance(n_in: vec3<f32>, v_in: vec3<f32>, l_in: vec3<f32>, m: OpaqueMaterial) -> vec3<f32> {
+    let v = normalize_or_zero(v_in);
+    let l = normalize_or_zero(l_in);
+    var n = normalize_or_zero(n_in);
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let n_dot_l_raw = dot(n, l);
+    if (!(n_dot_l_raw > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    let n_dot_l = min(n_dot_l_raw, 1.0);
+    let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
+    let vl = v + l;
+    var h = n;
+    if (dot(vl, vl) > 1e-30) {
+        h = vl * inverseSqrt(dot(vl, vl));
+    }
+    let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
+    let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
+    let alpha = ggx_alpha(m.roughness);
+    let f0 = mix(vec3<f32>(0.04), m.base_color, m.metallic);
+    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - v_dot_h, 5.0);
+    let c = cross(n, h);
+    let specular = f * ggx_distribution(n_dot_h, dot(c, c), alpha)
+        * smith_visibility(n_dot_v, n_dot_l, alpha);
+    let diffuse = (vec3<f32>(1.0) - f) * (1.0 - m.metallic) * m.base_color * (1.0 / PI);
+    let value = (diffuse + specular) * n_dot_l;
+    // Finite and >= 0 (a NaN fails both comparisons).
+    if (all(value >= vec3<f32>(0.0)) && all(value < vec3<f32>(3.0e38))) {
+        return value;
+    }
+    return vec3<f32>(0.0);
+}
+
+// The shadow map's visibility of a point on an opaque surface of normal `n`: looked up a texel
+// and a half along the normal turned to the light, so the surface does not shadow itself.
+fn opaque_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let texel = frame.shadow_bias / 1.5;
+    var towards = safe_normalize(n);
+    if (dot(towards, frame.light_dir) < 0.0) {
+        towards = -towards;
+    }
+    return shadow_visibility(p + towards * (1.5 * texel));
+}
+
+// An opaque surface at `pos` (its G-buffer texel): radiance (a = 1) and its T V (a = 1).
+fn shade_opaque(px: vec2<i32>, pos: vec4<f32>) -> array<vec4<f32>, 2> {
+    let m = opaque_materials[u32(round(-pos.w - 1.0))];
+    let n = textureLoad(cam_normal, px, 0).xyz;
+    let v = frame.camera_position - pos.xyz;
+    let t = shadow_transmittance(pos.xyz) * opaque_visibility(pos.xyz, n);
+    let direct = opaque_reflectance(n, v, frame.light_dir, m) * frame.irradiance * t;
+    let c_diff = (1.0 - m.metallic) * m.base_color;
+    return array<vec4<f32>, 2>(vec4<f32>(direct + c_diff * ground.ambient, 1.0), vec4<f32>(t, 1.0));
+}
+
+// What lies around the object through pixel `gid`: the plane (where the camera ray meets it
+// nearer than an opaque surface) over the opaque surface; zero where the object covers the
+// pixel or nothing is seen.
 fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     var out = array<vec4<f32>, 2>(vec4<f32>(0.0), vec4<f32>(0.0));
-    if (textureLoad(cam_position, vec2<i32>(gid), 0).w > 0.5) {
+    let px = vec2<i32>(gid);
+    let pos = textureLoad(cam_position, px, 0);
+    if (pos.w > 0.5) {
         return out;
+    }
+    if (pos.w < -0.5) {
+        out = shade_opaque(px, pos);
     }
     // A plane of no size draws nothing. (This uniform test ahead of the camera ray also keeps
     // llvmpipe (Mesa, LLVM 15) from crashing on this shader; see DECISIONS.)
@@ -83,6 +157,10 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
         return out;
     }
     let p = origin + dir * ((ground.height - origin.y) / dir.y);
+    // An opaque surface nearer than the plane hides it.
+    if (pos.w < -0.5 && distance(origin, pos.xyz) <= distance(origin, p)) {
+        return out;
+    }
     let r = distance(p.xz, ground.centre.xz);
     let fade = clamp((r - 0.8 * ground.radius) / (0.2 * ground.radius), 0.0, 1.0);
     let weight = 1.0 - fade * fade * (3.0 - 2.0 * fade);
@@ -93,8 +171,16 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     if (ground.shadow != 0u) {
         t = shadow_transmittance(p);
     }
+    t = t * shadow_visibility(p);
     let direct = frame.irradiance * max(frame.light_dir.y, 0.0) * t * (1.0 / PI);
-    out[0] = vec4<f32>(ground.albedo * (direct + ground.ambient), weight);
+    let plane = ground.albedo * (direct + ground.ambient);
+    if (pos.w < -0.5) {
+        // The plane's faded edge over the opaque surface behind it.
+        out[0] = vec4<f32>(mix(out[0].rgb, plane, weight), 1.0);
+        out[1] = vec4<f32>(mix(out[1].rgb, t, weight), 1.0);
+        return out;
+    }
+    out[0] = vec4<f32>(plane, weight);
     out[1] = vec4<f32>(t, 1.0);
     return out;
 }

@@ -1,11 +1,15 @@
 // Light pass (MRT, orthographic light camera): irradiance map, Voxel Number Map, light-space
-// position. Reads: mesh, voxel ids, surface points. Writes: irradiance, vnm, position, depth.
+// position. Reads: mesh, voxel ids, surface points, the opaque surfaces' shadow map. Writes:
+// irradiance (zero behind an opaque surface), vnm, position, depth.
 
 #include "common.wgsl"
 #include "surface_id.wgsl"
+#include "light_targets.wgsl"
+#include "opaque_light.wgsl"
 
 struct LightOut {
-    // rgb: E = Ft(eta, w_l) |N . w_l| I (paper Eq. 2); a: Ft(eta, w_l), used by the gather
+    // rgb: E = Ft(eta, w_l) |N . w_l| I (paper Eq. 2); a: Ft(eta, w_l), used by the gather; both
+    // times the shadow map's visibility
     @location(0) irradiance: vec4<f32>,
     // surface id, SENTINEL where the light sees no surface
     @location(1) vnm: u32,
@@ -25,7 +29,9 @@ fn fs_light(v: Varyings) -> LightOut {
     let eta = media.medium[v.medium].ior;
     let ft = fresnel_transmittance(eta, dot(n, w_l));
     var out: LightOut;
-    out.irradiance = vec4<f32>(ft * abs(dot(n, w_l)) * frame.irradiance.rgb, ft);
+    // Behind an opaque surface, no light enters: both E and the Ft the gather weighs are 0.
+    let ft_lit = shadow_visibility(v.world) * ft;
+    out.irradiance = vec4<f32>(ft_lit * abs(dot(n, w_l)) * frame.irradiance.rgb, ft_lit);
     out.vnm = surface_id(v.world);
     out.position = vec4<f32>(v.world, f32(v.medium + 1u));
     return out;

@@ -1,6 +1,7 @@
 //! The bake on the GPU: exterior mesh, voxel-to-surface-id map, surface points, the LUT split
 //! across storage buffers of at most the device's binding size, and the ray-march's volumes
-//! (cell codes and the media's distance fields, [`crate::model::raymarch_field`]).
+//! (cell codes and the media's distance fields, [`crate::model::raymarch_field`]); and the opaque
+//! surfaces around the object (their mesh and materials).
 
 use wgpu::util::DeviceExt;
 
@@ -8,8 +9,11 @@ use crate::error::{Amount, Remedy, RenderError, Result};
 use crate::gpu::resources::GpuResource;
 use bytemuck::Zeroable;
 
-use crate::model::gpu_data::{GpuGrid, GpuLut, GpuRaymarch, GpuVertex, SceneUniforms, MAX_MEDIA};
+use crate::model::gpu_data::{
+    GpuGrid, GpuLut, GpuOpaqueMaterial, GpuRaymarch, GpuVertex, SceneUniforms, MAX_MEDIA,
+};
 use crate::model::limits::LUT_BINDINGS;
+use crate::model::opaque::OpaqueGeometry;
 use crate::model::raymarch_field::RaymarchVolume;
 
 /// GPU resources that depend only on the bake, and the bind group (group 1) that holds them,
@@ -34,6 +38,57 @@ pub(crate) struct SceneGpu {
     /// Largest bytes of one LUT binding on this device.
     max_binding: u64,
     resources: Vec<GpuResource>,
+    /// The opaque surfaces around the object ([`Self::set_opaque`]); their materials hold one
+    /// placeholder entry while there are none, so the ground pass can bind them.
+    opaque: OpaqueBuffers,
+}
+
+/// The opaque surfaces on the GPU.
+struct OpaqueBuffers {
+    /// Vertices and triangles; `None` without opaque surfaces.
+    mesh: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
+    materials: wgpu::Buffer,
+}
+
+impl OpaqueBuffers {
+    fn new(device: &wgpu::Device, geometry: &OpaqueGeometry) -> Self {
+        let init = |label: &str, contents: &[u8], usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        let mesh = (!geometry.is_empty()).then(|| {
+            (
+                init(
+                    "vnm opaque vertices",
+                    bytemuck::cast_slice(&geometry.vertices),
+                    wgpu::BufferUsages::VERTEX,
+                ),
+                init(
+                    "vnm opaque indices",
+                    bytemuck::cast_slice(&geometry.indices),
+                    wgpu::BufferUsages::INDEX,
+                ),
+                geometry.indices.len() as u32,
+            )
+        });
+        let placeholder = [GpuOpaqueMaterial::zeroed()];
+        let materials = if geometry.is_empty() {
+            &placeholder[..]
+        } else {
+            &geometry.materials[..]
+        };
+        Self {
+            mesh,
+            materials: init(
+                "vnm opaque materials",
+                bytemuck::cast_slice(materials),
+                wgpu::BufferUsages::STORAGE,
+            ),
+        }
+    }
 }
 
 /// LUT words split into chunks of at most `max_binding` bytes, one buffer per binding
@@ -336,7 +391,31 @@ impl SceneGpu {
             fallbacks,
             max_binding,
             resources,
+            opaque: OpaqueBuffers::new(device, &OpaqueGeometry::default()),
         })
+    }
+
+    /// Uploads the opaque surfaces around the object, replacing any before.
+    pub(crate) fn set_opaque(&mut self, device: &wgpu::Device, geometry: &OpaqueGeometry) {
+        self.opaque = OpaqueBuffers::new(device, geometry);
+    }
+
+    /// The opaque surfaces' materials (one zeroed placeholder without them).
+    pub(crate) fn opaque_materials(&self) -> &wgpu::Buffer {
+        &self.opaque.materials
+    }
+
+    /// The opaque surfaces' buffers as GPU resources (for `--stats`).
+    pub(crate) fn opaque_resources(&self) -> Vec<GpuResource> {
+        let mut out = vec![GpuResource::buffer(
+            "vnm opaque materials",
+            &self.opaque.materials,
+        )];
+        if let Some((vertices, indices, _)) = &self.opaque.mesh {
+            out.push(GpuResource::buffer("vnm opaque vertices", vertices));
+            out.push(GpuResource::buffer("vnm opaque indices", indices));
+        }
+        out
     }
 
     /// Replaces a light bake's LUT chunks with a new light-space tau table (the uniforms and
@@ -557,5 +636,15 @@ impl SceneGpu {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+
+    /// Draws the opaque surfaces' triangles, if any (vertex buffer 0, as
+    /// [`Self::draw_exterior`]).
+    pub(crate) fn draw_opaque(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if let Some((vertices, indices, count)) = &self.opaque.mesh {
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..*count, 0, 0..1);
+        }
     }
 }

@@ -32,14 +32,15 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     let clock = Instant::now();
-    let bake = std::sync::Arc::new(
-        crate::scene_cache::load_bake(&path, &options)
-            .with_context(|| format!("loading {}", path.display()))?,
-    );
+    let loaded = crate::scene_cache::load_scene_bake(&path, &options)
+        .with_context(|| format!("loading {}", path.display()))?;
+    let opaque = loaded.opaque;
+    let bake = std::sync::Arc::new(loaded.bake);
     eprintln!(
-        "scene {}: {} media, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
+        "scene {}: {} media, {} opaque surfaces, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
         path.display(),
         bake.media.len(),
+        opaque.len(),
         bake.surface_voxels.len(),
         crate::bake_stats::mib(bake.lut.byte_len() as u64),
         clock.elapsed().as_secs_f64()
@@ -200,6 +201,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 d.adapter.name, d.adapter.backend, d.adapter.device_type
             );
             let mut renderer = Renderer::new(d.device, d.queue, bake.clone())?;
+            renderer.set_opaque(&opaque)?;
             renderer.use_gpu_timestamps(d.timestamps)?;
             if let Some(env) = &env {
                 renderer.set_environment(env);
@@ -260,7 +262,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 );
             }
             if args.stats.is_some() {
-                stats = Some(stats_json(&d.adapter, &settings, &renderer, &timings)?);
+                let name = path
+                    .file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+                stats = Some(stats_json(
+                    &name, &d.adapter, &settings, &renderer, &timings,
+                )?);
             }
             let frame = renderer.read_frame()?;
             background = frame.background();

@@ -11,6 +11,9 @@ use vnm_render::{FrameTimings, RenderSettings, Renderer, Timing};
 #[derive(Serialize)]
 struct RenderStats<'a> {
     adapter: Adapter<'a>,
+    /// What the scene holds: the translucent object first, then the opaque surfaces (the
+    /// `object_id` AOV indexes this list).
+    objects: Vec<ObjectStats>,
     method: String,
     lookup: String,
     size: [u32; 2],
@@ -43,6 +46,23 @@ struct RenderStats<'a> {
     tau_fallbacks: u32,
 }
 
+/// One object of the scene.
+#[derive(Serialize)]
+struct ObjectStats {
+    name: String,
+    /// `translucent` (baked) or `opaque` (drawn and shaded, not baked).
+    kind: &'static str,
+    /// The translucent object's voxel grid, voxels along x, y, z.
+    grid: Option<[u32; 3]>,
+    /// The translucent object's voxel edge, scene units.
+    voxel_size: Option<f64>,
+    /// The translucent object's bake: its LUT, voxel labels and surface tables, MiB.
+    bake_mib: Option<f64>,
+    /// The translucent object's media, in painter's order.
+    media: Vec<String>,
+    triangles: usize,
+}
+
 #[derive(Serialize)]
 struct Adapter<'a> {
     name: &'a str,
@@ -70,13 +90,41 @@ pub(crate) fn timing_name(timing: Timing) -> &'static str {
 
 /// The stats of the frame `timings` measured, as pretty JSON.
 pub(crate) fn stats_json(
+    object_name: &str,
     adapter: &wgpu::AdapterInfo,
     settings: &RenderSettings,
     renderer: &Renderer,
     timings: &FrameTimings,
 ) -> anyhow::Result<String> {
     let resources = renderer.gpu_resources();
+    let bake = renderer.bake();
+    let opaque = renderer.opaque();
+    let mut objects = vec![ObjectStats {
+        name: object_name.to_owned(),
+        kind: "translucent",
+        grid: Some(bake.grid.dims),
+        voxel_size: Some(bake.grid.voxel_size),
+        bake_mib: Some(crate::bake_stats::mib(crate::bake_stats::bake_bytes(bake))),
+        media: bake.media.iter().map(|m| m.name.clone()).collect(),
+        triangles: bake.mesh.triangles.len(),
+    }];
+    objects.extend(
+        opaque
+            .names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| ObjectStats {
+                name: name.clone(),
+                kind: "opaque",
+                grid: None,
+                voxel_size: None,
+                bake_mib: None,
+                media: Vec::new(),
+                triangles: opaque.triangle_counts[i],
+            }),
+    );
     let stats = RenderStats {
+        objects,
         adapter: Adapter {
             name: &adapter.name,
             backend: format!("{:?}", adapter.backend),

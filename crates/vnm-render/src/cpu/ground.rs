@@ -1,7 +1,8 @@
-//! CPU twins of the ground pass (shaders/ground.wgsl): the plane's point under each pixel and
-//! its shadow transmittance from the read-back light and light-exit maps and the LUT
-//! ([`ground_twin`]), and the same transmittance traced exactly through the meshes
-//! ([`exact_shadows`]), the reference the VNM shadow is tested against.
+//! CPU twins of the ground pass (shaders/ground.wgsl): the plane's point under each pixel, the
+//! opaque surfaces the camera sees, their shadow transmittance from the read-back light and
+//! light-exit maps and the LUT, and the opaque surfaces' shadow map ([`ground_twin`]); and the
+//! same transmittance traced exactly through the meshes ([`exact_shadows`]), the reference the
+//! VNM shadow is tested against.
 
 use glam::{DVec3, Vec3};
 
@@ -86,9 +87,45 @@ pub fn shadow_from_maps(
     ft * (-sigma * x_in.distance(x_out)).exp()
 }
 
+/// Mirrors `shadow_visibility` (shaders/opaque_light.wgsl): 0 where the read-back shadow map
+/// holds an opaque surface more than the bias above `p` towards the light, else 1 (1 without
+/// opaque surfaces and outside the map).
+pub fn shadow_visibility(data: &FrameData, p: Vec3) -> f32 {
+    let frame = &data.params.frame;
+    if frame.opaque_count == 0 || data.shadow_height.is_empty() {
+        return 1.0;
+    }
+    let q = frame.shadow_from_world * p.extend(1.0);
+    let size = frame.shadow_map_size;
+    let Some((tx, ty)) = crate::model::view::light_map_texel(glam::Vec2::new(q.x, q.y), size)
+    else {
+        return 1.0;
+    };
+    let occluder = data.shadow_height[ty * size as usize + tx];
+    if occluder > p.dot(frame.light_dir) + frame.shadow_bias {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+/// Mirrors `opaque_visibility`: [`shadow_visibility`] a texel and a half along the normal
+/// `n`, turned to the light.
+pub fn opaque_visibility(data: &FrameData, p: Vec3, n: Vec3) -> f32 {
+    let frame = &data.params.frame;
+    let texel = frame.shadow_bias / 1.5;
+    let mut towards = n.try_normalize().unwrap_or(Vec3::Y);
+    if towards.dot(frame.light_dir) < 0.0 {
+        towards = -towards;
+    }
+    shadow_visibility(data, p + towards * (1.5 * texel))
+}
+
 /// The ground pass of `data`'s frame recomputed: per pixel the object does not cover, the
-/// floor point's radiance (rgb) and weight (alpha) with the shadow of [`shadow_from_maps`];
-/// `ambient` is the radiance a white plane reflects under the environment.
+/// opaque surface the camera sees (rgb radiance, alpha 1) and, with the ground on, the floor
+/// point's radiance and weight where it lies nearer (over the opaque surface behind its faded
+/// edge), with the shadow of [`shadow_from_maps`] and [`shadow_visibility`]; `ambient` is the
+/// radiance a white plane reflects under the environment.
 pub fn ground_twin(
     bake: &vnm_bake::Bake,
     data: &FrameData,
@@ -100,16 +137,40 @@ pub fn ground_twin(
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| {
-            if data.camera_position[(y * w + x) as usize][3] > 0.5 {
+            let i = (y * w + x) as usize;
+            let pos = data.camera_position[i];
+            if pos[3] > 0.5 {
                 return [0.0; 4];
             }
+            let opaque = (pos[3] < -0.5).then(|| {
+                let p = Vec3::from_slice(&pos[..3]);
+                let n = Vec3::from_slice(&data.camera_normal[i][..3]);
+                let m = &data.opaque_materials[(-pos[3] - 1.0).round() as usize];
+                let t = shadow_from_maps(bake, data, table, p) * opaque_visibility(data, p, n);
+                let v = frame.camera_position - p;
+                let direct = crate::model::specular::opaque_reflectance(n, v, frame.light_dir, m)
+                    * frame.irradiance
+                    * t;
+                (p, direct + (1.0 - m.metallic) * m.base_color * ambient)
+            });
+            let behind = opaque.map_or([0.0; 4], |(_, l)| l.extend(1.0).to_array());
+            if !data.settings.ground {
+                return behind;
+            }
             let Some((p, weight)) = floor_point(bake, &data.params, (w, h), (x, y)) else {
-                return [0.0; 4];
+                return behind;
             };
-            let t = shadow_from_maps(bake, data, table, p);
+            let origin = frame.camera_position;
+            if opaque.is_some_and(|(q, _)| origin.distance(q) <= origin.distance(p)) {
+                return behind;
+            }
+            let t = shadow_from_maps(bake, data, table, p) * shadow_visibility(data, p);
             let direct = frame.irradiance * frame.light_dir.y.max(0.0) * t / std::f32::consts::PI;
-            let l = Vec3::from(GROUND_ALBEDO) * (direct + ambient);
-            l.extend(weight).to_array()
+            let plane = Vec3::from(GROUND_ALBEDO) * (direct + ambient);
+            match opaque {
+                Some((_, l)) => l.lerp(plane, weight).extend(1.0).to_array(),
+                None => plane.extend(weight).to_array(),
+            }
         })
         .collect()
 }

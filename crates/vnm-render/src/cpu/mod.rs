@@ -11,13 +11,15 @@ mod reflect;
 mod twin;
 
 pub use environment::{add_environment, background, environment_at, environment_twin};
-pub use ground::{exact_shadows, floor_point, ground_twin, shadow_from_maps};
+pub use ground::{
+    exact_shadows, floor_point, ground_twin, opaque_visibility, shadow_from_maps, shadow_visibility,
+};
 pub use lookup::{LutLookup, Stencil, STENCIL_SIZE};
 pub use quadrature::{reference_kernel, rule_shape};
 pub use raymarch::{field_sigma, raymarch_tau};
 pub use reference::{
-    reference, reference_aovs, reference_with_convergence, Convergence, DEFAULT_REFERENCE_TAPS,
-    PATH_END_INSET_VOXELS,
+    reference, reference_aovs, reference_with_convergence, reference_with_opaque, Convergence,
+    DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use twin::{

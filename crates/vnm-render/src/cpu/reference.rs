@@ -13,6 +13,10 @@
 //!   product rule) of the gather's kernel, not the gather's Vogel taps.
 //! - [`reference_with_convergence`] also evaluates a rule with a quarter of the taps and reports
 //!   the difference ([`Convergence`]).
+//! - Opaque surfaces around the object ([`reference_with_opaque`]) hide it where they are
+//!   nearer the camera, and a tap whose entry point sees an opaque surface towards the light
+//!   gets no light (it still counts in the kernel's weights), by ray casts through their own
+//!   [`vnm_bake::MeshTracer`].
 
 use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
@@ -57,7 +61,7 @@ pub fn reference(
 /// surface voxel containing `x_out`, the exact tau of the centre tap (from the first surface hit
 /// along the light ray through `x_out` to `x_out`) and the kernel-weighted transmittance.
 pub fn reference_aovs(bake: &vnm_bake::Bake, settings: &RenderSettings, taps: u32) -> Result<Aovs> {
-    Ok(render(bake, settings, taps, false)?.0)
+    Ok(render(bake, &[], settings, taps, false)?.0)
 }
 
 /// [`reference_aovs`] and its [`Convergence`] (`None` for one tap: a delta kernel is its own
@@ -67,7 +71,18 @@ pub fn reference_with_convergence(
     settings: &RenderSettings,
     taps: u32,
 ) -> Result<(Aovs, Option<Convergence>)> {
-    render(bake, settings, taps, taps > 1)
+    render(bake, &[], settings, taps, taps > 1)
+}
+
+/// [`reference_with_convergence`] of the object among `opaque` surfaces: they hide it where
+/// they are nearer the camera and take the light from the entry points they shadow.
+pub fn reference_with_opaque(
+    bake: &vnm_bake::Bake,
+    opaque: &[vnm_bake::OpaqueSurface],
+    settings: &RenderSettings,
+    taps: u32,
+) -> Result<(Aovs, Option<Convergence>)> {
+    render(bake, opaque, settings, taps, taps > 1)
 }
 
 /// What the kernel gathered at one pixel.
@@ -83,6 +98,7 @@ struct Gathered {
 
 fn render(
     bake: &vnm_bake::Bake,
+    opaque: &[vnm_bake::OpaqueSurface],
     settings: &RenderSettings,
     taps: u32,
     with_convergence: bool,
@@ -90,6 +106,16 @@ fn render(
     let params = FrameParams::new(bake, settings)?;
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+    let occluders = (!opaque.is_empty())
+        .then(|| vnm_bake::MeshTracer::from_surfaces(opaque.iter().map(|s| &s.mesh).enumerate()));
+    // The opaque surface a ray from `p` (pushed a thousandth of a voxel along `dir`) meets
+    // first, nearer than `limit` when given.
+    let opaque_hit = |p: DVec3, dir: DVec3, limit: Option<f64>| -> Option<vnm_bake::Hit> {
+        occluders
+            .as_ref()?
+            .first_hit(p + dir * (1e-3 * bake.grid.voxel_size), dir)
+            .filter(|hit| limit.is_none_or(|l| hit.t < l))
+    };
     let channel_of_medium = bake.channel_of_medium();
     // Open meshes: the bake's rule (winding-number lattice at the voxel corners, exact tree
     // where it cannot tell); nothing is built for closed ones.
@@ -138,7 +164,11 @@ fn render(
                     let start = unproject(&world_from_light, q.0, q.1, 0.0);
                     let hit = tracer.first_hit(start, -w_l)?;
                     let m_in = media.medium[hit.medium as usize];
-                    let ft_in = fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64;
+                    let ft_in = if opaque_hit(hit.point, w_l, None).is_some() {
+                        0.0
+                    } else {
+                        fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64
+                    };
                     lengths.iter_mut().for_each(|l| *l = 0.0);
                     exact.lengths(inside(&hit, -w_l), x_out, lengths, scratch);
                     let mut tau = DVec3::ZERO;
@@ -153,7 +183,15 @@ fn render(
                         let ndc_y = 1.0 - (y as f64 + 0.5) / h as f64 * 2.0;
                         let far = unproject(&world_from_clip, ndc_x, ndc_y, 1.0);
                         let dir = (far - camera).normalize_or(DVec3::Z);
-                        let Some(out) = tracer.first_hit(camera, dir) else {
+                        let out = tracer.first_hit(camera, dir);
+                        if let Some(hit) = opaque_hit(camera, dir, out.as_ref().map(|o| o.t)) {
+                            let pixel = AovPixel {
+                                object_id: 1.0 + hit.medium as f32,
+                                ..AovPixel::default()
+                            };
+                            return (pixel, None);
+                        }
+                        let Some(out) = out else {
                             return (AovPixel::default(), None);
                         };
                         let x_out = inside(&out, dir);
@@ -165,6 +203,7 @@ fn render(
                             mask: 1.0,
                             surface_id: surface_id(out.point),
                             medium: Some(out.medium),
+                            object_id: 0.0,
                             ..AovPixel::default()
                         };
                         let m_out = media.medium[out.medium as usize];

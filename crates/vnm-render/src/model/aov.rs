@@ -6,7 +6,8 @@ use glam::Vec3;
 use crate::model::frame_data::FrameData;
 use crate::model::limits::SENTINEL;
 
-/// One pixel's AOVs. Every field is 0 where `mask` is 0, except `surface_id` (-1 there).
+/// One pixel's AOVs. Every field is 0 where `mask` is 0, except `surface_id` (-1 there) and
+/// `object_id`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AovPixel {
     /// Linear radiance (the same numbers as the radiance image): `reflect + transmit`.
@@ -31,6 +32,9 @@ pub struct AovPixel {
     pub centre_tau: [f32; 3],
     /// Kernel-weighted transmittance `sum_k w_k exp(-tau_k) / sum_k w_k` of the method.
     pub transmittance: [f32; 3],
+    /// What the pixel sees, as an index into the scene's objects (`vnm render --stats`'s
+    /// `objects`): 0 the translucent object, `1 + i` opaque surface `i`, -1 nothing.
+    pub object_id: f32,
 }
 
 impl Default for AovPixel {
@@ -46,6 +50,7 @@ impl Default for AovPixel {
             surface_id: -1.0,
             centre_tau: [0.0; 3],
             transmittance: [0.0; 3],
+            object_id: -1.0,
         }
     }
 }
@@ -79,6 +84,13 @@ impl Aovs {
         let pixels = (0..data.radiance.len())
             .map(|i| {
                 let pos = data.camera_position[i];
+                if pos[3] < -0.5 {
+                    // An opaque surface: w = -(1 + its index).
+                    return AovPixel {
+                        object_id: -pos[3],
+                        ..AovPixel::default()
+                    };
+                }
                 if pos[3] <= 0.5 {
                     return AovPixel::default();
                 }
@@ -100,6 +112,7 @@ impl Aovs {
                     surface_id: if id == SENTINEL { -1.0 } else { id as f32 },
                     centre_tau: [tau[0], tau[1], tau[2]],
                     transmittance: [t[0], t[1], t[2]],
+                    object_id: 0.0,
                 }
             })
             .collect();

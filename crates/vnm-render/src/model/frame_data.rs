@@ -21,18 +21,27 @@ pub struct FrameData {
     /// others (alpha 0); all zero when the frame had neither (`RenderSettings::environment`,
     /// `RenderSettings::background` off).
     pub environment: Vec<[f32; 4]>,
-    /// The ground (rgb radiance, alpha its weight over the background) and its shadow
-    /// transmittance (rgb, alpha 1 on the plane); empty when the frame had no ground.
+    /// What lies around the object (the ground pass): the ground plane and the opaque surfaces,
+    /// rgb radiance, alpha the weight over the background (1 on an opaque surface), and their
+    /// shadow transmittance (rgb, alpha 1 where the plane or an opaque surface is seen); empty
+    /// when the frame had neither.
     pub ground: Vec<[f32; 4]>,
     /// See [`FrameData::ground`].
     pub ground_shadow: Vec<[f32; 4]>,
-    /// Light-exit map (Ft, surface id, position; empty when the frame had no ground).
+    /// The opaque surfaces' shadow map (side `params.frame.shadow_map_size`): per texel the
+    /// height towards the light of the opaque surface nearest it; empty without opaque surfaces.
+    pub shadow_height: Vec<f32>,
+    /// The opaque surfaces' materials, in surface order (`camera_position` w = -(1 + index)).
+    pub opaque_materials: Vec<crate::model::gpu_data::GpuOpaqueMaterial>,
+    /// Light-exit map (Ft, surface id, position; empty when the frame had no ground and no
+    /// opaque surface).
     pub light_exit_ft: Vec<[f32; 4]>,
     /// See [`FrameData::light_exit_ft`].
     pub light_exit_id: Vec<u32>,
     /// See [`FrameData::light_exit_ft`].
     pub light_exit_position: Vec<[f32; 4]>,
-    /// Camera G-buffer: world position, w = 1 + medium (0 = background).
+    /// Camera G-buffer: world position, w = 1 + medium on the object, -(1 + surface index) on an
+    /// opaque surface, 0 where nothing is seen.
     pub camera_position: Vec<[f32; 4]>,
     /// Camera G-buffer: unit normal.
     pub camera_normal: Vec<[f32; 4]>,
@@ -82,13 +91,14 @@ impl FrameData {
     }
 
     /// What lies behind the object on every pixel it does not cover, as
-    /// [`crate::model::tonemap::to_srgb8_over`] takes it: rgb radiance (the ground over the
-    /// environment) and alpha its weight over the flat background (1 with the environment, the
-    /// ground's weight without); 0 on covered pixels. `None` when the frame shows neither
-    /// (`RenderSettings::background`, `RenderSettings::ground` off).
+    /// [`crate::model::tonemap::to_srgb8_over`] takes it: rgb radiance (the ground and the
+    /// opaque surfaces over the environment) and alpha its weight over the flat background (1
+    /// with the environment, the ground pass's weight without); 0 on covered pixels. `None`
+    /// when the frame shows none of them (`RenderSettings::background`,
+    /// `RenderSettings::ground` off, no opaque surface).
     pub fn background(&self) -> Option<Vec<[f32; 4]>> {
         let s = &self.settings;
-        if !(s.background || s.ground) {
+        if !(s.background || s.ground || !self.opaque_materials.is_empty()) {
             return None;
         }
         let none = [0.0f32; 4];

@@ -30,6 +30,10 @@ gpu_struct! {
         pub clip_from_world: Mat4,
         /// Light clip space (orthographic: NDC xy in [-1, 1], depth in [0, 1]) from world space.
         pub light_from_world: Mat4,
+        /// The opaque surfaces' shadow map's clip space from world space: orthographic along
+        /// `light_dir`, fitted to everything in the scene (the light camera is fitted to the
+        /// translucent object alone).
+        pub shadow_from_world: Mat4,
         /// Camera position, world units.
         pub camera_position: Vec3,
         /// Gather method: `METHOD_VNM`, `METHOD_TSM` or `METHOD_RAYMARCH` (`Method::index`).
@@ -57,6 +61,15 @@ gpu_struct! {
         /// 1: taps weighted by the coverage map (`RenderSettings::tap_coverage`, more than one
         /// tap); 0: point taps.
         pub tap_coverage: u32,
+        /// Side of the shadow map, texels (1 and empty without opaque surfaces).
+        pub shadow_map_size: u32,
+        /// How far (world units, towards the light) an occluder in the shadow map must lie
+        /// above a point to shadow it: a texel and a half of the map.
+        pub shadow_bias: f32,
+        /// Number of opaque surfaces (their materials in the ground pass's `opaque_materials`).
+        pub opaque_count: u32,
+        /// Padding.
+        pub _pad0: u32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],
     }
@@ -241,6 +254,25 @@ gpu_struct! {
         pub ambient: Vec3,
         /// 1: the object shadows the plane; 0: it does not.
         pub shadow: u32,
+    }
+}
+
+gpu_struct! {
+    /// One opaque surface's material as the shaders read it (`opaque_materials[i]` for the
+    /// surface whose vertices carry `OPAQUE_FLAG | i`).
+    pub struct GpuOpaqueMaterial as "OpaqueMaterial" {
+        /// Linear base colour.
+        pub base_color: Vec3,
+        /// Metalness in [0, 1].
+        pub metallic: f32,
+        /// Perceptual roughness in [0, 1].
+        pub roughness: f32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
     }
 }
 
@@ -460,9 +492,14 @@ pub struct GpuVertex {
     pub position: [f32; 3],
     /// Unit shading normal.
     pub normal: [f32; 3],
-    /// Medium index.
+    /// Medium index, or [`OPAQUE_FLAG`] `|` the index of an opaque surface.
     pub medium: u32,
 }
+
+/// The bit of [`GpuVertex::medium`] that marks a vertex of an opaque surface; the bits below it
+/// are the surface's index. The camera pass writes such a pixel's position with
+/// `w = -(1 + surface index)`.
+pub const OPAQUE_FLAG: u32 = 1 << 31;
 const _: () = assert!(std::mem::size_of::<GpuVertex>() == 28);
 
 impl GpuVertex {
@@ -487,6 +524,7 @@ pub fn wgsl_structs() -> String {
         DisplayUniforms::wgsl_decl(),
         EnvUniforms::wgsl_decl(),
         GroundUniforms::wgsl_decl(),
+        GpuOpaqueMaterial::wgsl_decl(),
         GpuBvhNode::wgsl_decl(),
         GpuTraceTriangle::wgsl_decl(),
         GpuTraceMedium::wgsl_decl(),
@@ -502,6 +540,7 @@ pub fn wgsl_constants() -> String {
     let mut out = String::new();
     let mut u32_const = |name: &str, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
     u32_const("SENTINEL", SENTINEL);
+    u32_const("OPAQUE_FLAG", OPAQUE_FLAG);
     u32_const("MAX_TAPS", MAX_TAPS);
     u32_const("LUT_BINDINGS", LUT_BINDINGS as u32);
     u32_const("MAX_TRACE_MEDIA", MAX_TRACE_MEDIA as u32);
@@ -582,6 +621,7 @@ pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<GpuField>)> {
         one::<DisplayUniforms>(),
         one::<EnvUniforms>(),
         one::<GroundUniforms>(),
+        one::<GpuOpaqueMaterial>(),
         one::<GpuBvhNode>(),
         one::<GpuTraceTriangle>(),
         one::<GpuTraceMedium>(),

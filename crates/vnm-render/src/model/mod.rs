@@ -12,6 +12,7 @@ pub mod gpu_data;
 pub mod ground;
 pub mod limits;
 pub mod names;
+pub mod opaque;
 pub mod optics;
 pub mod params;
 pub mod raymarch_field;

@@ -37,6 +37,8 @@ pub struct RenderSettings {
     pub radius: f32,
     /// Light-map side, texels.
     pub light_map: u32,
+    /// Side of the opaque surfaces' shadow map, texels (unused without opaque surfaces).
+    pub shadow_map: u32,
     /// Weigh each gather tap by the share of its kernel cell on the object, from the light maps
     /// box-filtered per frame ([`crate::model::tap_coverage`]; the default); off, point taps (the
     /// paper's), each counting its whole cell as on the object or off it. A single tap is
@@ -95,6 +97,7 @@ impl RenderSettings {
             taps: DEFAULT_TAPS,
             radius: bake.grid.voxel_size as f32,
             light_map: DEFAULT_LIGHT_MAP,
+            shadow_map: DEFAULT_SHADOW_MAP,
             tap_coverage: true,
             sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
             ior: bake.media.iter().map(|m| m.ior).collect(),
@@ -118,6 +121,7 @@ impl RenderSettings {
             ("width", self.width),
             ("height", self.height),
             ("light map", self.light_map),
+            ("shadow map", self.shadow_map),
         ] {
             if v == 0 || v > MAX_SIZE {
                 return bad(format!("{what} {v} is out of range 1..={MAX_SIZE}"));
@@ -204,6 +208,9 @@ impl RenderSettings {
     }
 }
 
+/// Default side of the opaque surfaces' shadow map, texels.
+pub const DEFAULT_SHADOW_MAP: u32 = 1024;
+
 /// The uniforms and views of one frame.
 #[derive(Clone, Debug)]
 pub struct FrameParams {
@@ -215,6 +222,8 @@ pub struct FrameParams {
     pub frame: FrameUniforms,
     /// Exactly what the shaders read as `media`.
     pub media: MediaUniforms,
+    /// The object's bounding sphere (centre, radius): what the camera and the light frame.
+    pub object_sphere: (Vec3, f32),
 }
 
 impl FrameParams {
@@ -259,6 +268,12 @@ impl FrameParams {
             ),
             // One tap is the delta kernel (as the reference's `--taps 1`): a point tap.
             tap_coverage: (settings.tap_coverage && settings.taps > 1) as u32,
+            // No opaque surfaces until `with_opaque` says otherwise: an empty 1x1 map.
+            shadow_from_world: light.light_from_world,
+            shadow_map_size: 1,
+            shadow_bias: 0.0,
+            opaque_count: 0,
+            _pad0: 0,
             taps,
         };
         let mut media = MediaUniforms::zeroed();
@@ -284,6 +299,36 @@ impl FrameParams {
             light,
             frame,
             media,
+            object_sphere: (centre, radius),
         })
+    }
+
+    /// These parameters with `opaque`'s surfaces in the scene: the shadow map fitted to the
+    /// opaque surfaces and the translucent object together, `shadow_map` texels a side.
+    /// The camera's depth range reaches over them too.
+    pub fn with_opaque(
+        mut self,
+        opaque: &crate::model::opaque::OpaqueGeometry,
+        settings: &RenderSettings,
+    ) -> Self {
+        if opaque.materials.is_empty() {
+            return self;
+        }
+        let shadow_map = settings.shadow_map;
+        let (centre, radius) = opaque.scene_sphere;
+        self.camera = CameraView::framing_within(
+            settings.camera_dir,
+            self.object_sphere,
+            (settings.width, settings.height),
+            settings.zoom,
+            opaque.scene_sphere,
+        );
+        self.frame.clip_from_world = self.camera.clip_from_world;
+        let view = LightView::fitted(self.light.dir, centre, radius);
+        self.frame.shadow_from_world = view.light_from_world;
+        self.frame.shadow_map_size = shadow_map;
+        self.frame.shadow_bias = 3.0 * view.half_extent / shadow_map as f32;
+        self.frame.opaque_count = opaque.materials.len() as u32;
+        self
     }
 }

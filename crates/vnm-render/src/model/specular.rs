@@ -84,6 +84,52 @@ pub fn specular_reflectance(n: Vec3, v: Vec3, l: Vec3, eta: f32, roughness: f32)
     }
 }
 
+/// The glTF metallic-roughness BRDF times `(n.l)` of an opaque surface of normal `n` (turned to
+/// `v`'s side) seen from `v` and lit from `l`: radiance per unit perpendicular irradiance, rgb.
+/// glTF 2.0's reference model (its Appendix B): Schlick's Fresnel `F` from
+/// `F0 = mix(0.04, base, metallic)`, the specular `F D V` of [`ggx_distribution`] and
+/// [`smith_visibility`], the diffuse `(1 - F) (1 - metallic) base / pi`. 0 when the light is
+/// behind the surface and for non-finite input; never NaN. Mirrors `opaque_reflectance` in
+/// shaders/ground.wgsl.
+pub fn opaque_reflectance(
+    n: Vec3,
+    v: Vec3,
+    l: Vec3,
+    material: &crate::model::gpu_data::GpuOpaqueMaterial,
+) -> Vec3 {
+    let v = v.normalize_or_zero();
+    let l = l.normalize_or_zero();
+    let mut n = n.normalize_or_zero();
+    if n.dot(v) < 0.0 {
+        n = -n;
+    }
+    let n_dot_l = n.dot(l);
+    if n_dot_l.is_nan() || n_dot_l <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let n_dot_l = n_dot_l.min(1.0);
+    let n_dot_v = n.dot(v).clamp(0.0, 1.0);
+    let h = (v + l).normalize_or(n);
+    let n_dot_h = n.dot(h).clamp(0.0, 1.0);
+    let v_dot_h = v.dot(h).clamp(0.0, 1.0);
+    let alpha = ggx_alpha(material.roughness);
+    let f0 = Vec3::splat(0.04).lerp(material.base_color, material.metallic);
+    let f = f0 + (Vec3::ONE - f0) * (1.0 - v_dot_h).powi(5);
+    let specular = f
+        * ggx_distribution(n_dot_h, n.cross(h).length_squared(), alpha)
+        * smith_visibility(n_dot_v, n_dot_l, alpha);
+    let diffuse = (Vec3::ONE - f)
+        * (1.0 - material.metallic)
+        * material.base_color
+        * std::f32::consts::FRAC_1_PI;
+    let value = (diffuse + specular) * n_dot_l;
+    if value.is_finite() {
+        value.max(Vec3::ZERO)
+    } else {
+        Vec3::ZERO
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

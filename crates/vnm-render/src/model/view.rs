@@ -65,6 +65,24 @@ impl CameraView {
         height: u32,
         zoom: f32,
     ) -> Self {
+        Self::framing_within(
+            dir,
+            (centre, radius),
+            (width, height),
+            zoom,
+            (centre, radius),
+        )
+    }
+
+    /// [`Self::framing_zoomed`] of the sphere `framed` whose depth range also holds the sphere
+    /// `seen` (a scene around the framed object), so nothing in it is clipped.
+    pub fn framing_within(
+        dir: Vec3,
+        (centre, radius): (Vec3, f32),
+        (width, height): (u32, u32),
+        zoom: f32,
+        (seen_centre, seen_radius): (Vec3, f32),
+    ) -> Self {
         let zoom = if zoom.is_finite() && zoom > 0.0 {
             zoom
         } else {
@@ -76,8 +94,15 @@ impl CameraView {
         let half = 0.5 * fov_y.min(fov_x);
         let distance = radius / half.sin() * 1.05 / zoom;
         let position = centre + dir * distance;
-        let near = (distance - radius * 1.1).max(distance * 1e-3);
-        let far = distance + radius * 1.1;
+        let mut near = (distance - radius * 1.1).max(distance * 1e-3);
+        let mut far = distance + radius * 1.1;
+        // Only a sphere beyond the framed one moves the planes (the framed one alone keeps its
+        // matrix to the bit).
+        if (seen_centre, seen_radius) != (centre, radius) {
+            let seen = (seen_centre - position).dot(-dir);
+            near = near.min(seen - seen_radius * 1.1).max(distance * 1e-3);
+            far = far.max(seen + seen_radius * 1.1);
+        }
         let clip_from_view = Mat4::perspective_rh(fov_y, aspect, near, far);
         let view_from_world = Mat4::look_at_rh(position, centre, up_for(dir));
         Self {

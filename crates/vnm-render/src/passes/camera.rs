@@ -1,7 +1,8 @@
-//! The camera pass: the G-buffer of the visible exterior surface (position + medium, normal,
-//! surface id `s_out`), depth-tested (shaders/camera.wgsl).
+//! The camera pass: the G-buffer of the nearest surface, the translucent object's exterior or an
+//! opaque surface, depth-tested together (shaders/camera.wgsl): position (w = 1 + medium on the
+//! object, -(1 + surface index) on an opaque surface, 0 on none), normal and surface id `s_out`.
 
-use crate::passes::surface::{ColourTarget, SurfacePass, CLEAR_ID};
+use crate::passes::surface::{ColourTarget, Draws, Extent, SurfacePass, CLEAR_ID};
 use crate::program::slots::Slot;
 
 /// The camera pass.
@@ -10,7 +11,7 @@ pub(crate) fn camera_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
         name: "camera",
         shader: "camera.wgsl",
         entries: &["vs_camera", "fs_camera"],
-        colours: [
+        colours: vec![
             ColourTarget {
                 slot: Slot::CameraPosition,
                 clear: 0.0,
@@ -25,7 +26,12 @@ pub(crate) fn camera_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
             },
         ],
         depth: Slot::CameraDepth,
-        light_sized: false,
+        extent: Extent::Output,
+        draws: Draws {
+            exterior: true,
+            opaque: true,
+        },
         layouts,
+        targets: None,
     }
 }

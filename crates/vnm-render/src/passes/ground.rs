@@ -1,6 +1,7 @@
-//! The ground pass: a diffuse plane under the object's bounds receiving its coloured shadow
-//! (shaders/ground.wgsl, compute), into [`crate::program::slots::Slot::Ground`] and
-//! [`crate::program::slots::Slot::GroundShadow`]. The
+//! The ground pass: what lies around the object, the opaque surfaces the camera sees and a
+//! diffuse plane under the object's bounds, lit, shadowed by the opaque surfaces' shadow map and
+//! receiving the object's coloured shadow (shaders/ground.wgsl, compute), into
+//! [`crate::program::slots::Slot::Ground`] and [`crate::program::slots::Slot::GroundShadow`]. The
 //! shadow's transmittance is the VNM idea applied to the floor: the light ray to a floor point
 //! enters the object at the light map's surface (its id, the VNM) and leaves it at the
 //! light-exit map's, and `exp(-tau)` comes from the same LUT the gather reads, times both
@@ -58,9 +59,13 @@ impl ScreenPass for GroundPass {
 
     fn resource<'r>(
         &'r self,
-        _ctx: &'r PassContext<'_, SceneGpu>,
+        ctx: &'r PassContext<'_, SceneGpu>,
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
-        matches!(binding.kind, BindingKind::Uniform(_)).then(|| self.uniforms.as_entire_binding())
+        match binding.kind {
+            BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
+            BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
+            _ => None,
+        }
     }
 }

@@ -1,10 +1,11 @@
-//! A raster pass over the exterior mesh with three colour targets and depth: the shared shape of
-//! the light pass and the camera pass.
+//! A raster pass over the exterior mesh, the opaque surfaces or both, with colour targets and
+//! depth: the shared shape of the light, light-exit, camera and shadow passes.
 
 use crate::error::Result;
 use crate::graph::{Pass, PassContext};
 use crate::model::gpu_data::GpuVertex;
 use crate::model::limits::SENTINEL;
+use crate::program::bindings::BindGroupDecl;
 use crate::program::pipelines::{Pipeline, PipelineKey};
 use crate::program::slots::TargetDesc;
 use crate::program::slots::{FrameSize, Slot};
@@ -16,17 +17,62 @@ pub(crate) struct ColourTarget {
     pub(crate) clear: f64,
 }
 
-/// A raster pass of the exterior triangles.
+/// Which size a raster pass's targets follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Extent {
+    /// The output image.
+    Output,
+    /// The light maps.
+    LightMap,
+    /// The opaque surfaces' shadow map.
+    ShadowMap,
+}
+
+/// What a raster pass draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Draws {
+    /// The translucent object's exterior triangles.
+    pub(crate) exterior: bool,
+    /// The opaque surfaces' triangles.
+    pub(crate) opaque: bool,
+}
+
+/// A raster pass of the exterior triangles, the opaque surfaces' or both.
 pub(crate) struct SurfacePass {
     pub(crate) name: &'static str,
     pub(crate) shader: &'static str,
     pub(crate) entries: &'static [&'static str],
-    pub(crate) colours: [ColourTarget; 3],
+    pub(crate) colours: Vec<ColourTarget>,
     pub(crate) depth: Slot,
-    /// Whether the targets follow the light-map size (else the output size).
-    pub(crate) light_sized: bool,
+    pub(crate) extent: Extent,
+    pub(crate) draws: Draws,
     /// Groups 0 (frame) and 1 (scene).
     pub(crate) layouts: [wgpu::BindGroupLayout; 2],
+    /// Group 2 where the pass reads graph targets, with its layout and the slots it reads.
+    pub(crate) targets: Option<SurfaceTargets>,
+}
+
+/// Group 2 of a raster pass: graph targets it reads.
+pub(crate) struct SurfaceTargets {
+    decl: BindGroupDecl,
+    layout: wgpu::BindGroupLayout,
+    reads: Vec<Slot>,
+}
+
+impl SurfaceTargets {
+    /// The group `decl` (group 2, rows of [`crate::program::bindings::BindingKind::Target`]).
+    pub(crate) fn new(device: &wgpu::Device, decl: BindGroupDecl) -> Self {
+        debug_assert_eq!(
+            decl.group, 2,
+            "{}: a raster pass's targets are group 2",
+            decl.include
+        );
+        Self {
+            layout: decl.create_layout(device),
+            reads: decl.read_slots(),
+            decl,
+        }
+    }
 }
 
 /// Clear value of surface-id targets.
@@ -38,14 +84,14 @@ impl Pass<SceneGpu> for SurfacePass {
     }
 
     fn reads(&self) -> &[Slot] {
-        &[]
+        self.targets.as_ref().map_or(&[], |t| &t.reads)
     }
 
     fn writes(&self, size: FrameSize) -> Vec<(Slot, TargetDesc)> {
-        let (w, h) = if self.light_sized {
-            (size.light_map, size.light_map)
-        } else {
-            (size.width, size.height)
+        let (w, h) = match self.extent {
+            Extent::Output => (size.width, size.height),
+            Extent::LightMap => (size.light_map, size.light_map),
+            Extent::ShadowMap => (size.shadow_map, size.shadow_map),
         };
         self.colours
             .iter()
@@ -65,7 +111,11 @@ impl Pass<SceneGpu> for SurfacePass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: &PipelineKey) -> Result<Pipeline> {
-        let layouts = [&self.layouts[0], &self.layouts[1]];
+        let layouts: Vec<_> = self
+            .layouts
+            .iter()
+            .chain(self.targets.as_ref().map(|t| &t.layout))
+            .collect();
         crate::program::pipelines::render_pipeline(
             device,
             key,
@@ -81,11 +131,18 @@ impl Pass<SceneGpu> for SurfacePass {
         encoder: &mut wgpu::CommandEncoder,
     ) -> Result<()> {
         let pipeline = pipeline.render(self.name)?;
-        let views = [
-            &ctx.targets.get(self.colours[0].slot)?.view,
-            &ctx.targets.get(self.colours[1].slot)?.view,
-            &ctx.targets.get(self.colours[2].slot)?.view,
-        ];
+        let views = self
+            .colours
+            .iter()
+            .map(|c| Ok(&ctx.targets.get(c.slot)?.view))
+            .collect::<Result<Vec<_>>>()?;
+        let targets = match &self.targets {
+            Some(t) => {
+                let resources = ctx.resources(&t.decl, |_| None)?;
+                Some(t.decl.create_group(ctx.device, &t.layout, resources))
+            }
+            None => None,
+        };
         let attachments: Vec<_> = self
             .colours
             .iter()
@@ -125,7 +182,15 @@ impl Pass<SceneGpu> for SurfacePass {
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, ctx.frame, &[]);
         pass.set_bind_group(1, ctx.scene.bind_group(), &[]);
-        ctx.scene.draw_exterior(&mut pass);
+        if let Some(group) = &targets {
+            pass.set_bind_group(2, group, &[]);
+        }
+        if self.draws.exterior {
+            ctx.scene.draw_exterior(&mut pass);
+        }
+        if self.draws.opaque {
+            ctx.scene.draw_opaque(&mut pass);
+        }
         Ok(())
     }
 }

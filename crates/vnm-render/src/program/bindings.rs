@@ -11,6 +11,7 @@
 //! | 1     | `reflect_targets.wgsl` | the reflect pass           | transient targets  |
 //! | 1     | `environment_bindings.wgsl` | the environment pass  | targets, env maps  |
 //! | 2     | `ground_targets.wgsl`  | the ground pass            | transient targets  |
+//! | 2     | `light_targets.wgsl`   | the light pass             | the shadow map     |
 //! | 0     | `display_bindings.wgsl`| the display pass           | transient targets  |
 //! | 0     | `mesh_bvh_bindings.wgsl`| [`crate::trace::gpu_tracer::GpuPairTracer`]  | never (upload)     |
 //! | 1     | `trace_pairs_bindings.wgsl`| the pair-trace pass    | per dispatch       |
@@ -237,9 +238,30 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
             read("exit_ft", Slot::LightExitFt),
             read("exit_id", Slot::LightExitId),
             read("exit_position", Slot::LightExitPosition),
+            read("cam_normal", Slot::CameraNormal),
+            read("shadow_height", Slot::ShadowHeight),
+            binding(
+                "opaque_materials",
+                BindingKind::StorageArray("OpaqueMaterial"),
+                c,
+            ),
             write("out_ground", Slot::Ground),
             write("out_ground_shadow", Slot::GroundShadow),
         ],
+    }
+}
+
+/// Group 2 of the light pass: the opaque surfaces' shadow map, which takes the light from the
+/// object's points behind them.
+pub(crate) fn light_targets_group() -> BindGroupDecl {
+    BindGroupDecl {
+        include: "light_targets.wgsl",
+        group: 2,
+        bindings: vec![binding(
+            "shadow_height",
+            BindingKind::Target(Slot::ShadowHeight),
+            wgpu::ShaderStages::FRAGMENT,
+        )],
     }
 }
 
@@ -333,10 +355,11 @@ pub(crate) fn table_search_group() -> BindGroupDecl {
 }
 
 /// Every group, for the shader resolver and the tests.
-pub(crate) fn all_groups() -> [BindGroupDecl; 11] {
+pub(crate) fn all_groups() -> [BindGroupDecl; 12] {
     [
         tap_coverage_group(),
         ground_targets_group(),
+        light_targets_group(),
         frame_group(),
         scene_group(),
         gather_targets_group(),

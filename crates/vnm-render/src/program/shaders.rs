@@ -38,6 +38,7 @@ pub const SOURCES: &[(&str, &str)] = &[
         "tap_coverage.wgsl",
         include_str!("../../shaders/tap_coverage.wgsl"),
     ),
+    ("ggx.wgsl", include_str!("../../shaders/ggx.wgsl")),
     ("reflect.wgsl", include_str!("../../shaders/reflect.wgsl")),
     ("display.wgsl", include_str!("../../shaders/display.wgsl")),
     (
@@ -49,6 +50,11 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/light_exit.wgsl"),
     ),
     ("ground.wgsl", include_str!("../../shaders/ground.wgsl")),
+    ("shadow.wgsl", include_str!("../../shaders/shadow.wgsl")),
+    (
+        "opaque_light.wgsl",
+        include_str!("../../shaders/opaque_light.wgsl"),
+    ),
     (
         "mesh_trace.wgsl",
         include_str!("../../shaders/mesh_trace.wgsl"),
@@ -78,6 +84,7 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("environment.wgsl", &["cs_environment"]),
     ("light_exit.wgsl", &["vs_light_exit", "fs_light_exit"]),
     ("ground.wgsl", &["cs_ground"]),
+    ("shadow.wgsl", &["vs_shadow", "fs_shadow"]),
     ("trace_pairs.wgsl", &["cs_trace_pairs"]),
     (
         "table_search.wgsl",

@@ -38,6 +38,11 @@ pub(crate) enum Slot {
     /// The light maps box-filtered for coverage-weighted taps (`crate::model::tap_coverage`): per
     /// block, (share on the object, share * mean Ft, share * mean light NDC xy).
     LightCoverage,
+    /// The opaque surfaces' shadow map: per texel, the height towards the light
+    /// (`dot(x, light_dir)`) of the opaque surface nearest the light (r; -3e38 where none).
+    ShadowHeight,
+    /// The shadow map's depth.
+    ShadowDepth,
 }
 
 impl Slot {
@@ -61,6 +66,8 @@ impl Slot {
             | Slot::Environment => F::Rgba32Float,
             Slot::Tau => F::Rgba16Float,
             Slot::LightCoverage => F::Rgba32Float,
+            Slot::ShadowHeight => F::R32Float,
+            Slot::ShadowDepth => F::Depth32Float,
         }
     }
 
@@ -82,6 +89,8 @@ pub(crate) struct FrameSize {
     pub(crate) light_map: u32,
     /// Side of the coverage map (`tap_coverage::coverage_side`).
     pub(crate) coverage: u32,
+    /// Side of the opaque surfaces' shadow map (1 without them).
+    pub(crate) shadow_map: u32,
 }
 
 impl FrameSize {
@@ -98,6 +107,7 @@ impl FrameSize {
                 settings.light_map,
                 params.frame.coverage_level,
             ),
+            shadow_map: params.frame.shadow_map_size,
         }
     }
 }

@@ -45,14 +45,20 @@ impl Renderer {
             self.environment
                 .prepare(&self.queue, settings, params.frame.clip_from_world);
         }
+        // The ground pass shades the ground plane and the opaque surfaces; both take the object's
+        // coloured shadow from the light-exit maps.
+        let ground = settings.ground || !self.opaque.is_empty();
         let exit_reused = self.reuse_light_maps && self.exit_inputs.as_ref() == Some(&inputs);
-        let light_exit = settings.ground && !exit_reused;
+        let light_exit = ground && !exit_reused;
         if light_exit {
             self.exit_inputs = None;
         }
-        if settings.ground {
-            let (height, centre, radius) =
-                crate::model::ground::ground_plane(&self.bake.mesh.positions);
+        if ground {
+            let (height, centre, radius) = if settings.ground {
+                crate::model::ground::ground_plane(&self.bake.mesh.positions)
+            } else {
+                (0.0, glam::Vec3::ZERO, 0.0)
+            };
             let ambient = if environment {
                 self.ambient * settings.env_intensity
             } else {
@@ -71,6 +77,9 @@ impl Renderer {
                 },
             );
         }
+        // The opaque surfaces' shadow map, drawn with the light maps. Without opaque surfaces it
+        // is one empty texel, cleared once, that the light pass reads as "no occluder".
+        let shadow = !light_reused && (!self.opaque.is_empty() || !self.shadow_map_ready);
         let table_inputs =
             crate::tables::tau_table::TableInputs::of(&params, self.table_margin_voxels);
         let mut times = Vec::new();
@@ -88,7 +97,13 @@ impl Renderer {
                 && !(background && state.building());
             if wanted {
                 if !light_reused {
-                    times = self.run_graph(&[FramePass::Light], size, timing, None)?;
+                    let passes: &[FramePass] = if shadow {
+                        &[FramePass::Shadow, FramePass::Light]
+                    } else {
+                        &[FramePass::Light]
+                    };
+                    times = self.run_graph(passes, size, timing, None)?;
+                    self.shadow_map_ready = true;
                     light_ran = true;
                 }
                 if self.table_build == TableBuildMode::Background {
@@ -114,19 +129,21 @@ impl Renderer {
         };
         let passes: Vec<FramePass> = [
             (gather, true),
+            (FramePass::Shadow, shadow && !light_ran),
             (FramePass::Light, !light_reused && !light_ran),
             (FramePass::Coverage, coverage),
             (FramePass::Camera, true),
             (FramePass::Reflect, settings.reflect),
             (FramePass::Environment, environment),
             (FramePass::LightExit, light_exit),
-            (FramePass::Ground, settings.ground),
+            (FramePass::Ground, ground),
         ]
         .into_iter()
         .filter_map(|(pass, runs)| runs.then_some(pass))
         .collect();
         times.extend(self.run_graph(&passes, size, timing, None)?);
-        if settings.ground {
+        self.shadow_map_ready = true;
+        if ground {
             self.exit_inputs = Some(inputs.clone());
         }
         self.light_inputs = Some(inputs);
@@ -230,6 +247,7 @@ impl Renderer {
             .iter()
             .map(|pass| -> &dyn Pass<SceneGpu> {
                 match pass {
+                    FramePass::Shadow => &self.shadow,
                     FramePass::Light => &self.light,
                     FramePass::Coverage => &self.tap_coverage,
                     FramePass::Camera => &self.camera,

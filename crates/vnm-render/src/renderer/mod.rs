@@ -59,6 +59,9 @@ struct LightInputs {
     irradiance: glam::Vec3,
     light_map: u32,
     ior: Vec<f32>,
+    /// The opaque surfaces' shadow map: its camera and side.
+    shadow_from_world: glam::Mat4,
+    shadow_map: u32,
 }
 
 impl LightInputs {
@@ -69,6 +72,8 @@ impl LightInputs {
             irradiance: params.frame.irradiance,
             light_map: params.frame.light_map_size.x,
             ior: params.media.medium[..media].iter().map(|m| m.ior).collect(),
+            shadow_from_world: params.frame.shadow_from_world,
+            shadow_map: params.frame.shadow_map_size,
         }
     }
 }
@@ -77,6 +82,8 @@ impl LightInputs {
 /// them by what they read and write.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FramePass {
+    /// The opaque surfaces' shadow map (the light pass and the ground pass read it).
+    Shadow,
     /// The irradiance map and the VNM from the light (a light bake's tau table is built from
     /// them; a frame whose light inputs are unchanged reuses them).
     Light,
@@ -95,7 +102,7 @@ enum FramePass {
     Environment,
     /// The farthest surface from the light (the ground's shadow reads it).
     LightExit,
-    /// The ground plane and its coloured shadow.
+    /// The ground plane and the opaque surfaces, lit, with the object's coloured shadow.
     Ground,
     /// The latest frame, or a debug view, into a view outside the graph.
     Display,
@@ -123,7 +130,13 @@ pub struct Renderer {
     reflect: ReflectPass,
     environment: EnvPass,
     light_exit: SurfacePass,
+    shadow: SurfacePass,
     ground: GroundPass,
+    /// The opaque surfaces around the object ([`Renderer::set_opaque`]).
+    opaque: crate::model::opaque::OpaqueGeometry,
+    /// The pool holds a shadow map for the current opaque surfaces (without any, the empty
+    /// one-texel map is drawn once).
+    shadow_map_ready: bool,
     display: DisplayPass,
     targets: TargetPool,
     pipelines: PipelineCache,
@@ -215,7 +228,10 @@ impl Renderer {
             Processor::Gpu
         };
         Ok(Self {
-            light: crate::passes::light::light_pass(raster_layouts()),
+            light: crate::passes::light::light_pass(&device, raster_layouts()),
+            shadow: crate::passes::light::shadow_pass(raster_layouts()),
+            opaque: crate::model::opaque::OpaqueGeometry::default(),
+            shadow_map_ready: false,
             camera: crate::passes::camera::camera_pass(raster_layouts()),
             gather: GatherPass::new(&device, &frame_layout, scene.layout(), false),
             gather_cells: GatherPass::new(&device, &frame_layout, scene.layout(), true),
@@ -343,6 +359,7 @@ impl Renderer {
     /// them), the uniforms and the targets of the latest frame.
     pub fn gpu_resources(&self) -> Vec<crate::gpu::resources::GpuResource> {
         let mut all = self.scene.resources().to_vec();
+        all.extend(self.scene.opaque_resources());
         all.push(crate::gpu::resources::GpuResource::buffer(
             "vnm frame",
             &self.frame_buffer,
@@ -358,6 +375,25 @@ impl Renderer {
 
     /// The parameters `settings` gives (the uniforms the passes will read).
     pub fn params(&self, settings: &RenderSettings) -> Result<FrameParams> {
-        FrameParams::new(&self.bake, settings)
+        Ok(FrameParams::new(&self.bake, settings)?.with_opaque(&self.opaque, settings))
+    }
+
+    /// The opaque surfaces around the object (a floor, a table, walls): drawn and shaded beside
+    /// it, shadowing it and each other, and receiving its coloured shadow. Replaces any before;
+    /// an empty list removes them. They are not baked: the object's bake is unchanged.
+    pub fn set_opaque(&mut self, surfaces: &[vnm_bake::OpaqueSurface]) -> Result<()> {
+        let geometry =
+            crate::model::opaque::OpaqueGeometry::new(surfaces, &self.bake.mesh.positions)?;
+        self.scene.set_opaque(&self.device, &geometry);
+        self.opaque = geometry;
+        self.shadow_map_ready = false;
+        self.light_inputs = None;
+        self.exit_inputs = None;
+        Ok(())
+    }
+
+    /// The opaque surfaces around the object, as uploaded.
+    pub fn opaque(&self) -> &crate::model::opaque::OpaqueGeometry {
+        &self.opaque
     }
 }

@@ -26,7 +26,8 @@ impl Renderer {
         } else {
             None
         };
-        let ground = if frame.ground {
+        // The ground pass's output: the plane and the opaque surfaces.
+        let ground = if frame.ground || !self.opaque.is_empty() {
             Some(self.targets.get(Slot::Ground)?.view.clone())
         } else {
             None
@@ -70,7 +71,14 @@ impl Renderer {
         let Some((settings, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
-        read_frame::read_frame(&self.device, &self.queue, &self.targets, settings, params)
+        read_frame::read_frame(
+            &self.device,
+            &self.queue,
+            &self.targets,
+            settings,
+            params,
+            &self.opaque,
+        )
     }
 }
 

@@ -39,7 +39,10 @@ pub(crate) fn read_frame(
     pool: &TargetPool,
     settings: &RenderSettings,
     params: &FrameParams,
+    opaque: &crate::model::opaque::OpaqueGeometry,
 ) -> Result<FrameData> {
+    // The ground pass runs for the ground plane and for the opaque surfaces.
+    let ground = settings.ground || !opaque.is_empty();
     let read_if = |on: bool, slot: Slot| -> Result<Vec<[f32; 4]>> {
         if on {
             read_vec4(device, queue, pool, slot)
@@ -62,15 +65,24 @@ pub(crate) fn read_frame(
         } else {
             vec![[0.0; 4]; settings.width as usize * settings.height as usize]
         },
-        ground: read_if(settings.ground, Slot::Ground)?,
-        ground_shadow: read_if(settings.ground, Slot::GroundShadow)?,
-        light_exit_ft: read_if(settings.ground, Slot::LightExitFt)?,
-        light_exit_id: if settings.ground {
+        ground: read_if(ground, Slot::Ground)?,
+        ground_shadow: read_if(ground, Slot::GroundShadow)?,
+        shadow_height: if opaque.is_empty() {
+            Vec::new()
+        } else {
+            read_u32(device, queue, pool, Slot::ShadowHeight)?
+                .into_iter()
+                .map(f32::from_bits)
+                .collect()
+        },
+        opaque_materials: opaque.materials.clone(),
+        light_exit_ft: read_if(ground, Slot::LightExitFt)?,
+        light_exit_id: if ground {
             read_u32(device, queue, pool, Slot::LightExitId)?
         } else {
             Vec::new()
         },
-        light_exit_position: read_if(settings.ground, Slot::LightExitPosition)?,
+        light_exit_position: read_if(ground, Slot::LightExitPosition)?,
         camera_position: read_vec4(device, queue, pool, Slot::CameraPosition)?,
         camera_normal: read_vec4(device, queue, pool, Slot::CameraNormal)?,
         camera_id: read_u32(device, queue, pool, Slot::CameraId)?,

@@ -310,10 +310,18 @@ fn gpu_timestamp_timing_path() {
     let timings = r.render(&s).unwrap();
     assert_eq!(timings.timing, vnm_render::Timing::GpuTimestamps);
     let names: Vec<_> = timings.passes.iter().map(|p| p.0).collect();
-    // Reflection is on by default: the reflect pass is the last.
+    // Reflection is on by default: the reflect pass is the last. The first frame clears the
+    // one-texel shadow map of a scene without opaque surfaces; later frames do not draw it.
     assert_eq!(
         names,
-        ["light", "tap coverage", "camera", "gather", "reflect"]
+        [
+            "shadow",
+            "light",
+            "tap coverage",
+            "camera",
+            "gather",
+            "reflect"
+        ]
     );
     eprintln!("GPU timestamps (wrong on llvmpipe): {:?}", timings.passes);
     let timed = r.read_frame().unwrap().radiance;

@@ -1,0 +1,127 @@
+//! The opaque surfaces of a scene as the GPU draws them: one vertex list whose `medium` is
+//! [`OPAQUE_FLAG`] `|` the surface's index, its triangles, one material per surface, and the
+//! sphere the shadow map is fitted to (the opaque surfaces and the translucent object together).
+
+use glam::Vec3;
+
+use crate::error::{RenderError, Result};
+use crate::model::gpu_data::{GpuOpaqueMaterial, GpuVertex, OPAQUE_FLAG};
+
+/// The opaque surfaces of a scene, flattened for the GPU.
+#[derive(Clone, Debug, Default)]
+pub struct OpaqueGeometry {
+    /// Every surface's vertices, in surface order.
+    pub vertices: Vec<GpuVertex>,
+    /// Triangles, three indices each, into `vertices`.
+    pub indices: Vec<u32>,
+    /// Per surface, its material.
+    pub materials: Vec<GpuOpaqueMaterial>,
+    /// Per surface, its name.
+    pub names: Vec<String>,
+    /// Per surface, its triangle count.
+    pub triangle_counts: Vec<usize>,
+    /// The bounding sphere of the opaque surfaces and the object together: what the shadow map
+    /// covers.
+    pub scene_sphere: (Vec3, f32),
+}
+
+impl OpaqueGeometry {
+    /// The surfaces of `surfaces` around an object whose vertices are `object_positions`.
+    /// Fails on more surfaces than [`OPAQUE_FLAG`] leaves indices for, or on more vertices
+    /// than a `u32` index reaches.
+    pub fn new(
+        surfaces: &[vnm_bake::OpaqueSurface],
+        object_positions: &[[f32; 3]],
+    ) -> Result<Self> {
+        if surfaces.len() >= OPAQUE_FLAG as usize {
+            return Err(RenderError::InvalidSettings(format!(
+                "{} opaque surfaces: at most {} are supported",
+                surfaces.len(),
+                OPAQUE_FLAG - 1
+            )));
+        }
+        let mut out = Self::default();
+        for (index, surface) in surfaces.iter().enumerate() {
+            let mesh = &surface.mesh;
+            let base = u32::try_from(out.vertices.len())
+                .ok()
+                .filter(|b| b.checked_add(mesh.positions.len() as u32).is_some())
+                .ok_or_else(|| {
+                    RenderError::InvalidSettings(
+                        "the opaque surfaces have more vertices than a u32 indexes".into(),
+                    )
+                })?;
+            out.vertices
+                .extend(mesh.positions.iter().enumerate().map(|(i, p)| GpuVertex {
+                    position: p.as_vec3().to_array(),
+                    normal: mesh.normals.get(i).copied().unwrap_or(Vec3::Y).to_array(),
+                    medium: OPAQUE_FLAG | index as u32,
+                }));
+            out.indices
+                .extend(mesh.triangles.iter().flatten().map(|i| base + i));
+            let m = surface.material;
+            out.materials.push(GpuOpaqueMaterial {
+                base_color: Vec3::from(m.base_color),
+                metallic: m.metallic,
+                roughness: m.roughness,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
+            });
+            out.names.push(surface.name.clone());
+            out.triangle_counts.push(mesh.triangles.len());
+        }
+        let points: Vec<[f32; 3]> = out
+            .vertices
+            .iter()
+            .map(|v| v.position)
+            .chain(object_positions.iter().copied())
+            .collect();
+        out.scene_sphere = crate::model::view::bounding_sphere(&points);
+        Ok(out)
+    }
+
+    /// Whether there is no opaque surface.
+    pub fn is_empty(&self) -> bool {
+        self.materials.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vnm_bake::{Mesh, OpaqueMaterial, OpaqueSurface};
+
+    fn square(y: f64, name: &str) -> OpaqueSurface {
+        let p = |x: f64, z: f64| glam::DVec3::new(x, y, z);
+        OpaqueSurface {
+            name: name.into(),
+            mesh: Mesh {
+                positions: vec![p(-1.0, -1.0), p(1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0)],
+                normals: vec![Vec3::Y; 4],
+                triangles: vec![[0, 2, 1], [0, 3, 2]],
+            },
+            material: OpaqueMaterial {
+                base_color: [0.25, 0.5, 0.75],
+                metallic: 0.5,
+                roughness: 0.3,
+            },
+        }
+    }
+
+    #[test]
+    fn surfaces_are_flagged_indexed_and_offset() {
+        let g =
+            OpaqueGeometry::new(&[square(0.0, "a"), square(1.0, "b")], &[[0.0, 5.0, 0.0]]).unwrap();
+        assert_eq!(g.vertices.len(), 8);
+        assert_eq!(g.vertices[0].medium, OPAQUE_FLAG);
+        assert_eq!(g.vertices[7].medium, OPAQUE_FLAG | 1);
+        assert_eq!(&g.indices[6..9], &[4, 6, 5]);
+        assert_eq!(g.materials[1].base_color, Vec3::new(0.25, 0.5, 0.75));
+        assert_eq!(g.names, ["a", "b"]);
+        // The sphere holds the object's point too.
+        let (c, r) = g.scene_sphere;
+        assert!(c.distance(Vec3::new(0.0, 5.0, 0.0)) <= r * 1.0001);
+        assert!(c.distance(Vec3::new(1.0, 0.0, 1.0)) <= r * 1.0001);
+    }
+}

@@ -1,0 +1,278 @@
+//! Opaque surfaces around a translucent object on the headless adapter: a slab's coloured shadow
+//! on an opaque floor against its analytic value, the ground pass on opaque surfaces against
+//! its CPU twin, an opaque sheet taking the light from the part of the slab it shadows (against
+//! the reference), an opaque sheet in front of the slab hiding it, and a frame without opaque
+//! surfaces unchanged by having had them.
+
+use crate::common;
+
+use glam::{DVec3, Vec3};
+use vnm_bake::{Mesh, OpaqueMaterial, OpaqueSurface};
+use vnm_render::{cpu, EnvMap, PrefilteredEnv};
+
+const SIZE: u32 = 96;
+/// Slab thickness and extinction.
+const THICKNESS: f64 = 0.25;
+const SIGMA_T: [f32; 3] = [1.0, 2.0, 4.0];
+/// The slab's underside lies this high above the floor (y = 0).
+const LIFT: f64 = 1.5;
+
+/// A slab 2 x 0.25 x 2, its underside `LIFT` above the origin.
+fn slab() -> std::sync::Arc<vnm_bake::Bake> {
+    let mesh = vnm_bake::shapes::cuboid(
+        DVec3::new(-1.0, LIFT, -1.0),
+        DVec3::new(1.0, LIFT + THICKNESS, 1.0),
+        1,
+    );
+    let scene = vnm_bake::Scene {
+        name: "slab".into(),
+        media: vec![vnm_bake::Medium {
+            name: "slab".into(),
+            mesh,
+            sigma_t: SIGMA_T,
+            ior: 1.5,
+            roughness: 0.5,
+            is_void: false,
+        }],
+        ..Default::default()
+    };
+    common::bake(scene, 16)
+}
+
+/// A horizontal square `[x0, x1] x [z0, z1]` at height `y`, facing up, of `material`.
+fn sheet(
+    name: &str,
+    y: f64,
+    (x0, x1): (f64, f64),
+    (z0, z1): (f64, f64),
+    material: OpaqueMaterial,
+) -> OpaqueSurface {
+    let p = |x, z| DVec3::new(x, y, z);
+    OpaqueSurface {
+        name: name.into(),
+        mesh: Mesh {
+            positions: vec![p(x0, z0), p(x1, z0), p(x1, z1), p(x0, z1)],
+            normals: vec![Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material,
+    }
+}
+
+const CLAY: OpaqueMaterial = OpaqueMaterial {
+    base_color: [0.7, 0.6, 0.5],
+    metallic: 0.0,
+    roughness: 0.8,
+};
+
+fn floor() -> OpaqueSurface {
+    sheet("floor", 0.0, (-6.0, 6.0), (-6.0, 6.0), CLAY)
+}
+
+/// Light from behind (-z) at 45°, camera in front and above: the slab's shadow falls on the
+/// floor towards the camera, in view beside the slab.
+fn settings(bake: &vnm_bake::Bake) -> vnm_render::RenderSettings {
+    let mut s = common::settings(bake, SIZE, 256);
+    s.light_dir = vnm_render::direction_from_az_el(180.0, 45.0);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
+    s.zoom = 0.45;
+    s.shadow_map = 512;
+    s
+}
+
+#[test]
+fn a_slabs_shadow_on_an_opaque_floor_is_its_analytic_transmittance() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    r.set_opaque(&[floor()]).expect("opaque");
+    let s = settings(&bake);
+    let frame = common::render(&mut r, &s);
+    let l = s.light_dir;
+    // The light crosses the slab at 45°: T = Ft(1.5, cos 45°)^2 exp(-sigma_t d / sin 45°).
+    let cos = l.y;
+    let ft = vnm_render::model::optics::fresnel_transmittance(1.5, cos);
+    let chord = THICKNESS as f32 / cos;
+    let expected_t = Vec3::from(SIGMA_T).map(|c| ft * ft * (-c * chord).exp());
+    let material = frame.opaque_materials[0];
+    let (w, h) = (frame.width, frame.height);
+    let (mut inside, mut outside) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let pos = frame.camera_position[i];
+            if pos[3] > -0.5 {
+                continue;
+            }
+            let p = Vec3::from_slice(&pos[..3]);
+            assert!(p.y.abs() < 1e-3, "an opaque pixel off the floor: {p}");
+            // Where the light ray from the floor point crosses the slab's mid-plane.
+            let q = p + l * ((LIFT as f32 + 0.5 * THICKNESS as f32) / l.y);
+            let n = Vec3::from_slice(&frame.camera_normal[i][..3]);
+            let v = frame.params.frame.camera_position - p;
+            let lit = vnm_render::model::specular::opaque_reflectance(n, v, l, &material)
+                * Vec3::from(s.irradiance);
+            let g = Vec3::from_slice(&frame.ground[i][..3]);
+            // Two voxels (0.25) from the slab's edges on either side.
+            if q.x.abs().max(q.z.abs()) < 0.75 {
+                let want = lit * expected_t;
+                let err = ((g - want).abs() / want).max_element();
+                assert!(
+                    err < 0.01,
+                    "under the slab at {p}: {g} vs {want} ({err:.4})"
+                );
+                inside += 1;
+            } else if q.x.abs().max(q.z.abs()) > 1.25 {
+                let err = ((g - lit).abs() / lit).max_element();
+                assert!(err < 1e-3, "in the open at {p}: {g} vs {lit}");
+                outside += 1;
+            }
+        }
+    }
+    eprintln!("shadow: {inside} px under the slab, {outside} px in the open; T = {expected_t}");
+    assert!(inside > 100 && outside > 100, "{inside} / {outside}");
+}
+
+#[test]
+fn the_ground_pass_on_opaque_surfaces_matches_its_twin() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let env = PrefilteredEnv::new(&EnvMap::studio());
+    r.set_environment(&env);
+    let metal = OpaqueMaterial {
+        base_color: [0.9, 0.7, 0.3],
+        metallic: 1.0,
+        roughness: 0.3,
+    };
+    // A floor, a metal step on it and the ground plane (just under the slab, so it hides the
+    // floor near the slab and fades out over it further away).
+    r.set_opaque(&[floor(), sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), metal)])
+        .expect("opaque");
+    let mut s = settings(&bake);
+    s.environment = true;
+    s.background = true;
+    s.ground = true;
+    let frame = common::render(&mut r, &s);
+    let twin = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
+    let (mut worst, mut opaque, mut faded) = (0.0f32, 0, 0);
+    for (i, (g, t)) in frame.ground.iter().zip(&twin).enumerate() {
+        for c in 0..4 {
+            worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
+        }
+        if frame.camera_position[i][3] < -0.5 {
+            opaque += 1;
+            faded += (t[3] == 1.0 && frame.ground_shadow[i][3] == 1.0) as usize;
+        }
+    }
+    eprintln!("ground vs twin: {opaque} opaque px, max rel err {worst:.2e}");
+    assert!(opaque > 1000 && faded > 0, "{opaque} {faded}");
+    assert!(worst < 1e-3, "max rel err {worst}");
+}
+
+#[test]
+fn an_opaque_sheet_takes_the_light_from_the_slab_it_shadows() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    // A sheet over the slab's x < 0 half, between it and the light.
+    let above = sheet("shade", LIFT + 0.8, (-3.0, 0.0), (-4.0, 2.0), CLAY);
+    r.set_opaque(&[above.clone()]).expect("opaque");
+    let mut s = settings(&bake);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 20.0);
+    s.zoom = 1.0;
+    s.reflect = false;
+    let frame = common::render(&mut r, &s);
+    let (reference, _) = cpu::reference_with_opaque(&bake, &[above], &s, 64).expect("reference");
+    let reference = reference.radiance_rgba();
+    let (w, h) = (frame.width, frame.height);
+    let (mut dark, mut lit) = (Vec::new(), Vec::new());
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            if frame.radiance[i][3] < 0.5 || reference[i][3] < 0.5 {
+                continue;
+            }
+            let px = frame.camera_position[i][0];
+            let (g, r) = (frame.radiance[i][0], reference[i][0]);
+            // Two voxels from the shadow's edge (the sheet's edge projects to x = 0 along the
+            // light, which runs in y and z only).
+            if px < -0.25 {
+                dark.push((g, r));
+            } else if px > 0.25 {
+                lit.push((g, r));
+            }
+        }
+    }
+    let peak = lit.iter().map(|(g, _)| *g).fold(0.0f32, f32::max);
+    let worst_dark = dark.iter().map(|(g, r)| g.max(*r)).fold(0.0f32, f32::max);
+    eprintln!(
+        "{} dark px (at most {worst_dark:.2e}), {} lit px (peak {peak:.3})",
+        dark.len(),
+        lit.len()
+    );
+    assert!(dark.len() > 200 && lit.len() > 200);
+    assert!(peak > 0.05, "the lit half is lit: {peak}");
+    assert!(
+        worst_dark <= 1e-6 * peak,
+        "the shaded half gets no light: {worst_dark}"
+    );
+    // The lit half as the reference has it (the 21-tap kernel against its converged integral).
+    let (mut diff, mut norm) = (0.0f64, 0.0f64);
+    for (g, r) in &lit {
+        diff += (*g as f64 - *r as f64).powi(2);
+        norm += (*r as f64).powi(2);
+    }
+    let rel = (diff / norm).sqrt();
+    eprintln!("lit half against the reference: rel RMS {rel:.4}");
+    assert!(rel < 0.05, "rel RMS {rel}");
+}
+
+#[test]
+fn an_opaque_sheet_in_front_hides_the_slab_and_removing_it_restores_the_frame() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let mut s = settings(&bake);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 20.0);
+    s.zoom = 1.0;
+    let before = common::render(&mut r, &s);
+    let covered = |f: &vnm_render::FrameData| f.radiance.iter().filter(|p| p[3] > 0.5).count();
+    // A vertical sheet between the camera and the slab's right half (x > 0), facing +z.
+    let wall = OpaqueSurface {
+        name: "wall".into(),
+        mesh: Mesh {
+            positions: [[0.0, -1.0], [4.0, -1.0], [4.0, 4.0], [0.0, 4.0]]
+                .map(|[x, y]| DVec3::new(x, y, 2.0))
+                .to_vec(),
+            normals: vec![Vec3::Z; 4],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        },
+        material: CLAY,
+    };
+    r.set_opaque(std::slice::from_ref(&wall)).expect("opaque");
+    let hidden = common::render(&mut r, &s);
+    let (reference, _) = cpu::reference_with_opaque(&bake, &[wall], &s, 4).expect("reference");
+    let mut disagree = 0;
+    for (i, p) in hidden.radiance.iter().enumerate() {
+        let on_wall = hidden.camera_position[i][3] < -0.5;
+        if on_wall {
+            assert!(p[3] < 0.5, "the slab shows through the wall at {i}");
+            assert_eq!(hidden.background().unwrap()[i][3], 1.0, "the wall is drawn");
+        }
+        disagree += ((p[3] > 0.5) != (reference.pixels[i].mask > 0.5)) as usize;
+    }
+    let (n_before, n_hidden) = (covered(&before), covered(&hidden));
+    eprintln!("slab pixels: {n_before} before, {n_hidden} behind the wall, {disagree} differ from the reference");
+    assert!(n_hidden < n_before * 3 / 4 && n_hidden > n_before / 4);
+    // Only silhouette pixels may differ (the raster against the ray cast).
+    assert!(disagree * 50 < n_hidden, "{disagree} pixels disagree");
+    r.set_opaque(&[]).expect("none");
+    let after = common::render(&mut r, &s);
+    assert_eq!(after.shaded(), before.shaded(), "bit for bit");
+    assert_eq!(after.background(), before.background());
+}
