@@ -72,9 +72,9 @@ fn channel_values(p: &AovPixel) -> [f32; 24] {
     ]
 }
 
-/// Writes `aovs` to `path` as one layer of 23 f32 channels.
+/// Writes `aovs` to `path` as one layer of 24 f32 channels.
 pub(crate) fn write_aov_exr(path: &Path, aovs: &Aovs) -> anyhow::Result<()> {
-    let values: Vec<[f32; 23]> = aovs.pixels.iter().map(channel_values).collect();
+    let values: Vec<[f32; 24]> = aovs.pixels.iter().map(channel_values).collect();
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = CHANNELS
         .iter()
         .enumerate()
