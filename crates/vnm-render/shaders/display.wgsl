@@ -176,6 +176,10 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         // background (mixed after the tone map), as `to_srgb8_over` does.
         let gp = min(px, vec2<i32>(textureDimensions(ground)) - vec2<i32>(1));
         let g = textureLoad(ground, gp, 0);
+        if (env_term.a > 0.5) {
+            // An opaque surface: its shading and the environment's reflection on it.
+            return vec4<f32>(tone_map(g.rgb + env_term.rgb), 1.0);
+        }
         if (display.env_background != 0u) {
             return vec4<f32>(tone_map(mix(env_term.rgb, g.rgb, g.a)), 1.0);
         }

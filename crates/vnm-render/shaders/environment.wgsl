@@ -1,11 +1,14 @@
 // Environment pass (compute, one invocation per output pixel): the environment reflected by the
 // visible surface, F(n.v) P(R, roughness) with F = 1 - Ft (the transmission's Fresnel) and P the
 // prefiltered environment (split sum, docs/DECISIONS.md "Environment"), and on pixels the object does
-// not cover the environment in the camera ray's direction (the background).
+// not cover the environment in the camera ray's direction (the background); on an opaque surface
+// (position w = -(1 + surface)) the environment its metallic-roughness lobe reflects, F P(R, r)
+// with Schlick's F from F0 = mix(0.04, base, metallic) (its diffuse part is the ground pass's).
 // Reads: camera position (w = 1 + medium), camera normal; the environment's level 0 (the map)
 // and its prefiltered levels (2D array: roughness 0.25, 0.5, 0.75, 1, then diffuse), filtered
 // by a sampler that wraps in u and clamps in v; frame, media and environment uniforms.
-// Writes: out_environment (rgb radiance; alpha 1 on the object, 0 on the background).
+// Writes: out_environment (rgb radiance; alpha 1 on the object and on opaque surfaces, 0 on the
+// background).
 // CPU twin: crates/vnm-render/src/model/env_prefilter.rs (`reflect_environment`) and cpu/environment.rs.
 
 #include "common.wgsl"
@@ -78,6 +81,33 @@ fn reflect_environment(n_in: vec3<f32>, v_in: vec3<f32>, eta: f32, roughness: f3
     return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
 }
 
+// The environment reflected towards `v_in` by an opaque surface of normal `n_in` (turned to the
+// viewer) of material `m` (`opaque_environment` in env_prefilter.rs).
+fn opaque_environment(n_in: vec3<f32>, v_in: vec3<f32>, m: OpaqueMaterial) -> vec3<f32> {
+    var v = vec3<f32>(0.0);
+    if (dot(v_in, v_in) > 1e-30) {
+        v = normalize(v_in);
+    }
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (dot(n_in, n_in) > 1e-30) {
+        n = normalize(n_in);
+    }
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
+    let f0 = mix(vec3<f32>(0.04), m.base_color, m.metallic);
+    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - n_dot_v, 5.0);
+    var r = 2.0 * n_dot_v * n - v;
+    if (dot(r, r) > 1e-30) {
+        r = normalize(r);
+    } else {
+        r = n;
+    }
+    let l = env_specular(r, m.roughness) * f;
+    return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
+}
+
 // The world direction of the camera ray through pixel `px` (centre).
 fn camera_ray(px: vec2<u32>) -> vec3<f32> {
     let size = vec2<f32>(frame.output_size);
@@ -95,6 +125,16 @@ fn cs_environment(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let px = vec2<i32>(gid.xy);
     let pos = textureLoad(cam_position, px, 0);
+    if (pos.w < -0.5) {
+        var l = vec3<f32>(0.0);
+        if (env.reflect != 0u) {
+            let m = opaque_materials[u32(round(-pos.w - 1.0))];
+            let n = textureLoad(cam_normal, px, 0).xyz;
+            l = opaque_environment(n, frame.camera_position - pos.xyz, m) * env.intensity;
+        }
+        textureStore(out_environment, px, vec4<f32>(l, 1.0));
+        return;
+    }
     if (pos.w <= 0.5) {
         var bg = vec3<f32>(0.0);
         if (env.background != 0u) {

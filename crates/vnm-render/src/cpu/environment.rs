@@ -52,8 +52,10 @@ pub fn background(
 }
 
 /// The environment pass of `data`'s frame recomputed from its camera G-buffer: on object
-/// pixels [`environment_at`] (0 when `settings.environment` is off) with alpha 1, elsewhere
-/// [`background`] with alpha 0.
+/// pixels [`environment_at`] (0 when `settings.environment` is off) with alpha 1, on opaque
+/// surfaces their lobe's reflection
+/// ([`crate::model::env_prefilter::opaque_environment`]) with alpha 1, elsewhere [`background`]
+/// with alpha 0.
 pub fn environment_twin(data: &FrameData, env: &PrefilteredEnv) -> Vec<[f32; 4]> {
     let settings = &data.settings;
     let behind = background(env, settings, &data.params);
@@ -62,6 +64,22 @@ pub fn environment_twin(data: &FrameData, env: &PrefilteredEnv) -> Vec<[f32; 4]>
         .zip(&data.camera_normal)
         .zip(behind)
         .map(|((p, n), bg)| {
+            if p[3] < -0.5 {
+                if !settings.environment {
+                    return [0.0, 0.0, 0.0, 1.0];
+                }
+                let m = &data.opaque_materials[(-p[3] - 1.0).round() as usize];
+                let x = Vec3::from_slice(&p[..3]);
+                let v = data.params.frame.camera_position - x;
+                let l = crate::model::env_prefilter::opaque_environment(
+                    env,
+                    Vec3::from_slice(&n[..3]),
+                    v,
+                    m,
+                    settings.env_rotation,
+                ) * settings.env_intensity;
+                return l.extend(1.0).to_array();
+            }
             if p[3] <= 0.5 {
                 return bg.extend(0.0).to_array();
             }

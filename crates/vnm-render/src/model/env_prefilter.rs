@@ -218,6 +218,35 @@ pub fn reflect_environment(
     }
 }
 
+/// The environment reflected towards `v` by an opaque surface of normal `n` (turned to `v`)
+/// of `material`, under the environment rotated by `rotation` degrees: `F P(R, roughness)` with
+/// Schlick's `F = F0 + (1 - F0) (1 - n.v)^5`, `F0 = mix(0.04, base, metallic)` (the diffuse part
+/// is the ground pass's). Finite and >= 0 for any input. Mirrors `opaque_environment` in
+/// shaders/environment.wgsl.
+pub fn opaque_environment(
+    env: &PrefilteredEnv,
+    n: Vec3,
+    v: Vec3,
+    material: &crate::model::gpu_data::GpuOpaqueMaterial,
+    rotation: f32,
+) -> Vec3 {
+    let v = v.normalize_or_zero();
+    let mut n = n.normalize_or(Vec3::Y);
+    if n.dot(v) < 0.0 {
+        n = -n;
+    }
+    let n_dot_v = n.dot(v).clamp(0.0, 1.0);
+    let f0 = Vec3::splat(0.04).lerp(material.base_color, material.metallic);
+    let f = f0 + (Vec3::ONE - f0) * (1.0 - n_dot_v).powi(5);
+    let r = (2.0 * n_dot_v * n - v).normalize_or(n);
+    let l = env.specular(rotate_y(r, -rotation), material.roughness) * f;
+    if l.is_finite() {
+        l.max(Vec3::ZERO)
+    } else {
+        Vec3::ZERO
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -109,8 +109,13 @@ impl FrameData {
                         return none;
                     }
                     let g = self.ground.get(i).copied().unwrap_or(none);
+                    let e = self.environment[i];
+                    if self.camera_position[i][3] < -0.5 && e[3] > 0.5 {
+                        // An opaque surface: the ground pass's shading and the environment's
+                        // reflection on it.
+                        return [g[0] + e[0], g[1] + e[1], g[2] + e[2], 1.0];
+                    }
                     if s.background {
-                        let e = self.environment[i];
                         let mix = |c: usize| e[c] + (g[c] - e[c]) * g[3];
                         [mix(0), mix(1), mix(2), 1.0]
                     } else {

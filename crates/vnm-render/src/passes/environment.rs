@@ -185,11 +185,12 @@ impl ScreenPass for EnvPass {
 
     fn resource<'r>(
         &'r self,
-        _ctx: &'r PassContext<'_, SceneGpu>,
+        ctx: &'r PassContext<'_, SceneGpu>,
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
         let env = self.env.as_ref()?;
         match binding.kind {
+            BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
             BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
             BindingKind::FilterableTexture => Some(wgpu::BindingResource::TextureView(&env.sky)),
             BindingKind::FilterableTextureArray => {

@@ -202,7 +202,8 @@ pub(crate) fn reflect_targets_group() -> BindGroupDecl {
 }
 
 /// Group 1 of the environment pass: its uniforms, the camera G-buffer, the environment's
-/// map and prefiltered levels with their sampler, and the environment term it writes.
+/// map and prefiltered levels with their sampler, the opaque surfaces' materials, and the
+/// environment term it writes.
 pub(crate) fn environment_group() -> BindGroupDecl {
     let c = wgpu::ShaderStages::COMPUTE;
     BindGroupDecl {
@@ -215,6 +216,11 @@ pub(crate) fn environment_group() -> BindGroupDecl {
             binding("env_sky", BindingKind::FilterableTexture, c),
             binding("env_levels", BindingKind::FilterableTextureArray, c),
             binding("env_sampler", BindingKind::Sampler, c),
+            binding(
+                "opaque_materials",
+                BindingKind::StorageArray("OpaqueMaterial"),
+                c,
+            ),
             binding("out_environment", BindingKind::Output(Slot::Environment), c),
         ],
     }

@@ -170,6 +170,43 @@ fn the_ground_pass_on_opaque_surfaces_matches_its_twin() {
     eprintln!("ground vs twin: {opaque} opaque px, max rel err {worst:.2e}");
     assert!(opaque > 1000 && faded > 0, "{opaque} {faded}");
     assert!(worst < 1e-3, "max rel err {worst}");
+    // The environment's reflection on them: the metal step reflects the studio, the clay floor
+    // a little; the twin samples the same prefiltered maps (f16 on the GPU, bilinear).
+    let env_twin = cpu::environment_twin(&frame, &env);
+    let (mut sum, mut count, mut env_worst, mut metal) = (0.0f32, 0, 0.0f32, 0.0f32);
+    for (i, (g, t)) in frame.environment.iter().zip(&env_twin).enumerate() {
+        if frame.camera_position[i][3] >= -0.5 {
+            continue;
+        }
+        assert_eq!(
+            g[3], 1.0,
+            "an opaque pixel's environment term is a surface term"
+        );
+        let err = (0..3)
+            .map(|c| (g[c] - t[c]).abs() / t[c].abs().max(1e-3))
+            .fold(0.0f32, f32::max);
+        sum += err;
+        count += 1;
+        env_worst = env_worst.max(err);
+        if frame.camera_position[i][3] < -1.5 {
+            metal = metal.max(g[0]);
+        }
+    }
+    let mean = sum / count as f32;
+    eprintln!("environment on opaque surfaces vs twin: mean {mean:.2e}, max {env_worst:.2e}");
+    assert!(
+        mean < 2e-3 && env_worst < 1e-2,
+        "mean {mean}, max {env_worst}"
+    );
+    assert!(metal > 0.1, "the metal reflects the environment: {metal}");
+    // What the image shows there: the ground pass's shading plus the reflection.
+    let shown = frame.background().expect("opaque surfaces are shown");
+    for (i, b) in shown.iter().enumerate() {
+        if frame.camera_position[i][3] < -0.5 {
+            let want = [0, 1, 2].map(|c| frame.ground[i][c] + frame.environment[i][c]);
+            assert_eq!(&b[..3], &want[..], "pixel {i}");
+        }
+    }
 }
 
 #[test]
