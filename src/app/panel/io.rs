@@ -19,6 +19,8 @@ pub(crate) struct SceneInfo {
     pub(crate) lut_bindings: u32,
     /// Load time.
     pub(crate) load_time: Duration,
+    /// The opaque surfaces around the object: name and triangles.
+    pub(crate) opaque: Vec<(String, usize)>,
 }
 
 /// State of the CPU reference.

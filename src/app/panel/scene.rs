@@ -57,8 +57,40 @@ pub(super) fn scene_section(
                 s.bake.res,
                 s.bake.method
             ));
+            objects_list(ui, s);
         }
     });
+}
+
+/// The scene's objects: the translucent one (its grid and media) and the opaque surfaces.
+fn objects_list(ui: &mut Ui, s: &super::io::SceneInfo) {
+    let [x, y, z] = s.bake.grid.dims;
+    egui::CollapsingHeader::new(format!("Objects ({})", 1 + s.opaque.len()))
+        .default_open(!s.opaque.is_empty())
+        .show(ui, |ui| {
+            egui::Grid::new("objects").num_columns(2).show(ui, |ui| {
+                ui.label(RichText::new("translucent").strong());
+                ui.label(format!(
+                    "{} media, {x}x{y}x{z} voxels of {:.3}",
+                    s.bake.media.len(),
+                    s.bake.grid.voxel_size
+                ))
+                .on_hover_text(
+                    s.bake
+                        .media
+                        .iter()
+                        .map(|m| m.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                );
+                ui.end_row();
+                for (name, triangles) in &s.opaque {
+                    ui.label("opaque");
+                    ui.label(format!("{name} ({triangles} triangles)"));
+                    ui.end_row();
+                }
+            });
+        });
 }
 
 pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {

@@ -198,6 +198,14 @@ impl Viewer {
             bake: Arc::clone(bake),
             lut_bindings: loaded.renderer.lut_bindings(),
             load_time: loaded.elapsed,
+            opaque: {
+                let o = loaded.renderer.opaque();
+                o.names
+                    .iter()
+                    .cloned()
+                    .zip(o.triangle_counts.iter().copied())
+                    .collect()
+            },
         };
         let first = self.controls.is_none();
         let mut controls = Controls::for_bake(bake, self.controls.as_ref());
