@@ -2,8 +2,9 @@
 //! Per scene, one bake and one renderer with the built-in studio environment; frames of the
 //! same view with the terms added one at a time (the transmission term alone, + the reflection
 //! of the light, + the environment's reflection and background, + the ground plane with its
-//! shadow), every pass timed in every frame (the light maps are not reused), the median per
-//! pass. Writes shading.md and shading.csv.
+//! shadow, then an opaque floor in its place with the shadow map), every pass timed in every
+//! frame (the light maps are not reused), the median per pass. Writes shading.md and
+//! shading.csv.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -54,6 +55,31 @@ const CONFIGS: [(&str, AddTerms); 4] = [
         s.ground = true;
     }),
 ];
+
+/// The configuration with an opaque floor.
+const OPAQUE_TERMS: &str = "+ environment + opaque floor";
+
+/// An opaque floor under `bake`'s object: a grey square as wide as the ground plane, just under its
+/// lowest vertex (where the ground plane would lie).
+fn floor_under(bake: &vnm_bake::Bake) -> vnm_bake::OpaqueSurface {
+    let (height, centre, radius) = vnm_render::model::ground::ground_plane(&bake.mesh.positions);
+    let (h, r) = (height as f64, radius as f64);
+    let c = centre.as_dvec3();
+    let p = |x: f64, z: f64| glam::DVec3::new(c.x + x * r, h, c.z + z * r);
+    vnm_bake::OpaqueSurface {
+        name: "floor".into(),
+        mesh: vnm_bake::Mesh {
+            positions: vec![p(-1.0, -1.0), p(1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0)],
+            normals: vec![glam::Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material: vnm_bake::OpaqueMaterial {
+            base_color: [0.6; 3],
+            metallic: 0.0,
+            roughness: 0.7,
+        },
+    }
+}
 
 /// One measured configuration: the median ms of every pass that ran, in pass order.
 struct ConfigRow {
@@ -123,6 +149,22 @@ pub(crate) fn bench_shading(args: &ShadingArgs) -> anyhow::Result<()> {
             add(&mut s);
             rows.push(time_config(&mut renderer, &s, &name, terms, args.frames)?);
         }
+        // The environment's terms over an opaque floor instead of the ground plane: the shadow
+        // map and the opaque surfaces' shading.
+        eprintln!("{name}: {OPAQUE_TERMS}");
+        renderer.set_opaque(&[floor_under(renderer.bake())])?;
+        let mut s = base.clone();
+        s.reflect = true;
+        s.environment = true;
+        s.background = true;
+        rows.push(time_config(
+            &mut renderer,
+            &s,
+            &name,
+            OPAQUE_TERMS,
+            args.frames,
+        )?);
+        renderer.set_opaque(&[])?;
     }
     let md = markdown(&rows, &gpu, args, prefilter_ms);
     let csv = csv(&rows);
