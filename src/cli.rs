@@ -19,7 +19,8 @@ struct Cli {
 enum Command {
     /// Bake a scene (glTF, OBJ or scene TOML) into a .vnm file.
     Bake(bake::BakeArgs),
-    /// Print the header and statistics of a .vnm file.
+    /// Print the header and statistics of a .vnm file, or what a scene file will bake (its
+    /// media) and what it draws opaque.
     Inspect(inspect::InspectArgs),
     /// Render a scene or bake headless to PNG (and EXR).
     Render(render::RenderArgs),

@@ -1,14 +1,16 @@
-//! `vnm inspect`: the header, statistics and single pairs of a .vnm file.
+//! `vnm inspect`: the header, statistics and single pairs of a .vnm file, or, for a scene file,
+//! what would be baked and what is opaque.
 
 use std::path::PathBuf;
 
 use serde_json::json;
-use vnm_bake::{pair_count, Bake};
+use vnm_bake::{pair_count, Bake, Scene};
 
 /// Arguments of `vnm inspect`.
 #[derive(clap::Args)]
 pub(crate) struct InspectArgs {
-    /// The .vnm file.
+    /// A .vnm bake; or a scene file (.gltf, .glb, .obj, .toml), for the media it would bake, the
+    /// opaque surfaces beside them and the import warnings.
     file: PathBuf,
     /// Print JSON (documented in docs/FORMAT.md) instead of text.
     #[arg(long)]
@@ -19,6 +21,9 @@ pub(crate) struct InspectArgs {
 }
 
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    if !crate::scene_cache::is_bake_file(&args.file) {
+        return inspect_scene(args);
+    }
     let bake = vnm_bake::read_bake(&args.file)?;
     let report = match &args.pair {
         Some(p) => pair_report(&bake, p[0], p[1])?,
@@ -30,6 +35,103 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
         print_text(&report, 0);
     }
     Ok(())
+}
+
+/// `vnm inspect SCENE`: loads (and validates) the scene as `vnm bake` would, without baking.
+fn inspect_scene(args: &InspectArgs) -> anyhow::Result<()> {
+    if args.pair.is_some() {
+        anyhow::bail!(
+            "--pair reads the lengths of a bake: give a .vnm file (`vnm bake {}` makes one)",
+            args.file.display()
+        );
+    }
+    let scene = vnm_bake::load_scene(&args.file)?;
+    let report = scene_report(&scene);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_scene(&scene);
+    }
+    Ok(())
+}
+
+/// What a scene file holds, as JSON: the media the bake would take (with their bounds, which
+/// the grid fits), the opaque surfaces, the warnings.
+fn scene_report(scene: &Scene) -> serde_json::Value {
+    let channels = scene.channels();
+    let media: Vec<serde_json::Value> = scene
+        .media
+        .iter()
+        .zip(&channels)
+        .map(|(m, channel)| {
+            json!({"name": m.name, "triangles": m.mesh.triangles.len(), "void": m.is_void,
+                   "channel": channel, "sigma_t": m.sigma_t, "ior": m.ior, "roughness": m.roughness})
+        })
+        .collect();
+    let opaque: Vec<serde_json::Value> = scene
+        .opaque
+        .iter()
+        .map(|o| {
+            json!({"name": o.name, "triangles": o.mesh.triangles.len(),
+                   "base_color": o.material.base_color, "metallic": o.material.metallic,
+                   "roughness": o.material.roughness})
+        })
+        .collect();
+    let bounds = scene
+        .bounds()
+        .map(|(lo, hi)| json!({"min": lo.to_array(), "max": hi.to_array()}));
+    json!({
+        "scene": scene.name,
+        "bounds": bounds,
+        "channels": scene.channel_count(),
+        "media": media,
+        "opaque": opaque,
+        "warnings": scene.warnings,
+    })
+}
+
+/// The scene report as text.
+fn print_scene(scene: &Scene) {
+    println!("scene: {}", scene.name);
+    let count = match scene.media.len() {
+        1 => "1 medium".to_owned(),
+        n => format!("{n} media"),
+    };
+    match scene.bounds() {
+        Some((lo, hi)) => println!(
+            "baked (translucent): {count}, bounds {:?} .. {:?} (the grid fits these)",
+            // As f32: the files' precision, without the digits of its rounding.
+            lo.as_vec3().to_array(),
+            hi.as_vec3().to_array()
+        ),
+        None => println!("baked (translucent): {count}"),
+    }
+    for m in &scene.media {
+        let what = if m.is_void {
+            "void".to_owned()
+        } else {
+            format!(
+                "sigma_t {:?}, ior {}, roughness {}",
+                m.sigma_t, m.ior, m.roughness
+            )
+        };
+        println!("  {}: {} triangles, {what}", m.name, m.mesh.triangles.len());
+    }
+    println!("opaque (drawn, not baked): {}", scene.opaque.len());
+    for o in &scene.opaque {
+        println!(
+            "  {}: {} triangles, base colour {:?}, metallic {}, roughness {}",
+            o.name,
+            o.mesh.triangles.len(),
+            o.material.base_color,
+            o.material.metallic,
+            o.material.roughness
+        );
+    }
+    println!("warnings: {}", scene.warnings.len());
+    for w in &scene.warnings {
+        println!("  {w}");
+    }
 }
 
 fn pair_report(bake: &Bake, i: usize, j: usize) -> anyhow::Result<serde_json::Value> {

@@ -149,6 +149,61 @@ fn bakes_obj_and_toml_and_inspects() {
 }
 
 #[test]
+fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
+    let dir = Dir::new();
+    // The cube (a vnm_ material: a medium) and a floor slab under it (a plain material: opaque).
+    let floor = "o floor\nusemtl wood\nv -5 -3.2 -5\nv 5 -3.2 -5\nv -5 -3 -5\nv 5 -3 -5\n\
+                 v -5 -3.2 5\nv 5 -3.2 5\nv -5 -3 5\nv 5 -3 5\n\
+                 f 9 11 12 10\nf 13 14 16 15\nf 9 10 14 13\nf 11 15 16 12\nf 9 13 15 11\nf 10 12 16 14\n";
+    dir.write(
+        "cube.mtl",
+        "newmtl jelly\nvnm_sigma_t 1 2 3\nNi 1.4\nnewmtl wood\nKd 0.2 0.4 0.6\nPm 0.3\nPr 0.7\nmap_Kd wood.png\n",
+    );
+    let obj = dir.write("scene.obj", &cube_obj(floor));
+    let o = vnm(&["inspect", s(&obj), "--json"]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("inspect --json is JSON");
+    assert_eq!(j["media"].as_array().unwrap().len(), 1, "{j}");
+    assert_eq!(j["media"][0]["name"], "jelly");
+    assert_eq!(j["media"][0]["triangles"], 12);
+    assert_eq!(j["media"][0]["void"], false);
+    assert_eq!(
+        j["bounds"]["min"],
+        serde_json::json!([-1.0, -1.0, -1.0]),
+        "the cube's only"
+    );
+    assert_eq!(j["opaque"][0]["name"], "floor");
+    assert_eq!(j["opaque"][0]["triangles"], 12);
+    let base: Vec<f64> = serde_json::from_value(j["opaque"][0]["base_color"].clone()).unwrap();
+    assert!((base[2] - 0.6).abs() < 1e-6, "{base:?}");
+    assert!((j["opaque"][0]["metallic"].as_f64().unwrap() - 0.3).abs() < 1e-6);
+    let warnings = j["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("map_Kd")),
+        "{warnings:?}"
+    );
+    let o = vnm(&["inspect", s(&obj)]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "jelly: 12 triangles",
+        "opaque (drawn, not baked): 1",
+        "floor: 12 triangles",
+        "map_Kd",
+    ] {
+        assert!(text.contains(needle), "{needle:?} missing from\n{text}");
+    }
+    let o = vnm(&["inspect", s(&obj), "--pair", "0", "1"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains(".vnm"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn bad_inputs_are_refused_cleanly() {
     let dir = Dir::new();
     let good = dir.cube("newmtl jelly\nvnm_sigma_t 1 2 3\n");

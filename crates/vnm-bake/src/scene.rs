@@ -1,4 +1,7 @@
-//! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2).
+//! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2), and the
+//! opaque surfaces around them, drawn and shaded but never baked.
+
+mod overlap;
 
 use std::path::{Path, PathBuf};
 
@@ -6,6 +9,7 @@ use glam::DVec3;
 
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
+use crate::winding::WindingTree;
 
 /// One region of the scene: a mesh bounding it and what fills it.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +53,16 @@ impl Default for OpaqueMaterial {
     }
 }
 
+impl OpaqueMaterial {
+    /// What a scene TOML `[[opaque]]` or an MTL material gets for what it does not say: light
+    /// grey (0.8, MTL's customary `Kd`), a dielectric, half rough.
+    pub const PLAIN: OpaqueMaterial = OpaqueMaterial {
+        base_color: [0.8; 3],
+        metallic: 0.0,
+        roughness: 0.5,
+    };
+}
+
 /// A surface light does not enter (a floor, a table, a wall): drawn, shaded and casting shadows,
 /// never voxelized or baked.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,7 +100,7 @@ pub fn ambiguous_share(mesh: &Mesh) -> f64 {
     let Some((lo, hi)) = mesh.bounds() else {
         return 0.0;
     };
-    let tree = crate::winding::WindingTree::new(
+    let tree = WindingTree::new(
         mesh.triangles
             .iter()
             .map(|t| t.map(|i| mesh.positions[i as usize]))
@@ -129,7 +143,8 @@ pub fn roughness_from_phong_exponent(ns: f32) -> f32 {
 }
 
 impl Scene {
-    /// Bounds of every medium together, or `None` when no medium has a vertex.
+    /// Bounds of every medium together, or `None` when no medium has a vertex. Opaque surfaces
+    /// are left out: the bake's grid fits the translucent media.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         self.media
             .iter()
@@ -159,8 +174,13 @@ impl Scene {
     /// Multiplies every position by `factor` (sigma_t is per scene unit and is left alone).
     pub fn scaled(&self, factor: f64) -> Scene {
         let mut out = self.clone();
-        for m in &mut out.media {
-            for p in &mut m.mesh.positions {
+        let meshes = out
+            .media
+            .iter_mut()
+            .map(|m| &mut m.mesh)
+            .chain(out.opaque.iter_mut().map(|o| &mut o.mesh));
+        for mesh in meshes {
+            for p in &mut mesh.positions {
                 *p *= factor;
             }
         }
@@ -168,11 +188,25 @@ impl Scene {
     }
 
     /// Checks what every importer must guarantee: 1 to 254 media, not all void, finite positions,
-    /// indices in range, non-empty meshes, finite non-negative sigma_t and a finite positive ior.
-    /// Drops zero-area triangles and records them, open meshes and non-manifold edges as
-    /// warnings; fills in missing normals.
+    /// indices in range, non-empty meshes, finite non-negative sigma_t and a finite positive ior;
+    /// opaque surfaces get the same mesh checks (open meshes are fine for them) and a base colour,
+    /// metallic and roughness in [0, 1]. Drops zero-area triangles and records them, open media
+    /// and non-manifold edges, and opaque surfaces that cut into a medium as warnings; fills in
+    /// missing normals. A scene of opaque surfaces only is refused: nothing translucent to bake.
     pub fn validate(mut self, path: &Path) -> Result<Scene> {
         if self.media.is_empty() {
+            if !self.opaque.is_empty() {
+                return Err(BakeError::scene(
+                    path,
+                    format!(
+                        "the scene has only opaque surfaces ({}): nothing translucent to bake (a \
+                         medium is a glTF material with KHR_materials_transmission, \
+                         KHR_materials_volume or extras.vnm, or a primitive without a material; \
+                         an MTL material with vnm_ keys; a TOML [[medium]])",
+                        name_list(self.opaque.iter().map(|o| o.name.as_str()))
+                    ),
+                ));
+            }
             return Err(BakeError::scene(path, "the scene has no mesh"));
         }
         if self.media.len() > 254 {
@@ -208,41 +242,7 @@ impl Scene {
                     format!("{what}: roughness {} must be in [0, 1]", m.roughness),
                 ));
             }
-            let n = m.mesh.positions.len();
-            if let Some((i, p)) = m
-                .mesh
-                .positions
-                .iter()
-                .enumerate()
-                .find(|(_, p)| !p.is_finite())
-            {
-                return Err(BakeError::scene(
-                    path,
-                    format!("{what}: vertex {i} is not finite ({p})"),
-                ));
-            }
-            if let Some(t) = m
-                .mesh
-                .triangles
-                .iter()
-                .find(|t| t.iter().any(|i| *i as usize >= n))
-            {
-                return Err(BakeError::scene(
-                    path,
-                    format!("{what}: triangle {t:?} indexes past the {n} vertices"),
-                ));
-            }
-            let report = crate::mesh_check::check(&m.mesh);
-            if report.degenerate > 0 {
-                warnings.push(format!(
-                    "{what}: dropped {} zero-area triangle(s)",
-                    report.degenerate
-                ));
-                m.mesh.triangles = report.kept;
-            }
-            if m.mesh.triangles.is_empty() {
-                return Err(BakeError::scene(path, format!("{what}: the mesh is empty")));
-            }
+            let report = check_mesh(path, &what, &mut m.mesh, &mut warnings)?;
             if report.boundary_edges > 0 {
                 warnings.push(format!(
                     "{what}: the mesh is open ({} boundary edge(s)); inside/outside is decided by \
@@ -277,9 +277,111 @@ impl Scene {
             }
             m.mesh.fill_missing_normals();
         }
+        for o in &mut self.opaque {
+            let what = format!("opaque \"{}\"", o.name);
+            let OpaqueMaterial {
+                base_color,
+                metallic,
+                roughness,
+            } = o.material;
+            let unit = |x: f32| (0.0..=1.0).contains(&x);
+            if let Some(c) = base_color.iter().find(|c| !unit(**c)) {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: base_color component {c} must be finite and in [0, 1]"),
+                ));
+            }
+            for (key, value) in [("metallic", metallic), ("roughness", roughness)] {
+                if !unit(value) {
+                    return Err(BakeError::scene(
+                        path,
+                        format!("{what}: {key} {value} must be finite and in [0, 1]"),
+                    ));
+                }
+            }
+            // Open meshes, sheets and non-manifold edges are fine: nothing is inside an opaque
+            // surface.
+            check_mesh(path, &what, &mut o.mesh, &mut warnings)?;
+            o.mesh.fill_missing_normals();
+        }
+        warnings.extend(self.opaque_cuts());
         self.warnings = warnings;
         Ok(self)
     }
+
+    /// A warning for each opaque surface that cuts into a non-void medium (see
+    /// [`overlap::cuts_into`]).
+    fn opaque_cuts(&self) -> Vec<String> {
+        let mut trees: Vec<Option<WindingTree>> = self.media.iter().map(|_| None).collect();
+        let mut warnings = Vec::new();
+        for o in &self.opaque {
+            for (m, tree) in self.media.iter().zip(&mut trees) {
+                if !m.is_void && overlap::cuts_into(&o.mesh, &m.mesh, tree) {
+                    warnings.push(format!(
+                        "opaque \"{}\" cuts into medium \"{}\": the medium is baked whole and \
+                         each pixel shows the nearer surface",
+                        o.name, m.name
+                    ));
+                }
+            }
+        }
+        warnings
+    }
+}
+
+/// The mesh checks media and opaque surfaces share: finite positions, indices in range,
+/// zero-area triangles dropped (with a warning), not empty. `what` names the mesh's owner.
+fn check_mesh(
+    path: &Path,
+    what: &str,
+    mesh: &mut Mesh,
+    warnings: &mut Vec<String>,
+) -> Result<crate::mesh_check::MeshReport> {
+    let n = mesh.positions.len();
+    if let Some((i, p)) = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .find(|(_, p)| !p.is_finite())
+    {
+        return Err(BakeError::scene(
+            path,
+            format!("{what}: vertex {i} is not finite ({p})"),
+        ));
+    }
+    if let Some(t) = mesh
+        .triangles
+        .iter()
+        .find(|t| t.iter().any(|i| *i as usize >= n))
+    {
+        return Err(BakeError::scene(
+            path,
+            format!("{what}: triangle {t:?} indexes past the {n} vertices"),
+        ));
+    }
+    let mut report = crate::mesh_check::check(mesh);
+    if report.degenerate > 0 {
+        warnings.push(format!(
+            "{what}: dropped {} zero-area triangle(s)",
+            report.degenerate
+        ));
+        mesh.triangles = std::mem::take(&mut report.kept);
+    }
+    if mesh.triangles.is_empty() {
+        return Err(BakeError::scene(path, format!("{what}: the mesh is empty")));
+    }
+    Ok(report)
+}
+
+/// `"a", "b", "c"` for at most five names, then how many more.
+fn name_list<'a>(names: impl ExactSizeIterator<Item = &'a str>) -> String {
+    const SHOWN: usize = 5;
+    let total = names.len();
+    let mut list: Vec<String> = names.take(SHOWN).map(|n| format!("\"{n}\"")).collect();
+    if total > SHOWN {
+        list.push(format!("and {} more", total - SHOWN));
+    }
+    list.join(", ")
 }
 
 /// A path relative to a scene file's directory.

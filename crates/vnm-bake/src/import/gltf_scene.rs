@@ -1,15 +1,31 @@
-//! glTF 2.0 import: node transforms, KHR_materials_volume, KHR_materials_ior, `extras.vnm`.
+//! glTF 2.0 import: node transforms, KHR_materials_volume, KHR_materials_ior, `extras.vnm`, and
+//! the opaque surfaces around the media.
+//!
+//! Each triangle primitive of the default scene (else the first) is, by its material:
+//! - **a medium** (translucent, baked) when the material has `KHR_materials_transmission` or
+//!   `KHR_materials_volume` (whatever their factors) or an `extras.vnm` object, or when the
+//!   primitive has no material at all: a bare mesh is what `vnm bake mesh.glb` is for. The
+//!   primitives of one material form one medium, named after the material.
+//! - **opaque** otherwise (a plain metallic-roughness material): one [`OpaqueSurface`] per
+//!   (node, material), named after the node, else its mesh, else the material, else `opaqueN`
+//!   (made unique); base colour is `baseColorFactor` (rgb, linear), then `metallicFactor` and
+//!   `roughnessFactor`. What such a material holds that vnm does not model (textures, emission,
+//!   `alphaMode` BLEND or MASK, `KHR_materials_ior`, extensions not read) is named in one warning
+//!   per material, with what was used instead.
+//!
+//! Node transforms apply to both. Images are not loaded (no texture is read), so a missing image
+//! file is no error.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use glam::{DMat4, DVec3, Vec3};
 use serde::Deserialize;
 
-use super::file_name::scene_from_file;
+use super::file_name::{scene_from_file, unique_name};
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
-use crate::scene::{Medium, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
+use crate::scene::{Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
 #[derive(Debug, Default, Deserialize)]
@@ -22,14 +38,10 @@ struct VnmExtras {
     roughness: Option<f32>,
 }
 
-#[derive(Debug, Default, Deserialize)]
-struct Extras {
-    vnm: Option<VnmExtras>,
-}
-
 pub(super) fn load(path: &Path) -> Result<Scene> {
-    let (document, buffers, _images) =
-        gltf::import(path).map_err(|e| BakeError::scene(path, format!("cannot read glTF: {e}")))?;
+    let cannot = |e: gltf::Error| BakeError::scene(path, format!("cannot read glTF: {e}"));
+    let gltf::Gltf { document, blob } = gltf::Gltf::open(path).map_err(cannot)?;
+    let buffers = gltf::import_buffers(&document, path.parent(), blob).map_err(cannot)?;
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -37,6 +49,9 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
 
     let mut media: Vec<Medium> = Vec::new();
     let mut medium_of_material: HashMap<Option<usize>, usize> = HashMap::new();
+    let mut opaque: Vec<OpaqueSurface> = Vec::new();
+    let mut opaque_of: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut warned: HashSet<usize> = HashSet::new();
     let mut warnings = Vec::new();
     let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
     stack.reverse();
@@ -47,7 +62,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
             for primitive in mesh.primitives() {
                 if primitive.mode() != gltf::mesh::Mode::Triangles {
                     warnings.push(format!(
-                        "mesh \"{}\": skipped a primitive in {:?} mode (only triangles bound media)",
+                        "mesh \"{}\": skipped a primitive in {:?} mode (only triangles are read)",
                         mesh.name().unwrap_or("unnamed"),
                         primitive.mode()
                     ));
@@ -55,23 +70,142 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                 }
                 let part = read_primitive(path, &primitive, &buffers, world_from_local)?;
                 let material = primitive.material();
-                let key = material.index();
-                let index = match medium_of_material.get(&key) {
-                    Some(i) => *i,
-                    None => {
-                        media.push(medium_from_material(path, &material, media.len())?);
-                        medium_of_material.insert(key, media.len() - 1);
-                        media.len() - 1
-                    }
+                let vnm = vnm_extras(path, &material)?;
+                let opaque_index = material.index().filter(|_| {
+                    vnm.is_none()
+                        && material.transmission().is_none()
+                        && material.volume().is_none()
+                });
+                let Some(material_index) = opaque_index else {
+                    let key = material.index();
+                    let index = match medium_of_material.get(&key) {
+                        Some(i) => *i,
+                        None => {
+                            let medium = medium_from_material(path, &material, vnm, media.len())?;
+                            media.push(medium);
+                            medium_of_material.insert(key, media.len() - 1);
+                            media.len() - 1
+                        }
+                    };
+                    media[index].mesh.append(&part);
+                    continue;
                 };
-                media[index].mesh.append(&part);
+                let key = (node.index(), material_index);
+                if let Some(i) = opaque_of.get(&key) {
+                    opaque[*i].mesh.append(&part);
+                    continue;
+                }
+                if warned.insert(material_index) {
+                    warnings.extend(unmodelled(&material));
+                }
+                let name = [node.name(), mesh.name(), material.name()]
+                    .into_iter()
+                    .flatten()
+                    .find(|n| !n.is_empty())
+                    .map_or_else(|| format!("opaque{}", opaque.len()), str::to_owned);
+                let name = unique_name(&name, material.name(), &opaque);
+                let pbr = material.pbr_metallic_roughness();
+                let [r, g, b, _] = pbr.base_color_factor();
+                opaque.push(OpaqueSurface {
+                    name,
+                    mesh: part,
+                    material: OpaqueMaterial {
+                        base_color: [r, g, b],
+                        metallic: pbr.metallic_factor(),
+                        roughness: pbr.roughness_factor(),
+                    },
+                });
+                opaque_of.insert(key, opaque.len() - 1);
             }
         }
         for child in node.children().collect::<Vec<_>>().into_iter().rev() {
             stack.push((child, world_from_local));
         }
     }
-    Ok(scene_from_file(path, media, warnings))
+    let mut scene = scene_from_file(path, media, warnings);
+    scene.opaque = opaque;
+    Ok(scene)
+}
+
+/// The material's `extras.vnm` object, if it has one (other extras are the application's and
+/// are ignored).
+fn vnm_extras(path: &Path, material: &gltf::Material) -> Result<Option<VnmExtras>> {
+    let Some(raw) = material.extras() else {
+        return Ok(None);
+    };
+    let bad = |e: serde_json::Error| {
+        BakeError::scene(
+            path,
+            format!("{}: extras.vnm: {e}", material_label(material)),
+        )
+    };
+    let extras: serde_json::Value = serde_json::from_str(raw.get()).map_err(bad)?;
+    match extras.get("vnm") {
+        Some(vnm) => Ok(Some(VnmExtras::deserialize(vnm).map_err(bad)?)),
+        None => Ok(None),
+    }
+}
+
+/// `material "name"`, or `material N` for an unnamed one.
+fn material_label(material: &gltf::Material) -> String {
+    match (material.name(), material.index()) {
+        (Some(name), _) => format!("material \"{name}\""),
+        (None, Some(i)) => format!("material {i}"),
+        (None, None) => "the default material".to_owned(),
+    }
+}
+
+/// What an opaque material holds that vnm does not model, with what was used instead: one
+/// warning naming the material, or none.
+fn unmodelled(material: &gltf::Material) -> Option<String> {
+    let pbr = material.pbr_metallic_roughness();
+    let mut notes = Vec::new();
+    if pbr.base_color_texture().is_some() {
+        notes.push("baseColorTexture not read, its factor was used".to_owned());
+    }
+    if pbr.metallic_roughness_texture().is_some() {
+        notes.push(
+            "metallicRoughnessTexture not read, metallicFactor and roughnessFactor were used"
+                .to_owned(),
+        );
+    }
+    if material.normal_texture().is_some() {
+        notes.push("normalTexture not read, the mesh's normals were used".to_owned());
+    }
+    if material.occlusion_texture().is_some() {
+        notes.push("occlusionTexture not read, no ambient occlusion".to_owned());
+    }
+    if material.emissive_factor() != [0.0; 3] || material.emissive_texture().is_some() {
+        notes.push("emission not modelled, drawn without it".to_owned());
+    }
+    let alpha = match material.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => None,
+        gltf::material::AlphaMode::Blend => Some("BLEND"),
+        gltf::material::AlphaMode::Mask => Some("MASK"),
+    };
+    if let Some(mode) = alpha {
+        notes.push(format!("alphaMode {mode} not modelled, drawn opaque"));
+    }
+    if material.ior().is_some_and(|ior| ior != DEFAULT_IOR) {
+        notes.push(
+            "KHR_materials_ior not read for an opaque surface, its specular reflectance is 0.04"
+                .to_owned(),
+        );
+    }
+    if let Some(others) = material.extensions() {
+        for name in others.keys() {
+            notes.push(format!(
+                "{name} not read, drawn with its metallic-roughness values"
+            ));
+        }
+    }
+    (!notes.is_empty()).then(|| {
+        format!(
+            "{} (opaque): {}",
+            material_label(material),
+            notes.join("; ")
+        )
+    })
 }
 
 fn read_primitive(
@@ -140,17 +274,17 @@ fn read_primitive(
     }
 }
 
-fn medium_from_material(path: &Path, material: &gltf::Material, ordinal: usize) -> Result<Medium> {
+fn medium_from_material(
+    path: &Path,
+    material: &gltf::Material,
+    vnm: Option<VnmExtras>,
+    ordinal: usize,
+) -> Result<Medium> {
     let name = material
         .name()
         .map(str::to_owned)
         .unwrap_or_else(|| format!("medium{ordinal}"));
-    let extras: Extras = match material.extras() {
-        Some(raw) => serde_json::from_str(raw.get())
-            .map_err(|e| BakeError::scene(path, format!("material \"{name}\": extras.vnm: {e}")))?,
-        None => Extras::default(),
-    };
-    let vnm = extras.vnm.unwrap_or_default();
+    let vnm = vnm.unwrap_or_default();
     let sigma_t = match (vnm.sigma_t, material.volume()) {
         (Some(s), _) => s,
         (None, Some(volume)) => {

@@ -1,4 +1,4 @@
-//! The meshes of a .obj, .gltf or .glb file on their own, for the scene TOML's media.
+//! The meshes of a .obj, .gltf or .glb file on their own, for the scene TOML's tables.
 
 use std::path::Path;
 
@@ -7,8 +7,8 @@ use super::{gltf_scene, obj_scene};
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 
-/// Loads only the meshes of a file, for the scene TOML: every medium of the file merged into one
-/// mesh, whatever its materials say.
+/// Loads only the meshes of a file, for the scene TOML: every medium and opaque surface of the
+/// file merged into one mesh, whatever its materials say (the table says what it is).
 pub(super) fn load_mesh_file(path: &Path, options: &ImportOptions) -> Result<Mesh> {
     let mut scene = match SceneFormat::from_path(path) {
         Some(SceneFormat::Gltf) => gltf_scene::load(path)?,
@@ -16,14 +16,19 @@ pub(super) fn load_mesh_file(path: &Path, options: &ImportOptions) -> Result<Mes
         _ => {
             return Err(BakeError::scene(
                 path,
-                "a medium's mesh must be a .obj, .gltf or .glb file",
+                "a mesh must be a .obj, .gltf or .glb file",
             ))
         }
     };
     let mut mesh = Mesh::default();
-    for m in &mut scene.media {
-        m.mesh.fill_missing_normals();
-        mesh.append(&m.mesh);
+    let meshes = scene
+        .media
+        .iter_mut()
+        .map(|m| &mut m.mesh)
+        .chain(scene.opaque.iter_mut().map(|o| &mut o.mesh));
+    for m in meshes {
+        m.fill_missing_normals();
+        mesh.append(m);
     }
     Ok(mesh)
 }

@@ -1,4 +1,7 @@
-//! Scene import: glTF 2.0, OBJ + MTL and the scene TOML (DESIGN §2).
+//! Scene import: glTF 2.0, OBJ + MTL and the scene TOML (DESIGN §2): the media to bake and the
+//! opaque surfaces around them. glTF materials with transmission, volume or `extras.vnm`, MTL
+//! materials with `vnm_*` keys, meshes without a material and TOML `[[medium]]` tables are media;
+//! other materials and TOML `[[opaque]]` tables are opaque (each importer's module says how).
 
 mod file_name;
 mod gltf_scene;
@@ -6,6 +9,7 @@ mod mesh_file;
 mod obj_scene;
 mod options;
 mod toml_scene;
+mod transform;
 
 pub use options::{ImportOptions, SceneFormat};
 

@@ -1,9 +1,19 @@
-//! OBJ + MTL import through tobj: one medium per material.
+//! OBJ + MTL import through tobj: one medium per translucent material, one opaque surface per
+//! object/group and plain material.
+//!
+//! Translucent or opaque, by the group's material:
+//! - **a medium** when its material has any `vnm_*` key, or when the group has no material (no
+//!   `usemtl`, a name the MTL lacks, or a missing MTL): a bare mesh is what `vnm bake mesh.obj`
+//!   is for. The groups of one material form one medium, named after the material.
+//! - **opaque** when its material has no `vnm_*` key: one [`OpaqueSurface`] per (object/group,
+//!   material), named after the group (else the material); base colour `Kd` (default 0.8),
+//!   metallic `Pm` (default 0), roughness as for media (without `Pr` or `Ns`, 0.5). What vnm does
+//!   not model (texture maps, `bump`, emission `Ke`, dissolve `d` < 1) is named in a warning.
 //!
 //! MTL has no extinction coefficient, so vnm reads its own keys from a material: `vnm_sigma_t r g b`
-//! (per scene unit) and `vnm_void 1`; the index of refraction is the standard `Ni`. A material
-//! without `vnm_sigma_t` gets sigma_t = 0 (as glTF without KHR_materials_volume). Roughness is
-//! `Pr` (the PBR extension of MTL) or, without it, derived from the Phong exponent `Ns`
+//! (per scene unit) and `vnm_void 1`; the index of refraction is the standard `Ni`. A medium
+//! without `vnm_sigma_t` (say `vnm_void 0` alone) gets sigma_t = 0. Roughness is `Pr` (the PBR
+//! extension of MTL) or, without it, derived from the Phong exponent `Ns`
 //! ([`roughness_from_phong_exponent`]); neither gives [`DEFAULT_ROUGHNESS`].
 
 use std::collections::HashMap;
@@ -11,11 +21,14 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 
-use super::file_name::scene_from_file;
+use super::file_name::{scene_from_file, unique_name};
 use super::options::ImportOptions;
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
-use crate::scene::{roughness_from_phong_exponent, Medium, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
+use crate::scene::{
+    roughness_from_phong_exponent, Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR,
+    DEFAULT_ROUGHNESS,
+};
 
 pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
     let options = tobj::LoadOptions {
@@ -35,6 +48,8 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
     };
     let mut media: Vec<Medium> = Vec::new();
     let mut medium_of_material: HashMap<Option<usize>, usize> = HashMap::new();
+    let mut opaque: Vec<OpaqueSurface> = Vec::new();
+    let mut opaque_of: HashMap<(&str, usize), usize> = HashMap::new();
     for model in &models {
         let mesh = &model.mesh;
         if mesh.positions.len() % 3 != 0 || mesh.indices.len() % 3 != 0 {
@@ -69,12 +84,44 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                 .map(|t| [t[0], t[1], t[2]])
                 .collect(),
         };
+        // No `vn`: crease-angle normals, so flat faces shade flat (crate::normals).
+        let part = if part.normals.is_empty() {
+            crate::normals::crease_normals(&part, import.crease_angle_deg)
+        } else {
+            part
+        };
         let key = mesh.material_id.filter(|i| *i < materials.len());
+        if let Some(i) = key.filter(|i| !is_translucent(&materials[*i])) {
+            let material = &materials[i];
+            match opaque_of.get(&(model.name.as_str(), i)) {
+                Some(k) => opaque[*k].mesh.append(&part),
+                None => {
+                    if opaque_of.keys().all(|(_, m)| *m != i) {
+                        warnings.extend(unmodelled(material));
+                    }
+                    let name = if model.name.is_empty() || model.name == "unnamed_object" {
+                        &material.name
+                    } else {
+                        &model.name
+                    };
+                    opaque.push(OpaqueSurface {
+                        name: unique_name(name, Some(&material.name), &opaque),
+                        mesh: part,
+                        material: opaque_from_material(path, material)?,
+                    });
+                    opaque_of.insert((model.name.as_str(), i), opaque.len() - 1);
+                }
+            }
+            continue;
+        }
         let index = match medium_of_material.get(&key) {
             Some(i) => *i,
             None => {
                 let medium = match key {
-                    Some(i) => medium_from_material(path, &materials[i])?,
+                    Some(i) => {
+                        warnings.extend(unknown_vnm_keys(&materials[i]));
+                        medium_from_material(path, &materials[i])?
+                    }
                     None => Medium {
                         name: model.name.clone(),
                         mesh: Mesh::default(),
@@ -89,15 +136,129 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                 media.len() - 1
             }
         };
-        // No `vn`: crease-angle normals, so flat faces shade flat (crate::normals).
-        let part = if part.normals.is_empty() {
-            crate::normals::crease_normals(&part, import.crease_angle_deg)
-        } else {
-            part
-        };
         media[index].mesh.append(&part);
     }
-    Ok(scene_from_file(path, media, warnings))
+    let mut scene = scene_from_file(path, media, warnings);
+    scene.opaque = opaque;
+    Ok(scene)
+}
+
+/// The `vnm_*` keys of an MTL material.
+const VNM_KEYS: [&str; 2] = ["vnm_sigma_t", "vnm_void"];
+
+/// A warning naming the `vnm_*` keys of a material that vnm does not read (a misspelt key),
+/// or none.
+fn unknown_vnm_keys(material: &tobj::Material) -> Option<String> {
+    let mut unknown: Vec<&str> = material
+        .unknown_param
+        .keys()
+        .map(String::as_str)
+        .filter(|k| k.starts_with("vnm_") && !VNM_KEYS.contains(k))
+        .collect();
+    unknown.sort_unstable();
+    (!unknown.is_empty()).then(|| {
+        format!(
+            "material \"{}\": unknown key(s) {} ignored (vnm reads {})",
+            material.name,
+            unknown.join(", "),
+            VNM_KEYS.join(", ")
+        )
+    })
+}
+
+/// A material with any `vnm_*` key is a medium's.
+fn is_translucent(material: &tobj::Material) -> bool {
+    material.unknown_param.keys().any(|k| k.starts_with("vnm_"))
+}
+
+/// A plain material as an opaque surface's: `Kd`, `Pm`, roughness from `Pr` or `Ns`.
+fn opaque_from_material(path: &Path, material: &tobj::Material) -> Result<OpaqueMaterial> {
+    let plain = OpaqueMaterial::PLAIN;
+    Ok(OpaqueMaterial {
+        base_color: material.diffuse.unwrap_or(plain.base_color),
+        metallic: match material.unknown_param.get("Pm") {
+            Some(value) => unit_value(path, material, "Pm", value)?,
+            None => plain.metallic,
+        },
+        roughness: roughness(path, material)?.unwrap_or(plain.roughness),
+    })
+}
+
+/// What an opaque material holds that vnm does not model, with what was used instead: one
+/// warning naming the material, or none.
+fn unmodelled(material: &tobj::Material) -> Option<String> {
+    let mut notes = Vec::new();
+    if material.diffuse_texture.is_some() {
+        notes.push("map_Kd not read, Kd was used".to_owned());
+    }
+    if material.normal_texture.is_some() {
+        notes.push("bump map not read, the mesh's normals were used".to_owned());
+    }
+    let maps = [
+        ("map_Ka", material.ambient_texture.is_some()),
+        ("map_Ks", material.specular_texture.is_some()),
+        ("map_Ns", material.shininess_texture.is_some()),
+        ("map_d", material.dissolve_texture.is_some()),
+    ];
+    let mut others: Vec<&str> = maps
+        .iter()
+        .filter(|(_, given)| *given)
+        .map(|(key, _)| *key)
+        .collect();
+    let mut unknown: Vec<&str> = material
+        .unknown_param
+        .keys()
+        .map(String::as_str)
+        .filter(|k| k.starts_with("map_") || *k == "norm" || *k == "disp")
+        .collect();
+    unknown.sort_unstable();
+    others.extend(unknown);
+    if !others.is_empty() {
+        notes.push(format!("{} not read", others.join(", ")));
+    }
+    let emissive = material
+        .emissive
+        .is_some_and(|e| e.iter().any(|c| *c != 0.0));
+    if emissive {
+        notes.push("emission Ke not modelled, drawn without it".to_owned());
+    }
+    if material.dissolve.is_some_and(|d| d < 1.0) {
+        notes.push("dissolve d < 1 not modelled, drawn opaque".to_owned());
+    }
+    (!notes.is_empty()).then(|| {
+        format!(
+            "material \"{}\" (opaque): {}",
+            material.name,
+            notes.join("; ")
+        )
+    })
+}
+
+/// An MTL value that must be a number in [0, 1].
+fn unit_value(path: &Path, material: &tobj::Material, key: &str, value: &str) -> Result<f32> {
+    value
+        .trim()
+        .parse::<f32>()
+        .ok()
+        .filter(|r| (0.0..=1.0).contains(r))
+        .ok_or_else(|| {
+            BakeError::scene(
+                path,
+                format!(
+                    "material \"{}\": {key} \"{value}\" is not valid",
+                    material.name
+                ),
+            )
+        })
+}
+
+/// `Pr` (the PBR extension of MTL) when given, else from the Phong exponent `Ns`; `None` when
+/// the material has neither.
+fn roughness(path: &Path, material: &tobj::Material) -> Result<Option<f32>> {
+    match material.unknown_param.get("Pr") {
+        Some(value) => unit_value(path, material, "Pr", value).map(Some),
+        None => Ok(material.shininess.map(roughness_from_phong_exponent)),
+    }
 }
 
 fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium> {
@@ -128,18 +289,7 @@ fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium
         Some("1") | Some("true") => true,
         Some(v) => return Err(bad("vnm_void", v)),
     };
-    // `Pr` (the PBR extension of MTL) when given, else from the Phong exponent `Ns`.
-    let roughness = match material.unknown_param.get("Pr") {
-        Some(value) => value
-            .trim()
-            .parse::<f32>()
-            .ok()
-            .filter(|r| (0.0..=1.0).contains(r))
-            .ok_or_else(|| bad("Pr", value))?,
-        None => material
-            .shininess
-            .map_or(DEFAULT_ROUGHNESS, roughness_from_phong_exponent),
-    };
+    let roughness = roughness(path, material)?.unwrap_or(DEFAULT_ROUGHNESS);
     Ok(Medium {
         name,
         mesh: Mesh::default(),

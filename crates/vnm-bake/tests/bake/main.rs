@@ -1,10 +1,11 @@
-//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, normals, roughness, a scan.
+//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, normals, opaque surfaces beside the media, roughness, a scan.
 
 mod analytic;
 mod closed_winding;
 mod common;
 mod fuzz;
 mod normals;
+mod opaque_import;
 mod open_meshes;
 mod properties;
 mod roughness;

@@ -45,13 +45,14 @@ fn gltf_roughness_factor_its_default_and_no_material() {
     let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/cube_cavity.glb");
     // jelly 0.1, cavity 0.0 as the asset generator writes them.
     assert_eq!(roughness_of(&bundled), [0.1, 0.0]);
-    let given = r#"{"name":"a","pbrMetallicRoughness":{"roughnessFactor":0.35}}"#;
+    // Translucent materials (KHR_materials_transmission; a plain material would be opaque).
+    let given = r#"{"name":"a","pbrMetallicRoughness":{"roughnessFactor":0.35},"extensions":{"KHR_materials_transmission":{"transmissionFactor":1}}}"#;
     assert_eq!(
         roughness_of(&write(dir.path(), "a.gltf", &tetra_gltf(Some(given)))),
         [0.35]
     );
     // A material without roughnessFactor: glTF's default, 1.
-    let silent = r#"{"name":"b"}"#;
+    let silent = r#"{"name":"b","extensions":{"KHR_materials_volume":{}}}"#;
     assert_eq!(
         roughness_of(&write(dir.path(), "b.gltf", &tetra_gltf(Some(silent)))),
         [1.0]
@@ -76,8 +77,13 @@ const TETRA_OBJ: &str =
 fn mtl_pr_then_ns_then_the_default() {
     let dir = tempfile::tempdir().unwrap();
     let obj = write(dir.path(), "t.obj", TETRA_OBJ);
+    // `vnm_sigma_t` makes the material a medium's (without a vnm_ key it would be opaque).
     let with = |mtl: &str| {
-        write(dir.path(), "t.mtl", &format!("newmtl m\n{mtl}"));
+        write(
+            dir.path(),
+            "t.mtl",
+            &format!("newmtl m\nvnm_sigma_t 1 1 1\n{mtl}"),
+        );
         load_scene(&obj).map(|s| s.media[0].roughness)
     };
     assert_eq!(with("Pr 0.3\nNs 10\n").unwrap(), 0.3);

@@ -217,7 +217,7 @@ fn an_opaque_sheet_takes_the_light_from_the_slab_it_shadows() {
     };
     // A sheet over the slab's x < 0 half, between it and the light.
     let above = sheet("shade", LIFT + 0.8, (-3.0, 0.0), (-4.0, 2.0), CLAY);
-    r.set_opaque(&[above.clone()]).expect("opaque");
+    r.set_opaque(std::slice::from_ref(&above)).expect("opaque");
     let mut s = settings(&bake);
     s.camera_dir = vnm_render::direction_from_az_el(0.0, 20.0);
     s.zoom = 1.0;
