@@ -9,3 +9,4 @@ mod hard_cases;
 mod render_aov;
 mod render_environment;
 mod render_outputs;
+mod render_scene;

@@ -133,15 +133,22 @@ fn aov_channels_for_every_method() {
             }
             if get("mask") == 0.0 {
                 assert_eq!(get("surface_id"), -1.0);
+                // No opaque surface in this scene: nothing is seen off the object.
+                assert_eq!(get("object_id"), -1.0);
                 for name in CHANNELS
                     .iter()
-                    .filter(|c| !matches!(**c, "mask" | "surface_id"))
+                    .filter(|c| !matches!(**c, "mask" | "surface_id" | "object_id"))
                 {
                     assert_eq!(get(name), 0.0, "{method}: {name} set off the object");
                 }
                 continue;
             }
             assert_eq!(get("mask"), 1.0);
+            assert_eq!(
+                get("object_id"),
+                0.0,
+                "{method} px {i}: the translucent object"
+            );
             object += 1;
             // R, G, B = reflect + transmit, the reflection >= 0.
             for c in ["R", "G", "B"] {

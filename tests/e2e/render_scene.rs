@@ -1,0 +1,188 @@
+//! `vnm render` of a glTF scene as a user brings it: a translucent jelly cube (a material with
+//! KHR_materials_volume) above a wide opaque floor (a plain metallic-roughness material). The
+//! grid fits the cube alone, `--stats` lists both objects, the `object_id` AOV tells them apart,
+//! and the floor is drawn with the cube's coloured shadow on it.
+
+use crate::common;
+
+use std::path::Path;
+
+use exr::prelude::*;
+
+/// A box `lo..hi` as 8 positions and 12 triangles (outward), appended to `positions`/`indices`.
+fn push_box(lo: [f32; 3], hi: [f32; 3], positions: &mut Vec<[f32; 3]>, indices: &mut Vec<u32>) {
+    let base = positions.len() as u32;
+    for i in 0..8 {
+        let pick = |k: usize| if i >> k & 1 == 1 { hi[k] } else { lo[k] };
+        positions.push([pick(0), pick(1), pick(2)]);
+    }
+    // Faces by the corner bits (x = 1, y = 2, z = 4), counter-clockwise seen from outside.
+    const FACES: [[u32; 4]; 6] = [
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+    ];
+    for [a, b, c, d] in FACES {
+        indices.extend([a, b, c, a, c, d].map(|v| base + v));
+    }
+}
+
+/// Writes `scene.gltf` + `scene.bin` into `dir`: the jelly cube (edge 1, its base 0.5 above
+/// the floor) and the floor slab (12 x 0.1 x 12).
+fn write_scene(dir: &Path) -> std::path::PathBuf {
+    let (mut cube_p, mut cube_i, mut floor_p, mut floor_i) = (vec![], vec![], vec![], vec![]);
+    push_box([-0.5, 0.5, -0.5], [0.5, 1.5, 0.5], &mut cube_p, &mut cube_i);
+    push_box(
+        [-6.0, -0.1, -6.0],
+        [6.0, 0.0, 6.0],
+        &mut floor_p,
+        &mut floor_i,
+    );
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    for chunk in [
+        bytemuck_f32(&cube_p),
+        bytemuck_u32(&cube_i),
+        bytemuck_f32(&floor_p),
+        bytemuck_u32(&floor_i),
+    ] {
+        views.push(
+            serde_json::json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": chunk.len()}),
+        );
+        bin.extend(chunk);
+    }
+    let bounds = |p: &[[f32; 3]]| {
+        let lo = (0..3)
+            .map(|k| p.iter().map(|v| v[k]).fold(f32::MAX, f32::min))
+            .collect::<Vec<_>>();
+        let hi = (0..3)
+            .map(|k| p.iter().map(|v| v[k]).fold(f32::MIN, f32::max))
+            .collect::<Vec<_>>();
+        (lo, hi)
+    };
+    let ((clo, chi), (flo, fhi)) = (bounds(&cube_p), bounds(&floor_p));
+    let gltf = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_materials_volume", "KHR_materials_transmission"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"name": "jelly", "mesh": 0}, {"name": "floor", "mesh": 1}],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": 2}, "indices": 3, "material": 1}]}
+        ],
+        "materials": [
+            {"name": "jelly", "extensions": {
+                "KHR_materials_transmission": {"transmissionFactor": 1.0},
+                "KHR_materials_volume": {"attenuationColor": [0.5, 0.3, 0.2], "attenuationDistance": 0.5}}},
+            {"name": "wood", "pbrMetallicRoughness": {
+                "baseColorFactor": [0.8, 0.7, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": cube_p.len(), "type": "VEC3", "min": clo, "max": chi},
+            {"bufferView": 1, "componentType": 5125, "count": cube_i.len(), "type": "SCALAR"},
+            {"bufferView": 2, "componentType": 5126, "count": floor_p.len(), "type": "VEC3", "min": flo, "max": fhi},
+            {"bufferView": 3, "componentType": 5125, "count": floor_i.len(), "type": "SCALAR"}
+        ],
+        "bufferViews": views,
+        "buffers": [{"uri": "scene.bin", "byteLength": bin.len()}]
+    });
+    std::fs::write(dir.join("scene.bin"), &bin).unwrap();
+    let path = dir.join("scene.gltf");
+    std::fs::write(&path, gltf.to_string()).unwrap();
+    path
+}
+
+fn bytemuck_f32(v: &[[f32; 3]]) -> Vec<u8> {
+    v.iter().flatten().flat_map(|f| f.to_le_bytes()).collect()
+}
+
+fn bytemuck_u32(v: &[u32]) -> Vec<u8> {
+    v.iter().flat_map(|i| i.to_le_bytes()).collect()
+}
+
+#[test]
+fn a_gltf_with_an_opaque_floor_bakes_the_cube_alone_and_draws_the_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path());
+    let (png, stats, aov) = (
+        dir.path().join("scene.png"),
+        dir.path().join("stats.json"),
+        dir.path().join("aov.exr"),
+    );
+    let o = common::vnm_command()
+        .arg("render")
+        .arg(&scene)
+        .args(["--res", "16", "--size", "64x64", "--light-map", "256"])
+        .args(["--light", "90,45", "--camera", "0,40"])
+        // No environment: the floor's shadow holds only the light through the cube.
+        .args(["--no-reflect", "--no-background"])
+        .arg("--stats")
+        .arg(&stats)
+        .arg("--aov")
+        .arg(&aov)
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .expect("run vnm render");
+    let err = common::ok(&o);
+    assert!(err.contains("1 opaque surfaces"), "{err}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    let objects = j["objects"].as_array().expect("objects");
+    assert_eq!(objects.len(), 2, "{objects:?}");
+    assert_eq!(objects[0]["kind"], "translucent");
+    assert_eq!(objects[0]["media"], serde_json::json!(["jelly"]));
+    // The grid fits the cube (16 voxels along its edge, one of padding), not the floor.
+    let voxel = objects[0]["voxel_size"].as_f64().unwrap();
+    assert!((voxel - 1.0 / 14.5).abs() < 1e-6, "voxel size {voxel}");
+    assert_eq!(objects[1]["kind"], "opaque");
+    assert_eq!(objects[1]["name"], "floor");
+    assert_eq!(objects[1]["triangles"], 12);
+
+    let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
+    let layer = &image.layer_data[0];
+    let channel = |name: &str| -> Vec<f32> {
+        let c = layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .expect(name);
+        match &c.sample_data {
+            FlatSamples::F32(v) => v.clone(),
+            _ => panic!("{name} is not f32"),
+        }
+    };
+    let (ids, mask) = (channel("object_id"), channel("mask"));
+    let count = |id: f32| ids.iter().filter(|v| **v == id).count();
+    let (cube, floor) = (count(0.0), count(1.0));
+    eprintln!(
+        "object_id: {cube} cube px, {floor} floor px, {} none",
+        count(-1.0)
+    );
+    assert!(cube > 100 && floor > 500, "{cube} {floor}");
+    for (id, m) in ids.iter().zip(&mask) {
+        assert_eq!(*m == 1.0, *id == 0.0, "mask and object_id agree");
+    }
+    // The floor is drawn: lit wood where the light falls, and in the cube's shadow only what
+    // the jelly lets through (darker, not black).
+    let png = image::open(&png).expect("read PNG").to_rgb8();
+    let floor_px: Vec<[u8; 3]> = png
+        .pixels()
+        .zip(&ids)
+        .filter(|(_, id)| **id == 1.0)
+        .map(|(p, _)| p.0)
+        .collect();
+    let luma = |p: &[u8; 3]| p[0] as u32 + p[1] as u32 + p[2] as u32;
+    let brightest = floor_px.iter().map(luma).max().unwrap();
+    let darkest = floor_px.iter().map(luma).min().unwrap();
+    eprintln!("floor luma {darkest}..{brightest}");
+    assert!(
+        brightest > 3 * darkest.max(1) && brightest > 150 && darkest > 0,
+        "{darkest}..{brightest}"
+    );
+}
