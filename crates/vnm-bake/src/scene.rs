@@ -305,8 +305,68 @@ impl Scene {
             o.mesh.fill_missing_normals();
         }
         warnings.extend(self.opaque_cuts());
+        warnings.extend(self.separate_groups());
         self.warnings = warnings;
         Ok(self)
+    }
+
+    /// The media in groups whose bounds overlap, directly or through others (each group a
+    /// separate object), in order of their first medium; a cavity lies within what it carves and
+    /// joins its group.
+    pub fn medium_groups(&self) -> Vec<Vec<usize>> {
+        let bounds: Vec<Option<(DVec3, DVec3)>> =
+            self.media.iter().map(|m| m.mesh.bounds()).collect();
+        let overlap = |a: usize, b: usize| match (bounds[a], bounds[b]) {
+            (Some((alo, ahi)), Some((blo, bhi))) => alo.cmple(bhi).all() && blo.cmple(ahi).all(),
+            _ => false,
+        };
+        // Union-find over the pairs that overlap.
+        let mut parent: Vec<usize> = (0..self.media.len()).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for a in 0..self.media.len() {
+            for b in a + 1..self.media.len() {
+                if overlap(a, b) {
+                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+                    parent[ra.max(rb)] = ra.min(rb);
+                }
+            }
+        }
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut group_of_root = std::collections::HashMap::new();
+        for i in 0..self.media.len() {
+            let r = root(&mut parent, i);
+            let g = *group_of_root.entry(r).or_insert_with(|| {
+                groups.push(Vec::new());
+                groups.len() - 1
+            });
+            groups[g].push(i);
+        }
+        groups
+    }
+
+    /// A warning when the media form more than one separate object: they share one grid.
+    fn separate_groups(&self) -> Option<String> {
+        let groups = self.medium_groups();
+        (groups.len() > 1).then(|| {
+            let names: Vec<String> = groups
+                .iter()
+                .map(|g| {
+                    let names: Vec<&str> = g.iter().map(|&i| self.media[i].name.as_str()).collect();
+                    format!("[{}]", names.join(", "))
+                })
+                .collect();
+            format!(
+                "{} separate translucent objects ({}) share one voxel grid over all of them: each                  gets fewer voxels than baked alone (one grid per object is not built yet; bake                  them as separate scenes for full resolution)",
+                groups.len(),
+                names.join(" ")
+            )
+        })
     }
 
     /// A warning for each opaque surface that cuts into a non-void medium (see

@@ -456,7 +456,10 @@ translate = [0.0, -10.0, 0.0]
         signed_volume(mirrored)
     );
     assert!(
-        !scene.warnings.iter().any(|w| w.contains("mirrored")),
+        !scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("mirrored") && w.contains("flipped")),
         "{:?}",
         scene.warnings
     );
@@ -623,4 +626,51 @@ fn bad_opaque_input_is_refused_naming_the_file_and_surface() {
     ] {
         assert!(e.contains(needle), "{needle:?} missing from {e}");
     }
+}
+
+/// Media whose bounds do not meet are separate objects: a warning says they share one grid.
+/// A cavity inside its cube, and media overlapping through a third, are one object.
+#[test]
+fn separate_translucent_objects_are_named_in_a_warning() {
+    let medium = |name: &str, lo: [f64; 3], hi: [f64; 3]| vnm_bake::Medium {
+        name: name.into(),
+        mesh: cuboid(DVec3::from(lo), DVec3::from(hi), 1),
+        sigma_t: [1.0; 3],
+        ior: 1.5,
+        roughness: 0.5,
+        is_void: false,
+    };
+    let scene = |media| {
+        Scene {
+            name: "groups".into(),
+            media,
+            ..Default::default()
+        }
+        .validate(Path::new("groups.toml"))
+        .expect("valid")
+    };
+    let apart = scene(vec![
+        medium("jelly", [0.0; 3], [1.0; 3]),
+        medium("ball", [3.0, 0.0, 0.0], [4.0, 1.0, 1.0]),
+    ]);
+    assert_eq!(apart.medium_groups(), vec![vec![0], vec![1]]);
+    let warning = apart
+        .warnings
+        .iter()
+        .find(|w| w.contains("separate translucent objects"))
+        .expect("a warning");
+    assert!(warning.contains("[jelly] [ball]"), "{warning}");
+    // A bridge between them makes one object of all three.
+    let bridged = scene(vec![
+        medium("jelly", [0.0; 3], [1.0; 3]),
+        medium("ball", [3.0, 0.0, 0.0], [4.0, 1.0, 1.0]),
+        medium("bridge", [0.5, 0.0, 0.0], [3.5, 0.5, 0.5]),
+    ]);
+    assert_eq!(bridged.medium_groups(), vec![vec![0, 1, 2]]);
+    assert!(bridged.warnings.iter().all(|w| !w.contains("separate")));
+    let cube = vnm_bake::scenes::cube_cavity(true)
+        .validate(Path::new("cube"))
+        .expect("valid");
+    assert_eq!(cube.medium_groups().len(), 1);
+    assert!(cube.warnings.iter().all(|w| !w.contains("separate")));
 }
