@@ -98,6 +98,13 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
     Ok(SceneBake { bake, opaque })
 }
 
+/// The name of a scene's translucent object, as `vnm render --stats`, `--translate` and the
+/// viewer's `object.NAME` call it: its file's stem (`object` for a path without one).
+pub(crate) fn object_name(path: &Path) -> String {
+    path.file_stem()
+        .map_or_else(|| "object".to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
 /// Whether a path names a bake file.
 pub(crate) fn is_bake_file(path: &Path) -> bool {
     path.extension()

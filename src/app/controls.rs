@@ -32,6 +32,18 @@ pub(crate) fn split_colour(rgb: [f32; 3]) -> ([f32; 3], f32) {
     }
 }
 
+/// Where one object of the scene is moved to (no re-bake).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Placement {
+    /// The object's name: the scene file's stem for the translucent object, the surface's
+    /// name for an opaque one.
+    pub(crate) name: String,
+    /// Whether it is the translucent object.
+    pub(crate) translucent: bool,
+    /// Its translation, scene units.
+    pub(crate) offset: [f32; 3],
+}
+
 /// One non-void medium: `sigma_t = colour * density`.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct MediumControl {
@@ -114,6 +126,9 @@ pub(crate) fn debug_views() -> impl Iterator<Item = DisplayMode> {
 pub(crate) struct Controls {
     /// One entry per non-void medium.
     pub(crate) media: Vec<MediumControl>,
+    /// Where each object is moved to: the translucent object first, then the opaque surfaces
+    /// in the renderer's order (filled in by the viewer when a scene loads).
+    pub(crate) placements: Vec<Placement>,
     /// Light direction.
     pub(crate) light: AzEl,
     /// Irradiance scale of the light.
@@ -205,6 +220,7 @@ impl Controls {
             .collect();
         let fresh = Self {
             media,
+            placements: Vec::new(),
             light,
             light_intensity,
             light_colour,
@@ -236,11 +252,17 @@ impl Controls {
         match previous {
             Some(p) => Self {
                 media: fresh.media,
+                placements: fresh.placements,
                 radius: fresh.radius,
                 ..p.clone()
             },
             None => fresh,
         }
+    }
+
+    /// The placement of the object named `name`.
+    pub(crate) fn placement_mut(&mut self, name: &str) -> Option<&mut Placement> {
+        self.placements.iter_mut().find(|p| p.name == name)
     }
 
     /// The medium named `name`.
@@ -281,6 +303,18 @@ impl Controls {
         s.radius = self.radius.max(0.0);
         s.light_map = self.light_map;
         s.timed = self.timed;
+        let offset = |p: &Placement| {
+            let v = glam::Vec3::from(p.offset);
+            if v.is_finite() {
+                v
+            } else {
+                glam::Vec3::ZERO
+            }
+        };
+        if let Some((object, opaque)) = self.placements.split_first() {
+            s.object_offset = offset(object);
+            s.opaque_offsets = opaque.iter().map(offset).collect();
+        }
         for m in &self.media {
             if let (Some(sigma), Some(ior), Some(roughness)) = (
                 s.sigma_t.get_mut(m.index),

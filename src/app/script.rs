@@ -24,6 +24,8 @@ first frame's tables are built):
   medium.NAME.sigma_t=R,G,B    extinction per channel, per scene unit
   medium.NAME.ior=F            index of refraction
   medium.NAME.roughness=F      surface roughness of the reflection, 0..=1
+  object.NAME.translate=X,Y,Z  move an object (the scene file's stem for the translucent one,
+                               an opaque surface's name), scene units; no re-bake
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
   camera.azimuth=DEG camera.elevation=DEG camera.zoom=F
   {method:<29}compare={}
@@ -56,6 +58,8 @@ enum Change {
         name: String,
         field: MediumField,
     },
+    /// The translation of the object named `name` (checked when applied).
+    ObjectTranslate { name: String, offset: [f32; 3] },
     LightAzimuth(f32),
     LightElevation(f32),
     LightIntensity(f32),
@@ -188,6 +192,26 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
             field,
         });
     }
+    if let Some(rest) = key.strip_prefix("object.") {
+        let name = rest
+            .strip_suffix(".translate")
+            .ok_or_else(|| "expected object.NAME.translate".to_string())?;
+        let v: Vec<f32> = value
+            .split(',')
+            .map(|c| c.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("\"{value}\" is not X,Y,Z"))?;
+        let [x, y, z] = v[..] else {
+            return Err(format!("\"{value}\" is not X,Y,Z"));
+        };
+        if ![x, y, z].iter().all(|c| c.is_finite()) {
+            return Err(format!("\"{value}\" is not three finite numbers"));
+        }
+        return Ok(Change::ObjectTranslate {
+            name: name.to_string(),
+            offset: [x, y, z],
+        });
+    }
     let named = |e: vnm_render::UnknownName| e.to_string();
     Ok(match key {
         "light.azimuth" => Change::LightAzimuth(number(value)?),
@@ -251,6 +275,17 @@ pub(crate) fn apply(
                 MediumField::Ior(v) => m.ior = v,
                 MediumField::Roughness(v) => m.roughness = v,
             }
+        }
+        Change::ObjectTranslate { name, offset } => {
+            let names: Vec<String> = controls.placements.iter().map(|p| p.name.clone()).collect();
+            let p = controls.placement_mut(name).ok_or_else(|| {
+                format!(
+                    "{}: no object \"{name}\" in this scene (objects: {})",
+                    a.key,
+                    names.join(", ")
+                )
+            })?;
+            p.offset = *offset;
         }
         Change::LightAzimuth(v) => controls.light.azimuth_deg = *v,
         Change::LightElevation(v) => controls.light.elevation_deg = *v,
@@ -357,6 +392,23 @@ mod tests {
         assert_eq!(c.display.mode, DisplayMode::TauHeatMap);
         set("camera.elevation=200", &mut c, &mut cam).unwrap();
         assert!(cam.elevation_deg < 90.0);
+        c.placements = ["cube", "floor"]
+            .map(|name| crate::app::controls::Placement {
+                name: name.into(),
+                translucent: name == "cube",
+                offset: [0.0; 3],
+            })
+            .to_vec();
+        set("object.floor.translate=0,-0.5,2", &mut c, &mut cam).unwrap();
+        assert_eq!(c.placements[1].offset, [0.0, -0.5, 2.0]);
+        let s = c.render_settings(&super::super::controls::tests::tiny_bake(), &cam, 8, 8);
+        assert_eq!(s.opaque_offsets, vec![glam::Vec3::new(0.0, -0.5, 2.0)]);
+        assert_eq!(s.object_offset, glam::Vec3::ZERO);
+        let e = set("object.table.translate=1,2,3", &mut c, &mut cam).unwrap_err();
+        assert!(e.contains("objects: cube, floor"), "{e}");
+        assert!(parse_assignment("object.floor.translate=1,2").is_err());
+        assert!(parse_assignment("object.floor.translate=1,nan,2").is_err());
+        assert!(parse_assignment("object.floor.scale=2").is_err());
     }
 
     #[test]

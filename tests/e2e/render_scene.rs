@@ -186,3 +186,37 @@ fn a_gltf_with_an_opaque_floor_bakes_the_cube_alone_and_draws_the_floor() {
         "{darkest}..{brightest}"
     );
 }
+
+#[test]
+fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path());
+    let render = |extra: &[&str], png: &str| {
+        common::vnm_command()
+            .arg("render")
+            .arg(&scene)
+            .args(["--res", "16", "--size", "48x48", "--light-map", "128"])
+            .args(extra)
+            .arg("-o")
+            .arg(dir.path().join(png))
+            .output()
+            .expect("run vnm render")
+    };
+    common::ok(&render(&[], "still.png"));
+    // The cube lifted by half a unit: its shadow and the floor around it change.
+    common::ok(&render(&["--translate", "scene=0,0.5,0"], "lifted.png"));
+    let read = |png: &str| {
+        image::open(dir.path().join(png))
+            .unwrap()
+            .to_rgb8()
+            .into_raw()
+    };
+    assert_ne!(read("still.png"), read("lifted.png"));
+    let o = render(&["--translate", "table=1,2,3"], "none.png");
+    let err = common::stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("objects: scene, floor"), "{err}");
+    assert!(!dir.path().join("none.png").exists(), "no partial output");
+    let o = render(&["--translate", "floor=1,2"], "none.png");
+    assert!(!o.status.success() && common::stderr(&o).contains("X,Y,Z"));
+}

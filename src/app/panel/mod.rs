@@ -13,7 +13,7 @@ use egui::Ui;
 
 pub(crate) use io::{PanelActions, PanelInput, ReferenceStatus, SceneInfo};
 use render::{method_section, view_section};
-use scene::{light_section, media_section, scene_section};
+use scene::{light_section, media_section, objects_section, scene_section};
 use status::{capture_section, stats_section};
 
 use super::controls::Controls;
@@ -34,6 +34,9 @@ pub(crate) fn show(
             scene_section(ui, path_text, bake_res, input, &mut actions);
             match controls {
                 Some(c) => {
+                    if let Some(scene) = input.scene {
+                        objects_section(ui, scene, c);
+                    }
                     media_section(ui, c);
                     light_section(ui, c);
                     method_section(ui, c, input);

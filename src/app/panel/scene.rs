@@ -57,40 +57,39 @@ pub(super) fn scene_section(
                 s.bake.res,
                 s.bake.method
             ));
-            objects_list(ui, s);
         }
     });
 }
 
-/// The scene's objects: the translucent one (its grid and media) and the opaque surfaces.
-fn objects_list(ui: &mut Ui, s: &super::io::SceneInfo) {
+/// The scene's objects: the translucent one (its grid and media) and the opaque surfaces, each
+/// with its translation (moved without a re-bake).
+pub(super) fn objects_section(ui: &mut Ui, s: &super::io::SceneInfo, c: &mut Controls) {
     let [x, y, z] = s.bake.grid.dims;
-    egui::CollapsingHeader::new(format!("Objects ({})", 1 + s.opaque.len()))
-        .default_open(!s.opaque.is_empty())
-        .show(ui, |ui| {
-            egui::Grid::new("objects").num_columns(2).show(ui, |ui| {
-                ui.label(RichText::new("translucent").strong());
-                ui.label(format!(
-                    "{} media, {x}x{y}x{z} voxels of {:.3}",
-                    s.bake.media.len(),
-                    s.bake.grid.voxel_size
-                ))
-                .on_hover_text(
-                    s.bake
-                        .media
-                        .iter()
-                        .map(|m| m.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                );
-                ui.end_row();
-                for (name, triangles) in &s.opaque {
-                    ui.label("opaque");
-                    ui.label(format!("{name} ({triangles} triangles)"));
-                    ui.end_row();
-                }
+    section(ui, "Objects", |ui| {
+        for (i, p) in c.placements.iter_mut().enumerate() {
+            ui.push_id(i, |ui| {
+                let detail = if p.translucent {
+                    format!(
+                        "translucent: {} media, {x}x{y}x{z} voxels of {:.3}",
+                        s.bake.media.len(),
+                        s.bake.grid.voxel_size
+                    )
+                } else {
+                    let triangles = s.opaque.get(i - 1).map_or(0, |o| o.1);
+                    format!("opaque: {triangles} triangles")
+                };
+                ui.label(RichText::new(&p.name).strong()).on_hover_text(detail);
+                ui.horizontal(|ui| {
+                    ui.label("move");
+                    for v in &mut p.offset {
+                        ui.add(egui::DragValue::new(v).speed(0.01).max_decimals(3));
+                    }
+                })
+                .response
+                .on_hover_text("Translation, scene units (no re-bake)");
             });
-        });
+        }
+    });
 }
 
 pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {

@@ -209,6 +209,17 @@ impl Viewer {
         };
         let first = self.controls.is_none();
         let mut controls = Controls::for_bake(bake, self.controls.as_ref());
+        controls.placements = std::iter::once(crate::app::controls::Placement {
+            name: crate::scene_cache::object_name(&loaded.path),
+            translucent: true,
+            offset: [0.0; 3],
+        })
+        .chain(info.opaque.iter().map(|(name, _)| crate::app::controls::Placement {
+            name: name.clone(),
+            translucent: false,
+            offset: [0.0; 3],
+        }))
+        .collect();
         if first && self.rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
             // A software adapter shades every pixel on the CPU: start at half resolution.
             controls.render_scale = CPU_RENDER_SCALE;

@@ -40,6 +40,11 @@ pub(crate) struct RenderArgs {
     /// Surface roughness of a medium's reflection, 0..=1: NAME=R; repeatable.
     #[arg(long, value_name = "NAME=R")]
     pub(crate) roughness: Vec<String>,
+    /// Move an object without a re-bake: NAME=X,Y,Z in scene units, NAME the scene file's stem
+    /// for the translucent object or an opaque surface's name (`vnm inspect SCENE` lists them);
+    /// repeatable.
+    #[arg(long, value_name = "NAME=X,Y,Z", allow_hyphen_values = true)]
+    pub(crate) translate: Vec<String>,
     /// Voxels along the longest axis when baking a scene.
     #[arg(long, default_value_t = vnm_bake::BakeOptions::default().res)]
     pub(crate) res: u32,

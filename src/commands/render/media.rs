@@ -1,5 +1,5 @@
 //! `vnm render --sigma-t NAME=R,G,B` and `--roughness NAME=R`: per-medium overrides of the
-//! bake's settings.
+//! bake's settings; `--translate NAME=X,Y,Z`: objects moved without a re-bake.
 
 use anyhow::{bail, Context};
 use vnm_render::RenderSettings;
@@ -76,6 +76,46 @@ pub(super) fn apply_sigma_t(
             );
         }
         settings.sigma_t[index] = rgb;
+    }
+    Ok(())
+}
+
+/// Applies `--translate NAME=X,Y,Z`: `object` names the translucent object, `opaque` the opaque
+/// surfaces in the renderer's order.
+pub(super) fn apply_translate(
+    settings: &mut RenderSettings,
+    (object, opaque): (&str, &[vnm_bake::OpaqueSurface]),
+    specs: &[String],
+) -> anyhow::Result<()> {
+    for spec in specs {
+        let (name, value) = spec
+            .split_once('=')
+            .with_context(|| format!("--translate {spec}: expected NAME=X,Y,Z"))?;
+        let v: Vec<f32> = value
+            .split(',')
+            .map(|c| c.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("--translate {spec}: {value} is not X,Y,Z"))?;
+        let offset = match v[..] {
+            [x, y, z] if [x, y, z].iter().all(|c| c.is_finite()) => glam::Vec3::new(x, y, z),
+            _ => bail!("--translate {spec}: expected three finite numbers X,Y,Z"),
+        };
+        if name == object {
+            settings.object_offset = offset;
+        } else if let Some(i) = opaque.iter().position(|o| o.name == name) {
+            if settings.opaque_offsets.len() <= i {
+                settings.opaque_offsets.resize(i + 1, glam::Vec3::ZERO);
+            }
+            settings.opaque_offsets[i] = offset;
+        } else {
+            let names: Vec<&str> = std::iter::once(object)
+                .chain(opaque.iter().map(|o| o.name.as_str()))
+                .collect();
+            bail!(
+                "--translate {spec}: no object named \"{name}\" (objects: {})",
+                names.join(", ")
+            );
+        }
     }
     Ok(())
 }

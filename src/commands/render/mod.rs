@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 use vnm_render::{cpu, Lookup, Processor, RenderSettings, Renderer};
 
 pub(crate) use args::RenderArgs;
-use media::{apply_roughness, apply_sigma_t};
+use media::{apply_roughness, apply_sigma_t, apply_translate};
 use outputs::write_outputs;
 use stats::{stats_json, timing_name};
 
@@ -99,6 +99,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
     apply_roughness(&mut settings, &bake, &args.roughness)?;
+    let object_name = crate::scene_cache::object_name(&path);
+    apply_translate(&mut settings, (&object_name, &opaque), &args.translate)?;
     settings.reflect = !args.no_reflect;
     settings.environment = !args.no_reflect;
     settings.background = !args.no_background;
@@ -262,11 +264,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 );
             }
             if args.stats.is_some() {
-                let name = path
-                    .file_stem()
-                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
                 stats = Some(stats_json(
-                    &name, &d.adapter, &settings, &renderer, &timings,
+                    &object_name,
+                    &d.adapter,
+                    &settings,
+                    &renderer,
+                    &timings,
                 )?);
             }
             let frame = renderer.read_frame()?;

@@ -74,8 +74,9 @@ pub fn reference_with_convergence(
     render(bake, &[], settings, taps, taps > 1)
 }
 
-/// [`reference_with_convergence`] of the object among `opaque` surfaces: they hide it where
-/// they are nearer the camera and take the light from the entry points they shadow.
+/// [`reference_with_convergence`] of the object among `opaque` surfaces (placed by
+/// `settings.opaque_offsets`, around the object moved by `settings.object_offset`): they hide it
+/// where they are nearer the camera and take the light from the entry points they shadow.
 pub fn reference_with_opaque(
     bake: &vnm_bake::Bake,
     opaque: &[vnm_bake::OpaqueSurface],
@@ -106,8 +107,24 @@ fn render(
     let params = FrameParams::new(bake, settings)?;
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-    let occluders = (!opaque.is_empty())
-        .then(|| vnm_bake::MeshTracer::from_surfaces(opaque.iter().map(|s| &s.mesh).enumerate()));
+    // The opaque surfaces in the object's bake frame, each moved by its offset.
+    let placed: Vec<vnm_bake::Mesh> = opaque
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let offset = settings
+                .opaque_offsets
+                .get(i)
+                .copied()
+                .unwrap_or(Vec3::ZERO);
+            let shift = (offset - settings.object_offset).as_dvec3();
+            let mut mesh = s.mesh.clone();
+            mesh.positions.iter_mut().for_each(|p| *p += shift);
+            mesh
+        })
+        .collect();
+    let occluders = (!placed.is_empty())
+        .then(|| vnm_bake::MeshTracer::from_surfaces(placed.iter().enumerate()));
     // The opaque surface a ray from `p` (pushed a thousandth of a voxel along `dir`) meets
     // first, nearer than `limit` when given.
     let opaque_hit = |p: DVec3, dir: DVec3, limit: Option<f64>| -> Option<vnm_bake::Hit> {

@@ -19,7 +19,8 @@ pub struct AovPixel {
     pub transmit: [f32; 3],
     /// Index (painter's order) of the medium whose surface is seen; `None` off the object.
     pub medium: Option<u32>,
-    /// World position of the visible surface point `x_out`.
+    /// Position of the visible surface point `x_out` in the object's bake frame (the scene's,
+    /// less `RenderSettings::object_offset`; `vnm render --aov` writes the scene's).
     pub position: [f32; 3],
     /// Unit shading normal at `x_out`, facing the camera's side of the surface.
     pub normal: [f32; 3],

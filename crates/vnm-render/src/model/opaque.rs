@@ -1,6 +1,7 @@
 //! The opaque surfaces of a scene as the GPU draws them: one vertex list whose `medium` is
 //! [`OPAQUE_FLAG`] `|` the surface's index, its triangles, one material per surface, and the
 //! sphere the shadow map is fitted to (the opaque surfaces and the translucent object together).
+//! Positions are in the translucent object's bake frame: a moved object moves them the other way.
 
 use glam::Vec3;
 
@@ -33,6 +34,17 @@ impl OpaqueGeometry {
         surfaces: &[vnm_bake::OpaqueSurface],
         object_positions: &[[f32; 3]],
     ) -> Result<Self> {
+        Self::placed(surfaces, object_positions, &[], Vec3::ZERO)
+    }
+
+    /// [`Self::new`] with surface `i` moved by `offsets[i]` (none past the end) and everything in
+    /// the frame of a translucent object moved by `object_offset` (its bake's frame).
+    pub fn placed(
+        surfaces: &[vnm_bake::OpaqueSurface],
+        object_positions: &[[f32; 3]],
+        offsets: &[Vec3],
+        object_offset: Vec3,
+    ) -> Result<Self> {
         if surfaces.len() >= OPAQUE_FLAG as usize {
             return Err(RenderError::InvalidSettings(format!(
                 "{} opaque surfaces: at most {} are supported",
@@ -51,9 +63,11 @@ impl OpaqueGeometry {
                         "the opaque surfaces have more vertices than a u32 indexes".into(),
                     )
                 })?;
+            let shift =
+                (offsets.get(index).copied().unwrap_or(Vec3::ZERO) - object_offset).as_dvec3();
             out.vertices
                 .extend(mesh.positions.iter().enumerate().map(|(i, p)| GpuVertex {
-                    position: p.as_vec3().to_array(),
+                    position: (*p + shift).as_vec3().to_array(),
                     normal: mesh.normals.get(i).copied().unwrap_or(Vec3::Y).to_array(),
                     medium: OPAQUE_FLAG | index as u32,
                 }));

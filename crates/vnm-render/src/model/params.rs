@@ -76,6 +76,12 @@ pub struct RenderSettings {
     /// no surface crosses, 8 midpoint samples of the fields in the others (about what 64 steps
     /// give, at a DDA's cost).
     pub raymarch_steps: Option<u32>,
+    /// Where the translucent object is moved to: a translation of its bake, scene units (no
+    /// re-bake; everything else is rendered in the bake's frame, moved the other way).
+    pub object_offset: Vec3,
+    /// Per opaque surface (in the renderer's order), a translation, scene units; surfaces past
+    /// the end are not moved.
+    pub opaque_offsets: Vec<Vec3>,
 }
 
 /// Largest fixed step count of `raymarch`.
@@ -111,6 +117,8 @@ impl RenderSettings {
             timed: true,
             zoom: 1.0,
             raymarch_steps: None,
+            object_offset: Vec3::ZERO,
+            opaque_offsets: Vec::new(),
         }
     }
 
@@ -165,6 +173,12 @@ impl RenderSettings {
                 "irradiance {:?} must be finite and >= 0",
                 self.irradiance
             ));
+        }
+        if let Some(o) = std::iter::once(&self.object_offset)
+            .chain(&self.opaque_offsets)
+            .find(|o| !o.is_finite())
+        {
+            return bad(format!("an object's translation {o} is not finite"));
         }
         if bake.media.len() >= MAX_MEDIA {
             return bad(format!(

@@ -7,6 +7,10 @@ impl Renderer {
     /// Renders a frame: light pass and coverage pass (unless their maps are reused), camera
     /// pass, gather, and the reflect pass when `settings.reflect`. Targets follow the settings' sizes.
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
+        settings.validate(&self.bake)?;
+        if !self.opaque_surfaces.is_empty() {
+            self.place_opaque(settings.object_offset, &settings.opaque_offsets)?;
+        }
         let params = self.params(settings)?;
         let limit = self.device.limits().max_texture_dimension_2d;
         if settings.width.max(settings.height).max(settings.light_map) > limit {

@@ -132,8 +132,12 @@ pub struct Renderer {
     light_exit: SurfacePass,
     shadow: SurfacePass,
     ground: GroundPass,
-    /// The opaque surfaces around the object ([`Renderer::set_opaque`]).
+    /// The opaque surfaces around the object ([`Renderer::set_opaque`]), as given (scene
+    /// space) and as uploaded (placed, in the object's bake frame).
+    opaque_surfaces: Vec<vnm_bake::OpaqueSurface>,
     opaque: crate::model::opaque::OpaqueGeometry,
+    /// The object's and the opaque surfaces' offsets `opaque` was placed with.
+    placement: Option<(glam::Vec3, Vec<glam::Vec3>)>,
     /// The pool holds a shadow map for the current opaque surfaces (without any, the empty
     /// one-texel map is drawn once).
     shadow_map_ready: bool,
@@ -230,7 +234,9 @@ impl Renderer {
         Ok(Self {
             light: crate::passes::light::light_pass(&device, raster_layouts()),
             shadow: crate::passes::light::shadow_pass(raster_layouts()),
+            opaque_surfaces: Vec::new(),
             opaque: crate::model::opaque::OpaqueGeometry::default(),
+            placement: None,
             shadow_map_ready: false,
             camera: crate::passes::camera::camera_pass(raster_layouts()),
             gather: GatherPass::new(&device, &frame_layout, scene.layout(), false),
@@ -382,10 +388,32 @@ impl Renderer {
     /// it, shadowing it and each other, and receiving its coloured shadow. Replaces any before;
     /// an empty list removes them. They are not baked: the object's bake is unchanged.
     pub fn set_opaque(&mut self, surfaces: &[vnm_bake::OpaqueSurface]) -> Result<()> {
-        let geometry =
-            crate::model::opaque::OpaqueGeometry::new(surfaces, &self.bake.mesh.positions)?;
+        self.opaque_surfaces = surfaces.to_vec();
+        self.placement = None;
+        self.place_opaque(glam::Vec3::ZERO, &[])
+    }
+
+    /// Uploads the opaque surfaces moved by `offsets` into the frame of the translucent object
+    /// moved by `object_offset` (what [`RenderSettings::object_offset`] and
+    /// [`RenderSettings::opaque_offsets`] ask for), unless they are already placed so.
+    pub(crate) fn place_opaque(
+        &mut self,
+        object_offset: glam::Vec3,
+        offsets: &[glam::Vec3],
+    ) -> Result<()> {
+        let placement = (object_offset, offsets.to_vec());
+        if self.placement.as_ref() == Some(&placement) {
+            return Ok(());
+        }
+        let geometry = crate::model::opaque::OpaqueGeometry::placed(
+            &self.opaque_surfaces,
+            &self.bake.mesh.positions,
+            offsets,
+            object_offset,
+        )?;
         self.scene.set_opaque(&self.device, &geometry);
         self.opaque = geometry;
+        self.placement = Some(placement);
         self.shadow_map_ready = false;
         self.light_inputs = None;
         self.exit_inputs = None;

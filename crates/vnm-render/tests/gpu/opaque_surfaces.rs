@@ -313,3 +313,66 @@ fn an_opaque_sheet_in_front_hides_the_slab_and_removing_it_restores_the_frame() 
     assert_eq!(after.shaded(), before.shaded(), "bit for bit");
     assert_eq!(after.background(), before.background());
 }
+
+/// The slab of [`slab`] baked `by` away.
+fn slab_at(by: DVec3) -> std::sync::Arc<vnm_bake::Bake> {
+    let mesh = vnm_bake::shapes::cuboid(
+        DVec3::new(-1.0, LIFT, -1.0) + by,
+        DVec3::new(1.0, LIFT + THICKNESS, 1.0) + by,
+        1,
+    );
+    let scene = vnm_bake::Scene {
+        name: "slab".into(),
+        media: vec![vnm_bake::Medium {
+            name: "slab".into(),
+            mesh,
+            sigma_t: SIGMA_T,
+            ior: 1.5,
+            roughness: 0.5,
+            is_void: false,
+        }],
+        ..Default::default()
+    };
+    common::bake(scene, 16)
+}
+
+#[test]
+fn moving_an_object_gives_the_pixels_of_baking_it_in_place() {
+    let by = DVec3::new(0.5, 0.25, -0.75);
+    let (here, there) = (slab(), slab_at(by));
+    let (Some(mut moved), Some(mut baked)) = (common::renderer(&here), common::renderer(&there))
+    else {
+        return;
+    };
+    let step = sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), CLAY);
+    moved.set_opaque(&[floor(), step.clone()]).expect("opaque");
+    baked.set_opaque(&[floor(), step]).expect("opaque");
+    let mut s = settings(&here);
+    s.object_offset = by.as_vec3();
+    let a = common::render(&mut moved, &s);
+    let b = common::render(&mut baked, &settings(&there));
+    // The object's radiance and what surrounds it: the same view of the same scene, up to the
+    // rounding of positions a translation changes (and so of voxel boundaries).
+    let (mean, p99, n) = common::relative_error(&a.shaded(), &b.shaded());
+    let (bg_a, bg_b) = (a.background().unwrap(), b.background().unwrap());
+    let (bg_mean, bg_p99, bg_n) = common::relative_error(&bg_a, &bg_b);
+    eprintln!("moved vs baked in place: object {n} px mean {mean:.2e} p99 {p99:.2e}; around it {bg_n} px mean {bg_mean:.2e} p99 {bg_p99:.2e}");
+    assert!(n > 500 && bg_n > 2000, "{n} {bg_n}");
+    // (Measured: 6e-7 and 1e-5 on the object, 6e-8 and 1e-6 around it.)
+    assert!(mean < 1e-4 && p99 < 1e-3, "object: mean {mean} p99 {p99}");
+    assert!(
+        bg_mean < 1e-4 && bg_p99 < 1e-3,
+        "around: mean {bg_mean} p99 {bg_p99}"
+    );
+    // Moving an opaque surface is moving its vertices: the step moved by d equals the step
+    // built there, bit for bit.
+    let d = glam::Vec3::new(-0.5, 0.0, 0.25);
+    let mut s = settings(&here);
+    s.opaque_offsets = vec![glam::Vec3::ZERO, d];
+    let offset = common::render(&mut moved, &s);
+    let shifted = sheet("step", 0.3, (-1.5, 2.5), (1.75, 3.25), CLAY);
+    moved.set_opaque(&[floor(), shifted]).expect("opaque");
+    let built = common::render(&mut moved, &settings(&here));
+    assert_eq!(offset.background(), built.background());
+    assert_eq!(offset.shaded(), built.shaded());
+}
