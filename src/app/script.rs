@@ -59,7 +59,10 @@ enum Change {
         field: MediumField,
     },
     /// The translation of the object named `name` (checked when applied).
-    ObjectTranslate { name: String, offset: [f32; 3] },
+    ObjectTranslate {
+        name: String,
+        offset: [f32; 3],
+    },
     LightAzimuth(f32),
     LightElevation(f32),
     LightIntensity(f32),

@@ -78,7 +78,8 @@ pub(super) fn objects_section(ui: &mut Ui, s: &super::io::SceneInfo, c: &mut Con
                     let triangles = s.opaque.get(i - 1).map_or(0, |o| o.1);
                     format!("opaque: {triangles} triangles")
                 };
-                ui.label(RichText::new(&p.name).strong()).on_hover_text(detail);
+                ui.label(RichText::new(&p.name).strong())
+                    .on_hover_text(detail);
                 ui.horizontal(|ui| {
                     ui.label("move");
                     for v in &mut p.offset {

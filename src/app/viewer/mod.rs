@@ -214,11 +214,15 @@ impl Viewer {
             translucent: true,
             offset: [0.0; 3],
         })
-        .chain(info.opaque.iter().map(|(name, _)| crate::app::controls::Placement {
-            name: name.clone(),
-            translucent: false,
-            offset: [0.0; 3],
-        }))
+        .chain(
+            info.opaque
+                .iter()
+                .map(|(name, _)| crate::app::controls::Placement {
+                    name: name.clone(),
+                    translucent: false,
+                    offset: [0.0; 3],
+                }),
+        )
         .collect();
         if first && self.rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
             // A software adapter shades every pixel on the CPU: start at half resolution.
