@@ -3,15 +3,17 @@
 // height-correlated visibility weighted by the dielectric Fresnel reflectance 1 - Ft, the same
 // `fresnel_transmittance` the light and gather passes use (DESIGN §4, "Surface reflection").
 // The highlight is shadowed by the light map: it is dropped where the light's first surface
-// lies nearer the light than x_out (`lit_by_light_map`, normal offset of 1.5 light texels).
-// Reads: camera position (w = 1 + medium), camera normal, light-map positions; frame and media
-// uniforms.
+// lies nearer the light than x_out (`lit_by_light_map`, normal offset of 1.5 light texels), and
+// where the opaque surfaces' shadow map holds one between x_out and the light.
+// Reads: camera position (w = 1 + medium), camera normal, light-map positions, the shadow map;
+// frame and media uniforms.
 // Writes: out_reflect (rgb radiance, alpha 1 on the object).
 // CPU twin: crates/vnm-render/src/model/specular.rs (the lobe) and cpu/reflect.rs (per pixel).
 
 #include "common.wgsl"
 #include "reflect_targets.wgsl"
 #include "ggx.wgsl"
+#include "opaque_light.wgsl"
 
 // F(eta, v.h) D(h) V(v, l) (n.l): reflected radiance per unit perpendicular irradiance.
 fn specular_reflectance(n_in: vec3<f32>, v_in: vec3<f32>, l_in: vec3<f32>, eta: f32, roughness: f32) -> f32 {
@@ -84,7 +86,8 @@ fn cs_reflect(@builtin(global_invocation_id) gid: vec3<u32>) {
         n = -n;
     }
     var k = specular_reflectance(n, v, frame.light_dir, medium.ior, medium.roughness);
-    if (k > 0.0 && !lit_by_light_map(pos.xyz, n)) {
+    // Shadowed by the object itself (its light map) and by the opaque surfaces (their map).
+    if (k > 0.0 && (!lit_by_light_map(pos.xyz, n) || shadow_visibility(pos.xyz) < 0.5)) {
         k = 0.0;
     }
     textureStore(out_reflect, px, vec4<f32>(frame.irradiance * k, 1.0));

@@ -209,6 +209,10 @@ impl Viewer {
         };
         let first = self.controls.is_none();
         let mut controls = Controls::for_bake(bake, self.controls.as_ref());
+        if !info.opaque.is_empty() {
+            // The scene brings its own surroundings: the ground plane would lie over them.
+            controls.ground = false;
+        }
         controls.placements = std::iter::once(crate::app::controls::Placement {
             name: crate::scene_cache::object_name(&loaded.path),
             translucent: true,

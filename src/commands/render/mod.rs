@@ -169,7 +169,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             } else {
                 args.reference_taps
             };
-            let (mut img, convergence) = cpu::reference_with_convergence(&bake, &settings, taps)?;
+            let (mut img, convergence) =
+                cpu::reference_with_opaque(&bake, &opaque, &settings, taps)?;
             let params = vnm_render::FrameParams::new(&bake, &settings)?;
             if settings.reflect {
                 cpu::add_reflection(&mut img, &bake, &params)?;

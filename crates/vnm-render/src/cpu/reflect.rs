@@ -60,7 +60,8 @@ pub fn lit_by_light_map(data: &FrameData, x: Vec3, n: Vec3) -> bool {
 
 /// The reflect pass of `data`'s frame recomputed from its camera G-buffer and light map: per
 /// pixel [`reflect_at`] where the G-buffer has a surface (position w = 1 + medium) and
-/// [`lit_by_light_map`] says the light reaches it, 0 elsewhere.
+/// [`lit_by_light_map`] and the opaque surfaces' shadow map
+/// ([`super::ground::shadow_visibility`]) say the light reaches it, 0 elsewhere.
 pub fn reflect_twin(data: &FrameData) -> Vec<[f32; 4]> {
     let camera = data.params.frame.camera_position;
     data.camera_position
@@ -74,7 +75,9 @@ pub fn reflect_twin(data: &FrameData) -> Vec<[f32; 4]> {
             let n = shading_normal(Vec3::from_slice(&n[..3]), camera - x);
             let medium = (p[3] - 1.0).round() as usize;
             let r = reflect_at(&data.params, x, n, medium);
-            if r[..3].iter().any(|c| *c > 0.0) && !lit_by_light_map(data, x, n) {
+            let shadowed =
+                !lit_by_light_map(data, x, n) || super::ground::shadow_visibility(data, x) < 0.5;
+            if r[..3].iter().any(|c| *c > 0.0) && shadowed {
                 [0.0, 0.0, 0.0, 1.0]
             } else {
                 r

@@ -196,6 +196,7 @@ pub(crate) fn reflect_targets_group() -> BindGroupDecl {
                 BindingKind::Target(Slot::LightPosition),
                 c,
             ),
+            binding("shadow_height", BindingKind::Target(Slot::ShadowHeight), c),
             binding("out_reflect", BindingKind::Output(Slot::Reflect), c),
         ],
     }

@@ -266,6 +266,30 @@ fn an_opaque_sheet_takes_the_light_from_the_slab_it_shadows() {
     let rel = (diff / norm).sqrt();
     eprintln!("lit half against the reference: rel RMS {rel:.4}");
     assert!(rel < 0.05, "rel RMS {rel}");
+    // The highlight on the slab is shadowed by the sheet too: the reflect pass against its twin,
+    // nothing on the shaded half, something on the lit half.
+    s.reflect = true;
+    let frame = common::render(&mut r, &s);
+    let twin = cpu::reflect_twin(&frame);
+    let (mut shaded_max, mut lit_max) = (0.0f32, 0.0f32);
+    for (i, (g, t)) in frame.reflect.iter().zip(&twin).enumerate() {
+        for c in 0..3 {
+            assert!(
+                (g[c] - t[c]).abs() <= 1e-3 * t[c].abs().max(1e-3),
+                "px {i}: {g:?} vs {t:?}"
+            );
+        }
+        if frame.camera_position[i][3] > 0.5 {
+            let x = frame.camera_position[i][0];
+            if x < -0.25 {
+                shaded_max = shaded_max.max(g[0]);
+            } else if x > 0.25 {
+                lit_max = lit_max.max(g[0]);
+            }
+        }
+    }
+    eprintln!("highlight: shaded half max {shaded_max}, lit half max {lit_max}");
+    assert!(shaded_max == 0.0 && lit_max > 0.0, "{shaded_max} {lit_max}");
 }
 
 #[test]
