@@ -42,17 +42,6 @@ pub struct OpaqueMaterial {
     pub roughness: f32,
 }
 
-impl Default for OpaqueMaterial {
-    /// glTF's default material: white, fully metallic and rough.
-    fn default() -> Self {
-        Self {
-            base_color: [1.0; 3],
-            metallic: 1.0,
-            roughness: 1.0,
-        }
-    }
-}
-
 impl OpaqueMaterial {
     /// What a scene TOML `[[opaque]]` or an MTL material gets for what it does not say: light
     /// grey (0.8, MTL's customary `Kd`), a dielectric, half rough.
