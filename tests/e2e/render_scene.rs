@@ -204,7 +204,34 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
     };
     common::ok(&render(&[], "still.png"));
     // The cube lifted by half a unit: its shadow and the floor around it change.
-    common::ok(&render(&["--translate", "scene=0,0.5,0"], "lifted.png"));
+    let aov = dir.path().join("lifted.exr");
+    let aov_arg = aov.to_str().unwrap();
+    common::ok(&render(
+        &["--translate", "scene=0,0.5,0", "--aov", aov_arg],
+        "lifted.png",
+    ));
+    // The AOV's positions are the scene's: the cube's top face (y = 1.5 baked) now at y = 2.
+    let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
+    let channel = |name: &str| -> Vec<f32> {
+        let c = image.layer_data[0]
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .expect(name);
+        match &c.sample_data {
+            FlatSamples::F32(v) => v.clone(),
+            _ => panic!("{name} is not f32"),
+        }
+    };
+    let (y, mask) = (channel("P.Y"), channel("mask"));
+    let top = y
+        .iter()
+        .zip(&mask)
+        .filter(|(_, m)| **m == 1.0)
+        .map(|(y, _)| *y)
+        .fold(f32::MIN, f32::max);
+    assert!((top - 2.0).abs() < 1e-3, "top face at y = {top}");
     let read = |png: &str| {
         image::open(dir.path().join(png))
             .unwrap()

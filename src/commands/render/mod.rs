@@ -160,7 +160,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let mut stats = None;
     let mut background: Option<Vec<[f32; 4]>> = None;
-    let aovs = match args.method {
+    let mut aovs = match args.method {
         RenderMethod::Reference => {
             let clock = Instant::now();
             // One tap is a delta kernel, which is its own converged limit.
@@ -278,6 +278,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             vnm_render::Aovs::from_frame(&frame)
         }
     };
+    // The renderers work in the object's bake frame: its positions in the scene's are moved by
+    // the object's offset.
+    let offset = settings.object_offset.to_array();
+    for p in aovs.pixels.iter_mut().filter(|p| p.mask > 0.5) {
+        p.position = [0, 1, 2].map(|c| p.position[c] + offset[c]);
+    }
     let radiance = crate::supersample::box_downsample(
         &aovs.radiance_rgba(),
         aovs.width as usize,
