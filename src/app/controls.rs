@@ -42,6 +42,8 @@ pub(crate) struct Placement {
     pub(crate) translucent: bool,
     /// Its translation, scene units.
     pub(crate) offset: [f32; 3],
+    /// Its turn about the vertical through its centre, degrees (the translucent object only).
+    pub(crate) yaw: f32,
 }
 
 /// One non-void medium: `sigma_t = colour * density`.
@@ -313,6 +315,11 @@ impl Controls {
         };
         if let Some((object, opaque)) = self.placements.split_first() {
             s.object_offset = offset(object);
+            s.object_yaw = if object.yaw.is_finite() {
+                object.yaw
+            } else {
+                0.0
+            };
             s.opaque_offsets = opaque.iter().map(offset).collect();
         }
         for m in &self.media {

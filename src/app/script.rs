@@ -26,6 +26,7 @@ first frame's tables are built):
   medium.NAME.roughness=F      surface roughness of the reflection, 0..=1
   object.NAME.translate=X,Y,Z  move an object (the scene file's stem for the translucent one,
                                an opaque surface's name), scene units; no re-bake
+  object.NAME.yaw=DEG          turn the translucent object about its vertical; no re-bake
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
   camera.azimuth=DEG camera.elevation=DEG camera.zoom=F
   {method:<29}compare={}
@@ -62,6 +63,11 @@ enum Change {
     ObjectTranslate {
         name: String,
         offset: [f32; 3],
+    },
+    /// The turn of the translucent object named `name` (checked when applied).
+    ObjectYaw {
+        name: String,
+        degrees: f32,
     },
     LightAzimuth(f32),
     LightElevation(f32),
@@ -196,9 +202,15 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         });
     }
     if let Some(rest) = key.strip_prefix("object.") {
+        if let Some(name) = rest.strip_suffix(".yaw") {
+            return Ok(Change::ObjectYaw {
+                name: name.to_string(),
+                degrees: number(value)?,
+            });
+        }
         let name = rest
             .strip_suffix(".translate")
-            .ok_or_else(|| "expected object.NAME.translate".to_string())?;
+            .ok_or_else(|| "expected object.NAME.translate or object.NAME.yaw".to_string())?;
         let v: Vec<f32> = value
             .split(',')
             .map(|c| c.trim().parse::<f32>())
@@ -289,6 +301,24 @@ pub(crate) fn apply(
                 )
             })?;
             p.offset = *offset;
+        }
+        Change::ObjectYaw { name, degrees } => {
+            let names: Vec<String> = controls.placements.iter().map(|p| p.name.clone()).collect();
+            let p = controls.placement_mut(name).ok_or_else(|| {
+                format!(
+                    "{}: no object \"{name}\" in this scene (objects: {})",
+                    a.key,
+                    names.join(", ")
+                )
+            })?;
+            if !p.translucent {
+                return Err(format!(
+                    "{}: \"{name}\" is opaque: only the translucent object turns (move it with \
+                     object.{name}.translate)",
+                    a.key
+                ));
+            }
+            p.yaw = *degrees;
         }
         Change::LightAzimuth(v) => controls.light.azimuth_deg = *v,
         Change::LightElevation(v) => controls.light.elevation_deg = *v,
@@ -400,13 +430,18 @@ mod tests {
                 name: name.into(),
                 translucent: name == "cube",
                 offset: [0.0; 3],
+                yaw: 0.0,
             })
             .to_vec();
+        set("object.cube.yaw=45", &mut c, &mut cam).unwrap();
+        assert_eq!(c.placements[0].yaw, 45.0);
+        assert!(set("object.floor.yaw=45", &mut c, &mut cam).is_err());
         set("object.floor.translate=0,-0.5,2", &mut c, &mut cam).unwrap();
         assert_eq!(c.placements[1].offset, [0.0, -0.5, 2.0]);
         let s = c.render_settings(&super::super::controls::tests::tiny_bake(), &cam, 8, 8);
         assert_eq!(s.opaque_offsets, vec![glam::Vec3::new(0.0, -0.5, 2.0)]);
         assert_eq!(s.object_offset, glam::Vec3::ZERO);
+        assert_eq!(s.object_yaw, 45.0);
         let e = set("object.table.translate=1,2,3", &mut c, &mut cam).unwrap_err();
         assert!(e.contains("objects: cube, floor"), "{e}");
         assert!(parse_assignment("object.floor.translate=1,2").is_err());

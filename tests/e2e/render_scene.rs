@@ -232,6 +232,34 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
         .map(|(y, _)| *y)
         .fold(f32::MIN, f32::max);
     assert!((top - 2.0).abs() < 1e-3, "top face at y = {top}");
+    // Turned by 45° (no re-bake): the side faces' normals in the AOV are the scene's, half way
+    // between the axes.
+    let turned = dir.path().join("turned.exr");
+    common::ok(&render(
+        &["--turn", "45", "--aov", turned.to_str().unwrap()],
+        "turned.png",
+    ));
+    let image = read_all_flat_layers_from_file(&turned).expect("read AOV EXR");
+    let channel = |name: &str| -> Vec<f32> {
+        let c = image.layer_data[0]
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .expect(name);
+        match &c.sample_data {
+            FlatSamples::F32(v) => v.clone(),
+            _ => panic!("{name} is not f32"),
+        }
+    };
+    let (nx, nz) = (channel("N.X"), channel("N.Z"));
+    let diagonal = |v: f32| (v.abs() - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-2;
+    let sides = nx
+        .iter()
+        .zip(&nz)
+        .filter(|(x, z)| diagonal(**x) && diagonal(**z))
+        .count();
+    assert!(sides > 100, "{sides} side pixels with diagonal normals");
     let read = |png: &str| {
         image::open(dir.path().join(png))
             .unwrap()

@@ -217,6 +217,7 @@ impl Viewer {
             name: crate::scene_cache::object_name(&loaded.path),
             translucent: true,
             offset: [0.0; 3],
+            yaw: 0.0,
         })
         .chain(
             info.opaque
@@ -225,6 +226,7 @@ impl Viewer {
                     name: name.clone(),
                     translucent: false,
                     offset: [0.0; 3],
+                    yaw: 0.0,
                 }),
         )
         .collect();

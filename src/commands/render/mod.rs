@@ -101,6 +101,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     apply_roughness(&mut settings, &bake, &args.roughness)?;
     let object_name = crate::scene_cache::object_name(&path);
     apply_translate(&mut settings, (&object_name, &opaque), &args.translate)?;
+    if let Some(deg) = args.turn {
+        if !deg.is_finite() {
+            bail!("--turn {deg}: must be finite degrees");
+        }
+        settings.object_yaw = deg;
+    }
     settings.reflect = !args.no_reflect;
     settings.environment = !args.no_reflect;
     settings.background = !args.no_background;
@@ -278,11 +284,20 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             vnm_render::Aovs::from_frame(&frame)
         }
     };
-    // The renderers work in the object's bake frame: its positions in the scene's are moved by
-    // the object's offset.
-    let offset = settings.object_offset.to_array();
+    // The renderers work in the object's bake frame: its positions and normals in the scene's
+    // are turned and moved as the object is.
+    let placement = vnm_render::model::opaque::ObjectPlacement {
+        offset: settings.object_offset,
+        yaw: settings.object_yaw,
+        pivot: vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
+    };
     for p in aovs.pixels.iter_mut().filter(|p| p.mask > 0.5) {
-        p.position = [0, 1, 2].map(|c| p.position[c] + offset[c]);
+        p.position = placement
+            .scene_point(glam::Vec3::from(p.position))
+            .to_array();
+        p.normal = placement
+            .scene_direction(glam::Vec3::from(p.normal))
+            .to_array();
     }
     let radiance = crate::supersample::box_downsample(
         &aovs.radiance_rgba(),

@@ -27,8 +27,7 @@ pub fn environment_at(
         return Vec3::ZERO;
     };
     let v = params.frame.camera_position - x;
-    reflect_environment(env, n, v, m.ior, m.roughness, settings.env_rotation)
-        * settings.env_intensity
+    reflect_environment(env, n, v, m.ior, m.roughness, params.env_rotation) * settings.env_intensity
 }
 
 /// The background of every pixel of the frame (the environment along its camera ray, scaled
@@ -46,7 +45,7 @@ pub fn background(
                 return Vec3::ZERO;
             }
             let d = camera_ray(params.frame.clip_from_world, w, h, x, y);
-            env.sky.sample(rotate_y(d, -settings.env_rotation)) * settings.env_intensity
+            env.sky.sample(rotate_y(d, -params.env_rotation)) * settings.env_intensity
         })
         .collect()
 }
@@ -76,7 +75,7 @@ pub fn environment_twin(data: &FrameData, env: &PrefilteredEnv) -> Vec<[f32; 4]>
                     Vec3::from_slice(&n[..3]),
                     v,
                     m,
-                    settings.env_rotation,
+                    data.params.env_rotation,
                 ) * settings.env_intensity;
                 return l.extend(1.0).to_array();
             }

@@ -108,6 +108,11 @@ fn render(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     // The opaque surfaces in the object's bake frame, each moved by its offset.
+    let object = crate::model::opaque::ObjectPlacement {
+        offset: settings.object_offset,
+        yaw: settings.object_yaw,
+        pivot: params.object_sphere.0,
+    };
     let placed: Vec<vnm_bake::Mesh> = opaque
         .iter()
         .enumerate()
@@ -117,9 +122,10 @@ fn render(
                 .get(i)
                 .copied()
                 .unwrap_or(Vec3::ZERO);
-            let shift = (offset - settings.object_offset).as_dvec3();
             let mut mesh = s.mesh.clone();
-            mesh.positions.iter_mut().for_each(|p| *p += shift);
+            mesh.positions
+                .iter_mut()
+                .for_each(|p| *p = object.point(*p + offset.as_dvec3()));
             mesh
         })
         .collect();

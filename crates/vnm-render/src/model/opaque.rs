@@ -8,6 +8,56 @@ use glam::Vec3;
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::{GpuOpaqueMaterial, GpuVertex, OPAQUE_FLAG};
 
+/// Where the translucent object stands in the scene: turned by `yaw` degrees about the
+/// vertical through `pivot` (its bake's bounding-sphere centre), then moved by `offset`
+/// (`RenderSettings::object_yaw`, `RenderSettings::object_offset`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObjectPlacement {
+    /// Translation, scene units.
+    pub offset: Vec3,
+    /// Turn about +y, degrees (positive turns +z towards +x).
+    pub yaw: f32,
+    /// The point it turns about, in its bake frame.
+    pub pivot: Vec3,
+}
+
+impl ObjectPlacement {
+    /// Scene point `p` in the object's bake frame.
+    pub fn point(&self, p: glam::DVec3) -> glam::DVec3 {
+        let (offset, pivot) = (self.offset.as_dvec3(), self.pivot.as_dvec3());
+        if self.yaw == 0.0 {
+            return p - offset;
+        }
+        let (s, c) = (-(self.yaw as f64)).to_radians().sin_cos();
+        let d = p - offset - pivot;
+        glam::DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot
+    }
+
+    /// Scene direction `d` in the object's bake frame.
+    pub fn direction(&self, d: Vec3) -> Vec3 {
+        crate::model::params::into_object_frame(d, self.yaw)
+    }
+
+    /// The object's bake-frame point `p` in the scene (the inverse of [`Self::point`]).
+    pub fn scene_point(&self, p: Vec3) -> Vec3 {
+        let r = if self.yaw == 0.0 {
+            p
+        } else {
+            crate::model::env_map::rotate_y(p - self.pivot, self.yaw) + self.pivot
+        };
+        r + self.offset
+    }
+
+    /// The object's bake-frame direction `d` in the scene.
+    pub fn scene_direction(&self, d: Vec3) -> Vec3 {
+        if self.yaw == 0.0 {
+            d
+        } else {
+            crate::model::env_map::rotate_y(d, self.yaw)
+        }
+    }
+}
+
 /// The opaque surfaces of a scene, flattened for the GPU.
 #[derive(Clone, Debug, Default)]
 pub struct OpaqueGeometry {
@@ -34,16 +84,16 @@ impl OpaqueGeometry {
         surfaces: &[vnm_bake::OpaqueSurface],
         object_positions: &[[f32; 3]],
     ) -> Result<Self> {
-        Self::placed(surfaces, object_positions, &[], Vec3::ZERO)
+        Self::placed(surfaces, object_positions, &[], &ObjectPlacement::default())
     }
 
     /// [`Self::new`] with surface `i` moved by `offsets[i]` (none past the end) and everything in
-    /// the frame of a translucent object moved by `object_offset` (its bake's frame).
+    /// the bake frame of the translucent object placed by `object`.
     pub fn placed(
         surfaces: &[vnm_bake::OpaqueSurface],
         object_positions: &[[f32; 3]],
         offsets: &[Vec3],
-        object_offset: Vec3,
+        object: &ObjectPlacement,
     ) -> Result<Self> {
         if surfaces.len() >= OPAQUE_FLAG as usize {
             return Err(RenderError::InvalidSettings(format!(
@@ -63,13 +113,16 @@ impl OpaqueGeometry {
                         "the opaque surfaces have more vertices than a u32 indexes".into(),
                     )
                 })?;
-            let shift =
-                (offsets.get(index).copied().unwrap_or(Vec3::ZERO) - object_offset).as_dvec3();
+            let shift = offsets.get(index).copied().unwrap_or(Vec3::ZERO).as_dvec3();
             out.vertices
-                .extend(mesh.positions.iter().enumerate().map(|(i, p)| GpuVertex {
-                    position: (*p + shift).as_vec3().to_array(),
-                    normal: mesh.normals.get(i).copied().unwrap_or(Vec3::Y).to_array(),
-                    medium: OPAQUE_FLAG | index as u32,
+                .extend(mesh.positions.iter().enumerate().map(|(i, p)| {
+                    GpuVertex {
+                        position: object.point(*p + shift).as_vec3().to_array(),
+                        normal: object
+                            .direction(mesh.normals.get(i).copied().unwrap_or(Vec3::Y))
+                            .to_array(),
+                        medium: OPAQUE_FLAG | index as u32,
+                    }
                 }));
             out.indices
                 .extend(mesh.triangles.iter().flatten().map(|i| base + i));

@@ -79,6 +79,10 @@ pub struct RenderSettings {
     /// Where the translucent object is moved to: a translation of its bake, scene units (no
     /// re-bake; everything else is rendered in the bake's frame, moved the other way).
     pub object_offset: Vec3,
+    /// The translucent object turned about the vertical through its bounding sphere's centre,
+    /// degrees (positive turns +z towards +x, as azimuths do), before `object_offset` moves it;
+    /// the camera, the light, the environment and the opaque surfaces are turned the other way.
+    pub object_yaw: f32,
     /// Per opaque surface (in the renderer's order), a translation, scene units; surfaces past
     /// the end are not moved.
     pub opaque_offsets: Vec<Vec3>,
@@ -118,6 +122,7 @@ impl RenderSettings {
             zoom: 1.0,
             raymarch_steps: None,
             object_offset: Vec3::ZERO,
+            object_yaw: 0.0,
             opaque_offsets: Vec::new(),
         }
     }
@@ -173,6 +178,9 @@ impl RenderSettings {
                 "irradiance {:?} must be finite and >= 0",
                 self.irradiance
             ));
+        }
+        if !self.object_yaw.is_finite() {
+            return bad(format!("object yaw {} must be finite", self.object_yaw));
         }
         if let Some(o) = std::iter::once(&self.object_offset)
             .chain(&self.opaque_offsets)
@@ -238,6 +246,18 @@ pub struct FrameParams {
     pub media: MediaUniforms,
     /// The object's bounding sphere (centre, radius): what the camera and the light frame.
     pub object_sphere: (Vec3, f32),
+    /// The environment's rotation about +y in the object's bake frame, degrees:
+    /// `RenderSettings::env_rotation` less the object's yaw.
+    pub env_rotation: f32,
+}
+
+/// Direction `d` of the scene in the bake frame of an object turned by `yaw` degrees.
+pub fn into_object_frame(d: Vec3, yaw: f32) -> Vec3 {
+    if yaw == 0.0 {
+        d
+    } else {
+        crate::model::env_map::rotate_y(d, -yaw)
+    }
 }
 
 impl FrameParams {
@@ -246,14 +266,18 @@ impl FrameParams {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
         let camera = CameraView::framing_zoomed(
-            settings.camera_dir,
+            into_object_frame(settings.camera_dir, settings.object_yaw),
             centre,
             radius,
             settings.width,
             settings.height,
             settings.zoom,
         );
-        let light = LightView::fitted(settings.light_dir, centre, radius);
+        let light = LightView::fitted(
+            into_object_frame(settings.light_dir, settings.object_yaw),
+            centre,
+            radius,
+        );
         let mut taps = [Vec4::ZERO; MAX_TAPS as usize];
         for (t, p) in taps
             .iter_mut()
@@ -314,6 +338,7 @@ impl FrameParams {
             frame,
             media,
             object_sphere: (centre, radius),
+            env_rotation: settings.env_rotation - settings.object_yaw,
         })
     }
 
@@ -331,7 +356,7 @@ impl FrameParams {
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
         self.camera = CameraView::framing_within(
-            settings.camera_dir,
+            into_object_frame(settings.camera_dir, settings.object_yaw),
             self.object_sphere,
             (settings.width, settings.height),
             settings.zoom,

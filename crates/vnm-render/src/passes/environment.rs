@@ -160,9 +160,10 @@ impl EnvPass {
         &self,
         queue: &wgpu::Queue,
         settings: &crate::model::params::RenderSettings,
-        clip_from_world: glam::Mat4,
+        params: &crate::model::params::FrameParams,
     ) {
-        let (s, c) = settings.env_rotation.to_radians().sin_cos();
+        let clip_from_world = params.frame.clip_from_world;
+        let (s, c) = params.env_rotation.to_radians().sin_cos();
         let uniforms = EnvUniforms {
             world_from_clip: clip_from_world.inverse(),
             rotation_cos: c,

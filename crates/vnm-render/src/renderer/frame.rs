@@ -9,7 +9,10 @@ impl Renderer {
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
         settings.validate(&self.bake)?;
         if !self.opaque_surfaces.is_empty() {
-            self.place_opaque(settings.object_offset, &settings.opaque_offsets)?;
+            self.place_opaque(
+                (settings.object_offset, settings.object_yaw),
+                &settings.opaque_offsets,
+            )?;
         }
         let params = self.params(settings)?;
         let limit = self.device.limits().max_texture_dimension_2d;
@@ -46,8 +49,7 @@ impl Renderer {
                 let studio = PrefilteredEnv::new(&crate::model::env_map::EnvMap::studio());
                 self.set_environment(&studio);
             }
-            self.environment
-                .prepare(&self.queue, settings, params.frame.clip_from_world);
+            self.environment.prepare(&self.queue, settings, &params);
         }
         // The ground pass shades the ground plane and the opaque surfaces; both take the object's
         // coloured shadow from the light-exit maps.

@@ -136,8 +136,8 @@ pub struct Renderer {
     /// space) and as uploaded (placed, in the object's bake frame).
     opaque_surfaces: Vec<vnm_bake::OpaqueSurface>,
     opaque: crate::model::opaque::OpaqueGeometry,
-    /// The object's and the opaque surfaces' offsets `opaque` was placed with.
-    placement: Option<(glam::Vec3, Vec<glam::Vec3>)>,
+    /// The object's offset and yaw and the opaque surfaces' offsets `opaque` was placed with.
+    placement: Option<(glam::Vec3, f32, Vec<glam::Vec3>)>,
     /// The pool holds a shadow map for the current opaque surfaces (without any, the empty
     /// one-texel map is drawn once).
     shadow_map_ready: bool,
@@ -390,26 +390,32 @@ impl Renderer {
     pub fn set_opaque(&mut self, surfaces: &[vnm_bake::OpaqueSurface]) -> Result<()> {
         self.opaque_surfaces = surfaces.to_vec();
         self.placement = None;
-        self.place_opaque(glam::Vec3::ZERO, &[])
+        self.place_opaque((glam::Vec3::ZERO, 0.0), &[])
     }
 
     /// Uploads the opaque surfaces moved by `offsets` into the frame of the translucent object
-    /// moved by `object_offset` (what [`RenderSettings::object_offset`] and
-    /// [`RenderSettings::opaque_offsets`] ask for), unless they are already placed so.
+    /// moved by `object_offset` and turned by `object_yaw` (what [`RenderSettings::object_offset`],
+    /// [`RenderSettings::object_yaw`] and [`RenderSettings::opaque_offsets`] ask for), unless they
+    /// are already placed so.
     pub(crate) fn place_opaque(
         &mut self,
-        object_offset: glam::Vec3,
+        (object_offset, object_yaw): (glam::Vec3, f32),
         offsets: &[glam::Vec3],
     ) -> Result<()> {
-        let placement = (object_offset, offsets.to_vec());
+        let placement = (object_offset, object_yaw, offsets.to_vec());
         if self.placement.as_ref() == Some(&placement) {
             return Ok(());
         }
+        let object = crate::model::opaque::ObjectPlacement {
+            offset: object_offset,
+            yaw: object_yaw,
+            pivot: crate::model::view::bounding_sphere(&self.bake.mesh.positions).0,
+        };
         let geometry = crate::model::opaque::OpaqueGeometry::placed(
             &self.opaque_surfaces,
             &self.bake.mesh.positions,
             offsets,
-            object_offset,
+            &object,
         )?;
         self.scene.set_opaque(&self.device, &geometry);
         self.opaque = geometry;

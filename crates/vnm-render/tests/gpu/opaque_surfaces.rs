@@ -400,3 +400,91 @@ fn moving_an_object_gives_the_pixels_of_baking_it_in_place() {
     assert_eq!(offset.background(), built.background());
     assert_eq!(offset.shaded(), built.shaded());
 }
+
+/// A slab with a small cube on one end (asymmetric under a turn), each its own medium, turned by
+/// `yaw` degrees about the vertical through `pivot`.
+fn slab_and_cube(yaw: f64, pivot: DVec3) -> vnm_bake::Scene {
+    let turn = |mut mesh: Mesh| {
+        let (s, c) = yaw.to_radians().sin_cos();
+        for p in &mut mesh.positions {
+            let d = *p - pivot;
+            *p = DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot;
+        }
+        mesh
+    };
+    let medium = |name: &str, mesh: Mesh, sigma_t: [f32; 3]| vnm_bake::Medium {
+        name: name.into(),
+        mesh: turn(mesh),
+        sigma_t,
+        ior: 1.5,
+        roughness: 0.4,
+        is_void: false,
+    };
+    vnm_bake::Scene {
+        name: "slab and cube".into(),
+        media: vec![
+            medium(
+                "slab",
+                vnm_bake::shapes::cuboid(
+                    DVec3::new(-1.0, 1.5, -0.5),
+                    DVec3::new(1.0, 1.75, 0.5),
+                    1,
+                ),
+                SIGMA_T,
+            ),
+            medium(
+                "cube",
+                vnm_bake::shapes::cuboid(
+                    DVec3::new(0.4, 1.75, -0.3),
+                    DVec3::new(1.0, 2.35, 0.3),
+                    1,
+                ),
+                [6.0, 3.0, 1.0],
+            ),
+        ],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn turning_an_object_gives_the_pixels_of_baking_it_turned() {
+    let here = common::bake(slab_and_cube(0.0, DVec3::ZERO), 20);
+    let pivot = vnm_render::model::view::bounding_sphere(&here.mesh.positions).0;
+    let there = common::bake(slab_and_cube(90.0, pivot.as_dvec3()), 20);
+    let (Some(mut turned), Some(mut baked)) = (common::renderer(&here), common::renderer(&there))
+    else {
+        return;
+    };
+    let env = PrefilteredEnv::new(&EnvMap::studio());
+    for r in [&mut turned, &mut baked] {
+        r.set_environment(&env);
+        r.set_opaque(&[floor()]).expect("opaque");
+    }
+    let look = |bake: &vnm_bake::Bake| {
+        let mut s = common::settings(bake, SIZE, 256);
+        s.light_dir = vnm_render::direction_from_az_el(150.0, 40.0);
+        s.camera_dir = vnm_render::direction_from_az_el(20.0, 30.0);
+        s.environment = true;
+        s.background = true;
+        s.env_rotation = 30.0;
+        s.zoom = 0.6;
+        s.shadow_map = 512;
+        s
+    };
+    let mut s = look(&here);
+    s.object_yaw = 90.0;
+    let a = common::render(&mut turned, &s);
+    let b = common::render(&mut baked, &look(&there));
+    let (mean, p99, n) = common::relative_error(&a.shaded(), &b.shaded());
+    let (bg_mean, bg_p99, bg_n) =
+        common::relative_error(&a.background().unwrap(), &b.background().unwrap());
+    eprintln!("turned vs baked turned: object {n} px mean {mean:.2e} p99 {p99:.2e}; around it {bg_n} px mean {bg_mean:.2e} p99 {bg_p99:.2e}");
+    assert!(n > 500 && bg_n > 2000, "{n} {bg_n}");
+    // (Measured: 1.8e-5 and 1.3e-4 on the object, 5e-8 and 4e-7 around it; a turned bake's
+    // voxels are the turned voxels, but its light camera's up differs, so the taps do.)
+    assert!(mean < 1e-3 && p99 < 1e-2, "object: mean {mean} p99 {p99}");
+    assert!(
+        bg_mean < 1e-4 && bg_p99 < 1e-3,
+        "around: mean {bg_mean} p99 {bg_p99}"
+    );
+}
