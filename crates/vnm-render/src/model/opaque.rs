@@ -8,6 +8,16 @@ use glam::Vec3;
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::{GpuOpaqueMaterial, GpuVertex, OPAQUE_FLAG};
 
+/// Direction `d` of the scene in the bake frame of an object turned by `yaw` degrees about the
+/// vertical (exactly `d` for no turn).
+pub fn into_object_frame(d: Vec3, yaw: f32) -> Vec3 {
+    if yaw == 0.0 {
+        d
+    } else {
+        crate::model::env_map::rotate_y(d, -yaw)
+    }
+}
+
 /// Where the translucent object stands in the scene: turned by `yaw` degrees about the
 /// vertical through `pivot` (its bake's bounding-sphere centre), then moved by `offset`
 /// (`RenderSettings::object_yaw`, `RenderSettings::object_offset`).
@@ -35,7 +45,7 @@ impl ObjectPlacement {
 
     /// Scene direction `d` in the object's bake frame.
     pub fn direction(&self, d: Vec3) -> Vec3 {
-        crate::model::params::into_object_frame(d, self.yaw)
+        into_object_frame(d, self.yaw)
     }
 
     /// The object's bake-frame point `p` in the scene (the inverse of [`Self::point`]).

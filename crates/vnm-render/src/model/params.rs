@@ -251,22 +251,13 @@ pub struct FrameParams {
     pub env_rotation: f32,
 }
 
-/// Direction `d` of the scene in the bake frame of an object turned by `yaw` degrees.
-pub fn into_object_frame(d: Vec3, yaw: f32) -> Vec3 {
-    if yaw == 0.0 {
-        d
-    } else {
-        crate::model::env_map::rotate_y(d, -yaw)
-    }
-}
-
 impl FrameParams {
     /// The parameters of `settings` for `bake` (validated).
     pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
         let camera = CameraView::framing_zoomed(
-            into_object_frame(settings.camera_dir, settings.object_yaw),
+            crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
             centre,
             radius,
             settings.width,
@@ -274,7 +265,7 @@ impl FrameParams {
             settings.zoom,
         );
         let light = LightView::fitted(
-            into_object_frame(settings.light_dir, settings.object_yaw),
+            crate::model::opaque::into_object_frame(settings.light_dir, settings.object_yaw),
             centre,
             radius,
         );
@@ -356,7 +347,7 @@ impl FrameParams {
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
         self.camera = CameraView::framing_within(
-            into_object_frame(settings.camera_dir, settings.object_yaw),
+            crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
             self.object_sphere,
             (settings.width, settings.height),
             settings.zoom,
