@@ -1,5 +1,5 @@
 //! The CPU reference for the difference view, computed on demand at low resolution on a
-//! background thread ([`vnm_render::cpu::reference`]).
+//! background thread ([`vnm_render::cpu::reference_among`]).
 
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::{Duration, Instant};
@@ -33,9 +33,10 @@ pub(crate) fn reference_size(width: u32, height: u32, long: u32) -> (u32, u32) {
 }
 
 impl ReferenceJob {
-    /// Starts the reference of `settings` (already at the reference's size) with `taps` taps.
+    /// Starts the reference of `settings` (already at the reference's size) with `taps` taps,
+    /// the object among the scene's `opaque` surfaces.
     pub(crate) fn spawn(
-        bake: std::sync::Arc<vnm_bake::Bake>,
+        (bake, opaque): (std::sync::Arc<vnm_bake::Bake>, Vec<vnm_bake::OpaqueSurface>),
         settings: RenderSettings,
         taps: u32,
         ctx: egui::Context,
@@ -45,7 +46,7 @@ impl ReferenceJob {
         let spawned = std::thread::Builder::new()
             .name("vnm reference".into())
             .spawn(move || {
-                let result = vnm_render::cpu::reference(&bake, &settings, taps)
+                let result = vnm_render::cpu::reference_among(&bake, &opaque, &settings, taps)
                     .map(|pixels| ReferenceImage {
                         settings,
                         pixels,

@@ -418,7 +418,10 @@ impl Viewer {
         };
         let settings = self.reference_settings(scene, controls);
         self.reference_job = Some(ReferenceJob::spawn(
-            scene.renderer.bake().clone(),
+            (
+                scene.renderer.bake().clone(),
+                scene.renderer.opaque_surfaces().to_vec(),
+            ),
             settings,
             controls.reference_taps,
             ctx.clone(),

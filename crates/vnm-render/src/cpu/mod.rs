@@ -18,8 +18,8 @@ pub use lookup::{LutLookup, Stencil, STENCIL_SIZE};
 pub use quadrature::{reference_kernel, rule_shape};
 pub use raymarch::{field_sigma, raymarch_tau};
 pub use reference::{
-    reference, reference_aovs, reference_with_convergence, reference_with_opaque, Convergence,
-    DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
+    reference, reference_among, reference_aovs, reference_with_convergence, reference_with_opaque,
+    Convergence, DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use twin::{

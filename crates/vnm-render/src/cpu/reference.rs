@@ -74,6 +74,18 @@ pub fn reference_with_convergence(
     render(bake, &[], settings, taps, taps > 1)
 }
 
+/// [`reference()`] of the object among `opaque` surfaces (see [`reference_with_opaque`]).
+pub fn reference_among(
+    bake: &vnm_bake::Bake,
+    opaque: &[vnm_bake::OpaqueSurface],
+    settings: &RenderSettings,
+    taps: u32,
+) -> Result<Vec<[f32; 4]>> {
+    Ok(render(bake, opaque, settings, taps, false)?
+        .0
+        .radiance_rgba())
+}
+
 /// [`reference_with_convergence`] of the object among `opaque` surfaces (placed by
 /// `settings.opaque_offsets`, around the object moved by `settings.object_offset`): they hide it
 /// where they are nearer the camera and take the light from the entry points they shadow.

@@ -426,6 +426,11 @@ impl Renderer {
         Ok(())
     }
 
+    /// The opaque surfaces around the object, as given to [`Renderer::set_opaque`].
+    pub fn opaque_surfaces(&self) -> &[vnm_bake::OpaqueSurface] {
+        &self.opaque_surfaces
+    }
+
     /// The opaque surfaces around the object, as uploaded.
     pub fn opaque(&self) -> &crate::model::opaque::OpaqueGeometry {
         &self.opaque
