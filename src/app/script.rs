@@ -266,6 +266,21 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
     })
 }
 
+/// The placement of the object `name`; the error names `key` and the scene's objects.
+fn placement<'c>(
+    controls: &'c mut Controls,
+    key: &str,
+    name: &str,
+) -> Result<&'c mut crate::app::controls::Placement, String> {
+    let names: Vec<String> = controls.placements.iter().map(|p| p.name.clone()).collect();
+    controls.placement_mut(name).ok_or_else(|| {
+        format!(
+            "{key}: no object \"{name}\" in this scene (objects: {})",
+            names.join(", ")
+        )
+    })
+}
+
 /// Applies `a` to the controls and camera; a medium the scene does not have is an error that
 /// names it.
 pub(crate) fn apply(
@@ -292,25 +307,11 @@ pub(crate) fn apply(
             }
         }
         Change::ObjectTranslate { name, offset } => {
-            let names: Vec<String> = controls.placements.iter().map(|p| p.name.clone()).collect();
-            let p = controls.placement_mut(name).ok_or_else(|| {
-                format!(
-                    "{}: no object \"{name}\" in this scene (objects: {})",
-                    a.key,
-                    names.join(", ")
-                )
-            })?;
+            let p = placement(controls, &a.key, name)?;
             p.offset = *offset;
         }
         Change::ObjectYaw { name, degrees } => {
-            let names: Vec<String> = controls.placements.iter().map(|p| p.name.clone()).collect();
-            let p = controls.placement_mut(name).ok_or_else(|| {
-                format!(
-                    "{}: no object \"{name}\" in this scene (objects: {})",
-                    a.key,
-                    names.join(", ")
-                )
-            })?;
+            let p = placement(controls, &a.key, name)?;
             if !p.translucent {
                 return Err(format!(
                     "{}: \"{name}\" is opaque: only the translucent object turns (move it with \

@@ -96,6 +96,20 @@ fn write_scene(dir: &Path) -> std::path::PathBuf {
     path
 }
 
+/// The f32 channel `name` of an AOV EXR's first layer.
+fn channel(image: &FlatImage, name: &str) -> Vec<f32> {
+    let c = image.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == name)
+        .expect(name);
+    match &c.sample_data {
+        FlatSamples::F32(v) => v.clone(),
+        _ => panic!("{name} is not f32"),
+    }
+}
+
 fn bytemuck_f32(v: &[[f32; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|f| f.to_le_bytes()).collect()
 }
@@ -144,20 +158,7 @@ fn a_gltf_with_an_opaque_floor_bakes_the_cube_alone_and_draws_the_floor() {
     assert_eq!(objects[1]["triangles"], 12);
 
     let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
-    let layer = &image.layer_data[0];
-    let channel = |name: &str| -> Vec<f32> {
-        let c = layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .expect(name);
-        match &c.sample_data {
-            FlatSamples::F32(v) => v.clone(),
-            _ => panic!("{name} is not f32"),
-        }
-    };
-    let (ids, mask) = (channel("object_id"), channel("mask"));
+    let (ids, mask) = (channel(&image, "object_id"), channel(&image, "mask"));
     let count = |id: f32| ids.iter().filter(|v| **v == id).count();
     let (cube, floor) = (count(0.0), count(1.0));
     eprintln!(
@@ -212,19 +213,7 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
     ));
     // The AOV's positions are the scene's: the cube's top face (y = 1.5 baked) now at y = 2.
     let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
-    let channel = |name: &str| -> Vec<f32> {
-        let c = image.layer_data[0]
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .expect(name);
-        match &c.sample_data {
-            FlatSamples::F32(v) => v.clone(),
-            _ => panic!("{name} is not f32"),
-        }
-    };
-    let (y, mask) = (channel("P.Y"), channel("mask"));
+    let (y, mask) = (channel(&image, "P.Y"), channel(&image, "mask"));
     let top = y
         .iter()
         .zip(&mask)
@@ -240,19 +229,7 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
         "turned.png",
     ));
     let image = read_all_flat_layers_from_file(&turned).expect("read AOV EXR");
-    let channel = |name: &str| -> Vec<f32> {
-        let c = image.layer_data[0]
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .expect(name);
-        match &c.sample_data {
-            FlatSamples::F32(v) => v.clone(),
-            _ => panic!("{name} is not f32"),
-        }
-    };
-    let (nx, nz) = (channel("N.X"), channel("N.Z"));
+    let (nx, nz) = (channel(&image, "N.X"), channel(&image, "N.Z"));
     let diagonal = |v: f32| (v.abs() - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-2;
     let sides = nx
         .iter()

@@ -19,24 +19,7 @@ const LIFT: f64 = 1.5;
 
 /// A slab 2 x 0.25 x 2, its underside `LIFT` above the origin.
 fn slab() -> std::sync::Arc<vnm_bake::Bake> {
-    let mesh = vnm_bake::shapes::cuboid(
-        DVec3::new(-1.0, LIFT, -1.0),
-        DVec3::new(1.0, LIFT + THICKNESS, 1.0),
-        1,
-    );
-    let scene = vnm_bake::Scene {
-        name: "slab".into(),
-        media: vec![vnm_bake::Medium {
-            name: "slab".into(),
-            mesh,
-            sigma_t: SIGMA_T,
-            ior: 1.5,
-            roughness: 0.5,
-            is_void: false,
-        }],
-        ..Default::default()
-    };
-    common::bake(scene, 16)
+    slab_at(DVec3::ZERO)
 }
 
 /// A horizontal square `[x0, x1] x [z0, z1]` at height `y`, facing up, of `material`.
