@@ -14,6 +14,7 @@ mod bench;
 pub mod cli;
 mod commands;
 mod compare;
+mod lights;
 mod method;
 mod scene_cache;
 mod supersample;

@@ -47,13 +47,16 @@ pub(crate) fn default_scene_path() -> PathBuf {
     }
 }
 
-/// A scene ready to render: the bake of its translucent media and the opaque surfaces around
-/// them (never baked; none for a .vnm file).
+/// A scene ready to render: the bake of its translucent media, and the opaque surfaces and
+/// lights around them (never baked; none for a .vnm file).
 pub(crate) struct SceneBake {
     /// The translucent media's bake.
     pub(crate) bake: Bake,
     /// The opaque surfaces, in scene space.
     pub(crate) opaque: Vec<vnm_bake::OpaqueSurface>,
+    /// The scene's lights, in file order, in scene space; empty for a .vnm file and for a scene
+    /// without lights (the renderer's default light). Not in the bake cache's hash.
+    pub(crate) lights: Vec<vnm_bake::SceneLight>,
 }
 
 /// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
@@ -62,16 +65,18 @@ pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Ba
     Ok(load_scene_bake(path, options)?.bake)
 }
 
-/// [`load_bake`] with the scene's opaque surfaces.
+/// [`load_bake`] with the scene's opaque surfaces and lights.
 pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<SceneBake> {
     if is_bake_file(path) {
         return Ok(SceneBake {
             bake: vnm_bake::read_bake(path)?,
             opaque: Vec::new(),
+            lights: Vec::new(),
         });
     }
     let mut scene = vnm_bake::load_scene(path)?;
     let opaque = std::mem::take(&mut scene.opaque);
+    let lights = std::mem::take(&mut scene.lights);
     for w in &scene.warnings {
         tracing::warn!("{}: {w}", path.display());
     }
@@ -82,6 +87,7 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
             return Ok(SceneBake {
                 bake: with_scene_defaults(bake, &scene),
                 opaque,
+                lights,
             });
         }
     }
@@ -95,7 +101,11 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
             tracing::warn!("could not cache the bake: {e:#}");
         }
     }
-    Ok(SceneBake { bake, opaque })
+    Ok(SceneBake {
+        bake,
+        opaque,
+        lights,
+    })
 }
 
 /// The name of a scene's translucent object, as `vnm render --stats`, `--translate` and the

@@ -131,9 +131,11 @@ pub(crate) struct Controls {
     /// Where each object is moved to: the translucent object first, then the opaque surfaces
     /// in the renderer's order (filled in by the viewer when a scene loads).
     pub(crate) placements: Vec<Placement>,
-    /// Light direction.
+    /// Directional, point or spot.
+    pub(crate) lamp: Lamp,
+    /// A directional light's direction.
     pub(crate) light: AzEl,
-    /// Irradiance scale of the light.
+    /// Irradiance (directional) or intensity (point, spot) of the light, times its colour.
     pub(crate) light_intensity: f32,
     /// Light colour (linear RGB), multiplied by the intensity.
     pub(crate) light_colour: [f32; 3],
@@ -186,13 +188,120 @@ pub(crate) struct Controls {
     pub(crate) progressive: bool,
 }
 
+/// What kind of light the viewer renders and, for a point or spot light, where.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Lamp {
+    /// Its kind.
+    pub(crate) kind: LampKind,
+    /// A point or spot light's position, scene units.
+    pub(crate) position: [f32; 3],
+    /// A spot's axis, the direction it shines.
+    pub(crate) axis: [f32; 3],
+    /// A spot's cone half-angles, degrees: inner (full light), outer (none past it).
+    pub(crate) cone_deg: [f32; 2],
+    /// Distance past which it gives no light (a scene file's `range`).
+    pub(crate) range: Option<f32>,
+}
+
+/// The kinds of light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum LampKind {
+    /// Parallel light from [`Controls::light`].
+    Directional,
+    /// Light from [`Lamp::position`].
+    Point,
+    /// A cone from [`Lamp::position`] along [`Lamp::axis`].
+    Spot,
+}
+
+impl LampKind {
+    /// Every kind, in the order the panel lists them.
+    pub(crate) const ALL: [LampKind; 3] = [LampKind::Directional, LampKind::Point, LampKind::Spot];
+
+    /// Its name in the panel and in `--set light.type=`.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            LampKind::Directional => "directional",
+            LampKind::Point => "point",
+            LampKind::Spot => "spot",
+        }
+    }
+}
+
+impl Lamp {
+    /// A directional lamp; were it turned into a point or spot light, that light would stand
+    /// three radii out from the sphere `(centre, radius)` towards `towards`, aimed at its
+    /// centre with a 20°/30° cone.
+    pub(crate) fn directional(towards: glam::Vec3, (centre, radius): (glam::Vec3, f32)) -> Self {
+        Self {
+            kind: LampKind::Directional,
+            position: (centre + towards * (3.0 * radius)).to_array(),
+            axis: (-towards).to_array(),
+            cone_deg: [20.0, 30.0],
+            range: None,
+        }
+    }
+
+    /// The renderer's light for this lamp, `direction` the directional light's.
+    pub(crate) fn light(&self, direction: glam::Vec3) -> vnm_render::Light {
+        let position = glam::Vec3::from(self.position);
+        let [inner, outer] = self.cone_deg;
+        match self.kind {
+            LampKind::Directional => vnm_render::Light::Directional(direction),
+            LampKind::Point => vnm_render::Light::Point {
+                position,
+                range: self.range,
+            },
+            LampKind::Spot => vnm_render::Light::Spot {
+                position,
+                axis: glam::Vec3::from(self.axis).normalize_or(-glam::Vec3::Y),
+                inner_deg: inner.clamp(0.0, outer),
+                outer_deg: outer,
+                range: self.range,
+            },
+        }
+    }
+}
+
 impl Controls {
+    /// Takes `light` (a scene file's) as the light: its kind, place, colour and intensity.
+    pub(crate) fn take_light(&mut self, light: &crate::lights::NamedLight) {
+        let (colour, intensity) = split_colour(light.strength);
+        (self.light_colour, self.light_intensity) = (colour, intensity);
+        let l = light.light;
+        self.lamp.range = None;
+        match l {
+            vnm_render::Light::Directional(d) => {
+                self.lamp.kind = LampKind::Directional;
+                self.light = AzEl::from_direction(d);
+            }
+            vnm_render::Light::Point { position, range } => {
+                self.lamp.kind = LampKind::Point;
+                self.lamp.position = position.to_array();
+                self.lamp.range = range;
+            }
+            vnm_render::Light::Spot {
+                position,
+                axis,
+                inner_deg,
+                outer_deg,
+                range,
+            } => {
+                self.lamp.kind = LampKind::Spot;
+                self.lamp.position = position.to_array();
+                self.lamp.axis = axis.to_array();
+                self.lamp.cone_deg = [inner_deg, outer_deg];
+                self.lamp.range = range;
+            }
+        }
+    }
+
     /// Controls for `bake`: its media, the renderer's defaults ([`RenderSettings::new`]) and
     /// the display's ([`DisplaySettings::default`]); light, method, view and quality settings
     /// carry over from `previous` (the scene loaded before).
     pub(crate) fn for_bake(bake: &vnm_bake::Bake, previous: Option<&Controls>) -> Self {
         let defaults = RenderSettings::new(bake);
-        let light = AzEl::from_direction(defaults.light_dir);
+        let light = AzEl::from_direction(defaults.light.towards(glam::Vec3::ZERO));
         let (light_colour, light_intensity) = split_colour(defaults.irradiance);
         let media = bake
             .media
@@ -220,9 +329,11 @@ impl Controls {
                 c
             })
             .collect();
+        let sphere = vnm_render::model::view::bounding_sphere(&bake.mesh.positions);
         let fresh = Self {
             media,
             placements: Vec::new(),
+            lamp: Lamp::directional(light.direction(), sphere),
             light,
             light_intensity,
             light_colour,
@@ -255,6 +366,8 @@ impl Controls {
             Some(p) => Self {
                 media: fresh.media,
                 placements: fresh.placements,
+                // Where a point or spot light stands depends on the scene.
+                lamp: fresh.lamp,
                 radius: fresh.radius,
                 ..p.clone()
             },
@@ -285,7 +398,7 @@ impl Controls {
         s.height = height.max(1);
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
-        s.light_dir = self.light.direction();
+        s.light = self.lamp.light(self.light.direction());
         s.irradiance = self
             .light_colour
             .map(|c| (c * self.light_intensity).max(0.0));
@@ -299,7 +412,11 @@ impl Controls {
         } else {
             0.0
         };
-        s.lookup = self.lookup;
+        // The cell table is built for parallel light.
+        s.lookup = match (self.lookup, s.light.position()) {
+            (Lookup::Cells, Some(_)) => Lookup::Smooth,
+            (lookup, _) => lookup,
+        };
         s.taps = self.taps;
         s.tap_coverage = self.tap_coverage;
         s.radius = self.radius.max(0.0);
@@ -383,11 +500,12 @@ pub(crate) mod tests {
             expected.width,
             expected.height,
         );
-        assert!(s.light_dir.distance(expected.light_dir) < 1e-6, "{s:?}");
+        let towards = |s: &RenderSettings| s.light.towards(glam::Vec3::ZERO);
+        assert!(towards(&s).distance(towards(&expected)) < 1e-6, "{s:?}");
         assert_eq!(s.lookup, Lookup::Cells);
         assert_eq!(
             RenderSettings {
-                light_dir: expected.light_dir,
+                light: expected.light,
                 // The app shows the environment, its reflection and the ground by default, and
                 // takes the cell table's lookup (the renderer's default is the smooth one).
                 environment: false,

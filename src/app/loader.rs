@@ -20,6 +20,8 @@ pub(crate) struct Loaded {
     pub(crate) renderer: Renderer,
     /// Time from the request to the upload.
     pub(crate) elapsed: Duration,
+    /// The scene file's lights (none for a .vnm file).
+    pub(crate) lights: Vec<vnm_bake::SceneLight>,
 }
 
 /// A load in progress.
@@ -101,6 +103,7 @@ impl LoadJob {
                             path,
                             renderer,
                             elapsed: started.elapsed(),
+                            lights: scene.lights,
                         })
                     });
                 let _ = tx.send(result);

@@ -333,7 +333,7 @@ mod tests {
         let t0 = Instant::now();
         p.frame(&full, true, t0);
         let mut moved = full.clone();
-        moved.light_dir = glam::Vec3::new(0.5, 0.5, 0.2).normalize();
+        moved.light = vnm_render::Light::Directional(glam::Vec3::new(0.5, 0.5, 0.2).normalize());
         let (state, preview) = p.frame(&moved, true, t0 + Duration::from_millis(1));
         assert_eq!(state, FrameState::Moving);
         let t1 = t0 + Duration::from_millis(1) + SETTLE;

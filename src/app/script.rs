@@ -28,6 +28,8 @@ first frame's tables are built):
                                an opaque surface's name), scene units; no re-bake
   object.NAME.yaw=DEG          turn the translucent object about its vertical; no re-bake
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
+  light.type=directional|point|spot  light.position=X,Y,Z  light.aim=DX,DY,DZ (a spot's axis)
+  light.cone=INNER,OUTER (a spot's half-angles, degrees)
   camera.azimuth=DEG camera.elevation=DEG camera.zoom=F
   {method:<29}compare={}
   {lookup}
@@ -73,6 +75,10 @@ enum Change {
     LightElevation(f32),
     LightIntensity(f32),
     LightColour([f32; 3]),
+    LightType(crate::app::controls::LampKind),
+    LightPosition([f32; 3]),
+    LightAim([f32; 3]),
+    LightCone([f32; 2]),
     CameraAzimuth(f32),
     CameraElevation(f32),
     CameraZoom(f32),
@@ -170,6 +176,19 @@ fn rgb(value: &str) -> Result<[f32; 3], String> {
     }
 }
 
+/// Three finite numbers `X,Y,Z`.
+fn finite3(value: &str) -> Result<[f32; 3], String> {
+    let v: Vec<f32> = value
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("\"{value}\" is not X,Y,Z"))?;
+    match v[..] {
+        [x, y, z] if [x, y, z].iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => Err(format!("\"{value}\" is not three finite numbers X,Y,Z")),
+    }
+}
+
 /// The change `key=value` asks for; the error does not repeat the key.
 fn change(key: &str, value: &str) -> Result<Change, String> {
     if let Some(rest) = key.strip_prefix("medium.") {
@@ -211,20 +230,9 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         let name = rest
             .strip_suffix(".translate")
             .ok_or_else(|| "expected object.NAME.translate or object.NAME.yaw".to_string())?;
-        let v: Vec<f32> = value
-            .split(',')
-            .map(|c| c.trim().parse::<f32>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| format!("\"{value}\" is not X,Y,Z"))?;
-        let [x, y, z] = v[..] else {
-            return Err(format!("\"{value}\" is not X,Y,Z"));
-        };
-        if ![x, y, z].iter().all(|c| c.is_finite()) {
-            return Err(format!("\"{value}\" is not three finite numbers"));
-        }
         return Ok(Change::ObjectTranslate {
             name: name.to_string(),
-            offset: [x, y, z],
+            offset: finite3(value)?,
         });
     }
     let named = |e: vnm_render::UnknownName| e.to_string();
@@ -233,6 +241,39 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         "light.elevation" => Change::LightElevation(number(value)?.clamp(-90.0, 90.0)),
         "light.intensity" => Change::LightIntensity(non_negative(value)?),
         "light.colour" | "light.color" => Change::LightColour(rgb(value)?),
+        "light.type" => Change::LightType(
+            crate::app::controls::LampKind::ALL
+                .into_iter()
+                .find(|k| k.name() == value)
+                .ok_or_else(|| format!("\"{value}\" is not directional, point or spot"))?,
+        ),
+        "light.position" => Change::LightPosition(finite3(value)?),
+        "light.aim" => {
+            let v = finite3(value)?;
+            if v == [0.0; 3] {
+                return Err("the spot's axis must not be zero".to_string());
+            }
+            Change::LightAim(v)
+        }
+        "light.cone" => {
+            let v: Vec<f32> = value
+                .split(',')
+                .map(|c| c.trim().parse::<f32>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("\"{value}\" is not INNER,OUTER"))?;
+            match v[..] {
+                [inner, outer]
+                    if (0.0..=outer).contains(&inner) && outer > 0.0 && outer <= 90.0 =>
+                {
+                    Change::LightCone([inner, outer])
+                }
+                _ => {
+                    return Err(format!(
+                        "\"{value}\": INNER,OUTER degrees with 0 <= INNER <= OUTER <= 90"
+                    ))
+                }
+            }
+        }
         "camera.azimuth" => Change::CameraAzimuth(number(value)?),
         "camera.elevation" => Change::CameraElevation(number(value)?),
         "camera.zoom" => Change::CameraZoom(number(value)?),
@@ -325,6 +366,10 @@ pub(crate) fn apply(
         Change::LightElevation(v) => controls.light.elevation_deg = *v,
         Change::LightIntensity(v) => controls.light_intensity = *v,
         Change::LightColour(c) => controls.light_colour = *c,
+        Change::LightType(k) => controls.lamp.kind = *k,
+        Change::LightPosition(p) => controls.lamp.position = *p,
+        Change::LightAim(d) => controls.lamp.axis = *d,
+        Change::LightCone(c) => controls.lamp.cone_deg = *c,
         Change::CameraAzimuth(v) => camera.azimuth_deg = *v,
         Change::CameraElevation(v) => camera.elevation_deg = *v,
         Change::CameraZoom(v) => camera.zoom = *v,

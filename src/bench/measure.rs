@@ -197,7 +197,7 @@ pub(crate) fn measure_scene(
                         .with_context(|| format!("{name}: the reference"))?;
                 reference = aovs.radiance_rgba();
                 let normals: Vec<[f32; 3]> = aovs.pixels.iter().map(|p| p.normal).collect();
-                regions = metrics::regions(&normals, s.light_dir);
+                regions = metrics::regions(&normals, s.light.towards(glam::Vec3::ZERO));
                 reference_convergence = convergence;
                 reference_s = clock.elapsed().as_secs_f64();
                 progress.inc(1);

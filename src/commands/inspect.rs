@@ -1,16 +1,16 @@
 //! `vnm inspect`: the header, statistics and single pairs of a .vnm file, or, for a scene file,
-//! what would be baked and what is opaque.
+//! what would be baked, what is opaque and the lights.
 
 use std::path::PathBuf;
 
 use serde_json::json;
-use vnm_bake::{pair_count, Bake, Scene};
+use vnm_bake::{pair_count, Bake, LightKind, Scene, SceneLight};
 
 /// Arguments of `vnm inspect`.
 #[derive(clap::Args)]
 pub(crate) struct InspectArgs {
     /// A .vnm bake; or a scene file (.gltf, .glb, .obj, .toml), for the media it would bake, the
-    /// opaque surfaces beside them and the import warnings.
+    /// opaque surfaces beside them, the lights and the import warnings.
     file: PathBuf,
     /// Print JSON (documented in docs/FORMAT.md) instead of text.
     #[arg(long)]
@@ -56,7 +56,7 @@ fn inspect_scene(args: &InspectArgs) -> anyhow::Result<()> {
 }
 
 /// What a scene file holds, as JSON: the media the bake would take (with their bounds, which
-/// the grid fits), the opaque surfaces, the warnings.
+/// the grid fits), the opaque surfaces, the lights, the warnings.
 fn scene_report(scene: &Scene) -> serde_json::Value {
     let channels = scene.channels();
     let media: Vec<serde_json::Value> = scene
@@ -86,8 +86,66 @@ fn scene_report(scene: &Scene) -> serde_json::Value {
         "channels": scene.channel_count(),
         "media": media,
         "opaque": opaque,
+        "lights": scene.lights.iter().map(light_report).collect::<Vec<_>>(),
         "warnings": scene.warnings,
     })
+}
+
+/// One light as JSON: `name`, `type`, by type `towards` (directional) or `position` (point,
+/// spot) and a spot's `axis`, `inner_deg` and `outer_deg`, then `intensity` (lux or candela),
+/// `color` and `range` (null: none).
+fn light_report(light: &SceneLight) -> serde_json::Value {
+    let mut entry = match light.kind {
+        LightKind::Directional { towards } => {
+            json!({"name": light.name, "type": "directional", "towards": towards})
+        }
+        LightKind::Point { position } => {
+            json!({"name": light.name, "type": "point", "position": position})
+        }
+        LightKind::Spot {
+            position,
+            axis,
+            inner_deg,
+            outer_deg,
+        } => json!({"name": light.name, "type": "spot", "position": position, "axis": axis,
+                    "inner_deg": inner_deg, "outer_deg": outer_deg}),
+    };
+    entry["intensity"] = json!(light.intensity);
+    entry["color"] = json!(light.color);
+    entry["range"] = json!(light.range);
+    entry
+}
+
+/// One light as a line of text: `point at (0, 2, 0), intensity 40 cd, colour (1, 0.9, 0.8),
+/// range none`.
+fn light_line(light: &SceneLight) -> String {
+    // `+ 0.0`: a negative zero prints as 0.
+    let v = |v: [f32; 3]| format!("({}, {}, {})", v[0] + 0.0, v[1] + 0.0, v[2] + 0.0);
+    let (what, unit) = match light.kind {
+        LightKind::Directional { towards } => (format!("directional towards {}", v(towards)), "lx"),
+        LightKind::Point { position } => (format!("point at {}", v(position)), "cd"),
+        LightKind::Spot {
+            position,
+            axis,
+            inner_deg,
+            outer_deg,
+        } => (
+            format!(
+                "spot at {} along {}, cone {inner_deg}..{outer_deg} degrees",
+                v(position),
+                v(axis)
+            ),
+            "cd",
+        ),
+    };
+    let range = light
+        .range
+        .map_or_else(|| "none".to_owned(), |r| r.to_string());
+    format!(
+        "{what}, intensity {} {unit}, colour {}, range {range}",
+        light.intensity,
+        v(light.color)
+    )
 }
 
 /// The scene report as text.
@@ -127,6 +185,14 @@ fn print_scene(scene: &Scene) {
             o.material.metallic,
             o.material.roughness
         );
+    }
+    if scene.lights.is_empty() {
+        println!("lights (not baked): none, the renderer's default light");
+    } else {
+        println!("lights (not baked): {}", scene.lights.len());
+    }
+    for light in &scene.lights {
+        println!("  {}: {}", light.name, light_line(light));
     }
     println!("warnings: {}", scene.warnings.len());
     for w in &scene.warnings {

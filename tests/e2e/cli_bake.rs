@@ -177,6 +177,7 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
     let base: Vec<f64> = serde_json::from_value(j["opaque"][0]["base_color"].clone()).unwrap();
     assert!((base[2] - 0.6).abs() < 1e-6, "{base:?}");
     assert!((j["opaque"][0]["metallic"].as_f64().unwrap() - 0.3).abs() < 1e-6);
+    assert_eq!(j["lights"], serde_json::json!([]), "an OBJ has no lights");
     let warnings = j["warnings"].as_array().unwrap();
     assert!(
         warnings
@@ -191,6 +192,7 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
         "jelly: 12 triangles",
         "opaque (drawn, not baked): 1",
         "floor: 12 triangles",
+        "lights (not baked): none",
         "map_Kd",
     ] {
         assert!(text.contains(needle), "{needle:?} missing from\n{text}");
@@ -200,6 +202,81 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
         !o.status.success() && stderr(&o).contains(".vnm"),
         "{}",
         stderr(&o)
+    );
+}
+
+#[test]
+fn inspect_lists_a_scene_files_lights() {
+    let dir = Dir::new();
+    dir.cube("newmtl jelly\nvnm_sigma_t 1 2 3\n");
+    let jelly = "[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [1.0, 2.0, 3.0]\n";
+    let lamp = "[[light]]\nname = \"lamp\"\ntype = \"point\"\nposition = [0.0, 2.0, 0.0]\n\
+                color = [1.0, 0.9, 0.8]\n";
+    let toml = dir.write(
+        "lit.toml",
+        &format!(
+            "{jelly}{lamp}intensity = 40.0\n\
+             [[light]]\nname = \"sun\"\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\n\
+             intensity = 3.0\n\
+             [[light]]\ntype = \"spot\"\nposition = [0.0, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\n\
+             outer_deg = 30.0\ninner_deg = 10.0\nrange = 8.0\n"
+        ),
+    );
+    let o = vnm(&["inspect", s(&toml), "--json"]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("inspect --json is JSON");
+    let lights = j["lights"].as_array().expect("a lights array");
+    assert_eq!(lights.len(), 3, "{j}");
+    assert_eq!(lights[0]["name"], "lamp");
+    assert_eq!(lights[0]["type"], "point");
+    assert_eq!(lights[0]["position"], serde_json::json!([0.0, 2.0, 0.0]));
+    assert_eq!(lights[0]["intensity"], 40.0);
+    assert_eq!(lights[0]["range"], serde_json::json!(null));
+    let color: Vec<f64> = serde_json::from_value(lights[0]["color"].clone()).unwrap();
+    assert!((color[1] - 0.9).abs() < 1e-6, "{color:?}");
+    assert_eq!(lights[1]["type"], "directional");
+    assert_eq!(
+        lights[1]["towards"],
+        serde_json::json!([0.0, 1.0, 0.0]),
+        "towards the light: minus the direction it shines"
+    );
+    assert_eq!(lights[2]["name"], "light 2");
+    assert_eq!(lights[2]["axis"], serde_json::json!([0.0, -1.0, 0.0]));
+    assert_eq!(
+        (&lights[2]["inner_deg"], &lights[2]["outer_deg"]),
+        (&serde_json::json!(10.0), &serde_json::json!(30.0))
+    );
+    assert_eq!(lights[2]["range"], 8.0);
+    let o = vnm(&["inspect", s(&toml)]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "lights (not baked): 3",
+        "lamp: point at (0, 2, 0), intensity 40 cd, colour (1, 0.9, 0.8), range none",
+        "sun: directional towards (0, 1, 0), intensity 3 lx",
+        "light 2: spot at (0, 3, 0) along (0, -1, 0), cone 10..30 degrees, intensity 1 cd, \
+         colour (1, 1, 1), range 8",
+    ] {
+        assert!(text.contains(needle), "{needle:?} missing from\n{text}");
+    }
+    // A bad light: inspect and bake refuse the scene, naming the file and the light.
+    let bad = dir.write("bad.toml", &format!("{jelly}{lamp}intensity = -1.0\n"));
+    let o = vnm(&["inspect", s(&bad)]);
+    let err = stderr(&o);
+    assert!(
+        !o.status.success()
+            && err.contains("bad.toml")
+            && err.contains("light \"lamp\": intensity -1"),
+        "{err}"
+    );
+    assert_refused(
+        &dir,
+        &bad,
+        &[],
+        &[
+            "bad.toml",
+            "light \"lamp\": intensity -1 must be finite and >= 0",
+        ],
     );
 }
 

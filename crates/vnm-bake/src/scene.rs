@@ -1,7 +1,11 @@
-//! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2), and the
-//! opaque surfaces around them, drawn and shaded but never baked.
+//! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2), the
+//! opaque surfaces around them, drawn and shaded but never baked, and the lights (DESIGN §9).
 
+mod lights;
 mod overlap;
+
+pub(crate) use lights::default_light_name;
+pub use lights::{LightKind, SceneLight};
 
 use std::path::{Path, PathBuf};
 
@@ -65,7 +69,7 @@ pub struct OpaqueSurface {
 }
 
 /// An ordered list of media; later media override earlier ones where interiors overlap. The
-/// opaque surfaces around them are kept beside the media and never baked.
+/// opaque surfaces around them and the lights are kept beside the media and never baked.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Scene {
     /// Human-readable name.
@@ -74,6 +78,8 @@ pub struct Scene {
     pub media: Vec<Medium>,
     /// Opaque surfaces (drawn and shaded, not baked).
     pub opaque: Vec<OpaqueSurface>,
+    /// Lights, in file order; empty: the renderer's default light.
+    pub lights: Vec<SceneLight>,
     /// Warnings raised while importing (open meshes, degenerate triangles, ...).
     pub warnings: Vec<String>,
 }
@@ -160,7 +166,8 @@ impl Scene {
         self.media.iter().filter(|m| !m.is_void).count()
     }
 
-    /// Multiplies every position by `factor` (sigma_t is per scene unit and is left alone).
+    /// Multiplies every position by `factor`, lights' positions and ranges included (sigma_t is
+    /// per scene unit and is left alone, as are light intensities).
     pub fn scaled(&self, factor: f64) -> Scene {
         let mut out = self.clone();
         let meshes = out
@@ -173,6 +180,16 @@ impl Scene {
                 *p *= factor;
             }
         }
+        let scale = |v: &mut [f32; 3]| *v = v.map(|c| (c as f64 * factor) as f32);
+        for light in &mut out.lights {
+            match &mut light.kind {
+                LightKind::Directional { .. } => {}
+                LightKind::Point { position } | LightKind::Spot { position, .. } => scale(position),
+            }
+            if let Some(range) = &mut light.range {
+                *range = (*range as f64 * factor) as f32;
+            }
+        }
         out
     }
 
@@ -181,7 +198,9 @@ impl Scene {
     /// opaque surfaces get the same mesh checks (open meshes are fine for them) and a base colour,
     /// metallic and roughness in [0, 1]. Drops zero-area triangles and records them, open media
     /// and non-manifold edges, and opaque surfaces that cut into a medium as warnings; fills in
-    /// missing normals. A scene of opaque surfaces only is refused: nothing translucent to bake.
+    /// missing normals. Checks every light ([`SceneLight::validate`]) and scales its direction
+    /// or axis to unit length. A scene of opaque surfaces only is refused: nothing translucent to
+    /// bake.
     pub fn validate(mut self, path: &Path) -> Result<Scene> {
         if self.media.is_empty() {
             if !self.opaque.is_empty() {
@@ -292,6 +311,10 @@ impl Scene {
             // surface.
             check_mesh(path, &what, &mut o.mesh, &mut warnings)?;
             o.mesh.fill_missing_normals();
+        }
+        for light in &mut self.lights {
+            light.validate().map_err(|m| BakeError::scene(path, m))?;
+            light.normalize();
         }
         warnings.extend(self.opaque_cuts());
         warnings.extend(self.separate_groups());

@@ -48,6 +48,7 @@ pub fn cube_cavity(cavity: bool) -> Scene {
         media,
         warnings: vec![],
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 
@@ -73,5 +74,6 @@ pub fn nested_spheres() -> Scene {
         ],
         warnings: vec![],
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }

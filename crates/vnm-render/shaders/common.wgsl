@@ -38,6 +38,61 @@ fn light_texel(q: vec2<f32>) -> vec2<i32> {
     return vec2<i32>(t);
 }
 
+// Light NDC xy of world point `x` (y up) and its clip w (1 under a directional light's
+// orthographic camera). Mirrored by `LightView::ndc`.
+fn light_ndc(x: vec3<f32>) -> vec3<f32> {
+    let c = frame.light_from_world * vec4<f32>(x, 1.0);
+    return vec3<f32>(c.xy / c.w, c.w);
+}
+
+// Unit vector from `x` towards the light. Mirrored by `Light::towards`.
+fn towards_light(x: vec3<f32>) -> vec3<f32> {
+    if (frame.light_type == LIGHT_DIRECTIONAL) {
+        return frame.light_dir;
+    }
+    return safe_normalize(frame.light_position - x);
+}
+
+// The share of `frame.irradiance` reaching `x` on a surface facing the light: 1 for a
+// directional light; for a point or spot light 1/d^2, times glTF's range window and a spot's
+// cone (crates/vnm-render/src/model/light.rs). Mirrored by `Light::falloff`.
+fn light_falloff(x: vec3<f32>) -> f32 {
+    if (frame.light_type == LIGHT_DIRECTIONAL) {
+        return 1.0;
+    }
+    let d = frame.light_position - x;
+    let d2 = max(dot(d, d), 1e-12);
+    var f = 1.0 / d2;
+    if (frame.light_range > 0.0) {
+        let r = d2 / (frame.light_range * frame.light_range);
+        let w = clamp(1.0 - r * r, 0.0, 1.0);
+        f *= w * w;
+    }
+    if (frame.light_type == LIGHT_SPOT) {
+        let a = clamp(dot(frame.spot_axis, -d / sqrt(d2)) * frame.spot_scale + frame.spot_offset, 0.0, 1.0);
+        f *= a * a;
+    }
+    return f;
+}
+
+// How high `p` lies towards the light: dot(p, light_dir) for a directional light, minus its
+// distance from a point or spot light.
+fn light_height(p: vec3<f32>) -> f32 {
+    if (frame.light_type == LIGHT_DIRECTIONAL) {
+        return dot(p, frame.light_dir);
+    }
+    return -distance(p, frame.light_position);
+}
+
+// How far above `p` an occluder must lie to shadow it: `frame.shadow_bias` world units under a
+// directional light, that per unit distance from a point or spot light (a texel and a half).
+fn shadow_bias_at(p: vec3<f32>) -> f32 {
+    if (frame.light_type == LIGHT_DIRECTIONAL) {
+        return frame.shadow_bias;
+    }
+    return frame.shadow_bias * distance(p, frame.light_position);
+}
+
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
     let l2 = dot(v, v);
     if (l2 > 1e-30) {

@@ -1,6 +1,7 @@
 // Gather pass (compute, one thread per output pixel): for every visible x_out, a normalised
 // kernel of taps around its light-space projection; one kernel for every method, only tau differs.
-//   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I exp(-tau_k) / sum_k w_k   (taps that hit)
+//   L = (1/pi) Ft(eta, w_out) * sum_k w_k Ft_in,k I f(x_in,k) exp(-tau_k) / sum_k w_k
+// over the taps that hit, f the light's falloff (1 for a directional light; `light_falloff`).
 // With `frame.tap_coverage`, each tap's weight w_k is its cell's mass times the share of the cell
 // on the object, from the coverage map (crates/vnm-render/src/model/tap_coverage.rs).
 // Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id
@@ -95,7 +96,10 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
     let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
-    let p = (frame.light_from_world * vec4<f32>(x_out, 1.0)).xy;
+    let q_out = light_ndc(x_out);
+    let p = q_out.xy;
+    // The kernel's radius in light NDC at x_out (w = 1 under the orthographic camera).
+    let radius = frame.tap_radius_ndc / q_out.z;
     let method = frame.method;
     var stencil: Stencil;
     var cache: SigmaCache;
@@ -119,7 +123,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
         // One row (the nearest lookup) costs about what finding the voxels would; with the cell
         // table few taps read the stencil.
         if (stencil.count > 1u && !use_cells) {
-            fill_sigma_cache(&cache, &stencil, p, m.sigma_t);
+            fill_sigma_cache(&cache, &stencil, p, radius, m.sigma_t);
         }
     }
     var sum = vec3<f32>(0.0);
@@ -129,7 +133,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
     var result: Gathered;
     for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
         let tap = frame.taps[k];
-        let q = p + frame.tap_radius_ndc * tap.xy;
+        let q = p + radius * tap.xy;
         var texel = light_texel(q);
         var s_in = light_vnm_at(texel);
         // Where x_in is taken, in light NDC (the cell table's in-cell).
@@ -180,7 +184,7 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
             tau = m.sigma_t * distance(x_out, x_in);
         }
         let t = exp(-tau);
-        sum += weight * ft_in * t;
+        sum += weight * ft_in * light_falloff(x_in) * t;
         tau_sum += weight * tau;
         t_sum += weight * t;
         wsum += weight;

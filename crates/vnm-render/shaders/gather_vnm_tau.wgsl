@@ -49,17 +49,18 @@ struct SigmaCache {
 }
 
 // Fills `cache` with the first SIGMA_CACHE_SIZE distinct surface ids under the taps' own
-// texels around light NDC p (a coverage-weighted tap whose texel misses takes an id from its
+// texels around light NDC p, `radius` the kernel's there (a coverage-weighted tap whose texel misses takes an id from its
 // cell's centroid: `tau_vnm` reads that one itself if it is not here).
 fn fill_sigma_cache(
     cache: ptr<function, SigmaCache>,
     stencil: ptr<function, Stencil>,
     p: vec2<f32>,
+    radius: f32,
     surface_sigma: vec3<f32>,
 ) {
     (*cache).count = 0u;
     for (var k = 0u; k < min(frame.tap_count, MAX_TAPS) && (*cache).count < SIGMA_CACHE_SIZE; k++) {
-        let s_in = light_vnm_at(light_texel(p + frame.tap_radius_ndc * frame.taps[k].xy));
+        let s_in = light_vnm_at(light_texel(p + radius * frame.taps[k].xy));
         if (s_in == SENTINEL) {
             continue;
         }

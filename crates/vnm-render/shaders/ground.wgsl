@@ -27,8 +27,9 @@
 
 // The transmittance of the light's path through the object to floor point `p`.
 fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
-    let t = light_texel((frame.light_from_world * vec4<f32>(p, 1.0)).xy);
-    if (t.x < 0) {
+    let q = light_ndc(p);
+    let t = light_texel(q.xy);
+    if (t.x < 0 || !(q.z > 0.0)) {
         return vec3<f32>(1.0);
     }
     let entry = textureLoad(light_position, t, 0);
@@ -37,7 +38,7 @@ fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
         return vec3<f32>(1.0);
     }
     // The object must lie between the light and the floor point.
-    if (dot(exit.xyz - p, frame.light_dir) <= 0.0) {
+    if (dot(exit.xyz - p, towards_light(p)) <= 0.0) {
         return vec3<f32>(1.0);
     }
     let ft_in = textureLoad(light_irradiance, t, 0).a;
@@ -106,9 +107,9 @@ fn opaque_reflectance(n_in: vec3<f32>, v_in: vec3<f32>, l_in: vec3<f32>, m: Opaq
 // The shadow map's visibility of a point on an opaque surface of normal `n`: looked up a texel
 // and a half along the normal turned to the light, so the surface does not shadow itself.
 fn opaque_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
-    let texel = frame.shadow_bias / 1.5;
+    let texel = shadow_bias_at(p) / 1.5;
     var towards = safe_normalize(n);
-    if (dot(towards, frame.light_dir) < 0.0) {
+    if (dot(towards, towards_light(p)) < 0.0) {
         towards = -towards;
     }
     return shadow_visibility(p + towards * (1.5 * texel));
@@ -120,7 +121,8 @@ fn shade_opaque(px: vec2<i32>, pos: vec4<f32>) -> array<vec4<f32>, 2> {
     let n = textureLoad(cam_normal, px, 0).xyz;
     let v = frame.camera_position - pos.xyz;
     let t = shadow_transmittance(pos.xyz) * opaque_visibility(pos.xyz, n);
-    let direct = opaque_reflectance(n, v, frame.light_dir, m) * frame.irradiance * t;
+    let direct = opaque_reflectance(n, v, towards_light(pos.xyz), m) * frame.irradiance
+        * (light_falloff(pos.xyz) * t);
     let c_diff = (1.0 - m.metallic) * m.base_color;
     return array<vec4<f32>, 2>(vec4<f32>(direct + c_diff * ground.ambient, 1.0), vec4<f32>(t, 1.0));
 }
@@ -172,7 +174,7 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
         t = shadow_transmittance(p);
     }
     t = t * shadow_visibility(p);
-    let direct = frame.irradiance * max(frame.light_dir.y, 0.0) * t * (1.0 / PI);
+    let direct = frame.irradiance * max(towards_light(p).y, 0.0) * light_falloff(p) * t * (1.0 / PI);
     let plane = ground.albedo * (direct + ground.ambient);
     if (pos.w < -0.5) {
         // The plane's faded edge over the opaque surface behind it.

@@ -1,4 +1,4 @@
-// Light exit pass (MRT, orthographic light camera, depth reversed so the nearest fragment is
+// Light exit pass (MRT, the light camera, depth reversed so the nearest fragment is
 // the one farthest from the light): where each light ray leaves the object. Its Fresnel
 // transmittance, surface id and position, for the ground's coloured shadow (ground.wgsl).
 // Reads: mesh, voxel ids, surface points. Writes: exit Ft, exit surface id, exit position, depth.
@@ -18,7 +18,8 @@ struct ExitOut {
 @vertex
 fn vs_light_exit(v: VertexIn) -> Varyings {
     var out = transform_vertex(v, frame.light_from_world);
-    // Orthographic (w = 1): depth 1 - z, so the depth test keeps the farthest surface.
+    // Depth 1 - z/w (w = 1 for the orthographic camera), so the depth test keeps the farthest
+    // surface.
     out.clip.z = out.clip.w - out.clip.z;
     return out;
 }
@@ -28,7 +29,7 @@ fn fs_light_exit(v: Varyings) -> ExitOut {
     let n = safe_normalize(v.normal);
     let eta = media.medium[v.medium].ior;
     var out: ExitOut;
-    out.ft = vec4<f32>(fresnel_transmittance(eta, dot(n, frame.light_dir)), 0.0, 0.0, 1.0);
+    out.ft = vec4<f32>(fresnel_transmittance(eta, dot(n, towards_light(v.world))), 0.0, 0.0, 1.0);
     out.id = surface_id(v.world);
     out.position = vec4<f32>(v.world, f32(v.medium + 1u));
     return out;

@@ -55,9 +55,11 @@ fn specular_reflectance(n_in: vec3<f32>, v_in: vec3<f32>, l_in: vec3<f32>, eta: 
 fn lit_by_light_map(x: vec3<f32>, n: vec3<f32>) -> bool {
     let m = frame.light_from_world;
     let ndc_per_world = length(vec3<f32>(m[0].x, m[1].x, m[2].x));
-    let texel = 2.0 / (ndc_per_world * f32(frame.light_map_size.x));
+    // A texel's world size at x (clip w is 1 for the orthographic camera).
+    let w = (m * vec4<f32>(x, 1.0)).w;
+    let texel = 2.0 * w / (ndc_per_world * f32(frame.light_map_size.x));
     let q = x + n * (1.5 * texel);
-    let t = light_texel((m * vec4<f32>(q, 1.0)).xy);
+    let t = light_texel(light_ndc(q).xy);
     if (t.x < 0) {
         return true;
     }
@@ -65,7 +67,7 @@ fn lit_by_light_map(x: vec3<f32>, n: vec3<f32>) -> bool {
     if (first.w <= 0.5) {
         return true;
     }
-    return dot(first.xyz - q, frame.light_dir) <= 0.5 * texel;
+    return dot(first.xyz - q, towards_light(q)) <= 0.5 * texel;
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -85,7 +87,8 @@ fn cs_reflect(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (dot(n, v) < 0.0) {
         n = -n;
     }
-    var k = specular_reflectance(n, v, frame.light_dir, medium.ior, medium.roughness);
+    var k = specular_reflectance(n, v, towards_light(pos.xyz), medium.ior, medium.roughness)
+        * light_falloff(pos.xyz);
     // Shadowed by the object itself (its light map) and by the opaque surfaces (their map).
     if (k > 0.0 && (!lit_by_light_map(pos.xyz, n) || shadow_visibility(pos.xyz) < 0.5)) {
         k = 0.0;

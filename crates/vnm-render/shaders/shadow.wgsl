@@ -1,6 +1,6 @@
-// Shadow pass (from the light, orthographic `shadow_from_world` fitted to the whole scene): the
-// opaque surfaces only, each texel the height towards the light, dot(x, light_dir), of the
-// surface nearest the light (depth-tested), -3e38 where there is none (the clear value).
+// Shadow pass (from the light, `shadow_from_world` fitted to the whole scene: orthographic, or
+// perspective from a point or spot light): the opaque surfaces only, each texel the height
+// towards the light, `light_height` (common.wgsl), of the surface nearest the light (depth-tested), -3e38 where there is none (the clear value).
 // Reads: the opaque surfaces' mesh. Writes: shadow height, shadow depth.
 // Read by the light pass and the ground pass through `shadow_visibility` (opaque_light.wgsl).
 
@@ -13,5 +13,5 @@ fn vs_shadow(v: VertexIn) -> Varyings {
 
 @fragment
 fn fs_shadow(v: Varyings) -> @location(0) f32 {
-    return dot(v.world, frame.light_dir);
+    return light_height(v.world);
 }

@@ -71,6 +71,7 @@ pub use model::display::{DisplayMode, DisplaySettings};
 pub use model::env_map::EnvMap;
 pub use model::env_prefilter::PrefilteredEnv;
 pub use model::frame_data::FrameData;
+pub use model::light::Light;
 pub use model::limits::{
     DEFAULT_LIGHT_MAP, DEFAULT_TAPS, LUT_BINDINGS, MAX_TAPS, REQUIRED_STORAGE_BUFFERS, SENTINEL,
 };

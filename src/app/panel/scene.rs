@@ -151,19 +151,61 @@ pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {
 pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
     section(ui, "Light", |ui| {
         egui::Grid::new("light").num_columns(2).show(ui, |ui| {
-            ui.label("azimuth");
-            ui.add(Slider::new(&mut c.light.azimuth_deg, 0.0..=360.0).suffix("°"));
+            use crate::app::controls::LampKind;
+            ui.label("type");
+            ui.horizontal(|ui| {
+                for kind in LampKind::ALL {
+                    ui.selectable_value(&mut c.lamp.kind, kind, kind.name());
+                }
+            });
             ui.end_row();
-            ui.label("elevation");
-            ui.add(Slider::new(&mut c.light.elevation_deg, -90.0..=90.0).suffix("°"));
-            ui.end_row();
-            ui.label("irradiance");
+            if c.lamp.kind == LampKind::Directional {
+                ui.label("azimuth");
+                ui.add(Slider::new(&mut c.light.azimuth_deg, 0.0..=360.0).suffix("°"));
+                ui.end_row();
+                ui.label("elevation");
+                ui.add(Slider::new(&mut c.light.elevation_deg, -90.0..=90.0).suffix("°"));
+                ui.end_row();
+            } else {
+                ui.label("position");
+                ui.horizontal(|ui| {
+                    // Dragging moves the light by a hundredth of its distance from the origin
+                    // per point, so small and large scenes drag alike.
+                    let speed = 0.01 * glam::Vec3::from(c.lamp.position).length().max(1e-3);
+                    for v in c.lamp.position.iter_mut() {
+                        ui.add(egui::DragValue::new(v).speed(speed));
+                    }
+                })
+                .response
+                .on_hover_text("scene units; drag to move the light");
+                ui.end_row();
+            }
+            if c.lamp.kind == LampKind::Spot {
+                ui.label("cone");
+                ui.horizontal(|ui| {
+                    let [inner, outer] = &mut c.lamp.cone_deg;
+                    ui.add(Slider::new(outer, 1.0..=90.0).suffix("° outer"));
+                    *inner = inner.min(*outer);
+                    ui.add(Slider::new(inner, 0.0..=*outer).suffix("° inner"));
+                });
+                ui.end_row();
+            }
+            let (what, hint) = match c.lamp.kind {
+                LampKind::Directional => {
+                    ("irradiance", "E (π lights a white diffuser to radiance 1)")
+                }
+                _ => (
+                    "intensity",
+                    "I: the irradiance at unit distance is I, at d it is I/d²",
+                ),
+            };
+            ui.label(what);
             ui.add(
                 Slider::new(&mut c.light_intensity, 0.0..=100.0)
                     .logarithmic(true)
-                    .smallest_positive(0.01),
+                    .smallest_positive(0.0001),
             )
-            .on_hover_text("E (π lights a white diffuser to radiance 1)");
+            .on_hover_text(hint);
             ui.end_row();
             ui.label("colour");
             ui.color_edit_button_rgb(&mut c.light_colour);

@@ -213,6 +213,16 @@ impl Viewer {
             // The scene brings its own surroundings: the ground plane would lie over them.
             controls.ground = false;
         }
+        // A scene file's lights are its lights (one per frame for now: the first, with a
+        // warning naming the rest).
+        let lights = loaded
+            .lights
+            .iter()
+            .map(crate::lights::from_scene)
+            .collect();
+        if let Some(light) = crate::lights::first_of(lights) {
+            controls.take_light(&light);
+        }
         controls.placements = std::iter::once(crate::app::controls::Placement {
             name: crate::scene_cache::object_name(&loaded.path),
             translucent: true,

@@ -26,10 +26,25 @@ pub(crate) struct RenderArgs {
     /// Image size WxH, pixels.
     #[arg(long, default_value = "512x512", value_parser = parse_image_size)]
     pub(crate) size: (u32, u32),
-    /// Light direction AZ,EL in degrees (azimuth from +z towards +x, elevation above xz);
-    /// the renderer's default light when omitted (200,30).
+    /// A directional light from AZ,EL in degrees (azimuth from +z towards +x, elevation above
+    /// xz), irradiance pi. Any of --light, --point-light and --spot-light replaces the scene
+    /// file's lights; with none of them the scene's lights are used, else the renderer's
+    /// default directional light (200,30).
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) light: Option<AzEl>,
+    /// A point light at X,Y,Z (scene units) of intensity I (irradiance I/d² at distance d),
+    /// optionally coloured R,G,B; repeatable (one light per frame is rendered for now: the
+    /// first, with a warning naming the rest).
+    #[arg(long, value_name = "X,Y,Z,I[,R,G,B]", allow_hyphen_values = true)]
+    pub(crate) point_light: Vec<String>,
+    /// A spot light at X,Y,Z shining along DX,DY,DZ with intensity I, no light past OUTER_DEG
+    /// from its axis (at most 90) and all of it within INNER_DEG (default 0); repeatable.
+    #[arg(
+        long,
+        value_name = "X,Y,Z,DX,DY,DZ,I,OUTER_DEG[,INNER_DEG]",
+        allow_hyphen_values = true
+    )]
+    pub(crate) spot_light: Vec<String>,
     /// Camera direction AZ,EL in degrees, looking at the scene centre; the renderer's default
     /// camera when omitted (30,20).
     #[arg(long, allow_hyphen_values = true)]

@@ -18,6 +18,7 @@ use outputs::write_outputs;
 use stats::{stats_json, timing_name};
 
 use crate::atomic_file::write_atomically;
+use crate::lights;
 use crate::method::RenderMethod;
 
 /// Runs `vnm render`.
@@ -35,6 +36,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let loaded = crate::scene_cache::load_scene_bake(&path, &options)
         .with_context(|| format!("loading {}", path.display()))?;
     let opaque = loaded.opaque;
+    let flagged = lights::from_flags(args.light, &args.point_light, &args.spot_light)?;
+    let light = lights::first_of(if flagged.is_empty() {
+        loaded.lights.iter().map(lights::from_scene).collect()
+    } else {
+        flagged
+    });
     let bake = std::sync::Arc::new(loaded.bake);
     eprintln!(
         "scene {}: {} media, {} opaque surfaces, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
@@ -61,15 +68,28 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         );
     }
     (settings.width, settings.height) = (width * factor, height * factor);
-    if let Some(light) = args.light {
-        settings.light_dir = light.direction();
+    if let Some(light) = &light {
+        settings.light = light.light;
+        settings.irradiance = light.strength;
+        eprintln!(
+            "light \"{}\": {} (strength {:?})",
+            light.name,
+            light.light.type_name(),
+            light.strength
+        );
     }
     if let Some(camera) = args.camera {
         settings.camera_dir = camera.direction();
     }
     // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
-    // smooth lookup where that table would be too large.
-    settings.lookup = args.lookup.unwrap_or(Lookup::Cells);
+    // smooth lookup where that table would be too large or the light is not directional (the
+    // table is built for parallel light).
+    let positional = settings.light.position().is_some();
+    settings.lookup = args.lookup.unwrap_or(if positional {
+        Lookup::Smooth
+    } else {
+        Lookup::Cells
+    });
     settings.taps = args.taps;
     if let Some(r) = args.radius {
         if !(r.is_finite() && r >= 0.0) {

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use anyhow::Context;
 use serde::Serialize;
-use vnm_render::{FrameTimings, RenderSettings, Renderer, Timing};
+use vnm_render::{FrameTimings, Light, RenderSettings, Renderer, Timing};
 
 /// The JSON document.
 #[derive(Serialize)]
@@ -14,6 +14,8 @@ struct RenderStats<'a> {
     /// What the scene holds: the translucent object first, then the opaque surfaces (the
     /// `object_id` AOV indexes this list).
     objects: Vec<ObjectStats>,
+    /// The lights of the frame (one for now).
+    lights: Vec<LightStats>,
     method: String,
     lookup: String,
     size: [u32; 2],
@@ -61,6 +63,71 @@ struct ObjectStats {
     /// The translucent object's media, in painter's order.
     media: Vec<String>,
     triangles: usize,
+}
+
+/// One light of the frame.
+#[derive(Serialize)]
+struct LightStats {
+    /// `directional`, `point` or `spot`.
+    #[serde(rename = "type")]
+    kind: &'static str,
+    /// A point or spot light's position, scene units.
+    position: Option<[f32; 3]>,
+    /// A directional light's unit direction towards it; a spot's axis (where it shines).
+    direction: Option<[f32; 3]>,
+    /// A spot's cone half-angles, degrees: [inner, outer].
+    cone_deg: Option<[f32; 2]>,
+    /// A point or spot light's range, scene units (`null`: none).
+    range: Option<f32>,
+    /// RGB irradiance (directional) or intensity (point, spot): colour times intensity.
+    intensity: [f32; 3],
+    /// Its light maps' side, texels.
+    light_map: u32,
+    /// Its light maps (irradiance, VNM, positions, exit maps, coverage), MiB.
+    light_maps_mib: f64,
+    /// The opaque surfaces' shadow map from it, MiB (a texel without opaque surfaces).
+    shadow_map_mib: f64,
+}
+
+impl LightStats {
+    fn of(settings: &RenderSettings, resources: &[vnm_render::GpuResource]) -> Self {
+        let mib = |prefix: &str| {
+            crate::bake_stats::mib(
+                resources
+                    .iter()
+                    .filter(|r| r.name.starts_with(prefix))
+                    .map(|r| r.bytes)
+                    .sum(),
+            )
+        };
+        let (position, direction, cone_deg, range) = match settings.light {
+            Light::Directional(d) => (None, Some(d.to_array()), None, None),
+            Light::Point { position, range } => (Some(position.to_array()), None, None, range),
+            Light::Spot {
+                position,
+                axis,
+                inner_deg,
+                outer_deg,
+                range,
+            } => (
+                Some(position.to_array()),
+                Some(axis.to_array()),
+                Some([inner_deg, outer_deg]),
+                range,
+            ),
+        };
+        Self {
+            kind: settings.light.type_name(),
+            position,
+            direction,
+            cone_deg,
+            range,
+            intensity: settings.irradiance,
+            light_map: settings.light_map,
+            light_maps_mib: mib("target Light"),
+            shadow_map_mib: mib("target Shadow"),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -125,6 +192,7 @@ pub(crate) fn stats_json(
     );
     let stats = RenderStats {
         objects,
+        lights: vec![LightStats::of(settings, &resources)],
         adapter: Adapter {
             name: &adapter.name,
             backend: format!("{:?}", adapter.backend),

@@ -41,6 +41,7 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
         media,
         warnings: Vec::new(),
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 
@@ -116,6 +117,7 @@ mod tests {
             media: vec![medium],
             warnings: Vec::new(),
             opaque: Vec::new(),
+            lights: Vec::new(),
         };
         check_scene(scene, Path::new("test.glb"))
     }

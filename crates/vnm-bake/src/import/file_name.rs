@@ -10,6 +10,7 @@ pub(super) fn scene_from_file(path: &Path, media: Vec<Medium>, warnings: Vec<Str
         name: file_stem(path),
         media,
         opaque: Vec::new(),
+        lights: Vec::new(),
         warnings,
     }
 }

@@ -13,8 +13,11 @@
 //!   `alphaMode` BLEND or MASK, `KHR_materials_ior`, extensions not read) is named in one warning
 //!   per material, with what was used instead.
 //!
-//! Node transforms apply to both. Images are not loaded (no texture is read), so a missing image
-//! file is no error.
+//! Node transforms apply to both, and to the lights of KHR_lights_punctual: each node with a
+//! light gives one [`SceneLight`], in node order, named after the light, else the node, else
+//! `light N`; a directional light shines towards the node's -Z (`towards` is its +Z), a spot
+//! along its -Z, the cone angles turned from radians to degrees. Images are not loaded (no
+//! texture is read), so a missing image file is no error.
 
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
@@ -25,7 +28,10 @@ use serde::Deserialize;
 use super::file_name::{scene_from_file, unique_name};
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
-use crate::scene::{Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS};
+use crate::scene::{
+    default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface, Scene, SceneLight,
+    DEFAULT_IOR, DEFAULT_ROUGHNESS,
+};
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
 #[derive(Debug, Default, Deserialize)]
@@ -53,11 +59,15 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     let mut opaque_of: HashMap<(usize, usize), usize> = HashMap::new();
     let mut warned: HashSet<usize> = HashSet::new();
     let mut warnings = Vec::new();
+    let mut lights: Vec<SceneLight> = Vec::new();
     let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
     stack.reverse();
     while let Some((node, parent)) = stack.pop() {
         let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
         let world_from_local = parent * local;
+        if let Some(light) = node.light() {
+            lights.push(scene_light(&node, &light, world_from_local, lights.len()));
+        }
         if let Some(mesh) = node.mesh() {
             for primitive in mesh.primitives() {
                 if primitive.mode() != gltf::mesh::Mode::Triangles {
@@ -124,7 +134,60 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     }
     let mut scene = scene_from_file(path, media, warnings);
     scene.opaque = opaque;
+    scene.lights = lights;
     Ok(scene)
+}
+
+/// The KHR_lights_punctual `light` of `node`, placed by `world_from_local`; `ordinal` is its
+/// index among the scene's lights (for the name of an unnamed light on an unnamed node).
+/// Checked later, with the rest of the scene ([`SceneLight::validate`]).
+fn scene_light(
+    node: &gltf::Node,
+    light: &gltf::khr_lights_punctual::Light,
+    world_from_local: DMat4,
+    ordinal: usize,
+) -> SceneLight {
+    let point = |p: DVec3| world_from_local.transform_point3(p).as_vec3().to_array();
+    let direction = |d: DVec3| {
+        let v = world_from_local.transform_vector3(d);
+        // Scaled to unit length in f64 here (a node may be scaled); zero stays zero, and is
+        // refused by the scene's validation.
+        let v = if v.length_squared() > 0.0 {
+            v.normalize()
+        } else {
+            v
+        };
+        v.as_vec3().to_array()
+    };
+    let kind = match light.kind() {
+        gltf::khr_lights_punctual::Kind::Directional => LightKind::Directional {
+            towards: direction(DVec3::Z),
+        },
+        gltf::khr_lights_punctual::Kind::Point => LightKind::Point {
+            position: point(DVec3::ZERO),
+        },
+        gltf::khr_lights_punctual::Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => LightKind::Spot {
+            position: point(DVec3::ZERO),
+            axis: direction(DVec3::NEG_Z),
+            inner_deg: inner_cone_angle.to_degrees(),
+            outer_deg: outer_cone_angle.to_degrees(),
+        },
+    };
+    let name = [light.name(), node.name()]
+        .into_iter()
+        .flatten()
+        .find(|n| !n.is_empty())
+        .map_or_else(|| default_light_name(ordinal), str::to_owned);
+    SceneLight {
+        name,
+        kind,
+        color: light.color(),
+        intensity: light.intensity(),
+        range: light.range(),
+    }
 }
 
 /// The material's `extras.vnm` object, if it has one (other extras are the application's and

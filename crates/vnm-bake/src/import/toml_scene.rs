@@ -1,5 +1,5 @@
-//! The scene TOML: `[[medium]]` tables in painter's order and `[[opaque]]` surfaces around them,
-//! meshes by path relative to the file.
+//! The scene TOML: `[[medium]]` tables in painter's order, `[[opaque]]` surfaces around them
+//! (meshes by path relative to the file) and `[[light]]` tables (not baked).
 //!
 //! ```toml
 //! [[medium]]
@@ -15,14 +15,36 @@
 //! base_color = [0.8, 0.8, 0.8] # linear RGB in [0, 1]; the defaults shown
 //! metallic = 0.0
 //! roughness = 0.5
+//! [[light]]
+//! name = "sun"                 # optional; "light N" (N from 0, in file order) when left out
+//! type = "directional"         # "directional", "point" or "spot"
+//! direction = [0.0, -1.0, 0.0] # the way light travels: this sun shines straight down
+//! intensity = 3.0              # lux; the default 1.0
+//! color = [1.0, 0.95, 0.9]     # linear RGB, finite and >= 0; the default [1, 1, 1]
+//! [[light]]
+//! type = "point"
+//! position = [0.0, 2.0, 0.0]
+//! intensity = 40.0             # candela
+//! range = 10.0                 # optional cut-off distance; none when left out
+//! [[light]]
+//! type = "spot"
+//! position = [0.0, 3.0, 0.0]
+//! direction = [0.0, -1.0, 0.0] # the axis of the cone, the way it shines
+//! outer_deg = 30.0             # required: no light past 30 degrees off the axis
+//! inner_deg = 10.0             # full intensity within 10 degrees; the default 0
 //! ```
 //! A mesh is scaled, then rotated, then translated; a negative scale (a mirror) flips its winding.
+//! Lights are placed as written (no `translate` or `rotate`); a key a light's type does not read
+//! (`position` on a directional light, `outer_deg` on a point light) is refused.
+
+mod lights;
 
 use std::path::Path;
 
 use glam::DVec3;
 use serde::Deserialize;
 
+use self::lights::LightToml;
 use super::file_name::file_stem;
 use super::mesh_file::load_mesh_file;
 use super::options::ImportOptions;
@@ -41,6 +63,9 @@ struct SceneToml {
     medium: Vec<MediumToml>,
     #[serde(default)]
     opaque: Vec<OpaqueToml>,
+    /// Read table by table ([`LightToml::read`]), so that a bad key's message names its light.
+    #[serde(default)]
+    light: Vec<toml::Table>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -122,6 +147,13 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
             is_void: m.is_void,
         });
     }
+    let lights = parsed
+        .light
+        .into_iter()
+        .enumerate()
+        .map(|(i, table)| LightToml::read(table, i))
+        .collect::<std::result::Result<Vec<_>, String>>()
+        .map_err(|m| BakeError::scene(path, m))?;
     let mut opaque = Vec::with_capacity(parsed.opaque.len());
     for o in parsed.opaque {
         let what = format!("opaque \"{}\"", o.name);
@@ -143,6 +175,7 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
         media,
         warnings: Vec::new(),
         opaque,
+        lights,
     })
 }
 

@@ -1,9 +1,10 @@
-//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, normals, opaque surfaces beside the media, roughness, a scan.
+//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, lights, normals, opaque surfaces beside the media, roughness, a scan.
 
 mod analytic;
 mod closed_winding;
 mod common;
 mod fuzz;
+mod lights_import;
 mod normals;
 mod opaque_import;
 mod open_meshes;

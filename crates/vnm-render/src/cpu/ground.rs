@@ -48,10 +48,8 @@ pub fn shadow_from_maps(
     table: Option<&crate::tables::tau_table::TauTable>,
     p: Vec3,
 ) -> Vec3 {
-    let frame = &data.params.frame;
-    let q = frame.light_from_world * p.extend(1.0);
-    let Some((tx, ty)) =
-        crate::model::view::light_map_texel(glam::Vec2::new(q.x, q.y), data.light_map)
+    let (q, w) = data.params.light.ndc(p);
+    let Some((tx, ty)) = crate::model::view::light_map_texel(q, data.light_map).filter(|_| w > 0.0)
     else {
         return Vec3::ONE;
     };
@@ -61,7 +59,7 @@ pub fn shadow_from_maps(
         return Vec3::ONE;
     }
     let (x_in, x_out) = (Vec3::from_slice(&entry[..3]), Vec3::from_slice(&exit[..3]));
-    if (x_out - p).dot(frame.light_dir) <= 0.0 {
+    if (x_out - p).dot(data.params.lamp.towards(p)) <= 0.0 {
         return Vec3::ONE;
     }
     let ft = data.light_irradiance[i][3] * data.light_exit_ft[i][0];
@@ -97,12 +95,14 @@ pub fn shadow_visibility(data: &FrameData, p: Vec3) -> f32 {
     }
     let q = frame.shadow_from_world * p.extend(1.0);
     let size = frame.shadow_map_size;
-    let Some((tx, ty)) = crate::model::view::light_map_texel(glam::Vec2::new(q.x, q.y), size)
+    let ndc = glam::Vec2::new(q.x, q.y) / q.w;
+    let Some((tx, ty)) = crate::model::view::light_map_texel(ndc, size).filter(|_| q.w > 0.0)
     else {
         return 1.0;
     };
     let occluder = data.shadow_height[ty * size as usize + tx];
-    if occluder > p.dot(frame.light_dir) + frame.shadow_bias {
+    let lamp = &data.params.lamp;
+    if occluder > lamp.height(p) + lamp.shadow_bias_at(frame.shadow_bias, p) {
         0.0
     } else {
         1.0
@@ -112,10 +112,10 @@ pub fn shadow_visibility(data: &FrameData, p: Vec3) -> f32 {
 /// Mirrors `opaque_visibility`: [`shadow_visibility`] a texel and a half along the normal
 /// `n`, turned to the light.
 pub fn opaque_visibility(data: &FrameData, p: Vec3, n: Vec3) -> f32 {
-    let frame = &data.params.frame;
-    let texel = frame.shadow_bias / 1.5;
+    let lamp = &data.params.lamp;
+    let texel = lamp.shadow_bias_at(data.params.frame.shadow_bias, p) / 1.5;
     let mut towards = n.try_normalize().unwrap_or(Vec3::Y);
-    if towards.dot(frame.light_dir) < 0.0 {
+    if towards.dot(lamp.towards(p)) < 0.0 {
         towards = -towards;
     }
     shadow_visibility(data, p + towards * (1.5 * texel))
@@ -134,6 +134,7 @@ pub fn ground_twin(
 ) -> Vec<[f32; 4]> {
     let (w, h) = (data.width, data.height);
     let frame = &data.params.frame;
+    let lamp = &data.params.lamp;
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| {
@@ -148,9 +149,10 @@ pub fn ground_twin(
                 let m = &data.opaque_materials[(-pos[3] - 1.0).round() as usize];
                 let t = shadow_from_maps(bake, data, table, p) * opaque_visibility(data, p, n);
                 let v = frame.camera_position - p;
-                let direct = crate::model::specular::opaque_reflectance(n, v, frame.light_dir, m)
+                let l = lamp.towards(p);
+                let direct = crate::model::specular::opaque_reflectance(n, v, l, m)
                     * frame.irradiance
-                    * t;
+                    * (lamp.falloff(p) * t);
                 (p, direct + (1.0 - m.metallic) * m.base_color * ambient)
             });
             let behind = opaque.map_or([0.0; 4], |(_, l)| l.extend(1.0).to_array());
@@ -165,7 +167,8 @@ pub fn ground_twin(
                 return behind;
             }
             let t = shadow_from_maps(bake, data, table, p) * shadow_visibility(data, p);
-            let direct = frame.irradiance * frame.light_dir.y.max(0.0) * t / std::f32::consts::PI;
+            let direct = frame.irradiance * lamp.towards(p).y.max(0.0) * lamp.falloff(p) * t
+                / std::f32::consts::PI;
             let plane = Vec3::from(GROUND_ALBEDO) * (direct + ambient);
             match opaque {
                 Some((_, l)) => l.lerp(plane, weight).extend(1.0).to_array(),
@@ -188,10 +191,9 @@ pub fn exact_shadows(
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let channel_of_medium = bake.channel_of_medium();
     let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
-    let w_l = params.frame.light_dir.as_dvec3();
     let (_, radius) = crate::model::view::bounding_sphere(&bake.mesh.positions);
     let media = &params.media;
-    let ft = |hit: &vnm_bake::Hit| {
+    let ft = |hit: &vnm_bake::Hit, w_l: DVec3| {
         fresnel_transmittance(
             media.medium[hit.medium as usize].ior,
             hit.normal.dot(w_l) as f32,
@@ -199,15 +201,27 @@ pub fn exact_shadows(
     };
     let mut lengths = vec![0.0f64; bake.lut.channels];
     let mut scratch = vnm_bake::TraceScratch::default();
-    let inset = w_l * (1e-4 * bake.grid.voxel_size);
     let mut out = Vec::with_capacity(points.len());
     for p in points {
+        let w_l = params.lamp.towards(*p).as_dvec3();
+        let inset = w_l * (1e-4 * bake.grid.voxel_size);
+        // A point or spot light: the object must lie between it and the point.
+        let reach = params
+            .lamp
+            .position()
+            .map(|l| p.as_dvec3().distance(l.as_dvec3()));
         let p = p.as_dvec3();
-        let Some(exit) = tracer.first_hit(p, w_l) else {
+        let Some(exit) = tracer
+            .first_hit(p, w_l)
+            .filter(|hit| reach.is_none_or(|r| hit.t < r))
+        else {
             out.push(Vec3::ONE);
             continue;
         };
-        let above = p + w_l * (exit.t + 4.0 * radius as f64);
+        let above = match reach {
+            Some(r) => p + w_l * r,
+            None => p + w_l * (exit.t + 4.0 * radius as f64),
+        };
         let Some(entry) = tracer.first_hit(above, -w_l) else {
             out.push(Vec3::ONE);
             continue;
@@ -223,7 +237,7 @@ pub fn exact_shadows(
         for (c, l) in lengths.iter().enumerate() {
             tau += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
         }
-        out.push(((ft(&entry) * ft(&exit)) as f64 * (-tau).exp()).as_vec3());
+        out.push(((ft(&entry, w_l) * ft(&exit, w_l)) as f64 * (-tau).exp()).as_vec3());
     }
     Ok(out)
 }

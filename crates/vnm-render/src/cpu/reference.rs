@@ -160,7 +160,8 @@ fn render(
     let coarse = with_convergence.then(|| reference_kernel(coarse_taps));
     let world_from_clip = params.camera.clip_from_world.inverse();
     let world_from_light = params.light.light_from_world.inverse();
-    let w_l = params.light.dir.as_dvec3();
+    let lamp = params.lamp;
+    let lamp_at = lamp.position().map(|p| p.as_dvec3());
     let camera = params.camera.position.as_dvec3();
     let irradiance = Vec3::from(settings.irradiance).as_dvec3();
     let radius_ndc = params.frame.tap_radius_ndc as f64;
@@ -193,16 +194,24 @@ fn render(
         .map_init(
             || (vec![0.0f64; channels], vnm_bake::TraceScratch::default()),
             |(lengths, scratch), y| {
-                // Optical thickness from the light plane point at light NDC `q` to `x_out`, and
-                // Ft at the entry, or `None` where the light ray misses.
+                // Optical thickness along the light ray through light NDC `q` (from its entry
+                // to `x_out`), and Ft at the entry times the light's falloff there, or `None`
+                // where the light ray misses.
                 let mut tau_from = |q: (f64, f64), x_out: DVec3| -> Option<(DVec3, f64)> {
-                    let start = unproject(&world_from_light, q.0, q.1, 0.0);
+                    let near = unproject(&world_from_light, q.0, q.1, 0.0);
+                    // From the light plane, or from a point or spot light through it.
+                    let (start, w_l) = match lamp_at {
+                        None => (near, lamp.towards(Vec3::ZERO).as_dvec3()),
+                        Some(at) => (at, (at - near).normalize_or(DVec3::Y)),
+                    };
                     let hit = tracer.first_hit(start, -w_l)?;
                     let m_in = media.medium[hit.medium as usize];
-                    let ft_in = if opaque_hit(hit.point, w_l, None).is_some() {
+                    let reach = lamp_at.map(|_| hit.t);
+                    let ft_in = if opaque_hit(hit.point, w_l, reach).is_some() {
                         0.0
                     } else {
                         fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64
+                            * lamp.falloff(hit.point.as_vec3()) as f64
                     };
                     lengths.iter_mut().for_each(|l| *l = 0.0);
                     exact.lengths(inside(&hit, -w_l), x_out, lengths, scratch);
@@ -244,11 +253,10 @@ fn render(
                         let m_out = media.medium[out.medium as usize];
                         let ft_out =
                             fresnel_transmittance(m_out.ior, out.normal.dot(-dir) as f32) as f64;
-                        let p = params
-                            .light
-                            .light_from_world
-                            .project_point3(out.point.as_vec3())
-                            .as_dvec3();
+                        let (p, w) = params.light.ndc(out.point.as_vec3());
+                        let p = p.as_dvec2();
+                        // The kernel's radius at x_out (w = 1 under the orthographic camera).
+                        let radius_ndc = radius_ndc / w as f64;
                         if let Some((tau, _)) = tau_from((p.x, p.y), x_out) {
                             pixel.centre_tau = tau.as_vec3().to_array();
                         }

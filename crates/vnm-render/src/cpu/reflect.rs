@@ -31,7 +31,9 @@ pub fn reflect_at(params: &FrameParams, x: Vec3, n: Vec3, medium: usize) -> [f32
     };
     let frame = &params.frame;
     let v = frame.camera_position - x;
-    let k = specular_reflectance(shading_normal(n, v), v, frame.light_dir, m.ior, m.roughness);
+    let l = params.lamp.towards(x);
+    let k = specular_reflectance(shading_normal(n, v), v, l, m.ior, m.roughness)
+        * params.lamp.falloff(x);
     let l = frame.irradiance * k;
     [l.x, l.y, l.z, 1.0]
 }
@@ -43,9 +45,10 @@ pub fn lit_by_light_map(data: &FrameData, x: Vec3, n: Vec3) -> bool {
     let frame = &data.params.frame;
     let m = frame.light_from_world;
     let ndc_per_world = Vec3::new(m.x_axis.x, m.y_axis.x, m.z_axis.x).length();
-    let texel = 2.0 / (ndc_per_world * frame.light_map_size.x as f32);
+    let w = (m * x.extend(1.0)).w;
+    let texel = 2.0 * w / (ndc_per_world * frame.light_map_size.x as f32);
     let q = x + n * (1.5 * texel);
-    let p = m * q.extend(1.0);
+    let (p, _) = data.params.light.ndc(q);
     let size = frame.light_map_size.x as f32;
     let t = (Vec2::new(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5) * size).floor();
     if t.x < 0.0 || t.y < 0.0 || t.x >= size || t.y >= size {
@@ -55,7 +58,7 @@ pub fn lit_by_light_map(data: &FrameData, x: Vec3, n: Vec3) -> bool {
     if first[3] <= 0.5 {
         return true;
     }
-    (Vec3::from_slice(&first[..3]) - q).dot(frame.light_dir) <= 0.5 * texel
+    (Vec3::from_slice(&first[..3]) - q).dot(data.params.lamp.towards(q)) <= 0.5 * texel
 }
 
 /// The reflect pass of `data`'s frame recomputed from its camera G-buffer and light map: per
@@ -95,7 +98,6 @@ pub fn add_reflection(aovs: &mut Aovs, bake: &vnm_bake::Bake, params: &FramePara
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     // Ray origins leave the surface by a thousandth of a voxel.
     let offset = 1e-3 * bake.grid.voxel_size;
-    let towards_light = params.frame.light_dir.as_dvec3();
     for p in aovs.pixels.iter_mut() {
         let Some(medium) = p.medium.filter(|_| p.mask > 0.5) else {
             continue;
@@ -104,7 +106,14 @@ pub fn add_reflection(aovs: &mut Aovs, bake: &vnm_bake::Bake, params: &FramePara
         let r = reflect_at(params, x, n, medium as usize);
         let shadowed = r[..3].iter().any(|c| *c > 0.0) && {
             let origin = x.as_dvec3() + n.as_dvec3().normalize_or(DVec3::Y) * offset;
-            tracer.first_hit(origin, towards_light).is_some()
+            // Up to a point or spot light, past it for a directional one.
+            let reach = params
+                .lamp
+                .position()
+                .map(|l| origin.distance(l.as_dvec3()));
+            tracer
+                .first_hit(origin, params.lamp.towards(x).as_dvec3())
+                .is_some_and(|hit| reach.is_none_or(|r| hit.t < r))
         };
         p.reflect = if shadowed {
             [0.0; 3]

@@ -75,7 +75,6 @@ fn twin_pixels(
 ) -> Vec<TwinPixel> {
     let frame = &data.params.frame;
     let media = &data.params.media;
-    let light_from_world = frame.light_from_world;
     let camera_pos = frame.camera_position;
     let irradiance = frame.irradiance;
     let taps = frame.tap_count.min(crate::model::limits::MAX_TAPS) as usize;
@@ -118,7 +117,9 @@ fn twin_pixels(
             let w_out = (camera_pos - x_out).normalize_or(Vec3::Y);
             let m = media.medium[medium];
             let ft_out = fresnel_transmittance(m.ior, n.dot(w_out));
-            let p = (light_from_world * x_out.extend(1.0)).xy();
+            let (p, w) = data.params.light.ndc(x_out);
+            // The kernel's radius in light NDC at x_out (w = 1 under the orthographic camera).
+            let radius = frame.tap_radius_ndc / w;
             let stencil = (method == Method::Vnm && *s_out != SENTINEL)
                 .then(|| lookup.stencil(data.settings.lookup, x_out, n, *s_out));
             let cell_pixel = cells
@@ -129,7 +130,7 @@ fn twin_pixels(
             let mut wsum = 0.0f32;
             let mut centre_tau = [0.0f32; 4];
             for (k, tap) in frame.taps[..taps].iter().enumerate() {
-                let q = p + frame.tap_radius_ndc * tap.xy();
+                let q = p + radius * tap.xy();
                 let vnm_at = |at: Option<(usize, usize)>| {
                     at.map_or(SENTINEL, |(x, y)| data.light_vnm[y * size as usize + x])
                 };
@@ -176,7 +177,7 @@ fn twin_pixels(
                     (Method::Vnm | Method::Tsm, ..) => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();
-                sum += weight * ft_in * t;
+                sum += weight * ft_in * data.params.lamp.falloff(x_in) * t;
                 t_sum += weight * t;
                 wsum += weight;
                 if k == 0 {

@@ -38,13 +38,16 @@ gpu_struct! {
         pub camera_position: Vec3,
         /// Gather method: `METHOD_VNM`, `METHOD_TSM` or `METHOD_RAYMARCH` (`Method::index`).
         pub method: u32,
-        /// Unit direction from the scene towards the light.
+        /// Unit direction from the scene towards a directional light (from the object's centre
+        /// towards a point or spot light; the shaders ask `towards_light`).
         pub light_dir: Vec3,
         /// Gather taps used, 1..=MAX_TAPS.
         pub tap_count: u32,
-        /// RGB irradiance of the directional light.
+        /// RGB irradiance of a directional light; RGB intensity of a point or spot light (the
+        /// irradiance at unit distance; `light_falloff` scales it).
         pub irradiance: Vec3,
-        /// Kernel radius in light NDC units (world radius / light half extent).
+        /// Kernel radius in light NDC units at light clip `w` = 1 (world radius / light half
+        /// extent; a perspective light's NDC radius at a point is this over its clip `w`).
         pub tap_radius_ndc: f32,
         /// Light-map width and height, texels.
         pub light_map_size: UVec2,
@@ -70,6 +73,22 @@ gpu_struct! {
         pub opaque_count: u32,
         /// Padding.
         pub _pad0: u32,
+        /// A point or spot light's position (unused for a directional light).
+        pub light_position: Vec3,
+        /// `LIGHT_DIRECTIONAL`, `LIGHT_POINT` or `LIGHT_SPOT` ([`crate::model::light`]).
+        pub light_type: u32,
+        /// A spot light's unit axis, the direction it shines along.
+        pub spot_axis: Vec3,
+        /// A spot's cone: its falloff is `clamp(cos * spot_scale + spot_offset, 0, 1)^2`.
+        pub spot_scale: f32,
+        /// See `spot_scale`.
+        pub spot_offset: f32,
+        /// Distance past which a point or spot light gives no light; 0: no cut-off.
+        pub light_range: f32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],
     }
@@ -560,6 +579,9 @@ pub fn wgsl_constants() -> String {
     u32_const("LATTICE_FINE_WORDS", LATTICE_FINE_WORDS);
     u32_const("TABLE_ROW_IDS", TABLE_ROW_IDS);
     u32_const("ROW_FLAGGED", ROW_FLAGGED);
+    u32_const("LIGHT_DIRECTIONAL", crate::model::light::LIGHT_DIRECTIONAL);
+    u32_const("LIGHT_POINT", crate::model::light::LIGHT_POINT);
+    u32_const("LIGHT_SPOT", crate::model::light::LIGHT_SPOT);
     for m in Method::ALL {
         u32_const(&format!("METHOD_{}", m.name().to_uppercase()), m.index());
     }

@@ -1,4 +1,4 @@
-//! Pure CPU maths and settings: render settings and their uniforms, views, taps, optics,
+//! Pure CPU maths and settings: render settings and their uniforms, lights, views, taps, optics,
 //! the specular lobe, tone mapping, environment maps, tap coverage, the ray-march's volumes
 //! and AOVs. No wgpu device.
 
@@ -10,6 +10,7 @@ pub mod env_prefilter;
 pub mod frame_data;
 pub mod gpu_data;
 pub mod ground;
+pub mod light;
 pub mod limits;
 pub mod names;
 pub mod opaque;

@@ -6,6 +6,7 @@ use glam::{UVec2, Vec3, Vec4};
 
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::{FrameUniforms, GpuMedium, MediaUniforms, MAX_MEDIA};
+use crate::model::light::Light;
 use crate::model::limits::{DEFAULT_LIGHT_MAP, DEFAULT_TAPS, MAX_TAPS};
 use crate::model::view::{bounding_sphere, CameraView, LightView};
 
@@ -23,9 +24,10 @@ pub struct RenderSettings {
     pub height: u32,
     /// Unit direction from the scene centre towards the camera.
     pub camera_dir: Vec3,
-    /// Unit direction from the scene centre towards the light.
-    pub light_dir: Vec3,
-    /// RGB irradiance of the light.
+    /// The light, in the scene's frame (directional by default).
+    pub light: Light,
+    /// RGB strength of the light: a directional light's irradiance, a point or spot light's
+    /// intensity (its irradiance at unit distance; [`crate::model::light`]).
     pub irradiance: [f32; 3],
     /// The gather method.
     pub method: Method,
@@ -100,7 +102,7 @@ impl RenderSettings {
             width: 256,
             height: 256,
             camera_dir: crate::model::view::direction_from_az_el(30.0, 20.0),
-            light_dir: crate::model::view::direction_from_az_el(200.0, 30.0),
+            light: Light::default(),
             irradiance: [std::f32::consts::PI; 3],
             method: Method::Vnm,
             lookup: Lookup::Smooth,
@@ -168,9 +170,27 @@ impl RenderSettings {
         if !(self.radius.is_finite() && self.radius >= 0.0) {
             return bad(format!("radius {} must be finite and >= 0", self.radius));
         }
-        for (what, d) in [("camera", self.camera_dir), ("light", self.light_dir)] {
-            if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
-                return bad(format!("{what} direction {d} is not a unit vector"));
+        let d = self.camera_dir;
+        if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
+            return bad(format!("camera direction {d} is not a unit vector"));
+        }
+        if let Err(e) = self.light.validate() {
+            return bad(format!("{} light: {e}", self.light.type_name()));
+        }
+        if self.light.position().is_some() {
+            if self.lookup == Lookup::Cells {
+                return bad(format!(
+                    "the light cell table (lookup cells) is built for a directional light: use \
+                     lookup smooth with a {} light",
+                    self.light.type_name()
+                ));
+            }
+            if bake.lut.mode() == vnm_bake::LutMode::Light {
+                return bad(format!(
+                    "a light bake's tau table is built for a directional light: bake the full \
+                     LUT (--lut full) to render a {} light",
+                    self.light.type_name()
+                ));
             }
         }
         if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
@@ -230,6 +250,10 @@ impl RenderSettings {
     }
 }
 
+/// The widest half-angle a spot light's shadow map covers, degrees: past it, the cone's edge is
+/// lit without shadows.
+pub const MAX_SPOT_SHADOW_DEG: f32 = 80.0;
+
 /// Default side of the opaque surfaces' shadow map, texels.
 pub const DEFAULT_SHADOW_MAP: u32 = 1024;
 
@@ -240,6 +264,8 @@ pub struct FrameParams {
     pub camera: CameraView,
     /// The light camera.
     pub light: LightView,
+    /// The light in the object's bake frame (what the passes are lit by).
+    pub lamp: Light,
     /// Exactly what the shaders read as `frame`.
     pub frame: FrameUniforms,
     /// Exactly what the shaders read as `media`.
@@ -264,11 +290,31 @@ impl FrameParams {
             settings.height,
             settings.zoom,
         );
-        let light = LightView::fitted(
-            crate::model::opaque::into_object_frame(settings.light_dir, settings.object_yaw),
-            centre,
-            radius,
-        );
+        let placement = crate::model::opaque::ObjectPlacement {
+            offset: settings.object_offset,
+            yaw: settings.object_yaw,
+            pivot: centre,
+        };
+        let lamp = placement.light(&settings.light);
+        let light = match lamp {
+            Light::Directional(dir) => LightView::fitted(dir, centre, radius),
+            _ => {
+                let at = lamp.position().unwrap_or_default();
+                LightView::from_point(at, centre, radius).ok_or_else(|| {
+                    RenderError::InvalidSettings(format!(
+                        "the {} light at {} lies within {} radii of the translucent object's \
+                         centre {} (bounding radius {radius}): a light inside an object or at \
+                         its surface is not supported; move it out",
+                        lamp.type_name(),
+                        placement.scene_point(at),
+                        crate::model::view::LIGHT_OUTSIDE_RADII,
+                        placement.scene_point(centre),
+                    ))
+                })?
+            }
+        };
+        let (light_type, light_position, spot_axis, spot_scale, spot_offset, light_range) =
+            lamp.uniform_terms();
         let mut taps = [Vec4::ZERO; MAX_TAPS as usize];
         for (t, p) in taps
             .iter_mut()
@@ -290,9 +336,11 @@ impl FrameParams {
             output_size: UVec2::new(settings.width, settings.height),
             raymarch_steps: settings.raymarch_steps.unwrap_or(0),
             lookup: settings.lookup.index(),
+            // A perspective light's kernel is this wide at the object's centre (its clip w; 1
+            // under the orthographic camera).
             coverage_level: crate::model::tap_coverage::coverage_level(
                 settings.taps,
-                tap_radius_ndc,
+                tap_radius_ndc / light.ndc(centre).1,
                 settings.light_map,
             ),
             // One tap is the delta kernel (as the reference's `--taps 1`): a point tap.
@@ -303,6 +351,14 @@ impl FrameParams {
             shadow_bias: 0.0,
             opaque_count: 0,
             _pad0: 0,
+            light_position,
+            light_type,
+            spot_axis,
+            spot_scale,
+            spot_offset,
+            light_range,
+            _pad1: 0,
+            _pad2: 0,
             taps,
         };
         let mut media = MediaUniforms::zeroed();
@@ -326,6 +382,7 @@ impl FrameParams {
         Ok(Self {
             camera,
             light,
+            lamp,
             frame,
             media,
             object_sphere: (centre, radius),
@@ -335,14 +392,16 @@ impl FrameParams {
 
     /// These parameters with `opaque`'s surfaces in the scene: the shadow map fitted to the
     /// opaque surfaces and the translucent object together, `shadow_map` texels a side.
-    /// The camera's depth range reaches over them too.
+    /// The camera's depth range reaches over them too. A point light within the scene's
+    /// bounding sphere is refused (its shadows would need a cube map); a spot light there maps
+    /// its cone.
     pub fn with_opaque(
         mut self,
         opaque: &crate::model::opaque::OpaqueGeometry,
         settings: &RenderSettings,
-    ) -> Self {
+    ) -> Result<Self> {
         if opaque.materials.is_empty() {
-            return self;
+            return Ok(self);
         }
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
@@ -354,11 +413,34 @@ impl FrameParams {
             opaque.scene_sphere,
         );
         self.frame.clip_from_world = self.camera.clip_from_world;
-        let view = LightView::fitted(self.light.dir, centre, radius);
+        let view = match self.lamp {
+            Light::Directional(dir) => LightView::fitted(dir, centre, radius),
+            Light::Point { position, .. } => LightView::from_point(position, centre, radius)
+                .ok_or_else(|| {
+                    RenderError::InvalidSettings(format!(
+                        "the point light lies within the bounding sphere of the scene's \
+                         surfaces (radius {radius}): shadows cast by opaque surfaces all around \
+                         a point light need a cube shadow map, which is not built yet; move the \
+                         light out of that sphere or use a spot light"
+                    ))
+                })?,
+            Light::Spot {
+                position,
+                axis,
+                outer_deg,
+                ..
+            } => LightView::from_point(position, centre, radius).unwrap_or_else(|| {
+                // The cone itself (a degree wider), as deep as the scene reaches.
+                let half = (outer_deg + 1.0).min(MAX_SPOT_SHADOW_DEG).to_radians();
+                let far = position.distance(centre) + radius;
+                LightView::perspective(position, -axis, half, (1e-2 * radius, far))
+            }),
+        };
         self.frame.shadow_from_world = view.light_from_world;
         self.frame.shadow_map_size = shadow_map;
+        // Directional: world units; point and spot: per unit distance from the light.
         self.frame.shadow_bias = 3.0 * view.half_extent / shadow_map as f32;
         self.frame.opaque_count = opaque.materials.len() as u32;
-        self
+        Ok(self)
     }
 }

@@ -1,5 +1,5 @@
 //! Camera and light placement: directions from azimuth/elevation, a perspective camera framing
-//! the scene and an orthographic light camera fitted to it.
+//! the scene and a light camera fitted to it (orthographic, or perspective from a point light).
 
 use glam::{Mat4, Vec2, Vec3};
 
@@ -141,16 +141,25 @@ pub fn light_texel_centre(x: usize, y: usize, size: u32) -> Vec2 {
     )
 }
 
-/// The orthographic light camera.
+/// The light camera: orthographic for a directional light, perspective from a point or spot
+/// light's position.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightView {
-    /// Light clip space from world space: NDC xy in [-1, 1] over `2 half_extent` world units.
+    /// Light clip space from world space: NDC xy in [-1, 1] over what the light maps hold.
     pub light_from_world: Mat4,
-    /// Unit direction towards the light.
+    /// Unit direction towards the light (from the fitted sphere's centre for a point or spot).
     pub dir: Vec3,
-    /// World units from the centre of the light map to its edge.
+    /// World units from the centre of the light map to its edge at clip `w` = 1: the
+    /// orthographic camera's half extent, `tan(half field of view)` for a perspective one; a
+    /// world length `r` across the view at clip `w` spans `r / (half_extent * w)` in NDC.
     pub half_extent: f32,
+    /// A point or spot light's position (the eye of a perspective camera).
+    pub position: Option<Vec3>,
 }
+
+/// How far outside a sphere a point or spot light must lie for one perspective light map to
+/// hold it, in radii of the sphere.
+pub const LIGHT_OUTSIDE_RADII: f32 = 1.05;
 
 impl LightView {
     /// A light in direction `dir` fitted to the sphere `(centre, radius)`.
@@ -170,7 +179,47 @@ impl LightView {
             light_from_world: clip_from_view * view_from_world,
             dir,
             half_extent,
+            position: None,
         }
+    }
+
+    /// A perspective light at `position` whose map holds the sphere `(centre, radius)` (the
+    /// cone tangent to it, 2 % wider); `None` when the light lies less than
+    /// [`LIGHT_OUTSIDE_RADII`] radii from the centre.
+    pub fn from_point(position: Vec3, centre: Vec3, radius: f32) -> Option<Self> {
+        let to_centre = centre - position;
+        let d = to_centre.length();
+        if !(d > LIGHT_OUTSIDE_RADII * radius) {
+            return None;
+        }
+        let half = (radius * 1.02 / d).min(0.999).asin();
+        let dir = -to_centre / d;
+        Some(Self::perspective(
+            position,
+            dir,
+            half,
+            (d - 1.1 * radius, d + 1.1 * radius),
+        ))
+    }
+
+    /// A perspective light at `position` looking along `-dir` with a square field of view
+    /// `2 half` radians over the depths `near..far` (near at least a thousandth of far).
+    pub fn perspective(position: Vec3, dir: Vec3, half: f32, (near, far): (f32, f32)) -> Self {
+        let near = near.max(far * 1e-3);
+        let view_from_world = Mat4::look_at_rh(position, position - dir, up_for(dir));
+        let clip_from_view = Mat4::perspective_rh(2.0 * half, 1.0, near, far);
+        Self {
+            light_from_world: clip_from_view * view_from_world,
+            dir,
+            half_extent: half.tan(),
+            position: Some(position),
+        }
+    }
+
+    /// Light NDC xy of world point `x` and its clip `w` (1 for the orthographic camera).
+    pub fn ndc(&self, x: Vec3) -> (Vec2, f32) {
+        let c = self.light_from_world * x.extend(1.0);
+        (Vec2::new(c.x, c.y) / c.w, c.w)
     }
 }
 

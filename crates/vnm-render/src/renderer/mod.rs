@@ -50,12 +50,12 @@ pub struct FrameTimings {
 }
 
 /// Everything the light pass reads that can change between frames: the light camera and
-/// direction, the irradiance, the light-map size and every medium's ior (Ft at the surface).
+/// the light, the irradiance, the light-map size and every medium's ior (Ft at the surface).
 /// sigma_t, the camera, the kernel and the method are not among them.
 #[derive(Clone, Debug, PartialEq)]
 struct LightInputs {
     light_from_world: glam::Mat4,
-    light_dir: glam::Vec3,
+    light: crate::model::light::Light,
     irradiance: glam::Vec3,
     light_map: u32,
     ior: Vec<f32>,
@@ -68,7 +68,7 @@ impl LightInputs {
     fn of(params: &FrameParams, media: usize) -> Self {
         Self {
             light_from_world: params.frame.light_from_world,
-            light_dir: params.frame.light_dir,
+            light: params.lamp,
             irradiance: params.frame.irradiance,
             light_map: params.frame.light_map_size.x,
             ior: params.media.medium[..media].iter().map(|m| m.ior).collect(),
@@ -381,7 +381,7 @@ impl Renderer {
 
     /// The parameters `settings` gives (the uniforms the passes will read).
     pub fn params(&self, settings: &RenderSettings) -> Result<FrameParams> {
-        Ok(FrameParams::new(&self.bake, settings)?.with_opaque(&self.opaque, settings))
+        FrameParams::new(&self.bake, settings)?.with_opaque(&self.opaque, settings)
     }
 
     /// The opaque surfaces around the object (a floor, a table, walls): drawn and shaded beside

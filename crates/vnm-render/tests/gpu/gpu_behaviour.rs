@@ -33,7 +33,7 @@ fn cavity_is_brighter_under_vnm_and_reference_not_under_tsm() {
         let mut s = common::settings(bake, size, 256);
         // Camera in front (+z), light straight behind (-z): light crosses the cube through the cavity.
         s.camera_dir = direction_from_az_el(0.0, 0.0);
-        s.light_dir = direction_from_az_el(180.0, 0.0);
+        s.light = vnm_render::Light::Directional(direction_from_az_el(180.0, 0.0));
         s.radius = 0.05;
         let img = match method {
             Some(m) => {
@@ -117,11 +117,11 @@ fn no_nan_or_inf_on_the_hard_cases() {
     let cases: Vec<(&str, Tweak)> = vec![
         (
             "grazing light",
-            Box::new(|s| s.light_dir = direction_from_az_el(30.0, 0.0)),
+            Box::new(|s| s.light = vnm_render::Light::Directional(direction_from_az_el(30.0, 0.0))),
         ),
         (
             "light along an axis",
-            Box::new(|s| s.light_dir = direction_from_az_el(0.0, 90.0)),
+            Box::new(|s| s.light = vnm_render::Light::Directional(direction_from_az_el(0.0, 90.0))),
         ),
         (
             "grazing view",
@@ -176,7 +176,7 @@ fn missing_ids(r: &mut Renderer, bake: &vnm_bake::Bake) -> (usize, usize, usize)
     ] {
         let mut s = common::settings(bake, 96, 256);
         s.camera_dir = direction_from_az_el(cam.0, cam.1);
-        s.light_dir = direction_from_az_el(light.0, light.1);
+        s.light = vnm_render::Light::Directional(direction_from_az_el(light.0, light.1));
         let f = common::render(r, &s);
         for (p, id) in f
             .light_position
@@ -359,7 +359,10 @@ fn light_maps_are_reused_until_the_light_changes() {
         ("radius", |s| s.radius *= 4.0, true),
         (
             "light",
-            |s| s.light_dir = vnm_render::direction_from_az_el(150.0, 40.0),
+            |s| {
+                s.light =
+                    vnm_render::Light::Directional(vnm_render::direction_from_az_el(150.0, 40.0))
+            },
             false,
         ),
         ("ior", |s| s.ior[0] = 1.9, false),

@@ -24,7 +24,7 @@ fn bottle_light_bake() -> std::sync::Arc<vnm_bake::Bake> {
 fn settings(bake: &vnm_bake::Bake) -> vnm_render::RenderSettings {
     let mut s = common::settings(bake, SIZE, 256);
     // Light from behind and above, camera high: the shadow falls towards the camera.
-    s.light_dir = vnm_render::direction_from_az_el(200.0, 35.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(200.0, 35.0));
     s.camera_dir = vnm_render::direction_from_az_el(20.0, 40.0);
     s.zoom = 0.6;
     s.ground = true;

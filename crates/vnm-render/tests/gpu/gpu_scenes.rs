@@ -130,7 +130,7 @@ fn lit_and_seen_faces_reference_agrees_with_tsm() {
     let size = 64;
     let mut s = common::settings(&bake, size, 512);
     s.camera_dir = vnm_render::direction_from_az_el(30.0, 20.0);
-    s.light_dir = vnm_render::direction_from_az_el(30.0, 20.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(30.0, 20.0));
     let (reference, convergence) =
         cpu::reference_with_convergence(&bake, &s, 256).expect("reference");
     let reference = reference.radiance_rgba();

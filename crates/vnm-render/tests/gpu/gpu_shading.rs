@@ -25,7 +25,7 @@ fn reflect_pass_matches_its_cpu_twin() {
     for (light, camera) in views {
         for (roughness, ior) in [(0.0, 1.5), (0.3, 3.0), (1.0, 1.5), (0.5, 1.0)] {
             let mut s = common::settings(&bake, SIZE, 256);
-            s.light_dir = direction_from_az_el(light.0, light.1);
+            s.light = vnm_render::Light::Directional(direction_from_az_el(light.0, light.1));
             s.camera_dir = direction_from_az_el(camera.0, camera.1);
             s.roughness = vec![roughness; bake.media.len()];
             s.ior = vec![ior; bake.media.len()];
@@ -113,7 +113,7 @@ fn display_tone_map_matches_the_png_tone_map() {
     };
     for reflect in [true, false] {
         let mut s = common::settings(&bake, SIZE, 256);
-        s.light_dir = direction_from_az_el(10.0, 30.0);
+        s.light = vnm_render::Light::Directional(direction_from_az_el(10.0, 30.0));
         s.camera_dir = direction_from_az_el(-20.0, 20.0);
         s.reflect = reflect;
         let frame = common::render(&mut r, &s);
@@ -179,6 +179,7 @@ fn slab_under_cube() -> vnm_bake::Scene {
         ],
         warnings: Vec::new(),
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 
@@ -206,7 +207,7 @@ fn highlights_are_shadowed_by_the_light_map() {
         return;
     };
     let mut s = common::settings(&bake, 128, 256);
-    s.light_dir = direction_from_az_el(0.0, 60.0);
+    s.light = vnm_render::Light::Directional(direction_from_az_el(0.0, 60.0));
     s.camera_dir = direction_from_az_el(180.0, 45.0);
     let frame = common::render(&mut r, &s);
     let twin = cpu::reflect_twin(&frame);
@@ -222,7 +223,7 @@ fn highlights_are_shadowed_by_the_light_map() {
     );
     let mut reference = cpu::reference_aovs(&bake, &s, 1).expect("reference");
     cpu::add_reflection(&mut reference, &bake, &r.params(&s).unwrap()).expect("reflection");
-    let l = s.light_dir;
+    let l = s.light.towards(glam::Vec3::ZERO);
     for (what, positions, reflect) in [
         (
             "gpu",

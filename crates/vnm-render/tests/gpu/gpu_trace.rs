@@ -200,6 +200,7 @@ fn nested_and_overlapping() -> Scene {
         ],
         warnings: vec![],
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 
@@ -239,6 +240,7 @@ fn cube_row(n: usize) -> Scene {
         media: vec![medium("row", mesh, false)],
         warnings: vec![],
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 
@@ -361,6 +363,7 @@ fn open_box() -> Scene {
         media: vec![medium("open", mesh, false)],
         warnings: vec![],
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
 }
 

@@ -116,7 +116,7 @@ fn only_the_light_and_the_radius_rebuild_the_cells() {
         "sigma_t and the camera keep the table"
     );
     let mut s = base.clone();
-    s.light_dir = Vec3::new(-0.4, 0.5, -1.0).normalize();
+    s.light = vnm_render::Light::Directional(Vec3::new(-0.4, 0.5, -1.0).normalize());
     assert!(rebuilt(&mut r, &s), "a new light rebuilds it");
     let mut s = base.clone();
     s.radius *= 1.5;
@@ -159,7 +159,7 @@ fn a_background_cell_table_arrives_late_and_then_matches() {
     assert_eq!(frame.radiance, common::render(&mut sync, &cells).radiance);
 
     let mut moved = cells.clone();
-    moved.light_dir = vnm_render::direction_from_az_el(140.0, 35.0);
+    moved.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(140.0, 35.0));
     let mut moved_smooth = moved.clone();
     moved_smooth.lookup = Lookup::Smooth;
     let during = common::render(&mut r, &moved);
@@ -197,7 +197,7 @@ fn a_moved_light_stops_the_running_cell_build() {
     common::render(&mut r, &cells);
     assert!(r.cell_table_building());
     let mut moved = cells.clone();
-    moved.light_dir = vnm_render::direction_from_az_el(140.0, 35.0);
+    moved.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(140.0, 35.0));
     common::render(&mut r, &moved);
     assert!(r.cell_table_building());
     assert!(r.wait_cell_table().unwrap().is_some());

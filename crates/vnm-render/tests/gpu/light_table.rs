@@ -181,7 +181,7 @@ fn only_light_map_and_kernel_changes_rebuild_the_table() {
     assert!(!rebuilt(&mut r, &s), "camera");
     s.lookup = Lookup::Nearest;
     assert!(!rebuilt(&mut r, &s), "lookup");
-    s.light_dir = vnm_render::direction_from_az_el(120.0, 40.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(120.0, 40.0));
     assert!(rebuilt(&mut r, &s), "light direction");
     s.light_map = 128;
     assert!(rebuilt(&mut r, &s), "light-map size");
@@ -223,9 +223,9 @@ fn an_asynchronous_table_arrives_late_and_then_matches() {
 
     // The light moves twice while the first of its builds runs.
     let mut moved = base.clone();
-    moved.light_dir = vnm_render::direction_from_az_el(120.0, 40.0);
+    moved.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(120.0, 40.0));
     let mut again = base.clone();
-    again.light_dir = vnm_render::direction_from_az_el(140.0, 30.0);
+    again.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(140.0, 30.0));
     assert!(r.render(&moved).unwrap().tau_table_build.is_none());
     assert!(r.tau_table_building());
     let during = common::render(&mut r, &again);
@@ -296,11 +296,11 @@ fn a_moved_lights_table_carries_pairs_over_and_equals_a_fresh_one() {
     };
     r.set_table_trace(Processor::Cpu);
     let mut s = settings(&light, Lookup::Smooth);
-    s.light_dir = vnm_render::direction_from_az_el(30.0, 45.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(30.0, 45.0));
     common::render(&mut r, &s);
     let first = r.tau_table().expect("a light bake's table").clone();
     assert_eq!(first.build.carried_pairs, 0, "nothing to carry over yet");
-    s.light_dir = vnm_render::direction_from_az_el(42.0, 45.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(42.0, 45.0));
     let frame = common::render(&mut r, &s);
     let moved = r.tau_table().expect("a light bake's table");
     let fresh = fresh_cpu_table(&light, &frame);

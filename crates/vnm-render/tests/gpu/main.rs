@@ -11,6 +11,7 @@ mod gpu_twins;
 mod image_pins;
 mod light_cells;
 mod light_table;
+mod lights;
 mod opaque_surfaces;
 mod raymarch;
 mod smooth_lookup;

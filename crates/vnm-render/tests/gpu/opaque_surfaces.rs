@@ -56,7 +56,7 @@ fn floor() -> OpaqueSurface {
 /// floor towards the camera, in view beside the slab.
 fn settings(bake: &vnm_bake::Bake) -> vnm_render::RenderSettings {
     let mut s = common::settings(bake, SIZE, 256);
-    s.light_dir = vnm_render::direction_from_az_el(180.0, 45.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(180.0, 45.0));
     s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
     s.zoom = 0.45;
     s.shadow_map = 512;
@@ -72,7 +72,7 @@ fn a_slabs_shadow_on_an_opaque_floor_is_its_analytic_transmittance() {
     r.set_opaque(&[floor()]).expect("opaque");
     let s = settings(&bake);
     let frame = common::render(&mut r, &s);
-    let l = s.light_dir;
+    let l = s.light.towards(glam::Vec3::ZERO);
     // The light crosses the slab at 45°: T = Ft(1.5, cos 45°)^2 exp(-sigma_t d / sin 45°).
     let cos = l.y;
     let ft = vnm_render::model::optics::fresnel_transmittance(1.5, cos);
@@ -445,7 +445,7 @@ fn turning_an_object_gives_the_pixels_of_baking_it_turned() {
     }
     let look = |bake: &vnm_bake::Bake| {
         let mut s = common::settings(bake, SIZE, 256);
-        s.light_dir = vnm_render::direction_from_az_el(150.0, 40.0);
+        s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(150.0, 40.0));
         s.camera_dir = vnm_render::direction_from_az_el(20.0, 30.0);
         s.environment = true;
         s.background = true;

@@ -68,7 +68,7 @@ fn gpu_search_equals_candidate_rows() {
     eprintln!("cube at 1024: {rows} rows, {pairs} pairs, {flagged} rows on the CPU");
     assert_eq!(flagged, 0);
     let mut s = settings(&cube, 384);
-    s.light_dir = vnm_render::direction_from_az_el(150.0, -25.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(150.0, -25.0));
     s.radius *= 1.5;
     let (rows, pairs, flagged) = search_matches(&mut rc, &s, 64);
     eprintln!("cube, bound 64: {rows} rows, {pairs} pairs, {flagged} rows on the CPU");
@@ -255,7 +255,7 @@ fn an_asynchronous_gpu_search_reads_its_own_light_map() {
     r.set_table_build(TableBuildMode::Background).unwrap();
     let base = settings(&cube, 256);
     let mut moved = base.clone();
-    moved.light_dir = vnm_render::direction_from_az_el(120.0, 40.0);
+    moved.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(120.0, 40.0));
     r.render(&base).unwrap();
     assert!(r.tau_table_building());
     // This frame redraws the light map for another light, normally while the first build

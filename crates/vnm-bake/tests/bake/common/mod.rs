@@ -38,6 +38,7 @@ pub fn scene(media: Vec<Medium>) -> Scene {
         media,
         warnings: Vec::new(),
         opaque: Vec::new(),
+        lights: Vec::new(),
     }
     .validate(std::path::Path::new("test-scene"))
     .expect("valid test scene")

@@ -1,0 +1,332 @@
+//! Point and spot lights on the headless adapter: the inverse square through a slab (GPU, twin
+//! and reference), a spot's cone, the gather against its twin and the reference under a point
+//! light, and the lights that are refused.
+
+use crate::common;
+
+use glam::{DVec3, Vec3};
+use vnm_render::{cpu, Light, Lookup, RenderSettings};
+
+/// A slab 2 x 0.25 x 2 centred on the origin (top face at y = 0.125), sigma_t (1, 2, 4).
+fn slab() -> std::sync::Arc<vnm_bake::Bake> {
+    let mesh = vnm_bake::shapes::cuboid(
+        DVec3::new(-1.0, -0.125, -1.0),
+        DVec3::new(1.0, 0.125, 1.0),
+        1,
+    );
+    let scene = vnm_bake::Scene {
+        name: "slab".into(),
+        media: vec![vnm_bake::Medium {
+            name: "slab".into(),
+            mesh,
+            sigma_t: [1.0, 2.0, 4.0],
+            ior: 1.5,
+            roughness: 0.5,
+            is_void: false,
+        }],
+        ..Default::default()
+    };
+    common::bake(scene, 16)
+}
+
+/// The transmission term alone (no reflection, no environment), smooth lookup.
+fn settings(bake: &vnm_bake::Bake, size: u32, light: Light) -> RenderSettings {
+    let mut s = common::settings(bake, size, 512);
+    s.reflect = false;
+    s.lookup = Lookup::Smooth;
+    s.light = light;
+    s
+}
+
+/// Mean red radiance over the pixels whose position lies within `r` of `centre` (x and z) on
+/// the face at height `y` (within a hundredth).
+fn mean_near(frame: &vnm_render::FrameData, radiance: &[[f32; 4]], y: f32, r: f32) -> (f64, usize) {
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for (p, l) in frame.camera_position.iter().zip(radiance) {
+        if p[3] > 0.5 && (p[1] - y).abs() < 1e-2 && p[0].hypot(p[2]) < r {
+            sum += l[0] as f64;
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64, n)
+}
+
+#[test]
+fn a_point_light_twice_as_far_gives_a_quarter_of_the_light_through_a_slab() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    // The light above the slab's centre at d and 2d from its top face, the camera below: the
+    // light reaching the underside's centre has crossed the slab along its normal.
+    let d = 1.5f32;
+    let at = |h: f32| Light::Point {
+        position: Vec3::new(0.0, 0.125 + h, 0.0),
+        range: None,
+    };
+    let mut means = Vec::new();
+    for h in [d, 2.0 * d] {
+        let mut s = settings(&bake, 64, at(h));
+        s.camera_dir = vnm_render::direction_from_az_el(0.0, -89.0);
+        let frame = common::render(&mut r, &s);
+        let twin = cpu::gather_twin(&bake, &frame);
+        let (gpu, n) = mean_near(&frame, &frame.radiance, -0.125, 0.15);
+        let (cpu_twin, _) = mean_near(&frame, &twin, -0.125, 0.15);
+        let reference = cpu::reference(&bake, &s, 64).expect("reference");
+        let (exact, m) = mean_near(&frame, &reference, -0.125, 0.15);
+        eprintln!("light {h} above: {n} px, GPU {gpu:.5e}, twin {cpu_twin:.5e}, reference {exact:.5e} ({m} px)");
+        assert!(n > 20 && m > 20, "{n} / {m} pixels under the light");
+        means.push((gpu, cpu_twin, exact));
+    }
+    for (what, ratio) in [
+        ("GPU", means[0].0 / means[1].0),
+        ("twin", means[0].1 / means[1].1),
+        ("reference", means[0].2 / means[1].2),
+    ] {
+        // The inverse square across the slab's top face, within 2 %: (d + 0.25)^2 scaling of
+        // the path to the underside is not part of it, as the light enters at the top.
+        assert!(
+            (ratio / 4.0 - 1.0).abs() < 0.02,
+            "{what}: ratio {ratio}, expected 4"
+        );
+    }
+}
+
+#[test]
+fn a_point_light_near_the_cube_matches_the_twin_and_the_reference() {
+    let bake = common::bake(vnm_bake::scenes::cube_cavity(true), 16);
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    // The same direction from the cube's centre: parallel, and from a point three radii out
+    // (its rays spread by 39° over the cube).
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&bake.mesh.positions);
+    let towards = vnm_render::direction_from_az_el(45.0, 32.0);
+    let mut errors = Vec::new();
+    for light in [
+        Light::Directional(towards),
+        Light::Point {
+            position: centre + towards * (3.0 * radius),
+            range: None,
+        },
+    ] {
+        let s = settings(&bake, 64, light);
+        let frame = common::render(&mut r, &s);
+        let twin = cpu::gather_twin(&bake, &frame);
+        let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
+        let reference = cpu::reference(&bake, &s, 256).expect("reference");
+        let (rmean, rp99, rn) = common::relative_error(&frame.radiance, &reference);
+        eprintln!(
+            "{}: twin {n} px mean {mean:.2e} p99 {p99:.2e}; reference {rn} px mean {rmean:.2e} \
+             p99 {rp99:.2e}",
+            light.type_name()
+        );
+        // The twin: the same f32 formulas, only rounding differs.
+        assert!(
+            n > 1500 && mean < 1e-5 && p99 < 1e-4,
+            "{light:?} against its twin"
+        );
+        errors.push((rmean, rp99));
+    }
+    // The reference: the 21-tap kernel's quadrature against 256 taps. A point light's
+    // falloff and spreading rays add to it (measured 2.0e-3 against 1.4e-3; at two radii out
+    // 3.2e-3): no worse than twice the directional light's.
+    let ((dir_mean, _), (point_mean, point_p99)) = (errors[0], errors[1]);
+    assert!(
+        point_mean < 2.0 * dir_mean && point_p99 < 1.5e-2,
+        "point light: mean {point_mean:.2e} (directional {dir_mean:.2e}), p99 {point_p99:.2e}"
+    );
+}
+
+#[test]
+fn a_spot_gives_no_light_outside_its_cone() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    // A spot 2 above the top face's centre, pointing down with a 12° cone (0.85 across on
+    // the face), seen from above.
+    let (height, inner, outer) = (2.0f32, 8.0f32, 12.0f32);
+    let spot = Light::Spot {
+        position: Vec3::new(0.0, 0.125 + height, 0.0),
+        axis: -Vec3::Y,
+        inner_deg: inner,
+        outer_deg: outer,
+        range: None,
+    };
+    let mut s = settings(&bake, 96, spot);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 89.0);
+    let frame = common::render(&mut r, &s);
+    let twin = cpu::gather_twin(&bake, &frame);
+    let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
+    assert!(
+        n > 1000 && mean < 1e-5 && p99 < 1e-4,
+        "against the twin: {mean} {p99} {n}"
+    );
+    // A pixel gathers light from up to one kernel radius away: outside the cone by more, none.
+    let cone = height * outer.to_radians().tan();
+    let (mut dark, mut lit) = (0usize, 0usize);
+    for (p, l) in frame.camera_position.iter().zip(&frame.radiance) {
+        if p[3] <= 0.5 || (p[1] - 0.125).abs() > 1e-2 {
+            continue;
+        }
+        let off_axis = p[0].hypot(p[2]);
+        if off_axis > cone + s.radius {
+            assert_eq!(l[..3], [0.0; 3], "lit outside the cone at {p:?}");
+            dark += 1;
+        } else if off_axis < height * inner.to_radians().tan() - s.radius {
+            assert!(l[0] > 0.0, "dark inside the inner cone at {p:?}");
+            lit += 1;
+        }
+    }
+    assert!(dark > 1000 && lit > 20, "{dark} dark and {lit} lit pixels");
+}
+
+#[test]
+fn lights_the_renderer_cannot_take_are_refused_with_a_reason() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let inside = settings(
+        &bake,
+        32,
+        Light::Point {
+            position: Vec3::new(0.2, 0.0, 0.0),
+            range: None,
+        },
+    );
+    let e = r
+        .render(&inside)
+        .expect_err("a light inside the object")
+        .to_string();
+    assert!(e.contains("point light") && e.contains("inside"), "{e}");
+    let mut cells = settings(
+        &bake,
+        32,
+        Light::Point {
+            position: Vec3::new(0.0, 3.0, 0.0),
+            range: None,
+        },
+    );
+    cells.lookup = Lookup::Cells;
+    let e = r
+        .render(&cells)
+        .expect_err("cells with a point light")
+        .to_string();
+    assert!(e.contains("directional") && e.contains("smooth"), "{e}");
+    let mut wide = cells.clone();
+    wide.lookup = Lookup::Smooth;
+    wide.light = Light::Spot {
+        position: Vec3::new(0.0, 3.0, 0.0),
+        axis: -Vec3::Y,
+        inner_deg: 50.0,
+        outer_deg: 40.0,
+        range: None,
+    };
+    let e = r.render(&wide).expect_err("inner over outer").to_string();
+    assert!(e.contains("spot light") && e.contains("inner"), "{e}");
+    // Nothing was left half done: the same renderer renders a good frame after them.
+    wide.light = Light::default();
+    r.render(&wide)
+        .expect("a directional frame after the refusals");
+}
+
+/// A horizontal opaque square `[x0, x1] x [z0, z1]` at height `y`, facing up.
+fn sheet(
+    name: &str,
+    y: f64,
+    (x0, x1): (f64, f64),
+    (z0, z1): (f64, f64),
+) -> vnm_bake::OpaqueSurface {
+    let p = |x, z| DVec3::new(x, y, z);
+    vnm_bake::OpaqueSurface {
+        name: name.into(),
+        mesh: vnm_bake::Mesh {
+            positions: vec![p(x0, z0), p(x1, z0), p(x1, z1), p(x0, z1)],
+            normals: vec![Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material: vnm_bake::OpaqueMaterial {
+            base_color: [0.7, 0.6, 0.5],
+            metallic: 0.0,
+            roughness: 0.8,
+        },
+    }
+}
+
+#[test]
+fn opaque_surfaces_under_point_and_spot_lights_match_their_twin_and_cast_projected_shadows() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    // A floor 1 under the slab and a sheet at y = 1 over x in [1.5, 2.5]: from a light at
+    // (0, 3, 0) its shadow on the floor is the sheet scaled by 2 about the light's foot,
+    // x in [3, 5] and z in [-1, 1].
+    let floor = sheet("floor", -1.0, (-6.0, 6.0), (-6.0, 6.0));
+    let shade = sheet("shade", 1.0, (1.5, 2.5), (-0.5, 0.5));
+    r.set_opaque(&[floor, shade]).expect("opaque");
+    let at = Vec3::new(0.0, 3.0, 0.0);
+    for light in [
+        Light::Point {
+            position: at,
+            range: None,
+        },
+        // Inside that sphere too: a spot's shadow map is its cone.
+        Light::Spot {
+            position: at,
+            axis: Vec3::new(0.5, -1.0, 0.0).normalize(),
+            inner_deg: 50.0,
+            outer_deg: 70.0,
+            range: None,
+        },
+    ] {
+        let mut s = settings(&bake, 96, light);
+        s.camera_dir = vnm_render::direction_from_az_el(0.0, 60.0);
+        s.zoom = 0.3;
+        s.shadow_map = 512;
+        let result = r.render(&s);
+        if let Light::Point { .. } = light {
+            // The lamp is inside the sphere around the floor: a point light's shadows there
+            // need a cube map, which is refused with the reason.
+            let e = result
+                .expect_err("a point light inside the scene")
+                .to_string();
+            assert!(e.contains("cube shadow map"), "{e}");
+            continue;
+        }
+        result.expect("render");
+        let frame = r.read_frame().expect("read back");
+        let twin = cpu::ground_twin(&bake, &frame, None, Vec3::ZERO);
+        let mut worst = 0.0f32;
+        for (g, t) in frame.ground.iter().zip(&twin) {
+            for c in 0..3 {
+                worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
+            }
+        }
+        let (mut shadowed, mut lit) = (0usize, 0usize);
+        for (p, t) in frame.camera_position.iter().zip(&frame.ground_shadow) {
+            if p[3] > -0.5 || (p[1] + 1.0).abs() > 1e-3 {
+                continue;
+            }
+            let (x, z) = (p[0], p[2]);
+            if (3.2..4.8).contains(&x) && z.abs() < 0.8 {
+                assert_eq!(t[..3], [0.0; 3], "lit in the sheet's shadow at {p:?}");
+                shadowed += 1;
+            } else if (1.6..2.8).contains(&x) && z.abs() > 1.2 && z.abs() < 2.0 {
+                assert_eq!(t[..3], [1.0; 3], "shadowed in the open at {p:?}");
+                lit += 1;
+            }
+        }
+        eprintln!(
+            "{}: ground vs twin max rel err {worst:.2e}; {shadowed} shadowed, {lit} lit floor px",
+            light.type_name()
+        );
+        assert!(
+            worst < 1e-3,
+            "{light:?}: ground pass against its twin: {worst}"
+        );
+        assert!(shadowed > 50 && lit > 50, "{shadowed} shadowed, {lit} lit");
+    }
+}
