@@ -8,5 +8,6 @@ mod format_doc;
 mod hard_cases;
 mod render_aov;
 mod render_environment;
+mod render_lights;
 mod render_outputs;
 mod render_scene;

@@ -32,7 +32,7 @@ fn push_box(lo: [f32; 3], hi: [f32; 3], positions: &mut Vec<[f32; 3]>, indices: 
 
 /// Writes `scene.gltf` + `scene.bin` into `dir`: the jelly cube (edge 1, its base 0.5 above
 /// the floor) and the floor slab (12 x 0.1 x 12).
-fn write_scene(dir: &Path) -> std::path::PathBuf {
+pub(crate) fn write_scene(dir: &Path) -> std::path::PathBuf {
     let (mut cube_p, mut cube_i, mut floor_p, mut floor_i) = (vec![], vec![], vec![], vec![]);
     push_box([-0.5, 0.5, -0.5], [0.5, 1.5, 0.5], &mut cube_p, &mut cube_i);
     push_box(

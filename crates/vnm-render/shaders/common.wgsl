@@ -93,6 +93,47 @@ fn shadow_bias_at(p: vec3<f32>) -> f32 {
     return frame.shadow_bias * distance(p, frame.light_position);
 }
 
+// A point light's cube shadow map (crates/vnm-render/src/model/cube_shadow.rs): the face of
+// direction `d` from the light, 0..=5 for +x, -x, +y, -y, +z, -z.
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(1u, 0u, d.x >= 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(3u, 2u, d.y >= 0.0);
+    }
+    return select(5u, 4u, d.z >= 0.0);
+}
+
+// Face `f`'s (s, t, m) of `d`: m the distance along its axis, s/m and t/m in [-1, 1] on it.
+fn cube_face_coords(f: u32, d: vec3<f32>) -> vec3<f32> {
+    switch f {
+        case 0u: { return vec3<f32>(-d.z, d.y, d.x); }
+        case 1u: { return vec3<f32>(d.z, d.y, -d.x); }
+        case 2u: { return vec3<f32>(d.x, -d.z, d.y); }
+        case 3u: { return vec3<f32>(d.x, d.z, -d.y); }
+        case 4u: { return vec3<f32>(d.x, d.y, d.z); }
+        default: { return vec3<f32>(-d.x, d.y, -d.z); }
+    }
+}
+
+// The atlas clip position of offset `d` from the light on face `f` (its cell: column f % 3,
+// row f / 3), its depth the face's perspective over the cube's near..far.
+fn cube_clip(f: u32, d: vec3<f32>) -> vec4<f32> {
+    let c = cube_face_coords(f, d);
+    let col = f32(f % 3u);
+    let row = f32(f / 3u);
+    let near = frame.shadow_cube_near;
+    let far = frame.shadow_cube_far;
+    return vec4<f32>(
+        (c.x + c.z * (2.0 * col - 2.0)) / 3.0,
+        (c.y + c.z * (2.0 * row - 1.0)) / 2.0,
+        (c.z - near) * far / (far - near),
+        c.z,
+    );
+}
+
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
     let l2 = dot(v, v);
     if (l2 > 1e-30) {

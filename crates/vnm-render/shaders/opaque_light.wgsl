@@ -5,7 +5,11 @@
 // Texel of the shadow map under world point `p`, or (-1, -1) outside the map (or behind a
 // point or spot light).
 fn shadow_texel(p: vec3<f32>) -> vec2<i32> {
-    let c = frame.shadow_from_world * vec4<f32>(p, 1.0);
+    var c = frame.shadow_from_world * vec4<f32>(p, 1.0);
+    if (frame.shadow_cube_far > 0.0) {
+        let d = p - frame.light_position;
+        c = cube_clip(cube_face(d), d);
+    }
     if (!(c.w > 0.0)) {
         return vec2<i32>(-1);
     }

@@ -640,11 +640,11 @@ impl SceneGpu {
 
     /// Draws the opaque surfaces' triangles, if any (vertex buffer 0, as
     /// [`Self::draw_exterior`]).
-    pub(crate) fn draw_opaque(&self, pass: &mut wgpu::RenderPass<'_>) {
+    pub(crate) fn draw_opaque(&self, pass: &mut wgpu::RenderPass<'_>, instances: u32) {
         if let Some((vertices, indices, count)) = &self.opaque.mesh {
             pass.set_vertex_buffer(0, vertices.slice(..));
             pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..*count, 0, 0..1);
+            pass.draw_indexed(0..*count, 0, 0..instances);
         }
     }
 }

@@ -93,7 +93,18 @@ pub fn shadow_visibility(data: &FrameData, p: Vec3) -> f32 {
     if frame.opaque_count == 0 || data.shadow_height.is_empty() {
         return 1.0;
     }
-    let q = frame.shadow_from_world * p.extend(1.0);
+    let q = if frame.shadow_cube_far > 0.0 {
+        use crate::model::cube_shadow as cube;
+        let d = p - frame.light_position;
+        cube::clip(
+            cube::face(d),
+            d,
+            frame.shadow_cube_near,
+            frame.shadow_cube_far,
+        )
+    } else {
+        frame.shadow_from_world * p.extend(1.0)
+    };
     let size = frame.shadow_map_size;
     let ndc = glam::Vec2::new(q.x, q.y) / q.w;
     let Some((tx, ty)) = crate::model::view::light_map_texel(ndc, size).filter(|_| q.w > 0.0)

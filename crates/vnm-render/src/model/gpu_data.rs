@@ -85,10 +85,11 @@ gpu_struct! {
         pub spot_offset: f32,
         /// Distance past which a point or spot light gives no light; 0: no cut-off.
         pub light_range: f32,
-        /// Padding.
-        pub _pad1: u32,
-        /// Padding.
-        pub _pad2: u32,
+        /// A point light's cube shadow map ([`crate::model::cube_shadow`]): its near plane, world
+        /// units.
+        pub shadow_cube_near: f32,
+        /// The cube shadow map's far plane; 0 when the shadow map is `shadow_from_world`.
+        pub shadow_cube_far: f32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],
     }

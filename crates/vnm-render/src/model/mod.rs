@@ -4,6 +4,7 @@
 
 pub mod aov;
 pub mod choices;
+pub mod cube_shadow;
 pub mod display;
 pub mod env_map;
 pub mod env_prefilter;

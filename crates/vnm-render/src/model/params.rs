@@ -357,8 +357,8 @@ impl FrameParams {
             spot_scale,
             spot_offset,
             light_range,
-            _pad1: 0,
-            _pad2: 0,
+            shadow_cube_near: 0.0,
+            shadow_cube_far: 0.0,
             taps,
         };
         let mut media = MediaUniforms::zeroed();
@@ -393,8 +393,8 @@ impl FrameParams {
     /// These parameters with `opaque`'s surfaces in the scene: the shadow map fitted to the
     /// opaque surfaces and the translucent object together, `shadow_map` texels a side.
     /// The camera's depth range reaches over them too. A point light within the scene's
-    /// bounding sphere is refused (its shadows would need a cube map); a spot light there maps
-    /// its cone.
+    /// bounding sphere takes a cube map ([`crate::model::cube_shadow`]), a spot light there the
+    /// map of its cone (the cube past [`MAX_SPOT_SHADOW_DEG`]).
     pub fn with_opaque(
         mut self,
         opaque: &crate::model::opaque::OpaqueGeometry,
@@ -413,33 +413,38 @@ impl FrameParams {
             opaque.scene_sphere,
         );
         self.frame.clip_from_world = self.camera.clip_from_world;
+        let outside = |at: Vec3| LightView::from_point(at, centre, radius);
         let view = match self.lamp {
-            Light::Directional(dir) => LightView::fitted(dir, centre, radius),
-            Light::Point { position, .. } => LightView::from_point(position, centre, radius)
-                .ok_or_else(|| {
-                    RenderError::InvalidSettings(format!(
-                        "the point light lies within the bounding sphere of the scene's \
-                         surfaces (radius {radius}): shadows cast by opaque surfaces all around \
-                         a point light need a cube shadow map, which is not built yet; move the \
-                         light out of that sphere or use a spot light"
-                    ))
-                })?,
+            Light::Directional(dir) => Some(LightView::fitted(dir, centre, radius)),
+            Light::Point { position, .. } => outside(position),
             Light::Spot {
                 position,
                 axis,
                 outer_deg,
                 ..
-            } => LightView::from_point(position, centre, radius).unwrap_or_else(|| {
+            } => outside(position).or_else(|| {
                 // The cone itself (a degree wider), as deep as the scene reaches.
-                let half = (outer_deg + 1.0).min(MAX_SPOT_SHADOW_DEG).to_radians();
+                let half = (outer_deg + 1.0).to_radians();
                 let far = position.distance(centre) + radius;
-                LightView::perspective(position, -axis, half, (1e-2 * radius, far))
+                (outer_deg + 1.0 <= MAX_SPOT_SHADOW_DEG)
+                    .then(|| LightView::perspective(position, -axis, half, (1e-2 * radius, far)))
             }),
         };
-        self.frame.shadow_from_world = view.light_from_world;
         self.frame.shadow_map_size = shadow_map;
-        // Directional: world units; point and spot: per unit distance from the light.
-        self.frame.shadow_bias = 3.0 * view.half_extent / shadow_map as f32;
+        match view {
+            Some(view) => {
+                self.frame.shadow_from_world = view.light_from_world;
+                // Directional: world units; point and spot: per unit distance from the light.
+                self.frame.shadow_bias = 3.0 * view.half_extent / shadow_map as f32;
+            }
+            None => {
+                // All around the light: the cube, as deep as the scene reaches.
+                let far = self.lamp.position().unwrap_or_default().distance(centre) + radius;
+                self.frame.shadow_cube_near = 1e-3 * far;
+                self.frame.shadow_cube_far = far;
+                self.frame.shadow_bias = crate::model::cube_shadow::bias_per_distance(shadow_map);
+            }
+        }
         self.frame.opaque_count = opaque.materials.len() as u32;
         Ok(self)
     }

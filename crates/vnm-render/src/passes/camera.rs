@@ -29,7 +29,7 @@ pub(crate) fn camera_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
         extent: Extent::Output,
         draws: Draws {
             exterior: true,
-            opaque: true,
+            opaque: 1,
         },
         layouts,
         targets: None,

@@ -8,7 +8,7 @@ use crate::program::slots::Slot;
 /// The translucent object alone.
 const EXTERIOR: Draws = Draws {
     exterior: true,
-    opaque: false,
+    opaque: 0,
 };
 
 /// The light pass. Its irradiance is zero where the shadow map holds an opaque surface between
@@ -79,8 +79,9 @@ pub(crate) fn light_exit_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePas
 /// Clear value of the shadow map: below every surface (no occluder).
 pub(crate) const CLEAR_SHADOW_HEIGHT: f64 = -3.0e38;
 
-/// The shadow pass: the opaque surfaces from the light (orthographic, `shadow_from_world`), each
-/// texel the height towards the light of the nearest (shaders/shadow.wgsl).
+/// The shadow pass: the opaque surfaces from the light (`shadow_from_world`, or the six faces of
+/// a point light's cube map, [`crate::model::cube_shadow`]), each texel the height towards the
+/// light of the nearest (shaders/shadow.wgsl).
 pub(crate) fn shadow_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
     SurfacePass {
         name: "shadow",
@@ -94,7 +95,8 @@ pub(crate) fn shadow_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
         extent: Extent::ShadowMap,
         draws: Draws {
             exterior: false,
-            opaque: true,
+            // One instance per face of a point light's cube map (the others draw nothing).
+            opaque: crate::model::cube_shadow::FACES,
         },
         layouts,
         targets: None,

@@ -33,8 +33,9 @@ pub(crate) enum Extent {
 pub(crate) struct Draws {
     /// The translucent object's exterior triangles.
     pub(crate) exterior: bool,
-    /// The opaque surfaces' triangles.
-    pub(crate) opaque: bool,
+    /// Instances of the opaque surfaces' triangles: 0 (none), 1, or one per face of a point
+    /// light's cube shadow map (`instance_index` picks the face).
+    pub(crate) opaque: u32,
 }
 
 /// A raster pass of the exterior triangles, the opaque surfaces' or both.
@@ -188,8 +189,8 @@ impl Pass<SceneGpu> for SurfacePass {
         if self.draws.exterior {
             ctx.scene.draw_exterior(&mut pass);
         }
-        if self.draws.opaque {
-            ctx.scene.draw_opaque(&mut pass);
+        if self.draws.opaque > 0 {
+            ctx.scene.draw_opaque(&mut pass, self.draws.opaque);
         }
         Ok(())
     }

@@ -273,7 +273,6 @@ fn opaque_surfaces_under_point_and_spot_lights_match_their_twin_and_cast_project
             position: at,
             range: None,
         },
-        // Inside that sphere too: a spot's shadow map is its cone.
         Light::Spot {
             position: at,
             axis: Vec3::new(0.5, -1.0, 0.0).normalize(),
@@ -286,18 +285,13 @@ fn opaque_surfaces_under_point_and_spot_lights_match_their_twin_and_cast_project
         s.camera_dir = vnm_render::direction_from_az_el(0.0, 60.0);
         s.zoom = 0.3;
         s.shadow_map = 512;
-        let result = r.render(&s);
-        if let Light::Point { .. } = light {
-            // The lamp is inside the sphere around the floor: a point light's shadows there
-            // need a cube map, which is refused with the reason.
-            let e = result
-                .expect_err("a point light inside the scene")
-                .to_string();
-            assert!(e.contains("cube shadow map"), "{e}");
-            continue;
-        }
-        result.expect("render");
-        let frame = r.read_frame().expect("read back");
+        // Both lights lie inside the sphere around the floor: the point light's shadow map is
+        // a cube, the spot's its cone.
+        let frame = common::render(&mut r, &s);
+        assert_eq!(
+            frame.params.frame.shadow_cube_far > 0.0,
+            light.type_name() == "point"
+        );
         let twin = cpu::ground_twin(&bake, &frame, None, Vec3::ZERO);
         let mut worst = 0.0f32;
         for (g, t) in frame.ground.iter().zip(&twin) {

@@ -1,0 +1,128 @@
+//! `vnm render` lit as scenes are: a glTF's KHR_lights_punctual spot over the jelly cube on its
+//! floor, `--point-light` and `--spot-light` replacing it, and the lights it refuses.
+
+use crate::common;
+
+/// The cube-on-a-floor glTF of `render_scene` with a spot light 3 above the cube, pointing
+/// down (a node turned -90° about +x: its -z looks along -y) with a 25° cone.
+fn write_lit_scene(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = crate::render_scene::write_scene(dir);
+    let mut gltf: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    gltf["extensionsUsed"]
+        .as_array_mut()
+        .unwrap()
+        .push("KHR_lights_punctual".into());
+    gltf["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [
+        {"name": "lamp", "type": "spot", "intensity": 30.0, "color": [1.0, 0.9, 0.8],
+         "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.436}}
+    ]}});
+    let s = std::f32::consts::FRAC_1_SQRT_2;
+    gltf["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({
+            "name": "lamp node", "translation": [0.0, 4.5, 0.0], "rotation": [-s, 0.0, 0.0, s],
+            "extensions": {"KHR_lights_punctual": {"light": 0}}
+        }));
+    gltf["scenes"][0]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(2.into());
+    std::fs::write(&path, gltf.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn a_gltf_spot_light_lights_the_frame_and_flags_replace_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_lit_scene(dir.path());
+    let render = |extra: &[&str], name: &str| {
+        let stats = dir.path().join(format!("{name}.json"));
+        let o = common::vnm_command()
+            .arg("render")
+            .arg(&scene)
+            .args(["--res", "16", "--size", "48x48", "--light-map", "128"])
+            .args(extra)
+            .arg("--stats")
+            .arg(&stats)
+            .arg("-o")
+            .arg(dir.path().join(format!("{name}.png")))
+            .output()
+            .expect("run vnm render");
+        (o, stats)
+    };
+    let (o, stats) = render(&[], "spot");
+    let err = common::ok(&o);
+    assert!(err.contains("light \"lamp\": spot"), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    let light = &json["lights"][0];
+    assert_eq!(light["type"], "spot", "{json}");
+    let close = |v: &serde_json::Value, want: [f64; 3]| {
+        (0..3).all(|k| (v[k].as_f64().unwrap() - want[k]).abs() < 1e-5)
+    };
+    assert!(close(&light["position"], [0.0, 4.5, 0.0]), "{light}");
+    assert!(close(&light["direction"], [0.0, -1.0, 0.0]), "{light}");
+    assert!(close(&light["intensity"], [30.0, 27.0, 24.0]), "{light}");
+    assert!(light["light_maps_mib"].as_f64().unwrap() > 0.0, "{light}");
+    // The cell table is built for parallel light: a spot takes the smooth lookup.
+    assert_eq!(json["lookup"], "smooth", "{json}");
+    // Flags replace the scene's lights; a second one is named in a warning.
+    let (o, stats) = render(
+        &["--point-light", "2,3,1,20", "--point-light", "-2,3,1,5"],
+        "point",
+    );
+    let err = common::ok(&o);
+    assert!(
+        err.contains("left out: \"--point-light -2,3,1,5\""),
+        "{err}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(json["lights"][0]["type"], "point", "{json}");
+    let read = |png: &str| {
+        image::open(dir.path().join(png))
+            .unwrap()
+            .to_rgb8()
+            .into_raw()
+    };
+    assert_ne!(read("spot.png"), read("point.png"));
+}
+
+#[test]
+fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_lit_scene(dir.path());
+    for (extra, says) in [
+        (
+            vec!["--point-light", "0,1,0,5"],
+            "lies within 1.05 radii of the translucent object",
+        ),
+        (vec!["--point-light", "0,1,0"], "expected X,Y,Z,I"),
+        (vec!["--point-light", "2,3,1,-5"], ">= 0"),
+        (
+            vec!["--spot-light", "0,3,0,0,-1,0,10,30,45"],
+            "inner cone angle 45",
+        ),
+        (
+            vec!["--point-light", "2,3,1,5", "--lookup", "cells"],
+            "built for a directional light",
+        ),
+    ] {
+        let png = dir.path().join("refused.png");
+        let o = common::vnm_command()
+            .arg("render")
+            .arg(&scene)
+            .args(["--res", "16", "--size", "32x32", "--light-map", "64"])
+            .args(&extra)
+            .arg("-o")
+            .arg(&png)
+            .output()
+            .expect("run vnm render");
+        let err = common::stderr(&o);
+        assert!(!o.status.success(), "{extra:?} rendered: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+        assert!(!png.exists(), "{extra:?}: no partial output");
+    }
+}
