@@ -9,7 +9,7 @@ pub struct SceneLight {
     pub name: String,
     /// What kind of light and where.
     pub kind: LightKind,
-    /// Linear RGB colour, each component finite and >= 0 (glTF `color`, default [1,1,1]).
+    /// Linear RGB colour, each component finite and >= 0 (glTF `color`, default `[1, 1, 1]`).
     pub color: [f32; 3],
     /// Directional: illuminance in lux; point and spot: luminous intensity in candela (glTF
     /// units). Finite and >= 0.

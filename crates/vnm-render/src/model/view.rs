@@ -189,7 +189,7 @@ impl LightView {
     pub fn from_point(position: Vec3, centre: Vec3, radius: f32) -> Option<Self> {
         let to_centre = centre - position;
         let d = to_centre.length();
-        if !(d > LIGHT_OUTSIDE_RADII * radius) {
+        if d.is_nan() || d <= LIGHT_OUTSIDE_RADII * radius {
             return None;
         }
         let half = (radius * 1.02 / d).min(0.999).asin();
