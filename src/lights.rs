@@ -138,21 +138,15 @@ pub(crate) fn from_flags(
     Ok(lights)
 }
 
-/// The light a frame renders: the first of `given` (the flags' or else the scene's), with a
-/// warning naming those left out (one light per frame for now); `None` when there are none
-/// (the renderer's default light).
-pub(crate) fn first_of(given: Vec<NamedLight>) -> Option<NamedLight> {
-    let mut given = given.into_iter();
-    let first = given.next()?;
-    let rest: Vec<String> = given.map(|l| format!("\"{}\"", l.name)).collect();
-    if !rest.is_empty() {
-        tracing::warn!(
-            "one light per frame is rendered for now: \"{}\"; left out: {}",
-            first.name,
-            rest.join(", ")
-        );
-    }
-    Some(first)
+/// Lights `lights` the frame of `settings`: the first as its light, the rest as its other
+/// lights; nothing changes when there are none (the renderer's default light).
+pub(crate) fn light(settings: &mut vnm_render::RenderSettings, lights: &[NamedLight]) {
+    let Some((first, rest)) = lights.split_first() else {
+        return;
+    };
+    settings.light = first.light;
+    settings.irradiance = first.strength;
+    settings.extra_lights = rest.iter().map(|l| (l.light, l.strength)).collect();
 }
 
 #[cfg(test)]

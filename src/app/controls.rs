@@ -133,6 +133,8 @@ pub(crate) struct Controls {
     pub(crate) placements: Vec<Placement>,
     /// Directional, point or spot.
     pub(crate) lamp: Lamp,
+    /// A scene file's lights after the first, rendered as given with it.
+    pub(crate) other_lights: Vec<(vnm_render::Light, [f32; 3])>,
     /// A directional light's direction.
     pub(crate) light: AzEl,
     /// Irradiance (directional) or intensity (point, spot) of the light, times its colour.
@@ -334,6 +336,7 @@ impl Controls {
             media,
             placements: Vec::new(),
             lamp: Lamp::directional(light.direction(), sphere),
+            other_lights: Vec::new(),
             light,
             light_intensity,
             light_colour,
@@ -368,6 +371,7 @@ impl Controls {
                 placements: fresh.placements,
                 // Where a point or spot light stands depends on the scene.
                 lamp: fresh.lamp,
+                other_lights: fresh.other_lights,
                 radius: fresh.radius,
                 ..p.clone()
             },
@@ -399,6 +403,7 @@ impl Controls {
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
         s.light = self.lamp.light(self.light.direction());
+        s.extra_lights = self.other_lights.clone();
         s.irradiance = self
             .light_colour
             .map(|c| (c * self.light_intensity).max(0.0));

@@ -1,5 +1,6 @@
 //! `vnm render` lit as scenes are: a glTF's KHR_lights_punctual spot over the jelly cube on its
-//! floor, `--point-light` and `--spot-light` replacing it, and the lights it refuses.
+//! floor, `--point-light` and `--spot-light` replacing it (several at once), and the lights it
+//! refuses.
 
 use crate::common;
 
@@ -68,19 +69,22 @@ fn a_gltf_spot_light_lights_the_frame_and_flags_replace_it() {
     assert!(light["light_maps_mib"].as_f64().unwrap() > 0.0, "{light}");
     // The cell table is built for parallel light: a spot takes the smooth lookup.
     assert_eq!(json["lookup"], "smooth", "{json}");
-    // Flags replace the scene's lights; a second one is named in a warning.
+    // Flags replace the scene's lights, every one of them lighting the frame.
     let (o, stats) = render(
         &["--point-light", "2,3,1,20", "--point-light", "-2,3,1,5"],
         "point",
     );
     let err = common::ok(&o);
     assert!(
-        err.contains("left out: \"--point-light -2,3,1,5\""),
+        err.contains("light \"--point-light -2,3,1,5\": point"),
         "{err}"
     );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
-    assert_eq!(json["lights"][0]["type"], "point", "{json}");
+    let lights = json["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 2, "{json}");
+    assert!(lights.iter().all(|l| l["type"] == "point"), "{json}");
+    assert!(close(&lights[1]["position"], [-2.0, 3.0, 1.0]), "{json}");
     let read = |png: &str| {
         image::open(dir.path().join(png))
             .unwrap()
@@ -108,6 +112,29 @@ fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
         (
             vec!["--point-light", "2,3,1,5", "--lookup", "cells"],
             "built for a directional light",
+        ),
+        (
+            vec![
+                "--point-light",
+                "2,3,1,1",
+                "--point-light",
+                "2,3,2,1",
+                "--point-light",
+                "2,3,3,1",
+                "--point-light",
+                "2,3,4,1",
+                "--point-light",
+                "2,4,1,1",
+                "--point-light",
+                "2,4,2,1",
+                "--point-light",
+                "2,4,3,1",
+                "--point-light",
+                "2,4,4,1",
+                "--point-light",
+                "2,5,1,1",
+            ],
+            "9 lights: at most 8 per frame",
         ),
     ] {
         let png = dir.path().join("refused.png");

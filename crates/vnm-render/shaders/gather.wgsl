@@ -216,6 +216,10 @@ fn shade(gid: vec3<u32>, cells: bool) {
         let medium = u32(pos.w + 0.5) - 1u;
         g = gather(pos.xyz, n, medium, s_out, cells);
         out = vec4<f32>(g.radiance, 1.0);
+        // The frame's lights before this one (renderer/frame.rs sums them).
+        if (frame.light_index > 0u) {
+            out += vec4<f32>(textureLoad(previous_radiance, px, 0).rgb, 0.0);
+        }
     }
     textureStore(out_radiance, px, out);
     textureStore(out_tau, px, g.mean_tau);

@@ -193,7 +193,11 @@ fn cs_ground(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let px = vec2<i32>(gid.xy);
-    let shaded = shade_ground(gid.xy);
+    var shaded = shade_ground(gid.xy);
+    // The frame's lights before this one (the weight in alpha is the same for every light).
+    if (frame.light_index > 0u) {
+        shaded[0] += vec4<f32>(textureLoad(previous_ground, px, 0).rgb, 0.0);
+    }
     textureStore(out_ground, px, shaded[0]);
     textureStore(out_ground_shadow, px, shaded[1]);
 }

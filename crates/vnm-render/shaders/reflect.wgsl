@@ -93,5 +93,10 @@ fn cs_reflect(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (k > 0.0 && (!lit_by_light_map(pos.xyz, n) || shadow_visibility(pos.xyz) < 0.5)) {
         k = 0.0;
     }
-    textureStore(out_reflect, px, vec4<f32>(frame.irradiance * k, 1.0));
+    var l = frame.irradiance * k;
+    // The frame's lights before this one.
+    if (frame.light_index > 0u) {
+        l += textureLoad(previous_reflect, px, 0).rgb;
+    }
+    textureStore(out_reflect, px, vec4<f32>(l, 1.0));
 }

@@ -41,6 +41,9 @@ pub(crate) struct SceneGpu {
     /// The opaque surfaces around the object ([`Self::set_opaque`]); their materials hold one
     /// placeholder entry while there are none, so the ground pass can bind them.
     opaque: OpaqueBuffers,
+    /// The sums over the lights of a frame with several (`previous_*` of the gather, reflect and
+    /// ground passes).
+    light_sums: crate::gpu::light_sums::LightSums,
 }
 
 /// The opaque surfaces on the GPU.
@@ -392,7 +395,18 @@ impl SceneGpu {
             max_binding,
             resources,
             opaque: OpaqueBuffers::new(device, &OpaqueGeometry::default()),
+            light_sums: crate::gpu::light_sums::LightSums::new(device),
         })
+    }
+
+    /// The sums over a frame's lights.
+    pub(crate) fn light_sums(&self) -> &crate::gpu::light_sums::LightSums {
+        &self.light_sums
+    }
+
+    /// The sums over a frame's lights, to resize them.
+    pub(crate) fn light_sums_mut(&mut self) -> &mut crate::gpu::light_sums::LightSums {
+        &mut self.light_sums
     }
 
     /// Uploads the opaque surfaces around the object, replacing any before.

@@ -199,6 +199,12 @@ pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
                     "I: the irradiance at unit distance is I, at d it is I/d²",
                 ),
             };
+            if !c.other_lights.is_empty() {
+                ui.label("");
+                ui.label(format!("+ {} more from the scene", c.other_lights.len()))
+                    .on_hover_text("the scene file's other lights, rendered as given");
+                ui.end_row();
+            }
             ui.label(what);
             ui.add(
                 Slider::new(&mut c.light_intensity, 0.0..=100.0)

@@ -213,15 +213,17 @@ impl Viewer {
             // The scene brings its own surroundings: the ground plane would lie over them.
             controls.ground = false;
         }
-        // A scene file's lights are its lights (one per frame for now: the first, with a
-        // warning naming the rest).
-        let lights = loaded
+        // A scene file's lights are its lights: the first in the panel, the rest as given.
+        let lights: Vec<_> = loaded
             .lights
             .iter()
             .map(crate::lights::from_scene)
             .collect();
-        if let Some(light) = crate::lights::first_of(lights) {
-            controls.take_light(&light);
+        if let Some((first, rest)) = lights.split_first() {
+            controls.take_light(first);
+            controls.other_lights = rest.iter().map(|l| (l.light, l.strength)).collect();
+        } else {
+            controls.other_lights.clear();
         }
         controls.placements = std::iter::once(crate::app::controls::Placement {
             name: crate::scene_cache::object_name(&loaded.path),

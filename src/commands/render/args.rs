@@ -33,8 +33,7 @@ pub(crate) struct RenderArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) light: Option<AzEl>,
     /// A point light at X,Y,Z (scene units) of intensity I (irradiance I/d² at distance d),
-    /// optionally coloured R,G,B; repeatable (one light per frame is rendered for now: the
-    /// first, with a warning naming the rest).
+    /// optionally coloured R,G,B; repeatable (at most 8 lights in all).
     #[arg(long, value_name = "X,Y,Z,I[,R,G,B]", allow_hyphen_values = true)]
     pub(crate) point_light: Vec<String>,
     /// A spot light at X,Y,Z shining along DX,DY,DZ with intensity I, no light past OUTER_DEG

@@ -37,11 +37,11 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("loading {}", path.display()))?;
     let opaque = loaded.opaque;
     let flagged = lights::from_flags(args.light, &args.point_light, &args.spot_light)?;
-    let light = lights::first_of(if flagged.is_empty() {
+    let lit_by = if flagged.is_empty() {
         loaded.lights.iter().map(lights::from_scene).collect()
     } else {
         flagged
-    });
+    };
     let bake = std::sync::Arc::new(loaded.bake);
     eprintln!(
         "scene {}: {} media, {} opaque surfaces, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
@@ -68,9 +68,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         );
     }
     (settings.width, settings.height) = (width * factor, height * factor);
-    if let Some(light) = &light {
-        settings.light = light.light;
-        settings.irradiance = light.strength;
+    lights::light(&mut settings, &lit_by);
+    for light in &lit_by {
         eprintln!(
             "light \"{}\": {} (strength {:?})",
             light.name,
@@ -199,7 +198,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 cpu::reference_with_opaque(&bake, &opaque, &settings, taps)?;
             let params = vnm_render::FrameParams::new(&bake, &settings)?;
             if settings.reflect {
-                cpu::add_reflection(&mut img, &bake, &params)?;
+                // Summed over the lights.
+                for k in 0..settings.lights().count() {
+                    let lit = settings.lit_by(k).expect("k < the light count");
+                    let params = vnm_render::FrameParams::new(&bake, &lit)?;
+                    cpu::add_reflection(&mut img, &bake, &params)?;
+                }
             }
             if let Some(env) = &env {
                 if settings.environment {

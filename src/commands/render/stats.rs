@@ -14,7 +14,7 @@ struct RenderStats<'a> {
     /// What the scene holds: the translucent object first, then the opaque surfaces (the
     /// `object_id` AOV indexes this list).
     objects: Vec<ObjectStats>,
-    /// The lights of the frame (one for now).
+    /// The lights of the frame, in order.
     lights: Vec<LightStats>,
     method: String,
     lookup: String,
@@ -83,14 +83,19 @@ struct LightStats {
     intensity: [f32; 3],
     /// Its light maps' side, texels.
     light_map: u32,
-    /// Its light maps (irradiance, VNM, positions, exit maps, coverage), MiB.
+    /// Its light maps (irradiance, VNM, positions, exit maps, coverage), MiB: the lights of a
+    /// frame take turns in the same textures.
     light_maps_mib: f64,
     /// The opaque surfaces' shadow map from it, MiB (a texel without opaque surfaces).
     shadow_map_mib: f64,
 }
 
 impl LightStats {
-    fn of(settings: &RenderSettings, resources: &[vnm_render::GpuResource]) -> Self {
+    fn of(
+        (light, strength): (Light, [f32; 3]),
+        settings: &RenderSettings,
+        resources: &[vnm_render::GpuResource],
+    ) -> Self {
         let mib = |prefix: &str| {
             crate::bake_stats::mib(
                 resources
@@ -100,7 +105,7 @@ impl LightStats {
                     .sum(),
             )
         };
-        let (position, direction, cone_deg, range) = match settings.light {
+        let (position, direction, cone_deg, range) = match light {
             Light::Directional(d) => (None, Some(d.to_array()), None, None),
             Light::Point { position, range } => (Some(position.to_array()), None, None, range),
             Light::Spot {
@@ -117,12 +122,12 @@ impl LightStats {
             ),
         };
         Self {
-            kind: settings.light.type_name(),
+            kind: light.type_name(),
             position,
             direction,
             cone_deg,
             range,
-            intensity: settings.irradiance,
+            intensity: strength,
             light_map: settings.light_map,
             light_maps_mib: mib("target Light"),
             shadow_map_mib: mib("target Shadow"),
@@ -192,7 +197,10 @@ pub(crate) fn stats_json(
     );
     let stats = RenderStats {
         objects,
-        lights: vec![LightStats::of(settings, &resources)],
+        lights: settings
+            .lights()
+            .map(|(light, strength)| LightStats::of((light, strength), settings, &resources))
+            .collect(),
         adapter: Adapter {
             name: &adapter.name,
             backend: format!("{:?}", adapter.backend),

@@ -109,7 +109,35 @@ struct Gathered {
     wsum: f64,
 }
 
+/// The reference of every light of `settings`: the first light's AOVs, with the radiance and
+/// the transmission term summed over the lights (the convergence is the first light's).
 fn render(
+    bake: &vnm_bake::Bake,
+    opaque: &[vnm_bake::OpaqueSurface],
+    settings: &RenderSettings,
+    taps: u32,
+    with_convergence: bool,
+) -> Result<(Aovs, Option<Convergence>)> {
+    settings.validate(bake)?;
+    let first = settings.lit_by(0).unwrap_or_else(|| settings.clone());
+    let (mut aovs, convergence) = render_lit(bake, opaque, &first, taps, with_convergence)?;
+    for k in 1..settings.lights().count() {
+        let Some(lit) = settings.lit_by(k) else {
+            break;
+        };
+        let (more, _) = render_lit(bake, opaque, &lit, taps, false)?;
+        for (p, q) in aovs.pixels.iter_mut().zip(&more.pixels) {
+            for c in 0..3 {
+                p.radiance[c] += q.radiance[c];
+                p.transmit[c] += q.transmit[c];
+            }
+        }
+    }
+    Ok((aovs, convergence))
+}
+
+/// The reference of `settings`' first light alone.
+fn render_lit(
     bake: &vnm_bake::Bake,
     opaque: &[vnm_bake::OpaqueSurface],
     settings: &RenderSettings,

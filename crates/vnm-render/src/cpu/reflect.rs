@@ -89,10 +89,11 @@ pub fn reflect_twin(data: &FrameData) -> Vec<[f32; 4]> {
         .collect()
 }
 
-/// Adds the surface reflection of the light to `aovs` (e.g. the reference's, which hold the
-/// transmission term alone): per object pixel `reflect` = [`reflect_at`] its position, normal
-/// and medium, 0 where a ray from the point towards the light hits the bake's exterior
-/// surface (the exact shadow), and `radiance = transmit + reflect`.
+/// Adds the surface reflection of the light of `params` to `aovs` (e.g. the reference's, which
+/// hold the transmission term alone): per object pixel `reflect` gains [`reflect_at`] its
+/// position, normal and medium, nothing where a ray from the point towards the light hits the
+/// bake's exterior surface (the exact shadow), and `radiance = transmit + reflect`. Called once
+/// per light of a frame, it sums their reflections.
 pub fn add_reflection(aovs: &mut Aovs, bake: &vnm_bake::Bake, params: &FrameParams) -> Result<()> {
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
@@ -115,11 +116,11 @@ pub fn add_reflection(aovs: &mut Aovs, bake: &vnm_bake::Bake, params: &FramePara
                 .first_hit(origin, params.lamp.towards(x).as_dvec3())
                 .is_some_and(|hit| reach.is_none_or(|r| hit.t < r))
         };
-        p.reflect = if shadowed {
-            [0.0; 3]
-        } else {
-            [r[0], r[1], r[2]]
-        };
+        if !shadowed {
+            for c in 0..3 {
+                p.reflect[c] += r[c];
+            }
+        }
         p.radiance = [0, 1, 2].map(|c| p.transmit[c] + p.reflect[c]);
     }
     Ok(())

@@ -25,7 +25,7 @@ pub struct TwinPixel {
 }
 
 /// The gather of `data.settings.method` on the CPU over the targets in `data`: radiance per
-/// pixel (alpha = coverage), comparable with `data.radiance`.
+/// pixel (alpha = coverage), comparable with `data.radiance` (in a frame of one light).
 pub fn gather_twin(bake: &vnm_bake::Bake, data: &FrameData) -> Vec<[f32; 4]> {
     gather_twin_pixels(bake, data)
         .into_iter()

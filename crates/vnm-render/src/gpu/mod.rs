@@ -1,6 +1,7 @@
 //! The device and what lives on it: the headless device, textures and buffers, read-back.
 
 pub(crate) mod device;
+pub(crate) mod light_sums;
 pub(crate) mod readback;
 pub(crate) mod resources;
 pub(crate) mod util;

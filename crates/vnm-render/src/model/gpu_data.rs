@@ -90,6 +90,16 @@ gpu_struct! {
         pub shadow_cube_near: f32,
         /// The cube shadow map's far plane; 0 when the shadow map is `shadow_from_world`.
         pub shadow_cube_far: f32,
+        /// Which of the frame's lights this is: 0 for the first; the gather, reflect and
+        /// ground passes of a later one add their term to the sums of those before
+        /// (`previous_*`).
+        pub light_index: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+        /// Padding.
+        pub _pad3: u32,
         /// Per tap: xy offset in units of the radius, z weight, w unused.
         pub taps: [Vec4; MAX_TAPS as usize],
     }

@@ -29,6 +29,9 @@ pub struct RenderSettings {
     /// RGB strength of the light: a directional light's irradiance, a point or spot light's
     /// intensity (its irradiance at unit distance; [`crate::model::light`]).
     pub irradiance: [f32; 3],
+    /// The frame's other lights, each with its RGB strength: their terms are added to the first
+    /// one's (`light`, `irradiance`). At most [`MAX_LIGHTS`] in all.
+    pub extra_lights: Vec<(Light, [f32; 3])>,
     /// The gather method.
     pub method: Method,
     /// How `vnm` reads the LUT (other methods ignore it).
@@ -90,6 +93,9 @@ pub struct RenderSettings {
     pub opaque_offsets: Vec<Vec3>,
 }
 
+/// Most lights in one frame (the first and [`RenderSettings::extra_lights`]).
+pub const MAX_LIGHTS: usize = 8;
+
 /// Largest fixed step count of `raymarch`.
 pub const MAX_RAYMARCH_STEPS: u32 = 4096;
 
@@ -104,6 +110,7 @@ impl RenderSettings {
             camera_dir: crate::model::view::direction_from_az_el(30.0, 20.0),
             light: Light::default(),
             irradiance: [std::f32::consts::PI; 3],
+            extra_lights: Vec::new(),
             method: Method::Vnm,
             lookup: Lookup::Smooth,
             taps: DEFAULT_TAPS,
@@ -127,6 +134,22 @@ impl RenderSettings {
             object_yaw: 0.0,
             opaque_offsets: Vec::new(),
         }
+    }
+
+    /// Every light of the frame with its RGB strength, the first one first.
+    pub fn lights(&self) -> impl Iterator<Item = (Light, [f32; 3])> + '_ {
+        std::iter::once((self.light, self.irradiance)).chain(self.extra_lights.iter().copied())
+    }
+
+    /// These settings lit by light `k` of [`Self::lights`] alone (`None` past the last).
+    pub fn lit_by(&self, k: usize) -> Option<Self> {
+        let (light, irradiance) = self.lights().nth(k)?;
+        Some(Self {
+            light,
+            irradiance,
+            extra_lights: Vec::new(),
+            ..self.clone()
+        })
     }
 
     /// Checks ranges; every error names the setting.
@@ -174,8 +197,29 @@ impl RenderSettings {
         if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
             return bad(format!("camera direction {d} is not a unit vector"));
         }
-        if let Err(e) = self.light.validate() {
-            return bad(format!("{} light: {e}", self.light.type_name()));
+        if 1 + self.extra_lights.len() > MAX_LIGHTS {
+            return bad(format!(
+                "{} lights: at most {MAX_LIGHTS} per frame",
+                1 + self.extra_lights.len()
+            ));
+        }
+        for (k, (light, strength)) in self.lights().enumerate() {
+            if let Err(e) = light.validate() {
+                return bad(format!("{} light {k}: {e}", light.type_name()));
+            }
+            if strength.iter().any(|c| !c.is_finite() || *c < 0.0) {
+                return bad(format!(
+                    "{} light {k}: strength {strength:?} must be finite and >= 0",
+                    light.type_name()
+                ));
+            }
+        }
+        if !self.extra_lights.is_empty() && bake.lut.mode() == vnm_bake::LutMode::Light {
+            return bad(
+                "a light bake's tau table is built for one light: bake the full LUT (--lut \
+                 full) to render several"
+                    .to_string(),
+            );
         }
         if self.light.position().is_some() {
             if self.lookup == Lookup::Cells {
@@ -359,6 +403,10 @@ impl FrameParams {
             light_range,
             shadow_cube_near: 0.0,
             shadow_cube_far: 0.0,
+            light_index: 0,
+            _pad1: 0,
+            _pad2: 0,
+            _pad3: 0,
             taps,
         };
         let mut media = MediaUniforms::zeroed();

@@ -53,7 +53,15 @@ impl ScreenPass for GatherPass {
         ctx: &'r PassContext<'_, SceneGpu>,
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
-        (binding.kind == BindingKind::Counters).then(|| ctx.scene.fallbacks().as_entire_binding())
+        match binding.kind {
+            BindingKind::Counters => Some(ctx.scene.fallbacks().as_entire_binding()),
+            BindingKind::FloatTexture => ctx
+                .scene
+                .light_sums()
+                .view(binding.name)
+                .map(wgpu::BindingResource::TextureView),
+            _ => None,
+        }
     }
 
     fn before_dispatch(

@@ -65,6 +65,11 @@ impl ScreenPass for GroundPass {
         match binding.kind {
             BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
             BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
+            BindingKind::FloatTexture => ctx
+                .scene
+                .light_sums()
+                .view(binding.name)
+                .map(wgpu::BindingResource::TextureView),
             _ => None,
         }
     }

@@ -4,7 +4,10 @@
 //! map's positions (group 1, [`crate::program::bindings::reflect_targets_group`]); the bake is not needed.
 //! CPU twin: [`crate::cpu::reflect_twin`].
 
+use crate::graph::PassContext;
 use crate::passes::screen::{ScreenKernel, ScreenPass};
+use crate::program::bindings::{Binding, BindingKind};
+use crate::scene_gpu::SceneGpu;
 
 /// The reflect pass.
 pub(crate) struct ReflectPass {
@@ -29,5 +32,16 @@ impl ReflectPass {
 impl ScreenPass for ReflectPass {
     fn kernel(&self) -> &ScreenKernel {
         &self.kernel
+    }
+
+    fn resource<'r>(
+        &'r self,
+        ctx: &'r PassContext<'_, SceneGpu>,
+        binding: &Binding,
+    ) -> Option<wgpu::BindingResource<'r>> {
+        (binding.kind == BindingKind::FloatTexture)
+            .then(|| ctx.scene.light_sums().view(binding.name))
+            .flatten()
+            .map(wgpu::BindingResource::TextureView)
     }
 }

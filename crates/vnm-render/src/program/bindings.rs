@@ -159,6 +159,8 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             write("out_transmittance", Slot::Transmittance),
             // [0]: taps whose pair the light-space tau table lacks (ray-march instead).
             binding("tau_fallbacks", BindingKind::Counters, c),
+            // The radiance of the frame's lights before this one (`frame.light_index` > 0).
+            binding("previous_radiance", BindingKind::FloatTexture, c),
         ],
     }
 }
@@ -198,6 +200,8 @@ pub(crate) fn reflect_targets_group() -> BindGroupDecl {
             ),
             binding("shadow_height", BindingKind::Target(Slot::ShadowHeight), c),
             binding("out_reflect", BindingKind::Output(Slot::Reflect), c),
+            // The reflection of the frame's lights before this one.
+            binding("previous_reflect", BindingKind::FloatTexture, c),
         ],
     }
 }
@@ -254,6 +258,8 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
             ),
             write("out_ground", Slot::Ground),
             write("out_ground_shadow", Slot::GroundShadow),
+            // The ground of the frame's lights before this one (rgb).
+            binding("previous_ground", BindingKind::FloatTexture, c),
         ],
     }
 }

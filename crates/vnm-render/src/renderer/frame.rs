@@ -5,7 +5,8 @@ use super::*;
 
 impl Renderer {
     /// Renders a frame: light pass and coverage pass (unless their maps are reused), camera
-    /// pass, gather, and the reflect pass when `settings.reflect`. Targets follow the settings' sizes.
+    /// pass, gather, and the reflect pass when `settings.reflect`; then each further light's
+    /// passes, adding to the first's. Targets follow the settings' sizes.
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
         settings.validate(&self.bake)?;
         if !self.opaque_surfaces.is_empty() {
@@ -154,6 +155,7 @@ impl Renderer {
         }
         self.light_inputs = Some(inputs);
         self.coverage_level = Some(coverage_level);
+        self.render_extra_lights(settings, size, timing, &mut times)?;
         self.last = Some((settings.clone(), params));
         Ok(FrameTimings {
             passes: times,

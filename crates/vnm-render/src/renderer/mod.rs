@@ -2,6 +2,7 @@
 
 mod cell_job;
 mod frame;
+mod lights;
 mod output;
 mod read_frame;
 pub(crate) mod table_job;
@@ -375,6 +376,7 @@ impl Renderer {
             &self.media_buffer,
         ));
         all.extend(self.environment.resources());
+        all.extend(self.scene.light_sums().resources());
         all.extend(self.targets.resources());
         all
     }

@@ -66,7 +66,10 @@ impl Renderer {
         self.last.as_ref()
     }
 
-    /// Reads every target of the latest frame back to the CPU.
+    /// Reads every target of the latest frame back to the CPU. In a frame of several lights
+    /// the radiance, reflection and ground are their sums; the light maps, the other AOVs and
+    /// the parameters are those of one light (the maps and AOVs the last's, the parameters the
+    /// first's), so the CPU twins take frames of one light.
     pub fn read_frame(&self) -> Result<FrameData> {
         let Some((settings, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));

@@ -324,3 +324,71 @@ fn opaque_surfaces_under_point_and_spot_lights_match_their_twin_and_cast_project
         assert!(shadowed > 50 && lit > 50, "{shadowed} shadowed, {lit} lit");
     }
 }
+
+#[test]
+fn two_lights_together_are_each_alone_summed() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    r.set_opaque(&[sheet("floor", -1.0, (-6.0, 6.0), (-6.0, 6.0))])
+        .expect("opaque");
+    let a = (
+        Light::Spot {
+            position: Vec3::new(1.0, 3.0, 0.5),
+            axis: Vec3::new(-0.3, -1.0, -0.2).normalize(),
+            inner_deg: 20.0,
+            outer_deg: 35.0,
+            range: None,
+        },
+        [4.0, 3.0, 2.0],
+    );
+    let b = (
+        Light::Directional(vnm_render::direction_from_az_el(200.0, 40.0)),
+        [1.0, 1.5, 2.0],
+    );
+    let mut s = settings(&bake, 64, a.0);
+    s.irradiance = a.1;
+    s.reflect = true;
+    s.camera_dir = vnm_render::direction_from_az_el(20.0, 35.0);
+    s.zoom = 0.5;
+    let alone = |light: (Light, [f32; 3]), r: &mut vnm_render::Renderer| {
+        let mut one = s.clone();
+        (one.light, one.irradiance) = light;
+        common::render(r, &one)
+    };
+    let (fa, fb) = (alone(a, &mut r), alone(b, &mut r));
+    let mut both = s.clone();
+    both.extra_lights = vec![b];
+    let f = common::render(&mut r, &both);
+    let mut worst = 0.0f32;
+    let mut lit = 0usize;
+    for (what, got, one, two) in [
+        ("radiance", &f.radiance, &fa.radiance, &fb.radiance),
+        ("reflect", &f.reflect, &fa.reflect, &fb.reflect),
+        ("ground", &f.ground, &fa.ground, &fb.ground),
+    ] {
+        let peak = one
+            .iter()
+            .chain(two.iter())
+            .flat_map(|p| p[..3].iter().copied())
+            .fold(0.0f32, f32::max);
+        for ((g, x), y) in got.iter().zip(one).zip(two) {
+            for c in 0..3 {
+                let sum = x[c] + y[c];
+                worst = worst.max((g[c] - sum).abs() / sum.abs().max(1e-3 * peak));
+                lit += (x[c] > 0.0 && y[c] > 0.0) as usize;
+            }
+            assert_eq!(g[3], x[3], "{what}: coverage is the first light's");
+        }
+    }
+    eprintln!("two lights against each alone: max rel err {worst:.2e}, {lit} channels lit by both");
+    assert!(lit > 3000, "{lit}");
+    // The same f32 sums (each light's term added to those before).
+    assert!(worst < 1e-4, "max rel err {worst}");
+    // The reference sums them too: the GPU's pair is as near it as the first light's alone.
+    let reference = cpu::reference_among(&bake, r.opaque_surfaces(), &both, 64).expect("reference");
+    let (mean, _, n) = common::relative_error(&f.radiance, &reference);
+    eprintln!("two lights against the reference: {n} px, mean rel err {mean:.2e}");
+    assert!(n > 200 && mean < 1e-2, "{mean}");
+}
