@@ -117,9 +117,10 @@ pub fn add_reflection(aovs: &mut Aovs, bake: &vnm_bake::Bake, params: &FramePara
                 .is_some_and(|hit| reach.is_none_or(|r| hit.t < r))
         };
         if !shadowed {
-            for c in 0..3 {
-                p.reflect[c] += r[c];
-            }
+            p.reflect
+                .iter_mut()
+                .zip(&r[..3])
+                .for_each(|(sum, r)| *sum += r);
         }
         p.radiance = [0, 1, 2].map(|c| p.transmit[c] + p.reflect[c]);
     }

@@ -4,13 +4,6 @@
 
 use crate::gpu::resources::GpuResource;
 
-/// The targets summed over lights, in the order of [`LightSums::views`].
-pub(crate) const SUMMED: [crate::program::slots::Slot; 3] = [
-    crate::program::slots::Slot::Radiance,
-    crate::program::slots::Slot::Reflect,
-    crate::program::slots::Slot::Ground,
-];
-
 /// Three `Rgba32Float` textures of the frame's size (one texel until a frame has several
 /// lights), bound to the gather, reflect and ground passes as `previous_*`.
 pub(crate) struct LightSums {
@@ -54,7 +47,7 @@ impl LightSums {
         }
     }
 
-    /// The sums' texture of summed target `i` ([`SUMMED`]'s order).
+    /// The sums' texture `i`: 0 the radiance, 1 the reflection, 2 the ground.
     pub(crate) fn texture(&self, i: usize) -> &wgpu::Texture {
         &self.textures[i]
     }

@@ -5,6 +5,9 @@
 
 use super::*;
 
+/// The targets summed over lights, in the light sums' order.
+const SUMMED: [Slot; 3] = [Slot::Radiance, Slot::Reflect, Slot::Ground];
+
 impl Renderer {
     /// Renders `settings`' lights after the first into the frame the first one's passes left
     /// in the targets, their pass times added to `times` under the same names. Afterwards the
@@ -62,8 +65,8 @@ impl Renderer {
         Ok(())
     }
 
-    /// Copies the summed targets the frame has so far ([`crate::gpu::light_sums::SUMMED`]:
-    /// the radiance, and the reflection and the ground where they run) into the light sums.
+    /// Copies the summed targets the frame has so far ([`SUMMED`]: the radiance, and the
+    /// reflection and the ground where they run) into the light sums.
     fn copy_into_sums(&self, reflect: bool, ground: bool) -> Result<()> {
         let mut encoder = self
             .device
@@ -71,7 +74,7 @@ impl Renderer {
                 label: Some("vnm light sums"),
             });
         let sums = self.scene.light_sums();
-        for (i, slot) in crate::gpu::light_sums::SUMMED.iter().enumerate() {
+        for (i, slot) in SUMMED.iter().enumerate() {
             let runs = match slot {
                 Slot::Reflect => reflect,
                 Slot::Ground => ground,
