@@ -133,7 +133,8 @@ pub(crate) struct Controls {
     pub(crate) placements: Vec<Placement>,
     /// Directional, point or spot.
     pub(crate) lamp: Lamp,
-    /// A scene file's lights after the first, rendered as given with it.
+    /// The frame's other lights with their RGB strength (a scene file's after its first, and
+    /// those kept in the panel), rendered as given with the one the panel edits.
     pub(crate) other_lights: Vec<(vnm_render::Light, [f32; 3])>,
     /// A directional light's direction.
     pub(crate) light: AzEl,
@@ -266,6 +267,42 @@ impl Lamp {
 }
 
 impl Controls {
+    /// The light the panel edits and its RGB strength.
+    pub(crate) fn edited_light(&self) -> (vnm_render::Light, [f32; 3]) {
+        let strength = self
+            .light_colour
+            .map(|c| (c * self.light_intensity).max(0.0));
+        (self.lamp.light(self.light.direction()), strength)
+    }
+
+    /// Keeps a copy of the edited light among the other lights (the panel's "add"); nothing
+    /// past [`vnm_render::MAX_LIGHTS`] in all.
+    pub(crate) fn keep_light(&mut self) {
+        if 1 + self.other_lights.len() < vnm_render::MAX_LIGHTS {
+            self.other_lights.push(self.edited_light());
+        }
+    }
+
+    /// Edits other light `i` (the edited one takes its place among them).
+    pub(crate) fn edit_light(&mut self, i: usize) {
+        let Some(&(light, strength)) = self.other_lights.get(i) else {
+            return;
+        };
+        self.other_lights[i] = self.edited_light();
+        self.take_light(&crate::lights::NamedLight {
+            name: format!("light {}", i + 1),
+            light,
+            strength,
+        });
+    }
+
+    /// Removes other light `i`.
+    pub(crate) fn remove_light(&mut self, i: usize) {
+        if i < self.other_lights.len() {
+            self.other_lights.remove(i);
+        }
+    }
+
     /// Takes `light` (a scene file's) as the light: its kind, place, colour and intensity.
     pub(crate) fn take_light(&mut self, light: &crate::lights::NamedLight) {
         let (colour, intensity) = split_colour(light.strength);
@@ -402,11 +439,8 @@ impl Controls {
         s.height = height.max(1);
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
-        s.light = self.lamp.light(self.light.direction());
+        (s.light, s.irradiance) = self.edited_light();
         s.extra_lights = self.other_lights.clone();
-        s.irradiance = self
-            .light_colour
-            .map(|c| (c * self.light_intensity).max(0.0));
         s.method = self.method;
         s.reflect = self.reflect;
         s.environment = self.environment;
@@ -492,6 +526,41 @@ pub(crate) mod tests {
             ..Default::default()
         };
         vnm_bake::bake(&vnm_bake::scenes::cube_cavity(true), &options).expect("bake")
+    }
+
+    #[test]
+    fn lights_are_added_edited_and_removed_and_all_render() {
+        let bake = tiny_bake();
+        let mut c = Controls::for_bake(&bake, None);
+        let camera = OrbitCamera::default();
+        // A point light, kept; then the edited one turned into a spot elsewhere.
+        c.lamp.kind = LampKind::Point;
+        c.keep_light();
+        c.lamp.kind = LampKind::Spot;
+        c.lamp.position = [0.0, 0.3, 0.0];
+        c.lamp.axis = [0.0, -1.0, 0.0];
+        let s = c.render_settings(&bake, &camera, 32, 32);
+        assert_eq!(s.light.type_name(), "spot");
+        assert_eq!(s.extra_lights.len(), 1);
+        assert_eq!(s.extra_lights[0].0.type_name(), "point");
+        // The cell table is the directional light's: a spot takes the smooth lookup.
+        assert_eq!(s.lookup, Lookup::Smooth);
+        s.validate(&bake).expect("valid settings");
+        // Editing the kept one swaps it with the edited spot.
+        c.edit_light(0);
+        let s = c.render_settings(&bake, &camera, 32, 32);
+        assert_eq!(s.light.type_name(), "point");
+        assert_eq!(s.extra_lights[0].0.type_name(), "spot");
+        c.remove_light(0);
+        assert!(c
+            .render_settings(&bake, &camera, 32, 32)
+            .extra_lights
+            .is_empty());
+        // No more than the renderer takes.
+        for _ in 0..20 {
+            c.keep_light();
+        }
+        assert_eq!(1 + c.other_lights.len(), vnm_render::MAX_LIGHTS);
     }
 
     #[test]

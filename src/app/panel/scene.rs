@@ -199,12 +199,6 @@ pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
                     "I: the irradiance at unit distance is I, at d it is I/d²",
                 ),
             };
-            if !c.other_lights.is_empty() {
-                ui.label("");
-                ui.label(format!("+ {} more from the scene", c.other_lights.len()))
-                    .on_hover_text("the scene file's other lights, rendered as given");
-                ui.end_row();
-            }
             ui.label(what);
             ui.add(
                 Slider::new(&mut c.light_intensity, 0.0..=100.0)
@@ -221,8 +215,52 @@ pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
                 .on_hover_text("the light reflected by the surface (GGX, Fresnel 1 - Ft)");
             ui.end_row();
         });
+        other_lights(ui, c);
     });
     environment_section(ui, c);
+}
+
+/// The frame's other lights: each to edit in the rows above (swapped with the one there) or to
+/// remove, and a button keeping a copy of the edited one.
+fn other_lights(ui: &mut Ui, c: &mut Controls) {
+    let (mut edit, mut remove) = (None, None);
+    for (i, (light, strength)) in c.other_lights.iter().enumerate() {
+        ui.horizontal(|ui| {
+            let at = match light.position() {
+                Some(p) => format!("at ({:.2}, {:.2}, {:.2})", p.x, p.y, p.z),
+                None => "parallel".to_string(),
+            };
+            ui.label(format!(
+                "{} {at}, {:.3}",
+                light.type_name(),
+                strength[0].max(strength[1]).max(strength[2])
+            ));
+            if ui
+                .small_button("edit")
+                .on_hover_text("edit it in the rows above")
+                .clicked()
+            {
+                edit = Some(i);
+            }
+            if ui.small_button("×").on_hover_text("remove it").clicked() {
+                remove = Some(i);
+            }
+        });
+    }
+    if let Some(i) = edit {
+        c.edit_light(i);
+    }
+    if let Some(i) = remove {
+        c.remove_light(i);
+    }
+    let room = 1 + c.other_lights.len() < vnm_render::MAX_LIGHTS;
+    if ui
+        .add_enabled(room, egui::Button::new("Add a light"))
+        .on_hover_text("keep the light above and edit a copy of it (each light costs a gather)")
+        .clicked()
+    {
+        c.keep_light();
+    }
 }
 
 fn environment_section(ui: &mut Ui, c: &mut Controls) {
