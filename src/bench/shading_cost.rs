@@ -59,6 +59,50 @@ const CONFIGS: [(&str, AddTerms); 4] = [
 /// The configuration with an opaque floor.
 const OPAQUE_TERMS: &str = "+ environment + opaque floor";
 
+/// The light configurations (with the reflection): a point light, a spot, and 2 and 4 point
+/// lights; each light costs its own maps, gather and reflection.
+const LIGHT_CONFIGS: [(&str, usize, bool); 4] = [
+    ("+ reflect + point light", 1, false),
+    ("+ reflect + spot light", 1, true),
+    ("+ reflect + 2 point lights", 2, false),
+    ("+ reflect + 4 point lights", 4, false),
+];
+
+/// `count` lights around `bake`'s object, three radii out at elevation 30° and azimuths 200°,
+/// 80°, 320° and 140°, each giving the default irradiance (pi) at its centre: point lights, or a
+/// spot aimed at the centre (20°/30° cones) for `spot`.
+fn lights_around(
+    bake: &vnm_bake::Bake,
+    count: usize,
+    spot: bool,
+) -> Vec<(vnm_render::Light, [f32; 3])> {
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&bake.mesh.positions);
+    let d = 3.0 * radius;
+    [200.0, 80.0, 320.0, 140.0]
+        .into_iter()
+        .take(count)
+        .map(|az| {
+            let towards = vnm_render::direction_from_az_el(az, 30.0);
+            let position = centre + towards * d;
+            let light = if spot {
+                vnm_render::Light::Spot {
+                    position,
+                    axis: -towards,
+                    inner_deg: 20.0,
+                    outer_deg: 30.0,
+                    range: None,
+                }
+            } else {
+                vnm_render::Light::Point {
+                    position,
+                    range: None,
+                }
+            };
+            (light, [std::f32::consts::PI * d * d; 3])
+        })
+        .collect()
+}
+
 /// An opaque floor under `bake`'s object: a grey square as wide as the ground plane, just under its
 /// lowest vertex (where the ground plane would lie).
 fn floor_under(bake: &vnm_bake::Bake) -> vnm_bake::OpaqueSurface {
@@ -165,6 +209,17 @@ pub(crate) fn bench_shading(args: &ShadingArgs) -> anyhow::Result<()> {
             args.frames,
         )?);
         renderer.set_opaque(&[])?;
+        for (terms, count, spot) in LIGHT_CONFIGS {
+            eprintln!("{name}: {terms}");
+            let mut s = base.clone();
+            s.reflect = true;
+            let mut lights = lights_around(renderer.bake(), count, spot).into_iter();
+            if let Some(first) = lights.next() {
+                (s.light, s.irradiance) = first;
+            }
+            s.extra_lights = lights.collect();
+            rows.push(time_config(&mut renderer, &s, &name, terms, args.frames)?);
+        }
     }
     let md = markdown(&rows, &gpu, args, prefilter_ms);
     let csv = csv(&rows);

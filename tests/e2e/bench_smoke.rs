@@ -263,6 +263,16 @@ fn shading_cost_adds_one_term_at_a_time() {
         assert!(now.len() > before.len(), "{terms}: {now:?}");
         before = now;
     }
+    // The light rows: a point light and a spot run the passes of "+ reflect"; 2 and 4 lights
+    // too (their passes' times summed).
+    for terms in [
+        "+ reflect + point light",
+        "+ reflect + spot light",
+        "+ reflect + 2 point lights",
+        "+ reflect + 4 point lights",
+    ] {
+        assert_eq!(passes_of(terms), passes_of("+ reflect"), "{terms}: {csv}");
+    }
     let md = std::fs::read_to_string(out.path().join("shading.md")).expect("shading.md");
     assert!(md.contains("terms / gather"), "{md}");
 }
