@@ -451,11 +451,7 @@ impl Controls {
         } else {
             0.0
         };
-        // The cell table is built for parallel light.
-        s.lookup = match (self.lookup, s.light.position()) {
-            (Lookup::Cells, Some(_)) => Lookup::Smooth,
-            (lookup, _) => lookup,
-        };
+        s.lookup = self.lookup;
         s.taps = self.taps;
         s.tap_coverage = self.tap_coverage;
         s.radius = self.radius.max(0.0);
@@ -543,8 +539,8 @@ pub(crate) mod tests {
         assert_eq!(s.light.type_name(), "spot");
         assert_eq!(s.extra_lights.len(), 1);
         assert_eq!(s.extra_lights[0].0.type_name(), "point");
-        // The cell table is the directional light's: a spot takes the smooth lookup.
-        assert_eq!(s.lookup, Lookup::Smooth);
+        // The cell table is the first light's, whatever its kind.
+        assert_eq!(s.lookup, Lookup::Cells);
         s.validate(&bake).expect("valid settings");
         // Editing the kept one swaps it with the edited spot.
         c.edit_light(0);

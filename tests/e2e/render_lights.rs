@@ -67,8 +67,8 @@ fn a_gltf_spot_light_lights_the_frame_and_flags_replace_it() {
     assert!(close(&light["direction"], [0.0, -1.0, 0.0]), "{light}");
     assert!(close(&light["intensity"], [30.0, 27.0, 24.0]), "{light}");
     assert!(light["light_maps_mib"].as_f64().unwrap() > 0.0, "{light}");
-    // The cell table is built for parallel light: a spot takes the smooth lookup.
-    assert_eq!(json["lookup"], "smooth", "{json}");
+    // The default lookup, the cell table, is built for a spot as for parallel light.
+    assert_eq!(json["lookup"], "cells", "{json}");
     // Flags replace the scene's lights, every one of them lighting the frame.
     let (o, stats) = render(
         &["--point-light", "2,3,1,20", "--point-light", "-2,3,1,5"],
@@ -110,10 +110,6 @@ fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
             "inner cone angle 45",
         ),
         (
-            vec!["--point-light", "2,3,1,5", "--lookup", "cells"],
-            "built for a directional light",
-        ),
-        (
             vec![
                 "--point-light",
                 "2,3,1,1",
@@ -152,4 +148,37 @@ fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
         assert!(err.contains(says), "{extra:?}: {err}");
         assert!(!png.exists(), "{extra:?}: no partial output");
     }
+    // A light bake's tau table is for parallel light.
+    let bake = dir.path().join("light.vnm");
+    common::ok(
+        &common::vnm_command()
+            .arg("bake")
+            .arg(&scene)
+            .args(["--res", "12", "--lut", "light", "-o"])
+            .arg(&bake)
+            .output()
+            .expect("run vnm bake"),
+    );
+    let png = dir.path().join("refused.png");
+    let o = common::vnm_command()
+        .arg("render")
+        .arg(&bake)
+        .args([
+            "--size",
+            "32x32",
+            "--light-map",
+            "64",
+            "--point-light",
+            "2,3,1,5",
+            "-o",
+        ])
+        .arg(&png)
+        .output()
+        .expect("run vnm render");
+    let err = common::stderr(&o);
+    assert!(
+        !o.status.success() && err.contains("built for a directional light"),
+        "{err}"
+    );
+    assert!(!png.exists(), "no partial output");
 }

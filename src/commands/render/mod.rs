@@ -81,14 +81,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         settings.camera_dir = camera.direction();
     }
     // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
-    // smooth lookup where that table would be too large or the light is not directional (the
-    // table is built for parallel light).
-    let positional = settings.light.position().is_some();
-    settings.lookup = args.lookup.unwrap_or(if positional {
-        Lookup::Smooth
-    } else {
-        Lookup::Cells
-    });
+    // smooth lookup where that table would be too large.
+    settings.lookup = args.lookup.unwrap_or(Lookup::Cells);
     settings.taps = args.taps;
     if let Some(r) = args.radius {
         if !(r.is_finite() && r >= 0.0) {

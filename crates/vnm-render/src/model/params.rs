@@ -221,21 +221,12 @@ impl RenderSettings {
                     .to_string(),
             );
         }
-        if self.light.position().is_some() {
-            if self.lookup == Lookup::Cells {
-                return bad(format!(
-                    "the light cell table (lookup cells) is built for a directional light: use \
-                     lookup smooth with a {} light",
-                    self.light.type_name()
-                ));
-            }
-            if bake.lut.mode() == vnm_bake::LutMode::Light {
-                return bad(format!(
-                    "a light bake's tau table is built for a directional light: bake the full \
-                     LUT (--lut full) to render a {} light",
-                    self.light.type_name()
-                ));
-            }
+        if self.light.position().is_some() && bake.lut.mode() == vnm_bake::LutMode::Light {
+            return bad(format!(
+                "a light bake's tau table is built for a directional light: bake the full LUT \
+                 (--lut full) to render a {} light",
+                self.light.type_name()
+            ));
         }
         if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
             return bad(format!(

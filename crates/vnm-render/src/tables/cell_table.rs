@@ -56,11 +56,16 @@ pub const MAX_GRID: u32 = 4096;
 pub struct CellInputs {
     /// World to light clip space.
     pub light_from_world: Mat4,
-    /// Unit direction towards the light.
+    /// Unit direction towards a directional light.
     pub light_dir: Vec3,
-    /// World units from the light map's centre to its edge.
+    /// A point or spot light's position: the cells' rays start there.
+    pub light_position: Option<Vec3>,
+    /// World units from the light map's centre to its edge at clip `w` = 1.
     pub half_extent: f32,
-    /// Kernel radius in light NDC.
+    /// Clip `w` of the object's centre (1 under a directional light's orthographic camera):
+    /// a perspective light's cells are a cell side wide there.
+    pub depth: f32,
+    /// Kernel radius in light NDC at clip `w` = 1.
     pub tap_radius_ndc: f32,
     /// Cell side, voxels.
     pub cell_voxels: f32,
@@ -72,7 +77,9 @@ impl CellInputs {
         Self {
             light_from_world: params.light.light_from_world,
             light_dir: params.light.dir,
+            light_position: params.light.position,
             half_extent: params.light.half_extent,
+            depth: params.light.ndc(params.object_sphere.0).1,
             tap_radius_ndc: params.frame.tap_radius_ndc,
             cell_voxels,
         }
@@ -281,7 +288,10 @@ pub(crate) fn build_cells(
             inputs.cell_voxels
         )));
     }
-    let side_ndc = inputs.cell_voxels * voxel / inputs.half_extent;
+    // A perspective light's cells and kernel are as wide as asked at the object's centre
+    // (nearer the light a cell covers less, farther more; a tap whose in-cell is out of reach
+    // takes the smooth lookup).
+    let side_ndc = inputs.cell_voxels * voxel / (inputs.half_extent * inputs.depth);
     let grid_f = (2.0 / side_ndc).ceil();
     if grid_f.is_nan() || grid_f > MAX_GRID as f32 {
         return Err(RenderError::too_large(
@@ -292,10 +302,14 @@ pub(crate) fn build_cells(
         ));
     }
     let grid = grid_f as u32;
-    let reach = (inputs.tap_radius_ndc / side_ndc + 1.5).ceil() as u32;
+    let reach = (inputs.tap_radius_ndc / inputs.depth / side_ndc + 1.5).ceil() as u32;
     let channels = tracer.channels();
     let world_from_light = inputs.light_from_world.inverse();
-    let dir = inputs.light_dir.as_dvec3();
+    // Unit vector from `p` towards the light.
+    let towards = |p: Vec3| match inputs.light_position {
+        None => inputs.light_dir,
+        Some(at) => (at - p).normalize_or(Vec3::Y),
+    };
     let cell_count = (grid * grid) as usize;
     let hit = |origin: Vec3, towards: glam::DVec3| {
         tracer
@@ -309,6 +323,8 @@ pub(crate) fn build_cells(
             let centre = Vec2::new(ix + 0.5, iy + 0.5) * side_ndc - Vec2::ONE;
             let near = world_from_light.project_point3(centre.extend(0.0));
             let far = world_from_light.project_point3(centre.extend(1.0));
+            // The light ray through the cell's centre, from the near and the far plane.
+            let dir = towards(near).as_dvec3();
             (hit(near, -dir), hit(far, dir))
         })
         .unzip();
@@ -335,7 +351,6 @@ pub(crate) fn build_cells(
         ));
     }
     let inset = (bake.grid.voxel_size * crate::model::limits::PATH_END_INSET_VOXELS) as f32;
-    let w_l = inputs.light_dir;
     let mut shares = vec![INVALID_SHARE; row_cells.len() * per_row * channels];
     let mut lengths = Vec::new();
     for (batch, out) in row_cells
@@ -350,7 +365,7 @@ pub(crate) fn build_cells(
         let mut segments = Vec::new();
         for (r, &cell) in batch.iter().enumerate() {
             let (ox, oy) = ((cell as u32 % grid) as i32, (cell as u32 / grid) as i32);
-            let b = exits[cell] + w_l * inset;
+            let b = exits[cell] + towards(exits[cell]) * inset;
             for k in 0..per_row as i32 {
                 let (dx, dy) = (k % span - reach as i32, k / span - reach as i32);
                 let (ix, iy) = (ox + dx, oy + dy);
@@ -359,7 +374,7 @@ pub(crate) fn build_cells(
                 }
                 let entry = entries[(ix + iy * grid as i32) as usize];
                 if entry.is_finite() {
-                    let a = entry - w_l * inset;
+                    let a = entry - towards(entry) * inset;
                     pairs.push(r * per_row + k as usize);
                     segments.push([a.as_dvec3(), b.as_dvec3()]);
                 }

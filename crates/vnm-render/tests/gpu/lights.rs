@@ -201,22 +201,7 @@ fn lights_the_renderer_cannot_take_are_refused_with_a_reason() {
         .expect_err("a light inside the object")
         .to_string();
     assert!(e.contains("point light") && e.contains("inside"), "{e}");
-    let mut cells = settings(
-        &bake,
-        32,
-        Light::Point {
-            position: Vec3::new(0.0, 3.0, 0.0),
-            range: None,
-        },
-    );
-    cells.lookup = Lookup::Cells;
-    let e = r
-        .render(&cells)
-        .expect_err("cells with a point light")
-        .to_string();
-    assert!(e.contains("directional") && e.contains("smooth"), "{e}");
-    let mut wide = cells.clone();
-    wide.lookup = Lookup::Smooth;
+    let mut wide = inside.clone();
     wide.light = Light::Spot {
         position: Vec3::new(0.0, 3.0, 0.0),
         axis: -Vec3::Y,
@@ -391,4 +376,50 @@ fn two_lights_together_are_each_alone_summed() {
     let (mean, _, n) = common::relative_error(&f.radiance, &reference);
     eprintln!("two lights against the reference: {n} px, mean rel err {mean:.2e}");
     assert!(n > 200 && mean < 1e-2, "{mean}");
+}
+
+/// The light cell table under a point light three radii from the bottle (res 30, 64²): its
+/// rays start at the light; the GPU reads it as the twin does, and it beats the smooth lookup
+/// against the reference as it does under parallel light (light_cells.rs: at most 80 % of the
+/// smooth lookup's mean relative error).
+#[test]
+fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_lookup() {
+    let bake = common::bake_bundled("bottle_wine.glb", &common::options(30));
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&bake.mesh.positions);
+    let d = 3.0 * radius;
+    let light = Light::Point {
+        position: centre + vnm_render::direction_from_az_el(200.0, 30.0) * d,
+        range: None,
+    };
+    let at = |lookup| {
+        let mut s = common::settings(&bake, 64, 512);
+        s.light = light;
+        s.irradiance = [std::f32::consts::PI * d * d; 3];
+        s.lookup = lookup;
+        s
+    };
+    let frame = common::render(&mut r, &at(Lookup::Cells));
+    let table = r.cell_table().expect("a cells frame builds the table");
+    let (twin, _) = cpu::gather_twin_with_cells(&bake, &frame, None, Some(table));
+    let twin: Vec<[f32; 4]> = twin.into_iter().map(|p| p.radiance).collect();
+    let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
+    eprintln!(
+        "point-light cells: {} rows, grid {}, reach {}; vs twin {n} px mean {mean:.2e} p99 {p99:.2e}",
+        table.row_count(),
+        table.grid,
+        table.reach
+    );
+    assert!(
+        n > 300 && mean < 1e-3 && p99 < 1e-2,
+        "mean {mean} p99 {p99} n {n}"
+    );
+    let reference = cpu::reference(&bake, &at(Lookup::Smooth), 256).expect("reference");
+    let (cells, _, _) = common::relative_error(&frame.radiance, &reference);
+    let smooth = common::render(&mut r, &at(Lookup::Smooth)).radiance;
+    let (smooth, _, _) = common::relative_error(&smooth, &reference);
+    eprintln!("point light against the reference: cells {cells:.4}, smooth {smooth:.4}");
+    assert!(cells < 0.8 * smooth, "cells {cells} vs smooth {smooth}");
 }
