@@ -69,7 +69,8 @@ fn light_falloff(x: vec3<f32>) -> f32 {
         f *= w * w;
     }
     if (frame.light_type == LIGHT_SPOT) {
-        let a = clamp(dot(frame.spot_axis, -d / sqrt(d2)) * frame.spot_scale + frame.spot_offset, 0.0, 1.0);
+        let cos_axis = dot(frame.spot_axis, -d / sqrt(d2));
+        let a = clamp(cos_axis * frame.spot_scale + frame.spot_offset, 0.0, 1.0);
         f *= a * a;
     }
     return f;

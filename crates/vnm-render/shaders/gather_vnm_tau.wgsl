@@ -49,8 +49,9 @@ struct SigmaCache {
 }
 
 // Fills `cache` with the first SIGMA_CACHE_SIZE distinct surface ids under the taps' own
-// texels around light NDC p, `radius` the kernel's there (a coverage-weighted tap whose texel misses takes an id from its
-// cell's centroid: `tau_vnm` reads that one itself if it is not here).
+// texels around light NDC p, `radius` the kernel's there (a coverage-weighted tap whose texel
+// misses takes an id from its cell's centroid: `tau_vnm` reads that one itself if it is not
+// here).
 fn fill_sigma_cache(
     cache: ptr<function, SigmaCache>,
     stencil: ptr<function, Stencil>,

@@ -174,7 +174,8 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
         t = shadow_transmittance(p);
     }
     t = t * shadow_visibility(p);
-    let direct = frame.irradiance * max(towards_light(p).y, 0.0) * light_falloff(p) * t * (1.0 / PI);
+    let lit = max(towards_light(p).y, 0.0) * light_falloff(p);
+    let direct = frame.irradiance * lit * t * (1.0 / PI);
     let plane = ground.albedo * (direct + ground.ambient);
     if (pos.w < -0.5) {
         // The plane's faded edge over the opaque surface behind it.

@@ -1,6 +1,7 @@
 // Light pass (MRT, the light camera: orthographic, or perspective from a point or spot light):
-// irradiance map, Voxel Number Map, light-space position. Reads: mesh, voxel ids, surface points, the opaque surfaces' shadow map. Writes:
-// irradiance (zero behind an opaque surface), vnm, position, depth.
+// irradiance map, Voxel Number Map, light-space position. Reads: mesh, voxel ids, surface
+// points, the opaque surfaces' shadow map. Writes: irradiance (zero behind an opaque surface),
+// vnm, position, depth.
 
 #include "common.wgsl"
 #include "surface_id.wgsl"

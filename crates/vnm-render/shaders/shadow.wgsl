@@ -1,6 +1,8 @@
 // Shadow pass (from the light, `shadow_from_world` fitted to the whole scene: orthographic, or
-// perspective from a point or spot light, or a point light's cube map: six faces in a 3 x 2 atlas): the opaque surfaces only, each texel the height
-// towards the light, `light_height` (common.wgsl), of the surface nearest the light (depth-tested), -3e38 where there is none (the clear value).
+// perspective from a point or spot light, or a point light's cube map: six faces in a 3 x 2
+// atlas): the opaque surfaces only, each texel the height towards the light, `light_height`
+// (common.wgsl), of the surface nearest the light (depth-tested), -3e38 where there is none
+// (the clear value).
 // Reads: the opaque surfaces' mesh. Writes: shadow height, shadow depth.
 // Read by the light pass and the ground pass through `shadow_visibility` (opaque_light.wgsl).
 

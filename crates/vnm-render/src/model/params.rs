@@ -228,12 +228,6 @@ impl RenderSettings {
                 self.light.type_name()
             ));
         }
-        if self.irradiance.iter().any(|c| !c.is_finite() || *c < 0.0) {
-            return bad(format!(
-                "irradiance {:?} must be finite and >= 0",
-                self.irradiance
-            ));
-        }
         if !self.object_yaw.is_finite() {
             return bad(format!("object yaw {} must be finite", self.object_yaw));
         }
@@ -285,8 +279,8 @@ impl RenderSettings {
     }
 }
 
-/// The widest half-angle a spot light's shadow map covers, degrees: past it, the cone's edge is
-/// lit without shadows.
+/// The widest half-angle of a spot light's own shadow map (its cone), degrees: a wider spot
+/// within the scene's bounding sphere takes a point light's cube map.
 pub const MAX_SPOT_SHADOW_DEG: f32 = 80.0;
 
 /// Default side of the opaque surfaces' shadow map, texels.
