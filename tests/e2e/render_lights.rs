@@ -95,7 +95,7 @@ fn a_gltf_spot_light_lights_the_frame_and_flags_replace_it() {
 }
 
 #[test]
-fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
+fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_a_point_light() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_lit_scene(dir.path());
     for (extra, says) in [
@@ -148,7 +148,8 @@ fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
         assert!(err.contains(says), "{extra:?}: {err}");
         assert!(!png.exists(), "{extra:?}: no partial output");
     }
-    // A light bake's tau table is for parallel light.
+    // A light bake traces the tau table the point light needs; with a second light it is
+    // refused (a table for each is not built).
     let bake = dir.path().join("light.vnm");
     common::ok(
         &common::vnm_command()
@@ -159,26 +160,26 @@ fn lights_vnm_cannot_render_are_refused_naming_the_light_with_no_output() {
             .output()
             .expect("run vnm bake"),
     );
+    let render_bake = |lights: &[&str], png: &std::path::Path| {
+        common::vnm_command()
+            .arg("render")
+            .arg(&bake)
+            .args(["--size", "32x32", "--light-map", "64"])
+            .args(lights)
+            .arg("-o")
+            .arg(png)
+            .output()
+            .expect("run vnm render")
+    };
+    let lit = dir.path().join("light_bake.png");
+    common::ok(&render_bake(&["--point-light", "2,3,1,5"], &lit));
+    assert!(lit.is_file());
     let png = dir.path().join("refused.png");
-    let o = common::vnm_command()
-        .arg("render")
-        .arg(&bake)
-        .args([
-            "--size",
-            "32x32",
-            "--light-map",
-            "64",
-            "--point-light",
-            "2,3,1,5",
-            "-o",
-        ])
-        .arg(&png)
-        .output()
-        .expect("run vnm render");
-    let err = common::stderr(&o);
-    assert!(
-        !o.status.success() && err.contains("built for a directional light"),
-        "{err}"
+    let o = render_bake(
+        &["--point-light", "2,3,1,5", "--point-light", "-2,3,1,5"],
+        &png,
     );
+    let err = common::stderr(&o);
+    assert!(!o.status.success() && err.contains("--lut full"), "{err}");
     assert!(!png.exists(), "no partial output");
 }

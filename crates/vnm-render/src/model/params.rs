@@ -221,13 +221,6 @@ impl RenderSettings {
                     .to_string(),
             );
         }
-        if self.light.position().is_some() && bake.lut.mode() == vnm_bake::LutMode::Light {
-            return bad(format!(
-                "a light bake's tau table is built for a directional light: bake the full LUT \
-                 (--lut full) to render a {} light",
-                self.light.type_name()
-            ));
-        }
         if !self.object_yaw.is_finite() {
             return bad(format!("object yaw {} must be finite", self.object_yaw));
         }

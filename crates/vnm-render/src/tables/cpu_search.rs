@@ -22,11 +22,14 @@ impl Footprints {
     pub(crate) fn new(bake: &vnm_bake::Bake, inputs: &TableInputs) -> Self {
         let size = inputs.light_map as usize;
         let m = inputs.light_from_world;
-        // NDC per world unit along light x and y (an orthographic light: the same everywhere).
+        // NDC per world unit along light x and y at clip w = 1 (an orthographic light: the same
+        // everywhere; a perspective one's is this over w, the largest at the nearest w).
         let ndc_per_world =
             Vec2::new(m.row(0).truncate().length(), m.row(1).truncate().length()).max_element();
         let vs = bake.grid.voxel_size as f32;
-        let radius_ndc = inputs.tap_radius_ndc + inputs.margin_voxels.max(0.0) * vs * ndc_per_world;
+        let radius_ndc = (inputs.tap_radius_ndc
+            + inputs.margin_voxels.max(0.0) * vs * ndc_per_world)
+            / inputs.near_w;
         // In texels: NDC spans 2 over `size` texels.
         let radius = radius_ndc * size as f32 / 2.0;
         let [nx, ny, _] = bake.grid.dims.map(|d| d as usize);
@@ -42,8 +45,11 @@ impl Footprints {
                     (v / (nx * ny)) as f32,
                 );
                 let centre = origin + (cell + Vec3::splat(0.5)) * vs;
-                let p = (m * centre.extend(1.0)).truncate();
-                let t = crate::model::view::light_map_coords(p.truncate(), size as u32);
+                let c = m * centre.extend(1.0);
+                let t = crate::model::view::light_map_coords(
+                    c.truncate().truncate() / c.w,
+                    size as u32,
+                );
                 t.is_finite().then_some(t)
             })
             .collect();

@@ -35,10 +35,14 @@ pub struct TableInputs {
     pub light_from_world: Mat4,
     /// Light-map side, texels.
     pub light_map: u32,
-    /// Kernel radius in light NDC.
+    /// Kernel radius in light NDC at clip `w` = 1.
     pub tap_radius_ndc: f32,
     /// Margin around each row's footprint, voxels ([`DEFAULT_MARGIN_VOXELS`]).
     pub margin_voxels: f32,
+    /// The least clip `w` of the object (1 under a directional light's orthographic camera): a
+    /// perspective light's footprints are as wide as the kernel and margin there, the widest
+    /// they are anywhere on it.
+    pub near_w: f32,
 }
 
 /// The default margin of a row's footprint beyond the kernel radius: `sqrt(3)` voxels, the
@@ -239,6 +243,14 @@ impl TableInputs {
             light_map: params.frame.light_map_size.x,
             tap_radius_ndc: params.frame.tap_radius_ndc,
             margin_voxels,
+            near_w: match params.light.position {
+                None => 1.0,
+                Some(_) => {
+                    let (centre, radius) = params.object_sphere;
+                    let w = params.light.ndc(centre).1;
+                    (w - radius).max(1e-3 * w)
+                }
+            },
         }
     }
 }

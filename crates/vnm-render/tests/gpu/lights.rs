@@ -423,3 +423,50 @@ fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_look
     eprintln!("point light against the reference: cells {cells:.4}, smooth {smooth:.4}");
     assert!(cells < 0.8 * smooth, "cells {cells} vs smooth {smooth}");
 }
+
+/// A light bake under a point light: the tau table's footprints follow the perspective (as wide
+/// as the kernel where the object is nearest the light), so the picture is the full LUT's
+/// (light_table.rs's bound: 1e-4 mean relative error) and no tap falls back.
+#[test]
+fn a_light_bake_under_a_point_light_renders_the_full_luts_picture() {
+    let bake = |lut| {
+        let scene = vnm_bake::scenes::cube_cavity(true)
+            .validate(std::path::Path::new("cube_cavity"))
+            .expect("valid scene");
+        let options = vnm_bake::BakeOptions {
+            lut,
+            ..common::options(14)
+        };
+        common::bake_once::bake_once(&scene, &options)
+    };
+    let (full, light) = (
+        bake(vnm_bake::LutMode::Full),
+        bake(vnm_bake::LutMode::Light),
+    );
+    let (Some(mut rf), Some(mut rl)) = (common::renderer(&full), common::renderer(&light)) else {
+        return;
+    };
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&full.mesh.positions);
+    let point = Light::Point {
+        position: centre + vnm_render::direction_from_az_el(120.0, 40.0) * (2.5 * radius),
+        range: None,
+    };
+    let s = settings(&full, 64, point);
+    let expected = common::render(&mut rf, &s);
+    let frame = common::render(&mut rl, &s);
+    let (mean, p99, n) = common::relative_error(&frame.radiance, &expected.radiance);
+    let pairs = rl.tau_table().expect("a light bake's table").pair_count();
+    eprintln!(
+        "point-light light bake vs full LUT: {n} px, mean {mean:.2e}, p99 {p99:.2e}, {pairs} pairs"
+    );
+    assert!(n > 1000 && mean < 1e-4 && p99 < 1e-3, "{mean} {p99} {n}");
+    assert_eq!(rl.tau_fallbacks().unwrap(), 0, "a normal frame falls back");
+    // Several lights would need a table each: refused, naming the full LUT.
+    let mut two = s.clone();
+    two.extra_lights = vec![(Light::default(), [1.0; 3])];
+    let e = rl
+        .render(&two)
+        .expect_err("two lights on a light bake")
+        .to_string();
+    assert!(e.contains("--lut full"), "{e}");
+}
