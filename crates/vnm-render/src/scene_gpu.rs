@@ -46,6 +46,17 @@ pub(crate) struct SceneGpu {
     light_sums: crate::gpu::light_sums::LightSums,
 }
 
+/// A light cell table on the GPU: its chunks and where the gather finds its parts
+/// ([`SceneGpu::upload_cells`], bound by [`SceneGpu::swap_cells`]).
+pub(crate) struct BoundCells {
+    chunks: Vec<wgpu::Buffer>,
+    grid: u32,
+    reach: u32,
+    side_ndc: f32,
+    points_base: u32,
+    shares_base: u32,
+}
+
 /// The opaque surfaces on the GPU.
 struct OpaqueBuffers {
     /// Vertices and triangles; `None` without opaque surfaces.
@@ -469,50 +480,97 @@ impl SceneGpu {
         device: &wgpu::Device,
         cells: Option<&PackedCells>,
     ) -> Result<()> {
+        match cells
+            .map(|packed| self.upload_cells(device, packed))
+            .transpose()
+        {
+            Ok(bound) => {
+                self.swap_cells(device, bound);
+                Ok(())
+            }
+            Err(e) => {
+                self.swap_cells(device, None);
+                Err(e)
+            }
+        }
+    }
+
+    /// Uploads `packed` as a cell table to bind later ([`Self::swap_cells`]). Fails when the
+    /// LUT leaves too few bindings free for it.
+    pub(crate) fn upload_cells(
+        &self,
+        device: &wgpu::Device,
+        packed: &PackedCells,
+    ) -> Result<BoundCells> {
+        let lut = &self.uniforms.lut;
+        let per = lut.words_per_chunk as usize;
+        let free = LUT_BINDINGS - lut.chunk_count as usize;
+        let needed = packed.words.len().div_ceil(per);
+        if needed > free {
+            return Err(RenderError::too_large(
+                format!(
+                    "the light cell table ({:.1} MiB) beside the LUT",
+                    packed.words.len() as f64 * 4.0 / 1048576.0
+                ),
+                Amount::Count(needed as u64, "storage bindings"),
+                Amount::Count(free as u64, "bindings the LUT leaves free"),
+                CELL_TABLE_REMEDIES,
+            ));
+        }
+        let chunks = packed
+            .words
+            .chunks(per)
+            .map(|words| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vnm light cells"),
+                    contents: bytemuck::cast_slice(words),
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+            })
+            .collect();
+        Ok(BoundCells {
+            chunks,
+            grid: packed.grid,
+            reach: packed.reach,
+            side_ndc: packed.side_ndc,
+            points_base: packed.points_base,
+            shares_base: packed.shares_base,
+        })
+    }
+
+    /// Binds `cells` (`None`: no cell table) and returns the table bound before, if any: a
+    /// frame's lights swap their tables in and out without uploading them again.
+    pub(crate) fn swap_cells(
+        &mut self,
+        device: &wgpu::Device,
+        cells: Option<BoundCells>,
+    ) -> Option<BoundCells> {
         let lut = &mut self.uniforms.lut;
-        self.cell_chunks.clear();
+        let before = (!self.cell_chunks.is_empty()).then(|| BoundCells {
+            chunks: std::mem::take(&mut self.cell_chunks),
+            grid: lut.cell_grid,
+            reach: lut.cell_reach,
+            side_ndc: lut.cell_side_ndc,
+            points_base: lut.cell_points_base,
+            shares_base: lut.cell_shares_base,
+        });
         (
             lut.cell_chunk,
             lut.cell_grid,
             lut.cell_reach,
             lut.cell_side_ndc,
         ) = (0, 0, 0, 0.0);
-        if let Some(packed) = cells {
-            let per = lut.words_per_chunk as usize;
-            let free = LUT_BINDINGS - lut.chunk_count as usize;
-            let needed = packed.words.len().div_ceil(per);
-            if needed > free {
-                self.rebind(device);
-                return Err(RenderError::too_large(
-                    format!(
-                        "the light cell table ({:.1} MiB) beside the LUT",
-                        packed.words.len() as f64 * 4.0 / 1048576.0
-                    ),
-                    Amount::Count(needed as u64, "storage bindings"),
-                    Amount::Count(free as u64, "bindings the LUT leaves free"),
-                    CELL_TABLE_REMEDIES,
-                ));
-            }
-            self.cell_chunks = packed
-                .words
-                .chunks(per)
-                .map(|words| {
-                    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("vnm light cells"),
-                        contents: bytemuck::cast_slice(words),
-                        usage: wgpu::BufferUsages::STORAGE,
-                    })
-                })
-                .collect();
+        if let Some(c) = cells {
+            self.cell_chunks = c.chunks;
             lut.cell_chunk = lut.chunk_count;
-            lut.cell_grid = packed.grid;
-            lut.cell_reach = packed.reach;
-            lut.cell_side_ndc = packed.side_ndc;
-            lut.cell_points_base = packed.points_base;
-            lut.cell_shares_base = packed.shares_base;
+            lut.cell_grid = c.grid;
+            lut.cell_reach = c.reach;
+            lut.cell_side_ndc = c.side_ndc;
+            lut.cell_points_base = c.points_base;
+            lut.cell_shares_base = c.shares_base;
         }
         self.rebind(device);
-        Ok(())
+        before
     }
 
     /// Whether a light cell table is bound ([`Self::set_cell_table`]; a new light-space tau

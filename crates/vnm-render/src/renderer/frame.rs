@@ -274,7 +274,7 @@ impl Renderer {
 }
 
 /// Whether `e` is a table refused for its size that the smooth lookup avoids.
-fn refused_for_size(e: &RenderError) -> bool {
+pub(super) fn refused_for_size(e: &RenderError) -> bool {
     matches!(e, RenderError::TooLarge { remedies, .. }
         if remedies.contains(&crate::error::Remedy::SmoothLookup))
 }

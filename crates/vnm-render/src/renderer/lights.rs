@@ -1,7 +1,9 @@
 //! The lights of a frame after the first: each renders its own shadow map, light maps,
 //! coverage, gather, reflection, light-exit maps and ground, adding its term to the sums of
 //! the lights before it (`frame.light_index`, [`crate::gpu::light_sums`]). The camera
-//! G-buffer and the environment are the first light's pass's, shared.
+//! G-buffer and the environment are the first light's pass's, shared. A `cells` frame gives
+//! each its own light cell table, built in the frame that first needs it and kept while the
+//! light stays; it is swapped in for that light's gather.
 
 use super::*;
 
@@ -27,21 +29,43 @@ impl Renderer {
             .light_sums_mut()
             .fit(&self.device, (size.width, size.height));
         let ground = settings.ground || !self.opaque.is_empty();
+        let cells = settings.method == Method::Vnm
+            && settings.lookup == crate::model::choices::Lookup::Cells;
+        let mut used = Vec::new();
         for k in 1..count {
             let Some(mut lit) = settings.lit_by(k) else {
                 break;
             };
-            // The cell table is the first light's.
-            if lit.lookup == crate::model::choices::Lookup::Cells {
-                lit.lookup = crate::model::choices::Lookup::Smooth;
-            }
             let mut params = self.params(&lit)?;
+            let table = if cells {
+                let inputs = crate::tables::cell_table::CellInputs::of(&params, self.cell_voxels);
+                let table = self.extra_cell_table(&inputs, timing, times)?;
+                used.push(inputs);
+                table
+            } else {
+                None
+            };
+            if table.is_none() && cells {
+                // Refused as too large: the smooth lookup.
+                lit.lookup = crate::model::choices::Lookup::Smooth;
+                params = self.params(&lit)?;
+            }
             params.frame.light_index = k as u32;
             self.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
             self.copy_into_sums(settings.reflect, ground)?;
+            let gather = if table.is_some() {
+                FramePass::GatherCells
+            } else {
+                FramePass::Gather
+            };
+            // This light's cell table in, the first light's out (and back after).
+            let first_cells = table.and_then(|i| {
+                let bound = self.extra_cells[i].1.take();
+                self.scene.swap_cells(&self.device, bound)
+            });
             let passes: Vec<FramePass> = [
-                (FramePass::Gather, true),
+                (gather, true),
                 (FramePass::Shadow, !self.opaque.is_empty()),
                 (FramePass::Light, true),
                 (FramePass::Coverage, params.frame.tap_coverage != 0),
@@ -52,17 +76,60 @@ impl Renderer {
             .into_iter()
             .filter_map(|(pass, runs)| runs.then_some(pass))
             .collect();
-            for (pass, t) in self.run_graph(&passes, size, timing, None)? {
-                match times.iter_mut().find(|(p, _)| *p == pass) {
-                    Some((_, sum)) => *sum += t,
-                    None => times.push((pass, t)),
-                }
+            let ran = self.run_graph(&passes, size, timing, None);
+            if let Some(i) = table {
+                self.extra_cells[i].1 = self.scene.swap_cells(&self.device, first_cells);
             }
+            add_times(times, ran?);
+        }
+        if cells {
+            // Kept across frames of other lookups (the viewer's previews).
+            self.extra_cells.retain(|(inputs, _)| used.contains(inputs));
         }
         self.light_inputs = None;
         self.exit_inputs = None;
         self.coverage_level = None;
         Ok(())
+    }
+
+    /// The index in `extra_cells` of the cell table for `inputs`, built now when there is none
+    /// (its time added to `times` as "light cells"); `None` where it is refused as too large
+    /// and [`Renderer::set_cell_fallback`] lets the light take the smooth lookup.
+    fn extra_cell_table(
+        &mut self,
+        inputs: &crate::tables::cell_table::CellInputs,
+        timing: Timing,
+        times: &mut graph::PassTimes,
+    ) -> Result<Option<usize>> {
+        if let Some(i) = self.extra_cells.iter().position(|(k, _)| k == inputs) {
+            return Ok(self.extra_cells[i].1.is_some().then_some(i));
+        }
+        let clock = std::time::Instant::now();
+        let tracers = table_job::shared_tracers(&self.tracers, &self.device, &self.bake)?;
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let built = crate::tables::cell_table::build_cells(
+            &self.bake,
+            (&tracers, &self.queue),
+            self.table_trace,
+            inputs,
+            crate::tables::cell_table::MAX_TABLE_BYTES,
+            &never,
+        )
+        .and_then(|table| self.scene.upload_cells(&self.device, &table.pack()));
+        let bound = match built {
+            Ok(bound) => Some(bound),
+            Err(e) if self.cell_fallback && super::frame::refused_for_size(&e) => {
+                tracing::warn!("{e}: the smooth lookup for this light instead");
+                None
+            }
+            Err(e) => return Err(e),
+        };
+        if timing != Timing::Off {
+            add_times(times, vec![("light cells", clock.elapsed())]);
+        }
+        let found = bound.is_some();
+        self.extra_cells.push((inputs.clone(), bound));
+        Ok(found.then_some(self.extra_cells.len() - 1))
     }
 
     /// Copies the summed targets the frame has so far ([`SUMMED`]: the radiance, and the
@@ -92,5 +159,15 @@ impl Renderer {
         }
         self.queue.submit([encoder.finish()]);
         Ok(())
+    }
+}
+
+/// Adds `more` pass times to `times`, summing those of a pass already there.
+fn add_times(times: &mut graph::PassTimes, more: graph::PassTimes) {
+    for (pass, t) in more {
+        match times.iter_mut().find(|(p, _)| *p == pass) {
+            Some((_, sum)) => *sum += t,
+            None => times.push((pass, t)),
+        }
     }
 }

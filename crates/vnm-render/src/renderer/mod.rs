@@ -180,6 +180,12 @@ pub struct Renderer {
     cells_refused: Option<crate::tables::cell_table::CellInputs>,
     /// The pair tracers both tables use, built by the first that needs them.
     tracers: table_job::SharedTracers,
+    /// The cell tables of the latest frame's lights after the first, by their inputs; `None`
+    /// where the table was refused as too large (that light takes the smooth lookup).
+    extra_cells: Vec<(
+        crate::tables::cell_table::CellInputs,
+        Option<crate::scene_gpu::BoundCells>,
+    )>,
 }
 
 impl Renderer {
@@ -274,6 +280,7 @@ impl Renderer {
             cell_voxels: crate::tables::cell_table::DEFAULT_CELL_VOXELS,
             cell_fallback: false,
             cells_refused: None,
+            extra_cells: Vec::new(),
         })
     }
 

@@ -470,3 +470,63 @@ fn a_light_bake_under_a_point_light_renders_the_full_luts_picture() {
         .to_string();
     assert!(e.contains("--lut full"), "{e}");
 }
+
+/// With the cell table, each of a frame's lights reads its own: the bottle lit by the default
+/// directional light and a point light together is each alone summed (each alone builds the
+/// table as a frame's first light), and the second light's table is kept for the next frame.
+#[test]
+fn each_light_reads_its_own_cell_table() {
+    let bake = common::bake_bundled("bottle_wine.glb", &common::options(30));
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&bake.mesh.positions);
+    let d = 3.0 * radius;
+    let point = (
+        Light::Point {
+            position: centre + vnm_render::direction_from_az_el(60.0, 20.0) * d,
+            range: None,
+        },
+        [std::f32::consts::PI * d * d; 3],
+    );
+    let mut s = common::settings(&bake, 64, 512);
+    s.lookup = Lookup::Cells;
+    s.reflect = false;
+    let alone = |light: (Light, [f32; 3]), r: &mut vnm_render::Renderer| {
+        let mut one = s.clone();
+        (one.light, one.irradiance) = light;
+        common::render(r, &one).radiance
+    };
+    let (a, b) = (alone((s.light, s.irradiance), &mut r), alone(point, &mut r));
+    let mut both = s.clone();
+    both.extra_lights = vec![point];
+    let timings = r.render(&both).expect("render");
+    let built = timings
+        .passes
+        .iter()
+        .filter(|(p, _)| *p == "light cells")
+        .count();
+    let f = r.read_frame().expect("read back");
+    let mut worst = 0.0f32;
+    for ((g, x), y) in f.radiance.iter().zip(&a).zip(&b) {
+        for c in 0..3 {
+            let sum = x[c] + y[c];
+            worst = worst.max((g[c] - sum).abs() / sum.abs().max(1e-4));
+        }
+    }
+    eprintln!("two lights with cells against each alone: max rel err {worst:.2e}");
+    assert!(worst < 1e-5, "max rel err {worst}");
+    // The first light's table was already built; the second's is built now, and kept.
+    assert!(built >= 1, "{:?}", timings.passes);
+    let again = r.render(&both).expect("render");
+    assert!(
+        !again.passes.iter().any(|(p, _)| *p == "light cells"),
+        "{:?}",
+        again.passes
+    );
+    let f2 = r.read_frame().expect("read back");
+    assert_eq!(
+        f.radiance, f2.radiance,
+        "the kept table gives the same frame"
+    );
+}
