@@ -95,7 +95,7 @@ fn a_gltf_spot_light_lights_the_frame_and_flags_replace_it() {
 }
 
 #[test]
-fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_a_point_light() {
+fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_point_lights() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_lit_scene(dir.path());
     for (extra, says) in [
@@ -148,8 +148,7 @@ fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_a_point_light(
         assert!(err.contains(says), "{extra:?}: {err}");
         assert!(!png.exists(), "{extra:?}: no partial output");
     }
-    // A light bake traces the tau table the point light needs; with a second light it is
-    // refused (a table for each is not built).
+    // A light bake traces the tau table each light needs.
     let bake = dir.path().join("light.vnm");
     common::ok(
         &common::vnm_command()
@@ -174,12 +173,10 @@ fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_a_point_light(
     let lit = dir.path().join("light_bake.png");
     common::ok(&render_bake(&["--point-light", "2,3,1,5"], &lit));
     assert!(lit.is_file());
-    let png = dir.path().join("refused.png");
-    let o = render_bake(
+    let two = dir.path().join("light_bake_two.png");
+    common::ok(&render_bake(
         &["--point-light", "2,3,1,5", "--point-light", "-2,3,1,5"],
-        &png,
-    );
-    let err = common::stderr(&o);
-    assert!(!o.status.success() && err.contains("--lut full"), "{err}");
-    assert!(!png.exists(), "no partial output");
+        &two,
+    ));
+    assert!(two.is_file());
 }

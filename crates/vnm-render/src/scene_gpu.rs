@@ -46,6 +46,16 @@ pub(crate) struct SceneGpu {
     light_sums: crate::gpu::light_sums::LightSums,
 }
 
+/// A light bake's tau table on the GPU: its chunks and packing ([`SceneGpu::upload_tau_table`],
+/// bound by [`SceneGpu::swap_tau_table`]).
+pub(crate) struct BoundTable {
+    chunks: Vec<wgpu::Buffer>,
+    words_per_chunk: u32,
+    chunk_count: u32,
+    blocks_base: u32,
+    entries_base: u32,
+}
+
 /// A light cell table on the GPU: its chunks and where the gather finds its parts
 /// ([`SceneGpu::upload_cells`], bound by [`SceneGpu::swap_cells`]).
 pub(crate) struct BoundCells {
@@ -450,26 +460,61 @@ impl SceneGpu {
         device: &wgpu::Device,
         packed: &PackedTable,
     ) -> Result<()> {
+        let table = self.upload_tau_table(device, packed)?;
+        self.swap_tau_table(device, table);
+        Ok(())
+    }
+
+    /// Uploads `packed` as a light-space tau table to bind later ([`Self::swap_tau_table`]).
+    /// Refused when it does not fit the storage bindings.
+    pub(crate) fn upload_tau_table(
+        &self,
+        device: &wgpu::Device,
+        packed: &PackedTable,
+    ) -> Result<BoundTable> {
         let (chunks, words_per_chunk, chunk_count) = lut_chunks(
             device,
             bytemuck::cast_slice(&packed.words),
             self.max_binding,
             ("the light-space tau table", TAU_TABLE_REMEDIES),
         )?;
-        if chunk_count as usize + self.cell_chunks.len() > LUT_BINDINGS {
-            // The cell table no longer fits beside the new table: it is unbound (the renderer
-            // sees it, `cells_bound`, and builds it again or reports that it cannot).
+        Ok(BoundTable {
+            chunks,
+            words_per_chunk: words_per_chunk as u32,
+            chunk_count: chunk_count as u32,
+            blocks_base: packed.blocks_base,
+            entries_base: packed.entries_base,
+        })
+    }
+
+    /// Binds a light bake's tau table `table` in the LUT's bindings and returns the one bound
+    /// before: a frame's lights swap their tables in and out without uploading them again.
+    /// A cell table that no longer fits beside it is unbound (the renderer sees it,
+    /// `cells_bound`, and builds it again or reports that it cannot).
+    pub(crate) fn swap_tau_table(
+        &mut self,
+        device: &wgpu::Device,
+        table: BoundTable,
+    ) -> BoundTable {
+        if table.chunk_count as usize + self.cell_chunks.len() > LUT_BINDINGS {
             self.cell_chunks.clear();
         }
-        self.uniforms.lut.words_per_chunk = words_per_chunk as u32;
-        self.uniforms.lut.chunk_count = chunk_count as u32;
-        self.uniforms.lut.blocks_base = packed.blocks_base;
-        self.uniforms.lut.entries_base = packed.entries_base;
+        let lut = &mut self.uniforms.lut;
+        let before = BoundTable {
+            chunks: std::mem::replace(&mut self.lut_chunks, table.chunks),
+            words_per_chunk: lut.words_per_chunk,
+            chunk_count: lut.chunk_count,
+            blocks_base: lut.blocks_base,
+            entries_base: lut.entries_base,
+        };
+        lut.words_per_chunk = table.words_per_chunk;
+        lut.chunk_count = table.chunk_count;
+        lut.blocks_base = table.blocks_base;
+        lut.entries_base = table.entries_base;
         self.resources.retain(|r| !r.tau_table);
-        self.resources.extend(lut_resources(&chunks));
-        self.lut_chunks = chunks;
+        self.resources.extend(lut_resources(&self.lut_chunks));
         self.rebind(device);
-        Ok(())
+        before
     }
 
     /// Binds `cells` (a light cell table, [`crate::tables::cell_table`]'s layout) in the LUT bindings

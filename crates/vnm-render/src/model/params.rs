@@ -214,13 +214,6 @@ impl RenderSettings {
                 ));
             }
         }
-        if !self.extra_lights.is_empty() && bake.lut.mode() == vnm_bake::LutMode::Light {
-            return bad(
-                "a light bake's tau table is built for one light: bake the full LUT (--lut \
-                 full) to render several"
-                    .to_string(),
-            );
-        }
         if !self.object_yaw.is_finite() {
             return bad(format!("object yaw {} must be finite", self.object_yaw));
         }

@@ -29,8 +29,12 @@ impl Renderer {
             .light_sums_mut()
             .fit(&self.device, (size.width, size.height));
         let ground = settings.ground || !self.opaque.is_empty();
+        // A light bake: each light its own tau table (and the smooth lookup past the first).
+        let light_bake =
+            settings.method == Method::Vnm && self.bake.lut.mode() == vnm_bake::LutMode::Light;
         let cells = settings.method == Method::Vnm
-            && settings.lookup == crate::model::choices::Lookup::Cells;
+            && settings.lookup == crate::model::choices::Lookup::Cells
+            && !light_bake;
         let mut used = Vec::new();
         for k in 1..count {
             let Some(mut lit) = settings.lit_by(k) else {
@@ -45,8 +49,8 @@ impl Renderer {
             } else {
                 None
             };
-            if table.is_none() && cells {
-                // Refused as too large: the smooth lookup.
+            if table.is_none() && lit.lookup == crate::model::choices::Lookup::Cells {
+                // Refused as too large, or a light bake's: the smooth lookup.
                 lit.lookup = crate::model::choices::Lookup::Smooth;
                 params = self.params(&lit)?;
             }
@@ -59,6 +63,19 @@ impl Renderer {
             } else {
                 FramePass::Gather
             };
+            // A light bake's table is built from the light's maps: they are drawn first.
+            let first_table = if light_bake {
+                let maps: &[FramePass] = if self.opaque.is_empty() {
+                    &[FramePass::Light]
+                } else {
+                    &[FramePass::Shadow, FramePass::Light]
+                };
+                add_times(times, self.run_graph(maps, size, timing, None)?);
+                let bound = self.extra_tau_table(k - 1, &params, timing, times)?;
+                Some(self.scene.swap_tau_table(&self.device, bound))
+            } else {
+                None
+            };
             // This light's cell table in, the first light's out (and back after).
             let first_cells = table.and_then(|i| {
                 let bound = self.extra_cells[i].1.take();
@@ -66,8 +83,8 @@ impl Renderer {
             });
             let passes: Vec<FramePass> = [
                 (gather, true),
-                (FramePass::Shadow, !self.opaque.is_empty()),
-                (FramePass::Light, true),
+                (FramePass::Shadow, !self.opaque.is_empty() && !light_bake),
+                (FramePass::Light, !light_bake),
                 (FramePass::Coverage, params.frame.tap_coverage != 0),
                 (FramePass::Reflect, settings.reflect),
                 (FramePass::LightExit, ground),
@@ -80,6 +97,9 @@ impl Renderer {
             if let Some(i) = table {
                 self.extra_cells[i].1 = self.scene.swap_cells(&self.device, first_cells);
             }
+            if let Some(first) = first_table {
+                self.extra_tables[k - 1].1 = Some(self.scene.swap_tau_table(&self.device, first));
+            }
             add_times(times, ran?);
         }
         if cells {
@@ -90,6 +110,44 @@ impl Renderer {
         self.exit_inputs = None;
         self.coverage_level = None;
         Ok(())
+    }
+
+    /// Light `k + 1`'s tau table in a light bake, for the light maps in the pool, taken out of
+    /// `extra_tables` to be swapped in: rebuilt (carrying the pairs of its previous table over)
+    /// and uploaded when the light has changed since, its time added to `times` as "tau table".
+    fn extra_tau_table(
+        &mut self,
+        k: usize,
+        params: &FrameParams,
+        timing: Timing,
+        times: &mut graph::PassTimes,
+    ) -> Result<crate::scene_gpu::BoundTable> {
+        let inputs = crate::tables::tau_table::TableInputs::of(params, self.table_margin_voxels);
+        while self.extra_tables.len() <= k {
+            let state = table_job::TableState::new(self.tracers.clone());
+            self.extra_tables.push((state, None));
+        }
+        let (state, bound) = &self.extra_tables[k];
+        if state.stale(&inputs) || bound.is_none() {
+            let clock = std::time::Instant::now();
+            let (light_map, options) = self.table_source(false)?;
+            let table = self.extra_tables[k].0.rebuild(
+                (&self.device, &self.queue),
+                &self.bake,
+                &light_map,
+                &inputs,
+                options,
+            )?;
+            let packed = table.pack();
+            self.extra_tables[k].1 = Some(self.scene.upload_tau_table(&self.device, &packed)?);
+            if timing != Timing::Off {
+                add_times(times, vec![("tau table", clock.elapsed())]);
+            }
+        }
+        self.extra_tables[k]
+            .1
+            .take()
+            .ok_or_else(|| RenderError::Gpu("a light's tau table was not uploaded".into()))
     }
 
     /// The index in `extra_cells` of the cell table for `inputs`, built now when there is none

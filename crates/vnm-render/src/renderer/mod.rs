@@ -186,6 +186,9 @@ pub struct Renderer {
         crate::tables::cell_table::CellInputs,
         Option<crate::scene_gpu::BoundCells>,
     )>,
+    /// A light bake's tau tables of the latest frame's lights after the first, by light: each
+    /// its state (carrying pairs over when the light moves) and its upload.
+    extra_tables: Vec<(table_job::TableState, Option<crate::scene_gpu::BoundTable>)>,
 }
 
 impl Renderer {
@@ -281,6 +284,7 @@ impl Renderer {
             cell_fallback: false,
             cells_refused: None,
             extra_cells: Vec::new(),
+            extra_tables: Vec::new(),
         })
     }
 

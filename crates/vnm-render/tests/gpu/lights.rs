@@ -426,7 +426,8 @@ fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_look
 
 /// A light bake under a point light: the tau table's footprints follow the perspective (as wide
 /// as the kernel where the object is nearest the light), so the picture is the full LUT's
-/// (light_table.rs's bound: 1e-4 mean relative error) and no tap falls back.
+/// (light_table.rs's bound: 1e-4 mean relative error) and no tap falls back; with a second
+/// light, each has its own table.
 #[test]
 fn a_light_bake_under_a_point_light_renders_the_full_luts_picture() {
     let bake = |lut| {
@@ -461,14 +462,33 @@ fn a_light_bake_under_a_point_light_renders_the_full_luts_picture() {
     );
     assert!(n > 1000 && mean < 1e-4 && p99 < 1e-3, "{mean} {p99} {n}");
     assert_eq!(rl.tau_fallbacks().unwrap(), 0, "a normal frame falls back");
-    // Several lights would need a table each: refused, naming the full LUT.
+    // A second light traces its own table: both together are the full LUT's picture too, and
+    // a frame that moves only the second light keeps the first one's table.
     let mut two = s.clone();
     two.extra_lights = vec![(Light::default(), [1.0; 3])];
-    let e = rl
-        .render(&two)
-        .expect_err("two lights on a light bake")
-        .to_string();
-    assert!(e.contains("--lut full"), "{e}");
+    let expected = common::render(&mut rf, &two);
+    let frame = common::render(&mut rl, &two);
+    let (mean, p99, n) = common::relative_error(&frame.radiance, &expected.radiance);
+    eprintln!("two lights, light bake vs full LUT: {n} px, mean {mean:.2e}, p99 {p99:.2e}");
+    assert!(n > 1000 && mean < 1e-4 && p99 < 1e-3, "{mean} {p99} {n}");
+    assert_eq!(
+        rl.tau_fallbacks().unwrap(),
+        0,
+        "the second light's gather falls back"
+    );
+    let mut moved = two.clone();
+    moved.extra_lights[0].0 = Light::Directional(vnm_render::direction_from_az_el(60.0, 50.0));
+    let timings = rl.render(&moved).expect("render");
+    let tables = timings
+        .passes
+        .iter()
+        .filter(|(p, _)| *p == "tau table")
+        .count();
+    assert_eq!(
+        tables, 1,
+        "only the moved light's table: {:?}",
+        timings.passes
+    );
 }
 
 /// With the cell table, each of a frame's lights reads its own: the bottle lit by the default
