@@ -379,9 +379,10 @@ fn two_lights_together_are_each_alone_summed() {
 }
 
 /// The light cell table under a point light three radii from the bottle (res 30, 64²): its
-/// rays start at the light; the GPU reads it as the twin does, and it beats the smooth lookup
+/// rays start at the light; the GPU reads it as the twin does, it beats the smooth lookup
 /// against the reference as it does under parallel light (light_cells.rs: at most 80 % of the
-/// smooth lookup's mean relative error).
+/// smooth lookup's mean relative error), and it is no worse than twice the directional light's
+/// error.
 #[test]
 fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_lookup() {
     let bake = common::bake_bundled("bottle_wine.glb", &common::options(30));
@@ -422,6 +423,19 @@ fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_look
     let (smooth, _, _) = common::relative_error(&smooth, &reference);
     eprintln!("point light against the reference: cells {cells:.4}, smooth {smooth:.4}");
     assert!(cells < 0.8 * smooth, "cells {cells} vs smooth {smooth}");
+    // No worse than twice the directional light's from the same side (measured 4.7 % against
+    // 5.0 %).
+    let mut parallel = at(Lookup::Cells);
+    parallel.light = Light::Directional(vnm_render::direction_from_az_el(200.0, 30.0));
+    parallel.irradiance = [std::f32::consts::PI; 3];
+    let reference = cpu::reference(&bake, &parallel, 256).expect("reference");
+    let frame = common::render(&mut r, &parallel).radiance;
+    let (directional, _, _) = common::relative_error(&frame, &reference);
+    eprintln!("directional light against the reference: cells {directional:.4}");
+    assert!(
+        cells < 2.0 * directional,
+        "point {cells} vs directional {directional}"
+    );
 }
 
 /// A light bake under a point light: the tau table's footprints follow the perspective (as wide
