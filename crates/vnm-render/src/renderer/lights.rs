@@ -14,6 +14,7 @@ impl Renderer {
     /// Renders `settings`' lights after the first into the frame the first one's passes left
     /// in the targets, their pass times added to `times` under the same names. Afterwards the
     /// light maps in the pool are the last light's: the next frame renders the first's again.
+    /// A light that fails leaves its tables and the first light's as they were.
     pub(super) fn render_extra_lights(
         &mut self,
         settings: &RenderSettings,
@@ -25,6 +26,11 @@ impl Renderer {
         if count == 1 {
             return Ok(());
         }
+        // From the first pass on, the light maps in the pool are not the first light's (even
+        // where a later light fails): the next frame draws them again.
+        self.light_inputs = None;
+        self.exit_inputs = None;
+        self.coverage_level = None;
         self.scene
             .light_sums_mut()
             .fit(&self.device, (size.width, size.height));
@@ -106,9 +112,6 @@ impl Renderer {
             // Kept across frames of other lookups (the viewer's previews).
             self.extra_cells.retain(|(inputs, _)| used.contains(inputs));
         }
-        self.light_inputs = None;
-        self.exit_inputs = None;
-        self.coverage_level = None;
         Ok(())
     }
 

@@ -211,10 +211,25 @@ fn lights_the_renderer_cannot_take_are_refused_with_a_reason() {
     };
     let e = r.render(&wide).expect_err("inner over outer").to_string();
     assert!(e.contains("spot light") && e.contains("inner"), "{e}");
-    // Nothing was left half done: the same renderer renders a good frame after them.
+    // A second light inside the object fails the frame after the first light's passes ran:
+    // nothing is left half done, the next frame is a fresh renderer's.
     wide.light = Light::default();
-    r.render(&wide)
-        .expect("a directional frame after the refusals");
+    let good = common::render(&mut r, &wide);
+    let mut two = wide.clone();
+    two.extra_lights = vec![(
+        Light::Point {
+            position: Vec3::new(0.2, 0.0, 0.0),
+            range: None,
+        },
+        [1.0; 3],
+    )];
+    let e = r
+        .render(&two)
+        .expect_err("a second light inside")
+        .to_string();
+    assert!(e.contains("inside"), "{e}");
+    let after = common::render(&mut r, &wide);
+    assert_eq!(after.radiance, good.radiance, "the frame after the refusal");
 }
 
 /// A horizontal opaque square `[x0, x1] x [z0, z1]` at height `y`, facing up.
