@@ -1,5 +1,6 @@
-//! The light of a frame: `vnm render`'s `--light AZ,EL`, `--point-light`, `--spot-light`, else the
-//! scene file's lights, else the renderer's default directional light.
+//! The lights of a frame: `vnm render`'s `--light AZ,EL`, `--point-light`, `--spot-light`, else
+//! the scene file's lights, else the renderer's default directional light; and a scene file's
+//! cameras as the renderer takes them.
 
 use anyhow::{bail, Context};
 use glam::Vec3;
@@ -83,6 +84,16 @@ pub(crate) fn parse_spot_light(spec: &str) -> anyhow::Result<NamedLight> {
         light,
         strength: strength(flag, spec, v[6], [1.0; 3])?,
     })
+}
+
+/// A scene file's camera as the renderer takes it.
+pub(crate) fn camera_pose(camera: &vnm_bake::SceneCamera) -> vnm_render::CameraPose {
+    vnm_render::CameraPose {
+        position: Vec3::from(camera.position),
+        forward: Vec3::from(camera.forward),
+        up: Vec3::from(camera.up),
+        yfov_deg: camera.yfov_deg,
+    }
 }
 
 /// A scene file's light as the renderer takes it.

@@ -57,6 +57,8 @@ pub(crate) struct SceneBake {
     /// The scene's lights, in file order, in scene space; empty for a .vnm file and for a scene
     /// without lights (the renderer's default light). Not in the bake cache's hash.
     pub(crate) lights: Vec<vnm_bake::SceneLight>,
+    /// The scene's cameras, in file order, in scene space (none for a .vnm file).
+    pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
 }
 
 /// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
@@ -72,11 +74,13 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
             bake: vnm_bake::read_bake(path)?,
             opaque: Vec::new(),
             lights: Vec::new(),
+            cameras: Vec::new(),
         });
     }
     let mut scene = vnm_bake::load_scene(path)?;
     let opaque = std::mem::take(&mut scene.opaque);
     let lights = std::mem::take(&mut scene.lights);
+    let cameras = std::mem::take(&mut scene.cameras);
     for w in &scene.warnings {
         tracing::warn!("{}: {w}", path.display());
     }
@@ -88,6 +92,7 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
                 bake: with_scene_defaults(bake, &scene),
                 opaque,
                 lights,
+                cameras,
             });
         }
     }
@@ -105,6 +110,7 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
         bake,
         opaque,
         lights,
+        cameras,
     })
 }
 

@@ -133,6 +133,10 @@ pub(crate) struct Controls {
     pub(crate) placements: Vec<Placement>,
     /// Directional, point or spot.
     pub(crate) lamp: Lamp,
+    /// A scene file's cameras by name ([`Self::camera_choice`] picks one).
+    pub(crate) scene_cameras: Vec<(String, vnm_render::CameraPose)>,
+    /// The scene camera looked through; `None`: the orbit camera.
+    pub(crate) camera_choice: Option<usize>,
     /// The frame's other lights with their RGB strength (a scene file's after its first, and
     /// those kept in the panel), rendered as given with the one the panel edits.
     pub(crate) other_lights: Vec<(vnm_render::Light, [f32; 3])>,
@@ -374,6 +378,8 @@ impl Controls {
             placements: Vec::new(),
             lamp: Lamp::directional(light.direction(), sphere),
             other_lights: Vec::new(),
+            scene_cameras: Vec::new(),
+            camera_choice: None,
             light,
             light_intensity,
             light_colour,
@@ -409,6 +415,8 @@ impl Controls {
                 // Where a point or spot light stands depends on the scene.
                 lamp: fresh.lamp,
                 other_lights: fresh.other_lights,
+                scene_cameras: fresh.scene_cameras,
+                camera_choice: fresh.camera_choice,
                 radius: fresh.radius,
                 ..p.clone()
             },
@@ -439,6 +447,10 @@ impl Controls {
         s.height = height.max(1);
         s.camera_dir = camera.direction();
         s.zoom = camera.zoom;
+        s.camera_pose = self
+            .camera_choice
+            .and_then(|i| self.scene_cameras.get(i))
+            .map(|(_, pose)| *pose);
         (s.light, s.irradiance) = self.edited_light();
         s.extra_lights = self.other_lights.clone();
         s.method = self.method;

@@ -22,6 +22,8 @@ pub(crate) struct Loaded {
     pub(crate) elapsed: Duration,
     /// The scene file's lights (none for a .vnm file).
     pub(crate) lights: Vec<vnm_bake::SceneLight>,
+    /// The scene file's cameras (none for a .vnm file).
+    pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
 }
 
 /// A load in progress.
@@ -104,6 +106,7 @@ impl LoadJob {
                             renderer,
                             elapsed: started.elapsed(),
                             lights: scene.lights,
+                            cameras: scene.cameras,
                         })
                     });
                 let _ = tx.send(result);

@@ -30,7 +30,7 @@ first frame's tables are built):
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
   light.type=directional|point|spot  light.position=X,Y,Z  light.aim=DX,DY,DZ (a spot's axis)
   light.cone=INNER,OUTER (a spot's half-angles, degrees)
-  camera.azimuth=DEG camera.elevation=DEG camera.zoom=F
+  camera.azimuth=DEG camera.elevation=DEG camera.zoom=F  camera=orbit|NAME (a scene camera)
   {method:<29}compare={}
   {lookup}
   {tone_map:<29}reflect=on|off
@@ -82,6 +82,8 @@ enum Change {
     CameraAzimuth(f32),
     CameraElevation(f32),
     CameraZoom(f32),
+    /// A scene file's camera by name, or `orbit`.
+    SceneCamera(String),
     Method(Method),
     Lookup(Lookup),
     Compare(Compare),
@@ -277,6 +279,7 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         "camera.azimuth" => Change::CameraAzimuth(number(value)?),
         "camera.elevation" => Change::CameraElevation(number(value)?),
         "camera.zoom" => Change::CameraZoom(number(value)?),
+        "camera" => Change::SceneCamera(value.to_string()),
         "method" => Change::Method(value.parse().map_err(named)?),
         "lookup" => Change::Lookup(value.parse().map_err(named)?),
         "compare" => Change::Compare(value.parse().map_err(named)?),
@@ -373,6 +376,18 @@ pub(crate) fn apply(
         Change::CameraAzimuth(v) => camera.azimuth_deg = *v,
         Change::CameraElevation(v) => camera.elevation_deg = *v,
         Change::CameraZoom(v) => camera.zoom = *v,
+        Change::SceneCamera(name) if name == "orbit" => controls.camera_choice = None,
+        Change::SceneCamera(name) => {
+            let names: Vec<String> = controls.scene_cameras.iter().map(|c| c.0.clone()).collect();
+            let i = names.iter().position(|n| n == name).ok_or_else(|| {
+                format!(
+                    "{}: no camera \"{name}\" in this scene (cameras: orbit{})",
+                    a.key,
+                    names.iter().map(|n| format!(", {n}")).collect::<String>()
+                )
+            })?;
+            controls.camera_choice = Some(i);
+        }
         Change::Method(m) => controls.method = *m,
         Change::Lookup(l) => controls.lookup = *l,
         Change::Compare(c) => controls.compare = *c,
@@ -471,6 +486,30 @@ mod tests {
         assert_eq!(c.display.mode, DisplayMode::TauHeatMap);
         set("camera.elevation=200", &mut c, &mut cam).unwrap();
         assert!(cam.elevation_deg < 90.0);
+        let pose = vnm_render::CameraPose {
+            position: glam::Vec3::new(0.0, 0.0, 1.0),
+            forward: -glam::Vec3::Z,
+            up: glam::Vec3::Y,
+            yfov_deg: 40.0,
+        };
+        c.scene_cameras = vec![("front".into(), pose)];
+        set("camera=front", &mut c, &mut cam).unwrap();
+        assert_eq!(c.camera_choice, Some(0));
+        let s = c.render_settings(&super::super::controls::tests::tiny_bake(), &cam, 8, 8);
+        assert_eq!(s.camera_pose, Some(pose));
+        let e = set("camera=back", &mut c, &mut cam).unwrap_err();
+        assert!(e.contains("cameras: orbit, front"), "{e}");
+        set("camera=orbit", &mut c, &mut cam).unwrap();
+        assert_eq!(c.camera_choice, None);
+        // A light by type, place, aim and cone.
+        set("light.type=spot", &mut c, &mut cam).unwrap();
+        set("light.position=0,2,0", &mut c, &mut cam).unwrap();
+        set("light.aim=0,-1,0", &mut c, &mut cam).unwrap();
+        set("light.cone=10,20", &mut c, &mut cam).unwrap();
+        assert_eq!(c.lamp.cone_deg, [10.0, 20.0]);
+        assert!(parse_assignment("light.cone=30,20").is_err());
+        assert!(parse_assignment("light.type=laser").is_err());
+        assert!(parse_assignment("light.aim=0,0,0").is_err());
         c.placements = ["cube", "floor"]
             .map(|name| crate::app::controls::Placement {
                 name: name.into(),

@@ -87,6 +87,13 @@ fn scene_report(scene: &Scene) -> serde_json::Value {
         "media": media,
         "opaque": opaque,
         "lights": scene.lights.iter().map(light_report).collect::<Vec<_>>(),
+        "cameras": scene.cameras.iter().map(|c| serde_json::json!({
+            "name": c.name,
+            "position": c.position,
+            "forward": c.forward,
+            "up": c.up,
+            "yfov_deg": c.yfov_deg,
+        })).collect::<Vec<_>>(),
         "warnings": scene.warnings,
     })
 }
@@ -193,6 +200,18 @@ fn print_scene(scene: &Scene) {
     }
     for light in &scene.lights {
         println!("  {}: {}", light.name, light_line(light));
+    }
+    println!(
+        "cameras (vnm render --scene-camera NAME): {}",
+        scene.cameras.len()
+    );
+    for c in &scene.cameras {
+        let [x, y, z] = c.position;
+        let [fx, fy, fz] = c.forward;
+        println!(
+            "  {}: at ({x}, {y}, {z}) looking along ({fx}, {fy}, {fz}), {}° tall",
+            c.name, c.yfov_deg
+        );
     }
     println!("warnings: {}", scene.warnings.len());
     for w in &scene.warnings {

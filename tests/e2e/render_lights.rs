@@ -5,7 +5,8 @@
 use crate::common;
 
 /// The cube-on-a-floor glTF of `render_scene` with a spot light 3 above the cube, pointing
-/// down (a node turned -90° about +x: its -z looks along -y) with a 25° cone.
+/// down (a node turned -90° about +x: its -z looks along -y) with a 25° cone, a perspective
+/// camera "front" 6 in front of the cube and an orthographic one (not modelled).
 fn write_lit_scene(dir: &std::path::Path) -> std::path::PathBuf {
     let path = crate::render_scene::write_scene(dir);
     let mut gltf: serde_json::Value =
@@ -26,10 +27,25 @@ fn write_lit_scene(dir: &std::path::Path) -> std::path::PathBuf {
             "name": "lamp node", "translation": [0.0, 4.5, 0.0], "rotation": [-s, 0.0, 0.0, s],
             "extensions": {"KHR_lights_punctual": {"light": 0}}
         }));
+    // A camera 6 in front of the cube (+z), looking along -z at its height.
+    gltf["cameras"] = serde_json::json!([
+        {"name": "front", "type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}},
+        {"type": "orthographic", "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 10.0}}
+    ]);
+    gltf["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({
+            "name": "camera node", "translation": [0.0, 1.0, 6.0], "camera": 0
+        }));
+    gltf["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"camera": 1}));
     gltf["scenes"][0]["nodes"]
         .as_array_mut()
         .unwrap()
-        .push(2.into());
+        .extend([2.into(), 3.into(), 4.into()]);
     std::fs::write(&path, gltf.to_string()).unwrap();
     path
 }
@@ -179,4 +195,80 @@ fn refused_lights_are_named_with_no_output_and_a_light_bake_takes_point_lights()
         &two,
     ));
     assert!(two.is_file());
+}
+
+#[test]
+fn a_scene_camera_is_looked_through_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_lit_scene(dir.path());
+    let o = common::vnm_command()
+        .args(["inspect", "--json"])
+        .arg(&scene)
+        .output()
+        .expect("run vnm inspect");
+    common::ok(&o);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cameras = json["cameras"].as_array().expect("cameras");
+    assert_eq!(cameras.len(), 1, "{json}");
+    assert_eq!(cameras[0]["name"], "front");
+    assert_eq!(cameras[0]["position"], serde_json::json!([0.0, 1.0, 6.0]));
+    assert!(
+        json["warnings"]
+            .to_string()
+            .contains("orthographic cameras are not modelled"),
+        "{json}"
+    );
+    let render = |extra: &[&str], out: &str| {
+        common::vnm_command()
+            .arg("render")
+            .arg(&scene)
+            .args(["--res", "16", "--size", "48x48", "--light-map", "128"])
+            .args(extra)
+            .arg("-o")
+            .arg(dir.path().join(out))
+            .output()
+            .expect("run vnm render")
+    };
+    let aov = dir.path().join("front.exr");
+    common::ok(&render(
+        &["--scene-camera", "front", "--aov", aov.to_str().unwrap()],
+        "front.png",
+    ));
+    // From straight in front, the cube shows its +z face alone.
+    let image = exr::prelude::read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
+    let channel = |name: &str| -> Vec<f32> {
+        let c = image.layer_data[0]
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .expect(name);
+        match &c.sample_data {
+            exr::prelude::FlatSamples::F32(v) => v.clone(),
+            _ => panic!("{name} is not f32"),
+        }
+    };
+    let (nz, mask) = (channel("N.Z"), channel("mask"));
+    let seen = mask.iter().filter(|m| **m == 1.0).count();
+    let front = nz
+        .iter()
+        .zip(&mask)
+        .filter(|(z, m)| **m == 1.0 && **z > 0.99)
+        .count();
+    assert!(
+        seen > 100 && front == seen,
+        "{front} of {seen} cube pixels face +z"
+    );
+    let o = render(&["--scene-camera", "back"], "none.png");
+    let err = common::stderr(&o);
+    assert!(
+        !o.status.success() && err.contains("cameras: \"front\""),
+        "{err}"
+    );
+    assert!(!dir.path().join("none.png").exists(), "no partial output");
+    let o = render(
+        &["--scene-camera", "front", "--camera", "10,10"],
+        "none.png",
+    );
+    assert!(!o.status.success(), "--camera with --scene-camera");
 }

@@ -56,7 +56,8 @@ pub use options::{BakeOptions, BakeProgress, DEFAULT_MAX_LUT_BYTES};
 pub use pipeline::bake;
 pub use scene::{
     ambiguous_share, roughness_from_phong_exponent, LightKind, Medium, OpaqueMaterial,
-    OpaqueSurface, Scene, SceneLight, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR, DEFAULT_ROUGHNESS,
+    OpaqueSurface, Scene, SceneCamera, SceneLight, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR,
+    DEFAULT_ROUGHNESS,
 };
 pub use shading::ShadingVertex;
 pub use surface::Surface;

@@ -1,9 +1,12 @@
 //! The scene model: an ordered list of media, each a closed triangle mesh (DESIGN §2), the
 //! opaque surfaces around them, drawn and shaded but never baked, and the lights (DESIGN §9).
 
+mod cameras;
 mod lights;
 mod overlap;
 
+pub(crate) use cameras::default_camera_name;
+pub use cameras::SceneCamera;
 pub(crate) use lights::default_light_name;
 pub use lights::{LightKind, SceneLight};
 
@@ -80,6 +83,8 @@ pub struct Scene {
     pub opaque: Vec<OpaqueSurface>,
     /// Lights, in file order; empty: the renderer's default light.
     pub lights: Vec<SceneLight>,
+    /// Cameras, in file order (glTF perspective cameras); a renderer may look through one.
+    pub cameras: Vec<SceneCamera>,
     /// Warnings raised while importing (open meshes, degenerate triangles, ...).
     pub warnings: Vec<String>,
 }
@@ -189,6 +194,9 @@ impl Scene {
             if let Some(range) = &mut light.range {
                 *range = (*range as f64 * factor) as f32;
             }
+        }
+        for camera in &mut out.cameras {
+            scale(&mut camera.position);
         }
         out
     }
@@ -315,6 +323,9 @@ impl Scene {
         for light in &mut self.lights {
             light.validate().map_err(|m| BakeError::scene(path, m))?;
             light.normalize();
+        }
+        for camera in &self.cameras {
+            camera.validate().map_err(|m| BakeError::scene(path, m))?;
         }
         warnings.extend(self.opaque_cuts());
         warnings.extend(self.separate_groups());

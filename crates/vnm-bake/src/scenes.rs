@@ -49,6 +49,7 @@ pub fn cube_cavity(cavity: bool) -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 
@@ -75,5 +76,6 @@ pub fn nested_spheres() -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }

@@ -78,7 +78,7 @@ pub use model::limits::{
 pub use model::names::UnknownName;
 pub use model::params::{FrameParams, RenderSettings, MAX_LIGHTS, MAX_RAYMARCH_STEPS, MAX_SIZE};
 pub use model::view::camera_ray;
-pub use model::view::{direction_from_az_el, CameraView, LightView};
+pub use model::view::{direction_from_az_el, CameraPose, CameraView, LightView};
 pub use passes::display::{CompareImage, DISPLAY_FORMAT};
 pub use renderer::{FrameTimings, Renderer};
 pub use trace::gpu_tracer::{GpuPairTracer, PairLengths};

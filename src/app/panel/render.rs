@@ -89,6 +89,25 @@ pub(super) fn view_section(
 ) {
     section(ui, "View", |ui| {
         egui::Grid::new("view").num_columns(2).show(ui, |ui| {
+            if !c.scene_cameras.is_empty() {
+                ui.label("camera");
+                let chosen = c
+                    .camera_choice
+                    .and_then(|i| c.scene_cameras.get(i))
+                    .map_or("orbit", |(name, _)| name.as_str())
+                    .to_owned();
+                egui::ComboBox::from_id_salt("camera")
+                    .selected_text(chosen)
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut c.camera_choice, None, "orbit");
+                        for (i, (name, _)) in c.scene_cameras.iter().enumerate() {
+                            ui.selectable_value(&mut c.camera_choice, Some(i), name);
+                        }
+                    })
+                    .response
+                    .on_hover_text("orbit: drag to turn; or look through a scene file's camera");
+                ui.end_row();
+            }
             ui.label("exposure");
             let mut ev = c.exposure_ev();
             if ui

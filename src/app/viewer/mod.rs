@@ -225,6 +225,11 @@ impl Viewer {
         } else {
             controls.other_lights.clear();
         }
+        controls.scene_cameras = loaded
+            .cameras
+            .iter()
+            .map(|c| (c.name.clone(), crate::lights::camera_pose(c)))
+            .collect();
         controls.placements = std::iter::once(crate::app::controls::Placement {
             name: crate::scene_cache::object_name(&loaded.path),
             translucent: true,

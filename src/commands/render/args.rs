@@ -46,8 +46,12 @@ pub(crate) struct RenderArgs {
     pub(crate) spot_light: Vec<String>,
     /// Camera direction AZ,EL in degrees, looking at the scene centre; the renderer's default
     /// camera when omitted (30,20).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "scene_camera")]
     pub(crate) camera: Option<AzEl>,
+    /// Look through the scene file's camera NAME (a glTF perspective camera; `vnm inspect
+    /// SCENE` lists them) instead of the camera around the object.
+    #[arg(long, value_name = "NAME")]
+    pub(crate) scene_camera: Option<String>,
     /// Extinction of a medium per scene unit: NAME=R,G,B (or NAME=S); repeatable.
     #[arg(long = "sigma-t", value_name = "NAME=R,G,B")]
     pub(crate) sigma_t: Vec<String>,

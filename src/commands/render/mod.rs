@@ -80,6 +80,29 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(camera) = args.camera {
         settings.camera_dir = camera.direction();
     }
+    if let Some(name) = &args.scene_camera {
+        let camera = loaded
+            .cameras
+            .iter()
+            .find(|c| c.name == *name)
+            .with_context(|| {
+                let names: Vec<_> = loaded
+                    .cameras
+                    .iter()
+                    .map(|c| format!("\"{}\"", c.name))
+                    .collect();
+                format!(
+                    "--scene-camera {name}: {} has no camera of that name (cameras: {})",
+                    path.display(),
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                )
+            })?;
+        settings.camera_pose = Some(crate::lights::camera_pose(camera));
+    }
     // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
     // smooth lookup where that table would be too large.
     settings.lookup = args.lookup.unwrap_or(Lookup::Cells);

@@ -42,6 +42,7 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
         warnings: Vec::new(),
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 
@@ -118,6 +119,7 @@ mod tests {
             warnings: Vec::new(),
             opaque: Vec::new(),
             lights: Vec::new(),
+            cameras: Vec::new(),
         };
         check_scene(scene, Path::new("test.glb"))
     }

@@ -11,6 +11,7 @@ pub(super) fn scene_from_file(path: &Path, media: Vec<Medium>, warnings: Vec<Str
         media,
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
         warnings,
     }
 }

@@ -29,8 +29,8 @@ use super::file_name::{scene_from_file, unique_name};
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
-    default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface, Scene, SceneLight,
-    DEFAULT_IOR, DEFAULT_ROUGHNESS,
+    default_camera_name, default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface,
+    Scene, SceneCamera, SceneLight, DEFAULT_IOR, DEFAULT_ROUGHNESS,
 };
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
@@ -60,6 +60,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     let mut warned: HashSet<usize> = HashSet::new();
     let mut warnings = Vec::new();
     let mut lights: Vec<SceneLight> = Vec::new();
+    let mut cameras: Vec<SceneCamera> = Vec::new();
     let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
     stack.reverse();
     while let Some((node, parent)) = stack.pop() {
@@ -67,6 +68,15 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
         let world_from_local = parent * local;
         if let Some(light) = node.light() {
             lights.push(scene_light(&node, &light, world_from_local, lights.len()));
+        }
+        if let Some(camera) = node.camera() {
+            match scene_camera(&node, &camera, world_from_local, cameras.len()) {
+                Some(c) => cameras.push(c),
+                None => warnings.push(format!(
+                    "camera \"{}\": orthographic cameras are not modelled, skipped",
+                    camera.name().or(node.name()).unwrap_or("unnamed")
+                )),
+            }
         }
         if let Some(mesh) = node.mesh() {
             for primitive in mesh.primitives() {
@@ -135,7 +145,44 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     let mut scene = scene_from_file(path, media, warnings);
     scene.opaque = opaque;
     scene.lights = lights;
+    scene.cameras = cameras;
     Ok(scene)
+}
+
+/// The perspective `camera` of `node`, placed by `world_from_local` (it looks along the node's
+/// -Z with +Y up); `None` for an orthographic one. `ordinal` is its index among the scene's
+/// cameras (for the name of an unnamed camera on an unnamed node).
+fn scene_camera(
+    node: &gltf::Node,
+    camera: &gltf::Camera,
+    world_from_local: DMat4,
+    ordinal: usize,
+) -> Option<SceneCamera> {
+    let gltf::camera::Projection::Perspective(p) = camera.projection() else {
+        return None;
+    };
+    let direction = |v: glam::DVec3| {
+        world_from_local
+            .transform_vector3(v)
+            .normalize_or_zero()
+            .as_vec3()
+            .to_array()
+    };
+    let name = [camera.name(), node.name()]
+        .into_iter()
+        .flatten()
+        .find(|n| !n.is_empty())
+        .map_or_else(|| default_camera_name(ordinal), str::to_owned);
+    Some(SceneCamera {
+        name,
+        position: world_from_local
+            .transform_point3(glam::DVec3::ZERO)
+            .as_vec3()
+            .to_array(),
+        forward: direction(-glam::DVec3::Z),
+        up: direction(glam::DVec3::Y),
+        yfov_deg: p.yfov().to_degrees(),
+    })
 }
 
 /// The KHR_lights_punctual `light` of `node`, placed by `world_from_local`; `ordinal` is its

@@ -176,6 +176,7 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
         warnings: Vec::new(),
         opaque,
         lights,
+        cameras: Vec::new(),
     })
 }
 

@@ -24,6 +24,9 @@ pub struct RenderSettings {
     pub height: u32,
     /// Unit direction from the scene centre towards the camera.
     pub camera_dir: Vec3,
+    /// A camera placed by hand (a scene file's, in the scene's frame) instead of the one that
+    /// `camera_dir` and `zoom` place around the object.
+    pub camera_pose: Option<crate::model::view::CameraPose>,
     /// The light, in the scene's frame (directional by default).
     pub light: Light,
     /// RGB strength of the light: a directional light's irradiance, a point or spot light's
@@ -108,6 +111,7 @@ impl RenderSettings {
             width: 256,
             height: 256,
             camera_dir: crate::model::view::direction_from_az_el(30.0, 20.0),
+            camera_pose: None,
             light: Light::default(),
             irradiance: [std::f32::consts::PI; 3],
             extra_lights: Vec::new(),
@@ -197,6 +201,9 @@ impl RenderSettings {
         if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
             return bad(format!("camera direction {d} is not a unit vector"));
         }
+        if let Some(Err(e)) = self.camera_pose.as_ref().map(|p| p.validate()) {
+            return bad(e);
+        }
         if 1 + self.extra_lights.len() > MAX_LIGHTS {
             return bad(format!(
                 "{} lights: at most {MAX_LIGHTS} per frame",
@@ -265,6 +272,21 @@ impl RenderSettings {
     }
 }
 
+/// `settings`' hand-placed camera, if any, in the object's bake frame (`placement`).
+fn posed_in(
+    placement: &crate::model::opaque::ObjectPlacement,
+    settings: &RenderSettings,
+) -> Option<crate::model::view::CameraPose> {
+    settings
+        .camera_pose
+        .map(|pose| crate::model::view::CameraPose {
+            position: placement.point(pose.position.as_dvec3()).as_vec3(),
+            forward: placement.direction(pose.forward),
+            up: placement.direction(pose.up),
+            ..pose
+        })
+}
+
 /// The widest half-angle of a spot light's own shadow map (its cone), degrees: a wider spot
 /// within the scene's bounding sphere takes a point light's cube map.
 pub const MAX_SPOT_SHADOW_DEG: f32 = 80.0;
@@ -297,18 +319,25 @@ impl FrameParams {
     pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
-        let camera = CameraView::framing_zoomed(
-            crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
-            centre,
-            radius,
-            settings.width,
-            settings.height,
-            settings.zoom,
-        );
         let placement = crate::model::opaque::ObjectPlacement {
             offset: settings.object_offset,
             yaw: settings.object_yaw,
             pivot: centre,
+        };
+        let camera = match posed_in(&placement, settings) {
+            Some(pose) => CameraView::posed(
+                &pose,
+                (settings.width, settings.height),
+                &[(centre, radius)],
+            ),
+            None => CameraView::framing_zoomed(
+                crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
+                centre,
+                radius,
+                settings.width,
+                settings.height,
+                settings.zoom,
+            ),
         };
         let lamp = placement.light(&settings.light);
         let light = match lamp {
@@ -424,13 +453,25 @@ impl FrameParams {
         }
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
-        self.camera = CameraView::framing_within(
-            crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
-            self.object_sphere,
-            (settings.width, settings.height),
-            settings.zoom,
-            opaque.scene_sphere,
-        );
+        let placement = crate::model::opaque::ObjectPlacement {
+            offset: settings.object_offset,
+            yaw: settings.object_yaw,
+            pivot: self.object_sphere.0,
+        };
+        self.camera = match posed_in(&placement, settings) {
+            Some(pose) => CameraView::posed(
+                &pose,
+                (settings.width, settings.height),
+                &[self.object_sphere, opaque.scene_sphere],
+            ),
+            None => CameraView::framing_within(
+                crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
+                self.object_sphere,
+                (settings.width, settings.height),
+                settings.zoom,
+                opaque.scene_sphere,
+            ),
+        };
         self.frame.clip_from_world = self.camera.clip_from_world;
         let outside = |at: Vec3| LightView::from_point(at, centre, radius);
         let view = match self.lamp {

@@ -112,6 +112,65 @@ impl CameraView {
     }
 }
 
+/// A camera placed by hand (a scene file's): where it stands, where it looks, its up and its
+/// vertical field of view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraPose {
+    /// Where it stands.
+    pub position: Vec3,
+    /// Unit direction it looks along.
+    pub forward: Vec3,
+    /// Unit up direction, square to `forward`.
+    pub up: Vec3,
+    /// Vertical field of view, degrees, in (0, 180).
+    pub yfov_deg: f32,
+}
+
+impl CameraPose {
+    /// Checks the pose; the message says what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let unit = |v: Vec3| v.is_finite() && (v.length() - 1.0).abs() < 1e-3;
+        if !self.position.is_finite() {
+            return Err(format!("camera position {} is not finite", self.position));
+        }
+        if !unit(self.forward) || !unit(self.up) || self.forward.dot(self.up).abs() > 1e-2 {
+            return Err(format!(
+                "camera forward {} and up {} must be square unit vectors",
+                self.forward, self.up
+            ));
+        }
+        if !(self.yfov_deg.is_finite() && self.yfov_deg > 0.0 && self.yfov_deg < 180.0) {
+            return Err(format!(
+                "camera field of view {}° must be in (0, 180)",
+                self.yfov_deg
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl CameraView {
+    /// The camera of `pose` in a `width x height` image, its depth range holding the spheres
+    /// `seen` in front of it (the near plane at least a thousandth of the far one).
+    pub fn posed(pose: &CameraPose, (width, height): (u32, u32), seen: &[(Vec3, f32)]) -> Self {
+        let aspect = width.max(1) as f32 / height.max(1) as f32;
+        let (mut near, mut far) = (f32::INFINITY, 0.0f32);
+        for (centre, radius) in seen {
+            let depth = (*centre - pose.position).dot(pose.forward);
+            near = near.min(depth - radius * 1.1);
+            far = far.max(depth + radius * 1.1);
+        }
+        let far = far.max(1e-6);
+        let near = near.max(far * 1e-3);
+        let clip_from_view = Mat4::perspective_rh(pose.yfov_deg.to_radians(), aspect, near, far);
+        let view_from_world = Mat4::look_to_rh(pose.position, pose.forward, pose.up);
+        Self {
+            clip_from_world: clip_from_view * view_from_world,
+            position: pose.position,
+        }
+    }
+}
+
 /// Light-map coordinates, in texels with y down (texel `(i, j)` spans `[i, i + 1) x [j, j + 1)`),
 /// of light NDC point `q` on a `size`² map, as the light pass rasterizes it: the one statement
 /// of `light_texel` in shaders/common.wgsl on the CPU (the twins, the tau table's footprints,

@@ -180,6 +180,7 @@ fn slab_under_cube() -> vnm_bake::Scene {
         warnings: Vec::new(),
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 

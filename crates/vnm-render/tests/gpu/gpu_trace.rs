@@ -201,6 +201,7 @@ fn nested_and_overlapping() -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 
@@ -241,6 +242,7 @@ fn cube_row(n: usize) -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 
@@ -364,6 +366,7 @@ fn open_box() -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 

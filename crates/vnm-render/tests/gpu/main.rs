@@ -14,5 +14,6 @@ mod light_table;
 mod lights;
 mod opaque_surfaces;
 mod raymarch;
+mod scene_cameras;
 mod smooth_lookup;
 mod table_search;

@@ -134,6 +134,7 @@ fn thin_walled_cup(wall: f64) -> Scene {
         warnings: vec![],
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
 }
 

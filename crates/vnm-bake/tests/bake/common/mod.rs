@@ -39,6 +39,7 @@ pub fn scene(media: Vec<Medium>) -> Scene {
         warnings: Vec::new(),
         opaque: Vec::new(),
         lights: Vec::new(),
+        cameras: Vec::new(),
     }
     .validate(std::path::Path::new("test-scene"))
     .expect("valid test scene")
