@@ -485,6 +485,10 @@ impl Controls {
                 0.0
             };
             s.opaque_offsets = opaque.iter().map(offset).collect();
+            s.opaque_yaws = opaque
+                .iter()
+                .map(|p| if p.yaw.is_finite() { p.yaw } else { 0.0 })
+                .collect();
         }
         for m in &self.media {
             if let (Some(sigma), Some(ior), Some(roughness)) = (

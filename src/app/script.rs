@@ -26,7 +26,7 @@ first frame's tables are built):
   medium.NAME.roughness=F      surface roughness of the reflection, 0..=1
   object.NAME.translate=X,Y,Z  move an object (the scene file's stem for the translucent one,
                                an opaque surface's name), scene units; no re-bake
-  object.NAME.yaw=DEG          turn the translucent object about its vertical; no re-bake
+  object.NAME.yaw=DEG          turn an object about its vertical; no re-bake
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
   light.type=directional|point|spot  light.position=X,Y,Z  light.aim=DX,DY,DZ (a spot's axis)
   light.cone=INNER,OUTER (a spot's half-angles, degrees)
@@ -356,13 +356,6 @@ pub(crate) fn apply(
         }
         Change::ObjectYaw { name, degrees } => {
             let p = placement(controls, &a.key, name)?;
-            if !p.translucent {
-                return Err(format!(
-                    "{}: \"{name}\" is opaque: only the translucent object turns (move it with \
-                     object.{name}.translate)",
-                    a.key
-                ));
-            }
             p.yaw = *degrees;
         }
         Change::LightAzimuth(v) => controls.light.azimuth_deg = *v,
@@ -520,7 +513,8 @@ mod tests {
             .to_vec();
         set("object.cube.yaw=45", &mut c, &mut cam).unwrap();
         assert_eq!(c.placements[0].yaw, 45.0);
-        assert!(set("object.floor.yaw=45", &mut c, &mut cam).is_err());
+        set("object.floor.yaw=30", &mut c, &mut cam).unwrap();
+        assert_eq!(c.placements[1].yaw, 30.0);
         set("object.floor.translate=0,-0.5,2", &mut c, &mut cam).unwrap();
         assert_eq!(c.placements[1].offset, [0.0, -0.5, 2.0]);
         let s = c.render_settings(&super::super::controls::tests::tiny_bake(), &cam, 8, 8);

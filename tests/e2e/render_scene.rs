@@ -251,4 +251,16 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
     assert!(!dir.path().join("none.png").exists(), "no partial output");
     let o = render(&["--translate", "floor=1,2"], "none.png");
     assert!(!o.status.success() && common::stderr(&o).contains("X,Y,Z"));
+    // Opaque surfaces turn too, by name; an unknown name is named with the objects.
+    common::ok(&render(
+        &["--turn", "floor=30", "--turn", "10"],
+        "floor_turned.png",
+    ));
+    let o = render(&["--turn", "table=10"], "none.png");
+    let err = common::stderr(&o);
+    assert!(
+        !o.status.success() && err.contains("objects: scene, floor"),
+        "{err}"
+    );
+    assert!(!dir.path().join("none.png").exists(), "no partial output");
 }

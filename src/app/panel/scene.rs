@@ -88,19 +88,17 @@ pub(super) fn objects_section(ui: &mut Ui, s: &super::io::SceneInfo, c: &mut Con
                 })
                 .response
                 .on_hover_text("Translation, scene units (no re-bake)");
-                if p.translucent {
-                    ui.horizontal(|ui| {
-                        ui.label("turn");
-                        ui.add(
-                            egui::DragValue::new(&mut p.yaw)
-                                .speed(1.0)
-                                .suffix("°")
-                                .max_decimals(1),
-                        );
-                    })
-                    .response
-                    .on_hover_text("About the vertical through its centre (no re-bake)");
-                }
+                ui.horizontal(|ui| {
+                    ui.label("turn");
+                    ui.add(
+                        egui::DragValue::new(&mut p.yaw)
+                            .speed(1.0)
+                            .suffix("°")
+                            .max_decimals(1),
+                    );
+                })
+                .response
+                .on_hover_text("About the vertical through its centre (no re-bake)");
             });
         }
     });

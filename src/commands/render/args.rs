@@ -63,10 +63,11 @@ pub(crate) struct RenderArgs {
     /// repeatable.
     #[arg(long, value_name = "NAME=X,Y,Z", allow_hyphen_values = true)]
     pub(crate) translate: Vec<String>,
-    /// Turn the translucent object about the vertical through its centre without a re-bake,
-    /// degrees (positive turns +z towards +x); the camera and the light stay put.
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
-    pub(crate) turn: Option<f32>,
+    /// Turn an object about the vertical through its centre without a re-bake, degrees
+    /// (positive turns +z towards +x): DEG turns the translucent object, NAME=DEG the object
+    /// NAME (as for --translate); the camera and the light stay put. Repeatable.
+    #[arg(long, value_name = "[NAME=]DEG", allow_hyphen_values = true)]
+    pub(crate) turn: Vec<String>,
     /// Voxels along the longest axis when baking a scene.
     #[arg(long, default_value_t = vnm_bake::BakeOptions::default().res)]
     pub(crate) res: u32,

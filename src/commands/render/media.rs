@@ -1,5 +1,6 @@
 //! `vnm render --sigma-t NAME=R,G,B` and `--roughness NAME=R`: per-medium overrides of the
-//! bake's settings; `--translate NAME=X,Y,Z`: objects moved without a re-bake.
+//! bake's settings; `--translate NAME=X,Y,Z` and `--turn [NAME=]DEG`: objects moved and turned
+//! without a re-bake.
 
 use anyhow::{bail, Context};
 use vnm_render::RenderSettings;
@@ -76,6 +77,41 @@ pub(super) fn apply_sigma_t(
             );
         }
         settings.sigma_t[index] = rgb;
+    }
+    Ok(())
+}
+
+/// Applies `--turn [NAME=]DEG`: DEG alone or `object` turns the translucent object, an opaque
+/// surface's name that surface (`opaque` in the renderer's order).
+pub(super) fn apply_turn(
+    settings: &mut RenderSettings,
+    (object, opaque): (&str, &[vnm_bake::OpaqueSurface]),
+    specs: &[String],
+) -> anyhow::Result<()> {
+    for spec in specs {
+        let (name, value) = spec.split_once('=').unwrap_or((object, spec));
+        let deg: f32 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|d: &f32| d.is_finite())
+            .with_context(|| format!("--turn {spec}: must be finite degrees"))?;
+        if name == object {
+            settings.object_yaw = deg;
+        } else if let Some(i) = opaque.iter().position(|o| o.name == name) {
+            if settings.opaque_yaws.len() <= i {
+                settings.opaque_yaws.resize(i + 1, 0.0);
+            }
+            settings.opaque_yaws[i] = deg;
+        } else {
+            let names: Vec<&str> = std::iter::once(object)
+                .chain(opaque.iter().map(|o| o.name.as_str()))
+                .collect();
+            bail!(
+                "--turn {spec}: no object named \"{name}\" (objects: {})",
+                names.join(", ")
+            );
+        }
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 use vnm_render::{cpu, Lookup, Processor, RenderSettings, Renderer};
 
 pub(crate) use args::RenderArgs;
-use media::{apply_roughness, apply_sigma_t, apply_translate};
+use media::{apply_roughness, apply_sigma_t, apply_translate, apply_turn};
 use outputs::write_outputs;
 use stats::{stats_json, timing_name};
 
@@ -137,12 +137,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     apply_roughness(&mut settings, &bake, &args.roughness)?;
     let object_name = crate::scene_cache::object_name(&path);
     apply_translate(&mut settings, (&object_name, &opaque), &args.translate)?;
-    if let Some(deg) = args.turn {
-        if !deg.is_finite() {
-            bail!("--turn {deg}: must be finite degrees");
-        }
-        settings.object_yaw = deg;
-    }
+    apply_turn(&mut settings, (&object_name, &opaque), &args.turn)?;
     settings.reflect = !args.no_reflect;
     settings.environment = !args.no_reflect;
     settings.background = !args.no_background;

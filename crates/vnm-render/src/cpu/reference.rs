@@ -147,7 +147,7 @@ fn render_lit(
     let params = FrameParams::new(bake, settings)?;
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-    // The opaque surfaces in the object's bake frame, each moved by its offset.
+    // The opaque surfaces in the object's bake frame, each placed (turned, moved).
     let object = crate::model::opaque::ObjectPlacement {
         offset: settings.object_offset,
         yaw: settings.object_yaw,
@@ -157,15 +157,15 @@ fn render_lit(
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let offset = settings
-                .opaque_offsets
-                .get(i)
-                .copied()
-                .unwrap_or(Vec3::ZERO);
-            let mut mesh = s.mesh.clone();
+            let mut mesh = crate::model::opaque::SurfacePlacement::nth(
+                &settings.opaque_offsets,
+                &settings.opaque_yaws,
+                i,
+            )
+            .apply(&s.mesh);
             mesh.positions
                 .iter_mut()
-                .for_each(|p| *p = object.point(*p + offset.as_dvec3()));
+                .for_each(|p| *p = object.point(*p));
             mesh
         })
         .collect();

@@ -94,6 +94,50 @@ impl ObjectPlacement {
     }
 }
 
+/// Where an opaque surface stands: turned by `yaw` degrees about the vertical through the
+/// centre of its bounds (positive turns +z towards +x), then moved by `offset`
+/// (`RenderSettings::opaque_yaws`, `RenderSettings::opaque_offsets`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurfacePlacement {
+    /// Translation, scene units.
+    pub offset: Vec3,
+    /// Turn about the vertical, degrees.
+    pub yaw: f32,
+}
+
+impl SurfacePlacement {
+    /// Surface `i`'s placement in `offsets` and `yaws` (none past their ends).
+    pub fn nth(offsets: &[Vec3], yaws: &[f32], i: usize) -> Self {
+        Self {
+            offset: offsets.get(i).copied().unwrap_or(Vec3::ZERO),
+            yaw: yaws.get(i).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// `mesh` placed: its positions and normals in the scene. Unturned, a translation in f64
+    /// exactly as a mesh built there would be read.
+    pub fn apply(&self, mesh: &vnm_bake::Mesh) -> vnm_bake::Mesh {
+        let mut out = mesh.clone();
+        let shift = self.offset.as_dvec3();
+        if self.yaw == 0.0 {
+            out.positions.iter_mut().for_each(|p| *p += shift);
+            return out;
+        }
+        let pivot = mesh
+            .bounds()
+            .map_or(glam::DVec3::ZERO, |(lo, hi)| (lo + hi) * 0.5);
+        let (s, c) = (self.yaw as f64).to_radians().sin_cos();
+        out.positions.iter_mut().for_each(|p| {
+            let d = *p - pivot;
+            *p = glam::DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot + shift;
+        });
+        out.normals
+            .iter_mut()
+            .for_each(|n| *n = crate::model::env_map::rotate_y(*n, self.yaw));
+        out
+    }
+}
+
 /// The opaque surfaces of a scene, flattened for the GPU.
 #[derive(Clone, Debug, Default)]
 pub struct OpaqueGeometry {
@@ -123,12 +167,12 @@ impl OpaqueGeometry {
         Self::placed(surfaces, object_positions, &[], &ObjectPlacement::default())
     }
 
-    /// [`Self::new`] with surface `i` moved by `offsets[i]` (none past the end) and everything in
-    /// the bake frame of the translucent object placed by `object`.
+    /// [`Self::new`] with surface `i` placed by `placements[i]` (none past the end) and
+    /// everything in the bake frame of the translucent object placed by `object`.
     pub fn placed(
         surfaces: &[vnm_bake::OpaqueSurface],
         object_positions: &[[f32; 3]],
-        offsets: &[Vec3],
+        placements: &[SurfacePlacement],
         object: &ObjectPlacement,
     ) -> Result<Self> {
         if surfaces.len() >= OPAQUE_FLAG as usize {
@@ -140,7 +184,12 @@ impl OpaqueGeometry {
         }
         let mut out = Self::default();
         for (index, surface) in surfaces.iter().enumerate() {
-            let mesh = &surface.mesh;
+            let placed = placements
+                .get(index)
+                .copied()
+                .unwrap_or_default()
+                .apply(&surface.mesh);
+            let mesh = &placed;
             let base = u32::try_from(out.vertices.len())
                 .ok()
                 .filter(|b| b.checked_add(mesh.positions.len() as u32).is_some())
@@ -149,11 +198,10 @@ impl OpaqueGeometry {
                         "the opaque surfaces have more vertices than a u32 indexes".into(),
                     )
                 })?;
-            let shift = offsets.get(index).copied().unwrap_or(Vec3::ZERO).as_dvec3();
             out.vertices
                 .extend(mesh.positions.iter().enumerate().map(|(i, p)| {
                     GpuVertex {
-                        position: object.point(*p + shift).as_vec3().to_array(),
+                        position: object.point(*p).as_vec3().to_array(),
                         normal: object
                             .direction(mesh.normals.get(i).copied().unwrap_or(Vec3::Y))
                             .to_array(),

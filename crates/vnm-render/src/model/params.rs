@@ -94,6 +94,10 @@ pub struct RenderSettings {
     /// Per opaque surface (in the renderer's order), a translation, scene units; surfaces past
     /// the end are not moved.
     pub opaque_offsets: Vec<Vec3>,
+    /// Per opaque surface, a turn about the vertical through the centre of its bounds, degrees
+    /// (positive turns +z towards +x), before its translation; surfaces past the end are not
+    /// turned ([`crate::model::opaque::SurfacePlacement`]).
+    pub opaque_yaws: Vec<f32>,
 }
 
 /// Most lights in one frame (the first and [`RenderSettings::extra_lights`]).
@@ -137,6 +141,7 @@ impl RenderSettings {
             object_offset: Vec3::ZERO,
             object_yaw: 0.0,
             opaque_offsets: Vec::new(),
+            opaque_yaws: Vec::new(),
         }
     }
 
@@ -221,8 +226,11 @@ impl RenderSettings {
                 ));
             }
         }
-        if !self.object_yaw.is_finite() {
-            return bad(format!("object yaw {} must be finite", self.object_yaw));
+        if let Some(y) = std::iter::once(&self.object_yaw)
+            .chain(&self.opaque_yaws)
+            .find(|y| !y.is_finite())
+        {
+            return bad(format!("an object's yaw {y} must be finite"));
         }
         if let Some(o) = std::iter::once(&self.object_offset)
             .chain(&self.opaque_offsets)

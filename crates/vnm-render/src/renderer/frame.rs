@@ -10,10 +10,16 @@ impl Renderer {
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
         settings.validate(&self.bake)?;
         if !self.opaque_surfaces.is_empty() {
-            self.place_opaque(
-                (settings.object_offset, settings.object_yaw),
-                &settings.opaque_offsets,
-            )?;
+            let surfaces = (0..self.opaque_surfaces.len())
+                .map(|i| {
+                    crate::model::opaque::SurfacePlacement::nth(
+                        &settings.opaque_offsets,
+                        &settings.opaque_yaws,
+                        i,
+                    )
+                })
+                .collect::<Vec<_>>();
+            self.place_opaque((settings.object_offset, settings.object_yaw), &surfaces)?;
         }
         let params = self.params(settings)?;
         let limit = self.device.limits().max_texture_dimension_2d;

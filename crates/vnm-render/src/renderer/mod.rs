@@ -138,7 +138,7 @@ pub struct Renderer {
     opaque_surfaces: Vec<vnm_bake::OpaqueSurface>,
     opaque: crate::model::opaque::OpaqueGeometry,
     /// The object's offset and yaw and the opaque surfaces' offsets `opaque` was placed with.
-    placement: Option<(glam::Vec3, f32, Vec<glam::Vec3>)>,
+    placement: Option<(glam::Vec3, f32, Vec<crate::model::opaque::SurfacePlacement>)>,
     /// The pool holds a shadow map for the current opaque surfaces (without any, the empty
     /// one-texel map is drawn once).
     shadow_map_ready: bool,
@@ -406,16 +406,16 @@ impl Renderer {
         self.place_opaque((glam::Vec3::ZERO, 0.0), &[])
     }
 
-    /// Uploads the opaque surfaces moved by `offsets` into the frame of the translucent object
+    /// Uploads the opaque surfaces placed by `surfaces` into the frame of the translucent object
     /// moved by `object_offset` and turned by `object_yaw` (what [`RenderSettings::object_offset`],
-    /// [`RenderSettings::object_yaw`] and [`RenderSettings::opaque_offsets`] ask for), unless they
-    /// are already placed so.
+    /// [`RenderSettings::object_yaw`], [`RenderSettings::opaque_offsets`] and
+    /// [`RenderSettings::opaque_yaws`] ask for), unless they are already placed so.
     pub(crate) fn place_opaque(
         &mut self,
         (object_offset, object_yaw): (glam::Vec3, f32),
-        offsets: &[glam::Vec3],
+        surfaces: &[crate::model::opaque::SurfacePlacement],
     ) -> Result<()> {
-        let placement = (object_offset, object_yaw, offsets.to_vec());
+        let placement = (object_offset, object_yaw, surfaces.to_vec());
         if self.placement.as_ref() == Some(&placement) {
             return Ok(());
         }
@@ -427,7 +427,7 @@ impl Renderer {
         let geometry = crate::model::opaque::OpaqueGeometry::placed(
             &self.opaque_surfaces,
             &self.bake.mesh.positions,
-            offsets,
+            surfaces,
             &object,
         )?;
         self.scene.set_opaque(&self.device, &geometry);

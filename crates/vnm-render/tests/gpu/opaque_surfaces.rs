@@ -471,3 +471,45 @@ fn turning_an_object_gives_the_pixels_of_baking_it_turned() {
         "around: mean {bg_mean} p99 {bg_p99}"
     );
 }
+
+#[test]
+fn turning_an_opaque_surface_gives_the_pixels_of_building_it_turned() {
+    let bake = slab();
+    let (Some(mut turned), Some(mut built)) = (common::renderer(&bake), common::renderer(&bake))
+    else {
+        return;
+    };
+    let metal = OpaqueMaterial {
+        base_color: [0.9, 0.7, 0.3],
+        metallic: 1.0,
+        roughness: 0.3,
+    };
+    // A step beside the slab, turned 90° about the vertical through its centre (2.25 x 1.5):
+    // from x in [1.5, 3], z in [-1, 3] to x in [0.25, 4.25], z in [0.25, 1.75].
+    let step = sheet("step", 0.3, (1.5, 3.0), (-1.0, 3.0), metal);
+    turned.set_opaque(&[floor(), step.clone()]).expect("opaque");
+    let (s, c) = 90f64.to_radians().sin_cos();
+    let mut by_hand = step.clone();
+    let pivot = DVec3::new(2.25, 0.3, 1.0);
+    for p in &mut by_hand.mesh.positions {
+        let d = *p - pivot;
+        *p = DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot;
+    }
+    built.set_opaque(&[floor(), by_hand]).expect("opaque");
+    let mut s_turned = settings(&bake);
+    s_turned.opaque_yaws = vec![0.0, 90.0];
+    let s_built = settings(&bake);
+    let a = common::render(&mut turned, &s_turned);
+    let b = common::render(&mut built, &s_built);
+    assert_eq!(a.ground, b.ground, "the opaque surfaces' shading");
+    assert_eq!(a.radiance, b.radiance, "the object under their shadow");
+    // And the turn shows: the step unturned is another picture.
+    let mut plain = s_turned.clone();
+    plain.opaque_yaws.clear();
+    let c = common::render(&mut turned, &plain);
+    assert_ne!(c.ground, a.ground);
+    // A yaw that is not a number is refused, naming it.
+    plain.opaque_yaws = vec![f32::NAN];
+    let e = turned.render(&plain).expect_err("a NaN yaw").to_string();
+    assert!(e.contains("yaw"), "{e}");
+}
