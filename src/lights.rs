@@ -137,7 +137,7 @@ pub(crate) fn from_flags(
         lights.push(NamedLight {
             name: "--light".to_owned(),
             light: Light::Directional(d.direction()),
-            strength: [std::f32::consts::PI; 3],
+            strength: vnm_render::DEFAULT_IRRADIANCE,
         });
     }
     for spec in points {

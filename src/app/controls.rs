@@ -293,11 +293,7 @@ impl Controls {
             return;
         };
         self.other_lights[i] = self.edited_light();
-        self.take_light(&crate::lights::NamedLight {
-            name: format!("light {}", i + 1),
-            light,
-            strength,
-        });
+        self.take_light((light, strength));
     }
 
     /// Removes other light `i`.
@@ -307,36 +303,27 @@ impl Controls {
         }
     }
 
-    /// Takes `light` (a scene file's) as the light: its kind, place, colour and intensity.
-    pub(crate) fn take_light(&mut self, light: &crate::lights::NamedLight) {
-        let (colour, intensity) = split_colour(light.strength);
-        (self.light_colour, self.light_intensity) = (colour, intensity);
-        let l = light.light;
-        self.lamp.range = None;
-        match l {
-            vnm_render::Light::Directional(d) => {
-                self.lamp.kind = LampKind::Directional;
-                self.light = AzEl::from_direction(d);
-            }
-            vnm_render::Light::Point { position, range } => {
-                self.lamp.kind = LampKind::Point;
-                self.lamp.position = position.to_array();
-                self.lamp.range = range;
-            }
-            vnm_render::Light::Spot {
-                position,
-                axis,
-                inner_deg,
-                outer_deg,
-                range,
-            } => {
-                self.lamp.kind = LampKind::Spot;
-                self.lamp.position = position.to_array();
-                self.lamp.axis = axis.to_array();
-                self.lamp.cone_deg = [inner_deg, outer_deg];
-                self.lamp.range = range;
-            }
+    /// Takes `light` with its RGB strength (a scene file's) as the edited light: its kind,
+    /// place, colour and intensity.
+    pub(crate) fn take_light(&mut self, (light, strength): (vnm_render::Light, [f32; 3])) {
+        (self.light_colour, self.light_intensity) = split_colour(strength);
+        self.lamp.kind = LampKind::ALL
+            .into_iter()
+            .find(|k| k.name() == light.type_name())
+            .unwrap_or(LampKind::Directional);
+        if let vnm_render::Light::Directional(d) = light {
+            self.light = AzEl::from_direction(d);
         }
+        if let Some(p) = light.position() {
+            self.lamp.position = p.to_array();
+        }
+        if let Some(a) = light.axis() {
+            self.lamp.axis = a.to_array();
+        }
+        if let Some(cone) = light.cone_deg() {
+            self.lamp.cone_deg = cone;
+        }
+        self.lamp.range = light.range();
     }
 
     /// Controls for `bake`: its media, the renderer's defaults ([`RenderSettings::new`]) and

@@ -98,7 +98,7 @@ fn lights_around(
                     range: None,
                 }
             };
-            (light, [std::f32::consts::PI * d * d; 3])
+            (light, vnm_render::DEFAULT_IRRADIANCE.map(|e| e * d * d))
         })
         .collect()
 }

@@ -236,18 +236,7 @@ fn a_scene_camera_is_looked_through_by_name() {
     ));
     // From straight in front, the cube shows its +z face alone.
     let image = exr::prelude::read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
-    let channel = |name: &str| -> Vec<f32> {
-        let c = image.layer_data[0]
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .expect(name);
-        match &c.sample_data {
-            exr::prelude::FlatSamples::F32(v) => v.clone(),
-            _ => panic!("{name} is not f32"),
-        }
-    };
+    let channel = |name| crate::render_scene::channel(&image, name);
     let (nz, mask) = (channel("N.Z"), channel("mask"));
     let seen = mask.iter().filter(|m| **m == 1.0).count();
     let front = nz

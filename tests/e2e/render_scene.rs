@@ -97,7 +97,7 @@ pub(crate) fn write_scene(dir: &Path) -> std::path::PathBuf {
 }
 
 /// The f32 channel `name` of an AOV EXR's first layer.
-fn channel(image: &FlatImage, name: &str) -> Vec<f32> {
+pub(crate) fn channel(image: &FlatImage, name: &str) -> Vec<f32> {
     let c = image.layer_data[0]
         .channel_data
         .list

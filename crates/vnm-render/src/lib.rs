@@ -76,7 +76,9 @@ pub use model::limits::{
     DEFAULT_LIGHT_MAP, DEFAULT_TAPS, LUT_BINDINGS, MAX_TAPS, REQUIRED_STORAGE_BUFFERS, SENTINEL,
 };
 pub use model::names::UnknownName;
-pub use model::params::{FrameParams, RenderSettings, MAX_LIGHTS, MAX_RAYMARCH_STEPS, MAX_SIZE};
+pub use model::params::{
+    FrameParams, RenderSettings, DEFAULT_IRRADIANCE, MAX_LIGHTS, MAX_RAYMARCH_STEPS, MAX_SIZE,
+};
 pub use model::view::camera_ray;
 pub use model::view::{direction_from_az_el, CameraPose, CameraView, LightView};
 pub use passes::display::{CompareImage, DISPLAY_FORMAT};

@@ -220,7 +220,7 @@ impl Viewer {
             .map(crate::lights::from_scene)
             .collect();
         if let Some((first, rest)) = lights.split_first() {
-            controls.take_light(first);
+            controls.take_light((first.light, first.strength));
             controls.other_lights = rest.iter().map(|l| (l.light, l.strength)).collect();
         } else {
             controls.other_lights.clear();

@@ -105,28 +105,15 @@ impl LightStats {
                     .sum(),
             )
         };
-        let (position, direction, cone_deg, range) = match light {
-            Light::Directional(d) => (None, Some(d.to_array()), None, None),
-            Light::Point { position, range } => (Some(position.to_array()), None, None, range),
-            Light::Spot {
-                position,
-                axis,
-                inner_deg,
-                outer_deg,
-                range,
-            } => (
-                Some(position.to_array()),
-                Some(axis.to_array()),
-                Some([inner_deg, outer_deg]),
-                range,
-            ),
-        };
         Self {
             kind: light.type_name(),
-            position,
-            direction,
-            cone_deg,
-            range,
+            position: light.position().map(|p| p.to_array()),
+            direction: match light {
+                Light::Directional(d) => Some(d.to_array()),
+                _ => light.axis().map(|a| a.to_array()),
+            },
+            cone_deg: light.cone_deg(),
+            range: light.range(),
             intensity: strength,
             light_map: settings.light_map,
             light_maps_mib: mib("target Light"),

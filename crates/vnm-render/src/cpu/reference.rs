@@ -148,11 +148,7 @@ fn render_lit(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     // The opaque surfaces in the object's bake frame, each placed (turned, moved).
-    let object = crate::model::opaque::ObjectPlacement {
-        offset: settings.object_offset,
-        yaw: settings.object_yaw,
-        pivot: params.object_sphere.0,
-    };
+    let object = params.placement;
     let placed: Vec<vnm_bake::Mesh> = opaque
         .iter()
         .enumerate()

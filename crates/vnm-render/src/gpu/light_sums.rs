@@ -52,15 +52,16 @@ impl LightSums {
         &self.textures[i]
     }
 
-    /// The view bound as `previous_radiance`, `previous_reflect` or `previous_ground`.
-    pub(crate) fn view(&self, name: &str) -> Option<&wgpu::TextureView> {
+    /// What a pass binds as `previous_radiance`, `previous_reflect` or `previous_ground` (the
+    /// binding's name); `None` for any other name.
+    pub(crate) fn resource(&self, name: &str) -> Option<wgpu::BindingResource<'_>> {
         let i = match name {
             "previous_radiance" => 0,
             "previous_reflect" => 1,
             "previous_ground" => 2,
             _ => return None,
         };
-        Some(&self.views[i])
+        Some(wgpu::BindingResource::TextureView(&self.views[i]))
     }
 
     /// The sums as GPU resources (for `--stats`).

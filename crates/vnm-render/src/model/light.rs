@@ -85,22 +85,64 @@ impl Light {
         }
     }
 
-    /// Unit vector from `x` towards the light.
-    pub fn towards(&self, x: Vec3) -> Vec3 {
-        match self.position() {
-            None => self.direction(),
-            Some(p) => (p - x).normalize_or(Vec3::Y),
+    /// A spot's axis (where it shines); `None` for the others.
+    pub fn axis(&self) -> Option<Vec3> {
+        match self {
+            Self::Spot { axis, .. } => Some(*axis),
+            _ => None,
         }
     }
 
-    /// A directional light's direction (towards it); for a point or spot light the direction
-    /// from the origin towards it.
-    fn direction(&self) -> Vec3 {
+    /// A spot's cone half-angles `[inner, outer]`, degrees; `None` for the others.
+    pub fn cone_deg(&self) -> Option<[f32; 2]> {
         match self {
-            Self::Directional(d) => *d,
-            Self::Point { position, .. } | Self::Spot { position, .. } => {
-                position.normalize_or(Vec3::Y)
-            }
+            Self::Spot {
+                inner_deg,
+                outer_deg,
+                ..
+            } => Some([*inner_deg, *outer_deg]),
+            _ => None,
+        }
+    }
+
+    /// A point or spot light's cut-off distance; `None` for none and for a directional light.
+    pub fn range(&self) -> Option<f32> {
+        match self {
+            Self::Directional(_) => None,
+            Self::Point { range, .. } | Self::Spot { range, .. } => *range,
+        }
+    }
+
+    /// The light with its points mapped by `point` and its directions by `direction` (into
+    /// another frame).
+    pub fn placed(&self, point: impl Fn(Vec3) -> Vec3, direction: impl Fn(Vec3) -> Vec3) -> Self {
+        match *self {
+            Self::Directional(d) => Self::Directional(direction(d)),
+            Self::Point { position, range } => Self::Point {
+                position: point(position),
+                range,
+            },
+            Self::Spot {
+                position,
+                axis,
+                inner_deg,
+                outer_deg,
+                range,
+            } => Self::Spot {
+                position: point(position),
+                axis: direction(axis),
+                inner_deg,
+                outer_deg,
+                range,
+            },
+        }
+    }
+
+    /// Unit vector from `x` towards the light.
+    pub fn towards(&self, x: Vec3) -> Vec3 {
+        match *self {
+            Self::Directional(d) => d,
+            _ => (self.position().unwrap_or_default() - x).normalize_or(Vec3::Y),
         }
     }
 
@@ -142,9 +184,9 @@ impl Light {
     /// its distance along a directional light's direction, minus its distance from a point or
     /// spot light.
     pub fn height(&self, x: Vec3) -> f32 {
-        match self.position() {
-            None => x.dot(self.direction()),
-            Some(p) => -x.distance(p),
+        match *self {
+            Self::Directional(d) => x.dot(d),
+            _ => -x.distance(self.position().unwrap_or_default()),
         }
     }
 
@@ -209,34 +251,17 @@ impl Light {
     /// The light's part of the frame uniforms: `(light_type, position, spot_axis, spot_scale,
     /// spot_offset, range)`, range 0 for none.
     pub(crate) fn uniform_terms(&self) -> (u32, Vec3, Vec3, f32, f32, f32) {
-        match *self {
-            Self::Directional(_) => (LIGHT_DIRECTIONAL, Vec3::ZERO, Vec3::ZERO, 0.0, 0.0, 0.0),
-            Self::Point { position, range } => (
-                LIGHT_POINT,
-                position,
-                Vec3::ZERO,
-                0.0,
-                0.0,
-                range.unwrap_or(0.0),
-            ),
-            Self::Spot {
-                position,
-                axis,
-                inner_deg,
-                outer_deg,
-                range,
-            } => {
-                let (scale, offset) = cone_terms(inner_deg, outer_deg);
-                (
-                    LIGHT_SPOT,
-                    position,
-                    axis,
-                    scale,
-                    offset,
-                    range.unwrap_or(0.0),
-                )
-            }
-        }
+        let (scale, offset) = self
+            .cone_deg()
+            .map_or((0.0, 0.0), |[inner, outer]| cone_terms(inner, outer));
+        (
+            self.type_index(),
+            self.position().unwrap_or_default(),
+            self.axis().unwrap_or_default(),
+            scale,
+            offset,
+            self.range().unwrap_or(0.0),
+        )
     }
 }
 

@@ -50,28 +50,10 @@ impl ObjectPlacement {
 
     /// Scene light `light` in the object's bake frame.
     pub fn light(&self, light: &crate::model::light::Light) -> crate::model::light::Light {
-        use crate::model::light::Light;
-        let point = |p: Vec3| self.point(p.as_dvec3()).as_vec3();
-        match *light {
-            Light::Directional(d) => Light::Directional(self.direction(d)),
-            Light::Point { position, range } => Light::Point {
-                position: point(position),
-                range,
-            },
-            Light::Spot {
-                position,
-                axis,
-                inner_deg,
-                outer_deg,
-                range,
-            } => Light::Spot {
-                position: point(position),
-                axis: self.direction(axis),
-                inner_deg,
-                outer_deg,
-                range,
-            },
-        }
+        light.placed(
+            |p| self.point(p.as_dvec3()).as_vec3(),
+            |d| self.direction(d),
+        )
     }
 
     /// The object's bake-frame point `p` in the scene (the inverse of [`Self::point`]).

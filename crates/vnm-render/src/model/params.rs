@@ -100,6 +100,10 @@ pub struct RenderSettings {
     pub opaque_yaws: Vec<f32>,
 }
 
+/// The default light's strength: irradiance pi, so that a white diffuser facing it has
+/// radiance 1.
+pub const DEFAULT_IRRADIANCE: [f32; 3] = [std::f32::consts::PI; 3];
+
 /// Most lights in one frame (the first and [`RenderSettings::extra_lights`]).
 pub const MAX_LIGHTS: usize = 8;
 
@@ -117,7 +121,7 @@ impl RenderSettings {
             camera_dir: crate::model::view::direction_from_az_el(30.0, 20.0),
             camera_pose: None,
             light: Light::default(),
-            irradiance: [std::f32::consts::PI; 3],
+            irradiance: DEFAULT_IRRADIANCE,
             extra_lights: Vec::new(),
             method: Method::Vnm,
             lookup: Lookup::Smooth,
@@ -317,6 +321,9 @@ pub struct FrameParams {
     pub media: MediaUniforms,
     /// The object's bounding sphere (centre, radius): what the camera and the light frame.
     pub object_sphere: (Vec3, f32),
+    /// Where the object stands in the scene (`RenderSettings::object_offset`, `object_yaw`,
+    /// turning about the sphere's centre): what maps the scene into its bake frame.
+    pub placement: crate::model::opaque::ObjectPlacement,
     /// The environment's rotation about +y in the object's bake frame, degrees:
     /// `RenderSettings::env_rotation` less the object's yaw.
     pub env_rotation: f32,
@@ -442,6 +449,7 @@ impl FrameParams {
             frame,
             media,
             object_sphere: (centre, radius),
+            placement,
             env_rotation: settings.env_rotation - settings.object_yaw,
         })
     }
@@ -461,12 +469,7 @@ impl FrameParams {
         }
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
-        let placement = crate::model::opaque::ObjectPlacement {
-            offset: settings.object_offset,
-            yaw: settings.object_yaw,
-            pivot: self.object_sphere.0,
-        };
-        self.camera = match posed_in(&placement, settings) {
+        self.camera = match posed_in(&self.placement, settings) {
             Some(pose) => CameraView::posed(
                 &pose,
                 (settings.width, settings.height),

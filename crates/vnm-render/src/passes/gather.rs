@@ -55,11 +55,7 @@ impl ScreenPass for GatherPass {
     ) -> Option<wgpu::BindingResource<'r>> {
         match binding.kind {
             BindingKind::Counters => Some(ctx.scene.fallbacks().as_entire_binding()),
-            BindingKind::FloatTexture => ctx
-                .scene
-                .light_sums()
-                .view(binding.name)
-                .map(wgpu::BindingResource::TextureView),
+            BindingKind::FloatTexture => ctx.scene.light_sums().resource(binding.name),
             _ => None,
         }
     }

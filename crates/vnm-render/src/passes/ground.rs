@@ -65,11 +65,7 @@ impl ScreenPass for GroundPass {
         match binding.kind {
             BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
             BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
-            BindingKind::FloatTexture => ctx
-                .scene
-                .light_sums()
-                .view(binding.name)
-                .map(wgpu::BindingResource::TextureView),
+            BindingKind::FloatTexture => ctx.scene.light_sums().resource(binding.name),
             _ => None,
         }
     }

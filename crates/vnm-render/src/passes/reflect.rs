@@ -40,8 +40,7 @@ impl ScreenPass for ReflectPass {
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
         (binding.kind == BindingKind::FloatTexture)
-            .then(|| ctx.scene.light_sums().view(binding.name))
+            .then(|| ctx.scene.light_sums().resource(binding.name))
             .flatten()
-            .map(wgpu::BindingResource::TextureView)
     }
 }

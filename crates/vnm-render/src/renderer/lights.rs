@@ -43,7 +43,7 @@ impl Renderer {
             && !light_bake;
         let mut used = Vec::new();
         for k in 1..count {
-            let Some(mut lit) = settings.lit_by(k) else {
+            let Some(lit) = settings.lit_by(k) else {
                 break;
             };
             let mut params = self.params(&lit)?;
@@ -57,8 +57,7 @@ impl Renderer {
             };
             if table.is_none() && lit.lookup == crate::model::choices::Lookup::Cells {
                 // Refused as too large, or a light bake's: the smooth lookup.
-                lit.lookup = crate::model::choices::Lookup::Smooth;
-                params = self.params(&lit)?;
+                params.frame.lookup = crate::model::choices::Lookup::Smooth.index();
             }
             params.frame.light_index = k as u32;
             self.queue

@@ -34,19 +34,7 @@ fn cells_match_their_twin_and_place_the_back_lit_pixels() {
     };
     let frame = common::render(&mut r, &settings(&bake, Lookup::Cells));
     let table = r.cell_table().expect("a cells frame builds the table");
-    let (twin, _) = cpu::gather_twin_with_cells(&bake, &frame, None, Some(table));
-    let twin: Vec<[f32; 4]> = twin.into_iter().map(|p| p.radiance).collect();
-    let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
-    eprintln!(
-        "cells: {} rows, grid {}, reach {}; GPU vs twin over {n} px: mean {mean:.2e}, p99 {p99:.2e}",
-        table.row_count(),
-        table.grid,
-        table.reach
-    );
-    assert!(
-        n > 300 && mean < 1e-3 && p99 < 1e-2,
-        "mean {mean} p99 {p99} n {n}"
-    );
+    common::assert_cells_match_twin(&bake, &frame, table, "cells");
 
     let voxel = bake.grid.voxel_size as f32;
     let light_from_world = frame.params.frame.light_from_world;

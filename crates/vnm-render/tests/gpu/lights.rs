@@ -419,19 +419,7 @@ fn the_cell_table_under_a_point_light_matches_its_twin_and_beats_the_smooth_look
     };
     let frame = common::render(&mut r, &at(Lookup::Cells));
     let table = r.cell_table().expect("a cells frame builds the table");
-    let (twin, _) = cpu::gather_twin_with_cells(&bake, &frame, None, Some(table));
-    let twin: Vec<[f32; 4]> = twin.into_iter().map(|p| p.radiance).collect();
-    let (mean, p99, n) = common::relative_error(&frame.radiance, &twin);
-    eprintln!(
-        "point-light cells: {} rows, grid {}, reach {}; vs twin {n} px mean {mean:.2e} p99 {p99:.2e}",
-        table.row_count(),
-        table.grid,
-        table.reach
-    );
-    assert!(
-        n > 300 && mean < 1e-3 && p99 < 1e-2,
-        "mean {mean} p99 {p99} n {n}"
-    );
+    common::assert_cells_match_twin(&bake, &frame, table, "point-light cells");
     let reference = cpu::reference(&bake, &at(Lookup::Smooth), 256).expect("reference");
     let (cells, _, _) = common::relative_error(&frame.radiance, &reference);
     let smooth = common::render(&mut r, &at(Lookup::Smooth)).radiance;

@@ -159,3 +159,27 @@ pub fn write_failure(name: &str, actual: &[[f32; 4]], expected: &[[f32; 4]], siz
 fn write_png(path: &Path, rgba: &[u8], size: u32) -> image::ImageResult<()> {
     image::save_buffer(path, rgba, size, size, image::ColorType::Rgba8)
 }
+
+/// The GPU `frame` of a `cells` lookup against its CPU twin reading the same light cell table
+/// (`table`, the renderer's): the twins' usual tolerance (mean 1e-3, p99 1e-2) over more than
+/// 300 pixels; `what` names the case in the log and the failure.
+pub fn assert_cells_match_twin(
+    bake: &vnm_bake::Bake,
+    frame: &FrameData,
+    table: &vnm_render::tables::cell_table::CellTable,
+    what: &str,
+) {
+    let (twin, _) = vnm_render::cpu::gather_twin_with_cells(bake, frame, None, Some(table));
+    let twin: Vec<[f32; 4]> = twin.into_iter().map(|p| p.radiance).collect();
+    let (mean, p99, n) = relative_error(&frame.radiance, &twin);
+    eprintln!(
+        "{what}: {} rows, grid {}, reach {}; GPU vs twin over {n} px: mean {mean:.2e}, p99 {p99:.2e}",
+        table.row_count(),
+        table.grid,
+        table.reach
+    );
+    assert!(
+        n > 300 && mean < 1e-3 && p99 < 1e-2,
+        "{what}: mean {mean} p99 {p99} n {n}"
+    );
+}
