@@ -4,11 +4,15 @@
 use glam::DVec3;
 
 use crate::grid::Grid;
-use crate::scene::DEFAULT_ROUGHNESS;
+use crate::scene::{DEFAULT_ROUGHNESS, DEFAULT_SCATTER};
 use crate::table::{Lut, LutMethod};
 
 fn default_roughness() -> f32 {
     DEFAULT_ROUGHNESS
+}
+
+fn default_scatter() -> f32 {
+    DEFAULT_SCATTER
 }
 
 /// One medium as the bake file records it.
@@ -24,6 +28,10 @@ pub struct MediumInfo {
     /// written before the key existed does not say.
     #[serde(default = "default_roughness")]
     pub roughness: f32,
+    /// How light leaves it, in [0, 1] (1 the VNM term, 0 seen through); [`DEFAULT_SCATTER`]
+    /// when a bake file written before the key existed does not say.
+    #[serde(default = "default_scatter")]
+    pub scatter: f32,
     /// LUT channel; `None` for void media.
     pub channel: Option<u32>,
 }

@@ -57,7 +57,7 @@ pub use pipeline::bake;
 pub use scene::{
     ambiguous_share, roughness_from_phong_exponent, LightKind, Medium, OpaqueMaterial,
     OpaqueSurface, Scene, SceneCamera, SceneLight, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR,
-    DEFAULT_ROUGHNESS,
+    DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 pub use shading::ShadingVertex;
 pub use surface::Surface;

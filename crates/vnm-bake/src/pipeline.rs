@@ -102,6 +102,7 @@ pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
             sigma_t: m.sigma_t,
             ior: m.ior,
             roughness: m.roughness,
+            scatter: m.scatter,
             channel: *c,
         })
         .collect();

@@ -32,6 +32,9 @@ pub struct Medium {
     /// Perceptual surface roughness in [0, 1] (glTF `roughnessFactor`; the GGX alpha is its
     /// square). Not baked: a slider changes it without a re-bake.
     pub roughness: f32,
+    /// How light leaves it, in [0, 1]: 1 diffuses it (the VNM term alone: jelly, wax, skin), 0
+    /// lets the camera see through (clear glass, water, wine); between, a mix. Not baked.
+    pub scatter: f32,
     /// Empty space (a cavity): it carves earlier media and gets no LUT channel.
     pub is_void: bool,
 }
@@ -127,6 +130,10 @@ pub const DEFAULT_IOR: f32 = 1.5;
 /// primitive without a material (a glTF material without `roughnessFactor` gets glTF's own
 /// default, 1). Smooth but not a mirror, like polished jelly or plastic (docs/DECISIONS.md).
 pub const DEFAULT_ROUGHNESS: f32 = 0.2;
+
+/// Default `scatter` of a medium that does not say: 1, the paper's diffuse translucency (a glTF
+/// material with `KHR_materials_transmission` gets `1 - transmissionFactor` instead).
+pub const DEFAULT_SCATTER: f32 = 1.0;
 
 /// The roughness of an MTL `Ns` (Phong exponent), by Walter et al. 2007's equivalence of a
 /// Phong lobe of exponent `Ns` with a microfacet lobe of width `alpha = sqrt(2 / (Ns + 2))`,
@@ -256,6 +263,12 @@ impl Scene {
                 return Err(BakeError::scene(
                     path,
                     format!("{what}: roughness {} must be in [0, 1]", m.roughness),
+                ));
+            }
+            if !(0.0..=1.0).contains(&m.scatter) {
+                return Err(BakeError::scene(
+                    path,
+                    format!("{what}: scatter {} must be in [0, 1]", m.scatter),
                 ));
             }
             let report = check_mesh(path, &what, &mut m.mesh, &mut warnings)?;

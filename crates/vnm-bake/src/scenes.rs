@@ -15,6 +15,7 @@ fn medium(name: &str, mesh: Mesh, sigma_t: [f32; 3], ior: f32, is_void: bool) ->
         sigma_t,
         ior,
         roughness: crate::scene::DEFAULT_ROUGHNESS,
+        scatter: crate::scene::DEFAULT_SCATTER,
         is_void,
     }
 }

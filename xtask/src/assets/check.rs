@@ -32,6 +32,7 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
                 sigma_t,
                 ior,
                 roughness: medium.look.roughness,
+                scatter: vnm_bake::DEFAULT_SCATTER,
                 is_void,
             }
         })
@@ -111,6 +112,7 @@ mod tests {
             sigma_t: [1.0; 3],
             ior: 1.5,
             roughness: 0.5,
+            scatter: vnm_bake::DEFAULT_SCATTER,
             is_void: false,
         };
         let scene = vnm_bake::Scene {

@@ -416,6 +416,7 @@ fn medium_from_material(
         sigma_t,
         ior: vnm.ior.or(material.ior()).unwrap_or(DEFAULT_IOR),
         roughness,
+        scatter: crate::scene::DEFAULT_SCATTER,
         is_void: vnm.is_void.unwrap_or(false),
     })
 }

@@ -128,6 +128,7 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                         sigma_t: [0.0; 3],
                         ior: DEFAULT_IOR,
                         roughness: DEFAULT_ROUGHNESS,
+                        scatter: crate::scene::DEFAULT_SCATTER,
                         is_void: false,
                     },
                 };
@@ -296,6 +297,7 @@ fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium
         sigma_t,
         ior: material.optical_density.unwrap_or(DEFAULT_IOR),
         roughness,
+        scatter: crate::scene::DEFAULT_SCATTER,
         is_void,
     })
 }

@@ -144,6 +144,7 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
             },
             ior: m.ior.unwrap_or(if m.is_void { 1.0 } else { DEFAULT_IOR }),
             roughness: m.roughness.unwrap_or(DEFAULT_ROUGHNESS),
+            scatter: crate::scene::DEFAULT_SCATTER,
             is_void: m.is_void,
         });
     }

@@ -638,6 +638,7 @@ fn separate_translucent_objects_are_named_in_a_warning() {
         sigma_t: [1.0; 3],
         ior: 1.5,
         roughness: 0.5,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void: false,
     };
     let scene = |media| {

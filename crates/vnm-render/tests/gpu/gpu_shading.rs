@@ -166,6 +166,7 @@ fn slab_under_cube() -> vnm_bake::Scene {
         sigma_t: [5.0; 3],
         ior: 1.5,
         roughness: 1.0,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void: false,
     };
     vnm_bake::Scene {

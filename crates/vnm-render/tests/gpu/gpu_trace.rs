@@ -167,6 +167,7 @@ fn medium(name: &str, mesh: Mesh, is_void: bool) -> Medium {
         sigma_t: [1.0; 3],
         ior: if is_void { 1.0 } else { 1.5 },
         roughness: vnm_bake::DEFAULT_ROUGHNESS,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void,
     }
 }

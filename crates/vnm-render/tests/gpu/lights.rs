@@ -22,6 +22,7 @@ fn slab() -> std::sync::Arc<vnm_bake::Bake> {
             sigma_t: [1.0, 2.0, 4.0],
             ior: 1.5,
             roughness: 0.5,
+            scatter: vnm_bake::DEFAULT_SCATTER,
             is_void: false,
         }],
         ..Default::default()

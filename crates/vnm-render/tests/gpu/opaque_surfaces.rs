@@ -336,6 +336,7 @@ fn slab_at(by: DVec3) -> std::sync::Arc<vnm_bake::Bake> {
             sigma_t: SIGMA_T,
             ior: 1.5,
             roughness: 0.5,
+            scatter: vnm_bake::DEFAULT_SCATTER,
             is_void: false,
         }],
         ..Default::default()
@@ -401,6 +402,7 @@ fn slab_and_cube(yaw: f64, pivot: DVec3) -> vnm_bake::Scene {
         sigma_t,
         ior: 1.5,
         roughness: 0.4,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void: false,
     };
     vnm_bake::Scene {

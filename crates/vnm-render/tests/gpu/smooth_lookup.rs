@@ -123,6 +123,7 @@ fn thin_walled_cup(wall: f64) -> Scene {
         sigma_t,
         ior: if is_void { 1.0 } else { 1.5 },
         roughness: vnm_bake::DEFAULT_ROUGHNESS,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void,
     };
     Scene {

@@ -28,6 +28,7 @@ pub fn medium(name: &str, mesh: Mesh, is_void: bool) -> Medium {
         sigma_t: if is_void { [0.0; 3] } else { [1.0, 2.0, 3.0] },
         ior: 1.4,
         roughness: vnm_bake::DEFAULT_ROUGHNESS,
+        scatter: vnm_bake::DEFAULT_SCATTER,
         is_void,
     }
 }
