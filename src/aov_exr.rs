@@ -8,7 +8,7 @@ use vnm_render::{AovPixel, Aovs};
 
 /// The names of the channels `vnm render --aov` writes, in the order of their values per pixel
 /// (the file itself lists them sorted, as OpenEXR requires); documented in docs/AOV.md.
-pub const CHANNELS: [&str; 24] = [
+pub const CHANNELS: [&str; 33] = [
     "R",
     "G",
     "B",
@@ -33,10 +33,19 @@ pub const CHANNELS: [&str; 24] = [
     "transmit.G",
     "transmit.B",
     "object_id",
+    "V.X",
+    "V.Y",
+    "V.Z",
+    "view_tau.R",
+    "view_tau.G",
+    "view_tau.B",
+    "see_through.R",
+    "see_through.G",
+    "see_through.B",
 ];
 
 /// The values of one pixel, in the order of [`CHANNELS`].
-fn channel_values(p: &AovPixel) -> [f32; 24] {
+fn channel_values(p: &AovPixel) -> [f32; 33] {
     let [r, g, b] = p.radiance;
     let [px, py, pz] = p.position;
     let [nx, ny, nz] = p.normal;
@@ -44,6 +53,9 @@ fn channel_values(p: &AovPixel) -> [f32; 24] {
     let [t_r, t_g, t_b] = p.transmittance;
     let [rr, rg, rb] = p.reflect;
     let [lr, lg, lb] = p.transmit;
+    let [vx, vy, vz] = p.view_dir;
+    let [vtr, vtg, vtb] = p.view_tau;
+    let [sr, sg, sb] = p.see_through;
     [
         r,
         g,
@@ -69,12 +81,21 @@ fn channel_values(p: &AovPixel) -> [f32; 24] {
         lg,
         lb,
         p.object_id,
+        vx,
+        vy,
+        vz,
+        vtr,
+        vtg,
+        vtb,
+        sr,
+        sg,
+        sb,
     ]
 }
 
-/// Writes `aovs` to `path` as one layer of 24 f32 channels.
+/// Writes `aovs` to `path` as one layer of 33 f32 channels.
 pub(crate) fn write_aov_exr(path: &Path, aovs: &Aovs) -> anyhow::Result<()> {
-    let values: Vec<[f32; 24]> = aovs.pixels.iter().map(channel_values).collect();
+    let values: Vec<[f32; 33]> = aovs.pixels.iter().map(channel_values).collect();
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = CHANNELS
         .iter()
         .enumerate()

@@ -23,7 +23,7 @@ enum Command {
     /// media) and what it draws opaque.
     Inspect(inspect::InspectArgs),
     /// Render a scene or bake headless to PNG (and EXR).
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// Measure speed (and, for rendering, error).
     Bench(bench::BenchArgs),
     /// Open the interactive viewer (the default when no subcommand is given).

@@ -61,6 +61,8 @@ pub(crate) struct MediumControl {
     pub(crate) ior: f32,
     /// Perceptual surface roughness in [0, 1] (the reflection's GGX lobe).
     pub(crate) roughness: f32,
+    /// How light leaves it, in [0, 1]: 1 the VNM term, 0 seen through.
+    pub(crate) scatter: f32,
 }
 
 impl MediumControl {
@@ -148,6 +150,8 @@ pub(crate) struct Controls {
     pub(crate) light_colour: [f32; 3],
     /// Add the surface reflection of the light to the transmission.
     pub(crate) reflect: bool,
+    /// Follow the camera through the media that do not scatter fully.
+    pub(crate) see_through: bool,
     /// Add the environment's reflection.
     pub(crate) environment: bool,
     /// Show the environment behind the object (off: the flat background).
@@ -354,6 +358,11 @@ impl Controls {
                     } else {
                         vnm_bake::DEFAULT_ROUGHNESS
                     },
+                    scatter: if (0.0..=1.0).contains(&m.scatter) {
+                        m.scatter
+                    } else {
+                        vnm_bake::DEFAULT_SCATTER
+                    },
                 };
                 c.set_sigma_t(m.sigma_t);
                 c
@@ -371,6 +380,7 @@ impl Controls {
             light_intensity,
             light_colour,
             reflect: defaults.reflect,
+            see_through: true,
             environment: true,
             background: true,
             env_rotation: 0.0,
@@ -442,6 +452,7 @@ impl Controls {
         s.extra_lights = self.other_lights.clone();
         s.method = self.method;
         s.reflect = self.reflect;
+        s.see_through = self.see_through;
         s.environment = self.environment;
         s.background = self.background;
         s.ground = self.ground;
@@ -478,14 +489,16 @@ impl Controls {
                 .collect();
         }
         for m in &self.media {
-            if let (Some(sigma), Some(ior), Some(roughness)) = (
+            if let (Some(sigma), Some(ior), Some(roughness), Some(scatter)) = (
                 s.sigma_t.get_mut(m.index),
                 s.ior.get_mut(m.index),
                 s.roughness.get_mut(m.index),
+                s.scatter.get_mut(m.index),
             ) {
                 *sigma = m.sigma_t();
                 *ior = m.ior;
                 *roughness = m.roughness.clamp(0.0, 1.0);
+                *scatter = m.scatter.clamp(0.0, 1.0);
             }
         }
         s
@@ -606,6 +619,7 @@ pub(crate) mod tests {
             density: 0.0,
             ior: 1.4,
             roughness: 0.2,
+            scatter: 1.0,
         };
         m.set_sigma_t([18.0, 24.0, 36.0]);
         assert_eq!(m.density, 36.0);

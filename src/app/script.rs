@@ -24,6 +24,7 @@ first frame's tables are built):
   medium.NAME.sigma_t=R,G,B    extinction per channel, per scene unit
   medium.NAME.ior=F            index of refraction
   medium.NAME.roughness=F      surface roughness of the reflection, 0..=1
+  medium.NAME.scatter=F        how light leaves it, 0..=1 (1 the VNM term, 0 seen through)
   object.NAME.translate=X,Y,Z  move an object (the scene file's stem for the translucent one,
                                an opaque surface's name), scene units; no re-bake
   object.NAME.yaw=DEG          turn an object about its vertical; no re-bake
@@ -33,7 +34,7 @@ first frame's tables are built):
   camera.azimuth=DEG camera.elevation=DEG camera.zoom=F  camera=orbit|NAME (a scene camera)
   {method:<29}compare={}
   {lookup}
-  {tone_map:<29}reflect=on|off
+  {tone_map:<29}reflect=on|off  see_through=on|off
   env=FILE|studio  env_rotation=DEG  env_reflect=on|off  background=on|off  ground=on|off
   view={}
   taps=N  tap_coverage=on|off  radius=F (world units)  light_map=N  exposure=EV
@@ -96,6 +97,7 @@ enum Change {
     Exposure(f32),
     ToneMap(ToneMap),
     Reflect(bool),
+    SeeThrough(bool),
     EnvReflect(bool),
     Background(bool),
     Ground(bool),
@@ -121,6 +123,7 @@ enum MediumField {
     SigmaT([f32; 3]),
     Ior(f32),
     Roughness(f32),
+    Scatter(f32),
 }
 
 /// Parses and checks `KEY=VALUE` (clap value parser); only a medium's name is checked later,
@@ -140,6 +143,15 @@ fn number(value: &str) -> Result<f32, String> {
         .ok()
         .filter(|v| v.is_finite())
         .ok_or_else(|| format!("\"{value}\" is not a finite number"))
+}
+
+/// A number in [0, 1].
+fn unit_interval(value: &str) -> Result<f32, String> {
+    let v = number(value)?;
+    if !(0.0..=1.0).contains(&v) {
+        return Err(format!("{v} must be in 0..=1"));
+    }
+    Ok(v)
 }
 
 fn non_negative(value: &str) -> Result<f32, String> {
@@ -208,13 +220,8 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
                 }
                 MediumField::Ior(v)
             }
-            "roughness" => {
-                let v = number(value)?;
-                if !(0.0..=1.0).contains(&v) {
-                    return Err(format!("{v} must be in 0..=1"));
-                }
-                MediumField::Roughness(v)
-            }
+            "roughness" => MediumField::Roughness(unit_interval(value)?),
+            "scatter" => MediumField::Scatter(unit_interval(value)?),
             _ => return Err(format!("unknown medium field \"{field}\"")),
         };
         return Ok(Change::Medium {
@@ -298,6 +305,7 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
         "tone_map" => Change::ToneMap(value.parse().map_err(named)?),
         "reflect" => Change::Reflect(on_off(value)?),
         "env_reflect" => Change::EnvReflect(on_off(value)?),
+        "see_through" => Change::SeeThrough(on_off(value)?),
         "background" => Change::Background(on_off(value)?),
         "ground" => Change::Ground(on_off(value)?),
         "env_rotation" => Change::EnvRotation(number(value)?),
@@ -348,6 +356,7 @@ pub(crate) fn apply(
                 MediumField::SigmaT(s) => m.set_sigma_t(s),
                 MediumField::Ior(v) => m.ior = v,
                 MediumField::Roughness(v) => m.roughness = v,
+                MediumField::Scatter(v) => m.scatter = v,
             }
         }
         Change::ObjectTranslate { name, offset } => {
@@ -393,6 +402,7 @@ pub(crate) fn apply(
         Change::Exposure(v) => controls.set_exposure_ev(*v),
         Change::ToneMap(t) => controls.display.tone_map = *t,
         Change::Reflect(on) => controls.reflect = *on,
+        Change::SeeThrough(on) => controls.see_through = *on,
         Change::EnvReflect(on) => controls.environment = *on,
         Change::Background(on) => controls.background = *on,
         Change::Ground(on) => controls.ground = *on,
@@ -435,6 +445,7 @@ mod tests {
             density: 1.0,
             ior: 1.4,
             roughness: 0.2,
+            scatter: 1.0,
         }];
         let mut cam = OrbitCamera::default();
         let set = |s: &str, c: &mut Controls, cam: &mut OrbitCamera| {
@@ -447,6 +458,13 @@ mod tests {
         set("medium.jelly.roughness=0.7", &mut c, &mut cam).unwrap();
         assert_eq!(c.media[0].roughness, 0.7);
         assert!(parse_assignment("medium.jelly.roughness=1.5").is_err());
+        set("medium.jelly.scatter=0.25", &mut c, &mut cam).unwrap();
+        assert_eq!(c.media[0].scatter, 0.25);
+        assert!(parse_assignment("medium.jelly.scatter=-0.1").is_err());
+        set("see_through=off", &mut c, &mut cam).unwrap();
+        assert!(!c.see_through);
+        let bake = super::super::controls::tests::tiny_bake();
+        assert!(!c.render_settings(&bake, &cam, 8, 8).see_through);
         assert!(set("medium.wine.density=1", &mut c, &mut cam).is_err());
         set("method=raymarch", &mut c, &mut cam).unwrap();
         assert_eq!(c.method, Method::Raymarch);
@@ -533,7 +551,7 @@ mod tests {
         let help = help();
         assert!(help.contains("  method=vnm|tsm|raymarch      compare=off|raymarch|reference\n"));
         assert!(help.contains("  lookup=nearest|smooth|cells\n"));
-        assert!(help.contains("  tone_map=neutral|clip        reflect=on|off\n"));
+        assert!(help.contains("  tone_map=neutral|clip        reflect=on|off  see_through=on|off\n"));
         assert!(
             help.contains("  view=radiance|irradiance|vnm|ids|tau\n"),
             "{help}"

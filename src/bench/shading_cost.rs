@@ -40,7 +40,7 @@ pub(crate) struct ShadingArgs {
 type AddTerms = fn(&mut RenderSettings);
 
 /// The terms a configuration adds, in order.
-const CONFIGS: [(&str, AddTerms); 4] = [
+const CONFIGS: [(&str, AddTerms); 5] = [
     ("transmission", |_| {}),
     ("+ reflect", |s| s.reflect = true),
     ("+ environment", |s| {
@@ -54,7 +54,24 @@ const CONFIGS: [(&str, AddTerms); 4] = [
         s.background = true;
         s.ground = true;
     }),
+    (SEE_THROUGH_TERMS, see_through_everywhere),
 ];
+
+/// The see-through configuration: every medium seen through (scatter 0), with the
+/// environment it sees.
+const SEE_THROUGH_TERMS: &str = "+ environment + see-through";
+
+fn see_through_everywhere(s: &mut RenderSettings) {
+    s.reflect = true;
+    s.environment = true;
+    s.background = true;
+    s.see_through = true;
+    s.scatter.iter_mut().for_each(|v| *v = 0.0);
+}
+
+/// The see-through configuration with the camera turning a tenth of a degree every frame, as
+/// in a viewer's orbit: each frame traces the camera's paths anew ("view paths").
+const SEE_THROUGH_MOVING_TERMS: &str = "+ environment + see-through, camera moving";
 
 /// The configuration with an opaque floor.
 const OPAQUE_TERMS: &str = "+ environment + opaque floor";
@@ -186,6 +203,7 @@ pub(crate) fn bench_shading(args: &ShadingArgs) -> anyhow::Result<()> {
         base.height = args.size;
         base.light_map = args.light_map;
         base.reflect = false;
+        base.see_through = false;
         base.timed = true;
         for (terms, add) in CONFIGS {
             eprintln!("{name}: {terms}");
@@ -193,6 +211,16 @@ pub(crate) fn bench_shading(args: &ShadingArgs) -> anyhow::Result<()> {
             add(&mut s);
             rows.push(time_config(&mut renderer, &s, &name, terms, args.frames)?);
         }
+        eprintln!("{name}: {SEE_THROUGH_MOVING_TERMS}");
+        let mut s = base.clone();
+        see_through_everywhere(&mut s);
+        rows.push(time_moving(
+            &mut renderer,
+            &s,
+            &name,
+            SEE_THROUGH_MOVING_TERMS,
+            args.frames,
+        )?);
         // The environment's terms over an opaque floor instead of the ground plane: the shadow
         // map and the opaque surfaces' shading.
         eprintln!("{name}: {OPAQUE_TERMS}");
@@ -238,14 +266,43 @@ fn time_config(
     terms: &'static str,
     frames: u32,
 ) -> anyhow::Result<ConfigRow> {
-    for _ in 0..2 {
-        renderer.render(settings)?;
+    time_frames(renderer, scene, terms, frames, |_| settings.clone())
+}
+
+/// [`time_config`] with the camera turned 0.1° about the vertical every frame.
+fn time_moving(
+    renderer: &mut Renderer,
+    settings: &RenderSettings,
+    scene: &str,
+    terms: &'static str,
+    frames: u32,
+) -> anyhow::Result<ConfigRow> {
+    time_frames(renderer, scene, terms, frames, |k| {
+        let turn = glam::Quat::from_rotation_y((0.1 * k as f32).to_radians());
+        RenderSettings {
+            camera_dir: turn * settings.camera_dir,
+            ..settings.clone()
+        }
+    })
+}
+
+/// The median time of each pass over `frames` frames of `settings_of(frame)`, after two
+/// untimed ones.
+fn time_frames(
+    renderer: &mut Renderer,
+    scene: &str,
+    terms: &'static str,
+    frames: u32,
+    settings_of: impl Fn(u32) -> RenderSettings,
+) -> anyhow::Result<ConfigRow> {
+    for k in 0..2 {
+        renderer.render(&settings_of(k))?;
     }
     let mut order: Vec<&'static str> = Vec::new();
     let mut samples: HashMap<&'static str, Vec<f64>> = HashMap::new();
     let mut totals = Vec::new();
-    for _ in 0..frames {
-        let timings = renderer.render(settings)?;
+    for k in 0..frames {
+        let timings = renderer.render(&settings_of(2 + k))?;
         let mut total = 0.0;
         for (name, d) in &timings.passes {
             let ms = d.as_secs_f64() * 1e3;

@@ -65,7 +65,8 @@ fn scene_report(scene: &Scene) -> serde_json::Value {
         .zip(&channels)
         .map(|(m, channel)| {
             json!({"name": m.name, "triangles": m.mesh.triangles.len(), "void": m.is_void,
-                   "channel": channel, "sigma_t": m.sigma_t, "ior": m.ior, "roughness": m.roughness})
+                   "channel": channel, "sigma_t": m.sigma_t, "ior": m.ior, "roughness": m.roughness,
+                   "scatter": m.scatter})
         })
         .collect();
     let opaque: Vec<serde_json::Value> = scene
@@ -176,8 +177,8 @@ fn print_scene(scene: &Scene) {
             "void".to_owned()
         } else {
             format!(
-                "sigma_t {:?}, ior {}, roughness {}",
-                m.sigma_t, m.ior, m.roughness
+                "sigma_t {:?}, ior {}, roughness {}, scatter {}",
+                m.sigma_t, m.ior, m.roughness, m.scatter
             )
         };
         println!("  {}: {} triangles, {what}", m.name, m.mesh.triangles.len());
@@ -265,7 +266,8 @@ fn summary(bake: &Bake) -> serde_json::Value {
             let voxels = bake.labels.iter().filter(|l| **l as usize == label).count();
             let mut entry = json!({
                 "name": m.name, "label": label, "channel": m.channel, "void": m.channel.is_none(),
-                "sigma_t": m.sigma_t, "ior": m.ior, "roughness": m.roughness, "voxels": voxels,
+                "sigma_t": m.sigma_t, "ior": m.ior, "roughness": m.roughness, "scatter": m.scatter,
+                "voxels": voxels,
             });
             if let Some(ch) = m.channel.filter(|_| !light) {
                 let (mut max, mut sum) = (0.0f64, 0.0f64);

@@ -85,7 +85,10 @@ fn assert_refused(dir: &Dir, scene: &Path, extra: &[&str], needles: &[&str]) {
 #[test]
 fn bakes_obj_and_toml_and_inspects() {
     let dir = Dir::new();
-    let (out, text) = dir.baked_cube("newmtl jelly\nNi 1.33\nvnm_sigma_t 1 2 3\n", 12);
+    let (out, text) = dir.baked_cube(
+        "newmtl jelly\nNi 1.33\nvnm_sigma_t 1 2 3\nvnm_scatter 0.25\n",
+        12,
+    );
     assert!(text.contains("S = ") && text.contains("[jelly]"), "{text}");
 
     let o = vnm(&["inspect", s(&out), "--json"]);
@@ -97,6 +100,14 @@ fn bakes_obj_and_toml_and_inspects() {
     assert!((j["media"][0]["ior"].as_f64().unwrap() - 1.33).abs() < 1e-6);
     let sigma: Vec<f64> = serde_json::from_value(j["media"][0]["sigma_t"].clone()).unwrap();
     assert_eq!(sigma, vec![1.0, 2.0, 3.0]);
+    assert_eq!(
+        j["media"][0]["scatter"], 0.25,
+        "MTL vnm_scatter, kept by the bake"
+    );
+    let o = vnm(&["inspect", s(&out)]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("scatter: 0.25"), "{text}");
 
     let o = vnm(&["inspect", s(&out), "--pair", "0", "5", "--json"]);
     ok(&o);
@@ -126,7 +137,7 @@ fn bakes_obj_and_toml_and_inspects() {
     dir.write("inner.obj", &inner);
     let toml = dir.write(
         "scene.toml",
-        "name = \"box with cavity\"\n[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [2.0, 3.0, 4.0]\nior = 1.4\n[[medium]]\nname = \"cavity\"\nmesh = \"inner.obj\"\nvoid = true\n",
+        "name = \"box with cavity\"\n[[medium]]\nname = \"jelly\"\nmesh = \"cube.obj\"\nsigma_t = [2.0, 3.0, 4.0]\nior = 1.4\nscatter = 0.5\n[[medium]]\nname = \"cavity\"\nmesh = \"inner.obj\"\nvoid = true\n",
     );
     let out2 = dir.path("scene.vnm");
     let o = vnm(&[
@@ -145,6 +156,11 @@ fn bakes_obj_and_toml_and_inspects() {
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["channels"], 1, "the void gets no channel");
     assert_eq!(j["media"][1]["void"], true);
+    assert_eq!(
+        (&j["media"][0]["scatter"], &j["media"][1]["scatter"]),
+        (&serde_json::json!(0.5), &serde_json::json!(1.0)),
+        "TOML scatter, and the default"
+    );
     assert_eq!(j["method"], "exact");
 }
 
@@ -167,6 +183,7 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
     assert_eq!(j["media"][0]["name"], "jelly");
     assert_eq!(j["media"][0]["triangles"], 12);
     assert_eq!(j["media"][0]["void"], false);
+    assert_eq!(j["media"][0]["scatter"], 1.0, "no vnm_scatter: the default");
     assert_eq!(
         j["bounds"]["min"],
         serde_json::json!([-1.0, -1.0, -1.0]),
@@ -190,6 +207,7 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
     let text = String::from_utf8_lossy(&o.stdout);
     for needle in [
         "jelly: 12 triangles",
+        "roughness 0.2, scatter 1",
         "opaque (drawn, not baked): 1",
         "floor: 12 triangles",
         "lights (not baked): none",

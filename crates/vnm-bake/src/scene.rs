@@ -209,7 +209,8 @@ impl Scene {
     }
 
     /// Checks what every importer must guarantee: 1 to 254 media, not all void, finite positions,
-    /// indices in range, non-empty meshes, finite non-negative sigma_t and a finite positive ior;
+    /// indices in range, non-empty meshes, finite non-negative sigma_t, a finite positive ior and
+    /// a roughness and a scatter in [0, 1] (NaN refused);
     /// opaque surfaces get the same mesh checks (open meshes are fine for them) and a base colour,
     /// metallic and roughness in [0, 1]. Drops zero-area triangles and records them, open media
     /// and non-manifold edges, and opaque surfaces that cut into a medium as warnings; fills in

@@ -3,7 +3,8 @@
 // Rgba8UnormSrgb view texture (the target format applies the sRGB transfer function, so every
 // colour written here is linear). The tone map has a CPU twin: crates/vnm-render/src/model/tonemap.rs.
 // Reads: radiance, mean tau, camera surface ids, irradiance map, VNM, a comparison image, the
-// reflection and the environment term (black placeholders for frames without).
+// reflection, the environment term and the see-through term (black placeholders for frames
+// without).
 // Uniforms and bindings are generated (gpu_data.rs, bindings.rs); the colour maps have CPU twins
 // in crates/vnm-render/src/model/display.rs (`heat_colour`, `diverging_colour`, `id_colour`).
 
@@ -128,8 +129,12 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         }
         return vec4<f32>(srgb_to_linear(id_colour(id)), 1.0);
     }
-    let l = textureLoad(radiance, px, 0);
-    let covered = l.a > 0.5;
+    let vnm = textureLoad(radiance, px, 0);
+    let covered = vnm.a > 0.5;
+    // The transmission: the VNM term, and the see-through term by its weight (0 without).
+    let sp = min(px, vec2<i32>(textureDimensions(see_through)) - vec2<i32>(1));
+    let see = textureLoad(see_through, sp, 0);
+    let l = vec4<f32>(vnm.rgb * (1.0 - see.a) + see.rgb * see.a, vnm.a);
     let ep = min(px, vec2<i32>(textureDimensions(environment)) - vec2<i32>(1));
     let env_term = textureLoad(environment, ep, 0);
     if (mode == MODE_IDS) {

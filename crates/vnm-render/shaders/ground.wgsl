@@ -128,15 +128,12 @@ fn shade_opaque(px: vec2<i32>, pos: vec4<f32>) -> array<vec4<f32>, 2> {
 }
 
 // What lies around the object through pixel `gid`: the plane (where the camera ray meets it
-// nearer than an opaque surface) over the opaque surface; zero where the object covers the
-// pixel or nothing is seen.
+// nearer than an opaque surface) over the opaque surface; where the object covers the pixel,
+// the plane behind it (what the see-through pass looks up); zero where nothing is seen.
 fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     var out = array<vec4<f32>, 2>(vec4<f32>(0.0), vec4<f32>(0.0));
     let px = vec2<i32>(gid);
     let pos = textureLoad(cam_position, px, 0);
-    if (pos.w > 0.5) {
-        return out;
-    }
     if (pos.w < -0.5) {
         out = shade_opaque(px, pos);
     }

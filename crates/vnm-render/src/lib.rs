@@ -56,6 +56,7 @@ mod renderer;
 mod scene_gpu;
 pub mod tables;
 pub mod trace;
+pub mod view_paths;
 
 pub use error::{Amount, Remedy, RenderError, Result};
 pub use gpu::device::{

@@ -134,6 +134,13 @@ pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {
                         "surface roughness of the reflection (glTF roughnessFactor; 0 = mirror)",
                     );
                     ui.end_row();
+                    ui.label("scatter");
+                    ui.add(Slider::new(&mut m.scatter, 0.0..=1.0))
+                        .on_hover_text(
+                        "how light leaves it: 1 diffuses it (jelly, wax; the VNM term), 0 lets \
+                         you see through (glass, water; refracted at every interface)",
+                    );
+                    ui.end_row();
                 });
                 let s = m.sigma_t();
                 ui.small(format!(
@@ -211,6 +218,12 @@ pub(super) fn light_section(ui: &mut Ui, c: &mut Controls) {
             ui.label("reflection");
             ui.checkbox(&mut c.reflect, "surface highlight")
                 .on_hover_text("the light reflected by the surface (GGX, Fresnel 1 - Ft)");
+            ui.end_row();
+            ui.label("see through");
+            ui.checkbox(&mut c.see_through, "refracted view")
+                .on_hover_text(
+                    "the camera's rays refracted through the media whose scatter is below 1",
+                );
             ui.end_row();
         });
         other_lights(ui, c);

@@ -58,6 +58,10 @@ pub(crate) struct RenderArgs {
     /// Surface roughness of a medium's reflection, 0..=1: NAME=R; repeatable.
     #[arg(long, value_name = "NAME=R")]
     pub(crate) roughness: Vec<String>,
+    /// How light leaves a medium, 0..=1: NAME=S, 1 diffuse translucency (the VNM term), 0 seen
+    /// through (clear glass, refracted at every interface), between a mix; repeatable.
+    #[arg(long, value_name = "NAME=S")]
+    pub(crate) scatter: Vec<String>,
     /// Move an object without a re-bake: NAME=X,Y,Z in scene units, NAME the scene file's stem
     /// for the translucent object or an opaque surface's name (`vnm inspect SCENE` lists them);
     /// repeatable.
@@ -106,6 +110,10 @@ pub(crate) struct RenderArgs {
     /// existed).
     #[arg(long)]
     pub(crate) no_reflect: bool,
+    /// Leave out the see-through term: every medium shows the VNM term alone, whatever its
+    /// scatter (the image of vnm before the see-through term existed).
+    #[arg(long)]
+    pub(crate) no_see_through: bool,
     /// Equirectangular environment (.hdr or .exr) the surface reflects and the background
     /// shows; the built-in procedural studio when omitted.
     #[arg(long, value_name = "FILE")]

@@ -1,4 +1,4 @@
-//! `vnm render --sigma-t NAME=R,G,B` and `--roughness NAME=R`: per-medium overrides of the
+//! `vnm render --sigma-t NAME=R,G,B`, `--roughness NAME=R` and `--scatter NAME=S`: per-medium overrides of the
 //! bake's settings; `--translate NAME=X,Y,Z` and `--turn [NAME=]DEG`: objects moved and turned
 //! without a re-bake.
 
@@ -36,15 +36,34 @@ pub(super) fn apply_roughness(
     bake: &vnm_bake::Bake,
     specs: &[String],
 ) -> anyhow::Result<()> {
+    apply_unit_interval(&mut settings.roughness, bake, ("--roughness", "R"), specs)
+}
+
+/// Applies `--scatter NAME=S` overrides.
+pub(super) fn apply_scatter(
+    settings: &mut RenderSettings,
+    bake: &vnm_bake::Bake,
+    specs: &[String],
+) -> anyhow::Result<()> {
+    apply_unit_interval(&mut settings.scatter, bake, ("--scatter", "S"), specs)
+}
+
+/// Applies `flag NAME=V` overrides of a per-medium value in [0, 1] (`what` names V).
+fn apply_unit_interval(
+    values: &mut [f32],
+    bake: &vnm_bake::Bake,
+    (flag, what): (&str, &str),
+    specs: &[String],
+) -> anyhow::Result<()> {
     for spec in specs {
-        let (index, value) = medium_spec(bake, "--roughness", "R", spec)?;
-        let r: f32 = value
+        let (index, value) = medium_spec(bake, flag, what, spec)?;
+        let v: f32 = value
             .trim()
             .parse()
             .ok()
-            .filter(|r| (0.0..=1.0).contains(r))
-            .with_context(|| format!("--roughness {spec}: R must be a number in 0..=1"))?;
-        settings.roughness[index] = r;
+            .filter(|v| (0.0..=1.0).contains(v))
+            .with_context(|| format!("{flag} {spec}: {what} must be a number in 0..=1"))?;
+        values[index] = v;
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 use vnm_render::{cpu, Lookup, Processor, RenderSettings, Renderer};
 
 pub(crate) use args::RenderArgs;
-use media::{apply_roughness, apply_sigma_t, apply_translate, apply_turn};
+use media::{apply_roughness, apply_scatter, apply_sigma_t, apply_translate, apply_turn};
 use outputs::write_outputs;
 use stats::{stats_json, timing_name};
 
@@ -135,6 +135,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
     apply_roughness(&mut settings, &bake, &args.roughness)?;
+    apply_scatter(&mut settings, &bake, &args.scatter)?;
+    settings.see_through = !args.no_see_through;
     let object_name = crate::scene_cache::object_name(&path);
     apply_translate(&mut settings, (&object_name, &opaque), &args.translate)?;
     apply_turn(&mut settings, (&object_name, &opaque), &args.turn)?;
@@ -226,6 +228,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     background = Some(behind.iter().map(|b| b.extend(1.0).to_array()).collect());
                 }
             }
+            // After the reflections: it blends the transmission and sums the radiance anew.
+            cpu::add_see_through(&mut img, &bake, &settings, env.as_ref())?;
             eprintln!(
                 "reference (CPU, {taps} taps): {:.1} ms",
                 clock.elapsed().as_secs_f64() * 1e3
@@ -270,6 +274,14 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             let first = renderer.render(&settings)?;
             let mut timings = renderer.render(&settings)?;
             timings.tau_table_build = timings.tau_table_build.or(first.tau_table_build);
+            timings.view_paths_trace = timings.view_paths_trace.or(first.view_paths_trace);
+            if let Some(t) = first.view_paths_trace {
+                eprintln!(
+                    "  view paths {:.2} ms (first frame: the camera's paths through the media, \
+                     traced on the CPU for the see-through term)",
+                    t.as_secs_f64() * 1e3
+                );
+            }
             if let (Some(t), Some(cells)) = (first.cell_table_build, renderer.cell_table()) {
                 eprintln!(
                     "  light cells {:.2} ms (first frame: {} rows of {} pairs, {} cells a side, \

@@ -29,6 +29,9 @@ struct RenderStats<'a> {
     tau_table_bytes: u64,
     /// A light bake: the latest tau-table rebuild, ms (wall clock; `null` for a full bake).
     tau_table_build_ms: Option<f64>,
+    /// A see-through frame: the trace of the camera's paths through the media on the CPU, ms
+    /// (wall clock, the first frame's; `null` without a see-through term).
+    view_paths_ms: Option<f64>,
     /// A light bake: (row, s_in) pairs of the tau table.
     tau_table_pairs: Option<usize>,
     /// A light bake: the rebuild's pair search, ms (GPU: its passes and the counts' read-back;
@@ -211,6 +214,7 @@ pub(crate) fn stats_json(
             .collect(),
         gpu_bytes: resources.iter().map(|r| r.bytes).sum(),
         tau_table_build_ms: timings.tau_table_build.map(|t| t.as_secs_f64() * 1e3),
+        view_paths_ms: timings.view_paths_trace.map(|t| t.as_secs_f64() * 1e3),
         tau_table_pairs: renderer.tau_table().map(|t| t.pair_count()),
         tau_table_search_ms: renderer.tau_table().map(|t| ms(t.build.search)),
         tau_table_trace_ms: renderer.tau_table().map(|t| ms(t.build.trace)),

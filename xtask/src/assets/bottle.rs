@@ -227,6 +227,8 @@ pub(super) fn bottle_wine_scene() -> Scene {
                 name: "glass",
                 optics: Optics::Solid {
                     sigma_t: [0.6, 0.5, 0.7],
+                    // Clear glass: seen through.
+                    scatter: 0.0,
                     ior: 1.5,
                     attenuation_distance: 0.5,
                     thickness: WALL,
@@ -238,6 +240,8 @@ pub(super) fn bottle_wine_scene() -> Scene {
                 name: "wine",
                 optics: Optics::Solid {
                     sigma_t: [8.0, 90.0, 110.0],
+                    // A clear liquid (seen through the glass, its scatter is the glass's).
+                    scatter: 0.0,
                     ior: 1.34,
                     attenuation_distance: 0.02,
                     thickness: 2.0 * (BODY_RADIUS - WALL),
@@ -258,6 +262,7 @@ pub(super) fn bottle_wine_scene() -> Scene {
                 name: "cork",
                 optics: Optics::Solid {
                     sigma_t: [400.0, 500.0, 650.0],
+                    scatter: 1.0,
                     ior: 1.5,
                     attenuation_distance: 0.004,
                     thickness: 2.0 * CORK_RADIUS,

@@ -20,11 +20,14 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
         .media
         .iter()
         .map(|medium| {
-            let (sigma_t, ior, is_void) = match medium.optics {
-                Optics::Solid { sigma_t, ior, .. } => {
-                    (sigma_t.map(|s| s as f32), ior as f32, false)
-                }
-                Optics::Void => ([0.0; 3], 1.0, true),
+            let (sigma_t, ior, scatter, is_void) = match medium.optics {
+                Optics::Solid {
+                    sigma_t,
+                    ior,
+                    scatter,
+                    ..
+                } => (sigma_t.map(|s| s as f32), ior as f32, scatter as f32, false),
+                Optics::Void => ([0.0; 3], 1.0, vnm_bake::DEFAULT_SCATTER, true),
             };
             vnm_bake::Medium {
                 name: medium.name.to_owned(),
@@ -32,7 +35,7 @@ pub(super) fn bake_scene(scene: &Scene) -> vnm_bake::Scene {
                 sigma_t,
                 ior,
                 roughness: medium.look.roughness,
-                scatter: vnm_bake::DEFAULT_SCATTER,
+                scatter,
                 is_void,
             }
         })

@@ -31,6 +31,8 @@ pub(super) fn cube_cavity_scene() -> Scene {
                 name: "jelly",
                 optics: Optics::Solid {
                     sigma_t: [18.0, 24.0, 36.0],
+                    // Jelly scatters: the paper's diffuse translucency.
+                    scatter: 1.0,
                     ior: 1.4,
                     attenuation_distance: 0.05,
                     thickness: 2.0 * CUBE_HALF,

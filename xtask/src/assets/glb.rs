@@ -76,6 +76,7 @@ fn material(medium: &Medium) -> Result<json::Material> {
     let (ior, volume, vnm) = match medium.optics {
         Optics::Solid {
             sigma_t,
+            scatter,
             ior,
             attenuation_distance,
             thickness,
@@ -88,7 +89,11 @@ fn material(medium: &Medium) -> Result<json::Material> {
                 ),
                 ..Default::default()
             };
-            (ior, Some(volume), serde_json::json!({ "sigma_t": sigma_t }))
+            (
+                ior,
+                Some(volume),
+                serde_json::json!({ "sigma_t": sigma_t, "scatter": scatter }),
+            )
         }
         Optics::Void => (1.0, None, serde_json::json!({ "void": true })),
     };
@@ -281,7 +286,13 @@ pub(super) mod tests {
                 serde_json::from_str(material.extras().as_ref().expect("extras").get())
                     .expect("extras JSON");
             match medium.optics {
-                Optics::Solid { sigma_t, ior, .. } => {
+                Optics::Solid {
+                    sigma_t,
+                    ior,
+                    scatter,
+                    ..
+                } => {
+                    assert_eq!(extras["vnm"]["scatter"].as_f64(), Some(scatter));
                     let volume = material.volume().expect("KHR_materials_volume");
                     let color = volume.attenuation_color();
                     let distance = volume.attenuation_distance();

@@ -98,6 +98,9 @@ enum Optics {
     Solid {
         /// Extinction coefficient per metre, RGB.
         sigma_t: [f64; 3],
+        /// How light leaves it in vnm (`extras.vnm.scatter`): 1 diffuse translucency, 0 seen
+        /// through; written out because `transmissionFactor` 1 alone would read as 0.
+        scatter: f64,
         /// Index of refraction.
         ior: f64,
         /// `attenuationDistance` to encode `sigma_t` with (chosen so the colour is readable).

@@ -1,5 +1,5 @@
-//! glTF 2.0 import: node transforms, KHR_materials_volume, KHR_materials_ior, `extras.vnm`, and
-//! the opaque surfaces around the media.
+//! glTF 2.0 import: node transforms, KHR_materials_volume, KHR_materials_ior,
+//! KHR_materials_transmission, `extras.vnm`, and the opaque surfaces around the media.
 //!
 //! Each triangle primitive of the default scene (else the first) is, by its material:
 //! - **a medium** (translucent, baked) when the material has `KHR_materials_transmission` or
@@ -12,6 +12,19 @@
 //!   `roughnessFactor`. What such a material holds that vnm does not model (textures, emission,
 //!   `alphaMode` BLEND or MASK, `KHR_materials_ior`, extensions not read) is named in one warning
 //!   per material, with what was used instead.
+//!
+//! A medium's `scatter` (how light leaves it: 1 the VNM term's diffuse translucency, 0 seen
+//! through; DESIGN §9):
+//! - `1 - transmissionFactor` when the material has `KHR_materials_transmission` (the factor
+//!   defaults to 0, so the extension without it gives 1, and must be in [0, 1]); a
+//!   `transmissionTexture` is not read, only the factor is used (a warning says so);
+//! - [`DEFAULT_SCATTER`] without it (`KHR_materials_volume` alone, `extras.vnm` alone, no
+//!   material);
+//! - `KHR_materials_diffuse_transmission` leaves it as the above gives it: diffuse transmission
+//!   is the VNM term's own kind of light, and its spec mixes it into the `1 - transmission`
+//!   share too;
+//! - `extras.vnm.scatter` (a number) overrides all of these;
+//! - a void medium's is [`DEFAULT_SCATTER`] whatever it says (empty space is never a surface).
 //!
 //! Node transforms apply to both, and to the lights of KHR_lights_punctual: each node with a
 //! light gives one [`SceneLight`], in node order, named after the light, else the node, else
@@ -30,7 +43,7 @@ use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
     default_camera_name, default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface,
-    Scene, SceneCamera, SceneLight, DEFAULT_IOR, DEFAULT_ROUGHNESS,
+    Scene, SceneCamera, SceneLight, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
@@ -42,6 +55,7 @@ struct VnmExtras {
     is_void: Option<bool>,
     ior: Option<f32>,
     roughness: Option<f32>,
+    scatter: Option<f32>,
 }
 
 pub(super) fn load(path: &Path) -> Result<Scene> {
@@ -101,7 +115,13 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                     let index = match medium_of_material.get(&key) {
                         Some(i) => *i,
                         None => {
-                            let medium = medium_from_material(path, &material, vnm, media.len())?;
+                            let medium = medium_from_material(
+                                path,
+                                &material,
+                                vnm,
+                                media.len(),
+                                &mut warnings,
+                            )?;
                             media.push(medium);
                             medium_of_material.insert(key, media.len() - 1);
                             media.len() - 1
@@ -384,11 +404,14 @@ fn read_primitive(
     }
 }
 
+/// The medium of a translucent `material` (`ordinal`: its index among the media, for the name
+/// of an unnamed one); what it holds that is not read is pushed onto `warnings`.
 fn medium_from_material(
     path: &Path,
     material: &gltf::Material,
     vnm: Option<VnmExtras>,
     ordinal: usize,
+    warnings: &mut Vec<String>,
 ) -> Result<Medium> {
     let name = material
         .name()
@@ -410,15 +433,44 @@ fn medium_from_material(
         (None, Some(_)) => material.pbr_metallic_roughness().roughness_factor(),
         (None, None) => DEFAULT_ROUGHNESS,
     };
+    let is_void = vnm.is_void.unwrap_or(false);
+    let scatter = match (vnm.scatter, material.transmission()) {
+        // Empty space has no light of its own to leave.
+        _ if is_void => DEFAULT_SCATTER,
+        (Some(s), _) => s,
+        (None, Some(transmission)) => {
+            if transmission.transmission_texture().is_some() {
+                warnings.push(format!(
+                    "{}: KHR_materials_transmission.transmissionTexture not read, its \
+                     transmissionFactor was used (scatter = 1 - transmissionFactor)",
+                    material_label(material)
+                ));
+            }
+            scatter_from_transmission(transmission.transmission_factor())
+                .map_err(|m| BakeError::scene(path, format!("material \"{name}\": {m}")))?
+        }
+        (None, None) => DEFAULT_SCATTER,
+    };
     Ok(Medium {
         name,
         mesh: Mesh::default(),
         sigma_t,
         ior: vnm.ior.or(material.ior()).unwrap_or(DEFAULT_IOR),
         roughness,
-        scatter: crate::scene::DEFAULT_SCATTER,
-        is_void: vnm.is_void.unwrap_or(false),
+        scatter,
+        is_void,
     })
+}
+
+/// `scatter = 1 - transmissionFactor` (KHR_materials_transmission): the light it transmits
+/// specularly is the light seen through.
+fn scatter_from_transmission(factor: f32) -> std::result::Result<f32, String> {
+    if !(0.0..=1.0).contains(&factor) {
+        return Err(format!(
+            "KHR_materials_transmission.transmissionFactor {factor} must be in [0, 1]"
+        ));
+    }
+    Ok(1.0 - factor)
 }
 
 /// `sigma_t = -ln(attenuationColor) / attenuationDistance` per channel (KHR_materials_volume).
@@ -449,7 +501,16 @@ fn sigma_t_from_attenuation(
 
 #[cfg(test)]
 mod tests {
-    use super::sigma_t_from_attenuation;
+    use super::{scatter_from_transmission, sigma_t_from_attenuation};
+
+    #[test]
+    fn transmission_maps_to_scatter() {
+        assert_eq!(scatter_from_transmission(0.0), Ok(1.0));
+        assert_eq!(scatter_from_transmission(1.0), Ok(0.0));
+        assert!((scatter_from_transmission(0.8).unwrap() - 0.2).abs() < 1e-6);
+        assert!(scatter_from_transmission(1.5).is_err());
+        assert!(scatter_from_transmission(-0.1).is_err());
+    }
 
     #[test]
     fn attenuation_maps_to_sigma_t() {

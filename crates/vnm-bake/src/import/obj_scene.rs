@@ -11,10 +11,11 @@
 //!   not model (texture maps, `bump`, emission `Ke`, dissolve `d` < 1) is named in a warning.
 //!
 //! MTL has no extinction coefficient, so vnm reads its own keys from a material: `vnm_sigma_t r g b`
-//! (per scene unit) and `vnm_void 1`; the index of refraction is the standard `Ni`. A medium
-//! without `vnm_sigma_t` (say `vnm_void 0` alone) gets sigma_t = 0. Roughness is `Pr` (the PBR
-//! extension of MTL) or, without it, derived from the Phong exponent `Ns`
-//! ([`roughness_from_phong_exponent`]); neither gives [`DEFAULT_ROUGHNESS`].
+//! (per scene unit), `vnm_void 1` and `vnm_scatter S` (how light leaves the medium, in [0, 1]: 1
+//! diffuse translucency, 0 seen through; without it [`DEFAULT_SCATTER`]); the index of refraction
+//! is the standard `Ni`. A medium without `vnm_sigma_t` (say `vnm_void 0` alone) gets
+//! sigma_t = 0. Roughness is `Pr` (the PBR extension of MTL) or, without it, derived from the
+//! Phong exponent `Ns` ([`roughness_from_phong_exponent`]); neither gives [`DEFAULT_ROUGHNESS`].
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -27,7 +28,7 @@ use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
     roughness_from_phong_exponent, Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR,
-    DEFAULT_ROUGHNESS,
+    DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 
 pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
@@ -128,7 +129,7 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                         sigma_t: [0.0; 3],
                         ior: DEFAULT_IOR,
                         roughness: DEFAULT_ROUGHNESS,
-                        scatter: crate::scene::DEFAULT_SCATTER,
+                        scatter: DEFAULT_SCATTER,
                         is_void: false,
                     },
                 };
@@ -145,7 +146,7 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
 }
 
 /// The `vnm_*` keys of an MTL material.
-const VNM_KEYS: [&str; 2] = ["vnm_sigma_t", "vnm_void"];
+const VNM_KEYS: [&str; 3] = ["vnm_sigma_t", "vnm_void", "vnm_scatter"];
 
 /// A warning naming the `vnm_*` keys of a material that vnm does not read (a misspelt key),
 /// or none.
@@ -291,13 +292,17 @@ fn medium_from_material(path: &Path, material: &tobj::Material) -> Result<Medium
         Some(v) => return Err(bad("vnm_void", v)),
     };
     let roughness = roughness(path, material)?.unwrap_or(DEFAULT_ROUGHNESS);
+    let scatter = match material.unknown_param.get("vnm_scatter") {
+        Some(value) => unit_value(path, material, "vnm_scatter", value)?,
+        None => DEFAULT_SCATTER,
+    };
     Ok(Medium {
         name,
         mesh: Mesh::default(),
         sigma_t,
         ior: material.optical_density.unwrap_or(DEFAULT_IOR),
         roughness,
-        scatter: crate::scene::DEFAULT_SCATTER,
+        scatter,
         is_void,
     })
 }

@@ -6,6 +6,8 @@
 //! name = "jelly"
 //! mesh = "cube.obj"            # .obj, .gltf or .glb; every mesh of the file, whatever its materials
 //! sigma_t = [2.0, 3.0, 4.0]
+//! scatter = 0.3                # optional, in [0, 1]: 1 (the default) diffuse translucency, 0
+//!                              # seen through like clear glass, between a mix
 //! translate = [0.0, 1.0, 0.0]  # optional placement, on [[medium]] and [[opaque]] alike
 //! rotate = [0.0, 45.0, 0.0]    # degrees, about x, then y, then z
 //! scale = 0.5                  # a number or [x, y, z]
@@ -53,6 +55,7 @@ use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
     resolve_relative, Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR, DEFAULT_ROUGHNESS,
+    DEFAULT_SCATTER,
 };
 
 #[derive(Debug, Deserialize)]
@@ -79,6 +82,8 @@ struct MediumToml {
     ior: Option<f32>,
     #[serde(default)]
     roughness: Option<f32>,
+    #[serde(default)]
+    scatter: Option<f32>,
     #[serde(default, rename = "void")]
     is_void: bool,
     #[serde(default)]
@@ -144,7 +149,7 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
             },
             ior: m.ior.unwrap_or(if m.is_void { 1.0 } else { DEFAULT_IOR }),
             roughness: m.roughness.unwrap_or(DEFAULT_ROUGHNESS),
-            scatter: crate::scene::DEFAULT_SCATTER,
+            scatter: m.scatter.unwrap_or(DEFAULT_SCATTER),
             is_void: m.is_void,
         });
     }

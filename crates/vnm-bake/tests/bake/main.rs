@@ -1,4 +1,4 @@
-//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, lights, normals, opaque surfaces beside the media, roughness, a scan.
+//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, lights, normals, opaque surfaces beside the media, roughness, scatter, a scan.
 
 mod analytic;
 mod closed_winding;
@@ -11,3 +11,4 @@ mod open_meshes;
 mod properties;
 mod roughness;
 mod scan;
+mod scatter;

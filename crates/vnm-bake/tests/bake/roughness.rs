@@ -1,34 +1,10 @@
 //! Roughness per medium from every input format (glTF `roughnessFactor`, scene TOML
 //! `roughness`, MTL `Pr` or `Ns`), and bake-file metadata written before the key existed.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use crate::common::{tetra_gltf, write, TETRA_OBJ};
 use vnm_bake::{load_scene, roughness_from_phong_exponent, MediumInfo, DEFAULT_ROUGHNESS};
-
-/// A closed tetrahedron (positions then u16 indices) in a base64 data URI.
-const TETRA_BUFFER: &str = "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAACAAEAAAABAAMAAAADAAIAAQACAAMA";
-
-/// A glTF of one tetrahedron; `material` is the primitive's material JSON, or none.
-fn tetra_gltf(material: Option<&str>) -> String {
-    let (materials, reference) = match material {
-        Some(m) => (format!(r#","materials":[{m}]"#), r#","material":0"#),
-        None => (String::new(), ""),
-    };
-    format!(
-        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
-"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1{reference}}}]}}],
-"buffers":[{{"byteLength":72,"uri":"{TETRA_BUFFER}"}}],
-"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":24}}],
-"accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}},
-{{"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}}]{materials}}}"#
-    )
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
-}
 
 fn roughness_of(path: &Path) -> Vec<f32> {
     load_scene(path)
@@ -69,9 +45,6 @@ fn gltf_roughness_factor_its_default_and_no_material() {
         [DEFAULT_ROUGHNESS]
     );
 }
-
-const TETRA_OBJ: &str =
-    "mtllib t.mtl\no t\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
 #[test]
 fn mtl_pr_then_ns_then_the_default() {

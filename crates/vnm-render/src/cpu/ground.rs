@@ -132,9 +132,9 @@ pub fn opaque_visibility(data: &FrameData, p: Vec3, n: Vec3) -> f32 {
     shadow_visibility(data, p + towards * (1.5 * texel))
 }
 
-/// The ground pass of `data`'s frame recomputed: per pixel the object does not cover, the
-/// opaque surface the camera sees (rgb radiance, alpha 1) and, with the ground on, the floor
-/// point's radiance and weight where it lies nearer (over the opaque surface behind its faded
+/// The ground pass of `data`'s frame recomputed: per pixel, the opaque surface the camera sees
+/// (rgb radiance, alpha 1) and, with the ground on, the floor point's radiance and weight where
+/// it lies nearer (behind the object on the pixels it covers) (over the opaque surface behind its faded
 /// edge), with the shadow of [`shadow_from_maps`] and [`shadow_visibility`]; `ambient` is the
 /// radiance a white plane reflects under the environment.
 pub fn ground_twin(
@@ -151,9 +151,7 @@ pub fn ground_twin(
         .map(|(x, y)| {
             let i = (y * w + x) as usize;
             let pos = data.camera_position[i];
-            if pos[3] > 0.5 {
-                return [0.0; 4];
-            }
+            // On the object's pixels, the plane behind it (the see-through pass reads it).
             let opaque = (pos[3] < -0.5).then(|| {
                 let p = Vec3::from_slice(&pos[..3]);
                 let n = Vec3::from_slice(&data.camera_normal[i][..3]);

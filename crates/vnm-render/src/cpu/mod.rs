@@ -8,6 +8,7 @@ mod quadrature;
 mod raymarch;
 mod reference;
 mod reflect;
+mod see_through;
 mod twin;
 
 pub use environment::{add_environment, background, environment_at, environment_twin};
@@ -22,6 +23,9 @@ pub use reference::{
     Convergence, DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
+pub use see_through::{
+    add_see_through, see_through_at, see_through_twin, SeenEnvironment, SeenGround,
+};
 pub use twin::{
     gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, TwinPixel,
 };

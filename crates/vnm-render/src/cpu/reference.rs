@@ -272,6 +272,7 @@ fn render_lit(
                             surface_id: surface_id(out.point),
                             medium: Some(out.medium),
                             object_id: 0.0,
+                            view_dir: (-dir).as_vec3().to_array(),
                             ..AovPixel::default()
                         };
                         let m_out = media.medium[out.medium as usize];

@@ -15,8 +15,18 @@ pub struct AovPixel {
     /// The surface reflection: of the light, plus of the environment when the frame reflects
     /// it (0 where the frame has neither).
     pub reflect: [f32; 3],
-    /// The transmission term: the light through the object, the VNM gather (or the reference).
+    /// The transmission term: the light through the object, the VNM gather (or the reference)
+    /// and, where the media do not scatter fully, the see-through term by its weight,
+    /// `(1 - w) L_vnm + w L_see`.
     pub transmit: [f32; 3],
+    /// The see-through term `L_see` before its weight: what the camera sees along its refracted
+    /// path through the media; 0 in a frame without one.
+    pub see_through: [f32; 3],
+    /// Optical thickness along the refracted camera path (every segment of the transmitted
+    /// branch); 0 in a frame without a see-through term.
+    pub view_tau: [f32; 3],
+    /// Unit vector from `x_out` towards the camera (against the camera ray).
+    pub view_dir: [f32; 3],
     /// Index (painter's order) of the medium whose surface is seen; `None` off the object.
     pub medium: Option<u32>,
     /// Position of the visible surface point `x_out` in the object's bake frame (the scene's,
@@ -44,6 +54,9 @@ impl Default for AovPixel {
             radiance: [0.0; 3],
             reflect: [0.0; 3],
             transmit: [0.0; 3],
+            see_through: [0.0; 3],
+            view_tau: [0.0; 3],
+            view_dir: [0.0; 3],
             medium: None,
             position: [0.0; 3],
             normal: [0.0; 3],
@@ -82,6 +95,8 @@ impl Aovs {
     /// the frame's reflection + transmission ([`FrameData::shaded`]).
     pub fn from_frame(data: &FrameData) -> Self {
         let camera = data.params.frame.camera_position;
+        let transmitted = data.transmitted();
+        let clip_from_world = data.params.frame.clip_from_world;
         let pixels = (0..data.radiance.len())
             .map(|i| {
                 let pos = data.camera_position[i];
@@ -98,14 +113,26 @@ impl Aovs {
                 let p = Vec3::from_slice(&pos[..3]);
                 let n = facing(Vec3::from_slice(&data.camera_normal[i][..3]), p, camera);
                 let id = data.camera_id[i];
-                let r = data.radiance[i];
+                let r = transmitted[i];
                 let (l, e) = (data.reflect[i], data.environment[i]);
+                let (see, view_tau) = match (data.see_through.get(i), data.view_paths.get(i)) {
+                    (Some(s), Some(path)) => {
+                        ([s[0], s[1], s[2]], path.tau(&data.params.media).to_array())
+                    }
+                    _ => ([0.0; 3], [0.0; 3]),
+                };
+                let (x, y) = (i as u32 % data.width, i as u32 / data.width);
+                let ray =
+                    crate::model::view::camera_ray(clip_from_world, data.width, data.height, x, y);
                 let s = [l[0] + e[0], l[1] + e[1], l[2] + e[2]];
                 let (tau, t) = (data.centre_tau[i], data.transmittance[i]);
                 AovPixel {
                     radiance: [r[0] + s[0], r[1] + s[1], r[2] + s[2]],
                     reflect: [s[0], s[1], s[2]],
                     transmit: [r[0], r[1], r[2]],
+                    see_through: see,
+                    view_tau,
+                    view_dir: (-ray).normalize_or_zero().to_array(),
                     medium: Some((pos[3] - 1.0).round() as u32),
                     position: p.to_array(),
                     normal: n.to_array(),

@@ -21,6 +21,13 @@ pub struct FrameData {
     /// others (alpha 0); all zero when the frame had neither (`RenderSettings::environment`,
     /// `RenderSettings::background` off).
     pub environment: Vec<[f32; 4]>,
+    /// The see-through pass: rgb the see-through term `L_see`, alpha its weight over the
+    /// transmission term ([`FrameData::transmitted`]); empty when the frame had none
+    /// ([`RenderSettings::sees_through`]).
+    pub see_through: Vec<[f32; 4]>,
+    /// The camera's paths through the media the see-through pass read, one per pixel; empty
+    /// when the frame had none.
+    pub view_paths: Vec<crate::model::gpu_data::GpuViewPath>,
     /// What lies around the object (the ground pass): the ground plane and the opaque surfaces,
     /// rgb radiance, alpha the weight over the background (1 on an opaque surface), and their
     /// shadow transmittance (rgb, alpha 1 where the plane or an opaque surface is seen); empty
@@ -68,11 +75,30 @@ pub struct FrameData {
 }
 
 impl FrameData {
-    /// The radiance of the frame: reflection of the light + reflection of the environment +
-    /// transmission on object pixels (rgb), alpha = the transmission's coverage. Without
-    /// reflection and environment it is [`FrameData::radiance`] exactly.
-    pub fn shaded(&self) -> Vec<[f32; 4]> {
+    /// The light transmitted through the object: the VNM term ([`FrameData::radiance`]) and
+    /// the see-through term by its weight, `(1 - w) L_vnm + w L_see`; alpha = coverage. Without
+    /// a see-through term (or where its weight is 0) it is [`FrameData::radiance`] exactly.
+    pub fn transmitted(&self) -> Vec<[f32; 4]> {
+        if self.see_through.is_empty() {
+            return self.radiance.clone();
+        }
         self.radiance
+            .iter()
+            .zip(&self.see_through)
+            .map(|(t, s)| {
+                let w = s[3];
+                let mix = |c: usize| t[c] * (1.0 - w) + s[c] * w;
+                [mix(0), mix(1), mix(2), t[3]]
+            })
+            .collect()
+    }
+
+    /// The radiance of the frame: reflection of the light + reflection of the environment +
+    /// transmission ([`FrameData::transmitted`]) on object pixels (rgb), alpha = the
+    /// transmission's coverage. Without reflection, environment and see-through term it is
+    /// [`FrameData::radiance`] exactly.
+    pub fn shaded(&self) -> Vec<[f32; 4]> {
+        self.transmitted()
             .iter()
             .zip(self.reflect.iter().zip(&self.environment))
             .map(|(t, (r, e))| {

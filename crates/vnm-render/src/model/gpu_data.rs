@@ -114,8 +114,8 @@ gpu_struct! {
         pub ior: f32,
         /// Perceptual surface roughness in [0, 1] (the GGX width is its square).
         pub roughness: f32,
-        /// Padding.
-        pub _pad0: u32,
+        /// How light leaves it, in [0, 1]: 1 the VNM term alone, 0 seen through.
+        pub scatter: f32,
         /// Padding.
         pub _pad1: u32,
         /// Padding.
@@ -399,6 +399,59 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// One pixel's camera path through the media (`view_paths[pixel]` of the see-through pass;
+    /// `view_paths::ViewPath`).
+    pub struct GpuViewPath as "ViewPath" {
+        /// Unit direction the path leaves the object in.
+        pub exit_dir: Vec3,
+        /// Product of the Fresnel transmittances along it; 0 for a dropped path.
+        pub throughput: f32,
+        /// Length in each of its channels.
+        pub lengths: Vec3,
+        /// The channels of `lengths`, a byte each from the lowest
+        /// (`view_paths::NO_CHANNEL`, 0xFF, for none).
+        pub channels: u32,
+        /// Where it leaves the object (world units).
+        pub exit_point: Vec3,
+        /// Its refractions and total internal reflections.
+        pub events: u32,
+    }
+}
+
+gpu_struct! {
+    /// What the see-through pass reads as `seen`: where the ground plane lies, if the frame has
+    /// one (the ground pass's output is looked up where a path meets it).
+    pub struct SeeThroughUniforms as "SeeThrough" {
+        /// Height (y) of the ground plane.
+        pub ground_height: f32,
+        /// 1 when the frame draws the ground plane (its pass output is bound); 0 otherwise.
+        pub has_ground: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+    }
+}
+
+impl GpuViewPath {
+    /// The LUT channel of the path's `k`-th length, `None` where it has fewer.
+    pub fn channel(&self, k: usize) -> Option<usize> {
+        let c = (self.channels >> (8 * k)) & 0xFF;
+        (k < crate::model::limits::PATH_CHANNELS && c != crate::model::limits::NO_CHANNEL)
+            .then_some(c as usize)
+    }
+
+    /// The optical thickness along the path, `sum_c sigma_t[c] len_c` (`view_tau`).
+    pub fn tau(&self, media: &MediaUniforms) -> Vec3 {
+        (0..crate::model::limits::PATH_CHANNELS)
+            .filter_map(|k| {
+                Some(media.channel_sigma_t[self.channel(k)?].truncate() * self.lengths[k])
+            })
+            .sum()
+    }
+}
+
+gpu_struct! {
     /// One triangle of the GPU mesh tracer (`trace_triangles`), in the bake's triangle order.
     pub struct GpuTraceTriangle as "TraceTriangle" {
         /// First vertex, world units.
@@ -561,6 +614,8 @@ pub fn wgsl_structs() -> String {
         TraceUniforms::wgsl_decl(),
         TracePairsUniforms::wgsl_decl(),
         TableSearchUniforms::wgsl_decl(),
+        GpuViewPath::wgsl_decl(),
+        SeeThroughUniforms::wgsl_decl(),
     ]
     .join("\n")
 }
@@ -661,6 +716,8 @@ pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<GpuField>)> {
         one::<TraceUniforms>(),
         one::<TracePairsUniforms>(),
         one::<TableSearchUniforms>(),
+        one::<GpuViewPath>(),
+        one::<SeeThroughUniforms>(),
     ]
 }
 

@@ -17,3 +17,14 @@ pub const REQUIRED_STORAGE_BUFFERS: u32 = LUT_BINDINGS as u32 + 1;
 /// How far path ends are moved inside the medium, in voxels (the bake's endpoint inset; the
 /// reference and the cell table's exact paths).
 pub const PATH_END_INSET_VOXELS: f64 = 1e-4;
+
+/// LUT channels one camera path through the media records (`crate::view_paths`); a path
+/// through more distinct media is dropped.
+pub const PATH_CHANNELS: usize = 3;
+
+/// A camera path's channel byte naming no channel.
+pub const NO_CHANNEL: u32 = 0xFF;
+
+/// Interface events (refractions and total internal reflections) a camera path may have
+/// before it is dropped.
+pub const MAX_PATH_EVENTS: u32 = 8;

@@ -58,6 +58,14 @@ pub struct RenderSettings {
     pub ior: Vec<f32>,
     /// Perceptual surface roughness per medium, in [0, 1].
     pub roughness: Vec<f32>,
+    /// How light leaves each medium, in [0, 1]: 1 the VNM term alone (diffuse translucency), 0
+    /// the see-through term alone (clear glass), between a mix; a pixel takes the scatter of
+    /// the medium whose surface it sees ([`RenderSettings::sees_through`]).
+    pub scatter: Vec<f32>,
+    /// Follow the camera rays through the media that do not scatter fully (scatter < 1;
+    /// [`crate::view_paths`]); off, every medium shows the VNM term alone, the image of vnm
+    /// before the see-through term existed.
+    pub see_through: bool,
     /// Add the surface reflection of the light (the reflect pass) to the radiance; off, the
     /// radiance is the transmission term alone, exactly as before reflection existed.
     pub reflect: bool,
@@ -133,6 +141,13 @@ impl RenderSettings {
             sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
             ior: bake.media.iter().map(|m| m.ior).collect(),
             roughness: bake.media.iter().map(|m| m.roughness).collect(),
+            // A void is never a surface: its scatter says nothing.
+            scatter: bake
+                .media
+                .iter()
+                .map(|m| if m.channel.is_some() { m.scatter } else { 1.0 })
+                .collect(),
+            see_through: true,
             reflect: true,
             environment: false,
             background: false,
@@ -163,6 +178,12 @@ impl RenderSettings {
             extra_lights: Vec::new(),
             ..self.clone()
         })
+    }
+
+    /// Whether the frame has a see-through term: [`RenderSettings::see_through`] on and some
+    /// medium with scatter below 1.
+    pub fn sees_through(&self) -> bool {
+        self.see_through && self.scatter.iter().any(|s| *s < 1.0)
     }
 
     /// Checks ranges; every error names the setting.
@@ -252,11 +273,20 @@ impl RenderSettings {
         if self.sigma_t.len() != bake.media.len()
             || self.ior.len() != bake.media.len()
             || self.roughness.len() != bake.media.len()
+            || self.scatter.len() != bake.media.len()
         {
             return bad(format!(
-                "sigma_t, ior and roughness need one entry per medium ({})",
+                "sigma_t, ior, roughness and scatter need one entry per medium ({})",
                 bake.media.len()
             ));
+        }
+        for (m, s) in bake.media.iter().zip(&self.scatter) {
+            if !(0.0..=1.0).contains(s) {
+                return bad(format!(
+                    "scatter {s} of medium \"{}\" must be in [0, 1]",
+                    m.name
+                ));
+            }
         }
         for (m, r) in bake.media.iter().zip(&self.roughness) {
             if !(0.0..=1.0).contains(r) {
@@ -434,7 +464,7 @@ impl FrameParams {
                 sigma_t,
                 ior: settings.ior[i],
                 roughness: settings.roughness[i],
-                _pad0: 0,
+                scatter: settings.scatter[i],
                 _pad1: 0,
                 _pad2: 0,
             };

@@ -92,12 +92,22 @@ pub(crate) struct DisplayPass {
     placeholder: CompareImage,
     /// The comparison image of the next run (the placeholder when `None`).
     compare: Option<wgpu::TextureView>,
-    /// The reflection of the next run (the black placeholder when `None`: a frame without).
-    reflection: Option<wgpu::TextureView>,
-    /// The environment term of the next run (the black placeholder when `None`).
-    environment: Option<wgpu::TextureView>,
-    /// The ground of the next run (the placeholder when `None`).
-    ground: Option<wgpu::TextureView>,
+    /// The terms of the next run's frame.
+    terms: FrameTerms,
+}
+
+/// The latest frame's terms besides the transmission, each `None` for a frame without (the
+/// black placeholder is bound instead).
+#[derive(Clone, Default)]
+pub(crate) struct FrameTerms {
+    /// The reflect target.
+    pub(crate) reflection: Option<wgpu::TextureView>,
+    /// The environment term.
+    pub(crate) environment: Option<wgpu::TextureView>,
+    /// The ground (the plane and the opaque surfaces).
+    pub(crate) ground: Option<wgpu::TextureView>,
+    /// The see-through term and its weight.
+    pub(crate) see_through: Option<wgpu::TextureView>,
 }
 
 impl DisplayPass {
@@ -117,22 +127,19 @@ impl DisplayPass {
             uniforms,
             placeholder: CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?,
             compare: None,
-            reflection: None,
-            environment: None,
-            ground: None,
+            terms: FrameTerms::default(),
         })
     }
 
-    /// Sets what the next run shows; `frame` is the latest frame's settings and `reflection`
-    /// its reflect target, if it had one.
+    /// Sets what the next run shows; `frame` is the latest frame's settings and `terms` the
+    /// targets it had.
     pub(crate) fn prepare(
         &mut self,
         queue: &wgpu::Queue,
         frame: &crate::model::params::RenderSettings,
         settings: &DisplaySettings,
         compare: Option<&CompareImage>,
-        reflection: Option<wgpu::TextureView>,
-        (environment, ground): (Option<wgpu::TextureView>, Option<wgpu::TextureView>),
+        terms: FrameTerms,
     ) {
         let mut mode = settings.mode;
         if mode == DisplayMode::Difference && compare.is_none() {
@@ -150,15 +157,13 @@ impl DisplayPass {
             background: glam::Vec3::from(bg),
             tau_max: settings.tau_max,
             tone_map: settings.tone_map.index(),
-            env_background: u32::from(frame.background && environment.is_some()),
+            env_background: u32::from(frame.background && terms.environment.is_some()),
             _pad1: 0,
             _pad2: 0,
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         self.compare = compare.map(|c| c.view.clone());
-        self.reflection = reflection;
-        self.environment = environment;
-        self.ground = ground;
+        self.terms = terms;
     }
 }
 
@@ -200,23 +205,22 @@ impl Pass<SceneGpu> for DisplayPass {
             return Err(RenderError::Gpu("display: no view to draw into".into()));
         };
         let compare = self.compare.as_ref().unwrap_or(&self.placeholder.view);
-        let reflection = self.reflection.as_ref().unwrap_or(&self.placeholder.view);
-        let environment = self.environment.as_ref().unwrap_or(&self.placeholder.view);
-        let ground = self.ground.as_ref().unwrap_or(&self.placeholder.view);
+        fn or_placeholder<'a>(
+            t: &'a Option<wgpu::TextureView>,
+            placeholder: &'a wgpu::TextureView,
+        ) -> wgpu::BindingResource<'a> {
+            wgpu::BindingResource::TextureView(t.as_ref().unwrap_or(placeholder))
+        }
+        let term = |t| or_placeholder(t, &self.placeholder.view);
         let resources = ctx.resources(&self.bindings, |b| match (b.kind, b.name) {
             (BindingKind::Uniform(_), _) => Some(self.uniforms.as_entire_binding()),
             (BindingKind::FloatTexture, "compare") => {
                 Some(wgpu::BindingResource::TextureView(compare))
             }
-            (BindingKind::FloatTexture, "reflection") => {
-                Some(wgpu::BindingResource::TextureView(reflection))
-            }
-            (BindingKind::FloatTexture, "environment") => {
-                Some(wgpu::BindingResource::TextureView(environment))
-            }
-            (BindingKind::FloatTexture, "ground") => {
-                Some(wgpu::BindingResource::TextureView(ground))
-            }
+            (BindingKind::FloatTexture, "reflection") => Some(term(&self.terms.reflection)),
+            (BindingKind::FloatTexture, "environment") => Some(term(&self.terms.environment)),
+            (BindingKind::FloatTexture, "ground") => Some(term(&self.terms.ground)),
+            (BindingKind::FloatTexture, "see_through") => Some(term(&self.terms.see_through)),
             _ => None,
         })?;
         let group = self

@@ -76,6 +76,16 @@ fn upload(
     texture
 }
 
+/// The environment as another pass binds it: handles to the environment pass's uniforms,
+/// textures and sampler (the see-through pass's).
+#[derive(Clone)]
+pub(crate) struct SharedEnv {
+    pub(crate) uniforms: wgpu::Buffer,
+    pub(crate) sky: wgpu::TextureView,
+    pub(crate) levels: wgpu::TextureView,
+    pub(crate) sampler: wgpu::Sampler,
+}
+
 /// The environment pass with its uniforms and environment textures.
 pub(crate) struct EnvPass {
     kernel: ScreenKernel,
@@ -141,6 +151,18 @@ impl EnvPass {
             levels: view(&levels, wgpu::TextureViewDimension::D2Array),
             textures: [sky, levels],
         });
+    }
+
+    /// The uploaded environment and the uniforms, for another pass to bind; `None` before an
+    /// environment is uploaded.
+    pub(crate) fn shared(&self) -> Option<SharedEnv> {
+        let env = self.env.as_ref()?;
+        Some(SharedEnv {
+            uniforms: self.uniforms.clone(),
+            sky: env.sky.clone(),
+            levels: env.levels.clone(),
+            sampler: self.sampler.clone(),
+        })
     }
 
     /// The environment textures as GPU resources (for `--stats`).

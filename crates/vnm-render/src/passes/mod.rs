@@ -9,4 +9,5 @@ pub(crate) mod ground;
 pub(crate) mod light;
 pub(crate) mod reflect;
 pub(crate) mod screen;
+pub(crate) mod see_through;
 pub(crate) mod surface;

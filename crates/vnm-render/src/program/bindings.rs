@@ -231,6 +231,30 @@ pub(crate) fn environment_group() -> BindGroupDecl {
     }
 }
 
+/// Group 1 of the see-through pass: the environment as the environment pass binds it, the
+/// camera's positions, each pixel's path through the media, the ground, and the term it
+/// writes.
+pub(crate) fn see_through_group() -> BindGroupDecl {
+    let c = wgpu::ShaderStages::COMPUTE;
+    BindGroupDecl {
+        include: "see_through_bindings.wgsl",
+        group: 1,
+        bindings: vec![
+            binding("env", BindingKind::Uniform("Environment"), c),
+            binding("cam_position", BindingKind::Target(Slot::CameraPosition), c),
+            binding("env_sky", BindingKind::FilterableTexture, c),
+            binding("env_levels", BindingKind::FilterableTextureArray, c),
+            binding("env_sampler", BindingKind::Sampler, c),
+            binding("view_paths", BindingKind::StorageArray("ViewPath"), c),
+            binding("seen", BindingKind::Uniform("SeeThrough"), c),
+            // The ground pass's output of this frame (a graph target of an earlier run: the
+            // pass runs after every light's), or a placeholder without the ground.
+            binding("ground", BindingKind::FloatTexture, c),
+            binding("out_see_through", BindingKind::Output(Slot::SeeThrough), c),
+        ],
+    }
+}
+
 /// Group 2 of the ground pass: its uniforms, the camera's coverage, the light and light-exit
 /// maps it reads, and the ground and its shadow it writes.
 pub(crate) fn ground_targets_group() -> BindGroupDecl {
@@ -301,6 +325,9 @@ pub(crate) fn display_group() -> BindGroupDecl {
             binding("environment", BindingKind::FloatTexture, f),
             // The ground (rgb, alpha its weight over the background), or the placeholder.
             binding("ground", BindingKind::FloatTexture, f),
+            // The see-through term (rgb, alpha its weight over the transmission term), or the
+            // placeholder (weight 0: the transmission term alone).
+            binding("see_through", BindingKind::FloatTexture, f),
         ],
     }
 }
@@ -368,7 +395,7 @@ pub(crate) fn table_search_group() -> BindGroupDecl {
 }
 
 /// Every group, for the shader resolver and the tests.
-pub(crate) fn all_groups() -> [BindGroupDecl; 12] {
+pub(crate) fn all_groups() -> [BindGroupDecl; 13] {
     [
         tap_coverage_group(),
         ground_targets_group(),
@@ -379,6 +406,7 @@ pub(crate) fn all_groups() -> [BindGroupDecl; 12] {
         reflect_targets_group(),
         environment_group(),
         display_group(),
+        see_through_group(),
         mesh_bvh_group(),
         trace_pairs_group(),
         table_search_group(),

@@ -46,6 +46,14 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/environment.wgsl"),
     ),
     (
+        "env_lookup.wgsl",
+        include_str!("../../shaders/env_lookup.wgsl"),
+    ),
+    (
+        "see_through.wgsl",
+        include_str!("../../shaders/see_through.wgsl"),
+    ),
+    (
         "light_exit.wgsl",
         include_str!("../../shaders/light_exit.wgsl"),
     ),
@@ -82,6 +90,7 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("reflect.wgsl", &["cs_reflect"]),
     ("display.wgsl", &["vs_display", "fs_display"]),
     ("environment.wgsl", &["cs_environment"]),
+    ("see_through.wgsl", &["cs_see_through"]),
     ("light_exit.wgsl", &["vs_light_exit", "fs_light_exit"]),
     ("ground.wgsl", &["cs_ground"]),
     ("shadow.wgsl", &["vs_shadow", "fs_shadow"]),

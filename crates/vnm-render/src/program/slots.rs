@@ -23,6 +23,9 @@ pub(crate) enum Slot {
     /// The environment pass: its reflection on the object (alpha 1), the background elsewhere
     /// (alpha 0).
     Environment,
+    /// The see-through pass: rgb the see-through term `L_see`, alpha its weight (1 - the
+    /// path's scatter) over the VNM term.
+    SeeThrough,
     /// Light-exit map: Ft at the surface where each light ray leaves the object (r).
     LightExitFt,
     /// Light-exit map: surface id of the exit point.
@@ -63,7 +66,8 @@ impl Slot {
             | Slot::CentreTau
             | Slot::Transmittance
             | Slot::Reflect
-            | Slot::Environment => F::Rgba32Float,
+            | Slot::Environment
+            | Slot::SeeThrough => F::Rgba32Float,
             Slot::Tau => F::Rgba16Float,
             Slot::LightCoverage => F::Rgba32Float,
             Slot::ShadowHeight => F::R32Float,

@@ -51,7 +51,8 @@ impl Renderer {
             self.coverage_level = None;
         }
         let environment = settings.environment || settings.background;
-        if environment {
+        let see_through = settings.sees_through();
+        if environment || see_through {
             if !self.environment.has_environment() {
                 let studio = PrefilteredEnv::new(&crate::model::env_map::EnvMap::studio());
                 self.set_environment(&studio);
@@ -96,6 +97,15 @@ impl Renderer {
         let table_inputs =
             crate::tables::tau_table::TableInputs::of(&params, self.table_margin_voxels);
         let mut times = Vec::new();
+        let view_paths_trace = if see_through {
+            let trace = self.prepare_view_paths(settings, &params)?;
+            if let (Some(d), true) = (trace, timing != Timing::Off) {
+                times.push(("view paths", d));
+            }
+            trace
+        } else {
+            None
+        };
         let mut tau_table_build = None;
         // Whether the light pass already ran this frame (a table is built from its maps).
         let mut light_ran = false;
@@ -162,6 +172,14 @@ impl Renderer {
         self.light_inputs = Some(inputs);
         self.coverage_level = Some(coverage_level);
         self.render_extra_lights(settings, size, timing, &mut times)?;
+        if see_through {
+            // After every light: the ground it sees is lit by all of them.
+            let ground_height = settings
+                .ground
+                .then(|| crate::model::ground::ground_plane(&self.bake.mesh.positions).0);
+            self.see_through.prepare(&self.queue, ground_height);
+            times.extend(self.run_graph(&[FramePass::SeeThrough], size, timing, None)?);
+        }
         self.last = Some((settings.clone(), params));
         Ok(FrameTimings {
             passes: times,
@@ -169,6 +187,7 @@ impl Renderer {
             light_reused,
             tau_table_build,
             cell_table_build,
+            view_paths_trace,
         })
     }
 
@@ -269,6 +288,7 @@ impl Renderer {
                     FramePass::GatherCells => &self.gather_cells,
                     FramePass::Reflect => &self.reflect,
                     FramePass::Environment => &self.environment,
+                    FramePass::SeeThrough => &self.see_through,
                     FramePass::LightExit => &self.light_exit,
                     FramePass::Ground => &self.ground,
                     FramePass::Display => &self.display,

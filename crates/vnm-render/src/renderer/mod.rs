@@ -5,6 +5,7 @@ mod frame;
 mod lights;
 mod output;
 mod read_frame;
+mod see_through;
 pub(crate) mod table_job;
 mod tables;
 mod worker;
@@ -48,6 +49,10 @@ pub struct FrameTimings {
     /// of the build and upload (the first also builds the exact tracer), also in `passes` as
     /// "light cells" when the frame was timed.
     pub cell_table_build: Option<Duration>,
+    /// A see-through frame that traced the camera's paths anew (the camera, the size, the
+    /// placement or an ior changed): the wall-clock time of the trace and upload, also in
+    /// `passes` as "view paths" when the frame was timed.
+    pub view_paths_trace: Option<Duration>,
 }
 
 /// Everything the light pass reads that can change between frames: the light camera and
@@ -101,6 +106,8 @@ enum FramePass {
     Reflect,
     /// The environment's reflection and the background.
     Environment,
+    /// What the camera sees through the media that do not scatter fully.
+    SeeThrough,
     /// The farthest surface from the light (the ground's shadow reads it).
     LightExit,
     /// The ground plane and the opaque surfaces, lit, with the object's coloured shadow.
@@ -130,6 +137,10 @@ pub struct Renderer {
     tap_coverage: crate::passes::coverage::TapCoveragePass,
     reflect: ReflectPass,
     environment: EnvPass,
+    see_through: crate::passes::see_through::SeeThroughPass,
+    /// The camera's paths through the media of the latest see-through frame, as traced and as
+    /// uploaded, and how many traces this renderer has made.
+    view_paths: see_through::ViewPathState,
     light_exit: SurfacePass,
     shadow: SurfacePass,
     ground: GroundPass,
@@ -254,6 +265,8 @@ impl Renderer {
             tap_coverage: crate::passes::coverage::TapCoveragePass::new(&device, &frame_layout),
             reflect: ReflectPass::new(&device, &frame_layout),
             environment: EnvPass::new(&device, &frame_layout),
+            see_through: crate::passes::see_through::SeeThroughPass::new(&device, &frame_layout),
+            view_paths: see_through::ViewPathState::default(),
             light_exit: crate::passes::light::light_exit_pass(raster_layouts()),
             ground: GroundPass::new(&device, &frame_layout, scene.layout()),
             display: DisplayPass::new(&device, &queue)?,
@@ -301,6 +314,9 @@ impl Renderer {
     pub fn set_environment(&mut self, env: &PrefilteredEnv) {
         self.environment
             .set_environment(&self.device, &self.queue, env);
+        if let Some(shared) = self.environment.shared() {
+            self.see_through.set_environment(shared);
+        }
         self.ambient = env.diffuse(glam::Vec3::Y);
     }
 
@@ -387,6 +403,7 @@ impl Renderer {
             &self.media_buffer,
         ));
         all.extend(self.environment.resources());
+        all.extend(self.see_through.resources());
         all.extend(self.scene.light_sums().resources());
         all.extend(self.targets.resources());
         all

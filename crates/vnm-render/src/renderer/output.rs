@@ -16,30 +16,22 @@ impl Renderer {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
         let size = FrameSize::of(frame, params);
-        let reflection = if frame.reflect {
-            Some(self.targets.get(Slot::Reflect)?.view.clone())
-        } else {
-            None
+        let view = |on: bool, slot: Slot| -> Result<Option<wgpu::TextureView>> {
+            Ok(if on {
+                Some(self.targets.get(slot)?.view.clone())
+            } else {
+                None
+            })
         };
-        let environment = if frame.environment || frame.background {
-            Some(self.targets.get(Slot::Environment)?.view.clone())
-        } else {
-            None
+        let terms = crate::passes::display::FrameTerms {
+            reflection: view(frame.reflect, Slot::Reflect)?,
+            environment: view(frame.environment || frame.background, Slot::Environment)?,
+            // The ground pass's output: the plane and the opaque surfaces.
+            ground: view(frame.ground || !self.opaque.is_empty(), Slot::Ground)?,
+            see_through: view(frame.sees_through(), Slot::SeeThrough)?,
         };
-        // The ground pass's output: the plane and the opaque surfaces.
-        let ground = if frame.ground || !self.opaque.is_empty() {
-            Some(self.targets.get(Slot::Ground)?.view.clone())
-        } else {
-            None
-        };
-        self.display.prepare(
-            &self.queue,
-            frame,
-            settings,
-            compare,
-            reflection,
-            (environment, ground),
-        );
+        self.display
+            .prepare(&self.queue, frame, settings, compare, terms);
         self.run_graph(&[FramePass::Display], size, Timing::Off, Some(target))?;
         Ok(())
     }
@@ -81,6 +73,7 @@ impl Renderer {
             settings,
             params,
             &self.opaque,
+            self.view_paths(),
         )
     }
 }

@@ -40,6 +40,7 @@ pub(crate) fn read_frame(
     settings: &RenderSettings,
     params: &FrameParams,
     opaque: &crate::model::opaque::OpaqueGeometry,
+    paths: Option<&crate::view_paths::ViewPaths>,
 ) -> Result<FrameData> {
     // The ground pass runs for the ground plane and for the opaque surfaces.
     let ground = settings.ground || !opaque.is_empty();
@@ -64,6 +65,11 @@ pub(crate) fn read_frame(
             read_vec4(device, queue, pool, Slot::Environment)?
         } else {
             vec![[0.0; 4]; settings.width as usize * settings.height as usize]
+        },
+        see_through: read_if(settings.sees_through(), Slot::SeeThrough)?,
+        view_paths: match (settings.sees_through(), paths) {
+            (true, Some(paths)) => paths.to_gpu(),
+            _ => Vec::new(),
         },
         ground: read_if(ground, Slot::Ground)?,
         ground_shadow: read_if(ground, Slot::GroundShadow)?,

@@ -5,7 +5,7 @@
 use crate::common;
 
 use glam::Vec3;
-use vnm_render::{cpu, EnvMap, PrefilteredEnv};
+use vnm_render::{cpu, EnvMap, PrefilteredEnv, RenderSettings};
 
 const SIZE: u32 = 64;
 
@@ -126,18 +126,30 @@ fn frames_without_the_ground_are_unchanged() {
     let before = common::render(&mut r, &plain);
     assert!(before.ground.is_empty() && before.light_exit_id.is_empty());
     let with = common::render(&mut r, &settings(&bake));
-    // The ground lies behind the object: the object's pixels do not change.
-    assert_eq!(with.shaded(), before.shaded());
+    // The ground lies behind the object: its transmission term does not change, and neither
+    // do its pixels where nothing is seen through.
+    assert_eq!(with.radiance, before.radiance);
+    let opaque_look = |s: &RenderSettings| RenderSettings {
+        see_through: false,
+        ..s.clone()
+    };
+    let before_seen = common::render(&mut r, &opaque_look(&plain));
+    let with_seen = common::render(&mut r, &opaque_look(&settings(&bake)));
+    assert_eq!(with_seen.shaded(), before_seen.shaded());
+    // The clear glass shows the floor through it.
+    assert_ne!(with.shaded(), before.shaded());
     let behind = with.background().unwrap();
     let flat = before.background().unwrap();
     assert_ne!(behind, flat, "the ground shows");
     let after = common::render(&mut r, &plain);
     assert_eq!(after.background(), before.background(), "bit for bit");
-    // Without the environment and the ground, nothing is drawn behind the object.
+    // Without the environment, the ground and the see-through term (the glass would see
+    // black), nothing is drawn behind the object and the image is the gather's.
     let mut bare = plain.clone();
     bare.background = false;
     bare.environment = false;
     bare.reflect = false;
+    bare.see_through = false;
     let frame = common::render(&mut r, &bare);
     assert!(frame.background().is_none());
     assert_eq!(frame.shaded(), frame.radiance);

@@ -44,6 +44,7 @@ fn frame_hash(f: &FrameData) -> u64 {
         &f.light_position,
         &f.centre_tau,
         &f.transmittance,
+        &f.see_through,
     ] {
         fnv1a(&mut h, bytemuck::cast_slice(img));
     }

@@ -15,5 +15,6 @@ mod lights;
 mod opaque_surfaces;
 mod raymarch;
 mod scene_cameras;
+mod see_through;
 mod smooth_lookup;
 mod table_search;

@@ -1,8 +1,11 @@
-//! Analytic test geometry and bakes made once per test binary, shared by the bake tests.
+//! Analytic test geometry, tiny scene files for the importer tests and bakes made once per test
+//! binary, shared by the bake tests.
 #![allow(dead_code, unreachable_pub, missing_docs)]
 
 mod bake_once;
 pub mod winding_truth;
+
+use std::path::{Path, PathBuf};
 
 // Each test binary uses some of the helpers.
 #[allow(unused_imports)]
@@ -45,6 +48,36 @@ pub fn scene(media: Vec<Medium>) -> Scene {
     .validate(std::path::Path::new("test-scene"))
     .expect("valid test scene")
 }
+
+/// A closed tetrahedron (positions then u16 indices) in a base64 data URI.
+pub const TETRA_BUFFER: &str = "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAACAAEAAAABAAMAAAADAAIAAQACAAMA";
+
+/// A glTF of one tetrahedron; `material` is the primitive's material JSON, or none.
+pub fn tetra_gltf(material: Option<&str>) -> String {
+    let (materials, reference) = match material {
+        Some(m) => (format!(r#","materials":[{m}]"#), r#","material":0"#),
+        None => (String::new(), ""),
+    };
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1{reference}}}]}}],
+"buffers":[{{"byteLength":72,"uri":"{TETRA_BUFFER}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":24}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}},
+{{"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}}]{materials}}}"#
+    )
+}
+
+/// Writes `text` to `dir/name`; returns the path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// An OBJ tetrahedron (outward faces) of material `m` from `t.mtl`.
+pub const TETRA_OBJ: &str =
+    "mtllib t.mtl\no t\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
 /// Length of segment `a -> b` inside the analytic sphere `(c, r)`.
 pub fn chord_in_sphere(a: DVec3, b: DVec3, c: DVec3, r: f64) -> f64 {

@@ -1,0 +1,44 @@
+// The prefiltered environment looked up by direction and roughness: what the environment and
+// see-through passes share. Needs the bindings `env` (Environment uniforms), `env_sky`,
+// `env_levels` and `env_sampler` of the including pass.
+// CPU twin: crates/vnm-render/src/model/env_prefilter.rs (`specular`, `EnvMap::sample`).
+
+// Number of specular levels above level 0 (LEVEL_ROUGHNESS in env_prefilter.rs).
+const SPECULAR_LEVELS: f32 = 4.0;
+
+fn env_uv(d_in: vec3<f32>) -> vec2<f32> {
+    // Rotated into the environment's frame (rotate_y(d, -rotation) in env_map.rs).
+    let c = env.rotation_cos;
+    let s = env.rotation_sin;
+    let d = vec3<f32>(c * d_in.x - s * d_in.z, d_in.y, c * d_in.z + s * d_in.x);
+    let l2 = dot(d, d);
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (l2 > 1e-30) {
+        n = d * inverseSqrt(l2);
+    }
+    let u = atan2(n.x, n.z) / (2.0 * PI) + 0.5;
+    let v = acos(clamp(n.y, -1.0, 1.0)) / PI;
+    return vec2<f32>(u, v);
+}
+
+fn env_level(uv: vec2<f32>, level: u32) -> vec3<f32> {
+    if (level == 0u) {
+        return textureSampleLevel(env_sky, env_sampler, uv, 0.0).rgb;
+    }
+    return textureSampleLevel(env_levels, env_sampler, uv, i32(level) - 1, 0.0).rgb;
+}
+
+// P(d, roughness): the two levels around the roughness blended linearly (`specular` in
+// env_prefilter.rs).
+fn env_specular(d: vec3<f32>, roughness: f32) -> vec3<f32> {
+    let r = select(1.0, clamp(roughness, 0.0, 1.0), roughness == roughness);
+    let t = r * SPECULAR_LEVELS;
+    let k = min(u32(floor(t)), u32(SPECULAR_LEVELS) - 1u);
+    let f = t - f32(k);
+    let uv = env_uv(d);
+    let a = env_level(uv, k);
+    if (f > 0.0) {
+        return mix(a, env_level(uv, k + 1u), f);
+    }
+    return a;
+}

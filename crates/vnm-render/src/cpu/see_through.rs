@@ -1,0 +1,182 @@
+//! CPU twin of the see-through pass (shaders/see_through.wgsl) from a frame's camera paths
+//! ([`see_through_twin`]), and the see-through term of the reference, whose paths are traced by
+//! the same [`crate::view_paths::ViewPathTracer`] ([`add_see_through`]).
+
+use glam::Vec3;
+
+use crate::error::{RenderError, Result};
+use crate::model::aov::Aovs;
+use crate::model::env_map::rotate_y;
+use crate::model::env_prefilter::PrefilteredEnv;
+use crate::model::frame_data::FrameData;
+use crate::model::gpu_data::{GpuViewPath, MediaUniforms};
+use crate::model::params::{FrameParams, RenderSettings};
+use crate::view_paths::{ViewPathKey, ViewPathTracer};
+
+/// What the environment looks like to a see-through path: the prefiltered map, its rotation
+/// (degrees, [`FrameParams::env_rotation`]) and intensity; `None` when the frame shows no
+/// environment (the paths then see black).
+#[derive(Clone, Copy)]
+pub struct SeenEnvironment<'a> {
+    /// The prefiltered environment.
+    pub env: &'a PrefilteredEnv,
+    /// Its rotation about +y, degrees.
+    pub rotation: f32,
+    /// Linear factor on it.
+    pub intensity: f32,
+}
+
+impl<'a> SeenEnvironment<'a> {
+    /// The environment of a frame of `settings` (`None` when it shows none).
+    pub fn of(
+        env: &'a PrefilteredEnv,
+        settings: &RenderSettings,
+        params: &FrameParams,
+    ) -> Option<Self> {
+        (settings.environment || settings.background).then_some(Self {
+            env,
+            rotation: params.env_rotation,
+            intensity: settings.env_intensity,
+        })
+    }
+}
+
+/// The ground plane as a see-through frame shows it: its height and the ground pass's output
+/// (row-major, the frame's size), looked up where a path meets the plane on screen.
+#[derive(Clone, Copy)]
+pub struct SeenGround<'a> {
+    /// Height (y) of the plane.
+    pub height: f32,
+    /// The ground pass's output: rgb radiance, alpha its weight over the environment.
+    pub texels: &'a [[f32; 4]],
+    /// The frame's camera.
+    pub clip_from_world: glam::Mat4,
+    /// The frame's size.
+    pub size: (u32, u32),
+}
+
+impl SeenGround<'_> {
+    /// The ground pass's output where the ray from `origin` along `d` meets the plane, if it
+    /// does so on screen (`seen_along` in shaders/see_through.wgsl).
+    fn along(&self, origin: Vec3, d: Vec3) -> Option<[f32; 4]> {
+        if !(d.y < 0.0 && origin.y > self.height) {
+            return None;
+        }
+        let g = origin + d * ((self.height - origin.y) / d.y);
+        let c = self.clip_from_world * g.extend(1.0);
+        if c.w.is_nan() || c.w <= 0.0 {
+            return None;
+        }
+        let ndc = glam::Vec2::new(c.x, c.y) / c.w;
+        if ndc.abs().max_element() >= 1.0 {
+            return None;
+        }
+        let (w, h) = (self.size.0 as f32, self.size.1 as f32);
+        let x = (((ndc.x + 1.0) * 0.5 * w).floor()).min(w - 1.0) as usize;
+        let y = (((1.0 - ndc.y) * 0.5 * h).floor()).min(h - 1.0) as usize;
+        self.texels.get(y * self.size.0 as usize + x).copied()
+    }
+}
+
+/// The see-through pass at one object pixel whose surface medium is `surface` (painter's
+/// index): rgb `L_see`, alpha its weight over the VNM term.
+pub fn see_through_at(
+    path: &GpuViewPath,
+    surface: usize,
+    media: &MediaUniforms,
+    (seen, ground): (Option<SeenEnvironment<'_>>, Option<SeenGround<'_>>),
+) -> [f32; 4] {
+    let medium = media.medium[surface];
+    let weight = 1.0 - medium.scatter;
+    let sky = match seen {
+        Some(s) => {
+            let d = rotate_y(path.exit_dir, -s.rotation);
+            s.env.specular(d, medium.roughness) * s.intensity
+        }
+        None => Vec3::ZERO,
+    };
+    let behind = match ground.and_then(|g| g.along(path.exit_point, path.exit_dir)) {
+        Some(g) => sky.lerp(Vec3::new(g[0], g[1], g[2]), g[3]),
+        None => sky,
+    };
+    let l = path.throughput * (-path.tau(media)).exp() * behind;
+    let l = if l.is_finite() && l.min_element() >= 0.0 {
+        l
+    } else {
+        Vec3::ZERO
+    };
+    l.extend(weight).to_array()
+}
+
+/// The see-through pass of `data`'s frame recomputed from its camera G-buffer and the paths it
+/// uploaded (all zero off the object), with the ground plane of `bake` where the frame shows
+/// it; `None` when the frame had no see-through term.
+pub fn see_through_twin(
+    bake: &vnm_bake::Bake,
+    data: &FrameData,
+    env: &PrefilteredEnv,
+) -> Option<Vec<[f32; 4]>> {
+    if data.view_paths.is_empty() {
+        return None;
+    }
+    let seen = SeenEnvironment::of(env, &data.settings, &data.params);
+    let ground = data.settings.ground.then(|| SeenGround {
+        height: crate::model::ground::ground_plane(&bake.mesh.positions).0,
+        texels: &data.ground,
+        clip_from_world: data.params.frame.clip_from_world,
+        size: (data.width, data.height),
+    });
+    Some(
+        data.camera_position
+            .iter()
+            .zip(&data.view_paths)
+            .map(|(p, path)| {
+                if p[3] <= 0.5 {
+                    return [0.0; 4];
+                }
+                let surface = (p[3] - 1.0).round() as usize;
+                see_through_at(path, surface, &data.params.media, (seen, ground))
+            })
+            .collect(),
+    )
+}
+
+/// Adds the see-through term to `aovs` (the reference's, of `bake` with `settings`; the
+/// reference has no ground plane, so its paths see the environment): traces the camera's paths
+/// with the renderer's tracer, and per object pixel sets `see_through`,
+/// `view_tau`, `transmit = (1 - w) transmit + w L_see` and `radiance = transmit + reflect`. Does
+/// nothing when the frame has no see-through term ([`RenderSettings::sees_through`]).
+pub fn add_see_through(
+    aovs: &mut Aovs,
+    bake: &vnm_bake::Bake,
+    settings: &RenderSettings,
+    env: Option<&PrefilteredEnv>,
+) -> Result<()> {
+    if !settings.sees_through() {
+        return Ok(());
+    }
+    let params = FrameParams::new(bake, settings)?;
+    let tracer = vnm_bake::MeshTracer::from_bake(bake)
+        .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+    let key = ViewPathKey {
+        clip_from_world: params.frame.clip_from_world,
+        width: settings.width,
+        height: settings.height,
+        ior: settings.ior.clone(),
+    };
+    let paths = ViewPathTracer::new(&tracer, bake)?.trace_image(&key);
+    let seen = env.and_then(|e| SeenEnvironment::of(e, settings, &params));
+    for (p, path) in aovs.pixels.iter_mut().zip(&paths.paths) {
+        let Some(medium) = p.medium.filter(|_| p.mask > 0.5) else {
+            continue;
+        };
+        let path = path.to_gpu();
+        let see = see_through_at(&path, medium as usize, &params.media, (seen, None));
+        let w = see[3];
+        p.see_through = [see[0], see[1], see[2]];
+        p.view_tau = path.tau(&params.media).to_array();
+        p.transmit = [0, 1, 2].map(|c| p.transmit[c] * (1.0 - w) + see[c] * w);
+        p.radiance = [0, 1, 2].map(|c| p.transmit[c] + p.reflect[c]);
+    }
+    Ok(())
+}

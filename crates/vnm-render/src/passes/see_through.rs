@@ -1,0 +1,177 @@
+//! The see-through pass: per object pixel, what the camera sees along its refracted path
+//! through the media ([`crate::view_paths`]), the environment in the direction the path leaves
+//! in, attenuated by the path's Fresnel transmittances and `exp(-tau)`, and its weight over the
+//! VNM term from the media's scatter, into [`crate::program::slots::Slot::SeeThrough`]
+//! (shaders/see_through.wgsl, compute); a path that meets the ground plane sees the ground
+//! pass's output there. The paths are traced on the CPU and uploaded when they change; the
+//! environment is the environment pass's. It runs after every light's passes, so the ground it
+//! sees is lit by all of them. CPU twin: [`crate::cpu::see_through_twin`].
+
+use crate::error::{RenderError, Result};
+use crate::graph::PassContext;
+use crate::model::gpu_data::{GpuViewPath, SeeThroughUniforms};
+use crate::passes::environment::SharedEnv;
+use crate::passes::screen::{ScreenKernel, ScreenPass};
+use crate::program::bindings::{Binding, BindingKind};
+use crate::program::slots::Slot;
+use crate::scene_gpu::SceneGpu;
+
+/// The see-through pass with its paths buffer and the environment it reads.
+pub(crate) struct SeeThroughPass {
+    kernel: ScreenKernel,
+    env: Option<SharedEnv>,
+    paths: Option<wgpu::Buffer>,
+    uniforms: wgpu::Buffer,
+    /// Whether the frame has a ground plane (the pool's ground target is bound).
+    ground: bool,
+    /// Bound in place of the ground without one.
+    placeholder: wgpu::TextureView,
+}
+
+impl SeeThroughPass {
+    pub(crate) fn new(device: &wgpu::Device, frame_layout: &wgpu::BindGroupLayout) -> Self {
+        Self {
+            kernel: ScreenKernel::new(
+                device,
+                "see through",
+                ("see_through.wgsl", &["cs_see_through"]),
+                frame_layout,
+                None,
+                crate::program::bindings::see_through_group(),
+            ),
+            env: None,
+            paths: None,
+            uniforms: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("vnm see through"),
+                size: std::mem::size_of::<SeeThroughUniforms>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            ground: false,
+            placeholder: device
+                .create_texture(&crate::gpu::util::texture_2d(
+                    "vnm see through ground placeholder",
+                    (1, 1),
+                    wgpu::TextureFormat::Rgba32Float,
+                    wgpu::TextureUsages::TEXTURE_BINDING,
+                    &[],
+                ))
+                .create_view(&wgpu::TextureViewDescriptor::default()),
+        }
+    }
+
+    /// Writes the uniforms of a frame: the ground plane at `ground_height`, or none.
+    pub(crate) fn prepare(&mut self, queue: &wgpu::Queue, ground_height: Option<f32>) {
+        self.ground = ground_height.is_some();
+        let uniforms = SeeThroughUniforms {
+            ground_height: ground_height.unwrap_or(0.0),
+            has_ground: u32::from(self.ground),
+            _pad0: 0,
+            _pad1: 0,
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+    }
+
+    /// Reads the environment pass's environment and uniforms from now on.
+    pub(crate) fn set_environment(&mut self, env: SharedEnv) {
+        self.env = Some(env);
+    }
+
+    /// Uploads one path per pixel, row-major (reallocating only when they outgrow the buffer).
+    /// Refused when they exceed the device's storage-binding limit.
+    pub(crate) fn upload_paths(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        paths: &[GpuViewPath],
+    ) -> Result<()> {
+        let bytes = std::mem::size_of_val(paths).max(std::mem::size_of::<GpuViewPath>()) as u64;
+        let limit = device.limits().max_storage_buffer_binding_size;
+        if bytes > limit {
+            return Err(RenderError::InvalidSettings(format!(
+                "the see-through term's paths take {:.0} MiB at this image size, over this \
+                 device's {:.0} MiB storage binding: render smaller or without it \
+                 (--no-see-through)",
+                bytes as f64 / (1 << 20) as f64,
+                limit as f64 / (1 << 20) as f64
+            )));
+        }
+        if self.paths.as_ref().is_none_or(|b| b.size() < bytes) {
+            self.paths = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("vnm view paths"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        let buffer = self.paths.as_ref().expect("allocated above");
+        queue.write_buffer(buffer, 0, bytemuck::cast_slice(paths));
+        Ok(())
+    }
+
+    /// The paths buffer as a GPU resource (for `--stats`).
+    pub(crate) fn resources(&self) -> Vec<crate::gpu::resources::GpuResource> {
+        self.paths
+            .iter()
+            .map(|b| crate::gpu::resources::GpuResource::buffer("vnm view paths", b))
+            .collect()
+    }
+}
+
+impl ScreenPass for SeeThroughPass {
+    fn kernel(&self) -> &ScreenKernel {
+        &self.kernel
+    }
+
+    fn resource<'r>(
+        &'r self,
+        ctx: &'r PassContext<'_, SceneGpu>,
+        binding: &Binding,
+    ) -> Option<wgpu::BindingResource<'r>> {
+        let env = self.env.as_ref()?;
+        match (binding.kind, binding.name) {
+            (BindingKind::Uniform(_), "seen") => Some(self.uniforms.as_entire_binding()),
+            (BindingKind::FloatTexture, "ground") => {
+                Some(wgpu::BindingResource::TextureView(if self.ground {
+                    &ctx.targets.get(Slot::Ground).ok()?.view
+                } else {
+                    &self.placeholder
+                }))
+            }
+            _ => self.environment_resource(env, binding),
+        }
+    }
+
+    fn before_dispatch(
+        &self,
+        _ctx: &PassContext<'_, SceneGpu>,
+        _encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<()> {
+        if self.env.is_none() || self.paths.is_none() {
+            return Err(RenderError::Gpu(
+                "see through: no environment or no paths uploaded".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl SeeThroughPass {
+    /// The rows the environment pass's resources fill, and the paths.
+    fn environment_resource<'r>(
+        &'r self,
+        env: &'r SharedEnv,
+        binding: &Binding,
+    ) -> Option<wgpu::BindingResource<'r>> {
+        match binding.kind {
+            BindingKind::StorageArray(_) => Some(self.paths.as_ref()?.as_entire_binding()),
+            BindingKind::Uniform(_) => Some(env.uniforms.as_entire_binding()),
+            BindingKind::FilterableTexture => Some(wgpu::BindingResource::TextureView(&env.sky)),
+            BindingKind::FilterableTextureArray => {
+                Some(wgpu::BindingResource::TextureView(&env.levels))
+            }
+            BindingKind::Sampler => Some(wgpu::BindingResource::Sampler(&env.sampler)),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! The camera's paths through the media for a see-through frame: traced on the CPU when what
+//! they depend on changes ([`crate::view_paths::ViewPathKey`]), uploaded for the see-through
+//! pass, and kept for the read-back and the twins.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::*;
+use crate::view_paths::{ViewPathKey, ViewPathTracer, ViewPaths};
+
+/// The latest paths and the tracer that made them.
+#[derive(Default)]
+pub(super) struct ViewPathState {
+    /// The mesh tracer over the bake's media, built by the first see-through frame.
+    tracer: Option<Arc<vnm_bake::MeshTracer>>,
+    /// The paths of the latest see-through frame.
+    paths: Option<ViewPaths>,
+    /// Traces made so far.
+    traces: u64,
+}
+
+impl Renderer {
+    /// Traces and uploads the paths of a frame of `settings` unless the latest ones are for
+    /// the same camera, size, placement and ior; the trace's wall-clock time when it ran.
+    pub(super) fn prepare_view_paths(
+        &mut self,
+        settings: &RenderSettings,
+        params: &FrameParams,
+    ) -> Result<Option<Duration>> {
+        let key = ViewPathKey {
+            clip_from_world: params.frame.clip_from_world,
+            width: settings.width,
+            height: settings.height,
+            ior: settings.ior.clone(),
+        };
+        if self.view_paths.paths.as_ref().is_some_and(|p| p.key == key) {
+            return Ok(None);
+        }
+        let start = Instant::now();
+        let tracer = match &self.view_paths.tracer {
+            Some(t) => t.clone(),
+            None => {
+                let t = Arc::new(
+                    vnm_bake::MeshTracer::from_bake(&self.bake)
+                        .map_err(|e| RenderError::InvalidBake(e.to_string()))?,
+                );
+                self.view_paths.tracer = Some(t.clone());
+                t
+            }
+        };
+        // Forgotten first: a refused upload leaves no paths that match.
+        self.view_paths.paths = None;
+        let paths = ViewPathTracer::new(&tracer, &self.bake)?.trace_image(&key);
+        self.see_through
+            .upload_paths(&self.device, &self.queue, &paths.to_gpu())?;
+        self.view_paths.paths = Some(paths);
+        self.view_paths.traces += 1;
+        Ok(Some(start.elapsed()))
+    }
+
+    /// The camera's paths of the latest see-through frame (`None` before one).
+    pub fn view_paths(&self) -> Option<&ViewPaths> {
+        self.view_paths.paths.as_ref()
+    }
+
+    /// How many times this renderer has traced the camera's paths: a frame that changes only
+    /// sigma_t, the scatter or the light traces none.
+    pub fn view_path_traces(&self) -> u64 {
+        self.view_paths.traces
+    }
+}
