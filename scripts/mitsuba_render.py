@@ -28,16 +28,20 @@ Variant: llvm_ad_rgb when a libLLVM >= 16 is found (the system LLVM 15 aborts on
 """
 import glob, json, math, os, re, sys, tempfile, time
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:  # reported in main() (mitsuba needs numpy too)
+    np = None
 
 
 class Fail(Exception):
     pass
 
 
-def pick_variant():
+def find_llvm():
+    """Sets DRJIT_LIBLLVM_PATH (unless set) to the newest libLLVM >= 16 found; True if set."""
     if os.environ.get("DRJIT_LIBLLVM_PATH"):
-        return "llvm_ad_rgb"
+        return True
     pats = ["/usr/lib/llvm-*/lib/libLLVM*.so*", "/usr/lib/x86_64-linux-gnu/libLLVM*.so*",
             os.path.expanduser("~/.rustup/toolchains/*/lib/libLLVM*.so*")]
     found = []
@@ -45,10 +49,9 @@ def pick_variant():
         m = re.search(r"libLLVM(?:\.so)?[.-](\d+)", os.path.basename(path))
         if m and int(m.group(1)) >= 16 and os.path.getsize(os.path.realpath(path)) > 1 << 24:
             found.append((int(m.group(1)), path))  # (size: skips linker-script stubs)
-    if not found:
-        return "scalar_rgb"
-    os.environ["DRJIT_LIBLLVM_PATH"] = max(found)[1]
-    return "llvm_ad_rgb"
+    if found:
+        os.environ["DRJIT_LIBLLVM_PATH"] = max(found)[1]
+    return bool(found)
 
 
 def env_bitmap(mi, rgb):
@@ -84,8 +87,9 @@ def scene_dict(mi, cfg, env_rgb, base="."):
             return None
         if not (isinstance(sigma, list) and len(sigma) == 3 and min(sigma) >= 0):
             raise Fail("sigma_t must be null or 3 non-negative numbers")
-        return {"type": "homogeneous", "albedo": 0.0, "scale": 1.0,
-                "sigma_t": {"type": "rgb", "value": [float(s) for s in sigma]}}
+        peak = float(max(sigma)) or 1.0  # an "rgb" value must lie in [0, 1]: scale carries the peak
+        return {"type": "homogeneous", "albedo": 0.0, "scale": peak,
+                "sigma_t": {"type": "rgb", "value": [float(s) / peak for s in sigma]}}
 
     try:
         w, h, spp, depth = (int(cfg[k]) for k in ("width", "height", "spp", "max_depth"))
@@ -95,6 +99,9 @@ def scene_dict(mi, cfg, env_rgb, base="."):
         raise Fail(f"scene JSON: missing or bad field {e}")
     if min(w, h, spp) < 1 or not 0 < fov < 180:
         raise Fail("scene JSON: width, height, spp must be >= 1 and 0 < fov_y_deg < 180")
+    origin, target, up = vec("origin", cam), vec("target", cam), vec("up", cam)
+    if np.linalg.norm(np.cross(np.subtract(target, origin), up)) < 1e-9:
+        raise Fail("camera: target - origin must be non-zero and not parallel to up")
     T = mi.ScalarTransform4f
     scene = {
         "type": "scene",
@@ -102,8 +109,7 @@ def scene_dict(mi, cfg, env_rgb, base="."):
                        "rr_depth": depth if depth > 0 else 1 << 30, "hide_emitters": False},
         "sensor": {"type": "perspective", "fov": fov, "fov_axis": "y",
                    "near_clip": 1e-4, "far_clip": 1e6,
-                   "to_world": T().look_at(origin=vec("origin", cam), target=vec("target", cam),
-                                           up=vec("up", cam)),
+                   "to_world": T().look_at(origin=origin, target=target, up=up),
                    "sampler": {"type": "independent", "sample_count": spp,
                                "seed": int(cfg.get("seed", 0))},
                    "film": {"type": "hdrfilm", "width": w, "height": h, "pixel_format": "rgb",
@@ -147,6 +153,7 @@ def render(mi, cfg, env_rgb, out, base="."):
 
 
 def self_test(mi):
+    import drjit as dr
     ok = True
     # 1. Mitsuba's envmap lookup equals vnm's, on a random map, at random and edge directions.
     rng = np.random.default_rng(1)
@@ -158,67 +165,62 @@ def self_test(mi):
     err = 0.0
     for d in dirs:
         d = np.asarray(d, float) / np.linalg.norm(d)
-        si = dr_zero_si(mi)
+        si = dr.zeros(mi.SurfaceInteraction3f)
         si.wi = mi.Vector3f(*(float(-c) for c in d))
         got = np.array(emitter.eval(si)).ravel()[:3]
         err = max(err, float(np.abs(got - vnm_lookup(rgb, d)).max()))
     print(f"{'PASS' if err < 1e-5 else 'FAIL'} envmap lookup == vnm lookup (max abs err {err:.2e})")
     ok &= err < 1e-5
-    # 2. Rendered patches land where the pinhole projection puts their directions.
-    W, H = 512, 256
+    # 2. Rendered patches (texels within 2.5 deg of a direction) land where a pinhole camera
+    # (right = forward x up) projects that direction; read back from the written EXR.
+    def dirn(az, el):  # vnm: azimuth from +z towards +x, elevation towards +y
+        az, el = math.radians(az), math.radians(el)
+        return np.array([math.cos(el) * math.sin(az), math.sin(el), math.cos(el) * math.cos(az)])
+
+    H, W = 256, 512
     jj, ii = np.mgrid[0:H, 0:W]
     phi, theta = 2 * np.pi * ((ii + 0.5) / W - 0.5), np.pi * (jj + 0.5) / H
     tex = np.stack([np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)], -1)
-    el30 = [0, math.sin(math.radians(30)), math.cos(math.radians(30))]
-    s15, c15 = math.sin(math.radians(15)), math.cos(math.radians(15))
-    s10, c10 = math.sin(math.radians(10)), math.cos(math.radians(10))
-    cases = [("+x (u=0.75, v=0.5)", [1, 0, 0], {0: [1, 0, 0]}),
-             ("+z at 30 deg elevation (u=0.5, v=1/3)", el30, {1: el30}),
-             ("left/right/up: looking +z", [0, 0, 1],
-              {0: [s15, 0, c15], 2: [-s15, 0, c15], 1: [0, s10, c10]})]
-    tmp = tempfile.mkdtemp(prefix="mitsuba_selftest_")
-    for name, look, patches in cases:
-        env = np.zeros((H, W, 3), np.float32)
-        for ch, d in patches.items():
-            env[..., ch] += 100.0 * (tex @ np.asarray(d) > math.cos(math.radians(2.5)))
-        n, fov = 64, 60.0
-        up = [0, 1, 0] if abs(look[1]) < 0.99 else [0, 0, 1]
-        cfg = {"width": n, "height": n, "spp": 16, "max_depth": 4, "shapes": [],
-               "camera": {"origin": [0, 0, 0], "target": look, "up": up, "fov_y_deg": fov},
-               "environment": {"scale": 1.0}}
-        out = os.path.join(tmp, "patch.exr")
-        render(mi, cfg, env, out)
-        img = read_rgb(mi, out)
-        f = np.asarray(look, float) / np.linalg.norm(look)
-        r = np.cross(f, up); r /= np.linalg.norm(r)
-        u = np.cross(r, f)
-        t = math.tan(math.radians(fov) / 2)
-        for ch, d in patches.items():
-            d = np.asarray(d, float) / np.linalg.norm(d)
-            ex = n / 2 * (1 + d @ r / (d @ f) / t)
-            ey = n / 2 * (1 - d @ u / (d @ f) / t)
-            wgt = img[..., ch]
-            ys, xs = np.mgrid[0:n, 0:n] + 0.5
-            cx, cy = (xs * wgt).sum() / wgt.sum(), (ys * wgt).sum() / wgt.sum()
-            good = math.hypot(cx - ex, cy - ey) < 0.75
-            ok &= good
-            print(f"{'PASS' if good else 'FAIL'} {name}: channel {'RGB'[ch]} patch at pixel "
-                  f"({cx:.2f}, {cy:.2f}), expected ({ex:.2f}, {ey:.2f})")
+    cases = [("+x (u=0.75, v=0.5)", dirn(90, 0), {0: dirn(90, 0)}),
+             ("+z up 30 deg (u=0.5, v=1/3)", dirn(0, 30), {1: dirn(0, 30)}),
+             ("looking +z: R at +x side, B at -x side, G up", dirn(0, 0),
+              {0: dirn(15, 0), 2: dirn(-15, 0), 1: dirn(0, 10)})]
+    n, fov, up = 64, 60.0, np.array([0.0, 1.0, 0.0])
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, f, patches in cases:
+            env = np.zeros((H, W, 3), np.float32)
+            for ch, d in patches.items():
+                env[..., ch] += 100.0 * (tex @ d > math.cos(math.radians(2.5)))
+            cfg = {"width": n, "height": n, "spp": 16, "max_depth": 4, "environment": {},
+                   "camera": {"origin": [0, 0, 0], "target": f.tolist(), "up": up.tolist(),
+                              "fov_y_deg": fov}}
+            render(mi, cfg, env, os.path.join(tmp, "t.exr"))
+            img = read_rgb(mi, os.path.join(tmp, "t.exr"))
+            r = np.cross(f, up) / np.linalg.norm(np.cross(f, up))
+            t, ys, xs = math.tan(math.radians(fov) / 2), *(np.mgrid[0:n, 0:n] + 0.5)
+            for ch, d in patches.items():
+                ex, ey = n / 2 * (1 + d @ r / (d @ f) / t), n / 2 * (1 - d @ np.cross(r, f) / (d @ f) / t)
+                wgt = img[..., ch] / img[..., ch].sum()
+                cx, cy = (xs * wgt).sum(), (ys * wgt).sum()
+                good = math.hypot(cx - ex, cy - ey) < 0.75
+                ok &= good
+                print(f"{'PASS' if good else 'FAIL'} {name}: {'RGB'[ch]} patch at pixel "
+                      f"({cx:.2f}, {cy:.2f}), expected ({ex:.2f}, {ey:.2f})")
     return ok
-
-
-def dr_zero_si(mi):
-    import drjit as dr
-    return dr.zeros(mi.SurfaceInteraction3f)
 
 
 def main(argv):
     variant = None
-    if "--variant" in argv:
+    if "--variant" in argv[:-1]:
         i = argv.index("--variant")
         variant, argv = argv[i + 1], argv[:i] + argv[i + 2:]
+    if np is None:
+        print("numpy is not installed", file=sys.stderr)
+        return 3
     try:
-        variant = variant or pick_variant()
+        if find_llvm():  # before the import: drjit reads DRJIT_LIBLLVM_PATH when it starts
+            variant = variant or "llvm_ad_rgb"
+        variant = variant or "scalar_rgb"
         import mitsuba as mi
     except ImportError:
         print("mitsuba is not installed", file=sys.stderr)
