@@ -551,7 +551,9 @@ mod tests {
         let help = help();
         assert!(help.contains("  method=vnm|tsm|raymarch      compare=off|raymarch|reference\n"));
         assert!(help.contains("  lookup=nearest|smooth|cells\n"));
-        assert!(help.contains("  tone_map=neutral|clip        reflect=on|off  see_through=on|off\n"));
+        assert!(
+            help.contains("  tone_map=neutral|clip        reflect=on|off  see_through=on|off\n")
+        );
         assert!(
             help.contains("  view=radiance|irradiance|vnm|ids|tau\n"),
             "{help}"

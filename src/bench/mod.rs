@@ -3,13 +3,15 @@
 //! ([`results`]), and its outputs: results.csv and results.md ([`report`]) and PNG charts
 //! ([`charts`]). `vnm bench bake` is [`bake_speed`]; `vnm bench lut` (full against light bakes
 //! over resolution) is [`lut_sweep`]; `vnm bench shading` (what the surface terms cost next to
-//! the gather) is [`shading_cost`].
+//! the gather) is [`shading_cost`]; `vnm bench mitsuba` (the see-through term against Mitsuba 3)
+//! is [`mitsuba`].
 
 pub(crate) mod bake_speed;
 mod charts;
 pub(crate) mod lut_sweep;
 mod measure;
 mod metrics;
+pub(crate) mod mitsuba;
 pub(crate) mod plan;
 mod report;
 mod results;

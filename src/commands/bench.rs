@@ -41,6 +41,10 @@ enum BenchWhat {
     /// What the surface terms cost next to the transmission term: frames with the reflection,
     /// the environment and the ground added one at a time, ms per pass; shading.md, shading.csv.
     Shading(bench::shading_cost::ShadingArgs),
+    /// The see-through term against Mitsuba 3 (the `mitsuba` Python package; skipped with a
+    /// message without it): a glass ball, a glass cube with a void and the bottle with wine
+    /// under the studio environment, rel RMSE over the object; mitsuba.md, mitsuba.csv, images.
+    Mitsuba(bench::mitsuba::MitsubaArgs),
 }
 
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
@@ -87,6 +91,7 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
         }
         Some(BenchWhat::Lut(lut)) => bench::lut_sweep::bench_lut(lut),
         Some(BenchWhat::Shading(shading)) => bench::shading_cost::bench_shading(shading),
+        Some(BenchWhat::Mitsuba(mitsuba)) => bench::mitsuba::bench_mitsuba(mitsuba),
         None => bench::run_sweep(&sweep(&args.sweep)?),
     }
 }

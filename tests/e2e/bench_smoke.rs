@@ -276,3 +276,41 @@ fn shading_cost_adds_one_term_at_a_time() {
     let md = std::fs::read_to_string(out.path().join("shading.md")).expect("shading.md");
     assert!(md.contains("terms / gather"), "{md}");
 }
+
+/// `vnm bench mitsuba` on the glass ball: vnm's see-through term against Mitsuba 3's path
+/// tracer (the `mitsuba` package; skipped, as the bench is, without it). vnm follows one
+/// transmitted branch and Mitsuba every branch, so vnm is a little darker (3.4 % at this size)
+/// and Mitsuba's absorbing media are noisy per pixel: the bounds are on 4² block means (7.0 %
+/// measured, Mitsuba's own noise 2.6 %) and on the mean.
+#[test]
+fn the_see_through_term_agrees_with_mitsuba_on_a_glass_ball() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let o = vnm(&[
+        "bench",
+        "mitsuba",
+        "--scene",
+        "ball",
+        "--size",
+        "48",
+        "--spp",
+        "512",
+        "--out",
+        out.path().to_str().expect("utf-8 temp path"),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    if stderr.contains("skipped: the mitsuba Python package is missing") {
+        eprintln!("skipping: {stderr}");
+        return;
+    }
+    let csv = std::fs::read_to_string(out.path().join("mitsuba.csv")).expect("mitsuba.csv");
+    let row = csv_split(csv.lines().nth(1).expect("the ball's row"));
+    let field = |i: usize| row[i].parse::<f64>().expect("a number");
+    let (block_rmse, block_noise, mean_ratio) = (field(4), field(5), field(6));
+    eprintln!("blocks {block_rmse:.4} (noise {block_noise:.4}), mean ratio {mean_ratio:.4}");
+    assert!(block_rmse < 0.12, "{csv}");
+    assert!(block_noise < 0.05, "{csv}");
+    assert!((0.9..1.02).contains(&mean_ratio), "{csv}");
+    assert!(out.path().join("ball/vnm.png").is_file());
+    assert!(out.path().join("ball/mitsuba.png").is_file());
+}

@@ -2,6 +2,9 @@
 //! adapter), Xvfb (tests/e2e/app_screenshot.rs runs the desktop app under `xvfb-run` when no display
 //! is set), the X11 client libraries that winit loads at run time for that app, and python3 with
 //! numpy and safetensors (tests/e2e/format_doc.rs runs the Python example of docs/FORMAT.md).
+//! As root it also tries to install the `mitsuba` package (Mitsuba 3, for the comparison of the
+//! see-through term in tests/e2e/bench_smoke.rs, which is skipped with a message without it); a
+//! failure there is a warning, not an error.
 //!
 //! As root, what is missing is installed with apt-get and pip; otherwise the task fails with the
 //! commands to run.
@@ -13,6 +16,8 @@ use anyhow::{bail, Context, Result};
 
 /// The Python modules the example of docs/FORMAT.md imports.
 const PYTHON_MODULES: [&str; 2] = ["numpy", "safetensors"];
+/// The Python package the Mitsuba comparison needs; installed when we can, not required.
+const OPTIONAL_PYTHON_MODULE: &str = "mitsuba";
 /// pip's flags for a quiet, unattended install.
 const PIP_QUIET: [&str; 2] = ["--quiet", "--disable-pip-version-check"];
 
@@ -39,7 +44,8 @@ pub(crate) fn ensure_prerequisites() -> Result<()> {
         .filter(|p| !p.present())
         .collect();
     let python_ok = python_has_modules();
-    if missing.is_empty() && python_ok {
+    let optional_ok = python_imports(OPTIONAL_PYTHON_MODULE);
+    if missing.is_empty() && python_ok && (optional_ok || !is_root()) {
         return Ok(());
     }
     if !is_root() {
@@ -63,7 +69,40 @@ pub(crate) fn ensure_prerequisites() -> Result<()> {
     if !python_ok {
         install_python_modules(&mut apt)?;
     }
+    if !optional_ok {
+        install_optional_module();
+    }
     Ok(())
+}
+
+/// Tries to install [`OPTIONAL_PYTHON_MODULE`] with pip; says so when it cannot.
+fn install_optional_module() {
+    eprintln!(
+        "xtask test: installing {OPTIONAL_PYTHON_MODULE} (the Mitsuba comparison): python3 -m \
+         pip install {OPTIONAL_PYTHON_MODULE}"
+    );
+    let installed = [&[][..], &["--break-system-packages"][..]]
+        .iter()
+        .any(|extra| {
+            succeeds(
+                Command::new("python3")
+                    .args(["-m", "pip", "install"])
+                    .args(PIP_QUIET)
+                    .args(*extra)
+                    .arg(OPTIONAL_PYTHON_MODULE),
+            )
+        });
+    if !installed || !python_imports(OPTIONAL_PYTHON_MODULE) {
+        eprintln!(
+            "xtask test: warning: {OPTIONAL_PYTHON_MODULE} could not be installed; the Mitsuba \
+             comparison will be skipped"
+        );
+    }
+}
+
+/// True when `python3` imports `module`.
+fn python_imports(module: &str) -> bool {
+    succeeds(Command::new("python3").args(["-c", &format!("import {module}")]))
 }
 
 /// The Debian packages the tests need on this machine.

@@ -77,12 +77,11 @@ impl SeeThroughPass {
         self.env = Some(env);
     }
 
-    /// Uploads one path per pixel, row-major (reallocating only when they outgrow the buffer).
-    /// Refused when they exceed the device's storage-binding limit.
+    /// Uploads one path per pixel, row-major, into a new buffer. Refused when they exceed the
+    /// device's storage-binding limit.
     pub(crate) fn upload_paths(
         &mut self,
         device: &wgpu::Device,
-        queue: &wgpu::Queue,
         paths: &[GpuViewPath],
     ) -> Result<()> {
         let bytes = std::mem::size_of_val(paths).max(std::mem::size_of::<GpuViewPath>()) as u64;
@@ -96,16 +95,20 @@ impl SeeThroughPass {
                 limit as f64 / (1 << 20) as f64
             )));
         }
-        if self.paths.as_ref().is_none_or(|b| b.size() < bytes) {
-            self.paths = Some(device.create_buffer(&wgpu::BufferDescriptor {
+        // A new buffer, filled at creation: writing 3 MB into the old one with
+        // `Queue::write_buffer` cost llvmpipe about 70 ms in the next frame's passes.
+        use wgpu::util::DeviceExt;
+        self.paths = Some(
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("vnm view paths"),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }));
-        }
-        let buffer = self.paths.as_ref().expect("allocated above");
-        queue.write_buffer(buffer, 0, bytemuck::cast_slice(paths));
+                contents: if paths.is_empty() {
+                    &[0; std::mem::size_of::<GpuViewPath>()]
+                } else {
+                    bytemuck::cast_slice(paths)
+                },
+                usage: wgpu::BufferUsages::STORAGE,
+            }),
+        );
         Ok(())
     }
 

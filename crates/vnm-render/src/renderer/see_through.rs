@@ -52,7 +52,7 @@ impl Renderer {
         self.view_paths.paths = None;
         let paths = ViewPathTracer::new(&tracer, &self.bake)?.trace_image(&key);
         self.see_through
-            .upload_paths(&self.device, &self.queue, &paths.to_gpu())?;
+            .upload_paths(&self.device, &paths.to_gpu())?;
         self.view_paths.paths = Some(paths);
         self.view_paths.traces += 1;
         Ok(Some(start.elapsed()))
