@@ -52,6 +52,10 @@ impl RenderMethod {
             RenderMethod::Gpu(Method::Raymarch) => {
                 "a ray-march (DDA, or fixed steps) through the media's distance fields"
             }
+            RenderMethod::Gpu(Method::Trace) => {
+                "every tap's tau traced exactly through the meshes each frame, on the CPU (the \
+                 gather's kernel; what a ray tracer would do)"
+            }
             RenderMethod::Reference => {
                 "The converged CPU reference (dense kernel, exact tau from the meshes)"
             }
@@ -106,7 +110,7 @@ mod tests {
         let e = "rt".parse::<RenderMethod>().unwrap_err().to_string();
         assert_eq!(
             e,
-            "unknown method \"rt\" (expected one of: vnm, tsm, raymarch, reference)"
+            "unknown method \"rt\" (expected one of: vnm, tsm, raymarch, trace, reference)"
         );
     }
 
@@ -130,7 +134,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("[possible values: vnm, tsm, raymarch, reference]"),
+            e.contains("[possible values: vnm, tsm, raymarch, trace, reference]"),
             "{e}"
         );
     }

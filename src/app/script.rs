@@ -32,9 +32,9 @@ first frame's tables are built):
   light.type=directional|point|spot  light.position=X,Y,Z  light.aim=DX,DY,DZ (a spot's axis)
   light.cone=INNER,OUTER (a spot's half-angles, degrees)
   camera.azimuth=DEG camera.elevation=DEG camera.zoom=F  camera=orbit|NAME (a scene camera)
-  {method:<29}compare={}
+  {method:<31}compare={}
   {lookup}
-  {tone_map:<29}reflect=on|off  see_through=on|off
+  {tone_map:<31}reflect=on|off  see_through=on|off
   env=FILE|studio  env_rotation=DEG  env_reflect=on|off  background=on|off  ground=on|off
   view={}
   taps=N  tap_coverage=on|off  radius=F (world units)  light_map=N  exposure=EV
@@ -434,7 +434,7 @@ mod tests {
         let e = parse_assignment("method=foo").unwrap_err();
         assert_eq!(
             e,
-            "method: unknown method \"foo\" (expected one of: vnm, tsm, raymarch)"
+            "method: unknown method \"foo\" (expected one of: vnm, tsm, raymarch, trace)"
         );
         assert!(parse_assignment("view=difference").is_err());
         let mut c = Controls::for_bake(&super::super::controls::tests::tiny_bake(), None);
@@ -549,10 +549,10 @@ mod tests {
     #[test]
     fn help_lists_every_name() {
         let help = help();
-        assert!(help.contains("  method=vnm|tsm|raymarch      compare=off|raymarch|reference\n"));
+        assert!(help.contains("  method=vnm|tsm|raymarch|trace  compare=off|raymarch|reference\n"));
         assert!(help.contains("  lookup=nearest|smooth|cells\n"));
         assert!(
-            help.contains("  tone_map=neutral|clip        reflect=on|off  see_through=on|off\n")
+            help.contains("  tone_map=neutral|clip          reflect=on|off  see_through=on|off\n")
         );
         assert!(
             help.contains("  view=radiance|irradiance|vnm|ids|tau\n"),

@@ -97,6 +97,7 @@ fn colour(m: Method) -> RGBColor {
         Method::Vnm => RGBColor(0x1f, 0x77, 0xb4),
         Method::Tsm => RGBColor(0xd6, 0x27, 0x28),
         Method::Raymarch => RGBColor(0x2c, 0xa0, 0x2c),
+        Method::Trace => RGBColor(0xff, 0x7f, 0x0e),
     }
 }
 

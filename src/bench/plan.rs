@@ -244,7 +244,7 @@ mod tests {
             })
             .collect();
         // Every method, and vnm with its three lookups.
-        assert_eq!(base.len(), 5);
+        assert_eq!(base.len(), 6);
         assert_eq!(
             base.iter()
                 .filter(|p| p.method == Method::Vnm && p.lookup == Lookup::Nearest)

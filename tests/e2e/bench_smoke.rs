@@ -74,9 +74,9 @@ fn tiny_sweep_writes_csv_markdown_and_charts() {
             .unwrap_or_else(|| panic!("column {name} in {header:?}"))
     };
     let rows: Vec<Vec<String>> = lines.map(csv_split).collect();
-    // Baseline (3 methods, and vnm's nearest and cells lookups) + taps 5 (3) + map 64 (3) + 4
+    // Baseline (4 methods, and vnm's nearest and cells lookups) + taps 5 (4) + map 64 (4) + 4
     // raymarch steps (1) + exact LUT (1).
-    assert_eq!(rows.len(), 13, "{csv}");
+    assert_eq!(rows.len(), 16, "{csv}");
     let methods: Vec<&str> = rows.iter().map(|r| r[col("method")].as_str()).collect();
     for m in Method::ALL {
         assert!(methods.contains(&m.name()), "{m} missing from {methods:?}");

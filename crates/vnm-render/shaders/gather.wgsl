@@ -5,7 +5,8 @@
 // With `frame.tap_coverage`, each tap's weight w_k is its cell's mass times the share of the cell
 // on the object, from the coverage map (crates/vnm-render/src/model/tap_coverage.rs).
 // Reads: camera G-buffer, light maps and their coverage map, LUT chunks, label and voxel-id
-// volumes, surface points and normals. Writes: linear HDR radiance.
+// volumes, surface points and normals, and for `trace` the taps' tau traced on the CPU
+// (crates/vnm-render/src/cpu/traced_taps.rs). Writes: linear HDR radiance.
 // CPU twin: crates/vnm-render/src/cpu/twin.rs.
 
 #include "common.wgsl"
@@ -92,7 +93,15 @@ fn tau_vnm_tap(
     return tau.value;
 }
 
-fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) -> Gathered {
+// `pixel`: the row-major index of the output pixel (`trace` reads its taps' tau by it).
+fn gather(
+    x_out: vec3<f32>,
+    n: vec3<f32>,
+    medium: u32,
+    s_out: u32,
+    cells: bool,
+    pixel: u32,
+) -> Gathered {
     let w_out = safe_normalize(frame.camera_position - x_out);
     let m = media.medium[medium];
     let ft_out = fresnel_transmittance(m.ior, dot(n, w_out));
@@ -180,6 +189,8 @@ fn gather(x_out: vec3<f32>, n: vec3<f32>, medium: u32, s_out: u32, cells: bool) 
             );
         } else if (method == METHOD_RAYMARCH) {
             tau = tau_raymarch(x_in, x_out);
+        } else if (method == METHOD_TRACE) {
+            tau = traced_tau[pixel * frame.tap_count + k].xyz;
         } else {
             tau = m.sigma_t * distance(x_out, x_in);
         }
@@ -214,7 +225,7 @@ fn shade(gid: vec3<u32>, cells: bool) {
         let n = safe_normalize(textureLoad(cam_normal, px, 0).xyz);
         let s_out = textureLoad(cam_id, px, 0).r;
         let medium = u32(pos.w + 0.5) - 1u;
-        g = gather(pos.xyz, n, medium, s_out, cells);
+        g = gather(pos.xyz, n, medium, s_out, cells, gid.y * frame.output_size.x + gid.x);
         out = vec4<f32>(g.radiance, 1.0);
         // The frame's lights before this one (renderer/frame.rs sums them).
         if (frame.light_index > 0u) {

@@ -2,6 +2,7 @@
 //! ([`reflect_twin`]), and the converged CPU reference ([`reference()`]).
 
 mod environment;
+mod gather_taps;
 mod ground;
 mod lookup;
 mod quadrature;
@@ -9,6 +10,7 @@ mod raymarch;
 mod reference;
 mod reflect;
 mod see_through;
+mod traced_taps;
 mod twin;
 
 pub use environment::{add_environment, background, environment_at, environment_twin};
@@ -26,6 +28,7 @@ pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use see_through::{
     add_see_through, see_through_at, see_through_twin, SeenEnvironment, SeenGround,
 };
+pub use traced_taps::{traced_taps, TapMaps};
 pub use twin::{
     gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, TwinPixel,
 };

@@ -1,7 +1,7 @@
 //! The CPU twin of shaders/gather.wgsl: the same taps, weights and formulas in f32, reading the
 //! light-pass and camera-pass targets read back from the GPU.
 
-use glam::{Vec3, Vec4Swizzles};
+use glam::Vec3;
 
 use super::lookup::LutLookup;
 use super::raymarch::raymarch_tau;
@@ -11,7 +11,6 @@ use crate::model::gpu_data::GpuGrid;
 use crate::model::limits::SENTINEL;
 use crate::model::optics::fresnel_transmittance;
 use crate::model::raymarch_field::RaymarchVolume;
-use crate::model::view::light_map_texel as light_texel;
 
 /// One pixel of the CPU twin: what the gather pass writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -77,17 +76,16 @@ fn twin_pixels(
     let media = &data.params.media;
     let camera_pos = frame.camera_position;
     let irradiance = frame.irradiance;
-    let taps = frame.tap_count.min(crate::model::limits::MAX_TAPS) as usize;
-    let size = data.light_map;
     let method = data.settings.method;
-    let coverage = (frame.tap_coverage != 0).then(|| {
-        crate::model::tap_coverage::coverage_map(
+    let taps = super::gather_taps::TapInputs::new(
+        frame,
+        data.light_map,
+        (
             &data.light_vnm,
             &data.light_irradiance,
-            size,
-            frame.coverage_level,
-        )
-    });
+            &data.light_position,
+        ),
+    );
     let voxel = bake.grid.voxel_size as f32;
     let grid = GpuGrid::of(bake);
     // The ray-march's volumes, built on the first tap that needs them (`raymarch`, or a pair
@@ -107,7 +105,8 @@ fn twin_pixels(
         .iter()
         .zip(&data.camera_normal)
         .zip(&data.camera_id)
-        .map(|((pos, normal), s_out)| {
+        .enumerate()
+        .map(|(pixel, ((pos, normal), s_out))| {
             if pos[3] <= 0.5 {
                 return TwinPixel::default();
             }
@@ -129,38 +128,17 @@ fn twin_pixels(
             let mut t_sum = Vec3::ZERO;
             let mut wsum = 0.0f32;
             let mut centre_tau = [0.0f32; 4];
-            for (k, tap) in frame.taps[..taps].iter().enumerate() {
-                let q = p + radius * tap.xy();
-                let vnm_at = |at: Option<(usize, usize)>| {
-                    at.map_or(SENTINEL, |(x, y)| data.light_vnm[y * size as usize + x])
-                };
-                let mut at = light_texel(q, size);
-                let mut s_in = vnm_at(at);
-                let mut weight = tap.z;
-                let mut ft_mean = None;
-                // Where x_in is taken, in light NDC (the cell table's in-cell).
-                let mut q_in = q;
-                if let Some(map) = &coverage {
-                    // Mirrors the coverage-weighted tap of `gather` (crate::model::tap_coverage).
-                    let cover =
-                        crate::model::tap_coverage::sample(map, size, frame.coverage_level, q);
-                    if cover.x.is_nan() || cover.x <= crate::model::tap_coverage::MIN_SHARE {
-                        continue;
-                    }
-                    weight *= cover.x;
-                    ft_mean = Some(cover.y / cover.x);
-                    if s_in == SENTINEL {
-                        q_in = crate::model::tap_coverage::centroid(cover, size);
-                        at = light_texel(q_in, size);
-                        s_in = vnm_at(at);
-                    }
-                }
-                let Some((tx, ty)) = at.filter(|_| s_in != SENTINEL) else {
+            for k in 0..taps.count() {
+                let Some(super::gather_taps::Tap {
+                    weight,
+                    ft_in,
+                    x_in,
+                    q_in,
+                    s_in,
+                }) = taps.tap(p, radius, k)
+                else {
                     continue;
                 };
-                let texel = ty * size as usize + tx;
-                let ft_in = ft_mean.unwrap_or(data.light_irradiance[texel][3]);
-                let x_in = Vec3::from_slice(&data.light_position[texel][..3]);
                 let from_cells = cell_pixel.and_then(|(c, px)| {
                     let sigma = c.mean_sigma(&px, q_in, x_in, voxel, &media.channel_sigma_t)?;
                     Some(sigma * x_in.distance(x_out))
@@ -174,6 +152,11 @@ fn twin_pixels(
                             march(x_in, x_out)
                         }),
                     (Method::Raymarch, ..) => march(x_in, x_out),
+                    // The frame's own traced taus (`FrameData::traced_tau`).
+                    (Method::Trace, ..) => data
+                        .traced_tau
+                        .get(pixel * taps.count() + k)
+                        .map_or(Vec3::ZERO, |t| Vec3::from_slice(&t[..3])),
                     (Method::Vnm | Method::Tsm, ..) => m.sigma_t * x_out.distance(x_in),
                 };
                 let t = (-tau).exp();

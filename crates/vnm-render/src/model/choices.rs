@@ -9,6 +9,9 @@ crate::model::names::named_enum! {
         Tsm = (1, "tsm"),
         /// tau by a ray-march through the media's distance fields (DDA or fixed steps).
         Raymarch = (2, "raymarch"),
+        /// tau of every tap traced exactly through the meshes, every frame (on the CPU: what a
+        /// ray-tracing renderer would do; the honest upper baseline for `vnm`).
+        Trace = (3, "trace"),
     }
 }
 

@@ -28,6 +28,9 @@ pub struct FrameData {
     /// The camera's paths through the media the see-through pass read, one per pixel; empty
     /// when the frame had none.
     pub view_paths: Vec<crate::model::gpu_data::GpuViewPath>,
+    /// A `trace` frame's taus as the gather read them: per pixel and tap (`tap_count` a
+    /// pixel), rgb tau; empty for the other methods.
+    pub traced_tau: Vec<[f32; 4]>,
     /// What lies around the object (the ground pass): the ground plane and the opaque surfaces,
     /// rgb radiance, alpha the weight over the background (1 on an opaque surface), and their
     /// shadow transmittance (rgb, alpha 1 where the plane or an opaque surface is seen); empty

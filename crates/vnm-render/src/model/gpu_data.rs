@@ -745,7 +745,7 @@ mod tests {
         let e = "rt".parse::<Method>().unwrap_err().to_string();
         assert_eq!(
             e,
-            "unknown method \"rt\" (expected one of: vnm, tsm, raymarch)"
+            "unknown method \"rt\" (expected one of: vnm, tsm, raymarch, trace)"
         );
     }
 

@@ -11,9 +11,9 @@ pub const MAX_TAPS: u32 = 64;
 pub const DEFAULT_LIGHT_MAP: u32 = 1024;
 /// Number of storage bindings the LUT may be split across.
 pub const LUT_BINDINGS: usize = 8;
-/// Storage buffers the gather binds: the LUT's and the tau-fallback counter. A device that
-/// offers fewer per shader stage is refused at upload.
-pub const REQUIRED_STORAGE_BUFFERS: u32 = LUT_BINDINGS as u32 + 1;
+/// Storage buffers the gather binds: the LUT's, the tau-fallback counter and the traced taps of
+/// `trace`. A device that offers fewer per shader stage is refused at upload.
+pub const REQUIRED_STORAGE_BUFFERS: u32 = LUT_BINDINGS as u32 + 2;
 /// How far path ends are moved inside the medium, in voxels (the bake's endpoint inset; the
 /// reference and the cell table's exact paths).
 pub const PATH_END_INSET_VOXELS: f64 = 1e-4;

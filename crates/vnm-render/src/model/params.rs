@@ -263,6 +263,12 @@ impl RenderSettings {
         {
             return bad(format!("an object's translation {o} is not finite"));
         }
+        if self.method == Method::Trace && !self.extra_lights.is_empty() {
+            return bad(format!(
+                "--method trace takes one light ({} given): each light would trace its own taps",
+                self.extra_lights.len() + 1
+            ));
+        }
         if bake.media.len() >= MAX_MEDIA {
             return bad(format!(
                 "{} media: at most {} fit the media uniforms",

@@ -159,6 +159,8 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             write("out_transmittance", Slot::Transmittance),
             // [0]: taps whose pair the light-space tau table lacks (ray-march instead).
             binding("tau_fallbacks", BindingKind::Counters, c),
+            // `trace`: per pixel and tap, the tau traced on the CPU (rgb); one entry otherwise.
+            binding("traced_tau", BindingKind::StorageArray("vec4<f32>"), c),
             // The radiance of the frame's lights before this one (`frame.light_index` > 0).
             binding("previous_radiance", BindingKind::FloatTexture, c),
         ],

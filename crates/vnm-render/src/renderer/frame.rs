@@ -144,6 +144,27 @@ impl Renderer {
             && settings.lookup == crate::model::choices::Lookup::Cells;
         let (cells, cell_table_build) =
             self.prepare_cells(wants_cells, &params, timing, &mut times)?;
+        // `trace`: the maps its taps read first, then every tap traced on the CPU.
+        let traced = settings.method == Method::Trace;
+        let mut traced_taps = None;
+        if traced {
+            let first: Vec<FramePass> = [
+                (FramePass::Shadow, shadow && !light_ran),
+                (FramePass::Light, !light_reused && !light_ran),
+                (FramePass::Coverage, coverage),
+                (FramePass::Camera, true),
+            ]
+            .into_iter()
+            .filter_map(|(pass, runs)| runs.then_some(pass))
+            .collect();
+            times.extend(self.run_graph(&first, size, timing, None)?);
+            light_ran = true;
+            let build = self.trace_taps(&params)?;
+            if timing != Timing::Off {
+                times.push(("traced taps", build));
+            }
+            traced_taps = Some(build);
+        }
         // Listed in the order the graph runs independent passes: light first.
         let gather = if cells {
             FramePass::GatherCells
@@ -154,8 +175,8 @@ impl Renderer {
             (gather, true),
             (FramePass::Shadow, shadow && !light_ran),
             (FramePass::Light, !light_reused && !light_ran),
-            (FramePass::Coverage, coverage),
-            (FramePass::Camera, true),
+            (FramePass::Coverage, coverage && !traced),
+            (FramePass::Camera, !traced),
             (FramePass::Reflect, settings.reflect),
             (FramePass::Environment, environment),
             (FramePass::LightExit, light_exit),
@@ -188,6 +209,7 @@ impl Renderer {
             tau_table_build,
             cell_table_build,
             view_paths_trace,
+            traced_taps,
         })
     }
 

@@ -8,6 +8,7 @@ mod read_frame;
 mod see_through;
 pub(crate) mod table_job;
 mod tables;
+mod traced;
 mod worker;
 
 use std::sync::Arc;
@@ -53,6 +54,9 @@ pub struct FrameTimings {
     /// placement or an ior changed): the wall-clock time of the trace and upload, also in
     /// `passes` as "view paths" when the frame was timed.
     pub view_paths_trace: Option<Duration>,
+    /// A `trace` frame: the wall-clock time of reading the maps back, tracing every tap on the
+    /// CPU and uploading, also in `passes` as "traced taps" when the frame was timed.
+    pub traced_taps: Option<Duration>,
 }
 
 /// Everything the light pass reads that can change between frames: the light camera and
@@ -141,6 +145,8 @@ pub struct Renderer {
     /// The camera's paths through the media of the latest see-through frame, as traced and as
     /// uploaded, and how many traces this renderer has made.
     view_paths: see_through::ViewPathState,
+    /// The taps' tau of the latest `trace` frame, as uploaded (empty before one).
+    traced_tau: Vec<[f32; 4]>,
     light_exit: SurfacePass,
     shadow: SurfacePass,
     ground: GroundPass,
@@ -267,6 +273,7 @@ impl Renderer {
             environment: EnvPass::new(&device, &frame_layout),
             see_through: crate::passes::see_through::SeeThroughPass::new(&device, &frame_layout),
             view_paths: see_through::ViewPathState::default(),
+            traced_tau: Vec::new(),
             light_exit: crate::passes::light::light_exit_pass(raster_layouts()),
             ground: GroundPass::new(&device, &frame_layout, scene.layout()),
             display: DisplayPass::new(&device, &queue)?,

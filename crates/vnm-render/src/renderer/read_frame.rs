@@ -8,7 +8,7 @@ use crate::model::params::{FrameParams, RenderSettings};
 use crate::program::slots::Slot;
 
 /// The f32 texels of `slot`'s target.
-fn read_vec4(
+pub(crate) fn read_vec4(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     pool: &TargetPool,
@@ -40,7 +40,7 @@ pub(crate) fn read_frame(
     settings: &RenderSettings,
     params: &FrameParams,
     opaque: &crate::model::opaque::OpaqueGeometry,
-    paths: Option<&crate::view_paths::ViewPaths>,
+    (paths, traced): (Option<&crate::view_paths::ViewPaths>, &[[f32; 4]]),
 ) -> Result<FrameData> {
     // The ground pass runs for the ground plane and for the opaque surfaces.
     let ground = settings.ground || !opaque.is_empty();
@@ -65,6 +65,11 @@ pub(crate) fn read_frame(
             read_vec4(device, queue, pool, Slot::Environment)?
         } else {
             vec![[0.0; 4]; settings.width as usize * settings.height as usize]
+        },
+        traced_tau: if settings.method == crate::model::choices::Method::Trace {
+            traced.to_vec()
+        } else {
+            Vec::new()
         },
         see_through: read_if(settings.sees_through(), Slot::SeeThrough)?,
         view_paths: match (settings.sees_through(), paths) {

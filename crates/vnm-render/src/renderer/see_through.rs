@@ -11,7 +11,7 @@ use crate::view_paths::{ViewPathKey, ViewPathTracer, ViewPaths};
 /// The latest paths and the tracer that made them.
 #[derive(Default)]
 pub(super) struct ViewPathState {
-    /// The mesh tracer over the bake's media, built by the first see-through frame.
+    /// The mesh tracer over the bake's media, built by the first see-through or `trace` frame.
     tracer: Option<Arc<vnm_bake::MeshTracer>>,
     /// The paths of the latest see-through frame.
     paths: Option<ViewPaths>,
@@ -37,17 +37,7 @@ impl Renderer {
             return Ok(None);
         }
         let start = Instant::now();
-        let tracer = match &self.view_paths.tracer {
-            Some(t) => t.clone(),
-            None => {
-                let t = Arc::new(
-                    vnm_bake::MeshTracer::from_bake(&self.bake)
-                        .map_err(|e| RenderError::InvalidBake(e.to_string()))?,
-                );
-                self.view_paths.tracer = Some(t.clone());
-                t
-            }
-        };
+        let tracer = self.mesh_tracer()?;
         // Forgotten first: a refused upload leaves no paths that match.
         self.view_paths.paths = None;
         let paths = ViewPathTracer::new(&tracer, &self.bake)?.trace_image(&key);
@@ -56,6 +46,20 @@ impl Renderer {
         self.view_paths.paths = Some(paths);
         self.view_paths.traces += 1;
         Ok(Some(start.elapsed()))
+    }
+
+    /// The mesh tracer over the bake's media (the see-through paths' and `trace`'s), built
+    /// by the first frame that needs it.
+    pub(super) fn mesh_tracer(&mut self) -> Result<Arc<vnm_bake::MeshTracer>> {
+        if let Some(t) = &self.view_paths.tracer {
+            return Ok(t.clone());
+        }
+        let t = Arc::new(
+            vnm_bake::MeshTracer::from_bake(&self.bake)
+                .map_err(|e| RenderError::InvalidBake(e.to_string()))?,
+        );
+        self.view_paths.tracer = Some(t.clone());
+        Ok(t)
     }
 
     /// The camera's paths of the latest see-through frame (`None` before one).

@@ -18,3 +18,4 @@ mod scene_cameras;
 mod see_through;
 mod smooth_lookup;
 mod table_search;
+mod trace_method;
