@@ -115,27 +115,39 @@ fn opaque_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
     return shadow_visibility(p + towards * (1.5 * texel));
 }
 
-// An opaque surface at `pos` (its G-buffer texel): radiance (a = 1) and its T V (a = 1).
-fn shade_opaque(px: vec2<i32>, pos: vec4<f32>) -> array<vec4<f32>, 2> {
-    let m = opaque_materials[u32(round(-pos.w - 1.0))];
-    let n = textureLoad(cam_normal, px, 0).xyz;
-    let v = frame.camera_position - pos.xyz;
-    let t = shadow_transmittance(pos.xyz) * opaque_visibility(pos.xyz, n);
-    let direct = opaque_reflectance(n, v, towards_light(pos.xyz), m) * frame.irradiance
-        * (light_falloff(pos.xyz) * t);
+// An opaque surface of material `m` at `p`, normal `n`, seen from direction `v` (towards the
+// viewer): radiance (a = 1) and its T V (a = 1).
+fn shade_opaque_at(p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, m: OpaqueMaterial) -> array<vec4<f32>, 2> {
+    let t = shadow_transmittance(p) * opaque_visibility(p, n);
+    let direct = opaque_reflectance(n, v, towards_light(p), m) * frame.irradiance
+        * (light_falloff(p) * t);
     let c_diff = (1.0 - m.metallic) * m.base_color;
     return array<vec4<f32>, 2>(vec4<f32>(direct + c_diff * ground.ambient, 1.0), vec4<f32>(t, 1.0));
 }
 
 // What lies around the object through pixel `gid`: the plane (where the camera ray meets it
-// nearer than an opaque surface) over the opaque surface; where the object covers the pixel,
-// the plane behind it (what the see-through pass looks up); zero where nothing is seen.
+// nearer than an opaque surface) over the opaque surface; on the object's pixels, what lies
+// behind it: with the frame's see-through paths, the opaque surface or the plane the pixel's
+// path meets after it leaves (what the see-through pass shows), else the plane along the camera
+// ray; zero where nothing is seen.
 fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     var out = array<vec4<f32>, 2>(vec4<f32>(0.0), vec4<f32>(0.0));
     let px = vec2<i32>(gid);
     let pos = textureLoad(cam_position, px, 0);
+    let along_path = pos.w > 0.5 && ground.paths != 0u;
+    let path = view_paths[select(0u, gid.y * frame.output_size.x + gid.x, along_path)];
+    // How far along the ray an opaque surface is seen (< 0: none).
+    var behind = -1.0;
     if (pos.w < -0.5) {
-        out = shade_opaque(px, pos);
+        let m = opaque_materials[u32(round(-pos.w - 1.0))];
+        let n = textureLoad(cam_normal, px, 0).xyz;
+        out = shade_opaque_at(pos.xyz, n, frame.camera_position - pos.xyz, m);
+        behind = distance(frame.camera_position, pos.xyz);
+    }
+    if (along_path && path.hit_surface != NO_SURFACE) {
+        let m = opaque_materials[path.hit_surface];
+        out = shade_opaque_at(path.hit_point, path.hit_normal, -path.exit_dir, m);
+        behind = distance(path.exit_point, path.hit_point);
     }
     // A plane of no size draws nothing. (This uniform test ahead of the camera ray also keeps
     // llvmpipe (Mesa, LLVM 15) from crashing on this shader; see DECISIONS.)
@@ -147,8 +159,8 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
     let near = ground.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
     let far = ground.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let origin = frame.camera_position;
-    let dir = far.xyz / far.w - near.xyz / near.w;
+    let origin = select(frame.camera_position, path.exit_point, along_path);
+    let dir = select(far.xyz / far.w - near.xyz / near.w, path.exit_dir, along_path);
     // Seen from above only, in front of the camera.
     let above = select(0.0, 1.0, origin.y > ground.height);
     let down = select(0.0, 1.0, dir.y < 0.0);
@@ -157,7 +169,7 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     }
     let p = origin + dir * ((ground.height - origin.y) / dir.y);
     // An opaque surface nearer than the plane hides it.
-    if (pos.w < -0.5 && distance(origin, pos.xyz) <= distance(origin, p)) {
+    if (behind >= 0.0 && behind <= distance(origin, p)) {
         return out;
     }
     let r = distance(p.xz, ground.centre.xz);
@@ -174,7 +186,7 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     let lit = max(towards_light(p).y, 0.0) * light_falloff(p);
     let direct = frame.irradiance * lit * t * (1.0 / PI);
     let plane = ground.albedo * (direct + ground.ambient);
-    if (pos.w < -0.5) {
+    if (behind >= 0.0) {
         // The plane's faded edge over the opaque surface behind it.
         out[0] = vec4<f32>(mix(out[0].rgb, plane, weight), 1.0);
         out[1] = vec4<f32>(mix(out[1].rgb, t, weight), 1.0);

@@ -7,9 +7,9 @@
 // environment), and its weight over the VNM term 1 - scatter of the surface medium (the one
 // the camera sees first: the VNM term at x_out is the whole object's, so inner media's scatter
 // cannot be told apart in it).
-// The environment is what a path sees unless it meets the ground plane where the frame shows it:
-// there it sees the ground pass's output at that point's pixel, over the environment by its
-// weight (off screen, the environment).
+// The environment is what a path sees, unless the frame has a ground pass: that pass shades, on
+// each object pixel, what the pixel's path meets after it leaves (an opaque surface or the
+// plane), and the path sees that over the environment by its weight.
 // Reads: camera position (w = 1 + medium), view_paths[pixel]; the environment; the ground pass's
 // output; frame, media, environment and see-through uniforms.
 // Writes: out_see_through (rgb L_see, alpha its weight; 0 off the object).
@@ -19,10 +19,8 @@
 #include "see_through_bindings.wgsl"
 #include "env_lookup.wgsl"
 
-// What a path leaving at `origin` along unit `d` sees, for a surface of `roughness`. (Branch
-// free past the uniform test: llvmpipe (Mesa, LLVM 15) crashed on this function written with
-// early returns, as on the ground shader; see DECISIONS.)
-fn seen_along(origin: vec3<f32>, d: vec3<f32>, roughness: f32) -> vec3<f32> {
+// What the path of pixel `px`, leaving along unit `d`, sees for a surface of `roughness`.
+fn seen_behind(px: vec2<i32>, d: vec3<f32>, roughness: f32) -> vec3<f32> {
     var sky = vec3<f32>(0.0);
     if (env.reflect != 0u || env.background != 0u) {
         sky = env_specular(d, roughness) * env.intensity;
@@ -30,16 +28,8 @@ fn seen_along(origin: vec3<f32>, d: vec3<f32>, roughness: f32) -> vec3<f32> {
     if (seen.has_ground == 0u) {
         return sky;
     }
-    let g = origin + d * ((seen.ground_height - origin.y) / min(d.y, -1e-12));
-    let c = frame.clip_from_world * vec4<f32>(g, 1.0);
-    let ndc = c.xy / max(c.w, 1e-12);
-    let size = vec2<f32>(frame.output_size);
-    let uv = clamp(vec2<f32>(ndc.x + 1.0, 1.0 - ndc.y) * 0.5, vec2<f32>(0.0), vec2<f32>(1.0));
-    let px = vec2<i32>(min(floor(uv * size), size - vec2<f32>(1.0)));
-    let floor_seen = textureLoad(ground, px, 0);
-    let on_screen = d.y < 0.0 && origin.y > seen.ground_height && c.w > 0.0
-        && abs(ndc.x) < 1.0 && abs(ndc.y) < 1.0;
-    return select(sky, mix(sky, floor_seen.rgb, floor_seen.a), on_screen);
+    let behind = textureLoad(ground, px, 0);
+    return mix(sky, behind.rgb, behind.a);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -63,7 +53,7 @@ fn cs_see_through(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let weight = 1.0 - surface.scatter;
-    var l = path.throughput * exp(-tau) * seen_along(path.exit_point, path.exit_dir, surface.roughness);
+    var l = path.throughput * exp(-tau) * seen_behind(px, path.exit_dir, surface.roughness);
     l = select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
     textureStore(out_see_through, px, vec4<f32>(l, weight));
 }

@@ -22,7 +22,7 @@ use crate::error::{RenderError, Result};
 use crate::model::gpu_data::GpuViewPath;
 use crate::model::optics::fresnel_transmittance;
 
-pub use crate::model::limits::{MAX_PATH_EVENTS, NO_CHANNEL, PATH_CHANNELS};
+pub use crate::model::limits::{MAX_PATH_EVENTS, NO_CHANNEL, NO_SURFACE, PATH_CHANNELS};
 
 /// Steps (crossings, events or not) a path may take: a path that stalls on an edge ends.
 const MAX_PATH_STEPS: u32 = 64;
@@ -64,6 +64,9 @@ pub struct ViewPath {
     pub events: u32,
     /// How it ended.
     pub end: PathEnd,
+    /// The opaque surface the ray that leaves meets first: its index, the point and the unit
+    /// shading normal there.
+    pub hit: Option<(u32, DVec3, DVec3)>,
 }
 
 impl ViewPath {
@@ -83,6 +86,10 @@ impl ViewPath {
             channels,
             exit_point: self.exit_point.as_vec3(),
             events: self.events,
+            hit_point: self.hit.map_or(Vec3::ZERO, |h| h.1.as_vec3()),
+            hit_surface: self.hit.map_or(NO_SURFACE, |h| h.0),
+            hit_normal: self.hit.map_or(Vec3::ZERO, |h| h.2.as_vec3()),
+            _pad0: 0,
         }
     }
 
@@ -116,6 +123,8 @@ pub struct ViewPathKey {
     pub height: u32,
     /// Index of refraction per medium.
     pub ior: Vec<f32>,
+    /// Which placement of the opaque surfaces the paths met (`Renderer`'s count of uploads).
+    pub opaque_version: u64,
 }
 
 /// Every pixel's [`ViewPath`], row-major, top row first.
@@ -140,6 +149,45 @@ pub struct ViewPathTracer<'a> {
     bake: &'a vnm_bake::Bake,
     /// Unit shading normal of each vertex (the bake's, as the camera pass interpolates them).
     normals: Vec<DVec3>,
+    /// The opaque surfaces a path that leaves can meet (in the bake's frame).
+    opaque: Option<&'a vnm_bake::MeshTracer>,
+}
+
+/// A tracer over the opaque surfaces of `geometry` (placed in the bake's frame), each its own
+/// mesh so that a hit names its surface; `None` without any.
+pub fn opaque_tracer(
+    geometry: &crate::model::opaque::OpaqueGeometry,
+) -> Option<vnm_bake::MeshTracer> {
+    if geometry.indices.is_empty() {
+        return None;
+    }
+    let positions: Vec<DVec3> = geometry
+        .vertices
+        .iter()
+        .map(|v| Vec3::from(v.position).as_dvec3())
+        .collect();
+    let normals: Vec<Vec3> = geometry
+        .vertices
+        .iter()
+        .map(|v| Vec3::from(v.normal))
+        .collect();
+    let mut meshes: Vec<vnm_bake::Mesh> = (0..geometry.materials.len())
+        .map(|_| vnm_bake::Mesh {
+            positions: positions.clone(),
+            normals: normals.clone(),
+            triangles: Vec::new(),
+        })
+        .collect();
+    for t in geometry.indices.chunks_exact(3) {
+        let surface =
+            geometry.vertices[t[0] as usize].medium & !crate::model::gpu_data::OPAQUE_FLAG;
+        if let Some(mesh) = meshes.get_mut(surface as usize) {
+            mesh.triangles.push([t[0], t[1], t[2]]);
+        }
+    }
+    Some(vnm_bake::MeshTracer::from_surfaces(
+        meshes.iter().enumerate(),
+    ))
 }
 
 impl<'a> ViewPathTracer<'a> {
@@ -156,7 +204,14 @@ impl<'a> ViewPathTracer<'a> {
             tracer,
             bake,
             normals,
+            opaque: None,
         })
+    }
+
+    /// Paths that leave meet `opaque`'s surfaces ([`opaque_tracer`]).
+    pub fn with_opaque(mut self, opaque: Option<&'a vnm_bake::MeshTracer>) -> Self {
+        self.opaque = opaque;
+        self
     }
 
     /// Every pixel's path for `key`'s camera and size, with `key.ior` per medium.
@@ -200,6 +255,7 @@ impl<'a> ViewPathTracer<'a> {
             lengths: [None; PATH_CHANNELS],
             events: 0,
             end: PathEnd::Missed,
+            hit: None,
         };
         let (mut p, mut d) = (origin, dir);
         let mut medium: Option<usize> = None;
@@ -223,6 +279,10 @@ impl<'a> ViewPathTracer<'a> {
                 if path.events > 0 || path.lengths[0].is_some() {
                     path.end = PathEnd::Left;
                 }
+                path.hit = self.opaque.and_then(|o| {
+                    let h = o.first_hit(p + d * (1e-3 * voxel), d)?;
+                    Some((h.medium, h.point, h.normal))
+                });
                 return path;
             };
             let interface: Vec<&vnm_bake::Crossing> = crossings
@@ -383,6 +443,7 @@ mod tests {
             lengths: [None; PATH_CHANNELS],
             events: 2,
             end: PathEnd::Left,
+            hit: None,
         };
         assert!(path.add(4, 1.0) && path.add(2, 0.5) && path.add(4, 0.25));
         let gpu = path.to_gpu();

@@ -8,8 +8,9 @@ use glam::{DVec3, Vec3};
 
 use crate::error::{RenderError, Result};
 use crate::model::frame_data::FrameData;
+use crate::model::gpu_data::GpuOpaqueMaterial;
 use crate::model::ground::{ground_plane, GROUND_ALBEDO};
-use crate::model::limits::SENTINEL;
+use crate::model::limits::{NO_SURFACE, SENTINEL};
 use crate::model::optics::fresnel_transmittance;
 use crate::model::params::FrameParams;
 
@@ -21,9 +22,19 @@ pub fn floor_point(
     size: (u32, u32),
     (x, y): (u32, u32),
 ) -> Option<(Vec3, f32)> {
-    let (height, centre, radius) = ground_plane(&bake.mesh.positions);
     let origin = params.frame.camera_position;
     let dir = crate::model::view::camera_ray(params.frame.clip_from_world, size.0, size.1, x, y);
+    floor_point_along(bake, origin, dir)
+}
+
+/// [`floor_point`] of the ray from `origin` along `dir` (a see-through path that leaves the
+/// object).
+pub(super) fn floor_point_along(
+    bake: &vnm_bake::Bake,
+    origin: Vec3,
+    dir: Vec3,
+) -> Option<(Vec3, f32)> {
+    let (height, centre, radius) = ground_plane(&bake.mesh.positions);
     // NaN counts as a miss.
     if origin.y.partial_cmp(&height) != Some(std::cmp::Ordering::Greater)
         || dir.y.is_nan()
@@ -151,28 +162,48 @@ pub fn ground_twin(
         .map(|(x, y)| {
             let i = (y * w + x) as usize;
             let pos = data.camera_position[i];
-            // On the object's pixels, the plane behind it (the see-through pass reads it).
-            let opaque = (pos[3] < -0.5).then(|| {
+            // On the object's pixels, what lies behind it: along the see-through path where the
+            // frame has one, else along the camera ray (the see-through pass reads it).
+            let path = data.view_paths.get(i).filter(|_| pos[3] > 0.5);
+            let shade_opaque = |p: Vec3, n: Vec3, v: Vec3, m: &GpuOpaqueMaterial| {
+                let t = shadow_from_maps(bake, data, table, p) * opaque_visibility(data, p, n);
+                let direct = crate::model::specular::opaque_reflectance(n, v, lamp.towards(p), m)
+                    * frame.irradiance
+                    * (lamp.falloff(p) * t);
+                direct + (1.0 - m.metallic) * m.base_color * ambient
+            };
+            // The opaque surface seen, how far along the ray, and its radiance.
+            let opaque = if pos[3] < -0.5 {
                 let p = Vec3::from_slice(&pos[..3]);
                 let n = Vec3::from_slice(&data.camera_normal[i][..3]);
                 let m = &data.opaque_materials[(-pos[3] - 1.0).round() as usize];
-                let t = shadow_from_maps(bake, data, table, p) * opaque_visibility(data, p, n);
                 let v = frame.camera_position - p;
-                let l = lamp.towards(p);
-                let direct = crate::model::specular::opaque_reflectance(n, v, l, m)
-                    * frame.irradiance
-                    * (lamp.falloff(p) * t);
-                (p, direct + (1.0 - m.metallic) * m.base_color * ambient)
-            });
+                Some((frame.camera_position.distance(p), shade_opaque(p, n, v, m)))
+            } else {
+                path.filter(|p| p.hit_surface != NO_SURFACE).map(|path| {
+                    let m = &data.opaque_materials[path.hit_surface as usize];
+                    let l = shade_opaque(path.hit_point, path.hit_normal, -path.exit_dir, m);
+                    (path.exit_point.distance(path.hit_point), l)
+                })
+            };
             let behind = opaque.map_or([0.0; 4], |(_, l)| l.extend(1.0).to_array());
             if !data.settings.ground {
                 return behind;
             }
-            let Some((p, weight)) = floor_point(bake, &data.params, (w, h), (x, y)) else {
+            let (origin, floor) = match path {
+                Some(path) => (
+                    path.exit_point,
+                    floor_point_along(bake, path.exit_point, path.exit_dir),
+                ),
+                None => (
+                    frame.camera_position,
+                    floor_point(bake, &data.params, (w, h), (x, y)),
+                ),
+            };
+            let Some((p, weight)) = floor else {
                 return behind;
             };
-            let origin = frame.camera_position;
-            if opaque.is_some_and(|(q, _)| origin.distance(q) <= origin.distance(p)) {
+            if opaque.is_some_and(|(d, _)| d <= origin.distance(p)) {
                 return behind;
             }
             let t = shadow_from_maps(bake, data, table, p) * shadow_visibility(data, p);

@@ -25,9 +25,7 @@ pub use reference::{
     Convergence, DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
-pub use see_through::{
-    add_see_through, see_through_at, see_through_twin, SeenEnvironment, SeenGround,
-};
+pub use see_through::{add_see_through, see_through_at, see_through_twin, SeenEnvironment};
 pub use traced_taps::{traced_taps, TapMaps};
 pub use twin::{
     gather_twin, gather_twin_pixels, gather_twin_with_cells, gather_twin_with_table, TwinPixel,

@@ -41,50 +41,15 @@ impl<'a> SeenEnvironment<'a> {
     }
 }
 
-/// The ground plane as a see-through frame shows it: its height and the ground pass's output
-/// (row-major, the frame's size), looked up where a path meets the plane on screen.
-#[derive(Clone, Copy)]
-pub struct SeenGround<'a> {
-    /// Height (y) of the plane.
-    pub height: f32,
-    /// The ground pass's output: rgb radiance, alpha its weight over the environment.
-    pub texels: &'a [[f32; 4]],
-    /// The frame's camera.
-    pub clip_from_world: glam::Mat4,
-    /// The frame's size.
-    pub size: (u32, u32),
-}
-
-impl SeenGround<'_> {
-    /// The ground pass's output where the ray from `origin` along `d` meets the plane, if it
-    /// does so on screen (`seen_along` in shaders/see_through.wgsl).
-    fn along(&self, origin: Vec3, d: Vec3) -> Option<[f32; 4]> {
-        if !(d.y < 0.0 && origin.y > self.height) {
-            return None;
-        }
-        let g = origin + d * ((self.height - origin.y) / d.y);
-        let c = self.clip_from_world * g.extend(1.0);
-        if c.w.is_nan() || c.w <= 0.0 {
-            return None;
-        }
-        let ndc = glam::Vec2::new(c.x, c.y) / c.w;
-        if ndc.abs().max_element() >= 1.0 {
-            return None;
-        }
-        let (w, h) = (self.size.0 as f32, self.size.1 as f32);
-        let x = (((ndc.x + 1.0) * 0.5 * w).floor()).min(w - 1.0) as usize;
-        let y = (((1.0 - ndc.y) * 0.5 * h).floor()).min(h - 1.0) as usize;
-        self.texels.get(y * self.size.0 as usize + x).copied()
-    }
-}
-
 /// The see-through pass at one object pixel whose surface medium is `surface` (painter's
-/// index): rgb `L_see`, alpha its weight over the VNM term.
+/// index), `behind` the ground pass's output there where the frame has one (what the path
+/// meets behind the object, over the environment by its alpha): rgb `L_see`, alpha its weight
+/// over the VNM term.
 pub fn see_through_at(
     path: &GpuViewPath,
     surface: usize,
     media: &MediaUniforms,
-    (seen, ground): (Option<SeenEnvironment<'_>>, Option<SeenGround<'_>>),
+    (seen, behind): (Option<SeenEnvironment<'_>>, Option<[f32; 4]>),
 ) -> [f32; 4] {
     let medium = media.medium[surface];
     let weight = 1.0 - medium.scatter;
@@ -95,7 +60,7 @@ pub fn see_through_at(
         }
         None => Vec3::ZERO,
     };
-    let behind = match ground.and_then(|g| g.along(path.exit_point, path.exit_dir)) {
+    let behind = match behind {
         Some(g) => sky.lerp(Vec3::new(g[0], g[1], g[2]), g[3]),
         None => sky,
     };
@@ -109,33 +74,25 @@ pub fn see_through_at(
 }
 
 /// The see-through pass of `data`'s frame recomputed from its camera G-buffer and the paths it
-/// uploaded (all zero off the object), with the ground plane of `bake` where the frame shows
-/// it; `None` when the frame had no see-through term.
-pub fn see_through_twin(
-    bake: &vnm_bake::Bake,
-    data: &FrameData,
-    env: &PrefilteredEnv,
-) -> Option<Vec<[f32; 4]>> {
+/// uploaded (all zero off the object), with the ground pass's output where the frame has one;
+/// `None` when the frame had no see-through term.
+pub fn see_through_twin(data: &FrameData, env: &PrefilteredEnv) -> Option<Vec<[f32; 4]>> {
     if data.view_paths.is_empty() {
         return None;
     }
     let seen = SeenEnvironment::of(env, &data.settings, &data.params);
-    let ground = data.settings.ground.then(|| SeenGround {
-        height: crate::model::ground::ground_plane(&bake.mesh.positions).0,
-        texels: &data.ground,
-        clip_from_world: data.params.frame.clip_from_world,
-        size: (data.width, data.height),
-    });
     Some(
         data.camera_position
             .iter()
             .zip(&data.view_paths)
-            .map(|(p, path)| {
+            .enumerate()
+            .map(|(i, (p, path))| {
                 if p[3] <= 0.5 {
                     return [0.0; 4];
                 }
                 let surface = (p[3] - 1.0).round() as usize;
-                see_through_at(path, surface, &data.params.media, (seen, ground))
+                let behind = data.ground.get(i).copied();
+                see_through_at(path, surface, &data.params.media, (seen, behind))
             })
             .collect(),
     )
@@ -163,6 +120,7 @@ pub fn add_see_through(
         width: settings.width,
         height: settings.height,
         ior: settings.ior.clone(),
+        opaque_version: 0,
     };
     let paths = ViewPathTracer::new(&tracer, bake)?.trace_image(&key);
     let seen = env.and_then(|e| SeenEnvironment::of(e, settings, &params));

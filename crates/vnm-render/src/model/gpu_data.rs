@@ -284,6 +284,16 @@ gpu_struct! {
         pub ambient: Vec3,
         /// 1: the object shadows the plane; 0: it does not.
         pub shadow: u32,
+        /// 1: the frame's see-through paths are bound (`view_paths`), and on the object's
+        /// pixels the pass shades what each path meets behind the object; 0: the plane behind
+        /// the object along the camera ray.
+        pub paths: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
     }
 }
 
@@ -415,21 +425,29 @@ gpu_struct! {
         pub exit_point: Vec3,
         /// Its refractions and total internal reflections.
         pub events: u32,
+        /// Where the ray that leaves meets an opaque surface first.
+        pub hit_point: Vec3,
+        /// The opaque surface it meets (its index), or `NO_SURFACE`.
+        pub hit_surface: u32,
+        /// The surface's unit shading normal there.
+        pub hit_normal: Vec3,
+        /// Padding.
+        pub _pad0: u32,
     }
 }
 
 gpu_struct! {
-    /// What the see-through pass reads as `seen`: where the ground plane lies, if the frame has
-    /// one (the ground pass's output is looked up where a path meets it).
+    /// What the see-through pass reads as `seen`.
     pub struct SeeThroughUniforms as "SeeThrough" {
-        /// Height (y) of the ground plane.
-        pub ground_height: f32,
-        /// 1 when the frame draws the ground plane (its pass output is bound); 0 otherwise.
+        /// 1 when the frame's ground pass ran (its output, what each object pixel's path meets
+        /// behind the object, is bound); 0 otherwise.
         pub has_ground: u32,
         /// Padding.
         pub _pad0: u32,
         /// Padding.
         pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
     }
 }
 
@@ -625,6 +643,7 @@ pub fn wgsl_constants() -> String {
     let mut out = String::new();
     let mut u32_const = |name: &str, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
     u32_const("SENTINEL", SENTINEL);
+    u32_const("NO_SURFACE", crate::model::limits::NO_SURFACE);
     u32_const("OPAQUE_FLAG", OPAQUE_FLAG);
     u32_const("MAX_TAPS", MAX_TAPS);
     u32_const("LUT_BINDINGS", LUT_BINDINGS as u32);

@@ -25,6 +25,9 @@ pub const PATH_CHANNELS: usize = 3;
 /// A camera path's channel byte naming no channel.
 pub const NO_CHANNEL: u32 = 0xFF;
 
+/// A camera path's `hit_surface` where it meets no opaque surface.
+pub const NO_SURFACE: u32 = u32::MAX;
+
 /// Interface events (refractions and total internal reflections) a camera path may have
 /// before it is dropped.
 pub const MAX_PATH_EVENTS: u32 = 8;

@@ -19,6 +19,9 @@ use crate::scene_gpu::SceneGpu;
 pub(crate) struct GroundPass {
     kernel: ScreenKernel,
     uniforms: wgpu::Buffer,
+    /// The see-through paths of the frame (read where `GroundUniforms::paths` is 1), or one
+    /// zero path.
+    paths: wgpu::Buffer,
 }
 
 impl GroundPass {
@@ -43,7 +46,22 @@ impl GroundPass {
                 crate::program::bindings::ground_targets_group(),
             ),
             uniforms,
+            paths: wgpu::util::DeviceExt::create_buffer_init(
+                device,
+                &wgpu::util::BufferInitDescriptor {
+                    label: Some("vnm ground no paths"),
+                    contents: bytemuck::bytes_of(
+                        &<crate::model::gpu_data::GpuViewPath as bytemuck::Zeroable>::zeroed(),
+                    ),
+                    usage: wgpu::BufferUsages::STORAGE,
+                },
+            ),
         }
+    }
+
+    /// Reads `paths` (the see-through pass's) on the object's pixels from now on.
+    pub(crate) fn set_paths(&mut self, paths: wgpu::Buffer) {
+        self.paths = paths;
     }
 
     /// Writes the uniforms of a frame.
@@ -62,10 +80,13 @@ impl ScreenPass for GroundPass {
         ctx: &'r PassContext<'_, SceneGpu>,
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
-        match binding.kind {
-            BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
-            BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
-            BindingKind::FloatTexture => ctx.scene.light_sums().resource(binding.name),
+        match (binding.kind, binding.name) {
+            (BindingKind::Uniform(_), _) => Some(self.uniforms.as_entire_binding()),
+            (BindingKind::StorageArray(_), "view_paths") => Some(self.paths.as_entire_binding()),
+            (BindingKind::StorageArray(_), _) => {
+                Some(ctx.scene.opaque_materials().as_entire_binding())
+            }
+            (BindingKind::FloatTexture, _) => ctx.scene.light_sums().resource(binding.name),
             _ => None,
         }
     }

@@ -2,8 +2,8 @@
 //! through the media ([`crate::view_paths`]), the environment in the direction the path leaves
 //! in, attenuated by the path's Fresnel transmittances and `exp(-tau)`, and its weight over the
 //! VNM term from the media's scatter, into [`crate::program::slots::Slot::SeeThrough`]
-//! (shaders/see_through.wgsl, compute); a path that meets the ground plane sees the ground
-//! pass's output there. The paths are traced on the CPU and uploaded when they change; the
+//! (shaders/see_through.wgsl, compute); where the frame has a ground pass, the path sees its
+//! output at the same pixel, the opaque surface or the plane it meets behind the object. The paths are traced on the CPU and uploaded when they change; the
 //! environment is the environment pass's. It runs after every light's passes, so the ground it
 //! sees is lit by all of them. CPU twin: [`crate::cpu::see_through_twin`].
 
@@ -60,14 +60,14 @@ impl SeeThroughPass {
         }
     }
 
-    /// Writes the uniforms of a frame: the ground plane at `ground_height`, or none.
-    pub(crate) fn prepare(&mut self, queue: &wgpu::Queue, ground_height: Option<f32>) {
-        self.ground = ground_height.is_some();
+    /// Writes the uniforms of a frame: whether its ground pass ran.
+    pub(crate) fn prepare(&mut self, queue: &wgpu::Queue, ground: bool) {
+        self.ground = ground;
         let uniforms = SeeThroughUniforms {
-            ground_height: ground_height.unwrap_or(0.0),
-            has_ground: u32::from(self.ground),
+            has_ground: u32::from(ground),
             _pad0: 0,
             _pad1: 0,
+            _pad2: 0,
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
     }
@@ -110,6 +110,11 @@ impl SeeThroughPass {
             }),
         );
         Ok(())
+    }
+
+    /// The paths of the latest upload (the ground pass reads them too).
+    pub(crate) fn paths_buffer(&self) -> Option<&wgpu::Buffer> {
+        self.paths.as_ref()
     }
 
     /// The paths buffer as a GPU resource (for `--stats`).

@@ -282,6 +282,8 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
                 BindingKind::StorageArray("OpaqueMaterial"),
                 c,
             ),
+            // The see-through paths of the frame: what each object pixel sees behind the object.
+            binding("view_paths", BindingKind::StorageArray("ViewPath"), c),
             write("out_ground", Slot::Ground),
             write("out_ground_shadow", Slot::GroundShadow),
             // The ground of the frame's lights before this one (rgb).

@@ -88,6 +88,10 @@ impl Renderer {
                     radius,
                     ambient,
                     shadow: 1,
+                    paths: u32::from(see_through),
+                    _pad0: 0,
+                    _pad1: 0,
+                    _pad2: 0,
                 },
             );
         }
@@ -99,6 +103,9 @@ impl Renderer {
         let mut times = Vec::new();
         let view_paths_trace = if see_through {
             let trace = self.prepare_view_paths(settings, &params)?;
+            if let Some(paths) = self.see_through.paths_buffer() {
+                self.ground.set_paths(paths.clone());
+            }
             if let (Some(d), true) = (trace, timing != Timing::Off) {
                 times.push(("view paths", d));
             }
@@ -194,11 +201,8 @@ impl Renderer {
         self.coverage_level = Some(coverage_level);
         self.render_extra_lights(settings, size, timing, &mut times)?;
         if see_through {
-            // After every light: the ground it sees is lit by all of them.
-            let ground_height = settings
-                .ground
-                .then(|| crate::model::ground::ground_plane(&self.bake.mesh.positions).0);
-            self.see_through.prepare(&self.queue, ground_height);
+            // After every light: what it sees behind the object is lit by all of them.
+            self.see_through.prepare(&self.queue, ground);
             times.extend(self.run_graph(&[FramePass::SeeThrough], size, timing, None)?);
         }
         self.last = Some((settings.clone(), params));

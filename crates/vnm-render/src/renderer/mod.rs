@@ -145,6 +145,8 @@ pub struct Renderer {
     /// The camera's paths through the media of the latest see-through frame, as traced and as
     /// uploaded, and how many traces this renderer has made.
     view_paths: see_through::ViewPathState,
+    /// How many times opaque surfaces have been placed (see-through paths meet the latest).
+    opaque_version: u64,
     /// The taps' tau of the latest `trace` frame, as uploaded (empty before one).
     traced_tau: Vec<[f32; 4]>,
     light_exit: SurfacePass,
@@ -274,6 +276,7 @@ impl Renderer {
             see_through: crate::passes::see_through::SeeThroughPass::new(&device, &frame_layout),
             view_paths: see_through::ViewPathState::default(),
             traced_tau: Vec::new(),
+            opaque_version: 0,
             light_exit: crate::passes::light::light_exit_pass(raster_layouts()),
             ground: GroundPass::new(&device, &frame_layout, scene.layout()),
             display: DisplayPass::new(&device, &queue)?,
@@ -456,6 +459,7 @@ impl Renderer {
         )?;
         self.scene.set_opaque(&self.device, &geometry);
         self.opaque = geometry;
+        self.opaque_version += 1;
         self.placement = Some(placement);
         self.shadow_map_ready = false;
         self.light_inputs = None;

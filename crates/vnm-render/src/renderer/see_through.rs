@@ -15,6 +15,8 @@ pub(super) struct ViewPathState {
     tracer: Option<Arc<vnm_bake::MeshTracer>>,
     /// The paths of the latest see-through frame.
     paths: Option<ViewPaths>,
+    /// A tracer over the opaque surfaces as placed for `opaque_version`.
+    opaque: Option<(u64, Option<vnm_bake::MeshTracer>)>,
     /// Traces made so far.
     traces: u64,
 }
@@ -32,6 +34,7 @@ impl Renderer {
             width: settings.width,
             height: settings.height,
             ior: settings.ior.clone(),
+            opaque_version: self.opaque_version,
         };
         if self.view_paths.paths.as_ref().is_some_and(|p| p.key == key) {
             return Ok(None);
@@ -40,7 +43,14 @@ impl Renderer {
         let tracer = self.mesh_tracer()?;
         // Forgotten first: a refused upload leaves no paths that match.
         self.view_paths.paths = None;
-        let paths = ViewPathTracer::new(&tracer, &self.bake)?.trace_image(&key);
+        if self.view_paths.opaque.as_ref().map(|o| o.0) != Some(self.opaque_version) {
+            let opaque = crate::view_paths::opaque_tracer(&self.opaque);
+            self.view_paths.opaque = Some((self.opaque_version, opaque));
+        }
+        let opaque = self.view_paths.opaque.as_ref().and_then(|o| o.1.as_ref());
+        let paths = ViewPathTracer::new(&tracer, &self.bake)?
+            .with_opaque(opaque)
+            .trace_image(&key);
         self.see_through
             .upload_paths(&self.device, &paths.to_gpu())?;
         self.view_paths.paths = Some(paths);

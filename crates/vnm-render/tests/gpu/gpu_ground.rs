@@ -70,7 +70,9 @@ fn ground_pass_matches_its_twin_and_the_bottle_casts_a_red_shadow() {
         for x in 0..w {
             let i = (y * w + x) as usize;
             let t = frame.ground_shadow[i];
-            if t[3] < 0.5 {
+            // The floor the camera sees (on the object's pixels the ground pass shades what
+            // lies behind it).
+            if t[3] < 0.5 || frame.camera_position[i][3] > 0.5 {
                 continue;
             }
             let Some((p, _)) = cpu::floor_point(&bake, &frame.params, (w, h), (x, y)) else {

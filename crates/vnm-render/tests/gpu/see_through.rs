@@ -187,7 +187,7 @@ fn weights_stay_within_one_and_finite_at_grazing_views_and_total_reflection() {
         for t in [&frame.see_through, &frame.shaded()] {
             assert!(t.iter().flatten().all(|v| v.is_finite()), "{az},{el}: NaN");
         }
-        let twin = cpu::see_through_twin(&bake, &frame, &env).expect("a see-through frame");
+        let twin = cpu::see_through_twin(&frame, &env).expect("a see-through frame");
         let (mean, p99, n) = common::relative_error(&frame.see_through, &twin);
         eprintln!("{az},{el}: {reflected} paths reflect totally; twin {mean:.1e} mean, {p99:.1e} p99 over {n}");
         // The GPU holds the environment as 16-bit floats and filters it with the sampler's
@@ -216,11 +216,11 @@ fn sigma_t_and_scatter_changes_need_no_new_trace() {
     let second = common::render(&mut r, &s);
     assert_eq!(r.view_path_traces(), 1, "sigma_t and scatter retraced");
     assert_ne!(first.see_through, second.see_through);
-    let twin = cpu::see_through_twin(&bake, &second, &env).expect("see-through frame");
+    let twin = cpu::see_through_twin(&second, &env).expect("see-through frame");
     let (mean, p99, _) = common::relative_error(&second.see_through, &twin);
     let (mean0, p990, _) = common::relative_error(
         &first.see_through,
-        &cpu::see_through_twin(&bake, &first, &env).expect("see-through frame"),
+        &cpu::see_through_twin(&first, &env).expect("see-through frame"),
     );
     eprintln!("twin: before {mean0:.2e} / {p990:.2e}, after {mean:.2e} / {p99:.2e}");
     // As the environment pass against its twin (gpu_environment.rs): f16 maps on the GPU.
@@ -312,7 +312,7 @@ fn the_bottles_glass_shows_the_ground_behind_it() {
     let without = common::render(&mut r, &s);
     s.ground = true;
     let with = common::render(&mut r, &s);
-    let twin = cpu::see_through_twin(&bake, &with, &env).expect("see-through frame");
+    let twin = cpu::see_through_twin(&with, &env).expect("see-through frame");
     let (mean, p99, n) = common::relative_error(&with.see_through, &twin);
     eprintln!("with the ground: twin {mean:.1e} mean, {p99:.1e} p99 over {n}");
     // As the environment pass against its twin (gpu_environment.rs): f16 maps on the GPU.
@@ -329,5 +329,59 @@ fn the_bottles_glass_shows_the_ground_behind_it() {
     assert_eq!(
         with.radiance, without.radiance,
         "the VNM term does not see it"
+    );
+}
+
+#[test]
+fn a_glass_ball_shows_the_opaque_floor_under_it() {
+    let bake = ball(1.5);
+    let Some((mut r, env)) = studio_renderer(&bake) else {
+        return;
+    };
+    let red = vnm_bake::OpaqueMaterial {
+        base_color: [0.8, 0.1, 0.1],
+        metallic: 0.0,
+        roughness: 0.8,
+    };
+    let p = |x, z| DVec3::new(x, -0.6, z);
+    let floor = vnm_bake::OpaqueSurface {
+        name: "floor".into(),
+        mesh: vnm_bake::Mesh {
+            positions: vec![p(-4.0, -4.0), p(4.0, -4.0), p(4.0, 4.0), p(-4.0, 4.0)],
+            normals: vec![Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material: red,
+    };
+    let mut s = seeing(&bake);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(90.0, 60.0));
+    let without = common::render(&mut r, &s);
+    r.set_opaque(&[floor]).expect("the floor");
+    let with = common::render(&mut r, &s);
+    let twin = cpu::see_through_twin(&with, &env).expect("see-through frame");
+    let (mean, p99, n) = common::relative_error(&with.see_through, &twin);
+    eprintln!("over the floor: twin {mean:.1e} mean, {p99:.1e} p99 over {n}");
+    // As the environment pass against its twin (gpu_environment.rs): f16 maps on the GPU.
+    assert!(mean < 2e-3 && p99 < 1e-2, "{mean:.2e} / {p99:.2e}");
+    let ground = cpu::ground_twin(&bake, &with, None, env.diffuse(Vec3::Y));
+    let (mean, _, _) = common::relative_error(&with.ground, &ground);
+    assert!(
+        mean < 1e-3,
+        "the ground pass behind the ball against its twin: {mean:.2e}"
+    );
+    // Looking down through the ball the paths meet the lit red floor: more red, and redder
+    // against green, than the studio's dark lower half gave.
+    let redder = with
+        .see_through
+        .iter()
+        .zip(&without.see_through)
+        .filter(|(a, b)| a[0] > 1.5 * b[0] + 1e-3 && a[0] * b[1] > 1.5 * b[0] * a[1])
+        .count();
+    eprintln!("{redder} pixels see the red floor through the ball");
+    assert!(redder > 1000, "{redder}");
+    assert_eq!(
+        with.radiance, without.radiance,
+        "the VNM term does not see the floor"
     );
 }
