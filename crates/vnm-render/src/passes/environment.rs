@@ -86,6 +86,35 @@ pub(crate) struct SharedEnv {
     pub(crate) sampler: wgpu::Sampler,
 }
 
+impl SharedEnv {
+    /// The resource of an environment row (`env`, `env_sky`, `env_levels`, `env_sampler`) of a
+    /// bind group, by its kind; `None` for any other row.
+    pub(crate) fn resource(&self, kind: BindingKind) -> Option<wgpu::BindingResource<'_>> {
+        env_resource(
+            kind,
+            &self.uniforms,
+            (&self.sky, &self.levels),
+            &self.sampler,
+        )
+    }
+}
+
+/// The environment's rows of a bind group: its uniforms, the map and its levels, the sampler.
+fn env_resource<'r>(
+    kind: BindingKind,
+    uniforms: &'r wgpu::Buffer,
+    (sky, levels): (&'r wgpu::TextureView, &'r wgpu::TextureView),
+    sampler: &'r wgpu::Sampler,
+) -> Option<wgpu::BindingResource<'r>> {
+    match kind {
+        BindingKind::Uniform(_) => Some(uniforms.as_entire_binding()),
+        BindingKind::FilterableTexture => Some(wgpu::BindingResource::TextureView(sky)),
+        BindingKind::FilterableTextureArray => Some(wgpu::BindingResource::TextureView(levels)),
+        BindingKind::Sampler => Some(wgpu::BindingResource::Sampler(sampler)),
+        _ => None,
+    }
+}
+
 /// The environment pass with its uniforms and environment textures.
 pub(crate) struct EnvPass {
     kernel: ScreenKernel,
@@ -214,13 +243,7 @@ impl ScreenPass for EnvPass {
         let env = self.env.as_ref()?;
         match binding.kind {
             BindingKind::StorageArray(_) => Some(ctx.scene.opaque_materials().as_entire_binding()),
-            BindingKind::Uniform(_) => Some(self.uniforms.as_entire_binding()),
-            BindingKind::FilterableTexture => Some(wgpu::BindingResource::TextureView(&env.sky)),
-            BindingKind::FilterableTextureArray => {
-                Some(wgpu::BindingResource::TextureView(&env.levels))
-            }
-            BindingKind::Sampler => Some(wgpu::BindingResource::Sampler(&self.sampler)),
-            _ => None,
+            kind => env_resource(kind, &self.uniforms, (&env.sky, &env.levels), &self.sampler),
         }
     }
 

@@ -146,7 +146,8 @@ impl ScreenPass for SeeThroughPass {
                     &self.placeholder
                 }))
             }
-            _ => self.environment_resource(env, binding),
+            (BindingKind::StorageArray(_), _) => Some(self.paths.as_ref()?.as_entire_binding()),
+            (kind, _) => env.resource(kind),
         }
     }
 
@@ -161,25 +162,5 @@ impl ScreenPass for SeeThroughPass {
             ));
         }
         Ok(())
-    }
-}
-
-impl SeeThroughPass {
-    /// The rows the environment pass's resources fill, and the paths.
-    fn environment_resource<'r>(
-        &'r self,
-        env: &'r SharedEnv,
-        binding: &Binding,
-    ) -> Option<wgpu::BindingResource<'r>> {
-        match binding.kind {
-            BindingKind::StorageArray(_) => Some(self.paths.as_ref()?.as_entire_binding()),
-            BindingKind::Uniform(_) => Some(env.uniforms.as_entire_binding()),
-            BindingKind::FilterableTexture => Some(wgpu::BindingResource::TextureView(&env.sky)),
-            BindingKind::FilterableTextureArray => {
-                Some(wgpu::BindingResource::TextureView(&env.levels))
-            }
-            BindingKind::Sampler => Some(wgpu::BindingResource::Sampler(&env.sampler)),
-            _ => None,
-        }
     }
 }
