@@ -1,5 +1,5 @@
-// The prefiltered environment looked up by direction and roughness: what the environment and
-// see-through passes share. Needs the bindings `env` (Environment uniforms), `env_sky`,
+// The prefiltered environment looked up by direction and roughness, and reflected by an opaque
+// surface: what the environment and see-through passes share. Needs the bindings `env` (Environment uniforms), `env_sky`,
 // `env_levels` and `env_sampler` of the including pass.
 // CPU twin: crates/vnm-render/src/model/env_prefilter.rs (`specular`, `EnvMap::sample`).
 
@@ -41,4 +41,31 @@ fn env_specular(d: vec3<f32>, roughness: f32) -> vec3<f32> {
         return mix(a, env_level(uv, k + 1u), f);
     }
     return a;
+}
+
+// The environment reflected towards `v_in` by an opaque surface of normal `n_in` (turned to the
+// viewer) of material `m` (`opaque_environment` in env_prefilter.rs).
+fn opaque_environment(n_in: vec3<f32>, v_in: vec3<f32>, m: OpaqueMaterial) -> vec3<f32> {
+    var v = vec3<f32>(0.0);
+    if (dot(v_in, v_in) > 1e-30) {
+        v = normalize(v_in);
+    }
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (dot(n_in, n_in) > 1e-30) {
+        n = normalize(n_in);
+    }
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
+    let f0 = mix(vec3<f32>(0.04), m.base_color, m.metallic);
+    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - n_dot_v, 5.0);
+    var r = 2.0 * n_dot_v * n - v;
+    if (dot(r, r) > 1e-30) {
+        r = normalize(r);
+    } else {
+        r = n;
+    }
+    let l = env_specular(r, m.roughness) * f;
+    return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
 }

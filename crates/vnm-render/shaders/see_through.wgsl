@@ -9,7 +9,8 @@
 // cannot be told apart in it).
 // The environment is what a path sees, unless the frame has a ground pass: that pass shades, on
 // each object pixel, what the pixel's path meets after it leaves (an opaque surface or the
-// plane), and the path sees that over the environment by its weight.
+// plane), and the path sees that over the environment by its weight, with an opaque surface's
+// reflection of the environment added.
 // Reads: camera position (w = 1 + medium), view_paths[pixel]; the environment; the ground pass's
 // output; frame, media, environment and see-through uniforms.
 // Writes: out_see_through (rgb L_see, alpha its weight; 0 off the object).
@@ -30,6 +31,17 @@ fn seen_behind(px: vec2<i32>, d: vec3<f32>, roughness: f32) -> vec3<f32> {
     }
     let behind = textureLoad(ground, px, 0);
     return mix(sky, behind.rgb, behind.a);
+}
+
+// The environment an opaque surface the path meets reflects back along it (the ground pass
+// gives its diffuse and direct light): as the environment pass has it for a surface in view.
+// Left out with the ground plane, which may lie in front of the surface.
+fn seen_reflection(path: ViewPath) -> vec3<f32> {
+    if (path.hit_surface == NO_SURFACE || env.reflect == 0u || seen.has_plane != 0u) {
+        return vec3<f32>(0.0);
+    }
+    let m = opaque_materials[path.hit_surface];
+    return opaque_environment(path.hit_normal, -path.exit_dir, m) * env.intensity;
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -53,7 +65,8 @@ fn cs_see_through(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let weight = 1.0 - surface.scatter;
-    var l = path.throughput * exp(-tau) * seen_behind(px, path.exit_dir, surface.roughness);
+    var l = path.throughput * exp(-tau)
+        * (seen_behind(px, path.exit_dir, surface.roughness) + seen_reflection(path));
     l = select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
     textureStore(out_see_through, px, vec4<f32>(l, weight));
 }

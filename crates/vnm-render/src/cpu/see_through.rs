@@ -9,7 +9,8 @@ use crate::model::aov::Aovs;
 use crate::model::env_map::rotate_y;
 use crate::model::env_prefilter::PrefilteredEnv;
 use crate::model::frame_data::FrameData;
-use crate::model::gpu_data::{GpuViewPath, MediaUniforms};
+use crate::model::gpu_data::{GpuOpaqueMaterial, GpuViewPath, MediaUniforms};
+use crate::model::limits::NO_SURFACE;
 use crate::model::params::{FrameParams, RenderSettings};
 use crate::view_paths::{ViewPathKey, ViewPathTracer};
 
@@ -24,6 +25,8 @@ pub struct SeenEnvironment<'a> {
     pub rotation: f32,
     /// Linear factor on it.
     pub intensity: f32,
+    /// Whether surfaces reflect it (`RenderSettings::environment`).
+    pub reflects: bool,
 }
 
 impl<'a> SeenEnvironment<'a> {
@@ -37,19 +40,25 @@ impl<'a> SeenEnvironment<'a> {
             env,
             rotation: params.env_rotation,
             intensity: settings.env_intensity,
+            reflects: settings.environment,
         })
     }
 }
 
 /// The see-through pass at one object pixel whose surface medium is `surface` (painter's
 /// index), `behind` the ground pass's output there where the frame has one (what the path
-/// meets behind the object, over the environment by its alpha): rgb `L_see`, alpha its weight
-/// over the VNM term.
+/// meets behind the object, over the environment by its alpha), `opaque` the opaque surfaces'
+/// materials and whether the frame draws the ground plane: rgb `L_see`, alpha its weight over
+/// the VNM term.
 pub fn see_through_at(
     path: &GpuViewPath,
     surface: usize,
     media: &MediaUniforms,
-    (seen, behind): (Option<SeenEnvironment<'_>>, Option<[f32; 4]>),
+    (seen, behind, opaque): (
+        Option<SeenEnvironment<'_>>,
+        Option<[f32; 4]>,
+        Option<(&[GpuOpaqueMaterial], bool)>,
+    ),
 ) -> [f32; 4] {
     let medium = media.medium[surface];
     let weight = 1.0 - medium.scatter;
@@ -64,7 +73,20 @@ pub fn see_through_at(
         Some(g) => sky.lerp(Vec3::new(g[0], g[1], g[2]), g[3]),
         None => sky,
     };
-    let l = path.throughput * (-path.tau(media)).exp() * behind;
+    // An opaque surface the path meets reflects the environment (`seen_reflection`).
+    let reflection = match (seen, opaque) {
+        (Some(s), Some((materials, false))) if s.reflects && path.hit_surface != NO_SURFACE => {
+            crate::model::env_prefilter::opaque_environment(
+                s.env,
+                path.hit_normal,
+                -path.exit_dir,
+                &materials[path.hit_surface as usize],
+                s.rotation,
+            ) * s.intensity
+        }
+        _ => Vec3::ZERO,
+    };
+    let l = path.throughput * (-path.tau(media)).exp() * (behind + reflection);
     let l = if l.is_finite() && l.min_element() >= 0.0 {
         l
     } else {
@@ -92,7 +114,8 @@ pub fn see_through_twin(data: &FrameData, env: &PrefilteredEnv) -> Option<Vec<[f
                 }
                 let surface = (p[3] - 1.0).round() as usize;
                 let behind = data.ground.get(i).copied();
-                see_through_at(path, surface, &data.params.media, (seen, behind))
+                let opaque = Some((&data.opaque_materials[..], data.settings.ground));
+                see_through_at(path, surface, &data.params.media, (seen, behind, opaque))
             })
             .collect(),
     )
@@ -129,7 +152,7 @@ pub fn add_see_through(
             continue;
         };
         let path = path.to_gpu();
-        let see = see_through_at(&path, medium as usize, &params.media, (seen, None));
+        let see = see_through_at(&path, medium as usize, &params.media, (seen, None, None));
         let w = see[3];
         p.see_through = [see[0], see[1], see[2]];
         p.view_tau = path.tau(&params.media).to_array();

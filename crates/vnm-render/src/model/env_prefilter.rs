@@ -222,7 +222,7 @@ pub fn reflect_environment(
 /// of `material`, under the environment rotated by `rotation` degrees: `F P(R, roughness)` with
 /// Schlick's `F = F0 + (1 - F0) (1 - n.v)^5`, `F0 = mix(0.04, base, metallic)` (the diffuse part
 /// is the ground pass's). Finite and >= 0 for any input. Mirrors `opaque_environment` in
-/// shaders/environment.wgsl.
+/// shaders/env_lookup.wgsl.
 pub fn opaque_environment(
     env: &PrefilteredEnv,
     n: Vec3,

@@ -442,8 +442,9 @@ gpu_struct! {
         /// 1 when the frame's ground pass ran (its output, what each object pixel's path meets
         /// behind the object, is bound); 0 otherwise.
         pub has_ground: u32,
-        /// Padding.
-        pub _pad0: u32,
+        /// 1 when the frame draws the ground plane (which may hide an opaque surface a path
+        /// meets: that surface's reflection of the environment is then left out).
+        pub has_plane: u32,
         /// Padding.
         pub _pad1: u32,
         /// Padding.

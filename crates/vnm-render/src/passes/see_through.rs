@@ -60,12 +60,13 @@ impl SeeThroughPass {
         }
     }
 
-    /// Writes the uniforms of a frame: whether its ground pass ran.
-    pub(crate) fn prepare(&mut self, queue: &wgpu::Queue, ground: bool) {
+    /// Writes the uniforms of a frame: whether its ground pass ran, and whether it drew the
+    /// ground plane.
+    pub(crate) fn prepare(&mut self, queue: &wgpu::Queue, (ground, plane): (bool, bool)) {
         self.ground = ground;
         let uniforms = SeeThroughUniforms {
             has_ground: u32::from(ground),
-            _pad0: 0,
+            has_plane: u32::from(plane),
             _pad1: 0,
             _pad2: 0,
         };
@@ -145,6 +146,9 @@ impl ScreenPass for SeeThroughPass {
                 } else {
                     &self.placeholder
                 }))
+            }
+            (BindingKind::StorageArray(_), "opaque_materials") => {
+                Some(ctx.scene.opaque_materials().as_entire_binding())
             }
             (BindingKind::StorageArray(_), _) => Some(self.paths.as_ref()?.as_entire_binding()),
             (kind, _) => env.resource(kind),

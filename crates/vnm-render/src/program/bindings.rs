@@ -248,6 +248,11 @@ pub(crate) fn see_through_group() -> BindGroupDecl {
             binding("env_levels", BindingKind::FilterableTextureArray, c),
             binding("env_sampler", BindingKind::Sampler, c),
             binding("view_paths", BindingKind::StorageArray("ViewPath"), c),
+            binding(
+                "opaque_materials",
+                BindingKind::StorageArray("OpaqueMaterial"),
+                c,
+            ),
             binding("seen", BindingKind::Uniform("SeeThrough"), c),
             // The ground pass's output of this frame (a graph target of an earlier run: the
             // pass runs after every light's), or a placeholder without the ground.

@@ -202,7 +202,8 @@ impl Renderer {
         self.render_extra_lights(settings, size, timing, &mut times)?;
         if see_through {
             // After every light: what it sees behind the object is lit by all of them.
-            self.see_through.prepare(&self.queue, ground);
+            self.see_through
+                .prepare(&self.queue, (ground, settings.ground));
             times.extend(self.run_graph(&[FramePass::SeeThrough], size, timing, None)?);
         }
         self.last = Some((settings.clone(), params));
