@@ -45,21 +45,32 @@ impl<'a> SeenEnvironment<'a> {
     }
 }
 
+/// What a path sees after it leaves the object, at one pixel.
+#[derive(Clone, Copy, Default)]
+pub struct Behind<'a> {
+    /// The environment (`None`: black).
+    pub env: Option<SeenEnvironment<'a>>,
+    /// The ground pass's output at the pixel, where the frame has one: what the path meets,
+    /// over the environment by its alpha.
+    pub ground: Option<[f32; 4]>,
+    /// The opaque surfaces' materials, whose reflection of the environment a path that meets
+    /// one sees (`None` in frames that draw the ground plane, which may lie in front).
+    pub opaque: Option<&'a [GpuOpaqueMaterial]>,
+}
+
 /// The see-through pass at one object pixel whose surface medium is `surface` (painter's
-/// index), `behind` the ground pass's output there where the frame has one (what the path
-/// meets behind the object, over the environment by its alpha), `opaque` the opaque surfaces'
-/// materials and whether the frame draws the ground plane: rgb `L_see`, alpha its weight over
-/// the VNM term.
+/// index): rgb `L_see`, alpha its weight over the VNM term.
 pub fn see_through_at(
     path: &GpuViewPath,
     surface: usize,
     media: &MediaUniforms,
-    (seen, behind, opaque): (
-        Option<SeenEnvironment<'_>>,
-        Option<[f32; 4]>,
-        Option<(&[GpuOpaqueMaterial], bool)>,
-    ),
+    behind: Behind<'_>,
 ) -> [f32; 4] {
+    let Behind {
+        env: seen,
+        ground,
+        opaque,
+    } = behind;
     let medium = media.medium[surface];
     let weight = 1.0 - medium.scatter;
     let sky = match seen {
@@ -69,13 +80,13 @@ pub fn see_through_at(
         }
         None => Vec3::ZERO,
     };
-    let behind = match behind {
+    let behind = match ground {
         Some(g) => sky.lerp(Vec3::new(g[0], g[1], g[2]), g[3]),
         None => sky,
     };
     // An opaque surface the path meets reflects the environment (`seen_reflection`).
     let reflection = match (seen, opaque) {
-        (Some(s), Some((materials, false))) if s.reflects && path.hit_surface != NO_SURFACE => {
+        (Some(s), Some(materials)) if s.reflects && path.hit_surface != NO_SURFACE => {
             crate::model::env_prefilter::opaque_environment(
                 s.env,
                 path.hit_normal,
@@ -113,9 +124,12 @@ pub fn see_through_twin(data: &FrameData, env: &PrefilteredEnv) -> Option<Vec<[f
                     return [0.0; 4];
                 }
                 let surface = (p[3] - 1.0).round() as usize;
-                let behind = data.ground.get(i).copied();
-                let opaque = Some((&data.opaque_materials[..], data.settings.ground));
-                see_through_at(path, surface, &data.params.media, (seen, behind, opaque))
+                let behind = Behind {
+                    env: seen,
+                    ground: data.ground.get(i).copied(),
+                    opaque: (!data.settings.ground).then_some(&data.opaque_materials[..]),
+                };
+                see_through_at(path, surface, &data.params.media, behind)
             })
             .collect(),
     )
@@ -152,7 +166,11 @@ pub fn add_see_through(
             continue;
         };
         let path = path.to_gpu();
-        let see = see_through_at(&path, medium as usize, &params.media, (seen, None, None));
+        let behind = Behind {
+            env: seen,
+            ..Behind::default()
+        };
+        let see = see_through_at(&path, medium as usize, &params.media, behind);
         let w = see[3];
         p.see_through = [see[0], see[1], see[2]];
         p.view_tau = path.tau(&params.media).to_array();
