@@ -84,13 +84,7 @@ fn install_optional_module() {
     let installed = [&[][..], &["--break-system-packages"][..]]
         .iter()
         .any(|extra| {
-            succeeds(
-                Command::new("python3")
-                    .args(["-m", "pip", "install"])
-                    .args(PIP_QUIET)
-                    .args(*extra)
-                    .arg(OPTIONAL_PYTHON_MODULE),
-            )
+            pip_install(extra, &[OPTIONAL_PYTHON_MODULE]).is_ok_and(|o| o.status.success())
         });
     if !installed || !python_imports(OPTIONAL_PYTHON_MODULE) {
         eprintln!(
@@ -100,7 +94,7 @@ fn install_optional_module() {
     }
 }
 
-/// True when `python3` imports `module`.
+/// True when `python3` imports `module` (or a comma-separated list of them).
 fn python_imports(module: &str) -> bool {
     succeeds(Command::new("python3").args(["-c", &format!("import {module}")]))
 }
@@ -214,8 +208,7 @@ fn not_root_message(missing: &[SystemPackage], python_ok: bool) -> String {
 
 /// True when `python3` imports every module in [`PYTHON_MODULES`].
 fn python_has_modules() -> bool {
-    let import = format!("import {}", PYTHON_MODULES.join(", "));
-    succeeds(Command::new("python3").args(["-c", &import]))
+    python_imports(&PYTHON_MODULES.join(", "))
 }
 
 /// Installs numpy and safetensors with pip (and pip itself with apt when python3 lacks it).
@@ -229,13 +222,13 @@ fn install_python_modules(apt: &mut Apt) -> Result<()> {
         PYTHON_MODULES.join(" and "),
         PYTHON_MODULES.join(" ")
     );
-    let first = pip_install(&[])?;
+    let first = pip_install(&[], &PYTHON_MODULES)?;
     if !first.status.success() {
         if !output_text(&first).contains("externally-managed-environment") {
             bail!("pip could not install them:\n{}", output_text(&first));
         }
         eprintln!("xtask test: the system Python is externally managed; retrying with --break-system-packages");
-        let second = pip_install(&["--break-system-packages"])?;
+        let second = pip_install(&["--break-system-packages"], &PYTHON_MODULES)?;
         if !second.status.success() {
             bail!("pip could not install them:\n{}", output_text(&second));
         }
@@ -249,13 +242,13 @@ fn install_python_modules(apt: &mut Apt) -> Result<()> {
     Ok(())
 }
 
-/// Runs `python3 -m pip install --quiet ... numpy safetensors`, capturing its output.
-fn pip_install(extra: &[&str]) -> Result<Output> {
+/// Runs `python3 -m pip install --quiet ... MODULES`, capturing its output.
+fn pip_install(extra: &[&str], modules: &[&str]) -> Result<Output> {
     Command::new("python3")
         .args(["-m", "pip", "install"])
         .args(PIP_QUIET)
         .args(extra)
-        .args(PYTHON_MODULES)
+        .args(modules)
         .output()
         .context("running python3 -m pip install")
 }

@@ -1,5 +1,5 @@
-// The prefiltered environment looked up by direction and roughness, and reflected by an opaque
-// surface: what the environment and see-through passes share. Needs the bindings `env` (Environment uniforms), `env_sky`,
+// The prefiltered environment looked up by direction and roughness, and reflected by the
+// object's and the opaque surfaces: what the environment and see-through passes share. Needs the bindings `env` (Environment uniforms), `env_sky`,
 // `env_levels` and `env_sampler` of the including pass.
 // CPU twin: crates/vnm-render/src/model/env_prefilter.rs (`specular`, `EnvMap::sample`).
 
@@ -43,9 +43,15 @@ fn env_specular(d: vec3<f32>, roughness: f32) -> vec3<f32> {
     return a;
 }
 
-// The environment reflected towards `v_in` by an opaque surface of normal `n_in` (turned to the
-// viewer) of material `m` (`opaque_environment` in env_prefilter.rs).
-fn opaque_environment(n_in: vec3<f32>, v_in: vec3<f32>, m: OpaqueMaterial) -> vec3<f32> {
+// The mirror direction at a surface of normal `n_in` seen from `v_in`: the normal turned to the
+// viewer, n.v, and the direction reflected about it.
+struct Mirror {
+    n: vec3<f32>,
+    n_dot_v: f32,
+    r: vec3<f32>,
+}
+
+fn mirror(n_in: vec3<f32>, v_in: vec3<f32>) -> Mirror {
     var v = vec3<f32>(0.0);
     if (dot(v_in, v_in) > 1e-30) {
         v = normalize(v_in);
@@ -58,14 +64,39 @@ fn opaque_environment(n_in: vec3<f32>, v_in: vec3<f32>, m: OpaqueMaterial) -> ve
         n = -n;
     }
     let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
-    let f0 = mix(vec3<f32>(0.04), m.base_color, m.metallic);
-    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - n_dot_v, 5.0);
     var r = 2.0 * n_dot_v * n - v;
     if (dot(r, r) > 1e-30) {
         r = normalize(r);
     } else {
         r = n;
     }
-    let l = env_specular(r, m.roughness) * f;
+    return Mirror(n, n_dot_v, r);
+}
+
+// P(r, roughness) times the Fresnel reflectance `f`; 0 where not finite.
+fn mirrored(m: Mirror, roughness: f32, f: vec3<f32>) -> vec3<f32> {
+    let l = env_specular(m.r, roughness) * f;
     return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
+}
+
+// The environment a dielectric surface of normal `n_in`, relative ior `eta` and `roughness`
+// reflects towards `v_in`: F(n.v) P(R, roughness) with F = 1 - Ft (`reflect_environment` in
+// env_prefilter.rs).
+fn reflect_environment(n_in: vec3<f32>, v_in: vec3<f32>, eta: f32, roughness: f32) -> vec3<f32> {
+    let m = mirror(n_in, v_in);
+    let f = 1.0 - fresnel_transmittance(eta, m.n_dot_v);
+    if (!(f > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    return mirrored(m, roughness, vec3<f32>(f));
+}
+
+// The environment reflected towards `v_in` by an opaque surface of normal `n_in` (turned to the
+// viewer) of material `m` (`opaque_environment` in env_prefilter.rs): Schlick's F from
+// F0 = mix(0.04, base, metallic).
+fn opaque_environment(n_in: vec3<f32>, v_in: vec3<f32>, m: OpaqueMaterial) -> vec3<f32> {
+    let lobe = mirror(n_in, v_in);
+    let f0 = mix(vec3<f32>(0.04), m.base_color, m.metallic);
+    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - lobe.n_dot_v, 5.0);
+    return mirrored(lobe, m.roughness, f);
 }

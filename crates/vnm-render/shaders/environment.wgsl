@@ -15,33 +15,6 @@
 #include "environment_bindings.wgsl"
 #include "env_lookup.wgsl"
 
-fn reflect_environment(n_in: vec3<f32>, v_in: vec3<f32>, eta: f32, roughness: f32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
-    if (dot(v_in, v_in) > 1e-30) {
-        v = normalize(v_in);
-    }
-    var n = vec3<f32>(0.0, 1.0, 0.0);
-    if (dot(n_in, n_in) > 1e-30) {
-        n = normalize(n_in);
-    }
-    if (dot(n, v) < 0.0) {
-        n = -n;
-    }
-    let n_dot_v = clamp(dot(n, v), 0.0, 1.0);
-    let f = 1.0 - fresnel_transmittance(eta, n_dot_v);
-    if (!(f > 0.0)) {
-        return vec3<f32>(0.0);
-    }
-    var r = 2.0 * n_dot_v * n - v;
-    if (dot(r, r) > 1e-30) {
-        r = normalize(r);
-    } else {
-        r = n;
-    }
-    let l = env_specular(r, roughness) * f;
-    return select(vec3<f32>(0.0), l, l >= vec3<f32>(0.0) & l < vec3<f32>(3.0e38));
-}
-
 // The world direction of the camera ray through pixel `px` (centre).
 fn camera_ray(px: vec2<u32>) -> vec3<f32> {
     let size = vec2<f32>(frame.output_size);

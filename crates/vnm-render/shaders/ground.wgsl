@@ -126,15 +126,18 @@ fn shade_opaque_at(p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, m: OpaqueMaterial) 
 }
 
 // What lies around the object through pixel `gid`: the plane (where the camera ray meets it
-// nearer than an opaque surface) over the opaque surface; on the object's pixels, what lies
-// behind it: with the frame's see-through paths, the opaque surface or the plane the pixel's
-// path meets after it leaves (what the see-through pass shows), else the plane along the camera
-// ray; zero where nothing is seen.
+// nearer than an opaque surface) over the opaque surface; on the object's pixels, with the
+// frame's see-through paths, the opaque surface or the plane the pixel's path meets after it
+// leaves (what the see-through pass shows); zero where nothing is seen.
 fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     var out = array<vec4<f32>, 2>(vec4<f32>(0.0), vec4<f32>(0.0));
     let px = vec2<i32>(gid);
     let pos = textureLoad(cam_position, px, 0);
     let along_path = pos.w > 0.5 && ground.paths != 0u;
+    // Without a path nothing reads the object's pixels.
+    if (pos.w > 0.5 && !along_path) {
+        return out;
+    }
     let path = view_paths[select(0u, gid.y * frame.output_size.x + gid.x, along_path)];
     // How far along the ray an opaque surface is seen (< 0: none).
     var behind = -1.0;

@@ -127,6 +127,24 @@ pub struct ViewPathKey {
     pub opaque_version: u64,
 }
 
+impl ViewPathKey {
+    /// The key of a frame of `settings` (and its `params`) among the opaque surfaces of
+    /// `opaque_version`.
+    pub fn of(
+        settings: &crate::model::params::RenderSettings,
+        params: &crate::model::params::FrameParams,
+        opaque_version: u64,
+    ) -> Self {
+        Self {
+            clip_from_world: params.frame.clip_from_world,
+            width: settings.width,
+            height: settings.height,
+            ior: settings.ior.clone(),
+            opaque_version,
+        }
+    }
+}
+
 /// Every pixel's [`ViewPath`], row-major, top row first.
 #[derive(Clone, Debug)]
 pub struct ViewPaths {
@@ -141,6 +159,17 @@ impl ViewPaths {
     pub fn to_gpu(&self) -> Vec<GpuViewPath> {
         self.paths.iter().map(ViewPath::to_gpu).collect()
     }
+}
+
+/// The scratch space of one thread's traces.
+#[derive(Default)]
+pub struct PathScratch {
+    crossings: Vec<vnm_bake::Crossing>,
+    containment: Vec<vnm_bake::Crossing>,
+    /// The triangles of the interface a path stands on, which it must not meet again at 0.
+    last: Vec<u32>,
+    /// The interface before it.
+    previous: Vec<u32>,
 }
 
 /// Traces camera paths through one bake's media.
@@ -220,7 +249,7 @@ impl<'a> ViewPathTracer<'a> {
         let (w, h) = (key.width, key.height);
         let paths = (0..w * h)
             .into_par_iter()
-            .map_init(Vec::new, |scratch, i| {
+            .map_init(PathScratch::default, |scratch, i| {
                 let (x, y) = (i % w, i / w);
                 let ndc_x = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
                 let ndc_y = 1.0 - (y as f64 + 0.5) / h as f64 * 2.0;
@@ -243,8 +272,15 @@ impl<'a> ViewPathTracer<'a> {
         origin: DVec3,
         dir: DVec3,
         ior: &[f32],
-        scratch: &mut Vec<vnm_bake::Crossing>,
+        scratch: &mut PathScratch,
     ) -> ViewPath {
+        let PathScratch {
+            crossings,
+            containment,
+            last,
+            previous,
+        } = scratch;
+        last.clear();
         let voxel = self.bake.grid.voxel_size;
         let (join, probe) = (JOIN_VOXELS * voxel, PROBE_VOXELS * voxel);
         let ior_of = |m: Option<usize>| m.map_or(1.0, |m| ior.get(m).map_or(1.0, |i| *i as f64));
@@ -259,15 +295,11 @@ impl<'a> ViewPathTracer<'a> {
         };
         let (mut p, mut d) = (origin, dir);
         let mut medium: Option<usize> = None;
-        // The triangles of the interface the path stands on, which it must not meet again at 0.
-        let mut last: Vec<u32> = Vec::new();
-        let mut crossings = Vec::new();
         for _ in 0..MAX_PATH_STEPS {
             crossings.clear();
             // Past the interface it stands on (by far less than any modelled feature).
             let t_min = if last.is_empty() { 0.0 } else { 1e-9 * voxel };
-            self.tracer
-                .crossings(p, d, t_min, f64::INFINITY, &mut crossings);
+            self.tracer.crossings(p, d, t_min, f64::INFINITY, crossings);
             let Some(t_hit) = crossings
                 .iter()
                 .filter(|c| !last.contains(&c.triangle))
@@ -285,16 +317,21 @@ impl<'a> ViewPathTracer<'a> {
                 });
                 return path;
             };
-            let interface: Vec<&vnm_bake::Crossing> = crossings
-                .iter()
-                .filter(|c| !last.contains(&c.triangle) && c.t <= t_hit + join)
-                .collect();
-            let t_far = interface.iter().map(|c| c.t).fold(t_hit, f64::max);
-            let first = *interface
-                .iter()
-                .min_by(|a, b| a.t.total_cmp(&b.t))
-                .expect("the nearest crossing is in it");
-            last = interface.iter().map(|c| c.triangle).collect();
+            // The interface: every crossing within `join` of the nearest.
+            let (mut t_far, mut first) = (t_hit, None);
+            std::mem::swap(last, previous);
+            last.clear();
+            for c in crossings.iter() {
+                if previous.contains(&c.triangle) || c.t > t_hit + join {
+                    continue;
+                }
+                t_far = t_far.max(c.t);
+                if c.t == t_hit {
+                    first.get_or_insert(c.triangle);
+                }
+                last.push(c.triangle);
+            }
+            let first = first.expect("the nearest crossing is in the interface");
             // The segment up to the interface lies in `medium`.
             if let Some(c) = medium.and_then(|m| self.bake.media[m].channel) {
                 if !path.add(c, t_hit) {
@@ -302,7 +339,7 @@ impl<'a> ViewPathTracer<'a> {
                 }
             }
             let q = p + d * t_hit;
-            let beyond = self.medium_at(p + d * (t_far + probe), scratch);
+            let beyond = self.medium_at(p + d * (t_far + probe), containment);
             p = q;
             if beyond == medium {
                 continue;
@@ -311,7 +348,7 @@ impl<'a> ViewPathTracer<'a> {
             if path.events > MAX_PATH_EVENTS {
                 return dropped(path, PathEnd::TooManyEvents);
             }
-            let (geometric, shading) = self.normals_at(first.triangle, q);
+            let (geometric, shading) = self.normals_at(first, q);
             // Both facing the ray's side.
             let geometric = if geometric.dot(d) > 0.0 {
                 -geometric

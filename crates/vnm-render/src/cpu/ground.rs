@@ -145,9 +145,10 @@ pub fn opaque_visibility(data: &FrameData, p: Vec3, n: Vec3) -> f32 {
 
 /// The ground pass of `data`'s frame recomputed: per pixel, the opaque surface the camera sees
 /// (rgb radiance, alpha 1) and, with the ground on, the floor point's radiance and weight where
-/// it lies nearer (behind the object on the pixels it covers) (over the opaque surface behind its faded
-/// edge), with the shadow of [`shadow_from_maps`] and [`shadow_visibility`]; `ambient` is the
-/// radiance a white plane reflects under the environment.
+/// it lies nearer (over the opaque surface behind its faded edge); on the object's pixels, the
+/// same for what its see-through path meets (zero without one). The shadow is
+/// [`shadow_from_maps`] and [`shadow_visibility`]'s; `ambient` is the radiance a white plane
+/// reflects under the environment.
 pub fn ground_twin(
     bake: &vnm_bake::Bake,
     data: &FrameData,
@@ -162,9 +163,12 @@ pub fn ground_twin(
         .map(|(x, y)| {
             let i = (y * w + x) as usize;
             let pos = data.camera_position[i];
-            // On the object's pixels, what lies behind it: along the see-through path where the
-            // frame has one, else along the camera ray (the see-through pass reads it).
+            // On the object's pixels, what lies behind it along the see-through path where the
+            // frame has one (the see-through pass reads it); nothing without.
             let path = data.view_paths.get(i).filter(|_| pos[3] > 0.5);
+            if pos[3] > 0.5 && path.is_none() {
+                return [0.0; 4];
+            }
             let shade_opaque = |p: Vec3, n: Vec3, v: Vec3, m: &GpuOpaqueMaterial| {
                 let t = shadow_from_maps(bake, data, table, p) * opaque_visibility(data, p, n);
                 let direct = crate::model::specular::opaque_reflectance(n, v, lamp.towards(p), m)

@@ -152,13 +152,7 @@ pub fn add_see_through(
     let params = FrameParams::new(bake, settings)?;
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-    let key = ViewPathKey {
-        clip_from_world: params.frame.clip_from_world,
-        width: settings.width,
-        height: settings.height,
-        ior: settings.ior.clone(),
-        opaque_version: 0,
-    };
+    let key = ViewPathKey::of(settings, &params, 0);
     let paths = ViewPathTracer::new(&tracer, bake)?.trace_image(&key);
     let seen = env.and_then(|e| SeenEnvironment::of(e, settings, &params));
     for (p, path) in aovs.pixels.iter_mut().zip(&paths.paths) {

@@ -6,7 +6,7 @@
 //! `u = (i + 0.5) / width`, `v = (j + 0.5) / height`; `v = 0` is straight up (+y), `v = 1` straight
 //! down, and the azimuth `phi = 2 pi (u - 1/2)` is measured from +z towards +x, the convention
 //! of [`crate::model::view::direction_from_az_el`]. [`EnvMap::sample`] filters bilinearly, wrapping in `u` and
-//! clamping in `v`, as the GPU sampler does (shaders/environment.wgsl).
+//! clamping in `v`, as the GPU sampler does (shaders/env_lookup.wgsl).
 
 use std::f32::consts::PI;
 use std::path::Path;

@@ -20,7 +20,7 @@
 //!
 //! The diffuse level ([`PrefilteredEnv::diffuse`]) is the radiance a white Lambertian surface
 //! of normal `n` reflects under the environment, `(1/pi) ∫ L(l) (n.l)+ dl`, normalised the same
-//! way (the ground plane's ambient term). Mirrored by shaders/environment.wgsl.
+//! way (the ground plane's ambient term). Mirrored by shaders/env_lookup.wgsl.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -156,7 +156,7 @@ impl PrefilteredEnv {
 
     /// `P(d, roughness)`: the two levels around `roughness` blended linearly, each sampled
     /// bilinearly; the roughness is clamped to [0, 1] and NaN counts as 1. Mirrors
-    /// `env_specular` in shaders/environment.wgsl.
+    /// `env_specular` in shaders/env_lookup.wgsl.
     pub fn specular(&self, d: Vec3, roughness: f32) -> Vec3 {
         let r = if roughness.is_nan() {
             1.0

@@ -73,7 +73,7 @@ impl Renderer {
             settings,
             params,
             &self.opaque,
-            (self.view_paths(), &self.traced_tau),
+            (self.uploaded_view_paths(), &self.traced_tau),
         )
     }
 }

@@ -40,7 +40,7 @@ pub(crate) fn read_frame(
     settings: &RenderSettings,
     params: &FrameParams,
     opaque: &crate::model::opaque::OpaqueGeometry,
-    (paths, traced): (Option<&crate::view_paths::ViewPaths>, &[[f32; 4]]),
+    (paths, traced): (&[crate::model::gpu_data::GpuViewPath], &[[f32; 4]]),
 ) -> Result<FrameData> {
     // The ground pass runs for the ground plane and for the opaque surfaces.
     let ground = settings.ground || !opaque.is_empty();
@@ -72,9 +72,10 @@ pub(crate) fn read_frame(
             Vec::new()
         },
         see_through: read_if(settings.sees_through(), Slot::SeeThrough)?,
-        view_paths: match (settings.sees_through(), paths) {
-            (true, Some(paths)) => paths.to_gpu(),
-            _ => Vec::new(),
+        view_paths: if settings.sees_through() {
+            paths.to_vec()
+        } else {
+            Vec::new()
         },
         ground: read_if(ground, Slot::Ground)?,
         ground_shadow: read_if(ground, Slot::GroundShadow)?,

@@ -13,8 +13,9 @@ use crate::view_paths::{ViewPathKey, ViewPathTracer, ViewPaths};
 pub(super) struct ViewPathState {
     /// The mesh tracer over the bake's media, built by the first see-through or `trace` frame.
     tracer: Option<Arc<vnm_bake::MeshTracer>>,
-    /// The paths of the latest see-through frame.
+    /// The paths of the latest see-through frame, and as uploaded.
     paths: Option<ViewPaths>,
+    uploaded: Vec<crate::model::gpu_data::GpuViewPath>,
     /// A tracer over the opaque surfaces as placed for `opaque_version`.
     opaque: Option<(u64, Option<vnm_bake::MeshTracer>)>,
     /// Traces made so far.
@@ -29,13 +30,7 @@ impl Renderer {
         settings: &RenderSettings,
         params: &FrameParams,
     ) -> Result<Option<Duration>> {
-        let key = ViewPathKey {
-            clip_from_world: params.frame.clip_from_world,
-            width: settings.width,
-            height: settings.height,
-            ior: settings.ior.clone(),
-            opaque_version: self.opaque_version,
-        };
+        let key = ViewPathKey::of(settings, params, self.opaque_version);
         if self.view_paths.paths.as_ref().is_some_and(|p| p.key == key) {
             return Ok(None);
         }
@@ -51,9 +46,10 @@ impl Renderer {
         let paths = ViewPathTracer::new(&tracer, &self.bake)?
             .with_opaque(opaque)
             .trace_image(&key);
-        self.see_through
-            .upload_paths(&self.device, &paths.to_gpu())?;
+        let uploaded = paths.to_gpu();
+        self.see_through.upload_paths(&self.device, &uploaded)?;
         self.view_paths.paths = Some(paths);
+        self.view_paths.uploaded = uploaded;
         self.view_paths.traces += 1;
         Ok(Some(start.elapsed()))
     }
@@ -70,6 +66,15 @@ impl Renderer {
         );
         self.view_paths.tracer = Some(t.clone());
         Ok(t)
+    }
+
+    /// The latest see-through frame's paths as the GPU holds them (empty before one).
+    pub(super) fn uploaded_view_paths(&self) -> &[crate::model::gpu_data::GpuViewPath] {
+        if self.view_paths.paths.is_some() {
+            &self.view_paths.uploaded
+        } else {
+            &[]
+        }
     }
 
     /// The camera's paths of the latest see-through frame (`None` before one).
