@@ -195,7 +195,13 @@ fn gather(
             tau = m.sigma_t * distance(x_out, x_in);
         }
         let t = exp(-tau);
-        sum += weight * ft_in * light_falloff(x_in) * t;
+        // What the other objects' coloured shadows leave of the light here (a one-texel
+        // tint, not read, in a scene of one object).
+        var tint = vec3<f32>(1.0);
+        if (textureDimensions(light_tint).x > 1u) {
+            tint = textureLoad(light_tint, texel, 0).rgb;
+        }
+        sum += weight * ft_in * light_falloff(x_in) * t * tint;
         tau_sum += weight * tau;
         t_sum += weight * t;
         wsum += weight;

@@ -10,7 +10,8 @@
 // light-exit map at the point's light texel, and tau the gather's LUT lookup scaled to the
 // actual chord: |x_exit - x_in| tau_LUT(s_enter, s_exit) / |p_enter - p_exit| (a light bake's
 // table row s_exit at s_enter; the entry medium's sigma_t within one voxel, without a surface id
-// or where the table lacks the pair); V the opaque surfaces' shadow map (opaque_light.wgsl).
+// or where the table lacks the pair; object_shadow.wgsl); V the opaque surfaces' shadow map
+// (opaque_light.wgsl) times the other translucent objects' coloured shadows (casters.wgsl).
 // The plane fades out over its last fifth, over the opaque surface behind it if there is one.
 // Reads: camera position and normal, light maps, light-exit maps, the shadow map, LUT; frame,
 // media, ground uniforms, the opaque surfaces' materials. Writes: out_ground (rgb radiance, a =
@@ -24,6 +25,8 @@
 #include "ground_targets.wgsl"
 #include "ggx.wgsl"
 #include "opaque_light.wgsl"
+#include "object_shadow.wgsl"
+#include "casters.wgsl"
 
 // The transmittance of the light's path through the object to floor point `p`.
 fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
@@ -32,37 +35,12 @@ fn shadow_transmittance(p: vec3<f32>) -> vec3<f32> {
     if (t.x < 0 || !(q.z > 0.0)) {
         return vec3<f32>(1.0);
     }
-    let entry = textureLoad(light_position, t, 0);
-    let exit = textureLoad(exit_position, t, 0);
-    if (entry.w <= 0.5 || exit.w <= 0.5) {
-        return vec3<f32>(1.0);
-    }
+    let through = transmittance_at_texel(t);
     // The object must lie between the light and the floor point.
-    if (dot(exit.xyz - p, towards_light(p)) <= 0.0) {
-        return vec3<f32>(1.0);
+    if (through.hit && dot(through.exit - p, towards_light(p)) > 0.0) {
+        return through.transmittance;
     }
-    let ft_in = textureLoad(light_irradiance, t, 0).a;
-    let ft_out = textureLoad(exit_ft, t, 0).r;
-    let s_in = textureLoad(light_vnm, t, 0).r;
-    let s_out = textureLoad(exit_id, t, 0).r;
-    let chord = distance(entry.xyz, exit.xyz);
-    var sigma = media.medium[u32(round(entry.w - 1.0))].sigma_t;
-    // The pair LUT, or a light bake's table: row s_out (its footprint holds the entry texel's
-    // id, see tables/cpu_search.rs) at s_in; the entry medium's sigma_t where the table lacks it.
-    if (s_in != SENTINEL && s_out != SENTINEL && s_in != s_out) {
-        let stored = distance(surface_point(s_in), surface_point(s_out));
-        if (stored > 0.0) {
-            if (scene.lut.mode == LUT_MODE_LIGHT) {
-                let read = table_tau(s_out, s_in);
-                if (read.found) {
-                    sigma = read.value / stored;
-                }
-            } else {
-                sigma = lut_tau(s_in, s_out) / stored;
-            }
-        }
-    }
-    return ft_in * ft_out * exp(-sigma * chord);
+    return vec3<f32>(1.0);
 }
 
 // The glTF metallic-roughness BRDF times (n . l) at a surface of normal `n_in` (turned to the
@@ -118,7 +96,7 @@ fn opaque_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
 // An opaque surface of material `m` at `p`, normal `n`, seen from direction `v` (towards the
 // viewer): radiance (a = 1) and its T V (a = 1).
 fn shade_opaque_at(p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, m: OpaqueMaterial) -> array<vec4<f32>, 2> {
-    let t = shadow_transmittance(p) * opaque_visibility(p, n);
+    let t = shadow_transmittance(p) * opaque_visibility(p, n) * caster_transmittance(p);
     let direct = opaque_reflectance(n, v, towards_light(p), m) * frame.irradiance
         * (light_falloff(p) * t);
     let c_diff = (1.0 - m.metallic) * m.base_color;
@@ -185,7 +163,7 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     if (ground.shadow != 0u) {
         t = shadow_transmittance(p);
     }
-    t = t * shadow_visibility(p);
+    t = t * shadow_visibility(p) * caster_transmittance(p);
     let lit = max(towards_light(p).y, 0.0) * light_falloff(p);
     let direct = frame.irradiance * lit * t * (1.0 / PI);
     let plane = ground.albedo * (direct + ground.ambient);

@@ -4,7 +4,8 @@
 // `fresnel_transmittance` the light and gather passes use (DESIGN §4, "Surface reflection").
 // The highlight is shadowed by the light map: it is dropped where the light's first surface
 // lies nearer the light than x_out (`lit_by_light_map`, normal offset of 1.5 light texels), and
-// where the opaque surfaces' shadow map holds one between x_out and the light.
+// where the opaque surfaces' shadow map holds one between x_out and the light; the other
+// translucent objects' coloured shadows tint it (casters.wgsl).
 // Reads: camera position (w = 1 + medium), camera normal, light-map positions, the shadow map;
 // frame and media uniforms.
 // Writes: out_reflect (rgb radiance, alpha 1 on the object).
@@ -14,6 +15,7 @@
 #include "reflect_targets.wgsl"
 #include "ggx.wgsl"
 #include "opaque_light.wgsl"
+#include "casters.wgsl"
 
 // F(eta, v.h) D(h) V(v, l) (n.l): reflected radiance per unit perpendicular irradiance.
 fn specular_reflectance(n_in: vec3<f32>, v_in: vec3<f32>, l_in: vec3<f32>, eta: f32, roughness: f32) -> f32 {
@@ -93,7 +95,11 @@ fn cs_reflect(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (k > 0.0 && (!lit_by_light_map(pos.xyz, n) || shadow_visibility(pos.xyz) < 0.5)) {
         k = 0.0;
     }
+    // The other objects' coloured shadows (1 without).
     var l = frame.irradiance * k;
+    if (k > 0.0) {
+        l = l * caster_transmittance(pos.xyz);
+    }
     // The frame's lights before this one.
     if (frame.light_index > 0u) {
         l += textureLoad(previous_reflect, px, 0).rgb;

@@ -50,6 +50,7 @@ mod error;
 mod gpu;
 mod graph;
 pub mod model;
+pub mod objects;
 mod passes;
 pub mod program;
 mod renderer;
@@ -82,6 +83,7 @@ pub use model::params::{
 };
 pub use model::view::camera_ray;
 pub use model::view::{direction_from_az_el, CameraPose, CameraView, LightView};
+pub use objects::{ObjectsRenderer, SceneImage};
 pub use passes::display::{CompareImage, DISPLAY_FORMAT};
-pub use renderer::{FrameTimings, Renderer};
+pub use renderer::{CasterSource, FrameTimings, Renderer};
 pub use trace::gpu_tracer::{GpuPairTracer, PairLengths};

@@ -44,6 +44,8 @@ pub(crate) struct SceneGpu {
     /// The sums over the lights of a frame with several (`previous_*` of the gather, reflect and
     /// ground passes).
     light_sums: crate::gpu::light_sums::LightSums,
+    /// The other translucent objects' coloured shadows on this one's frame.
+    casters: crate::gpu::casters::CasterBindings,
 }
 
 /// A light bake's tau table on the GPU: its chunks and packing ([`SceneGpu::upload_tau_table`],
@@ -417,7 +419,18 @@ impl SceneGpu {
             resources,
             opaque: OpaqueBuffers::new(device, &OpaqueGeometry::default()),
             light_sums: crate::gpu::light_sums::LightSums::new(device),
+            casters: crate::gpu::casters::CasterBindings::new(device),
         })
+    }
+
+    /// The other translucent objects' coloured shadows on this frame.
+    pub(crate) fn casters(&self) -> &crate::gpu::casters::CasterBindings {
+        &self.casters
+    }
+
+    /// The other translucent objects' coloured shadows, to set them.
+    pub(crate) fn casters_mut(&mut self) -> &mut crate::gpu::casters::CasterBindings {
+        &mut self.casters
     }
 
     /// The sums over a frame's lights.

@@ -1,5 +1,6 @@
 //! The device and what lives on it: the headless device, textures and buffers, read-back.
 
+pub(crate) mod casters;
 pub(crate) mod device;
 pub(crate) mod light_sums;
 pub(crate) mod readback;

@@ -437,6 +437,47 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// Another translucent object whose coloured shadow falls into this frame: where its
+    /// caster map (the transmittance of the light's rays through it, [`crate::objects`]) lies
+    /// and how a point of this frame finds its texel there.
+    pub struct GpuCaster as "Caster" {
+        /// The caster's bake frame from this frame (both rigid placements of the scene).
+        pub caster_from_here: Mat4,
+        /// The caster's light camera: its light clip space from its bake frame.
+        pub light_from_caster: Mat4,
+        /// Unit direction towards a directional light, in the caster's frame.
+        pub light_dir: Vec3,
+        /// The caster map's layer in `caster_maps`.
+        pub layer: u32,
+        /// A point or spot light's position, in the caster's frame.
+        pub light_position: Vec3,
+        /// `LIGHT_*` of the light.
+        pub light_type: u32,
+    }
+}
+
+gpu_struct! {
+    /// What the passes that receive other objects' coloured shadows read as `casters`: per
+    /// light, `count` casters from entry `light_index * MAX_CASTERS` on.
+    pub struct CasterUniforms as "Casters" {
+        /// Casters per light (0: a scene of one translucent object).
+        pub count: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+        /// The casters of every light, `MAX_CASTERS` a light.
+        pub casters: [GpuCaster; CASTER_ENTRIES],
+    }
+}
+
+/// Entries of [`CasterUniforms::casters`]: [`crate::model::limits::MAX_CASTERS`] per light.
+pub const CASTER_ENTRIES: usize =
+    crate::model::limits::MAX_CASTERS * crate::model::params::MAX_LIGHTS;
+
+gpu_struct! {
     /// What the see-through pass reads as `seen`.
     pub struct SeeThroughUniforms as "SeeThrough" {
         /// 1 when the frame's ground pass ran (its output, what each object pixel's path meets
@@ -635,6 +676,8 @@ pub fn wgsl_structs() -> String {
         TableSearchUniforms::wgsl_decl(),
         GpuViewPath::wgsl_decl(),
         SeeThroughUniforms::wgsl_decl(),
+        GpuCaster::wgsl_decl(),
+        CasterUniforms::wgsl_decl(),
     ]
     .join("\n")
 }
@@ -647,6 +690,7 @@ pub fn wgsl_constants() -> String {
     u32_const("NO_SURFACE", crate::model::limits::NO_SURFACE);
     u32_const("OPAQUE_FLAG", OPAQUE_FLAG);
     u32_const("MAX_TAPS", MAX_TAPS);
+    u32_const("MAX_CASTERS", crate::model::limits::MAX_CASTERS as u32);
     u32_const("LUT_BINDINGS", LUT_BINDINGS as u32);
     u32_const("MAX_TRACE_MEDIA", MAX_TRACE_MEDIA as u32);
     u32_const("MAX_TRACE_CROSSINGS", MAX_TRACE_CROSSINGS as u32);
@@ -738,6 +782,8 @@ pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<GpuField>)> {
         one::<TableSearchUniforms>(),
         one::<GpuViewPath>(),
         one::<SeeThroughUniforms>(),
+        one::<GpuCaster>(),
+        one::<CasterUniforms>(),
     ]
 }
 

@@ -20,3 +20,27 @@ pub fn ground_plane(positions: &[[f32; 3]]) -> (f32, Vec3, f32) {
     };
     (low - 1e-3 * radius, centre, GROUND_RADIUS * radius)
 }
+
+/// The ground plane of a scene of several translucent objects ([`crate::objects`]) as an
+/// opaque surface, the one kind every object's frame shades: a square of [`GROUND_ALBEDO`]
+/// (rough, not metallic) under `points` (the objects' vertices, placed in the scene), as wide
+/// and as low as [`ground_plane`] puts the plane.
+pub fn ground_surface(points: &[[f32; 3]]) -> vnm_bake::OpaqueSurface {
+    let (height, centre, radius) = ground_plane(points);
+    let (y, r) = (f64::from(height), f64::from(radius));
+    let at =
+        |dx: f64, dz: f64| glam::DVec3::new(f64::from(centre.x) + dx, y, f64::from(centre.z) + dz);
+    vnm_bake::OpaqueSurface {
+        name: "ground".into(),
+        mesh: vnm_bake::Mesh {
+            positions: vec![at(-r, -r), at(r, -r), at(r, r), at(-r, r)],
+            normals: vec![Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material: vnm_bake::OpaqueMaterial {
+            base_color: GROUND_ALBEDO,
+            metallic: 0.0,
+            roughness: 1.0,
+        },
+    }
+}

@@ -22,6 +22,12 @@ pub const PATH_END_INSET_VOXELS: f64 = 1e-4;
 /// through more distinct media is dropped.
 pub const PATH_CHANNELS: usize = 3;
 
+/// Most translucent objects in one scene ([`crate::objects`]), each with its own bake.
+pub const MAX_OBJECTS: usize = 16;
+
+/// Most other objects whose coloured shadow one object's frame receives from one light.
+pub const MAX_CASTERS: usize = MAX_OBJECTS - 1;
+
 /// A camera path's channel byte naming no channel.
 pub const NO_CHANNEL: u32 = 0xFF;
 

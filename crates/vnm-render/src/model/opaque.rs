@@ -74,6 +74,20 @@ impl ObjectPlacement {
             crate::model::env_map::rotate_y(d, self.yaw)
         }
     }
+
+    /// [`Self::scene_point`] as a matrix: the scene from the object's bake frame.
+    pub fn scene_from_object(&self) -> glam::Mat4 {
+        glam::Mat4::from_translation(self.offset + self.pivot)
+            * glam::Mat4::from_rotation_y(self.yaw.to_radians())
+            * glam::Mat4::from_translation(-self.pivot)
+    }
+
+    /// [`Self::point`] as a matrix: the object's bake frame from the scene.
+    pub fn object_from_scene(&self) -> glam::Mat4 {
+        glam::Mat4::from_translation(self.pivot)
+            * glam::Mat4::from_rotation_y(-self.yaw.to_radians())
+            * glam::Mat4::from_translation(-(self.offset + self.pivot))
+    }
 }
 
 /// Where an opaque surface stands: turned by `yaw` degrees about the vertical through the
@@ -224,6 +238,27 @@ impl OpaqueGeometry {
 mod tests {
     use super::*;
     use vnm_bake::{Mesh, OpaqueMaterial, OpaqueSurface};
+
+    #[test]
+    fn the_placement_matrices_are_its_point_maps() {
+        let placement = ObjectPlacement {
+            offset: Vec3::new(1.5, -0.25, 3.0),
+            yaw: 37.0,
+            pivot: Vec3::new(0.2, 0.4, -0.6),
+        };
+        for p in [
+            Vec3::ZERO,
+            Vec3::new(1.0, 2.0, -3.0),
+            Vec3::new(-0.5, 0.1, 0.7),
+        ] {
+            let scene = placement.scene_from_object().transform_point3(p);
+            assert!(scene.distance(placement.scene_point(p)) < 1e-5, "{p}");
+            let back = placement.object_from_scene().transform_point3(scene);
+            assert!(back.distance(p) < 1e-5, "{p}");
+            let point = placement.point(scene.as_dvec3()).as_vec3();
+            assert!(point.distance(p) < 1e-5, "{p}");
+        }
+    }
 
     fn square(y: f64, name: &str) -> OpaqueSurface {
         let p = |x: f64, z: f64| glam::DVec3::new(x, y, z);

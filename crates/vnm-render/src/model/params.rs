@@ -106,6 +106,9 @@ pub struct RenderSettings {
     /// (positive turns +z towards +x), before its translation; surfaces past the end are not
     /// turned ([`crate::model::opaque::SurfacePlacement`]).
     pub opaque_yaws: Vec<f32>,
+    /// Render only this window of a larger image (`width x height` of its pixels, the camera's
+    /// aspect that of the whole image); `None` renders the whole image.
+    pub crop: Option<crate::model::view::Crop>,
 }
 
 /// The default light's strength: irradiance pi, so that a white diffuser facing it has
@@ -161,6 +164,15 @@ impl RenderSettings {
             object_yaw: 0.0,
             opaque_offsets: Vec::new(),
             opaque_yaws: Vec::new(),
+            crop: None,
+        }
+    }
+
+    /// The whole image's width and height: the crop's, else the frame's own.
+    pub fn full_size(&self) -> (u32, u32) {
+        match self.crop {
+            Some(c) => (c.full_width, c.full_height),
+            None => (self.width, self.height),
         }
     }
 
@@ -197,6 +209,20 @@ impl RenderSettings {
         ] {
             if v == 0 || v > MAX_SIZE {
                 return bad(format!("{what} {v} is out of range 1..={MAX_SIZE}"));
+            }
+        }
+        if let Some(c) = self.crop {
+            let inside =
+                c.x.checked_add(self.width)
+                    .is_some_and(|r| r <= c.full_width)
+                    && c.y
+                        .checked_add(self.height)
+                        .is_some_and(|b| b <= c.full_height);
+            if !inside {
+                return bad(format!(
+                    "crop {}x{} at ({}, {}) is not inside the {}x{} image",
+                    self.width, self.height, c.x, c.y, c.full_width, c.full_height
+                ));
             }
         }
         if !(1..=MAX_TAPS).contains(&self.taps) {
@@ -375,21 +401,19 @@ impl FrameParams {
             yaw: settings.object_yaw,
             pivot: centre,
         };
+        let full = settings.full_size();
         let camera = match posed_in(&placement, settings) {
-            Some(pose) => CameraView::posed(
-                &pose,
-                (settings.width, settings.height),
-                &[(centre, radius)],
-            ),
+            Some(pose) => CameraView::posed(&pose, full, &[(centre, radius)]),
             None => CameraView::framing_zoomed(
                 crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
                 centre,
                 radius,
-                settings.width,
-                settings.height,
+                full.0,
+                full.1,
                 settings.zoom,
             ),
-        };
+        }
+        .cropped(settings.crop, (settings.width, settings.height));
         let lamp = placement.light(&settings.light);
         let light = match lamp {
             Light::Directional(dir) => LightView::fitted(dir, centre, radius),
@@ -505,20 +529,20 @@ impl FrameParams {
         }
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
+        let full = settings.full_size();
         self.camera = match posed_in(&self.placement, settings) {
-            Some(pose) => CameraView::posed(
-                &pose,
-                (settings.width, settings.height),
-                &[self.object_sphere, opaque.scene_sphere],
-            ),
+            Some(pose) => {
+                CameraView::posed(&pose, full, &[self.object_sphere, opaque.scene_sphere])
+            }
             None => CameraView::framing_within(
                 crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
                 self.object_sphere,
-                (settings.width, settings.height),
+                full,
                 settings.zoom,
                 opaque.scene_sphere,
             ),
-        };
+        }
+        .cropped(settings.crop, (settings.width, settings.height));
         self.frame.clip_from_world = self.camera.clip_from_world;
         let outside = |at: Vec3| LightView::from_point(at, centre, radius);
         let view = match self.lamp {

@@ -36,6 +36,21 @@ pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
     )
 }
 
+/// How far from the centre of a sphere of `radius` the orbit camera stands to frame it in a
+/// `width x height` image, `zoom` times closer (non-finite or non-positive means 1).
+fn orbit_distance(radius: f32, (width, height): (u32, u32), zoom: f32) -> f32 {
+    let zoom = if zoom.is_finite() && zoom > 0.0 {
+        zoom
+    } else {
+        1.0
+    };
+    let aspect = width.max(1) as f32 / height.max(1) as f32;
+    let fov_y = CAMERA_FOV_Y_DEG.to_radians();
+    let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
+    let half = 0.5 * fov_y.min(fov_x);
+    radius / half.sin() * 1.05 / zoom
+}
+
 /// A perspective camera looking at the scene centre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraView {
@@ -83,16 +98,9 @@ impl CameraView {
         zoom: f32,
         (seen_centre, seen_radius): (Vec3, f32),
     ) -> Self {
-        let zoom = if zoom.is_finite() && zoom > 0.0 {
-            zoom
-        } else {
-            1.0
-        };
         let aspect = width.max(1) as f32 / height.max(1) as f32;
         let fov_y = CAMERA_FOV_Y_DEG.to_radians();
-        let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
-        let half = 0.5 * fov_y.min(fov_x);
-        let distance = radius / half.sin() * 1.05 / zoom;
+        let distance = orbit_distance(radius, (width, height), zoom);
         let position = centre + dir * distance;
         let mut near = (distance - radius * 1.1).max(distance * 1e-3);
         let mut far = distance + radius * 1.1;
@@ -149,6 +157,27 @@ impl CameraPose {
     }
 }
 
+impl CameraPose {
+    /// The pose of [`CameraView::framing_zoomed`]: in direction `dir` (unit, from the centre
+    /// towards the camera) framing the sphere `(centre, radius)` in a `width x height` image,
+    /// `zoom` times closer (what frames several objects at once, [`crate::objects`]).
+    pub fn orbit(
+        dir: Vec3,
+        (centre, radius): (Vec3, f32),
+        (width, height): (u32, u32),
+        zoom: f32,
+    ) -> Self {
+        let distance = orbit_distance(radius, (width, height), zoom);
+        let up = up_for(dir);
+        Self {
+            position: centre + dir * distance,
+            forward: -dir,
+            up: (up - dir * dir.dot(up)).normalize(),
+            yfov_deg: CAMERA_FOV_Y_DEG,
+        }
+    }
+}
+
 impl CameraView {
     /// The camera of `pose` in a `width x height` image, its depth range holding the spheres
     /// `seen` in front of it (the near plane at least a thousandth of the far one).
@@ -167,6 +196,54 @@ impl CameraView {
         Self {
             clip_from_world: clip_from_view * view_from_world,
             position: pose.position,
+        }
+    }
+}
+
+/// A rectangle of a larger image that a frame renders alone: its pixels are exactly those of the
+/// `full_width x full_height` frame at `(x, y)` onwards, `RenderSettings::width x height` of them
+/// (an off-centre window of the same camera). What lets a frame's work follow the pixels an
+/// object covers ([`crate::objects`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Crop {
+    /// Width of the whole image.
+    pub full_width: u32,
+    /// Height of the whole image.
+    pub full_height: u32,
+    /// Left column of the window in the whole image.
+    pub x: u32,
+    /// Top row of the window in the whole image.
+    pub y: u32,
+}
+
+impl Crop {
+    /// Clip space of the `width x height` window from clip space of the whole image: NDC
+    /// `[-1, 1]` of the window over the NDC range the window covers (y up, rows down).
+    pub fn window_from_full(&self, width: u32, height: u32) -> Mat4 {
+        let (fw, fh) = (self.full_width as f32, self.full_height as f32);
+        let (w, h) = (width as f32, height as f32);
+        // The window's NDC centre and half size in the whole image's NDC.
+        let cx = (self.x as f32 + 0.5 * w) / fw * 2.0 - 1.0;
+        let cy = 1.0 - (self.y as f32 + 0.5 * h) / fh * 2.0;
+        let (sx, sy) = (fw / w, fh / h);
+        Mat4::from_cols(
+            glam::Vec4::new(sx, 0.0, 0.0, 0.0),
+            glam::Vec4::new(0.0, sy, 0.0, 0.0),
+            glam::Vec4::new(0.0, 0.0, 1.0, 0.0),
+            glam::Vec4::new(-cx * sx, -cy * sy, 0.0, 1.0),
+        )
+    }
+}
+
+impl CameraView {
+    /// This camera seen through `crop`'s `width x height` window (`None`: unchanged).
+    pub fn cropped(self, crop: Option<Crop>, (width, height): (u32, u32)) -> Self {
+        match crop {
+            Some(c) => Self {
+                clip_from_world: c.window_from_full(width, height) * self.clip_from_world,
+                ..self
+            },
+            None => self,
         }
     }
 }
@@ -298,6 +375,29 @@ pub fn camera_ray(clip_from_world: glam::Mat4, width: u32, height: u32, x: u32, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cropped_pixel_is_the_same_ray_as_in_the_whole_image() {
+        let camera = CameraView::framing(
+            Vec3::new(0.3, 0.4, 0.866).normalize(),
+            Vec3::ZERO,
+            1.0,
+            64,
+            48,
+        );
+        let crop = Crop {
+            full_width: 64,
+            full_height: 48,
+            x: 10,
+            y: 7,
+        };
+        let window = camera.cropped(Some(crop), (20, 30));
+        for (x, y) in [(0, 0), (19, 29), (5, 12)] {
+            let a = camera_ray(camera.clip_from_world, 64, 48, x + 10, y + 7).normalize();
+            let b = camera_ray(window.clip_from_world, 20, 30, x, y).normalize();
+            assert!(a.distance(b) < 1e-5, "({x}, {y}): {a} against {b}");
+        }
+    }
 
     #[test]
     fn azimuth_elevation_convention() {

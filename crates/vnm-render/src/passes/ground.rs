@@ -81,6 +81,7 @@ impl ScreenPass for GroundPass {
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
         match (binding.kind, binding.name) {
+            (_, "casters" | "caster_maps") => ctx.scene.casters().resource(binding.name),
             (BindingKind::Uniform(_), _) => Some(self.uniforms.as_entire_binding()),
             (BindingKind::StorageArray(_), "view_paths") => Some(self.paths.as_entire_binding()),
             (BindingKind::StorageArray(_), _) => {

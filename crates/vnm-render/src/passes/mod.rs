@@ -1,6 +1,7 @@
 //! The graph's passes, one file each.
 
 pub(crate) mod camera;
+pub(crate) mod casters;
 pub(crate) mod coverage;
 pub(crate) mod display;
 pub(crate) mod environment;

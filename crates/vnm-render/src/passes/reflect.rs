@@ -39,8 +39,9 @@ impl ScreenPass for ReflectPass {
         ctx: &'r PassContext<'_, SceneGpu>,
         binding: &Binding,
     ) -> Option<wgpu::BindingResource<'r>> {
-        (binding.kind == BindingKind::FloatTexture)
-            .then(|| ctx.scene.light_sums().resource(binding.name))
-            .flatten()
+        match binding.kind {
+            BindingKind::FloatTexture => ctx.scene.light_sums().resource(binding.name),
+            _ => ctx.scene.casters().resource(binding.name),
+        }
     }
 }

@@ -46,6 +46,9 @@ pub(crate) enum BindingKind {
     FilterableTexture,
     /// A filterable 2D-array float texture not in the graph.
     FilterableTextureArray,
+    /// A sampled (`textureLoad`) 2D-array float texture not in the graph (the other objects'
+    /// caster maps).
+    FloatTextureArray,
     /// A filtering sampler.
     Sampler,
     /// A read-write storage buffer of `array<atomic<u32>>` (counters).
@@ -153,6 +156,7 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             read("light_vnm", Slot::LightVnm),
             read("light_position", Slot::LightPosition),
             read("light_coverage", Slot::LightCoverage),
+            read("light_tint", Slot::LightTint),
             write("out_radiance", Slot::Radiance),
             write("out_tau", Slot::Tau),
             write("out_centre_tau", Slot::CentreTau),
@@ -201,6 +205,8 @@ pub(crate) fn reflect_targets_group() -> BindGroupDecl {
                 c,
             ),
             binding("shadow_height", BindingKind::Target(Slot::ShadowHeight), c),
+            binding("casters", BindingKind::Uniform("Casters"), c),
+            binding("caster_maps", BindingKind::FloatTextureArray, c),
             binding("out_reflect", BindingKind::Output(Slot::Reflect), c),
             // The reflection of the frame's lights before this one.
             binding("previous_reflect", BindingKind::FloatTexture, c),
@@ -282,6 +288,8 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
             read("exit_position", Slot::LightExitPosition),
             read("cam_normal", Slot::CameraNormal),
             read("shadow_height", Slot::ShadowHeight),
+            binding("casters", BindingKind::Uniform("Casters"), c),
+            binding("caster_maps", BindingKind::FloatTextureArray, c),
             binding(
                 "opaque_materials",
                 BindingKind::StorageArray("OpaqueMaterial"),
@@ -293,6 +301,46 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
             write("out_ground_shadow", Slot::GroundShadow),
             // The ground of the frame's lights before this one (rgb).
             binding("previous_ground", BindingKind::FloatTexture, c),
+        ],
+    }
+}
+
+/// Group 2 of the caster pass: the light maps and light-exit maps it reads (with the bake,
+/// group 1, for the LUT) and the caster map it writes.
+pub(crate) fn caster_group() -> BindGroupDecl {
+    let c = wgpu::ShaderStages::COMPUTE;
+    let read = |name, slot| binding(name, BindingKind::Target(slot), c);
+    BindGroupDecl {
+        include: "caster_targets.wgsl",
+        group: 2,
+        bindings: vec![
+            read("light_irradiance", Slot::LightIrradiance),
+            read("light_vnm", Slot::LightVnm),
+            read("light_position", Slot::LightPosition),
+            read("exit_ft", Slot::LightExitFt),
+            read("exit_id", Slot::LightExitId),
+            read("exit_position", Slot::LightExitPosition),
+            binding("out_caster", BindingKind::Output(Slot::CasterMap), c),
+        ],
+    }
+}
+
+/// Group 1 of the tint pass: the other objects' casters, the light map's surface points, and
+/// the tint it writes.
+pub(crate) fn tint_group() -> BindGroupDecl {
+    let c = wgpu::ShaderStages::COMPUTE;
+    BindGroupDecl {
+        include: "tint_targets.wgsl",
+        group: 1,
+        bindings: vec![
+            binding("casters", BindingKind::Uniform("Casters"), c),
+            binding("caster_maps", BindingKind::FloatTextureArray, c),
+            binding(
+                "light_position",
+                BindingKind::Target(Slot::LightPosition),
+                c,
+            ),
+            binding("out_tint", BindingKind::Output(Slot::LightTint), c),
         ],
     }
 }
@@ -404,8 +452,10 @@ pub(crate) fn table_search_group() -> BindGroupDecl {
 }
 
 /// Every group, for the shader resolver and the tests.
-pub(crate) fn all_groups() -> [BindGroupDecl; 13] {
+pub(crate) fn all_groups() -> [BindGroupDecl; 15] {
     [
+        caster_group(),
+        tint_group(),
         tap_coverage_group(),
         ground_targets_group(),
         light_targets_group(),
@@ -462,6 +512,7 @@ impl BindingKind {
             },
             BindingKind::Target(slot) => sampled(is_uint(slot.format()), d2),
             BindingKind::FloatTexture | BindingKind::SceneFloatTexture => sampled(false, d2),
+            BindingKind::FloatTextureArray => sampled(false, wgpu::TextureViewDimension::D2Array),
             BindingKind::SceneUintVolume => sampled(true, wgpu::TextureViewDimension::D3),
             BindingKind::Output(slot) => wgpu::BindingType::StorageTexture {
                 access: wgpu::StorageTextureAccess::WriteOnly,
@@ -511,7 +562,7 @@ impl BindingKind {
             | BindingKind::FilterableTexture => {
                 format!("var {name}: texture_2d<f32>;")
             }
-            BindingKind::FilterableTextureArray => {
+            BindingKind::FilterableTextureArray | BindingKind::FloatTextureArray => {
                 format!("var {name}: texture_2d_array<f32>;")
             }
             BindingKind::Sampler => format!("var {name}: sampler;"),
@@ -688,7 +739,7 @@ mod tests {
         assert!(text.contains("@group(2) @binding(0) var cam_position: texture_2d<f32>;"));
         assert!(text.contains("@group(2) @binding(2) var cam_id: texture_2d<u32>;"));
         assert!(text.contains(
-            "@group(2) @binding(8) var out_tau: texture_storage_2d<rgba16float, write>;"
+            "@group(2) @binding(9) var out_tau: texture_storage_2d<rgba16float, write>;"
         ));
         assert!(!text.contains("unsupported"));
     }

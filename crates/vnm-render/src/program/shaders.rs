@@ -60,6 +60,13 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("ground.wgsl", include_str!("../../shaders/ground.wgsl")),
     ("shadow.wgsl", include_str!("../../shaders/shadow.wgsl")),
     (
+        "object_shadow.wgsl",
+        include_str!("../../shaders/object_shadow.wgsl"),
+    ),
+    ("casters.wgsl", include_str!("../../shaders/casters.wgsl")),
+    ("caster.wgsl", include_str!("../../shaders/caster.wgsl")),
+    ("tint.wgsl", include_str!("../../shaders/tint.wgsl")),
+    (
         "opaque_light.wgsl",
         include_str!("../../shaders/opaque_light.wgsl"),
     ),
@@ -94,6 +101,8 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("light_exit.wgsl", &["vs_light_exit", "fs_light_exit"]),
     ("ground.wgsl", &["cs_ground"]),
     ("shadow.wgsl", &["vs_shadow", "fs_shadow"]),
+    ("caster.wgsl", &["cs_caster"]),
+    ("tint.wgsl", &["cs_tint"]),
     ("trace_pairs.wgsl", &["cs_trace_pairs"]),
     (
         "table_search.wgsl",

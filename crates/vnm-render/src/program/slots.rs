@@ -46,6 +46,13 @@ pub(crate) enum Slot {
     ShadowHeight,
     /// The shadow map's depth.
     ShadowDepth,
+    /// This object's caster map, a light-map texel each: rgb the transmittance of the light's
+    /// ray through the object (1 where it misses), alpha the height towards the light of where
+    /// the ray leaves it (`CLEAR_SHADOW_HEIGHT` where it misses). Other objects' frames read it.
+    CasterMap,
+    /// What the other objects' coloured shadows leave of the light at each light-map texel's
+    /// surface point (rgb; one texel in a scene of one object). The gather weighs its taps by it.
+    LightTint,
 }
 
 impl Slot {
@@ -71,6 +78,8 @@ impl Slot {
             Slot::Tau => F::Rgba16Float,
             Slot::LightCoverage => F::Rgba32Float,
             Slot::ShadowHeight => F::R32Float,
+            Slot::CasterMap => F::Rgba32Float,
+            Slot::LightTint => F::Rgba16Float,
             Slot::ShadowDepth => F::Depth32Float,
         }
     }
@@ -80,6 +89,8 @@ impl Slot {
     pub(crate) fn compute_extent(self, size: FrameSize) -> (u32, u32) {
         match self {
             Slot::LightCoverage => (size.coverage, size.coverage),
+            Slot::CasterMap => (size.light_map, size.light_map),
+            Slot::LightTint => (size.tint, size.tint),
             _ => (size.width, size.height),
         }
     }
@@ -95,6 +106,8 @@ pub(crate) struct FrameSize {
     pub(crate) coverage: u32,
     /// Side of the opaque surfaces' shadow map (1 without them).
     pub(crate) shadow_map: u32,
+    /// Side of the light tint (the light map's with other objects' casters, else 1).
+    pub(crate) tint: u32,
 }
 
 impl FrameSize {
@@ -112,6 +125,7 @@ impl FrameSize {
                 params.frame.coverage_level,
             ),
             shadow_map: params.frame.shadow_map_size,
+            tint: 1,
         }
     }
 }

@@ -9,18 +9,7 @@ impl Renderer {
     /// passes, adding to the first's. Targets follow the settings' sizes.
     pub fn render(&mut self, settings: &RenderSettings) -> Result<FrameTimings> {
         settings.validate(&self.bake)?;
-        if !self.opaque_surfaces.is_empty() {
-            let surfaces = (0..self.opaque_surfaces.len())
-                .map(|i| {
-                    crate::model::opaque::SurfacePlacement::nth(
-                        &settings.opaque_offsets,
-                        &settings.opaque_yaws,
-                        i,
-                    )
-                })
-                .collect::<Vec<_>>();
-            self.place_opaque((settings.object_offset, settings.object_yaw), &surfaces)?;
-        }
+        self.place_for(settings)?;
         let params = self.params(settings)?;
         let limit = self.device.limits().max_texture_dimension_2d;
         if settings.width.max(settings.height).max(settings.light_map) > limit {
@@ -33,7 +22,7 @@ impl Renderer {
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
         self.queue
             .write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
-        let size = FrameSize::of(settings, &params);
+        let size = self.frame_size(settings, &params);
         let timing = match (settings.timed, self.gpu_timestamps) {
             (false, _) => Timing::Off,
             (true, false) => Timing::WallClock,
@@ -184,6 +173,11 @@ impl Renderer {
             (FramePass::Light, !light_reused && !light_ran),
             (FramePass::Coverage, coverage && !traced),
             (FramePass::Camera, !traced),
+            // With other objects' casters every frame (they move and change); else once, a texel.
+            (
+                FramePass::Tint,
+                size.tint > 1 || self.tint_side != Some(size.tint),
+            ),
             (FramePass::Reflect, settings.reflect),
             (FramePass::Environment, environment),
             (FramePass::LightExit, light_exit),
@@ -194,6 +188,7 @@ impl Renderer {
         .collect();
         times.extend(self.run_graph(&passes, size, timing, None)?);
         self.shadow_map_ready = true;
+        self.tint_side = Some(size.tint);
         if ground {
             self.exit_inputs = Some(inputs.clone());
         }
@@ -286,6 +281,23 @@ impl Renderer {
         Ok((self.cells.matches(&inputs), build))
     }
 
+    /// Places the opaque surfaces as `settings` asks (see [`Renderer::place_opaque`]).
+    pub(super) fn place_for(&mut self, settings: &RenderSettings) -> Result<()> {
+        if self.opaque_surfaces.is_empty() {
+            return Ok(());
+        }
+        let surfaces = (0..self.opaque_surfaces.len())
+            .map(|i| {
+                crate::model::opaque::SurfacePlacement::nth(
+                    &settings.opaque_offsets,
+                    &settings.opaque_yaws,
+                    i,
+                )
+            })
+            .collect::<Vec<_>>();
+        self.place_opaque((settings.object_offset, settings.object_yaw), &surfaces)
+    }
+
     /// Executes `passes` (fields of `self`, so the pool and cache are borrowed apart from them).
     pub(super) fn run_graph(
         &mut self,
@@ -318,6 +330,8 @@ impl Renderer {
                     FramePass::SeeThrough => &self.see_through,
                     FramePass::LightExit => &self.light_exit,
                     FramePass::Ground => &self.ground,
+                    FramePass::Caster => &self.caster,
+                    FramePass::Tint => &self.tint,
                     FramePass::Display => &self.display,
                 }
             })

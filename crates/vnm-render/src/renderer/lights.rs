@@ -91,6 +91,7 @@ impl Renderer {
                 (FramePass::Shadow, !self.opaque.is_empty() && !light_bake),
                 (FramePass::Light, !light_bake),
                 (FramePass::Coverage, params.frame.tap_coverage != 0),
+                (FramePass::Tint, size.tint > 1),
                 (FramePass::Reflect, settings.reflect),
                 (FramePass::LightExit, ground),
                 (FramePass::Ground, ground),

@@ -1,5 +1,6 @@
 //! The renderer: the bake on the GPU, the passes, the target pool and the pipeline cache.
 
+mod casters;
 mod cell_job;
 mod frame;
 mod lights;
@@ -10,6 +11,8 @@ pub(crate) mod table_job;
 mod tables;
 mod traced;
 mod worker;
+
+pub use casters::CasterSource;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -116,6 +119,10 @@ enum FramePass {
     LightExit,
     /// The ground plane and the opaque surfaces, lit, with the object's coloured shadow.
     Ground,
+    /// This object's caster map: its coloured shadow for the other objects of a scene.
+    Caster,
+    /// The other objects' coloured shadows on the light map's surface points.
+    Tint,
     /// The latest frame, or a debug view, into a view outside the graph.
     Display,
 }
@@ -151,6 +158,10 @@ pub struct Renderer {
     traced_tau: Vec<[f32; 4]>,
     light_exit: SurfacePass,
     shadow: SurfacePass,
+    caster: crate::passes::casters::CasterPass,
+    tint: crate::passes::casters::TintPass,
+    /// The side of the light tint in the pool (`None` before the first frame).
+    tint_side: Option<u32>,
     ground: GroundPass,
     /// The opaque surfaces around the object ([`Renderer::set_opaque`]), as given (scene
     /// space) and as uploaded (placed, in the object's bake frame).
@@ -279,6 +290,9 @@ impl Renderer {
             opaque_version: 0,
             light_exit: crate::passes::light::light_exit_pass(raster_layouts()),
             ground: GroundPass::new(&device, &frame_layout, scene.layout()),
+            caster: crate::passes::casters::CasterPass::new(&device, &frame_layout, scene.layout()),
+            tint: crate::passes::casters::TintPass::new(&device, &frame_layout),
+            tint_side: None,
             display: DisplayPass::new(&device, &queue)?,
             device,
             queue,
@@ -415,6 +429,7 @@ impl Renderer {
         all.extend(self.environment.resources());
         all.extend(self.see_through.resources());
         all.extend(self.scene.light_sums().resources());
+        all.extend(self.scene.casters().resources());
         all.extend(self.targets.resources());
         all
     }

@@ -15,7 +15,7 @@ impl Renderer {
         let Some((frame, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
-        let size = FrameSize::of(frame, params);
+        let size = self.frame_size(frame, params);
         let view = |on: bool, slot: Slot| -> Result<Option<wgpu::TextureView>> {
             Ok(if on {
                 Some(self.targets.get(slot)?.view.clone())

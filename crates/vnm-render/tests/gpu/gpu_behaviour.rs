@@ -311,7 +311,8 @@ fn gpu_timestamp_timing_path() {
     assert_eq!(timings.timing, vnm_render::Timing::GpuTimestamps);
     let names: Vec<_> = timings.passes.iter().map(|p| p.0).collect();
     // Reflection is on by default: the reflect pass is the last. The first frame clears the
-    // one-texel shadow map of a scene without opaque surfaces; later frames do not draw it.
+    // one-texel shadow map of a scene without opaque surfaces and writes the one-texel light
+    // tint of a scene of one object; later frames do neither.
     assert_eq!(
         names,
         [
@@ -319,6 +320,7 @@ fn gpu_timestamp_timing_path() {
             "light",
             "tap coverage",
             "camera",
+            "tint",
             "gather",
             "reflect"
         ]

@@ -12,6 +12,7 @@ mod image_pins;
 mod light_cells;
 mod light_table;
 mod lights;
+mod objects;
 mod opaque_surfaces;
 mod raymarch;
 mod scene_cameras;

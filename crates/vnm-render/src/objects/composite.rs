@@ -1,0 +1,87 @@
+//! One image from the frames of a scene's objects: per pixel, the nearest surface any of them
+//! sees. The first object's frame covers the whole image and holds the opaque surfaces and the
+//! background; each other object's frame covers its window and gives the pixels where its own
+//! surface is nearer than what the image holds there.
+
+use glam::Vec3;
+
+use crate::model::aov::Aovs;
+use crate::model::frame_data::FrameData;
+use crate::model::view::Crop;
+
+/// A scene's image: its AOVs, positions and normals in the scene's frame, `object_id` indexing
+/// the translucent objects first and the opaque surfaces after them; and what lies behind the
+/// objects ([`FrameData::background`]; `None` when the frame shows nothing there).
+#[derive(Clone, Debug)]
+pub struct SceneImage {
+    /// The AOVs of every pixel.
+    pub aovs: Aovs,
+    /// What lies behind the objects, 0 on their pixels.
+    pub background: Option<Vec<[f32; 4]>>,
+}
+
+/// The AOVs of `frame` with positions and normals turned back into the scene's frame and
+/// translucent pixels named `object`; opaque surfaces' ids shifted past the `objects`
+/// translucent ones.
+fn scene_aovs(frame: &FrameData, object: usize, objects: usize) -> Aovs {
+    let mut aovs = Aovs::from_frame(frame);
+    let placement = frame.params.placement;
+    for p in &mut aovs.pixels {
+        if p.mask > 0.5 {
+            p.position = placement.scene_point(Vec3::from(p.position)).to_array();
+            p.normal = placement.scene_direction(Vec3::from(p.normal)).to_array();
+            p.object_id = object as f32;
+        } else if p.object_id > 0.0 {
+            p.object_id += objects as f32 - 1.0;
+        }
+    }
+    aovs
+}
+
+/// Distance from the camera to what each pixel of `frame` sees (infinite where nothing).
+fn depths(frame: &FrameData) -> Vec<f32> {
+    let camera = frame.params.camera.position;
+    frame
+        .camera_position
+        .iter()
+        .map(|p| {
+            if p[3].abs() > 0.5 {
+                camera.distance(Vec3::from_slice(&p[..3]))
+            } else {
+                f32::INFINITY
+            }
+        })
+        .collect()
+}
+
+/// The scene's image from the whole-image frame of its first object and the windowed frames
+/// of the others (`(frame, crop)`; their index is their object's, from 1).
+pub(crate) fn composite(base: &FrameData, others: &[(usize, FrameData, Crop)]) -> SceneImage {
+    let objects = 1 + others.iter().map(|(k, ..)| *k).max().unwrap_or(0);
+    let mut aovs = scene_aovs(base, 0, objects);
+    let mut background = base.background();
+    let mut depth = depths(base);
+    let width = base.width as usize;
+    for (k, frame, crop) in others {
+        let own = scene_aovs(frame, *k, objects);
+        let near = depths(frame);
+        for (j, pixel) in own.pixels.iter().enumerate() {
+            if pixel.mask <= 0.5 {
+                continue;
+            }
+            let (x, y) = (
+                crop.x as usize + j % frame.width as usize,
+                crop.y as usize + j / frame.width as usize,
+            );
+            let i = y * width + x;
+            if near[j] < depth[i] {
+                depth[i] = near[j];
+                aovs.pixels[i] = *pixel;
+                if let Some(b) = &mut background {
+                    b[i] = [0.0; 4];
+                }
+            }
+        }
+    }
+    SceneImage { aovs, background }
+}

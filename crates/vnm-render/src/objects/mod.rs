@@ -1,0 +1,280 @@
+//! A scene of several translucent objects, each with its own bake on a grid fitted to it
+//! ([`ObjectsRenderer`]): one [`Renderer`] per object, all looking through one camera.
+//!
+//! - **Pixels covered, not objects × screen.** The first object's frame covers the whole image
+//!   and shades the opaque surfaces and the background; every other object's frame covers only
+//!   the window its bounds project into ([`crate::model::view::Crop`]), so its gather, reflect,
+//!   environment and see-through work follows the pixels it can cover.
+//! - **Light between objects.** Before the frames, each object draws its caster map for each
+//!   light (the transmittance of the light's rays through it, where they leave it) into a layer
+//!   of one texture array; every object's frame then takes the others' coloured shadows on its
+//!   opaque surfaces and ground, on its highlight, and on the light entering it (the tint the
+//!   gather weighs its taps by).
+//! - **Depth-correct composition** ([`composite`]): each pixel shows the nearest surface any
+//!   frame sees.
+
+mod casters;
+mod composite;
+mod window;
+
+use std::sync::Arc;
+
+pub use composite::SceneImage;
+
+use crate::error::{RenderError, Result};
+use crate::model::limits::MAX_OBJECTS;
+use crate::model::params::RenderSettings;
+use crate::model::view::{bounding_sphere, CameraPose, CameraView, Crop};
+use crate::renderer::{FrameTimings, Renderer};
+
+/// One translucent object of the scene.
+struct SceneObject {
+    name: String,
+    renderer: Renderer,
+    /// The window of the image its latest frame covered (`None`: the whole image, or not
+    /// rendered when `rendered` is false).
+    crop: Option<Crop>,
+    /// Its latest frame was rendered (false: off screen).
+    rendered: bool,
+}
+
+/// Renders a scene of translucent objects (each its own bake) among opaque surfaces.
+pub struct ObjectsRenderer {
+    device: wgpu::Device,
+    objects: Vec<SceneObject>,
+    /// The caster maps of the latest frame, a layer per object and light.
+    caster_maps: Option<wgpu::Texture>,
+}
+
+impl ObjectsRenderer {
+    /// Uploads each object's bake (`(name, bake)`, 1 to [`MAX_OBJECTS`] of them).
+    pub fn new(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        objects: Vec<(String, Arc<vnm_bake::Bake>)>,
+    ) -> Result<Self> {
+        if objects.is_empty() || objects.len() > MAX_OBJECTS {
+            return Err(RenderError::InvalidSettings(format!(
+                "{} translucent objects: a scene holds 1 to {MAX_OBJECTS}",
+                objects.len()
+            )));
+        }
+        let objects = objects
+            .into_iter()
+            .map(|(name, bake)| {
+                Ok(SceneObject {
+                    name,
+                    renderer: Renderer::new(device.clone(), queue.clone(), bake)?,
+                    crop: None,
+                    rendered: false,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            device,
+            objects,
+            caster_maps: None,
+        })
+    }
+
+    /// The objects' names, in scene order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.objects.iter().map(|o| o.name.as_str())
+    }
+
+    /// Object `k`'s renderer (its bake, its latest frame, its settings).
+    pub fn renderer(&self, k: usize) -> Option<&Renderer> {
+        self.objects.get(k).map(|o| &o.renderer)
+    }
+
+    /// Every object's renderer, to set what [`Renderer`] sets per object (table builds,
+    /// timestamps, light-map reuse).
+    pub fn renderers_mut(&mut self) -> impl Iterator<Item = &mut Renderer> {
+        self.objects.iter_mut().map(|o| &mut o.renderer)
+    }
+
+    /// The opaque surfaces around the objects, for every object's frame.
+    pub fn set_opaque(&mut self, surfaces: &[vnm_bake::OpaqueSurface]) -> Result<()> {
+        for o in &mut self.objects {
+            o.renderer.set_opaque(surfaces)?;
+        }
+        Ok(())
+    }
+
+    /// The environment every frame reflects and shows.
+    pub fn set_environment(&mut self, env: &crate::model::env_prefilter::PrefilteredEnv) {
+        for o in &mut self.objects {
+            o.renderer.set_environment(env);
+        }
+    }
+
+    /// The camera of `settings` (one object's) in the scene: its hand-placed pose, or the
+    /// orbit camera around every object's bounding sphere as placed by `offsets`.
+    fn scene_camera(&self, settings: &[RenderSettings]) -> CameraPose {
+        let first = &settings[0];
+        if let Some(pose) = first.camera_pose {
+            return pose;
+        }
+        let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
+        for (o, s) in self.objects.iter().zip(settings) {
+            let (centre, radius) = bounding_sphere(&o.renderer.bake().mesh.positions);
+            let at = centre + s.object_offset;
+            lo = lo.min(at - glam::Vec3::splat(radius));
+            hi = hi.max(at + glam::Vec3::splat(radius));
+        }
+        let sphere = bounding_sphere(&[lo.to_array(), hi.to_array()]);
+        CameraPose::orbit(first.camera_dir, sphere, first.full_size(), first.zoom)
+    }
+
+    /// Renders a frame: `settings[k]` is object `k`'s (its media, placement, method; the
+    /// camera, size, lights and switches are the first's for all). Each object casts its
+    /// coloured shadow on the others, then each renders its frame, the first over the whole
+    /// image and the others over their windows; the pass times are summed over the objects.
+    pub fn render(&mut self, settings: &[RenderSettings]) -> Result<FrameTimings> {
+        if settings.len() != self.objects.len() {
+            return Err(RenderError::InvalidSettings(format!(
+                "{} settings for {} objects",
+                settings.len(),
+                self.objects.len()
+            )));
+        }
+        let pose = self.scene_camera(settings);
+        let full = settings[0].full_size();
+        let clip_from_scene = CameraView::posed(&pose, full, &[]).clip_from_world;
+        let framed: Vec<Option<RenderSettings>> = self
+            .objects
+            .iter()
+            .zip(settings)
+            .enumerate()
+            .map(|(k, (o, s))| {
+                let mut s = RenderSettings {
+                    camera_pose: Some(pose),
+                    crop: None,
+                    ..s.clone()
+                };
+                // The first's own fields decide what every frame shows.
+                s.extra_lights.clone_from(&settings[0].extra_lights);
+                (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
+                (s.width, s.height) = full;
+                if k == 0 {
+                    return Some(s);
+                }
+                let bounds = vnm_bake_bounds(o.renderer.bake());
+                let placement = crate::model::opaque::ObjectPlacement {
+                    offset: s.object_offset,
+                    yaw: s.object_yaw,
+                    pivot: bounding_sphere(&o.renderer.bake().mesh.positions).0,
+                };
+                let (crop, w, h) = window::object_window(
+                    bounds,
+                    placement.scene_from_object(),
+                    clip_from_scene,
+                    full,
+                )?;
+                (s.width, s.height, s.crop) = (w, h, Some(crop));
+                Some(s)
+            })
+            .collect();
+        let mut timings = FrameTimings::default();
+        if self.objects.len() > 1 {
+            self.cast_shadows(&framed, settings)?;
+        }
+        for (o, s) in self.objects.iter_mut().zip(&framed) {
+            o.rendered = s.is_some();
+            o.crop = s.as_ref().and_then(|s| s.crop);
+            if let Some(s) = s {
+                let t = o.renderer.render(s)?;
+                merge_timings(&mut timings, t);
+            }
+        }
+        Ok(timings)
+    }
+
+    /// Every object's caster maps for every light, then each object's frame set to receive
+    /// the others' (`framed[k]`, or `settings[k]` for an object off screen, which still casts).
+    fn cast_shadows(
+        &mut self,
+        framed: &[Option<RenderSettings>],
+        settings: &[RenderSettings],
+    ) -> Result<()> {
+        let objects = self.objects.len();
+        let lights = settings[0].lights().count();
+        let side = settings[0].light_map;
+        let layers = (objects * lights) as u32;
+        let fits = self
+            .caster_maps
+            .as_ref()
+            .is_some_and(|m| m.width() == side && m.depth_or_array_layers() == layers);
+        if !fits {
+            self.caster_maps = Some(crate::gpu::casters::caster_array(
+                &self.device,
+                side,
+                layers,
+            ));
+        }
+        let maps = self.caster_maps.clone().expect("made above");
+        let mut sources = Vec::with_capacity(objects);
+        for (k, o) in self.objects.iter_mut().enumerate() {
+            let s = framed[k].as_ref().unwrap_or(&settings[k]);
+            let mut s = s.clone();
+            s.extra_lights.clone_from(&settings[0].extra_lights);
+            (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
+            sources.push(
+                o.renderer
+                    .render_casters(&s, &maps, |light| casters::layer(light, k, objects))?,
+            );
+        }
+        for (k, o) in self.objects.iter_mut().enumerate() {
+            o.renderer
+                .set_casters(&casters::casters_for(k, &sources), &maps);
+        }
+        Ok(())
+    }
+
+    /// The latest frame as one image: per pixel the nearest surface of any object's frame.
+    pub fn read_image(&self) -> Result<SceneImage> {
+        let base = self.objects[0].renderer.read_frame()?;
+        let mut others = Vec::new();
+        for (k, o) in self.objects.iter().enumerate().skip(1) {
+            if !o.rendered {
+                continue;
+            }
+            let frame = o.renderer.read_frame()?;
+            let crop = o.crop.unwrap_or(Crop {
+                full_width: frame.width,
+                full_height: frame.height,
+                x: 0,
+                y: 0,
+            });
+            others.push((k, frame, crop));
+        }
+        Ok(composite::composite(&base, &others))
+    }
+}
+
+/// The bake's mesh bounds in its frame.
+fn vnm_bake_bounds(bake: &vnm_bake::Bake) -> (glam::Vec3, glam::Vec3) {
+    let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
+    for p in &bake.mesh.positions {
+        lo = lo.min(glam::Vec3::from(*p));
+        hi = hi.max(glam::Vec3::from(*p));
+    }
+    (lo, hi)
+}
+
+/// Adds `more`'s pass times to `sum`'s (summing a pass of the same name) and keeps the first
+/// table builds and traces either reports.
+fn merge_timings(sum: &mut FrameTimings, more: FrameTimings) {
+    for (pass, t) in more.passes {
+        match sum.passes.iter_mut().find(|(p, _)| *p == pass) {
+            Some((_, total)) => *total += t,
+            None => sum.passes.push((pass, t)),
+        }
+    }
+    sum.timing = more.timing;
+    sum.light_reused |= more.light_reused;
+    sum.tau_table_build = sum.tau_table_build.or(more.tau_table_build);
+    sum.cell_table_build = sum.cell_table_build.or(more.cell_table_build);
+    sum.view_paths_trace = sum.view_paths_trace.or(more.view_paths_trace);
+    sum.traced_taps = sum.traced_taps.or(more.traced_taps);
+}
