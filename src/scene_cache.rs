@@ -61,13 +61,28 @@ pub(crate) struct SceneBake {
     pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
 }
 
+/// A scene ready to render with each of its translucent objects on its own grid, and the opaque
+/// surfaces, lights and cameras around them (none for a .vnm file).
+pub(crate) struct SceneObjects {
+    /// The translucent objects, each baked on its own grid: (name, bake).
+    pub(crate) objects: Vec<(String, Bake)>,
+    /// The opaque surfaces, in scene space.
+    pub(crate) opaque: Vec<vnm_bake::OpaqueSurface>,
+    /// The scene's lights, in file order, in scene space (see [`SceneBake::lights`]).
+    pub(crate) lights: Vec<vnm_bake::SceneLight>,
+    /// The scene's cameras, in file order, in scene space.
+    pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
+}
+
 /// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
 /// reads the bake cached for the same scene content and options.
 pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Bake> {
     Ok(load_scene_bake(path, options)?.bake)
 }
 
-/// [`load_bake`] with the scene's opaque surfaces and lights.
+/// [`load_bake`] with the scene's opaque surfaces and lights. A scene of several translucent
+/// objects is baked on one grid over all of them (with a warning; [`load_scene_objects`] bakes
+/// each on its own).
 pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<SceneBake> {
     if is_bake_file(path) {
         return Ok(SceneBake {
@@ -77,27 +92,127 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
             cameras: Vec::new(),
         });
     }
+    let loaded = load_scene_parts(path)?;
+    let objects = loaded.media.translucent_objects();
+    if objects.len() > 1 {
+        let names: Vec<&str> = objects.iter().map(|o| o.name.as_str()).collect();
+        tracing::warn!(
+            "{}: the viewer shows the {} separate translucent objects ({}) on one shared voxel \
+             grid over all of them, each with fewer voxels than its own bake would give (`vnm \
+             render` and `vnm bake` bake each on its own grid)",
+            path.display(),
+            objects.len(),
+            names.join(", ")
+        );
+    }
+    let bake = cached_bake(&loaded.media, options, cache_dir().as_deref())
+        .with_context(|| format!("baking {}", path.display()))?;
+    Ok(SceneBake {
+        bake,
+        opaque: loaded.opaque,
+        lights: loaded.lights,
+        cameras: loaded.cameras,
+    })
+}
+
+/// Reads `path` if it is a .vnm file (one object, [`object_name`]); otherwise loads the scene
+/// and bakes each of its translucent objects ([`vnm_bake::Scene::translucent_objects`]) on its
+/// own grid with `options`, or reads the bake cached for the same object and options.
+pub(crate) fn load_scene_objects(
+    path: &Path,
+    options: &BakeOptions,
+) -> anyhow::Result<SceneObjects> {
+    load_scene_objects_cached_in(path, options, cache_dir().as_deref())
+}
+
+/// [`load_scene_objects`] with bakes cached in `cache_dir` (none: not cached).
+fn load_scene_objects_cached_in(
+    path: &Path,
+    options: &BakeOptions,
+    cache_dir: Option<&Path>,
+) -> anyhow::Result<SceneObjects> {
+    if is_bake_file(path) {
+        return Ok(SceneObjects {
+            objects: vec![(object_name(path), vnm_bake::read_bake(path)?)],
+            opaque: Vec::new(),
+            lights: Vec::new(),
+            cameras: Vec::new(),
+        });
+    }
+    let loaded = load_scene_parts(path)?;
+    let objects = named_objects(path, &loaded.media)
+        .into_iter()
+        .map(|(name, object)| {
+            let bake = cached_bake(&object, options, cache_dir)
+                .with_context(|| format!("baking {} (object \"{name}\")", path.display()))?;
+            Ok((name, bake))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(SceneObjects {
+        objects,
+        opaque: loaded.opaque,
+        lights: loaded.lights,
+        cameras: loaded.cameras,
+    })
+}
+
+/// The translucent objects of `scene`, read from `path`, as the commands name them: one object
+/// is named [`object_name`] (the file's stem, as `vnm render --translate` and the viewer call
+/// it); several are named by [`vnm_bake::Scene::translucent_objects`].
+pub(crate) fn named_objects(path: &Path, scene: &Scene) -> Vec<(String, Scene)> {
+    let objects = scene.translucent_objects();
+    let single = objects.len() == 1;
+    objects
+        .into_iter()
+        .map(|o| {
+            let name = if single {
+                object_name(path)
+            } else {
+                o.name.clone()
+            };
+            (name, o)
+        })
+        .collect()
+}
+
+/// A scene file's media (as a scene of its own, warnings logged) and what is kept beside them.
+struct SceneParts {
+    /// The scene with its media only (and its name).
+    media: Scene,
+    opaque: Vec<vnm_bake::OpaqueSurface>,
+    lights: Vec<vnm_bake::SceneLight>,
+    cameras: Vec<vnm_bake::SceneCamera>,
+}
+
+/// Loads the scene file `path`, logs its warnings and takes out what is never baked.
+fn load_scene_parts(path: &Path) -> anyhow::Result<SceneParts> {
     let mut scene = vnm_bake::load_scene(path)?;
-    let opaque = std::mem::take(&mut scene.opaque);
-    let lights = std::mem::take(&mut scene.lights);
-    let cameras = std::mem::take(&mut scene.cameras);
     for w in &scene.warnings {
         tracing::warn!("{}: {w}", path.display());
     }
-    let cache = cache_path(&scene, options);
+    Ok(SceneParts {
+        opaque: std::mem::take(&mut scene.opaque),
+        lights: std::mem::take(&mut scene.lights),
+        cameras: std::mem::take(&mut scene.cameras),
+        media: scene,
+    })
+}
+
+/// The bake of `scene` with `options`: read from `cache_dir` when it holds one for the same
+/// content and options (with the scene's current unbaked values), else baked and cached there.
+fn cached_bake(
+    scene: &Scene,
+    options: &BakeOptions,
+    cache_dir: Option<&Path>,
+) -> anyhow::Result<Bake> {
+    let cache = cache_dir.map(|dir| cache_path(dir, scene, options));
     if let Some(cache) = &cache {
         if let Ok(bake) = vnm_bake::read_bake(cache) {
             tracing::info!("using cached bake {}", cache.display());
-            return Ok(SceneBake {
-                bake: with_scene_defaults(bake, &scene),
-                opaque,
-                lights,
-                cameras,
-            });
+            return Ok(with_scene_defaults(bake, scene));
         }
     }
-    let bake =
-        vnm_bake::bake(&scene, options).with_context(|| format!("baking {}", path.display()))?;
+    let bake = vnm_bake::bake(scene, options)?;
     if let Some(cache) = &cache {
         let stored = std::fs::create_dir_all(cache.parent().unwrap_or(Path::new(".")))
             .map_err(anyhow::Error::from)
@@ -106,12 +221,7 @@ pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Res
             tracing::warn!("could not cache the bake: {e:#}");
         }
     }
-    Ok(SceneBake {
-        bake,
-        opaque,
-        lights,
-        cameras,
-    })
+    Ok(bake)
 }
 
 /// The name of a scene's translucent object, as `vnm render --stats`, `--translate` and the
@@ -128,25 +238,31 @@ pub(crate) fn is_bake_file(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("vnm"))
 }
 
-/// sigma_t, ior and roughness are not baked: a cached bake takes the scene's current values.
+/// sigma_t, ior, roughness, scatter and names are not baked: a cached bake takes the scene's
+/// current values.
 fn with_scene_defaults(mut bake: Bake, scene: &Scene) -> Bake {
     for (info, medium) in bake.media.iter_mut().zip(&scene.media) {
         info.sigma_t = medium.sigma_t;
         info.ior = medium.ior;
         info.roughness = medium.roughness;
+        info.scatter = medium.scatter;
         info.name = medium.name.clone();
     }
     bake
 }
 
-/// Where the bake of `scene` with `options` is cached: `$VNM_CACHE_DIR`, else
-/// `$XDG_CACHE_HOME/vnm`, else `~/.cache/vnm`; `None` when none of them is set.
-fn cache_path(scene: &Scene, options: &BakeOptions) -> Option<PathBuf> {
-    let dir = std::env::var_os("VNM_CACHE_DIR")
+/// Where bakes are cached: `$VNM_CACHE_DIR`, else `$XDG_CACHE_HOME/vnm`, else `~/.cache/vnm`;
+/// `None` when none of them is set.
+fn cache_dir() -> Option<PathBuf> {
+    std::env::var_os("VNM_CACHE_DIR")
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("XDG_CACHE_HOME").map(|d| PathBuf::from(d).join("vnm")))
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/vnm")))?;
-    Some(dir.join(format!("{}.vnm", scene_hash(scene, options))))
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/vnm")))
+}
+
+/// Where the bake of `scene` with `options` is cached in `dir`: by its content hash.
+fn cache_path(dir: &Path, scene: &Scene, options: &BakeOptions) -> PathBuf {
+    dir.join(format!("{}.vnm", scene_hash(scene, options)))
 }
 
 /// Hash of everything a bake depends on: geometry, which media are void, their order, the bake
@@ -181,4 +297,85 @@ fn scene_hash(scene: &Scene, options: &BakeOptions) -> String {
         .take(16)
         .map(|b| format!("{b:02x}"))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An OBJ cube `[lo, hi]^3`, faces outward.
+    fn cube_obj(lo: f64, hi: f64) -> String {
+        let mut s = String::new();
+        for i in 0..8 {
+            let c = |b: i32| if i >> b & 1 == 1 { hi } else { lo };
+            s += &format!("v {} {} {}\n", c(0), c(1), c(2));
+        }
+        for f in [
+            [1, 3, 4, 2],
+            [5, 6, 8, 7],
+            [1, 2, 6, 5],
+            [3, 7, 8, 4],
+            [1, 5, 7, 3],
+            [2, 4, 8, 6],
+        ] {
+            s += &format!("f {} {} {} {}\n", f[0], f[1], f[2], f[3]);
+        }
+        s
+    }
+
+    /// The cached `.vnm` files in `dir`.
+    fn cached(dir: &Path) -> usize {
+        std::fs::read_dir(dir).map_or(0, |d| d.count())
+    }
+
+    /// Two objects, each baked on its own grid and cached by its own hash; one object keeps the
+    /// file's stem as its name and the cache entry of the scene's one-grid bake.
+    #[test]
+    fn each_object_is_baked_on_its_own_grid_and_cached() {
+        let dir = tempfile::tempdir().unwrap();
+        let cache = dir.path().join("cache");
+        std::fs::write(dir.path().join("big.obj"), cube_obj(-1.0, 1.0)).unwrap();
+        std::fs::write(dir.path().join("small.obj"), cube_obj(4.0, 4.5)).unwrap();
+        let medium = |name: &str, mesh: &str| {
+            format!("[[medium]]\nname = \"{name}\"\nmesh = \"{mesh}\"\nsigma_t = [1.0, 1.0, 1.0]\n")
+        };
+        let two = dir.path().join("two.toml");
+        let text = medium("big", "big.obj") + &medium("small", "small.obj");
+        std::fs::write(&two, text).unwrap();
+        let options = BakeOptions {
+            res: 8,
+            ..BakeOptions::default()
+        };
+        let loaded = load_scene_objects_cached_in(&two, &options, Some(&cache)).unwrap();
+        let names: Vec<&str> = loaded.objects.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["big", "small"]);
+        for (name, bake) in &loaded.objects {
+            assert_eq!(
+                bake.grid.dims, [8; 3],
+                "{name}: 8 voxels along its own axes"
+            );
+            assert_eq!(bake.media.len(), 1);
+            assert_eq!(bake.media[0].name, *name);
+        }
+        assert_eq!(cached(&cache), 2, "one cache entry per object");
+        let again = load_scene_objects_cached_in(&two, &options, Some(&cache)).unwrap();
+        assert_eq!(cached(&cache), 2, "read back from the cache");
+        for ((_, a), (_, b)) in loaded.objects.iter().zip(&again.objects) {
+            // The origin as the file's JSON reads back: within a rounding of f64.
+            let close = (0..3).all(|k| (a.grid.origin[k] - b.grid.origin[k]).abs() < 1e-12);
+            assert!(close, "{:?} vs {:?}", a.grid, b.grid);
+            assert_eq!((a.grid.dims, &a.labels), (b.grid.dims, &b.labels));
+        }
+
+        let one = dir.path().join("one.toml");
+        std::fs::write(&one, medium("big", "big.obj")).unwrap();
+        let loaded = load_scene_objects_cached_in(&one, &options, Some(&cache)).unwrap();
+        assert_eq!(loaded.objects.len(), 1);
+        assert_eq!(loaded.objects[0].0, object_name(&one));
+        assert_eq!(
+            cached(&cache),
+            2,
+            "the scene of one object is the object: its bake was cached"
+        );
+    }
 }

@@ -1,11 +1,13 @@
-//! `vnm bake`: scene file to .vnm bake file.
+//! `vnm bake`: scene file to .vnm bake file, one per separate translucent object.
 
-use std::path::PathBuf;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use vnm_bake::{BakeOptions, LutFormat, LutMethod, LutMode};
+use vnm_bake::{Bake, BakeOptions, LutFormat, LutMethod, LutMode, Scene};
 
+use crate::atomic_file::temp_path;
 use crate::bake_stats::BakeStats;
 
 /// Arguments of `vnm bake`.
@@ -30,9 +32,14 @@ pub(crate) struct BakeArgs {
     /// Refuse to write a LUT larger than this (MiB).
     #[arg(long, default_value_t = (vnm_bake::DEFAULT_MAX_LUT_BYTES >> 20) as f64)]
     max_lut_mib: f64,
-    /// Output .vnm file.
+    /// Output .vnm file. A scene of several separate translucent objects gets one file per
+    /// object, each on its own grid: `out.vnm` becomes `out.OBJECT.vnm` (`vnm inspect SCENE`
+    /// lists the objects).
     #[arg(short, long)]
     output: PathBuf,
+    /// Bake only the translucent object of this name, into the `-o` file itself.
+    #[arg(long, value_name = "NAME")]
+    object: Option<String>,
     /// OBJ meshes without `vn`: faces meeting at more than this angle (degrees) keep their own
     /// normals (glTF without NORMAL is always flat, as its specification says).
     #[arg(long, default_value_t = vnm_bake::ImportOptions::default().crease_angle_deg)]
@@ -58,7 +65,7 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         progress: !args.quiet,
         progress_sink: None,
     };
-    let clock = Instant::now();
+    let mut clock = Instant::now();
     let import = vnm_bake::ImportOptions {
         crease_angle_deg: args.crease_angle,
     };
@@ -66,15 +73,148 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {}: {w}", args.scene.display());
     }
-    let bake = vnm_bake::bake(&scene, &options).with_context(|| {
-        format!(
-            "{}: cannot bake at --res {}",
-            args.scene.display(),
-            args.res
-        )
-    })?;
-    vnm_bake::write_bake(&bake, &args.output)?;
-    let stats = BakeStats::of(&bake, clock.elapsed().as_secs_f64());
+    let objects = crate::scene_cache::named_objects(&args.scene, &scene);
+    // Named in messages once the scene has several objects or one was asked for.
+    let named = objects.len() > 1 || args.object.is_some();
+    // Every object is baked before any is written, so that a failure writes nothing.
+    let mut baked = Vec::new();
+    for target in targets(args, objects)? {
+        let what = if named {
+            format!("{} (object \"{}\")", args.scene.display(), target.name)
+        } else {
+            args.scene.display().to_string()
+        };
+        let bake = vnm_bake::bake(&target.scene, &options)
+            .with_context(|| format!("{what}: cannot bake at --res {}", args.res))?;
+        baked.push((what, bake, target.output, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+    }
+    match baked.as_slice() {
+        [(_, bake, output, _)] => vnm_bake::write_bake(bake, output)?,
+        _ => write_all(
+            baked
+                .iter()
+                .map(|(_, bake, output, _)| (bake, output.as_path())),
+        )?,
+    }
+    for (what, bake, output, seconds) in &baked {
+        print_summary(what, output, bake, *seconds);
+    }
+    Ok(())
+}
+
+/// One translucent object to bake and the file it goes to.
+struct Target {
+    name: String,
+    scene: Scene,
+    output: PathBuf,
+}
+
+/// What `args` asks to bake of `objects` (named as [`crate::scene_cache::named_objects`]): the
+/// `--object` alone into `-o`; else one object into `-o`, or several, each into
+/// `out.OBJECT.vnm` ([`object_output`]).
+fn targets(args: &BakeArgs, objects: Vec<(String, Scene)>) -> anyhow::Result<Vec<Target>> {
+    if let Some(wanted) = &args.object {
+        let names: Vec<String> = objects.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+        let Some((name, scene)) = objects.into_iter().find(|(n, _)| n == wanted) else {
+            anyhow::bail!(
+                "--object {wanted}: {} has no translucent object of that name (objects: {})",
+                args.scene.display(),
+                names.join(", ")
+            );
+        };
+        return Ok(vec![Target {
+            name,
+            scene,
+            output: args.output.clone(),
+        }]);
+    }
+    if objects.len() == 1 {
+        return Ok(objects
+            .into_iter()
+            .map(|(name, scene)| Target {
+                name,
+                scene,
+                output: args.output.clone(),
+            })
+            .collect());
+    }
+    let mut taken = HashSet::new();
+    Ok(objects
+        .into_iter()
+        .map(|(name, scene)| {
+            let base = file_name_part(&name);
+            let part = std::iter::once(base.clone())
+                .chain((2..).map(|k| format!("{base}-{k}")))
+                .find(|p| !taken.contains(p))
+                .unwrap_or(base);
+            taken.insert(part.clone());
+            Target {
+                output: object_output(&args.output, &part),
+                name,
+                scene,
+            }
+        })
+        .collect())
+}
+
+/// An object's name as part of a file name: ASCII letters, digits, `_` and `-` kept, anything
+/// else `_`.
+fn file_name_part(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// `out.vnm` for the object `part`: `out.part.vnm` beside it.
+fn object_output(output: &Path, part: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match output.extension() {
+        Some(ext) => format!("{stem}.{part}.{}", ext.to_string_lossy()),
+        None => format!("{stem}.{part}"),
+    };
+    output.with_file_name(name)
+}
+
+/// Writes every bake, all or none: each to a temporary sibling of its file first, then all
+/// renamed into place; a failed write removes the temporary files.
+fn write_all<'a>(files: impl Iterator<Item = (&'a Bake, &'a Path)>) -> anyhow::Result<()> {
+    let mut written: Vec<(PathBuf, &Path)> = Vec::new();
+    let mut result = Ok(());
+    for (bake, output) in files {
+        let tmp = temp_path(output);
+        if let Err(e) = vnm_bake::write_bake(bake, &tmp) {
+            let _ = std::fs::remove_file(&tmp);
+            result = Err(e).with_context(|| format!("writing {}", output.display()));
+            break;
+        }
+        written.push((tmp, output));
+    }
+    if result.is_err() {
+        for (tmp, _) in &written {
+            let _ = std::fs::remove_file(tmp);
+        }
+        return result;
+    }
+    for (tmp, output) in &written {
+        std::fs::rename(tmp, output).with_context(|| format!("writing {}", output.display()))?;
+    }
+    Ok(())
+}
+
+/// What `vnm bake` prints of one bake, `what` (the scene, and the object where it names one)
+/// written to `output` in `seconds`.
+fn print_summary(what: &str, output: &Path, bake: &Bake, seconds: f64) {
+    let stats = BakeStats::of(bake, seconds);
     let t = stats.timings;
     let names: Vec<String> = bake
         .media
@@ -96,9 +236,8 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         LutMode::Light => String::new(),
     };
     println!(
-        "{} -> {}\n  grid {} voxels of {:.4e}, method {}\n  S = {} surface voxels, {} channel(s) [{}]\n  {lut}\n  time {:.2} s (bvh {:.2}, labels {:.2}, surface {:.2}, lut {:.2}{rate})",
-        args.scene.display(),
-        args.output.display(),
+        "{what} -> {}\n  grid {} voxels of {:.4e}, method {}\n  S = {} surface voxels, {} channel(s) [{}]\n  {lut}\n  time {:.2} s (bvh {:.2}, labels {:.2}, surface {:.2}, lut {:.2}{rate})",
+        output.display(),
         stats.grid(),
         bake.grid.voxel_size,
         bake.method,
@@ -111,5 +250,4 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
         t.surface_s,
         t.lut_s,
     );
-    Ok(())
 }

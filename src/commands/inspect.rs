@@ -1,10 +1,12 @@
 //! `vnm inspect`: the header, statistics and single pairs of a .vnm file, or, for a scene file,
-//! what would be baked, what is opaque and the lights.
+//! what would be baked (each translucent object and the grid it gets), what is opaque and the
+//! lights.
 
 use std::path::PathBuf;
 
+use anyhow::Context;
 use serde_json::json;
-use vnm_bake::{pair_count, Bake, LightKind, Scene, SceneLight};
+use vnm_bake::{pair_count, Bake, BakeOptions, Grid, LightKind, Scene, SceneLight};
 
 /// Arguments of `vnm inspect`.
 #[derive(clap::Args)]
@@ -18,11 +20,21 @@ pub(crate) struct InspectArgs {
     /// Print the per-medium lengths between surface voxels I and J.
     #[arg(long, num_args = 2, value_names = ["I", "J"])]
     pair: Option<Vec<usize>>,
+    /// For a scene file: the grid each translucent object would get at this `vnm bake --res`
+    /// (voxels along the object's longest axis; default: `vnm bake`'s).
+    #[arg(long)]
+    res: Option<u32>,
 }
 
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     if !crate::scene_cache::is_bake_file(&args.file) {
         return inspect_scene(args);
+    }
+    if let Some(res) = args.res {
+        anyhow::bail!(
+            "--res {res} sets the grid a scene file would get: {} is a bake, its grid is baked in",
+            args.file.display()
+        );
     }
     let bake = vnm_bake::read_bake(&args.file)?;
     let report = match &args.pair {
@@ -46,18 +58,58 @@ fn inspect_scene(args: &InspectArgs) -> anyhow::Result<()> {
         );
     }
     let scene = vnm_bake::load_scene(&args.file)?;
-    let report = scene_report(&scene);
+    let res = args.res.unwrap_or(BakeOptions::default().res);
+    let objects = crate::scene_cache::named_objects(&args.file, &scene)
+        .into_iter()
+        .map(|(name, object)| {
+            let grid = object
+                .grid(res)
+                .with_context(|| format!("--res {res}: object \"{name}\""))?;
+            Ok(Object {
+                name,
+                scene: object,
+                grid,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     if args.json {
+        let report = scene_report(&scene, &objects, res);
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_scene(&scene);
+        print_scene(&scene, &objects, res);
     }
     Ok(())
 }
 
-/// What a scene file holds, as JSON: the media the bake would take (with their bounds, which
-/// the grid fits), the opaque surfaces, the lights, the warnings.
-fn scene_report(scene: &Scene) -> serde_json::Value {
+/// A translucent object of a scene as `vnm bake` names it, and the grid it is baked on.
+struct Object {
+    name: String,
+    scene: Scene,
+    grid: Grid,
+}
+
+/// One translucent object as JSON: `name`, `media` (their names, in file order), `bounds` and the
+/// `grid` it gets at `res` (`res`, `dims`, `voxel_size`, `origin`).
+fn object_report(object: &Object, res: u32) -> serde_json::Value {
+    let media: Vec<&str> = object.scene.media.iter().map(|m| m.name.as_str()).collect();
+    let bounds = object
+        .scene
+        .bounds()
+        .map(|(lo, hi)| json!({"min": lo.to_array(), "max": hi.to_array()}));
+    let grid = object.grid;
+    json!({
+        "name": object.name,
+        "media": media,
+        "bounds": bounds,
+        "grid": {"res": res, "dims": grid.dims, "voxel_size": grid.voxel_size,
+                 "origin": grid.origin},
+    })
+}
+
+/// What a scene file holds, as JSON: the media the bake would take (with their bounds), the
+/// translucent objects they form (each with the grid it gets at `res`), the opaque surfaces, the
+/// lights, the warnings.
+fn scene_report(scene: &Scene, objects: &[Object], res: u32) -> serde_json::Value {
     let channels = scene.channels();
     let media: Vec<serde_json::Value> = scene
         .media
@@ -86,6 +138,7 @@ fn scene_report(scene: &Scene) -> serde_json::Value {
         "bounds": bounds,
         "channels": scene.channel_count(),
         "media": media,
+        "objects": objects.iter().map(|o| object_report(o, res)).collect::<Vec<_>>(),
         "opaque": opaque,
         "lights": scene.lights.iter().map(light_report).collect::<Vec<_>>(),
         "cameras": scene.cameras.iter().map(|c| serde_json::json!({
@@ -157,7 +210,7 @@ fn light_line(light: &SceneLight) -> String {
 }
 
 /// The scene report as text.
-fn print_scene(scene: &Scene) {
+fn print_scene(scene: &Scene, objects: &[Object], res: u32) {
     println!("scene: {}", scene.name);
     let count = match scene.media.len() {
         1 => "1 medium".to_owned(),
@@ -165,7 +218,7 @@ fn print_scene(scene: &Scene) {
     };
     match scene.bounds() {
         Some((lo, hi)) => println!(
-            "baked (translucent): {count}, bounds {:?} .. {:?} (the grid fits these)",
+            "baked (translucent): {count}, bounds {:?} .. {:?}",
             // As f32: the files' precision, without the digits of its rounding.
             lo.as_vec3().to_array(),
             hi.as_vec3().to_array()
@@ -182,6 +235,23 @@ fn print_scene(scene: &Scene) {
             )
         };
         println!("  {}: {} triangles, {what}", m.name, m.mesh.triangles.len());
+    }
+    println!(
+        "translucent objects (each baked on its own grid, --res {res}): {}",
+        objects.len()
+    );
+    // As f32: the files' precision, without the digits of its rounding.
+    let v = |v: [f64; 3]| v.map(|c| c as f32);
+    for o in objects {
+        let media: Vec<&str> = o.scene.media.iter().map(|m| m.name.as_str()).collect();
+        let [x, y, z] = o.grid.dims;
+        println!(
+            "  {}: media [{}], grid {x}x{y}x{z} voxels of {:.4e} from {:?}",
+            o.name,
+            media.join(", "),
+            o.grid.voxel_size,
+            v(o.grid.origin)
+        );
     }
     println!("opaque (drawn, not baked): {}", scene.opaque.len());
     for o in &scene.opaque {

@@ -215,6 +215,15 @@ fn inspect_lists_what_a_scene_file_would_bake_and_what_is_opaque() {
     ] {
         assert!(text.contains(needle), "{needle:?} missing from\n{text}");
     }
+    let objects = j["objects"].as_array().expect("an objects array");
+    assert_eq!(objects.len(), 1, "{j}");
+    assert_eq!(objects[0]["name"], "scene", "one object: the file's stem");
+    assert_eq!(objects[0]["media"], serde_json::json!(["jelly"]));
+    assert_eq!(
+        objects[0]["grid"]["dims"],
+        serde_json::json!([25, 25, 25]),
+        "vnm bake's default --res, over the cube only"
+    );
     let o = vnm(&["inspect", s(&obj), "--pair", "0", "1"]);
     assert!(
         !o.status.success() && stderr(&o).contains(".vnm"),
@@ -295,6 +304,174 @@ fn inspect_lists_a_scene_files_lights() {
             "bad.toml",
             "light \"lamp\": intensity -1 must be finite and >= 0",
         ],
+    );
+}
+
+/// The `.vnm` files of `dir`, by name.
+fn bake_files(dir: &Dir) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir.0.path())
+        .expect("list")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".vnm"))
+        .collect();
+    names.sort();
+    names
+}
+
+/// The bake file `path` as `vnm inspect --json` reports it.
+fn inspect_json(path: &Path) -> serde_json::Value {
+    let o = vnm(&["inspect", s(path), "--json"]);
+    ok(&o);
+    serde_json::from_slice(&o.stdout).expect("inspect --json is JSON")
+}
+
+/// A scene of two separate translucent objects (a flat slab, and a small cube 5 units away):
+/// `vnm inspect` lists both with the grid each gets, `vnm bake` writes one file per object on
+/// that grid, `--object` bakes one into `-o`, and an unknown object or a failing one writes
+/// nothing.
+#[test]
+fn bakes_each_separate_object_into_its_own_file() {
+    let dir = Dir::new();
+    dir.cube("newmtl jelly\nvnm_sigma_t 1 2 3\n");
+    let scene = dir.write(
+        "two.toml",
+        "[[medium]]\nname = \"flat slab\"\nmesh = \"cube.obj\"\nsigma_t = [1.0, 1.0, 1.0]\n\
+         scale = [1.0, 0.1, 1.0]\n\
+         [[medium]]\nname = \"jelly cube\"\nmesh = \"cube.obj\"\nsigma_t = [2.0, 2.0, 2.0]\n\
+         scale = 0.25\ntranslate = [5.0, 0.0, 0.0]\n",
+    );
+    let o = vnm(&["inspect", s(&scene), "--json", "--res", "12"]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("inspect --json is JSON");
+    let objects = j["objects"].as_array().expect("an objects array");
+    let names: Vec<&str> = objects
+        .iter()
+        .map(|o| o["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["flat slab", "jelly cube"], "{j}");
+    assert_eq!(objects[1]["media"], serde_json::json!(["jelly cube"]));
+    for (object, size) in objects.iter().zip([2.0, 0.5]) {
+        let grid = &object["grid"];
+        assert_eq!(grid["res"], 12);
+        let dims: [u32; 3] = serde_json::from_value(grid["dims"].clone()).unwrap();
+        assert_eq!(
+            dims[0], 12,
+            "{object}: 12 voxels along its own longest axis"
+        );
+        let voxel = grid["voxel_size"].as_f64().unwrap();
+        assert!((voxel - size / 10.5).abs() < 1e-9, "{object}");
+    }
+    let o = vnm(&["inspect", s(&scene), "--res", "12"]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "translucent objects (each baked on its own grid, --res 12): 2",
+        "jelly cube: media [jelly cube], grid 12x12x12 voxels of 4.7619e-2",
+    ] {
+        assert!(text.contains(needle), "{needle:?} missing from\n{text}");
+    }
+
+    // An unknown --object: refused, naming the objects, nothing written.
+    let refused = vnm(&[
+        "bake",
+        s(&scene),
+        "--res",
+        "12",
+        "--object",
+        "nope",
+        "-o",
+        s(&dir.path("bad.vnm")),
+        "--quiet",
+    ]);
+    let err = stderr(&refused);
+    assert!(!refused.status.success(), "an unknown --object was baked");
+    for needle in ["--object nope", "two.toml", "\"flat slab\", \"jelly cube\""] {
+        assert!(err.contains(needle), "{needle:?} missing from {err}");
+    }
+    assert_eq!(bake_files(&dir), Vec::<String>::new());
+
+    // Every object, each into its own file, on the grid inspect listed.
+    let out = dir.path("out.vnm");
+    let o = vnm(&["bake", s(&scene), "--res", "12", "-o", s(&out), "--quiet"]);
+    ok(&o);
+    assert_eq!(
+        bake_files(&dir),
+        ["out.flat_slab.vnm", "out.jelly_cube.vnm"]
+    );
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let mut lut_mib = Vec::new();
+    for (k, file) in ["out.flat_slab.vnm", "out.jelly_cube.vnm"]
+        .iter()
+        .enumerate()
+    {
+        let path = dir.path(file);
+        assert!(printed.contains(s(&path)), "{file} not printed: {printed}");
+        let bake = inspect_json(&path);
+        assert_eq!(bake["res"], 12);
+        assert_eq!(bake["grid"]["dims"], objects[k]["grid"]["dims"], "{file}");
+        assert_eq!(bake["grid"]["voxel_size"], objects[k]["grid"]["voxel_size"]);
+        let media: Vec<&str> = bake["media"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(media, [names[k]], "{file}");
+        lut_mib.push(bake["tensors"]["lut"]["bytes"].as_f64().unwrap() / (1024.0 * 1024.0));
+    }
+
+    // --object: that one alone, into -o itself.
+    let one = dir.path("one.vnm");
+    let o = vnm(&[
+        "bake",
+        s(&scene),
+        "--res",
+        "12",
+        "--object",
+        "jelly cube",
+        "-o",
+        s(&one),
+        "--quiet",
+    ]);
+    ok(&o);
+    let bake = inspect_json(&one);
+    assert_eq!(bake["media"].as_array().unwrap().len(), 1);
+    assert_eq!(bake["media"][0]["name"], "jelly cube");
+    assert_eq!(bake["grid"]["dims"], serde_json::json!([12, 12, 12]));
+    assert_eq!(
+        bake_files(&dir),
+        ["one.vnm", "out.flat_slab.vnm", "out.jelly_cube.vnm"]
+    );
+
+    // The second object over the LUT budget, the first within it: nothing is written.
+    assert!(
+        lut_mib[0] < lut_mib[1],
+        "the slab's LUT is the smaller: {lut_mib:?}"
+    );
+    let budget = format!("{}", (lut_mib[0] + lut_mib[1]) / 2.0);
+    let partial = dir.path("partial.vnm");
+    let o = vnm(&[
+        "bake",
+        s(&scene),
+        "--res",
+        "12",
+        "--max-lut-mib",
+        &budget,
+        "-o",
+        s(&partial),
+        "--quiet",
+    ]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "a bake over budget succeeded");
+    assert!(
+        err.contains("object \"jelly cube\"") && err.contains("MiB"),
+        "{err}"
+    );
+    assert_eq!(
+        bake_files(&dir),
+        ["one.vnm", "out.flat_slab.vnm", "out.jelly_cube.vnm"],
+        "nothing written when one object fails"
     );
 }
 

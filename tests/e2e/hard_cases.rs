@@ -374,11 +374,13 @@ fn scale_invariance_of_images() {
     }
 }
 
-/// An object smaller than a voxel next to a large one still gets a surface voxel and renders.
+/// A medium smaller than a voxel next to a large one, on the large one's grid, still gets a
+/// surface voxel and renders. (It sits in a corner of the ball's bounds, outside the ball: media
+/// whose bounds do not meet would be separate objects, each baked on its own grid.)
 #[test]
 fn single_voxel_object() {
-    let big = cube(DVec3::ZERO, 2.0);
-    let tiny = cube(DVec3::new(2.0, 0.0, 0.0), 0.05);
+    let big = icosphere(DVec3::ZERO, 1.0, 3);
+    let tiny = cube(DVec3::splat(0.8), 0.05);
     let (_dir, vnm_file, b, _) = bake_media(
         &[
             ("big", &big, [1.0; 3], 1.4, false),

@@ -23,10 +23,7 @@ struct Prepass {
 }
 
 fn prepass(scene: &Scene, res: u32) -> Result<Prepass> {
-    let (lo, hi) = scene
-        .bounds()
-        .ok_or_else(|| BakeError::InvalidOptions("the scene has no vertex".into()))?;
-    let grid = Grid::fit(lo, hi, res)?;
+    let grid = scene.grid(res)?;
     let mut timings = BakeTimings::default();
     let clock = Instant::now();
     let meshes = MeshTracer::from_scene(scene);
@@ -48,7 +45,9 @@ fn prepass(scene: &Scene, res: u32) -> Result<Prepass> {
     })
 }
 
-/// Bakes `scene` (already validated by [`Scene::validate`]).
+/// Bakes `scene` (already validated by [`Scene::validate`]) on [`Scene::grid`]: `options.res`
+/// voxels along the longest axis of all its media together. The separate objects of a scene
+/// ([`Scene::translucent_objects`]) each get their full resolution only when baked one by one.
 pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
     let pre = prepass(scene, options.res)?;
     let s = pre.surface.voxels.len();

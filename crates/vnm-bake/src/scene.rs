@@ -3,6 +3,7 @@
 
 mod cameras;
 mod lights;
+mod objects;
 mod overlap;
 
 pub(crate) use cameras::default_camera_name;
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use crate::error::{BakeError, Result};
+use crate::grid::Grid;
 use crate::mesh::Mesh;
 use crate::winding::WindingTree;
 
@@ -159,6 +161,15 @@ impl Scene {
             .reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))
     }
 
+    /// The grid a bake at `res` puts over the media: `res` voxels along the longest axis of
+    /// [`Scene::bounds`] ([`Grid::fit`]). [`crate::bake()`] bakes on this grid.
+    pub fn grid(&self, res: u32) -> Result<Grid> {
+        let (lo, hi) = self
+            .bounds()
+            .ok_or_else(|| BakeError::InvalidOptions("the scene has no vertex".into()))?;
+        Grid::fit(lo, hi, res)
+    }
+
     /// The LUT channel of each medium: non-void media get 0, 1, 2, ... in order; void media none.
     pub fn channels(&self) -> Vec<Option<u32>> {
         let mut next = 0;
@@ -213,10 +224,10 @@ impl Scene {
     /// a roughness and a scatter in [0, 1] (NaN refused);
     /// opaque surfaces get the same mesh checks (open meshes are fine for them) and a base colour,
     /// metallic and roughness in [0, 1]. Drops zero-area triangles and records them, open media
-    /// and non-manifold edges, and opaque surfaces that cut into a medium as warnings; fills in
-    /// missing normals. Checks every light ([`SceneLight::validate`]) and scales its direction
-    /// or axis to unit length. A scene of opaque surfaces only is refused: nothing translucent to
-    /// bake.
+    /// and non-manifold edges, opaque surfaces that cut into a medium and void media apart from
+    /// every other medium (they carve nothing) as warnings; fills in missing normals. Checks
+    /// every light ([`SceneLight::validate`]) and scales its direction or axis to unit length. A
+    /// scene of opaque surfaces only is refused: nothing translucent to bake.
     pub fn validate(mut self, path: &Path) -> Result<Scene> {
         if self.media.is_empty() {
             if !self.opaque.is_empty() {
@@ -342,14 +353,14 @@ impl Scene {
             camera.validate().map_err(|m| BakeError::scene(path, m))?;
         }
         warnings.extend(self.opaque_cuts());
-        warnings.extend(self.separate_groups());
+        warnings.extend(self.stray_voids());
         self.warnings = warnings;
         Ok(self)
     }
 
     /// The media in groups whose bounds overlap, directly or through others (each group a
-    /// separate object), in order of their first medium; a cavity lies within what it carves and
-    /// joins its group.
+    /// separate object, baked on its own grid: [`Scene::translucent_objects`]), in order of their
+    /// first medium; a cavity lies within what it carves and joins its group.
     pub fn medium_groups(&self) -> Vec<Vec<usize>> {
         let bounds: Vec<Option<(DVec3, DVec3)>> =
             self.media.iter().map(|m| m.mesh.bounds()).collect();
@@ -385,25 +396,6 @@ impl Scene {
             groups[g].push(i);
         }
         groups
-    }
-
-    /// A warning when the media form more than one separate object: they share one grid.
-    fn separate_groups(&self) -> Option<String> {
-        let groups = self.medium_groups();
-        (groups.len() > 1).then(|| {
-            let names: Vec<String> = groups
-                .iter()
-                .map(|g| {
-                    let names: Vec<&str> = g.iter().map(|&i| self.media[i].name.as_str()).collect();
-                    format!("[{}]", names.join(", "))
-                })
-                .collect();
-            format!(
-                "{} separate translucent objects ({}) share one voxel grid over all of them: each                  gets fewer voxels than baked alone (one grid per object is not built yet; bake                  them as separate scenes for full resolution)",
-                groups.len(),
-                names.join(" ")
-            )
-        })
     }
 
     /// A warning for each opaque surface that cuts into a non-void medium (see

@@ -1,4 +1,4 @@
-//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, lights, normals, opaque surfaces beside the media, roughness, scatter, a scan.
+//! vnm-bake's integration tests, one binary: analytic lengths, closed and open meshes, properties, fuzzed inputs, lights, normals, separate translucent objects, opaque surfaces beside the media, roughness, scatter, a scan.
 
 mod analytic;
 mod closed_winding;
@@ -6,6 +6,7 @@ mod common;
 mod fuzz;
 mod lights_import;
 mod normals;
+mod objects;
 mod opaque_import;
 mod open_meshes;
 mod properties;
