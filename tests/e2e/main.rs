@@ -9,5 +9,6 @@ mod hard_cases;
 mod render_aov;
 mod render_environment;
 mod render_lights;
+mod render_objects;
 mod render_outputs;
 mod render_scene;

@@ -10,7 +10,12 @@ use std::path::Path;
 use exr::prelude::*;
 
 /// A box `lo..hi` as 8 positions and 12 triangles (outward), appended to `positions`/`indices`.
-fn push_box(lo: [f32; 3], hi: [f32; 3], positions: &mut Vec<[f32; 3]>, indices: &mut Vec<u32>) {
+pub(crate) fn push_box(
+    lo: [f32; 3],
+    hi: [f32; 3],
+    positions: &mut Vec<[f32; 3]>,
+    indices: &mut Vec<u32>,
+) {
     let base = positions.len() as u32;
     for i in 0..8 {
         let pick = |k: usize| if i >> k & 1 == 1 { hi[k] } else { lo[k] };
@@ -110,11 +115,11 @@ pub(crate) fn channel(image: &FlatImage, name: &str) -> Vec<f32> {
     }
 }
 
-fn bytemuck_f32(v: &[[f32; 3]]) -> Vec<u8> {
+pub(crate) fn bytemuck_f32(v: &[[f32; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|f| f.to_le_bytes()).collect()
 }
 
-fn bytemuck_u32(v: &[u32]) -> Vec<u8> {
+pub(crate) fn bytemuck_u32(v: &[u32]) -> Vec<u8> {
     v.iter().flat_map(|i| i.to_le_bytes()).collect()
 }
 

@@ -4,6 +4,7 @@
 
 mod args;
 mod media;
+mod objects;
 mod outputs;
 mod stats;
 
@@ -33,16 +34,23 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     let clock = Instant::now();
-    let loaded = crate::scene_cache::load_scene_bake(&path, &options)
+    let mut loaded = crate::scene_cache::load_scene_objects(&path, &options)
         .with_context(|| format!("loading {}", path.display()))?;
-    let opaque = loaded.opaque;
     let flagged = lights::from_flags(args.light, &args.point_light, &args.spot_light)?;
     let lit_by = if flagged.is_empty() {
         loaded.lights.iter().map(lights::from_scene).collect()
     } else {
         flagged
     };
-    let bake = std::sync::Arc::new(loaded.bake);
+    if loaded.objects.len() > 1 {
+        return objects::run(args, &path, loaded, &lit_by, clock);
+    }
+    let opaque = std::mem::take(&mut loaded.opaque);
+    let (object_name, bake) = loaded
+        .objects
+        .pop()
+        .context("internal error: a scene without a translucent object")?;
+    let bake = std::sync::Arc::new(bake);
     eprintln!(
         "scene {}: {} media, {} opaque surfaces, {} surface voxels, LUT {:.1} MiB ({:.2} s)",
         path.display(),
@@ -52,148 +60,17 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         crate::bake_stats::mib(bake.lut.byte_len() as u64),
         clock.elapsed().as_secs_f64()
     );
-    let mut settings = RenderSettings::new(&bake);
-    if !(1..=4).contains(&args.supersample) {
-        bail!("--supersample {}: must be in 1..=4", args.supersample);
-    }
-    if args.supersample > 1 && args.aov.is_some() {
-        bail!("--aov writes per-sample values: use it without --supersample");
-    }
-    let (width, height) = args.size;
-    let factor = args.supersample;
-    if width.max(height) * factor > vnm_render::MAX_SIZE {
-        bail!(
-            "--size {width}x{height} with --supersample {factor} exceeds {} samples a side",
-            vnm_render::MAX_SIZE
-        );
-    }
-    (settings.width, settings.height) = (width * factor, height * factor);
-    lights::light(&mut settings, &lit_by);
-    for light in &lit_by {
-        eprintln!(
-            "light \"{}\": {} (strength {:?})",
-            light.name,
-            light.light.type_name(),
-            light.strength
-        );
-    }
-    if let Some(camera) = args.camera {
-        settings.camera_dir = camera.direction();
-    }
-    if let Some(name) = &args.scene_camera {
-        let camera = loaded
-            .cameras
-            .iter()
-            .find(|c| c.name == *name)
-            .with_context(|| {
-                let names: Vec<_> = loaded
-                    .cameras
-                    .iter()
-                    .map(|c| format!("\"{}\"", c.name))
-                    .collect();
-                format!(
-                    "--scene-camera {name}: {} has no camera of that name (cameras: {})",
-                    path.display(),
-                    if names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        names.join(", ")
-                    }
-                )
-            })?;
-        settings.camera_pose = Some(crate::lights::camera_pose(camera));
-    }
-    // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
-    // smooth lookup where that table would be too large.
-    settings.lookup = args.lookup.unwrap_or(Lookup::Cells);
-    settings.taps = args.taps;
-    if let Some(r) = args.radius {
-        if !(r.is_finite() && r >= 0.0) {
-            bail!("--radius {r}: must be finite and >= 0");
-        }
-        settings.radius = r;
-    }
-    settings.light_map = args.light_map;
-    settings.tap_coverage = !args.point_taps;
-    settings.raymarch_steps = (args.raymarch_steps > 0).then_some(args.raymarch_steps);
-    if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
-        bail!(
-            "--taps {}: must be in 1..={}",
-            args.taps,
-            vnm_render::MAX_TAPS
-        );
-    }
-    if args.light_map == 0 || args.light_map > vnm_render::MAX_SIZE {
-        bail!(
-            "--light-map {}: must be in 1..={}",
-            args.light_map,
-            vnm_render::MAX_SIZE
-        );
-    }
-    if !(args.exposure.is_finite() && args.exposure > 0.0) {
-        bail!("--exposure {}: must be finite and > 0", args.exposure);
-    }
+    let mut settings = look(args, &bake, &lit_by, (&path, &loaded.cameras))?;
     apply_sigma_t(&mut settings, &bake, &args.sigma_t)?;
     apply_roughness(&mut settings, &bake, &args.roughness)?;
     apply_scatter(&mut settings, &bake, &args.scatter)?;
-    settings.see_through = !args.no_see_through;
-    let object_name = crate::scene_cache::object_name(&path);
     apply_translate(&mut settings, (&object_name, &opaque), &args.translate)?;
     apply_turn(&mut settings, (&object_name, &opaque), &args.turn)?;
-    settings.reflect = !args.no_reflect;
-    settings.environment = !args.no_reflect;
-    settings.background = !args.no_background;
-    settings.ground = args.ground && !args.no_ground;
     if settings.ground && args.method == RenderMethod::Reference {
         bail!("--ground is drawn by the GPU passes: use it with a GPU method, not the reference");
     }
-    if !args.env_rotation.is_finite() {
-        bail!("--env-rotation {}: must be finite", args.env_rotation);
-    }
-    settings.env_rotation = args.env_rotation;
-    // Read the environment before any work: a bad file fails before any output.
-    let env = if settings.environment || settings.background || settings.ground {
-        let clock = Instant::now();
-        let map = match &args.env {
-            Some(path) => vnm_render::EnvMap::load(path)?,
-            None => vnm_render::EnvMap::studio(),
-        };
-        let env = vnm_render::PrefilteredEnv::new(&map);
-        eprintln!(
-            "environment {} ({}x{}): read and prefiltered in {:.1} ms",
-            args.env
-                .as_deref()
-                .map_or("studio (built in)".to_string(), |p| p.display().to_string()),
-            map.width,
-            map.height,
-            clock.elapsed().as_secs_f64() * 1e3
-        );
-        Some(env)
-    } else {
-        None
-    };
-    if !(args.error_scale.is_finite() && args.error_scale > 0.0) {
-        bail!("--error-scale {}: must be finite and > 0", args.error_scale);
-    }
-    // Read the reference first: a bad one fails before any work or output.
-    let reference = match &args.compare {
-        Some(path) => {
-            let image = crate::compare::read_exr(path)?;
-            if (image.width, image.height) != (width as usize, height as usize) {
-                bail!(
-                    "{}: {}x{} pixels, but this render is {}x{}",
-                    path.display(),
-                    image.width,
-                    image.height,
-                    width,
-                    height
-                );
-            }
-            Some(image)
-        }
-        None => None,
-    };
-
+    let env = read_environment(args, &settings)?;
+    let reference = read_reference(args)?;
     if args.stats.is_some() && args.method == RenderMethod::Reference {
         bail!("--stats measures the GPU passes: use it with a GPU method, not the reference");
     }
@@ -242,8 +119,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             }
             img
         }
-        RenderMethod::Gpu(method) => {
-            settings.method = method;
+        RenderMethod::Gpu(_) => {
             let d = vnm_render::headless_device()?;
             eprintln!(
                 "adapter: {} ({:?}, {:?})",
@@ -347,6 +223,172 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             .scene_direction(glam::Vec3::from(p.normal))
             .to_array();
     }
+    finish(
+        args,
+        &aovs,
+        background,
+        reference.as_ref(),
+        stats.as_deref(),
+    )
+}
+
+/// The settings every object of the scene shares, from the arguments: size (times the
+/// supersampling), lights, camera, lookup, taps, light map, the switches; the media are
+/// `bake`'s, not yet overridden. Fails on a bad argument, naming it.
+fn look(
+    args: &RenderArgs,
+    bake: &vnm_bake::Bake,
+    lit_by: &[lights::NamedLight],
+    (path, cameras): (&std::path::Path, &[vnm_bake::SceneCamera]),
+) -> anyhow::Result<RenderSettings> {
+    let mut settings = RenderSettings::new(bake);
+    if !(1..=4).contains(&args.supersample) {
+        bail!("--supersample {}: must be in 1..=4", args.supersample);
+    }
+    if args.supersample > 1 && args.aov.is_some() {
+        bail!("--aov writes per-sample values: use it without --supersample");
+    }
+    let (width, height) = args.size;
+    let factor = args.supersample;
+    if width.max(height) * factor > vnm_render::MAX_SIZE {
+        bail!(
+            "--size {width}x{height} with --supersample {factor} exceeds {} samples a side",
+            vnm_render::MAX_SIZE
+        );
+    }
+    (settings.width, settings.height) = (width * factor, height * factor);
+    lights::light(&mut settings, lit_by);
+    for light in lit_by {
+        eprintln!(
+            "light \"{}\": {} (strength {:?})",
+            light.name,
+            light.light.type_name(),
+            light.strength
+        );
+    }
+    if let Some(camera) = args.camera {
+        settings.camera_dir = camera.direction();
+    }
+    if let Some(name) = &args.scene_camera {
+        let camera = cameras.iter().find(|c| c.name == *name).with_context(|| {
+            let names: Vec<_> = cameras.iter().map(|c| format!("\"{}\"", c.name)).collect();
+            format!(
+                "--scene-camera {name}: {} has no camera of that name (cameras: {})",
+                path.display(),
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })?;
+        settings.camera_pose = Some(crate::lights::camera_pose(camera));
+    }
+    // The most accurate lookup by default (docs/DECISIONS.md): the light cell table, or the
+    // smooth lookup where that table would be too large.
+    settings.lookup = args.lookup.unwrap_or(Lookup::Cells);
+    settings.taps = args.taps;
+    if let Some(r) = args.radius {
+        if !(r.is_finite() && r >= 0.0) {
+            bail!("--radius {r}: must be finite and >= 0");
+        }
+        settings.radius = r;
+    }
+    settings.light_map = args.light_map;
+    settings.tap_coverage = !args.point_taps;
+    settings.raymarch_steps = (args.raymarch_steps > 0).then_some(args.raymarch_steps);
+    if !(1..=vnm_render::MAX_TAPS).contains(&args.taps) {
+        bail!(
+            "--taps {}: must be in 1..={}",
+            args.taps,
+            vnm_render::MAX_TAPS
+        );
+    }
+    if args.light_map == 0 || args.light_map > vnm_render::MAX_SIZE {
+        bail!(
+            "--light-map {}: must be in 1..={}",
+            args.light_map,
+            vnm_render::MAX_SIZE
+        );
+    }
+    if !(args.exposure.is_finite() && args.exposure > 0.0) {
+        bail!("--exposure {}: must be finite and > 0", args.exposure);
+    }
+    settings.see_through = !args.no_see_through;
+    settings.reflect = !args.no_reflect;
+    settings.environment = !args.no_reflect;
+    settings.background = !args.no_background;
+    settings.ground = args.ground && !args.no_ground;
+    if !args.env_rotation.is_finite() {
+        bail!("--env-rotation {}: must be finite", args.env_rotation);
+    }
+    settings.env_rotation = args.env_rotation;
+    if !(args.error_scale.is_finite() && args.error_scale > 0.0) {
+        bail!("--error-scale {}: must be finite and > 0", args.error_scale);
+    }
+    if let RenderMethod::Gpu(method) = args.method {
+        settings.method = method;
+    }
+    Ok(settings)
+}
+
+/// The environment the frame reflects and shows, read and prefiltered before any work (a bad
+/// file fails before any output); `None` when the frame needs none.
+fn read_environment(
+    args: &RenderArgs,
+    settings: &RenderSettings,
+) -> anyhow::Result<Option<vnm_render::PrefilteredEnv>> {
+    if !(settings.environment || settings.background || settings.ground) {
+        return Ok(None);
+    }
+    let clock = Instant::now();
+    let map = match &args.env {
+        Some(path) => vnm_render::EnvMap::load(path)?,
+        None => vnm_render::EnvMap::studio(),
+    };
+    let env = vnm_render::PrefilteredEnv::new(&map);
+    eprintln!(
+        "environment {} ({}x{}): read and prefiltered in {:.1} ms",
+        args.env
+            .as_deref()
+            .map_or("studio (built in)".to_string(), |p| p.display().to_string()),
+        map.width,
+        map.height,
+        clock.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(Some(env))
+}
+
+/// The `--compare` image, read first: a bad one fails before any work or output.
+fn read_reference(args: &RenderArgs) -> anyhow::Result<Option<crate::compare::LinearImage>> {
+    let Some(path) = &args.compare else {
+        return Ok(None);
+    };
+    let (width, height) = args.size;
+    let image = crate::compare::read_exr(path)?;
+    if (image.width, image.height) != (width as usize, height as usize) {
+        bail!(
+            "{}: {}x{} pixels, but this render is {}x{}",
+            path.display(),
+            image.width,
+            image.height,
+            width,
+            height
+        );
+    }
+    Ok(Some(image))
+}
+
+/// Downsamples the frame's AOVs (positions in the scene's frame) and what lies behind the
+/// objects, compares them with the `--compare` image, and writes every output and the stats.
+fn finish(
+    args: &RenderArgs,
+    aovs: &vnm_render::Aovs,
+    background: Option<Vec<[f32; 4]>>,
+    reference: Option<&crate::compare::LinearImage>,
+    stats: Option<&str>,
+) -> anyhow::Result<()> {
+    let factor = args.supersample;
     let radiance = crate::supersample::box_downsample(
         &aovs.radiance_rgba(),
         aovs.width as usize,
@@ -363,7 +405,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             factor as usize,
         )
     });
-    let error_map = match (&reference, &args.compare) {
+    let error_map = match (reference, &args.compare) {
         (Some(reference), Some(path)) => {
             let c = crate::compare::compare(&radiance, &reference.pixels)
                 .with_context(|| format!("comparing with {}", path.display()))?;
@@ -382,12 +424,12 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     write_outputs(
         args,
-        (width, height),
-        &aovs,
+        args.size,
+        aovs,
         (&radiance, background.as_deref()),
         error_map.as_deref(),
     )?;
-    if let (Some(path), Some(json)) = (&args.stats, &stats) {
+    if let (Some(path), Some(json)) = (&args.stats, stats) {
         write_atomically(path, json)?;
         eprintln!("wrote {}", path.display());
     }

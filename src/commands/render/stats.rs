@@ -11,7 +11,7 @@ use vnm_render::{FrameTimings, Light, RenderSettings, Renderer, Timing};
 #[derive(Serialize)]
 struct RenderStats<'a> {
     adapter: Adapter<'a>,
-    /// What the scene holds: the translucent object first, then the opaque surfaces (the
+    /// What the scene holds: the translucent objects first, then the opaque surfaces (the
     /// `object_id` AOV indexes this list).
     objects: Vec<ObjectStats>,
     /// The lights of the frame, in order.
@@ -158,18 +158,57 @@ pub(crate) fn stats_json(
     renderer: &Renderer,
     timings: &FrameTimings,
 ) -> anyhow::Result<String> {
-    let resources = renderer.gpu_resources();
-    let bake = renderer.bake();
+    document(adapter, settings, &[(object_name, renderer)], timings)
+}
+
+/// The stats of a frame of several translucent objects (`timings` summed over their frames;
+/// the GPU resources are every frame's; the tables' fields the first object's).
+pub(crate) fn objects_stats_json(
+    adapter: &wgpu::AdapterInfo,
+    settings: &RenderSettings,
+    renderer: &vnm_render::ObjectsRenderer,
+    timings: &FrameTimings,
+) -> anyhow::Result<String> {
+    let translucent: Vec<(&str, &Renderer)> = renderer
+        .names()
+        .enumerate()
+        .filter_map(|(k, name)| Some((name, renderer.renderer(k)?)))
+        .collect();
+    document(adapter, settings, &translucent, timings)
+}
+
+/// The JSON of a frame of the `translucent` objects, each `(name, its renderer)`, the first
+/// holding the opaque surfaces and the tables reported.
+fn document(
+    adapter: &wgpu::AdapterInfo,
+    settings: &RenderSettings,
+    translucent: &[(&str, &Renderer)],
+    timings: &FrameTimings,
+) -> anyhow::Result<String> {
+    let renderer = translucent
+        .first()
+        .map(|(_, r)| *r)
+        .context("internal error: no translucent object")?;
+    let resources: Vec<_> = translucent
+        .iter()
+        .flat_map(|(_, r)| r.gpu_resources())
+        .collect();
     let opaque = renderer.opaque();
-    let mut objects = vec![ObjectStats {
-        name: object_name.to_owned(),
-        kind: "translucent",
-        grid: Some(bake.grid.dims),
-        voxel_size: Some(bake.grid.voxel_size),
-        bake_mib: Some(crate::bake_stats::mib(crate::bake_stats::bake_bytes(bake))),
-        media: bake.media.iter().map(|m| m.name.clone()).collect(),
-        triangles: bake.mesh.triangles.len(),
-    }];
+    let mut objects: Vec<ObjectStats> = translucent
+        .iter()
+        .map(|(name, r)| {
+            let bake = r.bake();
+            ObjectStats {
+                name: (*name).to_owned(),
+                kind: "translucent",
+                grid: Some(bake.grid.dims),
+                voxel_size: Some(bake.grid.voxel_size),
+                bake_mib: Some(crate::bake_stats::mib(crate::bake_stats::bake_bytes(bake))),
+                media: bake.media.iter().map(|m| m.name.clone()).collect(),
+                triangles: bake.mesh.triangles.len(),
+            }
+        })
+        .collect();
     objects.extend(
         opaque
             .names

@@ -1,17 +1,15 @@
 //! CPU twins of the ground pass (shaders/ground.wgsl): the plane's point under each pixel, the
 //! opaque surfaces the camera sees, their shadow transmittance from the read-back light and
-//! light-exit maps and the LUT, and the opaque surfaces' shadow map ([`ground_twin`]); and the
-//! same transmittance traced exactly through the meshes ([`exact_shadows`]), the reference the
-//! VNM shadow is tested against.
+//! light-exit maps and the LUT, and the opaque surfaces' shadow map ([`ground_twin`]); the same
+//! transmittance traced exactly through the meshes ([`super::exact_shadows`]) is the reference
+//! the VNM shadow is tested against.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
-use crate::error::{RenderError, Result};
 use crate::model::frame_data::FrameData;
 use crate::model::gpu_data::GpuOpaqueMaterial;
 use crate::model::ground::{ground_plane, GROUND_ALBEDO};
 use crate::model::limits::{NO_SURFACE, SENTINEL};
-use crate::model::optics::fresnel_transmittance;
 use crate::model::params::FrameParams;
 
 /// The floor point seen through pixel `(x, y)` of the frame and its weight (the plane fades out
@@ -220,68 +218,4 @@ pub fn ground_twin(
             }
         })
         .collect()
-}
-
-/// The exact transmittance of the light's path to each floor point of `points`: Ft where the
-/// light ray first meets the exterior surface, Ft where the ray from the point towards the
-/// light does (the exit), and `exp(-tau)` with tau the per-medium lengths between them traced
-/// through the meshes (1 where the ray misses the object).
-pub fn exact_shadows(
-    bake: &vnm_bake::Bake,
-    params: &FrameParams,
-    points: &[Vec3],
-) -> Result<Vec<Vec3>> {
-    let tracer = vnm_bake::MeshTracer::from_bake(bake)
-        .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-    let channel_of_medium = bake.channel_of_medium();
-    let exact = vnm_bake::ExactTracer::new(&tracer, &channel_of_medium);
-    let (_, radius) = crate::model::view::bounding_sphere(&bake.mesh.positions);
-    let media = &params.media;
-    let ft = |hit: &vnm_bake::Hit, w_l: DVec3| {
-        fresnel_transmittance(
-            media.medium[hit.medium as usize].ior,
-            hit.normal.dot(w_l) as f32,
-        )
-    };
-    let mut lengths = vec![0.0f64; bake.lut.channels];
-    let mut scratch = vnm_bake::TraceScratch::default();
-    let mut out = Vec::with_capacity(points.len());
-    for p in points {
-        let w_l = params.lamp.towards(*p).as_dvec3();
-        let inset = w_l * (1e-4 * bake.grid.voxel_size);
-        // A point or spot light: the object must lie between it and the point.
-        let reach = params
-            .lamp
-            .position()
-            .map(|l| p.as_dvec3().distance(l.as_dvec3()));
-        let p = p.as_dvec3();
-        let Some(exit) = tracer
-            .first_hit(p, w_l)
-            .filter(|hit| reach.is_none_or(|r| hit.t < r))
-        else {
-            out.push(Vec3::ONE);
-            continue;
-        };
-        let above = match reach {
-            Some(r) => p + w_l * r,
-            None => p + w_l * (exit.t + 4.0 * radius as f64),
-        };
-        let Some(entry) = tracer.first_hit(above, -w_l) else {
-            out.push(Vec3::ONE);
-            continue;
-        };
-        lengths.iter_mut().for_each(|l| *l = 0.0);
-        exact.lengths(
-            entry.point - inset,
-            exit.point + inset,
-            &mut lengths,
-            &mut scratch,
-        );
-        let mut tau = DVec3::ZERO;
-        for (c, l) in lengths.iter().enumerate() {
-            tau += media.channel_sigma_t[c].truncate().as_dvec3() * *l;
-        }
-        out.push(((ft(&entry, w_l) * ft(&exit, w_l)) as f64 * (-tau).exp()).as_vec3());
-    }
-    Ok(out)
 }

@@ -120,12 +120,12 @@ fn render(
 ) -> Result<(Aovs, Option<Convergence>)> {
     settings.validate(bake)?;
     let first = settings.lit_by(0).unwrap_or_else(|| settings.clone());
-    let (mut aovs, convergence) = render_lit(bake, opaque, &first, taps, with_convergence)?;
+    let (mut aovs, convergence) = render_lit(bake, opaque, &[], &first, taps, with_convergence)?;
     for k in 1..settings.lights().count() {
         let Some(lit) = settings.lit_by(k) else {
             break;
         };
-        let (more, _) = render_lit(bake, opaque, &lit, taps, false)?;
+        let (more, _) = render_lit(bake, opaque, &[], &lit, taps, false)?;
         for (p, q) in aovs.pixels.iter_mut().zip(&more.pixels) {
             for c in 0..3 {
                 p.radiance[c] += q.radiance[c];
@@ -136,10 +136,12 @@ fn render(
     Ok((aovs, convergence))
 }
 
-/// The reference of `settings`' first light alone.
-fn render_lit(
+/// The reference of `settings`' first light alone; the light entering the object has passed
+/// through the translucent objects `others` (their exact shadows under the same light).
+pub(super) fn render_lit(
     bake: &vnm_bake::Bake,
     opaque: &[vnm_bake::OpaqueSurface],
+    others: &[&super::exact_shadow::ExactShadow<'_>],
     settings: &RenderSettings,
     taps: u32,
     with_convergence: bool,
@@ -175,6 +177,13 @@ fn render_lit(
             .first_hit(p + dir * (1e-3 * bake.grid.voxel_size), dir)
             .filter(|hit| limit.is_none_or(|l| hit.t < l))
     };
+    // Each other object's frame from this one's.
+    let other_from_here: Vec<glam::DMat4> = others
+        .iter()
+        .map(|o| {
+            (o.placement().object_from_scene() * params.placement.scene_from_object()).as_dmat4()
+        })
+        .collect();
     let channel_of_medium = bake.channel_of_medium();
     // Open meshes: the bake's rule (winding-number lattice at the voxel corners, exact tree
     // where it cannot tell); nothing is built for closed ones.
@@ -216,12 +225,19 @@ fn render_lit(
     let rows: Vec<Vec<(AovPixel, Option<[f32; 3]>)>> = (0..h)
         .into_par_iter()
         .map_init(
-            || (vec![0.0f64; channels], vnm_bake::TraceScratch::default()),
-            |(lengths, scratch), y| {
+            || {
+                let other_lengths: Vec<Vec<f64>> = others.iter().map(|o| o.lengths()).collect();
+                (
+                    vec![0.0f64; channels],
+                    vnm_bake::TraceScratch::default(),
+                    other_lengths,
+                )
+            },
+            |(lengths, scratch, other_lengths), y| {
                 // Optical thickness along the light ray through light NDC `q` (from its entry
-                // to `x_out`), and Ft at the entry times the light's falloff there, or `None`
-                // where the light ray misses.
-                let mut tau_from = |q: (f64, f64), x_out: DVec3| -> Option<(DVec3, f64)> {
+                // to `x_out`), and Ft at the entry times the light's falloff there and the
+                // other objects' shadows, or `None` where the light ray misses.
+                let mut tau_from = |q: (f64, f64), x_out: DVec3| -> Option<(DVec3, DVec3)> {
                     let near = unproject(&world_from_light, q.0, q.1, 0.0);
                     // From the light plane, or from a point or spot light through it.
                     let (start, w_l) = match lamp_at {
@@ -231,12 +247,24 @@ fn render_lit(
                     let hit = tracer.first_hit(start, -w_l)?;
                     let m_in = media.medium[hit.medium as usize];
                     let reach = lamp_at.map(|_| hit.t);
-                    let ft_in = if opaque_hit(hit.point, w_l, reach).is_some() {
-                        0.0
+                    let mut ft_in = if opaque_hit(hit.point, w_l, reach).is_some() {
+                        DVec3::ZERO
                     } else {
-                        fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64
-                            * lamp.falloff(hit.point.as_vec3()) as f64
+                        DVec3::splat(
+                            fresnel_transmittance(m_in.ior, hit.normal.dot(w_l) as f32) as f64
+                                * lamp.falloff(hit.point.as_vec3()) as f64,
+                        )
                     };
+                    for ((other, from_here), l) in others
+                        .iter()
+                        .zip(&other_from_here)
+                        .zip(other_lengths.iter_mut())
+                    {
+                        if ft_in != DVec3::ZERO {
+                            let p = from_here.transform_point3(hit.point);
+                            ft_in *= other.transmittance(p, l, scratch);
+                        }
+                    }
                     lengths.iter_mut().for_each(|l| *l = 0.0);
                     exact.lengths(inside(&hit, -w_l), x_out, lengths, scratch);
                     let mut tau = DVec3::ZERO;

@@ -33,7 +33,8 @@ pub(crate) fn object_window(
             if i & 4 == 0 { lo.z } else { hi.z },
         );
         let clip = clip_from_scene * scene_from_object.transform_point3(corner).extend(1.0);
-        if !(clip.w > 0.0) {
+        // Behind the camera (or NaN): the whole image.
+        if clip.w.is_nan() || clip.w <= 0.0 {
             return Some((whole, width, height));
         }
         let (nx, ny) = (clip.x / clip.w, clip.y / clip.w);

@@ -346,3 +346,64 @@ fn moving_an_object_gives_the_pixels_of_baking_it_in_place() {
     eprintln!("moved against baked in place: mean {mean:.2e}, worst {worst:.2e} over {count}");
     assert!(mean < 1e-4 && worst < 1e-2, "mean {mean}, worst {worst}");
 }
+
+#[test]
+fn the_stacked_slabs_match_the_reference_of_several_objects() {
+    let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
+    let high = slab("high", HIGH, HIGH_AT, HIGH_SIGMA);
+    let Some(mut r) = objects_renderer(&[("low", &low), ("high", &high)]) else {
+        return;
+    };
+    r.set_opaque(&[floor()]).expect("floor");
+    let look = stacked_look(&low);
+    let gpu = render(&mut r, &[&low, &high], &look);
+    let pose = r
+        .renderer(0)
+        .and_then(|o| o.last_frame())
+        .and_then(|(s, _)| s.camera_pose)
+        .expect("posed");
+    let posed = |bake: &vnm_bake::Bake| RenderSettings {
+        camera_pose: Some(pose),
+        ..like(bake, &look)
+    };
+    let (s_low, s_high) = (posed(&low), posed(&high));
+    let reference =
+        vnm_render::cpu::reference_objects(&[(&low, &s_low), (&high, &s_high)], &[floor()], 256)
+            .expect("reference")
+            .pixels;
+    // The lower slab's own reference, without the upper's shadow: what the shadow changes.
+    let alone = vnm_render::cpu::reference_with_opaque(&low, &[floor()], &s_low, 256)
+        .expect("reference")
+        .0
+        .pixels;
+    let error = |object: f32, against: &[AovPixel]| {
+        let (mut sum, mut n) = (0.0f64, 0);
+        for (g, r) in gpu.iter().zip(against) {
+            if g.object_id != object || r.mask < 0.5 || g.mask < 0.5 {
+                continue;
+            }
+            let (g, r) = (Vec3::from(g.transmit), Vec3::from(r.transmit));
+            sum += ((g - r).length() / r.length().max(1e-6)) as f64;
+            n += 1;
+        }
+        (sum / n.max(1) as f64, n)
+    };
+    for (p, q) in gpu.iter().zip(&reference) {
+        assert_eq!(p.mask, q.mask, "coverage");
+        if p.mask > 0.5 {
+            assert_eq!(p.object_id, q.object_id, "which object");
+        }
+    }
+    let (low_err, low_n) = error(0.0, &reference);
+    let (high_err, high_n) = error(1.0, &reference);
+    let (unshadowed, _) = error(0.0, &alone);
+    eprintln!(
+        "mean relative error against the reference: lower {low_err:.4} ({low_n} px), upper \
+         {high_err:.4} ({high_n} px); the lower against its reference without the upper's \
+         shadow {unshadowed:.4}"
+    );
+    assert!(low_n > 100 && high_n > 100, "{low_n} {high_n}");
+    // Measured 0.61 % and 0.21 % (16 voxels across each slab, the smooth lookup).
+    assert!(low_err < 0.02 && high_err < 0.02, "{low_err} {high_err}");
+    assert!(unshadowed > 3.0 * low_err, "{unshadowed} against {low_err}");
+}

@@ -1,0 +1,243 @@
+//! `vnm render` of a scene of several translucent objects: each baked on its own grid and
+//! rendered by its own frame through one camera ([`vnm_render::ObjectsRenderer`]); the
+//! per-medium flags go to the object holding the medium, `--translate` and `--turn` to the
+//! object or opaque surface named, and `--ground` becomes an opaque floor under them all.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use vnm_render::{ObjectsRenderer, Processor, RenderSettings};
+
+use super::args::RenderArgs;
+use super::media::{apply_roughness, apply_scatter, apply_sigma_t, apply_translate, apply_turn};
+use crate::lights::NamedLight;
+use crate::method::RenderMethod;
+use crate::scene_cache::SceneObjects;
+
+/// Renders the scene `loaded` (several translucent objects) from `path` as `args` asks.
+pub(super) fn run(
+    args: &RenderArgs,
+    path: &Path,
+    loaded: SceneObjects,
+    lit_by: &[NamedLight],
+    clock: Instant,
+) -> anyhow::Result<()> {
+    let SceneObjects {
+        objects,
+        mut opaque,
+        cameras,
+        ..
+    } = loaded;
+    if args.method == RenderMethod::Reference {
+        bail!(
+            "{} holds {} translucent objects: the CPU reference renders one; use a GPU method",
+            path.display(),
+            objects.len()
+        );
+    }
+    let names: Vec<String> = objects.iter().map(|(n, _)| n.clone()).collect();
+    let bakes: Vec<Arc<vnm_bake::Bake>> = objects.into_iter().map(|(_, b)| Arc::new(b)).collect();
+    eprintln!(
+        "scene {}: {} translucent objects, {} opaque surfaces ({:.2} s)",
+        path.display(),
+        bakes.len(),
+        opaque.len(),
+        clock.elapsed().as_secs_f64()
+    );
+    for (name, bake) in names.iter().zip(&bakes) {
+        let [x, y, z] = bake.grid.dims;
+        eprintln!(
+            "  {name}: {} media, grid {x}x{y}x{z} (voxel {:.4}), LUT {:.1} MiB",
+            bake.media.len(),
+            bake.grid.voxel_size,
+            crate::bake_stats::mib(bake.lut.byte_len() as u64)
+        );
+    }
+    let look = super::look(args, &bakes[0], lit_by, (path, &cameras))?;
+    let mut settings: Vec<RenderSettings> = bakes
+        .iter()
+        .map(|bake| RenderSettings {
+            sigma_t: bake.media.iter().map(|m| m.sigma_t).collect(),
+            ior: bake.media.iter().map(|m| m.ior).collect(),
+            roughness: bake.media.iter().map(|m| m.roughness).collect(),
+            scatter: RenderSettings::new(bake).scatter,
+            radius: args.radius.unwrap_or(bake.grid.voxel_size as f32),
+            ..look.clone()
+        })
+        .collect();
+    for (flag, specs) in [
+        ("--sigma-t", &args.sigma_t),
+        ("--roughness", &args.roughness),
+        ("--scatter", &args.scatter),
+    ] {
+        for spec in specs {
+            let k = object_with_medium(&bakes, &names, flag, spec)?;
+            let one = std::slice::from_ref(spec);
+            match flag {
+                "--sigma-t" => apply_sigma_t(&mut settings[k], &bakes[k], one)?,
+                "--roughness" => apply_roughness(&mut settings[k], &bakes[k], one)?,
+                _ => apply_scatter(&mut settings[k], &bakes[k], one)?,
+            }
+        }
+    }
+    place(
+        &mut settings,
+        (&names, &opaque),
+        (&args.translate, &args.turn),
+    )?;
+    if look.ground {
+        // The plane under every object, as an opaque surface all their frames shade.
+        let mut points = Vec::new();
+        for (bake, s) in bakes.iter().zip(&settings) {
+            let placement = vnm_render::model::opaque::ObjectPlacement {
+                offset: s.object_offset,
+                yaw: s.object_yaw,
+                pivot: vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
+            };
+            points.extend(
+                bake.mesh
+                    .positions
+                    .iter()
+                    .map(|p| placement.scene_point(glam::Vec3::from(*p)).to_array()),
+            );
+        }
+        opaque.push(vnm_render::model::ground::ground_surface(&points));
+        for s in &mut settings {
+            s.ground = false;
+        }
+    }
+    let env = super::read_environment(args, &look)?;
+    let reference = super::read_reference(args)?;
+    let d = vnm_render::headless_device()?;
+    eprintln!(
+        "adapter: {} ({:?}, {:?})",
+        d.adapter.name, d.adapter.backend, d.adapter.device_type
+    );
+    let objects = names.iter().cloned().zip(bakes.iter().cloned()).collect();
+    let mut renderer = ObjectsRenderer::new(d.device, d.queue, objects)?;
+    renderer.set_opaque(&opaque)?;
+    if let Some(env) = &env {
+        renderer.set_environment(env);
+    }
+    for r in renderer.renderers_mut() {
+        r.use_gpu_timestamps(d.timestamps)?;
+        // The timed frame is a whole frame: its light passes run too.
+        r.reuse_light_maps(false);
+        r.set_cell_fallback(args.lookup.is_none());
+        match args.table_search.as_str() {
+            "gpu" => r.set_table_search(Processor::Gpu),
+            "cpu" => r.set_table_search(Processor::Cpu),
+            _ => {}
+        }
+        match args.table_trace.as_str() {
+            "gpu" => r.set_table_trace(Processor::Gpu),
+            "cpu" => r.set_table_trace(Processor::Cpu),
+            _ => {}
+        }
+    }
+    // The first frame builds pipelines, targets and tables; time the second.
+    renderer.render(&settings)?;
+    let timings = renderer.render(&settings)?;
+    let clock = super::timing_name(timings.timing);
+    eprintln!("  (summed over the {} objects' frames)", names.len());
+    for (pass, t) in &timings.passes {
+        eprintln!("  {pass:<7} {:8.2} ms ({clock})", t.as_secs_f64() * 1e3);
+    }
+    let stats = match &args.stats {
+        Some(_) => Some(super::stats::objects_stats_json(
+            &d.adapter,
+            &settings[0],
+            &renderer,
+            &timings,
+        )?),
+        None => None,
+    };
+    let image = renderer.read_image()?;
+    super::finish(
+        args,
+        &image.aovs,
+        image.background,
+        reference.as_ref(),
+        stats.as_deref(),
+    )
+}
+
+/// The object whose bake has the medium a per-medium `flag` value `NAME=...` names; an error
+/// lists every object's media.
+fn object_with_medium(
+    bakes: &[Arc<vnm_bake::Bake>],
+    names: &[String],
+    flag: &str,
+    spec: &str,
+) -> anyhow::Result<usize> {
+    let (medium, _) = spec
+        .split_once('=')
+        .with_context(|| format!("{flag} {spec}: expected NAME=VALUE"))?;
+    bakes
+        .iter()
+        .position(|b| b.media.iter().any(|m| m.name == medium))
+        .with_context(|| {
+            let all: Vec<String> = names
+                .iter()
+                .zip(bakes)
+                .flat_map(|(n, b)| b.media.iter().map(move |m| format!("{}/{n}", m.name)))
+                .collect();
+            format!(
+                "{flag} {spec}: no medium named \"{medium}\" (media/objects: {})",
+                all.join(", ")
+            )
+        })
+}
+
+/// Applies `--translate NAME=X,Y,Z` and `--turn NAME=DEG`: a translucent object's name moves
+/// that object, an opaque surface's that surface in every object's frame. `--turn DEG` without
+/// a name is refused: the scene has several objects.
+fn place(
+    settings: &mut [RenderSettings],
+    (names, opaque): (&[String], &[vnm_bake::OpaqueSurface]),
+    (translate, turn): (&[String], &[String]),
+) -> anyhow::Result<()> {
+    for (flag, specs) in [("--translate", translate), ("--turn", turn)] {
+        for spec in specs {
+            let Some((name, _)) = spec.split_once('=') else {
+                if flag == "--turn" {
+                    bail!(
+                        "--turn {spec}: the scene has {} translucent objects ({}): name one, \
+                         --turn NAME=DEG",
+                        names.len(),
+                        names.join(", ")
+                    );
+                }
+                bail!("--translate {spec}: expected NAME=X,Y,Z");
+            };
+            let one = std::slice::from_ref(spec);
+            let apply = |s: &mut RenderSettings, object: &str| {
+                if flag == "--translate" {
+                    apply_translate(s, (object, opaque), one)
+                } else {
+                    apply_turn(s, (object, opaque), one)
+                }
+            };
+            if let Some(k) = names.iter().position(|n| n == name) {
+                apply(&mut settings[k], name)?;
+            } else if opaque.iter().any(|o| o.name == name) {
+                for (s, object) in settings.iter_mut().zip(names) {
+                    apply(s, object)?;
+                }
+            } else {
+                let all: Vec<&str> = names
+                    .iter()
+                    .map(String::as_str)
+                    .chain(opaque.iter().map(|o| o.name.as_str()))
+                    .collect();
+                bail!(
+                    "{flag} {spec}: no object named \"{name}\" (objects: {})",
+                    all.join(", ")
+                );
+            }
+        }
+    }
+    Ok(())
+}
