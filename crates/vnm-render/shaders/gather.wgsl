@@ -195,11 +195,12 @@ fn gather(
             tau = m.sigma_t * distance(x_out, x_in);
         }
         let t = exp(-tau);
-        // What the other objects' coloured shadows leave of the light here (a one-texel
-        // tint, not read, in a scene of one object).
+        // What the other objects' coloured shadows leave of the light here: the tint over
+        // the tap's light-map texel (a one-texel tint, not read, in a scene of one object).
         var tint = vec3<f32>(1.0);
-        if (textureDimensions(light_tint).x > 1u) {
-            tint = textureLoad(light_tint, texel, 0).rgb;
+        let tint_side = i32(textureDimensions(light_tint).x);
+        if (tint_side > 1) {
+            tint = textureLoad(light_tint, texel * tint_side / i32(frame.light_map_size.x), 0).rgb;
         }
         sum += weight * ft_in * light_falloff(x_in) * t * tint;
         tau_sum += weight * tau;

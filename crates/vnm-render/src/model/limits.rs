@@ -28,6 +28,16 @@ pub const MAX_OBJECTS: usize = 16;
 /// Most other objects whose coloured shadow one object's frame receives from one light.
 pub const MAX_CASTERS: usize = MAX_OBJECTS - 1;
 
+/// Largest side of an object's caster map and light tint, texels: past it they take every
+/// other light-map texel (or fewer), which still resolves a voxel of a 512³ grid, at a quarter
+/// of the cost (docs/DECISIONS.md, "Scenes of several objects").
+pub const MAX_CASTER_SIDE: u32 = 512;
+
+/// The side of the caster map and light tint of a `light_map`² light map.
+pub fn caster_side(light_map: u32) -> u32 {
+    light_map.min(MAX_CASTER_SIDE)
+}
+
 /// A camera path's channel byte naming no channel.
 pub const NO_CHANNEL: u32 = 0xFF;
 

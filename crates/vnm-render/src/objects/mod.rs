@@ -177,29 +177,34 @@ impl ObjectsRenderer {
             .collect();
         let mut timings = FrameTimings::default();
         if self.objects.len() > 1 {
-            self.cast_shadows(&framed, settings)?;
+            merge_timings(&mut timings, self.cast_shadows(&framed, settings)?);
         }
+        // Several objects draw their light maps for their caster maps each frame.
+        let mut reused = self.objects.len() == 1;
         for (o, s) in self.objects.iter_mut().zip(&framed) {
             o.rendered = s.is_some();
             o.crop = s.as_ref().and_then(|s| s.crop);
             if let Some(s) = s {
                 let t = o.renderer.render(s)?;
+                reused &= t.light_reused;
                 merge_timings(&mut timings, t);
             }
         }
+        timings.light_reused = reused;
         Ok(timings)
     }
 
     /// Every object's caster maps for every light, then each object's frame set to receive
-    /// the others' (`framed[k]`, or `settings[k]` for an object off screen, which still casts).
+    /// the others' (`framed[k]`, or `settings[k]` for an object off screen, which still casts);
+    /// the passes' times summed over the objects.
     fn cast_shadows(
         &mut self,
         framed: &[Option<RenderSettings>],
         settings: &[RenderSettings],
-    ) -> Result<()> {
+    ) -> Result<FrameTimings> {
         let objects = self.objects.len();
         let lights = settings[0].lights().count();
-        let side = settings[0].light_map;
+        let side = crate::model::limits::caster_side(settings[0].light_map);
         let layers = (objects * lights) as u32;
         let fits = self
             .caster_maps
@@ -214,21 +219,23 @@ impl ObjectsRenderer {
         }
         let maps = self.caster_maps.clone().expect("made above");
         let mut sources = Vec::with_capacity(objects);
+        let mut timings = FrameTimings::default();
         for (k, o) in self.objects.iter_mut().enumerate() {
             let s = framed[k].as_ref().unwrap_or(&settings[k]);
             let mut s = s.clone();
             s.extra_lights.clone_from(&settings[0].extra_lights);
             (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
-            sources.push(
-                o.renderer
-                    .render_casters(&s, &maps, |light| casters::layer(light, k, objects))?,
-            );
+            let (cast, times) = o
+                .renderer
+                .render_casters(&s, &maps, |light| casters::layer(light, k, objects))?;
+            sources.push(cast);
+            merge_timings(&mut timings, times);
         }
         for (k, o) in self.objects.iter_mut().enumerate() {
             o.renderer
                 .set_casters(&casters::casters_for(k, &sources), &maps);
         }
-        Ok(())
+        Ok(timings)
     }
 
     /// The latest frame as one image: per pixel the nearest surface of any object's frame.
@@ -263,16 +270,10 @@ fn vnm_bake_bounds(bake: &vnm_bake::Bake) -> (glam::Vec3, glam::Vec3) {
 }
 
 /// Adds `more`'s pass times to `sum`'s (summing a pass of the same name) and keeps the first
-/// table builds and traces either reports.
+/// table builds and traces either reports (`light_reused` is the caller's).
 fn merge_timings(sum: &mut FrameTimings, more: FrameTimings) {
-    for (pass, t) in more.passes {
-        match sum.passes.iter_mut().find(|(p, _)| *p == pass) {
-            Some((_, total)) => *total += t,
-            None => sum.passes.push((pass, t)),
-        }
-    }
+    crate::renderer::add_times(&mut sum.passes, more.passes);
     sum.timing = more.timing;
-    sum.light_reused |= more.light_reused;
     sum.tau_table_build = sum.tau_table_build.or(more.tau_table_build);
     sum.cell_table_build = sum.cell_table_build.or(more.cell_table_build);
     sum.view_paths_trace = sum.view_paths_trace.or(more.view_paths_trace);

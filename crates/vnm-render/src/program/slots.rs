@@ -89,7 +89,7 @@ impl Slot {
     pub(crate) fn compute_extent(self, size: FrameSize) -> (u32, u32) {
         match self {
             Slot::LightCoverage => (size.coverage, size.coverage),
-            Slot::CasterMap => (size.light_map, size.light_map),
+            Slot::CasterMap => (size.caster, size.caster),
             Slot::LightTint => (size.tint, size.tint),
             _ => (size.width, size.height),
         }
@@ -106,7 +106,9 @@ pub(crate) struct FrameSize {
     pub(crate) coverage: u32,
     /// Side of the opaque surfaces' shadow map (1 without them).
     pub(crate) shadow_map: u32,
-    /// Side of the light tint (the light map's with other objects' casters, else 1).
+    /// Side of the caster map ([`crate::model::limits::caster_side`]).
+    pub(crate) caster: u32,
+    /// Side of the light tint (the caster map's with other objects' casters, else 1).
     pub(crate) tint: u32,
 }
 
@@ -125,6 +127,7 @@ impl FrameSize {
                 params.frame.coverage_level,
             ),
             shadow_map: params.frame.shadow_map_size,
+            caster: crate::model::limits::caster_side(settings.light_map),
             tint: 1,
         }
     }

@@ -19,18 +19,28 @@ pub struct CasterSource {
 impl Renderer {
     /// Draws this object's caster map for each light of `settings` into layer `layer(k)` of
     /// `maps` (a [`crate::objects`] array of `settings.light_map`² layers), and says where each
-    /// lies. Runs the shadow, light, light-exit and caster passes of every light; in a frame of
-    /// one light the next [`Renderer::render`] reuses those maps.
+    /// lies, with the passes' times (when `settings.timed`). Runs the shadow, light, light-exit
+    /// and caster passes of every light; in a frame of one light the next [`Renderer::render`]
+    /// of the same light reuses those maps (they are that frame's).
     pub fn render_casters(
         &mut self,
         settings: &RenderSettings,
         maps: &wgpu::Texture,
         layer: impl Fn(usize) -> u32,
-    ) -> Result<Vec<CasterSource>> {
+    ) -> Result<(Vec<CasterSource>, FrameTimings)> {
         settings.validate(&self.bake)?;
         self.place_for(settings)?;
         let count = settings.lights().count();
         let mut sources = Vec::with_capacity(count);
+        let timing = match (settings.timed, self.gpu_timestamps) {
+            (false, _) => Timing::Off,
+            (true, false) => Timing::WallClock,
+            (true, true) => Timing::GpuTimestamps,
+        };
+        let mut timings = FrameTimings {
+            timing,
+            ..FrameTimings::default()
+        };
         for k in 0..count {
             let Some(lit) = settings.lit_by(k) else {
                 break;
@@ -51,7 +61,8 @@ impl Renderer {
                     FramePass::Caster,
                 ]
             };
-            self.run_graph(passes, size, Timing::Off, None)?;
+            let times = self.run_graph(passes, size, timing, None)?;
+            super::lights::add_times(&mut timings.passes, times);
             self.shadow_map_ready = true;
             let from = &self.targets.get(Slot::CasterMap)?.texture;
             let mut encoder = self
@@ -76,6 +87,7 @@ impl Renderer {
             self.queue.submit([encoder.finish()]);
             // One light: the maps in the pool are the frame's; several: the last light's.
             let inputs = (count == 1).then(|| LightInputs::of(&params, self.bake.media.len()));
+            self.maps_of_this_frame = inputs.is_some();
             self.light_inputs = inputs.clone();
             self.exit_inputs = inputs;
             self.coverage_level = None;
@@ -85,7 +97,7 @@ impl Renderer {
                 light: params.lamp,
             });
         }
-        Ok(sources)
+        Ok((sources, timings))
     }
 
     /// The other objects' casters this object's frames receive from now on (`uniforms.count`
@@ -98,12 +110,12 @@ impl Renderer {
         self.scene.casters_mut().set(&self.queue, uniforms, maps);
     }
 
-    /// The sizes of a frame of `settings`: the light tint the light map's when other objects'
+    /// The sizes of a frame of `settings`: the light tint the caster map's when other objects'
     /// casters are bound, one texel otherwise.
     pub(super) fn frame_size(&self, settings: &RenderSettings, params: &FrameParams) -> FrameSize {
         let mut size = FrameSize::of(settings, params);
         if self.scene.casters().count() > 0 {
-            size.tint = settings.light_map;
+            size.tint = size.caster;
         }
         size
     }

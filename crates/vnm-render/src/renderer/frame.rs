@@ -29,7 +29,8 @@ impl Renderer {
             (true, true) => Timing::GpuTimestamps,
         };
         let inputs = LightInputs::of(&params, self.bake.media.len());
-        let light_reused = self.reuse_light_maps && self.light_inputs.as_ref() == Some(&inputs);
+        let reuse = self.reuse_light_maps || std::mem::take(&mut self.maps_of_this_frame);
+        let light_reused = reuse && self.light_inputs.as_ref() == Some(&inputs);
         // Until this frame's light pass has run, the maps in the pool match nothing.
         if !light_reused {
             self.light_inputs = None;
@@ -51,7 +52,7 @@ impl Renderer {
         // The ground pass shades the ground plane and the opaque surfaces; both take the object's
         // coloured shadow from the light-exit maps.
         let ground = settings.ground || !self.opaque.is_empty();
-        let exit_reused = self.reuse_light_maps && self.exit_inputs.as_ref() == Some(&inputs);
+        let exit_reused = reuse && self.exit_inputs.as_ref() == Some(&inputs);
         let light_exit = ground && !exit_reused;
         if light_exit {
             self.exit_inputs = None;

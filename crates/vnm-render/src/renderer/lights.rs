@@ -224,7 +224,7 @@ impl Renderer {
 }
 
 /// Adds `more` pass times to `times`, summing those of a pass already there.
-fn add_times(times: &mut graph::PassTimes, more: graph::PassTimes) {
+pub(crate) fn add_times(times: &mut graph::PassTimes, more: graph::PassTimes) {
     for (pass, t) in more {
         match times.iter_mut().find(|(p, _)| *p == pass) {
             Some((_, sum)) => *sum += t,

@@ -13,6 +13,7 @@ mod traced;
 mod worker;
 
 pub use casters::CasterSource;
+pub(crate) use lights::add_times;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -184,6 +185,9 @@ pub struct Renderer {
     coverage_level: Option<u32>,
     /// Skip the light pass when its inputs have not changed (the default).
     reuse_light_maps: bool,
+    /// [`Renderer::render_casters`] drew this frame's light and light-exit maps: the next
+    /// [`Renderer::render`] reuses them even without [`Renderer::reuse_light_maps`].
+    maps_of_this_frame: bool,
     /// What the light-exit maps in the pool were rendered from (`None`: none valid).
     exit_inputs: Option<LightInputs>,
     /// The environment's diffuse radiance straight up (the ground's ambient light).
@@ -308,6 +312,7 @@ impl Renderer {
             light_inputs: None,
             coverage_level: None,
             reuse_light_maps: true,
+            maps_of_this_frame: false,
             exit_inputs: None,
             ambient: glam::Vec3::ZERO,
             light_table: (bake_is_light).then(|| table_job::TableState::new(tracers.clone())),

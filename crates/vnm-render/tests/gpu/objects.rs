@@ -355,7 +355,11 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
         return;
     };
     r.set_opaque(&[floor()]).expect("floor");
-    let look = stacked_look(&low);
+    // A 1024² light map: the caster maps and tints take every other texel (MAX_CASTER_SIDE).
+    let look = RenderSettings {
+        light_map: 1024,
+        ..stacked_look(&low)
+    };
     let gpu = render(&mut r, &[&low, &high], &look);
     let pose = r
         .renderer(0)
@@ -403,7 +407,7 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
          shadow {unshadowed:.4}"
     );
     assert!(low_n > 100 && high_n > 100, "{low_n} {high_n}");
-    // Measured 0.61 % and 0.21 % (16 voxels across each slab, the smooth lookup).
+    // Measured 0.46 % and 0.06 % (16 voxels across each slab, the smooth lookup).
     assert!(low_err < 0.02 && high_err < 0.02, "{low_err} {high_err}");
     assert!(unshadowed > 3.0 * low_err, "{unshadowed} against {low_err}");
 }
