@@ -9,9 +9,9 @@
 // frame's light; 1 without casters.
 fn caster_transmittance(p: vec3<f32>) -> vec3<f32> {
     var t = vec3<f32>(1.0);
-    let side = vec2<f32>(textureDimensions(caster_maps).xy);
     for (var i = 0u; i < min(casters.count, MAX_CASTERS); i++) {
         let c = casters.casters[frame.light_index * MAX_CASTERS + i];
+        let side = vec2<f32>(f32(c.side));
         let q = (c.caster_from_here * vec4<f32>(p, 1.0)).xyz;
         let clip = c.light_from_caster * vec4<f32>(q, 1.0);
         if (!(clip.w > 0.0)) {

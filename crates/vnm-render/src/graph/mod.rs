@@ -164,6 +164,16 @@ pub(crate) fn schedule<S>(
 /// Per-pass wall-clock times of one executed graph.
 pub(crate) type PassTimes = Vec<(&'static str, Duration)>;
 
+/// Adds `more` pass times to `times`, summing those of a pass already there.
+pub(crate) fn add_times(times: &mut PassTimes, more: PassTimes) {
+    for (pass, t) in more {
+        match times.iter_mut().find(|(p, _)| *p == pass) {
+            Some((_, sum)) => *sum += t,
+            None => times.push((pass, t)),
+        }
+    }
+}
+
 /// What one run of the graph records into.
 pub(crate) struct GraphRun<'a, S> {
     pub(crate) device: &'a wgpu::Device,

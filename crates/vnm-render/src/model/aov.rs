@@ -44,7 +44,9 @@ pub struct AovPixel {
     /// Kernel-weighted transmittance `sum_k w_k exp(-tau_k) / sum_k w_k` of the method.
     pub transmittance: [f32; 3],
     /// What the pixel sees, as an index into the scene's objects (`vnm render --stats`'s
-    /// `objects`): 0 the translucent object, `1 + i` opaque surface `i`, -1 nothing.
+    /// `objects`): 0 the translucent object, `1 + i` opaque surface `i`, -1 nothing. In a scene
+    /// of `K` translucent objects ([`crate::objects`]): `k` object `k`, `K + i` opaque
+    /// surface `i`.
     pub object_id: f32,
 }
 

@@ -453,6 +453,14 @@ gpu_struct! {
         pub light_position: Vec3,
         /// `LIGHT_*` of the light.
         pub light_type: u32,
+        /// The caster map's side in its layer, texels (from the layer's corner).
+        pub side: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
     }
 }
 
@@ -475,7 +483,7 @@ gpu_struct! {
 
 /// Entries of [`CasterUniforms::casters`]: [`crate::model::limits::MAX_CASTERS`] per light.
 pub const CASTER_ENTRIES: usize =
-    crate::model::limits::MAX_CASTERS * crate::model::params::MAX_LIGHTS;
+    crate::model::limits::MAX_CASTERS * crate::model::limits::MAX_LIGHTS;
 
 gpu_struct! {
     /// What the see-through pass reads as `seen`.

@@ -22,6 +22,9 @@ pub const PATH_END_INSET_VOXELS: f64 = 1e-4;
 /// through more distinct media is dropped.
 pub const PATH_CHANNELS: usize = 3;
 
+/// Most lights in one frame (the first and `RenderSettings::extra_lights`).
+pub const MAX_LIGHTS: usize = 8;
+
 /// Most translucent objects in one scene ([`crate::objects`]), each with its own bake.
 pub const MAX_OBJECTS: usize = 16;
 

@@ -3,6 +3,7 @@
 //! and AOVs. No wgpu device.
 
 pub mod aov;
+pub mod caster;
 pub mod choices;
 pub mod cube_shadow;
 pub mod display;

@@ -115,8 +115,7 @@ pub struct RenderSettings {
 /// radiance 1.
 pub const DEFAULT_IRRADIANCE: [f32; 3] = [std::f32::consts::PI; 3];
 
-/// Most lights in one frame (the first and [`RenderSettings::extra_lights`]).
-pub const MAX_LIGHTS: usize = 8;
+pub use crate::model::limits::MAX_LIGHTS;
 
 /// Largest fixed step count of `raymarch`.
 pub const MAX_RAYMARCH_STEPS: u32 = 4096;

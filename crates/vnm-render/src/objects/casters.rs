@@ -1,9 +1,9 @@
 //! The coloured shadows between a scene's translucent objects: which caster map layer each
 //! object's light writes, and what each object's frame reads of the others'.
 
+use crate::model::caster::CasterSource;
 use crate::model::gpu_data::{CasterUniforms, GpuCaster, CASTER_ENTRIES};
 use crate::model::limits::MAX_CASTERS;
-use crate::renderer::CasterSource;
 
 /// The caster map layer of object `object` of `objects` under light `light`.
 pub(crate) fn layer(light: usize, object: usize, objects: usize) -> u32 {
@@ -38,6 +38,10 @@ pub(crate) fn casters_for(here: usize, sources: &[Vec<CasterSource>]) -> CasterU
                 layer: layer(k, j, objects),
                 light_position,
                 light_type,
+                side: source.side,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
             };
         }
     }

@@ -44,6 +44,8 @@ pub struct ObjectsRenderer {
     objects: Vec<SceneObject>,
     /// The caster maps of the latest frame, a layer per object and light.
     caster_maps: Option<wgpu::Texture>,
+    /// Every object takes the settings' light map ([`Self::fixed_light_maps`]).
+    fixed_light_maps: bool,
 }
 
 impl ObjectsRenderer {
@@ -74,7 +76,14 @@ impl ObjectsRenderer {
             device,
             objects,
             caster_maps: None,
+            fixed_light_maps: false,
         })
+    }
+
+    /// Whether every object takes the settings' light map (`on`), or one sized to its window
+    /// on screen and its grid ([`object_light_map`], the default).
+    pub fn fixed_light_maps(&mut self, on: bool) {
+        self.fixed_light_maps = on;
     }
 
     /// The objects' names, in scene order.
@@ -156,28 +165,48 @@ impl ObjectsRenderer {
                 s.extra_lights.clone_from(&settings[0].extra_lights);
                 (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
                 (s.width, s.height) = full;
-                if k == 0 {
-                    return Some(s);
-                }
-                let bounds = vnm_bake_bounds(o.renderer.bake());
+                let bake = o.renderer.bake();
                 let placement = crate::model::opaque::ObjectPlacement {
                     offset: s.object_offset,
                     yaw: s.object_yaw,
-                    pivot: bounding_sphere(&o.renderer.bake().mesh.positions).0,
+                    pivot: bounding_sphere(&bake.mesh.positions).0,
                 };
-                let (crop, w, h) = window::object_window(
-                    bounds,
+                let window = window::object_window(
+                    vnm_bake_bounds(bake),
                     placement.scene_from_object(),
                     clip_from_scene,
                     full,
-                )?;
+                );
+                if !self.fixed_light_maps {
+                    let across = window.map_or(0, |(_, w, h)| w.max(h));
+                    s.light_map = object_light_map(across, bake, s.light_map);
+                }
+                if k == 0 {
+                    return Some(s);
+                }
+                let (crop, w, h) = window?;
                 (s.width, s.height, s.crop) = (w, h, Some(crop));
                 Some(s)
             })
             .collect();
         let mut timings = FrameTimings::default();
         if self.objects.len() > 1 {
-            merge_timings(&mut timings, self.cast_shadows(&framed, settings)?);
+            // An object off screen still casts, with the light map of its grid.
+            let casting: Vec<RenderSettings> = framed
+                .iter()
+                .zip(settings)
+                .zip(&self.objects)
+                .map(|((f, s), o)| {
+                    f.clone().unwrap_or_else(|| RenderSettings {
+                        light_map: match self.fixed_light_maps {
+                            true => s.light_map,
+                            false => object_light_map(0, o.renderer.bake(), s.light_map),
+                        },
+                        ..s.clone()
+                    })
+                })
+                .collect();
+            merge_timings(&mut timings, self.cast_shadows(&casting)?);
         }
         // Several objects draw their light maps for their caster maps each frame.
         let mut reused = self.objects.len() == 1;
@@ -194,17 +223,17 @@ impl ObjectsRenderer {
         Ok(timings)
     }
 
-    /// Every object's caster maps for every light, then each object's frame set to receive
-    /// the others' (`framed[k]`, or `settings[k]` for an object off screen, which still casts);
-    /// the passes' times summed over the objects.
-    fn cast_shadows(
-        &mut self,
-        framed: &[Option<RenderSettings>],
-        settings: &[RenderSettings],
-    ) -> Result<FrameTimings> {
+    /// Every object's caster maps for every light (object `k` lit as `settings[k]` says), then
+    /// each object's frame set to receive the others'; the passes' times summed over the
+    /// objects.
+    fn cast_shadows(&mut self, settings: &[RenderSettings]) -> Result<FrameTimings> {
         let objects = self.objects.len();
         let lights = settings[0].lights().count();
-        let side = crate::model::limits::caster_side(settings[0].light_map);
+        let side = settings
+            .iter()
+            .map(|s| crate::model::limits::caster_side(s.light_map))
+            .max()
+            .unwrap_or(1);
         let layers = (objects * lights) as u32;
         let fits = self
             .caster_maps
@@ -220,14 +249,10 @@ impl ObjectsRenderer {
         let maps = self.caster_maps.clone().expect("made above");
         let mut sources = Vec::with_capacity(objects);
         let mut timings = FrameTimings::default();
-        for (k, o) in self.objects.iter_mut().enumerate() {
-            let s = framed[k].as_ref().unwrap_or(&settings[k]);
-            let mut s = s.clone();
-            s.extra_lights.clone_from(&settings[0].extra_lights);
-            (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
+        for (k, (o, s)) in self.objects.iter_mut().zip(settings).enumerate() {
             let (cast, times) = o
                 .renderer
-                .render_casters(&s, &maps, |light| casters::layer(light, k, objects))?;
+                .render_casters(s, &maps, |light| casters::layer(light, k, objects))?;
             sources.push(cast);
             merge_timings(&mut timings, times);
         }
@@ -259,6 +284,21 @@ impl ObjectsRenderer {
     }
 }
 
+/// The smallest light map an object in a scene of several takes, texels a side.
+pub const MIN_OBJECT_LIGHT_MAP: u32 = 128;
+
+/// The light map of an object `across` pixels wide on screen (0 off screen) in a scene of
+/// several: two texels per pixel and per voxel of its grid's longest side, a power of two from
+/// [`MIN_OBJECT_LIGHT_MAP`] up to `requested` (the settings' light map): the light passes of a
+/// small object cost what it covers (docs/DECISIONS.md, "Scenes of several translucent objects").
+pub fn object_light_map(across: u32, bake: &vnm_bake::Bake, requested: u32) -> u32 {
+    let grid = bake.grid.dims.into_iter().max().unwrap_or(1);
+    (2 * across.max(grid))
+        .next_power_of_two()
+        .max(MIN_OBJECT_LIGHT_MAP)
+        .min(requested)
+}
+
 /// The bake's mesh bounds in its frame.
 fn vnm_bake_bounds(bake: &vnm_bake::Bake) -> (glam::Vec3, glam::Vec3) {
     let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
@@ -272,7 +312,7 @@ fn vnm_bake_bounds(bake: &vnm_bake::Bake) -> (glam::Vec3, glam::Vec3) {
 /// Adds `more`'s pass times to `sum`'s (summing a pass of the same name) and keeps the first
 /// table builds and traces either reports (`light_reused` is the caller's).
 fn merge_timings(sum: &mut FrameTimings, more: FrameTimings) {
-    crate::renderer::add_times(&mut sum.passes, more.passes);
+    crate::graph::add_times(&mut sum.passes, more.passes);
     sum.timing = more.timing;
     sum.tau_table_build = sum.tau_table_build.or(more.tau_table_build);
     sum.cell_table_build = sum.cell_table_build.or(more.cell_table_build);

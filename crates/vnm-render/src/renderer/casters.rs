@@ -3,18 +3,7 @@
 //! array the objects share; and the other objects' casters this object's frames receive.
 
 use super::*;
-
-/// Where one light's caster map of an object lies: what another object's frame needs to find
-/// a point's texel in it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CasterSource {
-    /// The object's placement in the scene (its bake frame from the scene's).
-    pub placement: crate::model::opaque::ObjectPlacement,
-    /// The light camera of the map, in the object's bake frame.
-    pub light_from_world: glam::Mat4,
-    /// The light in the object's bake frame.
-    pub light: crate::model::light::Light,
-}
+use crate::model::caster::CasterSource;
 
 impl Renderer {
     /// Draws this object's caster map for each light of `settings` into layer `layer(k)` of
@@ -62,7 +51,7 @@ impl Renderer {
                 ]
             };
             let times = self.run_graph(passes, size, timing, None)?;
-            super::lights::add_times(&mut timings.passes, times);
+            graph::add_times(&mut timings.passes, times);
             self.shadow_map_ready = true;
             let from = &self.targets.get(Slot::CasterMap)?.texture;
             let mut encoder = self
@@ -95,6 +84,7 @@ impl Renderer {
                 placement: params.placement,
                 light_from_world: params.frame.light_from_world,
                 light: params.lamp,
+                side: size.caster,
             });
         }
         Ok((sources, timings))

@@ -75,7 +75,7 @@ impl Renderer {
                 } else {
                     &[FramePass::Shadow, FramePass::Light]
                 };
-                add_times(times, self.run_graph(maps, size, timing, None)?);
+                graph::add_times(times, self.run_graph(maps, size, timing, None)?);
                 let bound = self.extra_tau_table(k - 1, &params, timing, times)?;
                 Some(self.scene.swap_tau_table(&self.device, bound))
             } else {
@@ -106,7 +106,7 @@ impl Renderer {
             if let Some(first) = first_table {
                 self.extra_tables[k - 1].1 = Some(self.scene.swap_tau_table(&self.device, first));
             }
-            add_times(times, ran?);
+            graph::add_times(times, ran?);
         }
         if cells {
             // Kept across frames of other lookups (the viewer's previews).
@@ -144,7 +144,7 @@ impl Renderer {
             let packed = table.pack();
             self.extra_tables[k].1 = Some(self.scene.upload_tau_table(&self.device, &packed)?);
             if timing != Timing::Off {
-                add_times(times, vec![("tau table", clock.elapsed())]);
+                graph::add_times(times, vec![("tau table", clock.elapsed())]);
             }
         }
         self.extra_tables[k]
@@ -186,7 +186,7 @@ impl Renderer {
             Err(e) => return Err(e),
         };
         if timing != Timing::Off {
-            add_times(times, vec![("light cells", clock.elapsed())]);
+            graph::add_times(times, vec![("light cells", clock.elapsed())]);
         }
         let found = bound.is_some();
         self.extra_cells.push((inputs.clone(), bound));
@@ -220,15 +220,5 @@ impl Renderer {
         }
         self.queue.submit([encoder.finish()]);
         Ok(())
-    }
-}
-
-/// Adds `more` pass times to `times`, summing those of a pass already there.
-pub(crate) fn add_times(times: &mut graph::PassTimes, more: graph::PassTimes) {
-    for (pass, t) in more {
-        match times.iter_mut().find(|(p, _)| *p == pass) {
-            Some((_, sum)) => *sum += t,
-            None => times.push((pass, t)),
-        }
     }
 }

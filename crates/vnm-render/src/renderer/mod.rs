@@ -12,9 +12,6 @@ mod tables;
 mod traced;
 mod worker;
 
-pub use casters::CasterSource;
-pub(crate) use lights::add_times;
-
 use std::sync::Arc;
 use std::time::Duration;
 

@@ -121,16 +121,27 @@ fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
         window < SIZE * SIZE / 2,
         "the far object's frame covers {window} px"
     );
-    // Each alone, through the same camera over the whole image.
-    let alone = |bake: &Arc<vnm_bake::Bake>| {
+    // Each alone, through the same camera over the whole image, with the light map its
+    // window gave it.
+    let light_maps: Vec<u32> = (0..2)
+        .map(|k| {
+            r.renderer(k)
+                .and_then(|o| o.last_frame())
+                .expect("rendered")
+                .0
+                .light_map
+        })
+        .collect();
+    let alone = |bake: &Arc<vnm_bake::Bake>, light_map: u32| {
         let mut r = common::renderer(bake).expect("device");
         let s = RenderSettings {
             camera_pose: Some(pose),
+            light_map,
             ..like(bake, &look)
         };
         vnm_render::Aovs::from_frame(&common::render(&mut r, &s)).pixels
     };
-    let (near_alone, far_alone) = (alone(&near), alone(&far));
+    let (near_alone, far_alone) = (alone(&near, light_maps[0]), alone(&far, light_maps[1]));
     let (mut near_px, mut far_px, mut hidden, mut worst) = (0, 0, 0, 0.0f32);
     for (i, p) in both.iter().enumerate() {
         let (n, f) = (&near_alone[i], &far_alone[i]);
@@ -213,12 +224,33 @@ fn stacked_look(bake: &vnm_bake::Bake) -> RenderSettings {
 #[test]
 fn a_slab_over_a_slab_over_a_floor_casts_both_shadows() {
     let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
+    stacked_shadows(&stacked_look(&low), false, 30);
+}
+
+#[test]
+fn caster_maps_past_512_texels_take_every_other_texel_and_cast_the_same_shadows() {
+    // A 1024² light map for every object, whose caster maps are 512² (MAX_CASTER_SIDE).
+    let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
+    let look = RenderSettings {
+        light_map: 1024,
+        ..stacked_look(&low)
+    };
+    let light_map = stacked_shadows(&look, true, 30);
+    assert_eq!(light_map, 1024, "the upper slab's light map");
+}
+
+/// Renders the slab over the slab over the floor with `look` (with the light maps it asks for,
+/// `fixed`, or sized to each slab's window) and checks the floor's shadows (at least `enough`
+/// pixels of each kind) and the lower slab's; the upper's light map side.
+fn stacked_shadows(look: &RenderSettings, fixed: bool, enough: usize) -> u32 {
+    let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
     let high = slab("high", HIGH, HIGH_AT, HIGH_SIGMA);
     let Some(mut r) = objects_renderer(&[("low", &low), ("high", &high)]) else {
-        return;
+        return 0;
     };
     r.set_opaque(&[floor()]).expect("floor");
-    let look = stacked_look(&low);
+    r.fixed_light_maps(fixed);
+    let look = look.clone();
     let both = render(&mut r, &[&low, &high], &look);
     let frame = r.renderer(0).expect("low").read_frame().expect("frame");
     let l = light().towards(Vec3::ZERO);
@@ -263,7 +295,7 @@ fn a_slab_over_a_slab_over_a_floor_casts_both_shadows() {
     }
     eprintln!("floor: {floor_both} px under both, {floor_high} under the upper, {floor_open} open");
     assert!(
-        floor_both > 30 && floor_high > 30 && floor_open > 1000,
+        floor_both > enough && floor_high > enough && floor_open > 1000,
         "{floor_both} {floor_high} {floor_open}"
     );
     // The lower slab alone through the same camera: its light is the same but for the upper's
@@ -305,7 +337,10 @@ fn a_slab_over_a_slab_over_a_floor_casts_both_shadows() {
         );
     }
     eprintln!("lower slab: {shaded} px in the upper's shadow, {open} px in the open");
-    assert!(shaded > 30 && open > 30, "{shaded} {open}");
+    assert!(shaded > enough && open > enough, "{shaded} {open}");
+    r.renderer(1)
+        .and_then(|o| o.last_frame())
+        .map_or(0, |(s, _)| s.light_map)
 }
 
 #[test]
@@ -355,7 +390,7 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
         return;
     };
     r.set_opaque(&[floor()]).expect("floor");
-    // A 1024² light map: the caster maps and tints take every other texel (MAX_CASTER_SIDE).
+    // A 1024² light map asked for: each slab takes what its window needs (object_light_map).
     let look = RenderSettings {
         light_map: 1024,
         ..stacked_look(&low)
@@ -407,7 +442,8 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
          shadow {unshadowed:.4}"
     );
     assert!(low_n > 100 && high_n > 100, "{low_n} {high_n}");
-    // Measured 0.46 % and 0.06 % (16 voxels across each slab, the smooth lookup).
+    // Measured 0.52 % and 0.17 % (16 voxels across each slab, the smooth lookup; each slab's
+    // light map 128², what its window of about 60 px asks for).
     assert!(low_err < 0.02 && high_err < 0.02, "{low_err} {high_err}");
     assert!(unshadowed > 3.0 * low_err, "{unshadowed} against {low_err}");
 }
