@@ -4,7 +4,8 @@
 //! ([`charts`]). `vnm bench bake` is [`bake_speed`]; `vnm bench lut` (full against light bakes
 //! over resolution) is [`lut_sweep`]; `vnm bench shading` (what the surface terms cost next to
 //! the gather) is [`shading_cost`]; `vnm bench mitsuba` (the see-through term against Mitsuba 3)
-//! is [`mitsuba`].
+//! is [`mitsuba`]; `vnm bench objects` (frame cost against the number of translucent objects)
+//! is [`object_count`].
 
 pub(crate) mod bake_speed;
 mod charts;
@@ -12,6 +13,7 @@ pub(crate) mod lut_sweep;
 mod measure;
 mod metrics;
 pub(crate) mod mitsuba;
+pub(crate) mod object_count;
 pub(crate) mod plan;
 mod report;
 mod results;

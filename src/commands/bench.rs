@@ -1,5 +1,6 @@
 //! `vnm bench`: speed against error of every method over a sweep around the paper's settings
-//! (the default), and `vnm bench bake` (bake speed only). The work lives in `src/bench/`.
+//! (the default), and its subcommands (`bake`, `lut`, `shading`, `mitsuba`, `objects`). The
+//! work lives in `src/bench/`.
 
 use std::path::PathBuf;
 
@@ -45,6 +46,10 @@ enum BenchWhat {
     /// message without it): a glass ball, a glass cube with a void and the bottle with wine
     /// under the studio environment, rel RMSE over the object; mitsuba.md, mitsuba.csv, images.
     Mitsuba(bench::mitsuba::MitsubaArgs),
+    /// Frame cost against object count: 1, 4 and 16 copies of the bundled bottle on a floor,
+    /// median frame and pass ms, the pixels covered and the windows' pixels; objects.md,
+    /// objects.csv.
+    Objects(bench::object_count::ObjectsArgs),
 }
 
 /// The speed-against-error sweep: one axis at a time around each scene's baseline (its paper
@@ -92,6 +97,7 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Some(BenchWhat::Lut(lut)) => bench::lut_sweep::bench_lut(lut),
         Some(BenchWhat::Shading(shading)) => bench::shading_cost::bench_shading(shading),
         Some(BenchWhat::Mitsuba(mitsuba)) => bench::mitsuba::bench_mitsuba(mitsuba),
+        Some(BenchWhat::Objects(objects)) => bench::object_count::bench_objects(objects),
         None => bench::run_sweep(&sweep(&args.sweep)?),
     }
 }

@@ -314,3 +314,60 @@ fn the_see_through_term_agrees_with_mitsuba_on_a_glass_ball() {
     assert!(out.path().join("ball/vnm.png").is_file());
     assert!(out.path().join("ball/mitsuba.png").is_file());
 }
+
+/// `vnm bench objects` on 1 and 2 bottles at 12³, 64² images: objects.md and objects.csv are
+/// written, the CSV has a row per count with a positive frame time, and the two bottles cover
+/// translucent pixels.
+#[test]
+fn object_count_bench_writes_a_row_per_count() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let o = vnm(&[
+        "bench",
+        "objects",
+        "--counts",
+        "1,2",
+        "--res",
+        "12",
+        "--size",
+        "64",
+        "--light-map",
+        "64",
+        "--frames",
+        "1",
+        "--out",
+        out.path().to_str().expect("utf-8 temp path"),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    if !o.status.success()
+        && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
+        && stderr.contains("adapter")
+    {
+        eprintln!("skipping (VNM_SKIP_GPU_TESTS=1): {stderr}");
+        return;
+    }
+    assert!(o.status.success(), "vnm bench objects failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let md = std::fs::read_to_string(out.path().join("objects.md")).expect("objects.md");
+    assert!(md.contains("| objects | seen | covered px |"), "{md}");
+    let csv = std::fs::read_to_string(out.path().join("objects.csv")).expect("objects.csv");
+    let mut lines = csv.lines();
+    let header = csv_split(lines.next().expect("header"));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("column {name} in {header:?}"))
+    };
+    let rows: Vec<Vec<String>> = lines.map(csv_split).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    let field = |r: &[String], c: &str| -> f64 {
+        r[col(c)].parse().unwrap_or_else(|_| panic!("{c} in {r:?}"))
+    };
+    for (r, objects) in rows.iter().zip([1.0, 2.0]) {
+        assert_eq!(r.len(), header.len(), "{r:?}");
+        assert_eq!(field(r, "objects"), objects, "{csv}");
+        let ms = field(r, "frame_ms");
+        assert!(ms > 0.0 && ms.is_finite(), "frame_ms {ms} in {r:?}");
+    }
+    assert!(field(&rows[1], "covered_px") > 0.0, "{csv}");
+}
