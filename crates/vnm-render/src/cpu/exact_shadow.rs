@@ -103,7 +103,10 @@ impl<'a> ExactShadow<'a> {
     }
 }
 
-/// [`ExactShadow::transmittance`] of `bake` under `params` at each of `points`.
+/// The exact transmittance of the light's path through `bake` (under `params`' light and
+/// media) to each of `points`: Ft at the light ray's first exterior crossing, Ft where the ray
+/// from the point towards the light leaves the object, and `exp(-tau)` between them (1 where
+/// the ray misses the object).
 pub fn exact_shadows(
     bake: &vnm_bake::Bake,
     params: &FrameParams,

@@ -10,7 +10,7 @@
 //!   of one texture array; every object's frame then takes the others' coloured shadows on its
 //!   opaque surfaces and ground, on its highlight, and on the light entering it (the tint the
 //!   gather weighs its taps by).
-//! - **Depth-correct composition** ([`composite`]): each pixel shows the nearest surface any
+//! - **Depth-correct composition** ([`SceneImage`]): each pixel shows the nearest surface any
 //!   frame sees.
 
 mod casters;
