@@ -47,20 +47,6 @@ pub(crate) fn default_scene_path() -> PathBuf {
     }
 }
 
-/// A scene ready to render: the bake of its translucent media, and the opaque surfaces and
-/// lights around them (never baked; none for a .vnm file).
-pub(crate) struct SceneBake {
-    /// The translucent media's bake.
-    pub(crate) bake: Bake,
-    /// The opaque surfaces, in scene space.
-    pub(crate) opaque: Vec<vnm_bake::OpaqueSurface>,
-    /// The scene's lights, in file order, in scene space; empty for a .vnm file and for a scene
-    /// without lights (the renderer's default light). Not in the bake cache's hash.
-    pub(crate) lights: Vec<vnm_bake::SceneLight>,
-    /// The scene's cameras, in file order, in scene space (none for a .vnm file).
-    pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
-}
-
 /// A scene ready to render with each of its translucent objects on its own grid, and the opaque
 /// surfaces, lights and cameras around them (none for a .vnm file).
 pub(crate) struct SceneObjects {
@@ -68,51 +54,27 @@ pub(crate) struct SceneObjects {
     pub(crate) objects: Vec<(String, Bake)>,
     /// The opaque surfaces, in scene space.
     pub(crate) opaque: Vec<vnm_bake::OpaqueSurface>,
-    /// The scene's lights, in file order, in scene space (see [`SceneBake::lights`]).
+    /// The scene's lights, in file order, in scene space; empty for a .vnm file and for a scene
+    /// without lights (the renderer's default light). Not in the bake cache's hash.
     pub(crate) lights: Vec<vnm_bake::SceneLight>,
     /// The scene's cameras, in file order, in scene space.
     pub(crate) cameras: Vec<vnm_bake::SceneCamera>,
 }
 
-/// Reads `path` if it is a .vnm file; otherwise loads the scene, and bakes it with `options` or
-/// reads the bake cached for the same scene content and options.
+/// The bake of a scene of one translucent object ([`load_scene_objects`]'s), for the benches of
+/// one object; a scene of several is refused, naming them.
 pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Bake> {
-    Ok(load_scene_bake(path, options)?.bake)
-}
-
-/// [`load_bake`] with the scene's opaque surfaces and lights. A scene of several translucent
-/// objects is baked on one grid over all of them (with a warning; [`load_scene_objects`] bakes
-/// each on its own).
-pub(crate) fn load_scene_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<SceneBake> {
-    if is_bake_file(path) {
-        return Ok(SceneBake {
-            bake: vnm_bake::read_bake(path)?,
-            opaque: Vec::new(),
-            lights: Vec::new(),
-            cameras: Vec::new(),
-        });
-    }
-    let loaded = load_scene_parts(path)?;
-    let objects = loaded.media.translucent_objects();
-    if objects.len() > 1 {
-        let names: Vec<&str> = objects.iter().map(|o| o.name.as_str()).collect();
-        tracing::warn!(
-            "{}: the viewer shows the {} separate translucent objects ({}) on one shared voxel \
-             grid over all of them, each with fewer voxels than its own bake would give (`vnm \
-             render` and `vnm bake` bake each on its own grid)",
+    let mut loaded = load_scene_objects(path, options)?;
+    if loaded.objects.len() != 1 {
+        let names: Vec<&str> = loaded.objects.iter().map(|(n, _)| n.as_str()).collect();
+        anyhow::bail!(
+            "{}: {} translucent objects ({}); this takes a scene of one",
             path.display(),
-            objects.len(),
+            names.len(),
             names.join(", ")
         );
     }
-    let bake = cached_bake(&loaded.media, options, cache_dir().as_deref())
-        .with_context(|| format!("baking {}", path.display()))?;
-    Ok(SceneBake {
-        bake,
-        opaque: loaded.opaque,
-        lights: loaded.lights,
-        cameras: loaded.cameras,
-    })
+    Ok(loaded.objects.remove(0).1)
 }
 
 /// Reads `path` if it is a .vnm file (one object, [`object_name`]); otherwise loads the scene

@@ -38,7 +38,8 @@ pub(crate) struct Placement {
     /// The object's name: the scene file's stem for the translucent object, the surface's
     /// name for an opaque one.
     pub(crate) name: String,
-    /// Whether it is the translucent object.
+    /// Whether it is a translucent object (the scene's translucent objects come first, in
+    /// order).
     pub(crate) translucent: bool,
     /// Its translation, scene units.
     pub(crate) offset: [f32; 3],
@@ -49,7 +50,9 @@ pub(crate) struct Placement {
 /// One non-void medium: `sigma_t = colour * density`.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct MediumControl {
-    /// Index into the bake's media (painter's order).
+    /// The translucent object whose bake holds it (0 in a scene of one).
+    pub(crate) object: usize,
+    /// Index into that bake's media (painter's order).
     pub(crate) index: usize,
     /// Name from the scene.
     pub(crate) name: String,
@@ -179,6 +182,8 @@ pub(crate) struct Controls {
     pub(crate) tap_coverage: bool,
     /// Kernel radius, world units.
     pub(crate) radius: f32,
+    /// The first object's voxel edge (what `radius` is measured against for the others).
+    pub(crate) first_voxel: f32,
     /// Light-map side, texels.
     pub(crate) light_map: u32,
     /// The display: exposure, the debug view (its `mode`; the difference view is chosen by
@@ -330,20 +335,34 @@ impl Controls {
         self.lamp.range = light.range();
     }
 
-    /// Controls for `bake`: its media, the renderer's defaults ([`RenderSettings::new`]) and
-    /// the display's ([`DisplaySettings::default`]); light, method, view and quality settings
-    /// carry over from `previous` (the scene loaded before).
+    /// Controls for a scene of one translucent object (`bake`; see [`Self::for_bakes`]).
+    #[cfg(test)]
     pub(crate) fn for_bake(bake: &vnm_bake::Bake, previous: Option<&Controls>) -> Self {
+        Self::for_bakes(&[bake], previous)
+    }
+
+    /// Controls for a scene of translucent objects, each its bake (one for most scenes): the
+    /// media of all of them, the renderer's defaults ([`RenderSettings::new`] of the first:
+    /// light, kernel, light map) and the display's ([`DisplaySettings::default`]); light,
+    /// method, view and quality settings carry over from `previous` (the scene loaded before).
+    pub(crate) fn for_bakes(bakes: &[&vnm_bake::Bake], previous: Option<&Controls>) -> Self {
+        let bake = bakes[0];
         let defaults = RenderSettings::new(bake);
         let light = AzEl::from_direction(defaults.light.towards(glam::Vec3::ZERO));
         let (light_colour, light_intensity) = split_colour(defaults.irradiance);
-        let media = bake
-            .media
+        let media = bakes
             .iter()
             .enumerate()
-            .filter(|(_, m)| m.channel.is_some())
-            .map(|(index, m)| {
+            .flat_map(|(object, bake)| {
+                bake.media
+                    .iter()
+                    .enumerate()
+                    .map(move |(index, m)| (object, index, m))
+            })
+            .filter(|(_, _, m)| m.channel.is_some())
+            .map(|(object, index, m)| {
                 let mut c = MediumControl {
+                    object,
                     index,
                     name: m.name.clone(),
                     colour: [1.0; 3],
@@ -396,6 +415,7 @@ impl Controls {
             taps: defaults.taps,
             tap_coverage: defaults.tap_coverage,
             radius: defaults.radius,
+            first_voxel: bake.grid.voxel_size as f32,
             light_map: defaults.light_map,
             display: DisplaySettings::default(),
             render_scale: 1.0,
@@ -415,6 +435,7 @@ impl Controls {
                 scene_cameras: fresh.scene_cameras,
                 camera_choice: fresh.camera_choice,
                 radius: fresh.radius,
+                first_voxel: fresh.first_voxel,
                 ..p.clone()
             },
             None => fresh,
@@ -438,6 +459,19 @@ impl Controls {
         camera: &OrbitCamera,
         width: u32,
         height: u32,
+    ) -> RenderSettings {
+        self.object_settings(0, bake, camera, (width, height))
+    }
+
+    /// [`Self::render_settings`] of translucent object `object` (its `bake`) in a scene of
+    /// several: its media and its placement; the kernel radius its bake's voxel where the
+    /// first's is not asked for.
+    pub(crate) fn object_settings(
+        &self,
+        object: usize,
+        bake: &vnm_bake::Bake,
+        camera: &OrbitCamera,
+        (width, height): (u32, u32),
     ) -> RenderSettings {
         let mut s = RenderSettings::new(bake);
         s.width = width.max(1);
@@ -475,20 +509,27 @@ impl Controls {
                 glam::Vec3::ZERO
             }
         };
-        if let Some((object, opaque)) = self.placements.split_first() {
-            s.object_offset = offset(object);
-            s.object_yaw = if object.yaw.is_finite() {
-                object.yaw
+        if let Some(placed) = self.placements.iter().filter(|p| p.translucent).nth(object) {
+            s.object_offset = offset(placed);
+            s.object_yaw = if placed.yaw.is_finite() {
+                placed.yaw
             } else {
                 0.0
             };
-            s.opaque_offsets = opaque.iter().map(offset).collect();
-            s.opaque_yaws = opaque
-                .iter()
-                .map(|p| if p.yaw.is_finite() { p.yaw } else { 0.0 })
-                .collect();
         }
-        for m in &self.media {
+        let opaque: Vec<&Placement> = self.placements.iter().filter(|p| !p.translucent).collect();
+        s.opaque_offsets = opaque.iter().map(|p| offset(p)).collect();
+        s.opaque_yaws = opaque
+            .iter()
+            .map(|p| if p.yaw.is_finite() { p.yaw } else { 0.0 })
+            .collect();
+        if object > 0 {
+            // The kernel's radius in voxels: the first object's radius in its voxels, in this
+            // one's (a radius of one voxel is one voxel of each).
+            let first_voxel = self.first_voxel.max(f32::MIN_POSITIVE);
+            s.radius = self.radius.max(0.0) / first_voxel * bake.grid.voxel_size as f32;
+        }
+        for m in self.media.iter().filter(|m| m.object == object) {
             if let (Some(sigma), Some(ior), Some(roughness), Some(scatter)) = (
                 s.sigma_t.get_mut(m.index),
                 s.ior.get_mut(m.index),
@@ -613,6 +654,7 @@ pub(crate) mod tests {
     #[test]
     fn sigma_t_round_trips_through_colour_and_density() {
         let mut m = MediumControl {
+            object: 0,
             index: 0,
             name: "jelly".into(),
             colour: [1.0; 3],

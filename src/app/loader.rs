@@ -1,13 +1,13 @@
-//! Loading a scene in the background: read a .vnm or bake a scene (cached on disk by
-//! [`crate::scene_cache::load_bake`]), then upload it to the window's device, all on a
-//! `std::thread`, so that the current scene stays interactive.
+//! Loading a scene in the background: read a .vnm or bake each of a scene's translucent objects
+//! (cached on disk by [`crate::scene_cache::load_scene_objects`]), then upload them to the
+//! window's device, all on a `std::thread`, so that the current scene stays interactive.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use vnm_render::Renderer;
+use vnm_render::ObjectsRenderer;
 
 /// Extensions the app opens.
 pub(crate) const EXTENSIONS: [&str; 5] = ["gltf", "glb", "obj", "toml", "vnm"];
@@ -16,8 +16,8 @@ pub(crate) const EXTENSIONS: [&str; 5] = ["gltf", "glb", "obj", "toml", "vnm"];
 pub(crate) struct Loaded {
     /// Where it came from.
     pub(crate) path: PathBuf,
-    /// Its renderer on the window's device.
-    pub(crate) renderer: Renderer,
+    /// Its translucent objects' renderers on the window's device (one for most scenes).
+    pub(crate) objects: ObjectsRenderer,
     /// Time from the request to the upload.
     pub(crate) elapsed: Duration,
     /// The scene file's lights (none for a .vnm file).
@@ -91,19 +91,26 @@ impl LoadJob {
                     "baking (or reading the cached bake)"
                 });
                 let result =
-                    crate::scene_cache::load_scene_bake(&path, &options).and_then(|scene| {
+                    crate::scene_cache::load_scene_objects(&path, &options).and_then(|scene| {
                         set("uploading to the GPU");
-                        let mut renderer =
-                            Renderer::new(device, queue, std::sync::Arc::new(scene.bake))?;
-                        renderer.set_opaque(&scene.opaque)?;
-                        // A light bake's tau table and the cell table are rebuilt when the light
-                        // moves: on worker threads, so that the UI keeps going meanwhile.
-                        renderer.set_table_build(vnm_render::TableBuildMode::Background)?;
-                        // A cell table too large for the device: the smooth lookup, with a warning.
-                        renderer.set_cell_fallback(true);
+                        let bakes = scene
+                            .objects
+                            .into_iter()
+                            .map(|(name, bake)| (name, std::sync::Arc::new(bake)))
+                            .collect();
+                        let mut objects = ObjectsRenderer::new(device, queue, bakes)?;
+                        objects.set_opaque(&scene.opaque)?;
+                        for renderer in objects.renderers_mut() {
+                            // A light bake's tau table and the cell table are rebuilt when the
+                            // light moves: on worker threads, so that the UI keeps going.
+                            renderer.set_table_build(vnm_render::TableBuildMode::Background)?;
+                            // A cell table too large for the device: the smooth lookup, with a
+                            // warning.
+                            renderer.set_cell_fallback(true);
+                        }
                         Ok(Loaded {
                             path,
-                            renderer,
+                            objects,
                             elapsed: started.elapsed(),
                             lights: scene.lights,
                             cameras: scene.cameras,

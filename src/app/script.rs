@@ -439,6 +439,7 @@ mod tests {
         assert!(parse_assignment("view=difference").is_err());
         let mut c = Controls::for_bake(&super::super::controls::tests::tiny_bake(), None);
         c.media = vec![MediumControl {
+            object: 0,
             index: 0,
             name: "jelly".into(),
             colour: [1.0; 3],

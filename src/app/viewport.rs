@@ -13,6 +13,8 @@ use super::view_blit::{self, BlitSource};
 
 /// The texture the window shows.
 struct ViewTexture {
+    /// The texture (a scene of several objects writes its composed frame into it).
+    texture: wgpu::Texture,
     /// The display pass's target (encodes sRGB on write).
     view: wgpu::TextureView,
     /// The same texture bound for the blit, in the window's encoding.
@@ -27,6 +29,8 @@ struct Drawn {
     display: DisplaySettings,
     compare: Compare,
     reference_version: u64,
+    /// The other objects' settings of a scene of several (empty for one).
+    others: Vec<RenderSettings>,
 }
 
 /// A rendered frame.
@@ -86,7 +90,9 @@ impl Viewport {
             "vnm view",
             (width, height),
             DISPLAY_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_DST,
             &[read_format],
         ));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
@@ -97,6 +103,7 @@ impl Viewport {
         let blit = BlitSource::new(rs, &read_view)
             .ok_or_else(|| anyhow::anyhow!("the view's blit pipeline was not installed"))?;
         self.texture = Some(ViewTexture {
+            texture,
             view,
             blit,
             size: (width, height),
@@ -126,6 +133,7 @@ impl Viewport {
             display: *display,
             compare,
             reference_version: reference.map_or(0, |r| r.1),
+            others: Vec::new(),
         };
         let render = force
             || self.drawn.as_ref().is_none_or(|d| {
@@ -162,6 +170,62 @@ impl Viewport {
             timings,
             elapsed: clock.elapsed(),
             rendered: render,
+        }))
+    }
+
+    /// [`Self::update`] of a scene of several translucent objects (`settings[k]` object `k`'s):
+    /// rendered, composed on the CPU ([`vnm_render::ObjectsRenderer::read_image`]), tone-mapped
+    /// as `vnm render` writes PNGs and uploaded. The debug views and comparisons show the
+    /// radiance.
+    pub(crate) fn update_objects(
+        &mut self,
+        rs: &egui_wgpu::RenderState,
+        objects: &mut vnm_render::ObjectsRenderer,
+        settings: &[RenderSettings],
+        display: &DisplaySettings,
+        force: bool,
+    ) -> anyhow::Result<Option<FrameReport>> {
+        let clock = Instant::now();
+        let Some((first, others)) = settings.split_first() else {
+            return Ok(None);
+        };
+        self.ensure_texture(rs, first.width, first.height)?;
+        let next = Drawn {
+            settings: first.clone(),
+            display: *display,
+            compare: Compare::Off,
+            reference_version: 0,
+            others: others.to_vec(),
+        };
+        if !force && self.drawn.as_ref() == Some(&next) {
+            return Ok(None);
+        }
+        self.drawn = Some(next);
+        let timings = objects.render(settings)?;
+        let image = objects.read_image()?;
+        let rgba = vnm_render::model::tonemap::to_srgb8_over(
+            &image.aovs.radiance_rgba(),
+            image.background.as_deref(),
+            display.exposure,
+            display.tone_map,
+        );
+        let Some(target) = &self.texture else {
+            anyhow::bail!("the view texture was not created");
+        };
+        rs.queue.write_texture(
+            target.texture.as_image_copy(),
+            &rgba,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * first.width),
+                rows_per_image: Some(first.height),
+            },
+            target.texture.size(),
+        );
+        Ok(Some(FrameReport {
+            timings,
+            elapsed: clock.elapsed(),
+            rendered: true,
         }))
     }
 }

@@ -194,6 +194,41 @@ fn under_display() {
         o_view.iter().zip(&view).any(|(p, q)| differs(*p, *q, 8)),
         "the orbit did not turn the camera"
     );
+
+    // A scene of two translucent objects: each rendered by its own frame (the caster passes
+    // run), and one of them moved by name through the object list.
+    let scene = crate::render_objects::write_objects_scene(dir.path());
+    let scene = scene.display().to_string();
+    let (two, moved) = (dir.path().join("two.png"), dir.path().join("moved.png"));
+    let lookup = ["--set", "lookup=smooth", "--res", "12"];
+    let t = run_view(&two, &[&[scene.as_str()][..], &lookup[..]].concat());
+    assert_eq!(t.json["state"], "final", "{}", t.json);
+    assert!(
+        t.json["pass_ms"].get("caster").is_some(),
+        "no caster pass: {}",
+        t.json
+    );
+    let m = run_view(
+        &moved,
+        &[
+            &[scene.as_str(), "--set", "object.amber.translate=0,0.6,0"][..],
+            &lookup[..],
+        ]
+        .concat(),
+    );
+    let (t_image, m_image) = (
+        image::open(&two).expect("screenshot PNG").to_rgba8(),
+        image::open(&moved).expect("screenshot PNG").to_rgba8(),
+    );
+    let moved_px = pixels(&t_image, t.view)
+        .iter()
+        .zip(pixels(&m_image, m.view))
+        .filter(|(p, q)| differs(**p, *q, 8))
+        .count();
+    assert!(
+        moved_px > 100,
+        "only {moved_px} pixels changed when the amber moved"
+    );
 }
 
 #[test]

@@ -13,7 +13,7 @@ use exr::prelude::*;
 
 /// Writes `objects.gltf` + `objects.bin` into `dir`: the jelly cube (edge 1) at x = -1.5, the
 /// amber cube (edge 0.6) at x = 1.5, both above a 12 x 0.1 x 12 floor.
-fn write_objects_scene(dir: &Path) -> PathBuf {
+pub(crate) fn write_objects_scene(dir: &Path) -> PathBuf {
     let boxes = [
         ([-2.0, 0.5, -0.5], [-1.0, 1.5, 0.5]),
         ([1.2, 0.5, -0.3], [1.8, 1.1, 0.3]),

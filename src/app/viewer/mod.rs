@@ -51,8 +51,24 @@ pub(crate) struct Config {
 
 /// The loaded scene.
 struct Scene {
-    renderer: vnm_render::Renderer,
+    /// Its translucent objects' renderers: one for most scenes, rendered as it always was; a
+    /// scene of several renders them all ([`vnm_render::ObjectsRenderer`]).
+    objects: vnm_render::ObjectsRenderer,
     info: SceneInfo,
+}
+
+impl Scene {
+    /// The first translucent object's renderer (the only one of most scenes).
+    fn renderer(&self) -> &vnm_render::Renderer {
+        self.objects
+            .renderer(0)
+            .expect("a scene has a translucent object")
+    }
+
+    /// Whether `what` holds of any object's renderer (a table building, a build finished).
+    fn any(&self, what: impl Fn(&vnm_render::Renderer) -> bool) -> bool {
+        (0..self.objects.len()).any(|k| self.objects.renderer(k).is_some_and(&what))
+    }
 }
 
 /// The CPU reference and what it was computed with.
@@ -192,14 +208,17 @@ impl Viewer {
     }
 
     fn finish_load(&mut self, loaded: Loaded) {
-        let bake = loaded.renderer.bake();
+        let Some(first) = loaded.objects.renderer(0) else {
+            return;
+        };
+        let bake = first.bake();
         let info = SceneInfo {
             path: loaded.path.clone(),
             bake: Arc::clone(bake),
-            lut_bindings: loaded.renderer.lut_bindings(),
+            lut_bindings: first.lut_bindings(),
             load_time: loaded.elapsed,
             opaque: {
-                let o = loaded.renderer.opaque();
+                let o = first.opaque();
                 o.names
                     .iter()
                     .cloned()
@@ -207,8 +226,11 @@ impl Viewer {
                     .collect()
             },
         };
+        let bakes: Vec<&vnm_bake::Bake> = (0..loaded.objects.len())
+            .filter_map(|k| loaded.objects.renderer(k).map(|r| r.bake().as_ref()))
+            .collect();
         let first = self.controls.is_none();
-        let mut controls = Controls::for_bake(bake, self.controls.as_ref());
+        let mut controls = Controls::for_bakes(&bakes, self.controls.as_ref());
         if !info.opaque.is_empty() {
             // The scene brings its own surroundings: the ground plane would lie over them.
             controls.ground = false;
@@ -230,23 +252,28 @@ impl Viewer {
             .iter()
             .map(|c| (c.name.clone(), crate::lights::camera_pose(c)))
             .collect();
-        controls.placements = std::iter::once(crate::app::controls::Placement {
-            name: crate::scene_cache::object_name(&loaded.path),
-            translucent: true,
-            offset: [0.0; 3],
-            yaw: 0.0,
-        })
-        .chain(
-            info.opaque
-                .iter()
-                .map(|(name, _)| crate::app::controls::Placement {
-                    name: name.clone(),
-                    translucent: false,
-                    offset: [0.0; 3],
-                    yaw: 0.0,
-                }),
-        )
-        .collect();
+        controls.placements = loaded
+            .objects
+            .names()
+            .map(|name| crate::app::controls::Placement {
+                name: name.to_owned(),
+                translucent: true,
+                offset: [0.0; 3],
+                yaw: 0.0,
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .chain(
+                info.opaque
+                    .iter()
+                    .map(|(name, _)| crate::app::controls::Placement {
+                        name: name.clone(),
+                        translucent: false,
+                        offset: [0.0; 3],
+                        yaw: 0.0,
+                    }),
+            )
+            .collect();
         if first && self.rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
             // A software adapter shades every pixel on the CPU: start at half resolution.
             controls.render_scale = CPU_RENDER_SCALE;
@@ -261,7 +288,7 @@ impl Viewer {
         self.env_uploaded = None;
         self.path_text = loaded.path.display().to_string();
         self.scene = Some(Scene {
-            renderer: loaded.renderer,
+            objects: loaded.objects,
             info,
         });
         self.viewport.reset();
@@ -433,11 +460,19 @@ impl Viewer {
         let (Some(scene), Some(controls)) = (&self.scene, &self.controls) else {
             return;
         };
+        if scene.objects.len() > 1 {
+            self.error(
+                "reference: the CPU reference renders one translucent object; this scene has \
+                 several"
+                    .into(),
+            );
+            return;
+        }
         let settings = self.reference_settings(scene, controls);
         self.reference_job = Some(ReferenceJob::spawn(
             (
-                scene.renderer.bake().clone(),
-                scene.renderer.opaque_surfaces().to_vec(),
+                scene.renderer().bake().clone(),
+                scene.renderer().opaque_surfaces().to_vec(),
             ),
             settings,
             controls.reference_taps,
@@ -451,7 +486,7 @@ impl Viewer {
             self.frame_size.1,
             controls.reference_size,
         );
-        let mut s = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        let mut s = controls.render_settings(scene.renderer().bake(), &self.camera, w, h);
         s.timed = false;
         s
     }

@@ -140,7 +140,7 @@ impl Viewer {
             }
         }
         if let Some((path, env)) = &self.env {
-            scene.renderer.set_environment(env);
+            scene.objects.set_environment(env);
             self.env_uploaded = Some(path.clone());
             self.viewport.reset();
         }
@@ -157,16 +157,16 @@ impl Viewer {
         let w = ((rect.width() * scale).round() as u32).clamp(1, limit);
         let h = ((rect.height() * scale).round() as u32).clamp(1, limit);
         self.frame_size = (w, h);
-        let full = controls.render_settings(scene.renderer.bake(), &self.camera, w, h);
+        let full = controls.render_settings(scene.renderer().bake(), &self.camera, w, h);
         let (mut state, mut settings) =
             self.progressive
                 .frame(&full, controls.progressive, Instant::now());
         // While a light bake's tau table is built for these settings, the still view keeps its
         // preview; the frame after the build is done installs the table and renders in full.
-        let table_done = scene.renderer.table_job_finished();
+        let table_done = scene.any(|r| r.table_job_finished());
         if state == FrameState::Final
             && controls.progressive
-            && scene.renderer.tau_table_building()
+            && scene.any(|r| r.tau_table_building())
             && !table_done
         {
             (state, settings) = self.progressive.hold(&full);
@@ -181,18 +181,45 @@ impl Viewer {
         // lacks; the smooth lookup until the cell table is in); the frame after a table is done
         // renders again to install it.
         let force = self.config.continuous || controls.continuous || scripted;
-        let result = self.viewport.update(
-            &self.rs,
-            &mut scene.renderer,
-            &settings,
-            &display,
-            controls.compare,
-            reference,
-            force || table_done,
-        );
+        let result = if scene.objects.len() == 1 {
+            match scene.objects.renderer_mut(0) {
+                Some(renderer) => self.viewport.update(
+                    &self.rs,
+                    renderer,
+                    &settings,
+                    &display,
+                    controls.compare,
+                    reference,
+                    force || table_done,
+                ),
+                None => Ok(None),
+            }
+        } else {
+            // Every object its own media and placement, with the first's preview.
+            let every: Vec<vnm_render::RenderSettings> = (0..scene.objects.len())
+                .filter_map(|k| {
+                    let bake = scene.objects.renderer(k)?.bake();
+                    let own = controls.object_settings(k, bake, &self.camera, (w, h));
+                    Some(vnm_render::RenderSettings {
+                        width: settings.width,
+                        height: settings.height,
+                        taps: settings.taps,
+                        lookup: settings.lookup,
+                        ..own
+                    })
+                })
+                .collect();
+            self.viewport.update_objects(
+                &self.rs,
+                &mut scene.objects,
+                &every,
+                &display,
+                force || table_done,
+            )
+        };
         let (tau_building, cells_building) = (
-            scene.renderer.tau_table_building(),
-            scene.renderer.cell_table_building(),
+            scene.any(|r| r.tau_table_building()),
+            scene.any(|r| r.cell_table_building()),
         );
         let building = tau_building || cells_building;
         match result {
@@ -231,7 +258,7 @@ impl Viewer {
                     || report.timings.cell_table_build.is_some()
                 {
                     self.stats
-                        .record_memory(&scene.renderer.gpu_resources(), sizes);
+                        .record_memory(&scene.objects.gpu_resources(), sizes);
                 }
             }
             Ok(_) => {}

@@ -96,6 +96,38 @@ impl ObjectsRenderer {
         self.objects.get(k).map(|o| &o.renderer)
     }
 
+    /// Object `k`'s renderer, to render it alone (a scene of one object renders through its
+    /// renderer exactly as without [`ObjectsRenderer`]).
+    pub fn renderer_mut(&mut self, k: usize) -> Option<&mut Renderer> {
+        self.objects.get_mut(k).map(|o| &mut o.renderer)
+    }
+
+    /// How many objects.
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// Whether there are none (never: [`Self::new`] takes at least one).
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+
+    /// Every buffer and texture the objects' renderers hold on the GPU, and the caster maps.
+    pub fn gpu_resources(&self) -> Vec<crate::gpu::resources::GpuResource> {
+        let mut all: Vec<_> = self
+            .objects
+            .iter()
+            .flat_map(|o| o.renderer.gpu_resources())
+            .collect();
+        if let Some(maps) = &self.caster_maps {
+            all.push(crate::gpu::resources::GpuResource::texture(
+                "caster maps",
+                maps,
+            ));
+        }
+        all
+    }
+
     /// Every object's renderer, to set what [`Renderer`] sets per object (table builds,
     /// timestamps, light-map reuse).
     pub fn renderers_mut(&mut self) -> impl Iterator<Item = &mut Renderer> {
@@ -118,18 +150,18 @@ impl ObjectsRenderer {
     }
 
     /// The camera of `settings` (one object's) in the scene: its hand-placed pose, or the
-    /// orbit camera around every object's bounding sphere as placed by `offsets`.
+    /// orbit camera around every object's bounding sphere where it was baked (so that moving
+    /// an object does not move the camera).
     fn scene_camera(&self, settings: &[RenderSettings]) -> CameraPose {
         let first = &settings[0];
         if let Some(pose) = first.camera_pose {
             return pose;
         }
         let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
-        for (o, s) in self.objects.iter().zip(settings) {
+        for o in &self.objects {
             let (centre, radius) = bounding_sphere(&o.renderer.bake().mesh.positions);
-            let at = centre + s.object_offset;
-            lo = lo.min(at - glam::Vec3::splat(radius));
-            hi = hi.max(at + glam::Vec3::splat(radius));
+            lo = lo.min(centre - glam::Vec3::splat(radius));
+            hi = hi.max(centre + glam::Vec3::splat(radius));
         }
         let sphere = bounding_sphere(&[lo.to_array(), hi.to_array()]);
         CameraPose::orbit(first.camera_dir, sphere, first.full_size(), first.zoom)
