@@ -38,6 +38,11 @@ pub(crate) struct ObjectsArgs {
     /// Timed frames per count (the median is reported), after one untimed.
     #[arg(long, default_value_t = 5)]
     pub(crate) frames: u32,
+    /// Taps of the CPU reference each object's transmission term is measured against
+    /// (`cpu::reference_objects`, the light through the other objects traced exactly); 0 skips
+    /// it.
+    #[arg(long, default_value_t = 128)]
+    pub(crate) reference_taps: u32,
     /// Output directory for objects.md and objects.csv.
     #[arg(long, default_value = "bench-objects")]
     pub(crate) out: PathBuf,
@@ -103,6 +108,9 @@ struct CountRow {
     frame_ms: f64,
     /// The smallest and largest of the objects' light-map sides (each sized to its window).
     light_maps: (u32, u32),
+    /// Rel RMSE of the transmission term against the reference: (worst object, all objects);
+    /// `None` without the reference.
+    error: Option<(f64, f64)>,
     /// Median ms of every pass reported in the frames' timings, summed over the objects, in the
     /// order they first ran.
     passes: Vec<(&'static str, f64)>,
@@ -253,7 +261,8 @@ fn measure_count(
                 .map(move |p| (Vec3::from(*p) + *o).to_array())
         })
         .collect();
-    renderer.set_opaque(&[vnm_render::model::ground::ground_surface(&points)])?;
+    let floor = vnm_render::model::ground::ground_surface(&points);
+    renderer.set_opaque(std::slice::from_ref(&floor))?;
     for r in renderer.renderers_mut() {
         // Every frame whole: each object's light maps drawn in every frame.
         r.reuse_light_maps(false);
@@ -324,8 +333,77 @@ fn measure_count(
         window_px,
         frame_ms: metrics::median(&frames).unwrap_or(0.0),
         light_maps,
+        error: reference_error(
+            &mut renderer,
+            (bake, &floor),
+            &settings,
+            args.reference_taps,
+        )?,
         passes,
     })
+}
+
+/// The rel RMSE of each object's transmission term against the CPU reference of the scene
+/// (`taps` taps; `None` for 0), in a frame without the see-through term (which the reference
+/// does not hold): the worst object's and all objects' together.
+fn reference_error(
+    renderer: &mut ObjectsRenderer,
+    (bake, floor): (&Arc<vnm_bake::Bake>, &vnm_bake::OpaqueSurface),
+    settings: &[RenderSettings],
+    taps: u32,
+) -> anyhow::Result<Option<(f64, f64)>> {
+    if taps == 0 {
+        return Ok(None);
+    }
+    let plain: Vec<RenderSettings> = settings
+        .iter()
+        .map(|s| RenderSettings {
+            see_through: false,
+            timed: false,
+            ..s.clone()
+        })
+        .collect();
+    renderer.render(&plain)?;
+    let gpu = renderer.read_image()?.aovs.pixels;
+    let pose = renderer
+        .renderer(0)
+        .and_then(|r| r.last_frame())
+        .and_then(|(s, _)| s.camera_pose)
+        .context("the frame has no camera pose")?;
+    let posed: Vec<RenderSettings> = plain
+        .iter()
+        .map(|s| RenderSettings {
+            camera_pose: Some(pose),
+            ..s.clone()
+        })
+        .collect();
+    let pairs: Vec<(&vnm_bake::Bake, &RenderSettings)> =
+        posed.iter().map(|s| (bake.as_ref(), s)).collect();
+    let clock = Instant::now();
+    let reference =
+        vnm_render::cpu::reference_objects(&pairs, std::slice::from_ref(floor), taps)?.pixels;
+    eprintln!(
+        "  reference ({taps} taps): {:.1} s",
+        clock.elapsed().as_secs_f64()
+    );
+    // Per object: sum |gpu - ref|², sum |ref|².
+    let mut sums = vec![(0.0f64, 0.0f64); settings.len()];
+    for (g, r) in gpu.iter().zip(&reference) {
+        if g.mask < 0.5 || r.mask < 0.5 || g.object_id != r.object_id {
+            continue;
+        }
+        let Some(sum) = sums.get_mut(g.object_id.round().max(0.0) as usize) else {
+            continue;
+        };
+        for c in 0..3 {
+            sum.0 += (f64::from(g.transmit[c]) - f64::from(r.transmit[c])).powi(2);
+            sum.1 += f64::from(r.transmit[c]).powi(2);
+        }
+    }
+    let rel = |(d, n): (f64, f64)| if n > 0.0 { (d / n).sqrt() } else { 0.0 };
+    let worst = sums.iter().map(|s| rel(*s)).fold(0.0, f64::max);
+    let all = rel(sums.iter().fold((0.0, 0.0), |a, s| (a.0 + s.0, a.1 + s.1)));
+    Ok(Some((worst, all)))
 }
 
 /// Every pass name in the order the rows first show them.
@@ -503,14 +581,17 @@ fn markdown(rows: &[CountRow], platform: &Platform, args: &ObjectsArgs, command:
          diameters apart on a square-ish grid in x/z, on an opaque floor under them all, seen \
          by the default orbit camera framing them all: {}x{} px, light maps of at most {}² \
          (one set per object, each sized to its window and grid: `objects::object_light_map`; \
-         *light maps*: their sides), every frame whole (no light map reused); median of {} after one \
+         *light maps*: their sides; *rel RMSE*: each object's transmission term against the CPU \
+         reference of the scene, `cpu::reference_objects` with {} taps, the light through the \
+         other objects traced exactly, in a frame without the see-through term: the worst \
+         object's and all objects' together), every frame whole (no light map reused); median of {} after one \
          untimed. *seen*: the objects showing on some pixel; *covered px*: pixels showing a \
          translucent object; *frame px*: the pixels of \
          the objects' frames (the first over the whole image, each other over the window its \
          bounds project into); *frame ms*: wall clock around `ObjectsRenderer::render`; the \
          pass columns: each pass summed over the objects' frames; *other ms*: frame ms less \
          the listed passes; *gather ms / 1000 px*: over the covered pixels.\n\n\
-         | objects | seen | covered px | frame px | light maps | frame ms |",
+         | objects | seen | covered px | frame px | light maps | rel RMSE worst / all | frame ms |",
         platform.label,
         platform.cpu,
         platform.clock,
@@ -518,6 +599,7 @@ fn markdown(rows: &[CountRow], platform: &Platform, args: &ObjectsArgs, command:
         args.size,
         args.size,
         args.light_map,
+        args.reference_taps,
         if args.frames == 1 {
             "1 frame".to_string()
         } else {
@@ -527,7 +609,7 @@ fn markdown(rows: &[CountRow], platform: &Platform, args: &ObjectsArgs, command:
     for c in &columns {
         md.push_str(&format!(" {c} ms |"));
     }
-    md.push_str(" other ms | gather ms / 1000 px |\n|---|---|---|---|---|---|");
+    md.push_str(" other ms | gather ms / 1000 px |\n|---|---|---|---|---|---|---|");
     md.push_str(&"---|".repeat(columns.len() + 2));
     md.push('\n');
     for r in rows {
@@ -537,8 +619,11 @@ fn markdown(rows: &[CountRow], platform: &Platform, args: &ObjectsArgs, command:
         } else {
             format!("{lo}²–{hi}²")
         };
+        let error = r.error.map_or(String::new(), |(worst, all)| {
+            format!("{:.2} % / {:.2} %", 100.0 * worst, 100.0 * all)
+        });
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {sides} | {:.1} |",
+            "| {} | {} | {} | {} | {sides} | {error} | {:.1} |",
             r.objects, r.seen, r.covered_px, r.window_px, r.frame_ms
         ));
         for c in &columns {
@@ -571,7 +656,9 @@ fn csv_field(s: &str) -> String {
 /// empty where it did not run), the adapter on every row.
 fn csv(rows: &[CountRow], platform: &Platform) -> String {
     let columns = pass_columns(rows);
-    let mut csv = String::from("objects,seen,covered_px,frame_px,frame_ms,other_ms,light_map_ms");
+    let mut csv = String::from(
+        "objects,seen,covered_px,frame_px,rel_rmse_worst,rel_rmse_all,frame_ms,other_ms,light_map_ms",
+    );
     for c in &columns {
         csv.push_str(&format!(",{}_ms", c.replace(' ', "_")));
     }
@@ -579,8 +666,11 @@ fn csv(rows: &[CountRow], platform: &Platform) -> String {
     let adapter = csv_field(&platform.adapter);
     let backend = csv_field(&platform.backend);
     for r in rows {
+        let (worst, all) = r.error.map_or((String::new(), String::new()), |(w, a)| {
+            (format!("{w:.5}"), format!("{a:.5}"))
+        });
         csv.push_str(&format!(
-            "{},{},{},{},{:.3},{:.3},{:.3}",
+            "{},{},{},{},{worst},{all},{:.3},{:.3},{:.3}",
             r.objects,
             r.seen,
             r.covered_px,
@@ -629,6 +719,7 @@ mod tests {
     fn row(objects: usize, covered_px: u64, passes: Vec<(&'static str, f64)>) -> CountRow {
         CountRow {
             light_maps: (128, 512),
+            error: None,
             objects,
             covered_px,
             seen: objects,
@@ -674,10 +765,10 @@ mod tests {
         assert_eq!(lines.len(), 3, "{csv}");
         assert_eq!(
             lines[0],
-            "objects,seen,covered_px,frame_px,frame_ms,other_ms,light_map_ms,light_ms,gather_ms,\
+            "objects,seen,covered_px,frame_px,rel_rmse_worst,rel_rmse_all,frame_ms,other_ms,light_map_ms,light_ms,gather_ms,\
              tint_ms,gather_ms_per_1000_px,adapter,backend"
         );
-        assert!(lines[1].starts_with("1,1,500,4196,100.000,85.000,10.000,10.000,5.000,,10.0000,"));
+        assert!(lines[1].starts_with("1,1,500,4196,,,100.000,85.000,10.000,10.000,5.000,,10.0000,"));
         assert!(lines[2].ends_with(",\"soft, 256 bits\",Vulkan"), "{csv}");
         let args = ObjectsArgs {
             counts: vec![1, 2],
@@ -685,11 +776,12 @@ mod tests {
             size: 64,
             light_map: 64,
             frames: 1,
+            reference_taps: 0,
             out: PathBuf::from("x"),
         };
         let md = markdown(&rows, &gpu_less, &args, "vnm bench objects");
         assert!(
-            md.contains("| 2 | 2 | 900 | 4296 | 128²–512² | 200.0 | 20.00 | 8.00 | 1.00 |"),
+            md.contains("| 2 | 2 | 900 | 4296 | 128²–512² |  | 200.0 | 20.00 | 8.00 | 1.00 |"),
             "{md}"
         );
         assert!(md.contains("From 1 object to 2 objects (×2.0)"), "{md}");

@@ -334,6 +334,8 @@ fn object_count_bench_writes_a_row_per_count() {
         "64",
         "--frames",
         "1",
+        "--reference-taps",
+        "16",
         "--out",
         out.path().to_str().expect("utf-8 temp path"),
     ]);
@@ -368,6 +370,12 @@ fn object_count_bench_writes_a_row_per_count() {
         assert_eq!(field(r, "objects"), objects, "{csv}");
         let ms = field(r, "frame_ms");
         assert!(ms > 0.0 && ms.is_finite(), "frame_ms {ms} in {r:?}");
+        // Each object against the reference of the scene (12 voxels, 16 taps: coarse).
+        let (worst, all) = (field(r, "rel_rmse_worst"), field(r, "rel_rmse_all"));
+        assert!(
+            all <= worst && worst < 0.25,
+            "rel RMSE {worst} / {all} in {r:?}"
+        );
     }
     assert!(field(&rows[1], "covered_px") > 0.0, "{csv}");
 }

@@ -150,18 +150,19 @@ impl ObjectsRenderer {
     }
 
     /// The camera of `settings` (one object's) in the scene: its hand-placed pose, or the
-    /// orbit camera around every object's bounding sphere where it was baked (so that moving
-    /// an object does not move the camera).
+    /// orbit camera around every object's bounding sphere as `settings` place them (the
+    /// scene's framing follows its objects, as one object's camera follows it).
     fn scene_camera(&self, settings: &[RenderSettings]) -> CameraPose {
         let first = &settings[0];
         if let Some(pose) = first.camera_pose {
             return pose;
         }
         let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
-        for o in &self.objects {
+        for (o, s) in self.objects.iter().zip(settings) {
             let (centre, radius) = bounding_sphere(&o.renderer.bake().mesh.positions);
-            lo = lo.min(centre - glam::Vec3::splat(radius));
-            hi = hi.max(centre + glam::Vec3::splat(radius));
+            let at = centre + s.object_offset;
+            lo = lo.min(at - glam::Vec3::splat(radius));
+            hi = hi.max(at + glam::Vec3::splat(radius));
         }
         let sphere = bounding_sphere(&[lo.to_array(), hi.to_array()]);
         CameraPose::orbit(first.camera_dir, sphere, first.full_size(), first.zoom)
