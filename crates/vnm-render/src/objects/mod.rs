@@ -298,13 +298,13 @@ impl ObjectsRenderer {
 
     /// The latest frame as one image: per pixel the nearest surface of any object's frame.
     pub fn read_image(&self) -> Result<SceneImage> {
-        let base = self.objects[0].renderer.read_frame()?;
+        let base = self.objects[0].renderer.read_camera_frame()?;
         let mut others = Vec::new();
         for (k, o) in self.objects.iter().enumerate().skip(1) {
             if !o.rendered {
                 continue;
             }
-            let frame = o.renderer.read_frame()?;
+            let frame = o.renderer.read_camera_frame()?;
             let crop = o.crop.unwrap_or(Crop {
                 full_width: frame.width,
                 full_height: frame.height,

@@ -67,13 +67,31 @@ impl Renderer {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
         read_frame::read_frame(
-            &self.device,
-            &self.queue,
+            (&self.device, &self.queue),
             &self.targets,
             settings,
             params,
             &self.opaque,
             (self.uploaded_view_paths(), &self.traced_tau),
+            true,
+        )
+    }
+
+    /// [`Renderer::read_frame`] without the maps from the light (the light maps, light-exit
+    /// maps, coverage map and shadow map are left empty): what the image and its AOVs need
+    /// ([`crate::Aovs::from_frame`], [`FrameData::background`]), a fraction of the read-back.
+    pub fn read_camera_frame(&self) -> Result<FrameData> {
+        let Some((settings, params)) = &self.last else {
+            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
+        };
+        read_frame::read_frame(
+            (&self.device, &self.queue),
+            &self.targets,
+            settings,
+            params,
+            &self.opaque,
+            (self.uploaded_view_paths(), &self.traced_tau),
+            false,
         )
     }
 }

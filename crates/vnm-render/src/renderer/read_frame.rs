@@ -32,21 +32,29 @@ pub(crate) fn read_u32(
     read_u32_texture(device, queue, &pool.get(slot)?.texture)
 }
 
-/// Every target of the latest frame of `settings` and `params`.
+/// Every target of the latest frame of `settings` and `params`; without `light_side`, the maps
+/// from the light (light, light-exit, coverage and shadow maps) are left empty.
 pub(crate) fn read_frame(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
     pool: &TargetPool,
     settings: &RenderSettings,
     params: &FrameParams,
     opaque: &crate::model::opaque::OpaqueGeometry,
     (paths, traced): (&[crate::model::gpu_data::GpuViewPath], &[[f32; 4]]),
+    light_side: bool,
 ) -> Result<FrameData> {
     // The ground pass runs for the ground plane and for the opaque surfaces.
     let ground = settings.ground || !opaque.is_empty();
     let read_if = |on: bool, slot: Slot| -> Result<Vec<[f32; 4]>> {
         if on {
             read_vec4(device, queue, pool, slot)
+        } else {
+            Ok(Vec::new())
+        }
+    };
+    let read_u32_if = |on: bool, slot: Slot| -> Result<Vec<u32>> {
+        if on {
+            read_u32(device, queue, pool, slot)
         } else {
             Ok(Vec::new())
         }
@@ -79,29 +87,21 @@ pub(crate) fn read_frame(
         },
         ground: read_if(ground, Slot::Ground)?,
         ground_shadow: read_if(ground, Slot::GroundShadow)?,
-        shadow_height: if opaque.is_empty() {
-            Vec::new()
-        } else {
-            read_u32(device, queue, pool, Slot::ShadowHeight)?
-                .into_iter()
-                .map(f32::from_bits)
-                .collect()
-        },
+        shadow_height: read_u32_if(light_side && !opaque.is_empty(), Slot::ShadowHeight)?
+            .into_iter()
+            .map(f32::from_bits)
+            .collect(),
         opaque_materials: opaque.materials.clone(),
-        light_exit_ft: read_if(ground, Slot::LightExitFt)?,
-        light_exit_id: if ground {
-            read_u32(device, queue, pool, Slot::LightExitId)?
-        } else {
-            Vec::new()
-        },
-        light_exit_position: read_if(ground, Slot::LightExitPosition)?,
+        light_exit_ft: read_if(light_side && ground, Slot::LightExitFt)?,
+        light_exit_id: read_u32_if(light_side && ground, Slot::LightExitId)?,
+        light_exit_position: read_if(light_side && ground, Slot::LightExitPosition)?,
         camera_position: read_vec4(device, queue, pool, Slot::CameraPosition)?,
         camera_normal: read_vec4(device, queue, pool, Slot::CameraNormal)?,
         camera_id: read_u32(device, queue, pool, Slot::CameraId)?,
-        light_irradiance: read_vec4(device, queue, pool, Slot::LightIrradiance)?,
-        light_vnm: read_u32(device, queue, pool, Slot::LightVnm)?,
-        light_position: read_vec4(device, queue, pool, Slot::LightPosition)?,
-        light_coverage: read_vec4(device, queue, pool, Slot::LightCoverage)?,
+        light_irradiance: read_if(light_side, Slot::LightIrradiance)?,
+        light_vnm: read_u32_if(light_side, Slot::LightVnm)?,
+        light_position: read_if(light_side, Slot::LightPosition)?,
+        light_coverage: read_if(light_side, Slot::LightCoverage)?,
         centre_tau: read_vec4(device, queue, pool, Slot::CentreTau)?,
         transmittance: read_vec4(device, queue, pool, Slot::Transmittance)?,
         settings: settings.clone(),
