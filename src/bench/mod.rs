@@ -49,17 +49,7 @@ pub(crate) fn run_sweep(sweep: &Sweep) -> anyhow::Result<()> {
     for (path, _) in &sweep.scenes {
         anyhow::ensure!(path.is_file(), "scene {} does not exist", path.display());
     }
-    let gpu = vnm_render::headless_device().context("the bench needs a GPU adapter")?;
-    let machine = report::Machine::detect(&gpu);
-    eprintln!(
-        "adapter: {}{}",
-        machine.adapter_label(""),
-        if machine.is_software() {
-            " — a software adapter: timings are CPU rasterisation, not GPU"
-        } else {
-            ""
-        }
-    );
+    let (gpu, machine) = report::bench_device()?;
     let plans: Vec<(PathBuf, u32, Vec<plan::Point>)> = sweep
         .scenes
         .iter()

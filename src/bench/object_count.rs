@@ -194,17 +194,7 @@ pub(crate) fn bench_objects(args: &ObjectsArgs) -> anyhow::Result<()> {
         .path();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let gpu = vnm_render::headless_device().context("the bench needs a GPU adapter")?;
-    let machine = Machine::detect(&gpu);
-    eprintln!(
-        "adapter: {}{}",
-        machine.adapter_label(""),
-        if machine.is_software() {
-            " — a software adapter: timings are CPU rasterisation, not GPU"
-        } else {
-            ""
-        }
-    );
+    let (gpu, machine) = super::report::bench_device()?;
     eprintln!("{BOTTLE}: baking at {}", args.res);
     let options = BakeOptions {
         res: args.res,

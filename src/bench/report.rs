@@ -17,6 +17,24 @@ pub(crate) struct Machine {
     pub(crate) timestamps: bool,
 }
 
+/// The bench's device and the machine it runs on, the adapter named on stderr (a software
+/// adapter said to be one).
+pub(crate) fn bench_device() -> anyhow::Result<(vnm_render::HeadlessDevice, Machine)> {
+    use anyhow::Context;
+    let gpu = vnm_render::headless_device().context("the bench needs a GPU adapter")?;
+    let machine = Machine::detect(&gpu);
+    eprintln!(
+        "adapter: {}{}",
+        machine.adapter_label(""),
+        if machine.is_software() {
+            " — a software adapter: timings are CPU rasterisation, not GPU"
+        } else {
+            ""
+        }
+    );
+    Ok((gpu, machine))
+}
+
 impl Machine {
     /// The machine this runs on and the adapter of `gpu`.
     pub(crate) fn detect(gpu: &vnm_render::HeadlessDevice) -> Self {

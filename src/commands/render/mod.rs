@@ -127,23 +127,10 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             );
             let mut renderer = Renderer::new(d.device, d.queue, bake.clone())?;
             renderer.set_opaque(&opaque)?;
-            renderer.use_gpu_timestamps(d.timestamps)?;
             if let Some(env) = &env {
                 renderer.set_environment(env);
             }
-            // The timed frame is a whole frame: its light pass runs too.
-            renderer.reuse_light_maps(false);
-            renderer.set_cell_fallback(args.lookup.is_none());
-            match args.table_search.as_str() {
-                "gpu" => renderer.set_table_search(Processor::Gpu),
-                "cpu" => renderer.set_table_search(Processor::Cpu),
-                _ => {}
-            }
-            match args.table_trace.as_str() {
-                "gpu" => renderer.set_table_trace(Processor::Gpu),
-                "cpu" => renderer.set_table_trace(Processor::Cpu),
-                _ => {}
-            }
+            configure(&mut renderer, args, d.timestamps)?;
             eprintln!("LUT in {} storage binding(s)", renderer.lut_bindings());
             // The first frame builds pipelines and targets; time the second.
             // A light bake's first frame builds its tau table, which the second reuses.
@@ -230,6 +217,26 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         reference.as_ref(),
         stats.as_deref(),
     )
+}
+
+/// What the arguments set on a renderer (each object's in a scene of several): timestamps where
+/// the device has them, every frame whole (the timed frame's light passes run too), the cell
+/// table's fallback, where the tables are searched and traced.
+fn configure(renderer: &mut Renderer, args: &RenderArgs, timestamps: bool) -> anyhow::Result<()> {
+    renderer.use_gpu_timestamps(timestamps)?;
+    renderer.reuse_light_maps(false);
+    renderer.set_cell_fallback(args.lookup.is_none());
+    match args.table_search.as_str() {
+        "gpu" => renderer.set_table_search(Processor::Gpu),
+        "cpu" => renderer.set_table_search(Processor::Cpu),
+        _ => {}
+    }
+    match args.table_trace.as_str() {
+        "gpu" => renderer.set_table_trace(Processor::Gpu),
+        "cpu" => renderer.set_table_trace(Processor::Cpu),
+        _ => {}
+    }
+    Ok(())
 }
 
 /// The settings every object of the scene shares, from the arguments: size (times the

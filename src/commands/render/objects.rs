@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use vnm_render::{ObjectsRenderer, Processor, RenderSettings};
+use vnm_render::{ObjectsRenderer, RenderSettings};
 
 use super::args::RenderArgs;
 use super::media::{apply_roughness, apply_scatter, apply_sigma_t, apply_translate, apply_turn};
@@ -122,20 +122,7 @@ pub(super) fn run(
         renderer.set_environment(env);
     }
     for r in renderer.renderers_mut() {
-        r.use_gpu_timestamps(d.timestamps)?;
-        // The timed frame is a whole frame: its light passes run too.
-        r.reuse_light_maps(false);
-        r.set_cell_fallback(args.lookup.is_none());
-        match args.table_search.as_str() {
-            "gpu" => r.set_table_search(Processor::Gpu),
-            "cpu" => r.set_table_search(Processor::Cpu),
-            _ => {}
-        }
-        match args.table_trace.as_str() {
-            "gpu" => r.set_table_trace(Processor::Gpu),
-            "cpu" => r.set_table_trace(Processor::Cpu),
-            _ => {}
-        }
+        super::configure(r, args, d.timestamps)?;
     }
     // The first frame builds pipelines, targets and tables; time the second.
     renderer.render(&settings)?;

@@ -54,10 +54,13 @@ fn depths(frame: &FrameData) -> Vec<f32> {
         .collect()
 }
 
-/// The scene's image from the whole-image frame of its first object and the windowed frames
-/// of the others (`(frame, crop)`; their index is their object's, from 1).
-pub(crate) fn composite(base: &FrameData, others: &[(usize, FrameData, Crop)]) -> SceneImage {
-    let objects = 1 + others.iter().map(|(k, ..)| *k).max().unwrap_or(0);
+/// The scene's image of `objects` translucent objects from the whole-image frame of the first
+/// and the windowed frames of the others rendered (`(index, frame, crop)`).
+pub(crate) fn composite(
+    base: &FrameData,
+    others: &[(usize, FrameData, Crop)],
+    objects: usize,
+) -> SceneImage {
     let mut aovs = scene_aovs(base, 0, objects);
     let mut background = base.background();
     let mut depth = depths(base);

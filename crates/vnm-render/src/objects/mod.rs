@@ -313,7 +313,7 @@ impl ObjectsRenderer {
             });
             others.push((k, frame, crop));
         }
-        Ok(composite::composite(&base, &others))
+        Ok(composite::composite(&base, &others, self.objects.len()))
     }
 }
 

@@ -21,11 +21,7 @@ impl Renderer {
         self.place_for(settings)?;
         let count = settings.lights().count();
         let mut sources = Vec::with_capacity(count);
-        let timing = match (settings.timed, self.gpu_timestamps) {
-            (false, _) => Timing::Off,
-            (true, false) => Timing::WallClock,
-            (true, true) => Timing::GpuTimestamps,
-        };
+        let timing = self.timing_for(settings);
         let mut timings = FrameTimings {
             timing,
             ..FrameTimings::default()

@@ -23,11 +23,7 @@ impl Renderer {
         self.queue
             .write_buffer(&self.media_buffer, 0, bytemuck::bytes_of(&params.media));
         let size = self.frame_size(settings, &params);
-        let timing = match (settings.timed, self.gpu_timestamps) {
-            (false, _) => Timing::Off,
-            (true, false) => Timing::WallClock,
-            (true, true) => Timing::GpuTimestamps,
-        };
+        let timing = self.timing_for(settings);
         let inputs = LightInputs::of(&params, self.bake.media.len());
         let reuse = self.reuse_light_maps || std::mem::take(&mut self.maps_of_this_frame);
         let light_reused = reuse && self.light_inputs.as_ref() == Some(&inputs);
@@ -280,6 +276,15 @@ impl Renderer {
         }
         // A table for another light places nothing right: the smooth lookup meanwhile.
         Ok((self.cells.matches(&inputs), build))
+    }
+
+    /// How a frame of `settings` is timed.
+    pub(super) fn timing_for(&self, settings: &RenderSettings) -> Timing {
+        match (settings.timed, self.gpu_timestamps) {
+            (false, _) => Timing::Off,
+            (true, false) => Timing::WallClock,
+            (true, true) => Timing::GpuTimestamps,
+        }
     }
 
     /// Places the opaque surfaces as `settings` asks (see [`Renderer::place_opaque`]).

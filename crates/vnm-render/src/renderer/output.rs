@@ -63,24 +63,18 @@ impl Renderer {
     /// the parameters are those of one light (the maps and AOVs the last's, the parameters the
     /// first's), so the CPU twins take frames of one light.
     pub fn read_frame(&self) -> Result<FrameData> {
-        let Some((settings, params)) = &self.last else {
-            return Err(RenderError::Gpu("nothing has been rendered yet".into()));
-        };
-        read_frame::read_frame(
-            (&self.device, &self.queue),
-            &self.targets,
-            settings,
-            params,
-            &self.opaque,
-            (self.uploaded_view_paths(), &self.traced_tau),
-            true,
-        )
+        self.read_back(true)
     }
 
     /// [`Renderer::read_frame`] without the maps from the light (the light maps, light-exit
     /// maps, coverage map and shadow map are left empty): what the image and its AOVs need
     /// ([`crate::Aovs::from_frame`], [`FrameData::background`]), a fraction of the read-back.
     pub fn read_camera_frame(&self) -> Result<FrameData> {
+        self.read_back(false)
+    }
+
+    /// The latest frame's targets, the maps from the light with them when `light_side`.
+    fn read_back(&self, light_side: bool) -> Result<FrameData> {
         let Some((settings, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
@@ -91,7 +85,7 @@ impl Renderer {
             params,
             &self.opaque,
             (self.uploaded_view_paths(), &self.traced_tau),
-            false,
+            light_side,
         )
     }
 }
