@@ -385,17 +385,64 @@ fn moving_an_object_gives_the_pixels_of_baking_it_in_place() {
 #[test]
 fn the_stacked_slabs_match_the_reference_of_several_objects() {
     let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
-    let high = slab("high", HIGH, HIGH_AT, HIGH_SIGMA);
-    let Some(mut r) = objects_renderer(&[("low", &low), ("high", &high)]) else {
-        return;
-    };
-    r.set_opaque(&[floor()]).expect("floor");
     // A 1024² light map asked for: each slab takes what its window needs (object_light_map).
     let look = RenderSettings {
         light_map: 1024,
         ..stacked_look(&low)
     };
-    let gpu = render(&mut r, &[&low, &high], &look);
+    let Some(errors) = reference_errors(&look) else {
+        return;
+    };
+    // Measured 0.52 % and 0.17 % (16 voxels across each slab, the smooth lookup; each slab's
+    // light map 128², what its window of about 60 px asks for).
+    assert!(errors.low < 0.02 && errors.high < 0.02, "{errors:?}");
+    assert!(errors.unshadowed > 3.0 * errors.low, "{errors:?}");
+}
+
+#[test]
+fn a_second_light_from_a_point_casts_through_the_other_slab_too() {
+    // The directional light and a point light above and behind, towards the light: each light
+    // its own caster maps (entry `light_index * MAX_CASTERS` on), the point light's cast in
+    // perspective; the reference sums both lights.
+    let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
+    let mut look = stacked_look(&low);
+    look.extra_lights = vec![(
+        vnm_render::Light::Point {
+            position: Vec3::new(0.5, 7.0, -6.0),
+            range: None,
+        },
+        [40.0; 3],
+    )];
+    let Some(errors) = reference_errors(&look) else {
+        return;
+    };
+    assert!(errors.low < 0.02 && errors.high < 0.02, "{errors:?}");
+    assert!(errors.unshadowed > 3.0 * errors.low, "{errors:?}");
+}
+
+/// Mean relative errors of the stacked slabs' transmission terms against the reference of
+/// several objects.
+#[derive(Debug)]
+#[allow(dead_code)]
+struct ReferenceErrors {
+    /// The lower slab's.
+    low: f64,
+    /// The upper slab's.
+    high: f64,
+    /// The lower slab's against its own reference without the upper (what the shadow changes).
+    unshadowed: f64,
+    /// Pixels of each.
+    pixels: (usize, usize),
+}
+
+/// Renders the slab over the slab over the floor with `look` and measures it against
+/// `cpu::reference_objects` (256 taps); `None` without a device.
+fn reference_errors(look: &RenderSettings) -> Option<ReferenceErrors> {
+    let low = slab("low", LOW, (0.0, 0.0), LOW_SIGMA);
+    let high = slab("high", HIGH, HIGH_AT, HIGH_SIGMA);
+    let mut r = objects_renderer(&[("low", &low), ("high", &high)])?;
+    r.set_opaque(&[floor()]).expect("floor");
+    let gpu = render(&mut r, &[&low, &high], look);
     let pose = r
         .renderer(0)
         .and_then(|o| o.last_frame())
@@ -403,14 +450,14 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
         .expect("posed");
     let posed = |bake: &vnm_bake::Bake| RenderSettings {
         camera_pose: Some(pose),
-        ..like(bake, &look)
+        ..like(bake, look)
     };
     let (s_low, s_high) = (posed(&low), posed(&high));
     let reference =
         vnm_render::cpu::reference_objects(&[(&low, &s_low), (&high, &s_high)], &[floor()], 256)
             .expect("reference")
             .pixels;
-    // The lower slab's own reference, without the upper's shadow: what the shadow changes.
+    // The lower slab's own reference, without the upper's shadow.
     let alone = vnm_render::cpu::reference_with_opaque(&low, &[floor()], &s_low, 256)
         .expect("reference")
         .0
@@ -433,17 +480,14 @@ fn the_stacked_slabs_match_the_reference_of_several_objects() {
             assert_eq!(p.object_id, q.object_id, "which object");
         }
     }
-    let (low_err, low_n) = error(0.0, &reference);
-    let (high_err, high_n) = error(1.0, &reference);
-    let (unshadowed, _) = error(0.0, &alone);
-    eprintln!(
-        "mean relative error against the reference: lower {low_err:.4} ({low_n} px), upper \
-         {high_err:.4} ({high_n} px); the lower against its reference without the upper's \
-         shadow {unshadowed:.4}"
-    );
-    assert!(low_n > 100 && high_n > 100, "{low_n} {high_n}");
-    // Measured 0.52 % and 0.17 % (16 voxels across each slab, the smooth lookup; each slab's
-    // light map 128², what its window of about 60 px asks for).
-    assert!(low_err < 0.02 && high_err < 0.02, "{low_err} {high_err}");
-    assert!(unshadowed > 3.0 * low_err, "{unshadowed} against {low_err}");
+    let ((low_err, low_n), (high_err, high_n)) = (error(0.0, &reference), error(1.0, &reference));
+    let errors = ReferenceErrors {
+        low: low_err,
+        high: high_err,
+        unshadowed: error(0.0, &alone).0,
+        pixels: (low_n, high_n),
+    };
+    eprintln!("against the reference of several objects: {errors:?}");
+    assert!(low_n > 100 && high_n > 100, "{errors:?}");
+    Some(errors)
 }
