@@ -66,6 +66,12 @@ struct ObjectStats {
     /// The translucent object's media, in painter's order.
     media: Vec<String>,
     triangles: usize,
+    /// The translucent object's light-map side in the frame, texels (in a scene of several,
+    /// sized to its window on screen).
+    light_map: Option<u32>,
+    /// The window of the image the translucent object's frame covered: x, y, width, height
+    /// (the whole image for the first object and for a scene of one).
+    window: Option<[u32; 4]>,
 }
 
 /// One light of the frame.
@@ -206,6 +212,11 @@ fn document(
                 bake_mib: Some(crate::bake_stats::mib(crate::bake_stats::bake_bytes(bake))),
                 media: bake.media.iter().map(|m| m.name.clone()).collect(),
                 triangles: bake.mesh.triangles.len(),
+                light_map: r.last_frame().map(|(s, _)| s.light_map),
+                window: r.last_frame().map(|(s, _)| {
+                    let (x, y) = s.crop.map_or((0, 0), |c| (c.x, c.y));
+                    [x, y, s.width, s.height]
+                }),
             }
         })
         .collect();
@@ -222,6 +233,8 @@ fn document(
                 bake_mib: None,
                 media: Vec::new(),
                 triangles: opaque.triangle_counts[i],
+                light_map: None,
+                window: None,
             }),
     );
     let stats = RenderStats {
