@@ -31,6 +31,26 @@ impl Renderer {
                 break;
             };
             let params = self.params(&lit)?;
+            let source = CasterSource {
+                placement: params.placement,
+                light_from_world: params.frame.light_from_world,
+                light: params.lamp,
+                side: crate::model::limits::caster_side(lit.light_map),
+            };
+            let inputs = LightInputs::of(&params, self.bake.media.len());
+            let cast = (inputs.clone(), params.media, layer(k), maps.clone());
+            // One light that has not changed (nor the media, nor where the map goes): the map
+            // in the array and the light maps in the pool are still this frame's.
+            let unchanged = count == 1
+                && self.reuse_light_maps
+                && self.cast.as_ref() == Some(&cast)
+                && self.light_inputs.as_ref() == Some(&inputs)
+                && self.exit_inputs.as_ref() == Some(&inputs);
+            if unchanged {
+                sources.push(source);
+                continue;
+            }
+            self.cast = None;
             self.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&params.frame));
             self.queue
@@ -71,17 +91,14 @@ impl Renderer {
             );
             self.queue.submit([encoder.finish()]);
             // One light: the maps in the pool are the frame's; several: the last light's.
-            let inputs = (count == 1).then(|| LightInputs::of(&params, self.bake.media.len()));
+            let inputs = (count == 1).then_some(inputs);
             self.maps_of_this_frame = inputs.is_some();
+            self.cast = inputs.is_some().then_some(cast);
             self.light_inputs = inputs.clone();
             self.exit_inputs = inputs;
             self.coverage_level = None;
-            sources.push(CasterSource {
-                placement: params.placement,
-                light_from_world: params.frame.light_from_world,
-                light: params.lamp,
-                side: size.caster,
-            });
+            debug_assert_eq!(source.side, size.caster);
+            sources.push(source);
         }
         Ok((sources, timings))
     }

@@ -185,6 +185,10 @@ pub struct Renderer {
     /// [`Renderer::render_casters`] drew this frame's light and light-exit maps: the next
     /// [`Renderer::render`] reuses them even without [`Renderer::reuse_light_maps`].
     maps_of_this_frame: bool,
+    /// What this object's caster map in the objects' array was drawn from, for a frame of one
+    /// light (its light inputs, media, layer and the array): a frame that would draw the same
+    /// with [`Renderer::reuse_light_maps`] on draws nothing.
+    cast: Option<(LightInputs, MediaUniforms, u32, wgpu::Texture)>,
     /// What the light-exit maps in the pool were rendered from (`None`: none valid).
     exit_inputs: Option<LightInputs>,
     /// The environment's diffuse radiance straight up (the ground's ambient light).
@@ -310,6 +314,7 @@ impl Renderer {
             coverage_level: None,
             reuse_light_maps: true,
             maps_of_this_frame: false,
+            cast: None,
             exit_inputs: None,
             ambient: glam::Vec3::ZERO,
             light_table: (bake_is_light).then(|| table_job::TableState::new(tracers.clone())),
