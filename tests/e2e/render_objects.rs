@@ -122,7 +122,24 @@ fn a_scene_of_two_objects_bakes_each_on_its_own_grid_and_shows_all_three() {
             "{}: voxel {voxel}",
             o["name"]
         );
+        // Its light map sized to its window (128 here, what the run asks for at most) and the
+        // window inside the 128x64 image.
+        assert_eq!(o["light_map"], 128, "{o}");
+        let w: Vec<u64> = o["window"]
+            .as_array()
+            .expect("window")
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        assert!(
+            w[0] + w[2] <= 128 && w[1] + w[3] <= 64 && w[2] > 0 && w[3] > 0,
+            "{o}"
+        );
     }
+    // The first object's frame covers the whole image, the amber's a small window.
+    assert_eq!(objects[0]["window"], serde_json::json!([0, 0, 128, 64]));
+    let window = |k: usize| objects[1]["window"][k].as_u64().unwrap();
+    assert!(window(2) * window(3) < 128 * 64 / 4, "{}", objects[1]);
     let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
     let (ids, mask) = (channel(&image, "object_id"), channel(&image, "mask"));
     let count = |id: f32| ids.iter().filter(|v| **v == id).count();
