@@ -269,3 +269,46 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
     );
     assert!(!dir.path().join("none.png").exists(), "no partial output");
 }
+
+#[test]
+fn the_reference_shades_the_floor_as_the_gpu_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path());
+    let render = |method: &str, png: &str, aov: Option<&Path>| {
+        let mut c = common::vnm_command();
+        c.arg("render")
+            .arg(&scene)
+            .args(["--method", method, "--reference-taps", "64"])
+            .args(["--res", "16", "--size", "64x64", "--light-map", "256"])
+            .args(["--light", "90,45", "--camera", "0,40", "--no-reflect"])
+            .arg("-o")
+            .arg(dir.path().join(png));
+        if let Some(aov) = aov {
+            c.arg("--aov").arg(aov);
+        }
+        common::ok(&c.output().expect("run vnm render"));
+        image::open(dir.path().join(png)).expect("PNG").to_rgb8()
+    };
+    let aov = dir.path().join("aov.exr");
+    let gpu = render("vnm", "gpu.png", Some(&aov));
+    let reference = render("reference", "reference.png", None);
+    let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
+    let ids = channel(&image, "object_id");
+    // The floor: lit, in the cube's coloured shadow and under the environment's light, in
+    // both (8-bit sRGB; the GPU's shadow map and VNM shadow against the reference's rays).
+    let (mut sum, mut n) = (0u64, 0u64);
+    for ((g, r), id) in gpu.pixels().zip(reference.pixels()).zip(&ids) {
+        if *id == 1.0 {
+            sum += (0..3)
+                .map(|c| (g.0[c] as i64 - r.0[c] as i64).unsigned_abs())
+                .sum::<u64>();
+            n += 3;
+        }
+    }
+    let mean = sum as f64 / n.max(1) as f64;
+    eprintln!(
+        "floor: {} px, mean |gpu - reference| {mean:.2} of 255",
+        n / 3
+    );
+    assert!(n > 1500 && mean < 2.0, "{n} {mean}");
+}

@@ -100,10 +100,15 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 if settings.environment {
                     cpu::add_environment(&mut img, env, &settings, &params);
                 }
-                if settings.background {
-                    let behind = cpu::background(env, &settings, &params);
-                    background = Some(behind.iter().map(|b| b.extend(1.0).to_array()).collect());
-                }
+            }
+            if settings.background || !opaque.is_empty() {
+                // The opaque surfaces lit exactly, and the environment behind.
+                background = Some(cpu::reference_surroundings(
+                    &bake,
+                    &opaque,
+                    &settings,
+                    env.as_ref(),
+                )?);
             }
             // After the reflections: it blends the transmission and sums the radiance anew.
             cpu::add_see_through(&mut img, &bake, &settings, env.as_ref())?;

@@ -10,6 +10,7 @@ mod quadrature;
 mod raymarch;
 mod reference;
 mod reference_objects;
+mod reference_surroundings;
 mod reflect;
 mod see_through;
 mod traced_taps;
@@ -28,6 +29,7 @@ pub use reference::{
     Convergence, DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
 pub use reference_objects::reference_objects;
+pub use reference_surroundings::reference_surroundings;
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use see_through::{add_see_through, see_through_at, see_through_twin, SeenEnvironment};
 pub use traced_taps::{traced_taps, TapMaps};

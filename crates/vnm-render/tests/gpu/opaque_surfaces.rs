@@ -515,3 +515,63 @@ fn turning_an_opaque_surface_gives_the_pixels_of_building_it_turned() {
     let e = turned.render(&plain).expect_err("a NaN yaw").to_string();
     assert!(e.contains("yaw"), "{e}");
 }
+
+#[test]
+fn the_reference_shades_the_opaque_surfaces_as_the_ground_pass_does() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let env = PrefilteredEnv::new(&EnvMap::studio());
+    r.set_environment(&env);
+    let metal = OpaqueMaterial {
+        base_color: [0.9, 0.7, 0.3],
+        metallic: 1.0,
+        roughness: 0.3,
+    };
+    let surfaces = [floor(), sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), metal)];
+    r.set_opaque(&surfaces).expect("opaque");
+    let mut s = settings(&bake);
+    s.environment = true;
+    s.background = true;
+    let frame = common::render(&mut r, &s);
+    let gpu = frame.background().expect("opaque surfaces are shown");
+    let reference = cpu::reference_surroundings(&bake, &surfaces, &s, Some(&env)).expect("ref");
+    // Over the opaque surfaces: the GPU's shadow map and VNM shadow against exact rays, its f16
+    // environment maps against the same maps sampled on the CPU.
+    let (mut errors, mut shadowed) = (Vec::new(), 0);
+    for (i, (g, c)) in gpu.iter().zip(&reference).enumerate() {
+        if frame.camera_position[i][3] >= -0.5 {
+            continue;
+        }
+        assert_eq!(
+            c[3], 1.0,
+            "pixel {i}: the reference sees an opaque surface too"
+        );
+        let (g, c) = (Vec3::from_slice(&g[..3]), Vec3::from_slice(&c[..3]));
+        errors.push(((g - c).length() / c.length().max(1e-3)) as f64);
+        shadowed += (frame.ground_shadow[i][1] < 0.9) as usize;
+    }
+    errors.sort_by(f64::total_cmp);
+    let n = errors.len();
+    let mean = errors.iter().sum::<f64>() / n as f64;
+    let median = errors[n / 2];
+    eprintln!(
+        "opaque surfaces against the reference: {n} px ({shadowed} in a shadow), mean {mean:.4}, \
+         median {median:.4}, p90 {:.4}",
+        errors[n * 9 / 10]
+    );
+    assert!(n > 1000 && shadowed > 100, "{n} {shadowed}");
+    // Measured: mean 4e-4, median 0 (the shadows' edges: the shadow map's texels).
+    assert!(mean < 5e-3 && median < 1e-3, "mean {mean}, median {median}");
+    // Off the opaque surfaces and the object: the background, the same environment.
+    for (i, (g, c)) in gpu.iter().zip(&reference).enumerate() {
+        if frame.camera_position[i][3].abs() < 0.5 {
+            let d = (Vec3::from_slice(&g[..3]) - Vec3::from_slice(&c[..3])).abs();
+            assert!(
+                d.max_element() < 2e-2,
+                "background pixel {i}: {g:?} against {c:?}"
+            );
+        }
+    }
+}

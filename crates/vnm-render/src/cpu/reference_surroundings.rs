@@ -1,0 +1,166 @@
+//! What the reference shows around the object: the opaque surfaces lit exactly and the
+//! background, what [`crate::FrameData::background`] gives of a GPU frame.
+
+use glam::{DVec3, Mat4, Vec3};
+use rayon::prelude::*;
+
+use super::exact_shadow::{shadow_tracer, ExactShadow};
+use crate::error::{RenderError, Result};
+use crate::model::aov::facing;
+use crate::model::env_map::rotate_y;
+use crate::model::env_prefilter::{opaque_environment, PrefilteredEnv};
+use crate::model::params::{FrameParams, RenderSettings};
+
+/// Per pixel of the frame of `settings`, what lies around the object (rgb, alpha its weight
+/// over the flat background; 0 on the object's pixels):
+/// - an opaque surface of `opaque` (placed as `settings` places them) the camera ray meets
+///   nearer than the object: glTF's metallic-roughness BRDF under every light of `settings`,
+///   times the light's falloff, the object's exact coloured shadow ([`super::exact_shadows`]) and
+///   the opaque surfaces' own shadow (a ray towards the light through them), plus the
+///   environment's diffuse light (`c_diff` times its radiance straight up, as the ground pass)
+///   and, with `settings.environment`, the surface's lobe's reflection of `env`; alpha 1;
+/// - elsewhere, with `settings.background`, the environment along the ray (alpha 1), else 0.
+///
+/// The environment takes `env` (none: no ambient, no reflection, no background).
+pub fn reference_surroundings(
+    bake: &vnm_bake::Bake,
+    opaque: &[vnm_bake::OpaqueSurface],
+    settings: &RenderSettings,
+    env: Option<&PrefilteredEnv>,
+) -> Result<Vec<[f32; 4]>> {
+    settings.validate(bake)?;
+    let params = FrameParams::new(bake, settings)?;
+    let placements: Vec<_> = (0..opaque.len())
+        .map(|i| {
+            crate::model::opaque::SurfacePlacement::nth(
+                &settings.opaque_offsets,
+                &settings.opaque_yaws,
+                i,
+            )
+        })
+        .collect();
+    let geometry = crate::model::opaque::OpaqueGeometry::placed(
+        opaque,
+        &bake.mesh.positions,
+        &placements,
+        &params.placement,
+    )?;
+    let placed: Vec<vnm_bake::Mesh> = opaque
+        .iter()
+        .zip(&placements)
+        .map(|(s, at)| {
+            let mut mesh = at.apply(&s.mesh);
+            mesh.positions
+                .iter_mut()
+                .for_each(|p| *p = params.placement.point(*p));
+            mesh.normals
+                .iter_mut()
+                .for_each(|n| *n = params.placement.direction(*n));
+            mesh
+        })
+        .collect();
+    let occluders = (!placed.is_empty())
+        .then(|| vnm_bake::MeshTracer::from_surfaces(placed.iter().enumerate()));
+    let object = vnm_bake::MeshTracer::from_bake(bake)
+        .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
+    let (tracer, channels) = shadow_tracer(bake)?;
+    let lit: Vec<FrameParams> = (0..settings.lights().count())
+        .filter_map(|k| settings.lit_by(k))
+        .map(|s| FrameParams::new(bake, &s))
+        .collect::<Result<_>>()?;
+    let shadows: Vec<ExactShadow<'_>> = lit
+        .iter()
+        .map(|p| ExactShadow::new(bake, (&tracer, &channels), p))
+        .collect();
+    let strengths: Vec<Vec3> = settings.lights().map(|(_, s)| Vec3::from(s)).collect();
+    // The ground pass's ambient: with the environment or the background shown.
+    let ambient = match env {
+        Some(e) if settings.environment || settings.background => {
+            e.diffuse(Vec3::Y) * settings.env_intensity
+        }
+        _ => Vec3::ZERO,
+    };
+    let camera = params.camera.position.as_dvec3();
+    let world_from_clip: Mat4 = params.camera.clip_from_world.inverse();
+    let (w, h) = (settings.width, settings.height);
+    let voxel = bake.grid.voxel_size;
+    let rows: Vec<Vec<[f32; 4]>> = (0..h)
+        .into_par_iter()
+        .map_init(
+            || {
+                let lengths: Vec<Vec<f64>> = shadows.iter().map(|s| s.lengths()).collect();
+                (lengths, vnm_bake::TraceScratch::default())
+            },
+            |(lengths, scratch), y| {
+                (0..w)
+                    .map(|x| {
+                        let ndc_x = (x as f32 + 0.5) / w as f32 * 2.0 - 1.0;
+                        let ndc_y = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
+                        let far = world_from_clip
+                            .project_point3(Vec3::new(ndc_x, ndc_y, 1.0))
+                            .as_dvec3();
+                        let dir = (far - camera).normalize_or(DVec3::Z);
+                        let on_object = object.first_hit(camera, dir).map(|hit| hit.t);
+                        let hit = occluders.as_ref().and_then(|o| {
+                            o.first_hit(camera, dir)
+                                .filter(|hit| on_object.is_none_or(|t| hit.t < t))
+                        });
+                        let Some(hit) = hit else {
+                            if on_object.is_some() {
+                                return [0.0; 4];
+                            }
+                            return match env {
+                                Some(e) if settings.background => {
+                                    let d = rotate_y(dir.as_vec3(), -params.env_rotation);
+                                    (e.sky.sample(d) * settings.env_intensity)
+                                        .extend(1.0)
+                                        .to_array()
+                                }
+                                _ => [0.0; 4],
+                            };
+                        };
+                        let m = &geometry.materials[hit.medium as usize];
+                        let p = hit.point.as_vec3();
+                        let n = facing(hit.normal.as_vec3(), p, camera.as_vec3());
+                        let v = camera.as_vec3() - p;
+                        let mut l = (1.0 - m.metallic) * m.base_color * ambient;
+                        for (((light, shadow), strength), lengths) in lit
+                            .iter()
+                            .zip(&shadows)
+                            .zip(&strengths)
+                            .zip(lengths.iter_mut())
+                        {
+                            let lamp = light.lamp;
+                            let towards = lamp.towards(p).as_dvec3();
+                            // The opaque surfaces' own shadow: a ray towards the light.
+                            let start = hit.point + hit.normal * (1e-3 * voxel);
+                            let reach = lamp.position().map(|q| q.as_dvec3().distance(start));
+                            let blocked = occluders.as_ref().is_some_and(|o| {
+                                o.first_hit(start, towards)
+                                    .is_some_and(|b| reach.is_none_or(|r| b.t < r))
+                            });
+                            if blocked {
+                                continue;
+                            }
+                            let t = shadow.transmittance(hit.point, lengths, scratch).as_vec3();
+                            l += crate::model::specular::opaque_reflectance(
+                                n,
+                                v,
+                                towards.as_vec3(),
+                                m,
+                            ) * *strength
+                                * lamp.falloff(p)
+                                * t;
+                        }
+                        if let (Some(e), true) = (env, settings.environment) {
+                            l += opaque_environment(e, n, v, m, params.env_rotation)
+                                * settings.env_intensity;
+                        }
+                        l.extend(1.0).to_array()
+                    })
+                    .collect()
+            },
+        )
+        .collect();
+    Ok(rows.into_iter().flatten().collect())
+}
