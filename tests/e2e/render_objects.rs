@@ -192,6 +192,39 @@ fn a_scene_of_two_objects_bakes_each_on_its_own_grid_and_shows_all_three() {
     assert!((top(0.0) - 1.5).abs() < 1e-3, "jelly's top at {}", top(0.0));
     // The ground plane becomes an opaque floor under both.
     common::ok(&render(&["--ground"], "ground.png"));
+    // The CPU reference of the scene: every object, the floor lit with both shadows; the GPU's
+    // image within a few 8-bit steps of it on average (12 voxels across each cube).
+    common::ok(&render(
+        &[
+            "--method",
+            "reference",
+            "--reference-taps",
+            "64",
+            "--sigma-t",
+            "amber=2,3,9",
+        ],
+        "reference.png",
+    ));
+    let read = |png: &str| image::open(dir.path().join(png)).unwrap().to_rgb8();
+    let (gpu, cpu) = (read("both.png"), read("reference.png"));
+    let ids = channel(
+        &read_all_flat_layers_from_file(&aov).expect("read AOV EXR"),
+        "object_id",
+    );
+    // Mean |difference| per object (jelly, amber, floor), 8-bit.
+    let mut sums = [(0u64, 0u64); 3];
+    for ((g, c), id) in gpu.pixels().zip(cpu.pixels()).zip(&ids) {
+        if let Some(s) = sums.get_mut(*id as usize).filter(|_| *id >= 0.0) {
+            s.0 += (0..3)
+                .map(|k| (g.0[k] as i64 - c.0[k] as i64).unsigned_abs())
+                .sum::<u64>();
+            s.1 += 3;
+        }
+    }
+    let means = sums.map(|(d, n)| d as f64 / n.max(1) as f64);
+    eprintln!("vnm against the reference, mean |difference| of 255: {means:?}");
+    // Measured: 0.26, 0.27 and 0.008.
+    assert!(means.iter().all(|m| *m < 2.0), "{means:?}");
     // Refused, naming what to do, with no output.
     for (extra, says) in [
         (&["--sigma-t", "glass=1"][..], "jelly/jelly, amber/amber"),
@@ -201,8 +234,8 @@ fn a_scene_of_two_objects_bakes_each_on_its_own_grid_and_shows_all_three() {
             "objects: jelly, amber, floor",
         ),
         (
-            &["--method", "reference"][..],
-            "the CPU reference renders one",
+            &["--method", "reference", "--stats", "s.json"][..],
+            "GPU method",
         ),
     ] {
         let o = render(extra, "none.png");

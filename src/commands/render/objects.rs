@@ -30,13 +30,6 @@ pub(super) fn run(
         cameras,
         ..
     } = loaded;
-    if args.method == RenderMethod::Reference {
-        bail!(
-            "{} holds {} translucent objects: the CPU reference renders one; use a GPU method",
-            path.display(),
-            objects.len()
-        );
-    }
     let names: Vec<String> = objects.iter().map(|(n, _)| n.clone()).collect();
     let bakes: Vec<Arc<vnm_bake::Bake>> = objects.into_iter().map(|(_, b)| Arc::new(b)).collect();
     eprintln!(
@@ -110,6 +103,18 @@ pub(super) fn run(
     }
     let env = super::read_environment(args, &look)?;
     let reference = super::read_reference(args)?;
+    if args.method == RenderMethod::Reference {
+        if args.stats.is_some() {
+            bail!("--stats measures the GPU passes: use it with a GPU method, not the reference");
+        }
+        return reference_scene(
+            args,
+            (&bakes, &mut settings),
+            &opaque,
+            env.as_ref(),
+            reference,
+        );
+    }
     let d = vnm_render::headless_device()?;
     eprintln!(
         "adapter: {} ({:?}, {:?})",
@@ -148,6 +153,51 @@ pub(super) fn run(
         image.background,
         reference.as_ref(),
         stats.as_deref(),
+    )
+}
+
+/// `--method reference` of the scene: every object's converged terms through the scene's
+/// camera (`cpu::reference_scene`), then the outputs.
+fn reference_scene(
+    args: &RenderArgs,
+    (bakes, settings): (&[Arc<vnm_bake::Bake>], &mut [RenderSettings]),
+    opaque: &[vnm_bake::OpaqueSurface],
+    env: Option<&vnm_render::PrefilteredEnv>,
+    reference: Option<crate::compare::LinearImage>,
+) -> anyhow::Result<()> {
+    let clock = Instant::now();
+    let pairs: Vec<(&vnm_bake::Bake, &RenderSettings)> = bakes
+        .iter()
+        .map(|b| b.as_ref())
+        .zip(settings.iter())
+        .collect();
+    let pose = vnm_render::objects::scene_camera(&pairs).context("no translucent object")?;
+    for s in settings.iter_mut() {
+        s.camera_pose = Some(pose);
+    }
+    let pairs: Vec<(&vnm_bake::Bake, &RenderSettings)> = bakes
+        .iter()
+        .map(|b| b.as_ref())
+        .zip(settings.iter())
+        .collect();
+    // One tap is a delta kernel, which is its own converged limit.
+    let taps = if settings[0].taps == 1 {
+        1
+    } else {
+        args.reference_taps
+    };
+    let image = vnm_render::cpu::reference_scene(&pairs, opaque, taps, env)?;
+    eprintln!(
+        "reference (CPU, {taps} taps, {} objects): {:.1} ms",
+        bakes.len(),
+        clock.elapsed().as_secs_f64() * 1e3
+    );
+    super::finish(
+        args,
+        &image.aovs,
+        image.background,
+        reference.as_ref(),
+        None,
     )
 }
 

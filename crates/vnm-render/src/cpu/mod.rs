@@ -28,8 +28,8 @@ pub use reference::{
     reference, reference_among, reference_aovs, reference_with_convergence, reference_with_opaque,
     Convergence, DEFAULT_REFERENCE_TAPS, PATH_END_INSET_VOXELS,
 };
-pub use reference_objects::reference_objects;
-pub use reference_surroundings::reference_surroundings;
+pub use reference_objects::{reference_objects, reference_scene};
+pub use reference_surroundings::{reference_surroundings, reference_surroundings_of};
 pub use reflect::{add_reflection, lit_by_light_map, reflect_at, reflect_twin};
 pub use see_through::{add_see_through, see_through_at, see_through_twin, SeenEnvironment};
 pub use traced_taps::{traced_taps, TapMaps};

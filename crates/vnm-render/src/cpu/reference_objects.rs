@@ -7,7 +7,7 @@ use glam::Vec3;
 
 use super::exact_shadow::{shadow_tracer, ExactShadow};
 use crate::error::{RenderError, Result};
-use crate::model::aov::Aovs;
+use crate::model::aov::{Aovs, SceneImage};
 use crate::model::params::{FrameParams, RenderSettings};
 
 /// The reference image of `objects` (each its bake and its settings, which share the camera:
@@ -19,6 +19,55 @@ pub fn reference_objects(
     opaque: &[vnm_bake::OpaqueSurface],
     taps: u32,
 ) -> Result<Aovs> {
+    compose(&transmission_images(objects, opaque, taps)?, objects)
+}
+
+/// The reference of a scene of several objects as `vnm render --method reference` shows it:
+/// [`reference_objects`]' transmission, each object's reflection of every light
+/// ([`super::add_reflection`], with `settings.reflect`) and of the environment
+/// ([`super::add_environment`], with `settings.environment` and `env`) and its see-through
+/// term ([`super::add_see_through`]), per pixel the nearest object's; behind them
+/// [`super::reference_surroundings_of`]. A highlight does not take the other objects' shadows.
+pub fn reference_scene(
+    objects: &[(&vnm_bake::Bake, &RenderSettings)],
+    opaque: &[vnm_bake::OpaqueSurface],
+    taps: u32,
+    env: Option<&crate::model::env_prefilter::PrefilteredEnv>,
+) -> Result<SceneImage> {
+    let mut images = transmission_images(objects, opaque, taps)?;
+    for (image, (bake, settings)) in images.iter_mut().zip(objects) {
+        let first = objects[0].1;
+        let mut s = (*settings).clone();
+        (s.light, s.irradiance) = (first.light, first.irradiance);
+        s.extra_lights.clone_from(&first.extra_lights);
+        if s.reflect {
+            for k in 0..s.lights().count() {
+                let Some(lit) = s.lit_by(k) else {
+                    break;
+                };
+                super::reflect::add_reflection(image, bake, &FrameParams::new(bake, &lit)?)?;
+            }
+        }
+        if let (Some(env), true) = (env, s.environment) {
+            super::environment::add_environment(image, env, &s, &FrameParams::new(bake, &s)?);
+        }
+        super::see_through::add_see_through(image, bake, &s, env)?;
+    }
+    Ok(SceneImage {
+        aovs: compose(&images, objects)?,
+        background: Some(super::reference_surroundings::reference_surroundings_of(
+            objects, opaque, env,
+        )?),
+    })
+}
+
+/// Each object's converged transmission term in its own frame, summed over the lights, the
+/// light entering it traced through the others.
+fn transmission_images(
+    objects: &[(&vnm_bake::Bake, &RenderSettings)],
+    opaque: &[vnm_bake::OpaqueSurface],
+    taps: u32,
+) -> Result<Vec<Aovs>> {
     let Some((_, first)) = objects.first() else {
         return Err(RenderError::InvalidSettings(
             "a reference of no translucent object".into(),
@@ -76,11 +125,21 @@ pub fn reference_objects(
             }
         }
     }
-    let images: Vec<Aovs> = images.into_iter().flatten().collect();
+    Ok(images.into_iter().flatten().collect())
+}
+
+/// Per pixel the nearest object's of `images` (each in its object's frame), in the scene's
+/// frame.
+fn compose(images: &[Aovs], objects: &[(&vnm_bake::Bake, &RenderSettings)]) -> Result<Aovs> {
+    let (Some(first_image), Some((_, first))) = (images.first(), objects.first()) else {
+        return Err(RenderError::InvalidSettings(
+            "a reference of no translucent object".into(),
+        ));
+    };
     let camera = first.camera_pose.map(|p| p.position).unwrap_or_else(|| {
         FrameParams::new(objects[0].0, first).map_or(Vec3::ZERO, |p| p.camera.position)
     });
-    let mut out = images[0].clone();
+    let mut out = first_image.clone();
     let count = objects.len() as f32;
     let mut depth = vec![f32::INFINITY; out.pixels.len()];
     for (k, (image, (bake, settings))) in images.iter().zip(objects).enumerate() {

@@ -28,6 +28,22 @@ pub fn reference_surroundings(
     settings: &RenderSettings,
     env: Option<&PrefilteredEnv>,
 ) -> Result<Vec<[f32; 4]>> {
+    reference_surroundings_of(&[(bake, settings)], opaque, env)
+}
+
+/// [`reference_surroundings`] of a scene of several translucent objects (each its bake and its
+/// settings; they share the camera and the lights, the first's): an opaque surface is hidden
+/// by any object nearer the camera and takes every object's exact coloured shadow.
+pub fn reference_surroundings_of(
+    objects: &[(&vnm_bake::Bake, &RenderSettings)],
+    opaque: &[vnm_bake::OpaqueSurface],
+    env: Option<&PrefilteredEnv>,
+) -> Result<Vec<[f32; 4]>> {
+    let Some(&(bake, settings)) = objects.first() else {
+        return Err(RenderError::InvalidSettings(
+            "the surroundings of no translucent object".into(),
+        ));
+    };
     settings.validate(bake)?;
     let params = FrameParams::new(bake, settings)?;
     let placements: Vec<_> = (0..opaque.len())
@@ -61,16 +77,46 @@ pub fn reference_surroundings(
         .collect();
     let occluders = (!placed.is_empty())
         .then(|| vnm_bake::MeshTracer::from_surfaces(placed.iter().enumerate()));
-    let object = vnm_bake::MeshTracer::from_bake(bake)
-        .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
-    let (tracer, channels) = shadow_tracer(bake)?;
-    let lit: Vec<FrameParams> = (0..settings.lights().count())
-        .filter_map(|k| settings.lit_by(k))
-        .map(|s| FrameParams::new(bake, &s))
-        .collect::<Result<_>>()?;
-    let shadows: Vec<ExactShadow<'_>> = lit
+    let tracers = objects
         .iter()
-        .map(|p| ExactShadow::new(bake, (&tracer, &channels), p))
+        .map(|(b, _)| shadow_tracer(b))
+        .collect::<Result<Vec<_>>>()?;
+    // Each object's frame from the first's.
+    let from_first: Vec<glam::DMat4> = objects
+        .iter()
+        .map(|(b, s)| {
+            let placement = FrameParams::new(b, s)?.placement;
+            Ok((placement.object_from_scene() * params.placement.scene_from_object()).as_dmat4())
+        })
+        .collect::<Result<_>>()?;
+    // Per light, each object's parameters lit by it (the first's lights for all).
+    let lights = settings.lights().count();
+    let lit: Vec<Vec<FrameParams>> = (0..lights)
+        .map(|k| {
+            objects
+                .iter()
+                .map(|(b, s)| {
+                    let mut s = (*s).clone();
+                    (s.light, s.irradiance) = (settings.light, settings.irradiance);
+                    s.extra_lights.clone_from(&settings.extra_lights);
+                    let s = s.lit_by(k).ok_or_else(|| {
+                        RenderError::InvalidSettings(format!("no light {k} in the settings"))
+                    })?;
+                    FrameParams::new(b, &s)
+                })
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<_>>()?;
+    // shadows[k][j]: object j's exact shadow under light k.
+    let shadows: Vec<Vec<ExactShadow<'_>>> = lit
+        .iter()
+        .map(|per_object| {
+            per_object
+                .iter()
+                .zip(objects.iter().zip(&tracers))
+                .map(|(p, ((b, _), (tracer, channels)))| ExactShadow::new(b, (tracer, channels), p))
+                .collect()
+        })
         .collect();
     let strengths: Vec<Vec3> = settings.lights().map(|(_, s)| Vec3::from(s)).collect();
     // The ground pass's ambient: with the environment or the background shown.
@@ -88,7 +134,7 @@ pub fn reference_surroundings(
         .into_par_iter()
         .map_init(
             || {
-                let lengths: Vec<Vec<f64>> = shadows.iter().map(|s| s.lengths()).collect();
+                let lengths: Vec<Vec<f64>> = shadows[0].iter().map(|s| s.lengths()).collect();
                 (lengths, vnm_bake::TraceScratch::default())
             },
             |(lengths, scratch), y| {
@@ -100,7 +146,15 @@ pub fn reference_surroundings(
                             .project_point3(Vec3::new(ndc_x, ndc_y, 1.0))
                             .as_dvec3();
                         let dir = (far - camera).normalize_or(DVec3::Z);
-                        let on_object = object.first_hit(camera, dir).map(|hit| hit.t);
+                        // The nearest object along the ray (the frames are rigid: one t).
+                        let on_object = tracers
+                            .iter()
+                            .zip(&from_first)
+                            .filter_map(|((tracer, _), m)| {
+                                let at = m.transform_point3(camera);
+                                tracer.first_hit(at, m.transform_vector3(dir)).map(|h| h.t)
+                            })
+                            .reduce(f64::min);
                         let hit = occluders.as_ref().and_then(|o| {
                             o.first_hit(camera, dir)
                                 .filter(|hit| on_object.is_none_or(|t| hit.t < t))
@@ -124,13 +178,9 @@ pub fn reference_surroundings(
                         let n = facing(hit.normal.as_vec3(), p, camera.as_vec3());
                         let v = camera.as_vec3() - p;
                         let mut l = (1.0 - m.metallic) * m.base_color * ambient;
-                        for (((light, shadow), strength), lengths) in lit
-                            .iter()
-                            .zip(&shadows)
-                            .zip(&strengths)
-                            .zip(lengths.iter_mut())
+                        for ((light, shadows), strength) in lit.iter().zip(&shadows).zip(&strengths)
                         {
-                            let lamp = light.lamp;
+                            let lamp = light[0].lamp;
                             let towards = lamp.towards(p).as_dvec3();
                             // The opaque surfaces' own shadow: a ray towards the light.
                             let start = hit.point + hit.normal * (1e-3 * voxel);
@@ -142,7 +192,13 @@ pub fn reference_surroundings(
                             if blocked {
                                 continue;
                             }
-                            let t = shadow.transmittance(hit.point, lengths, scratch).as_vec3();
+                            let mut t = Vec3::ONE;
+                            for ((shadow, m), l) in
+                                shadows.iter().zip(&from_first).zip(lengths.iter_mut())
+                            {
+                                let q = m.transform_point3(hit.point);
+                                t *= shadow.transmittance(q, l, scratch).as_vec3();
+                            }
                             l += crate::model::specular::opaque_reflectance(
                                 n,
                                 v,

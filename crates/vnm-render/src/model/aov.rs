@@ -82,6 +82,18 @@ pub struct Aovs {
     pub pixels: Vec<AovPixel>,
 }
 
+/// A scene's image: its AOVs, positions and normals in the scene's frame, `object_id` indexing
+/// the translucent objects first and the opaque surfaces after them; and what lies behind the
+/// objects ([`FrameData::background`]; `None` when the frame shows nothing there). What
+/// [`crate::ObjectsRenderer::read_image`] and [`crate::cpu::reference_scene`] give.
+#[derive(Clone, Debug)]
+pub struct SceneImage {
+    /// The AOVs of every pixel.
+    pub aovs: Aovs,
+    /// What lies behind the objects, 0 on their pixels.
+    pub background: Option<Vec<[f32; 4]>>,
+}
+
 /// A normal turned to face the viewer at `camera`.
 pub(crate) fn facing(normal: Vec3, point: Vec3, camera: Vec3) -> Vec3 {
     let n = normal.normalize_or(Vec3::Y);

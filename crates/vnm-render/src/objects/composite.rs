@@ -5,20 +5,9 @@
 
 use glam::Vec3;
 
-use crate::model::aov::Aovs;
+use crate::model::aov::{Aovs, SceneImage};
 use crate::model::frame_data::FrameData;
 use crate::model::view::Crop;
-
-/// A scene's image: its AOVs, positions and normals in the scene's frame, `object_id` indexing
-/// the translucent objects first and the opaque surfaces after them; and what lies behind the
-/// objects ([`FrameData::background`]; `None` when the frame shows nothing there).
-#[derive(Clone, Debug)]
-pub struct SceneImage {
-    /// The AOVs of every pixel.
-    pub aovs: Aovs,
-    /// What lies behind the objects, 0 on their pixels.
-    pub background: Option<Vec<[f32; 4]>>,
-}
 
 /// The AOVs of `frame` with positions and normals turned back into the scene's frame and
 /// translucent pixels named `object`; opaque surfaces' ids shifted past the `objects`

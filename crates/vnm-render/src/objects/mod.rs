@@ -19,7 +19,7 @@ mod window;
 
 use std::sync::Arc;
 
-pub use composite::SceneImage;
+pub use crate::model::aov::SceneImage;
 
 use crate::error::{RenderError, Result};
 use crate::model::limits::MAX_OBJECTS;
@@ -149,25 +149,6 @@ impl ObjectsRenderer {
         }
     }
 
-    /// The camera of `settings` (one object's) in the scene: its hand-placed pose, or the
-    /// orbit camera around every object's bounding sphere as `settings` place them (the
-    /// scene's framing follows its objects, as one object's camera follows it).
-    fn scene_camera(&self, settings: &[RenderSettings]) -> CameraPose {
-        let first = &settings[0];
-        if let Some(pose) = first.camera_pose {
-            return pose;
-        }
-        let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
-        for (o, s) in self.objects.iter().zip(settings) {
-            let (centre, radius) = bounding_sphere(&o.renderer.bake().mesh.positions);
-            let at = centre + s.object_offset;
-            lo = lo.min(at - glam::Vec3::splat(radius));
-            hi = hi.max(at + glam::Vec3::splat(radius));
-        }
-        let sphere = bounding_sphere(&[lo.to_array(), hi.to_array()]);
-        CameraPose::orbit(first.camera_dir, sphere, first.full_size(), first.zoom)
-    }
-
     /// Renders a frame: `settings[k]` is object `k`'s (its media, placement, method; the
     /// camera, size, lights and switches are the first's for all). Each object casts its
     /// coloured shadow on the others, then each renders its frame, the first over the whole
@@ -180,7 +161,14 @@ impl ObjectsRenderer {
                 self.objects.len()
             )));
         }
-        let pose = self.scene_camera(settings);
+        let bakes: Vec<(&vnm_bake::Bake, &RenderSettings)> = self
+            .objects
+            .iter()
+            .zip(settings)
+            .map(|(o, s)| (o.renderer.bake().as_ref(), s))
+            .collect();
+        let pose = scene_camera(&bakes)
+            .ok_or_else(|| RenderError::InvalidSettings("a frame of no object".into()))?;
         let full = settings[0].full_size();
         let clip_from_scene = CameraView::posed(&pose, full, &[]).clip_from_world;
         let framed: Vec<Option<RenderSettings>> = self
@@ -315,6 +303,31 @@ impl ObjectsRenderer {
         }
         Ok(composite::composite(&base, &others, self.objects.len()))
     }
+}
+
+/// The camera of a scene of `objects` (each its bake and settings) in the scene: the first's
+/// hand-placed pose, or the orbit camera of the first's settings around every object's
+/// bounding sphere as the settings place them (the scene's framing follows its objects, as
+/// one object's camera follows it); `None` for no object.
+pub fn scene_camera(objects: &[(&vnm_bake::Bake, &RenderSettings)]) -> Option<CameraPose> {
+    let first = objects.first()?.1;
+    if let Some(pose) = first.camera_pose {
+        return Some(pose);
+    }
+    let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
+    for (bake, s) in objects {
+        let (centre, radius) = bounding_sphere(&bake.mesh.positions);
+        let at = centre + s.object_offset;
+        lo = lo.min(at - glam::Vec3::splat(radius));
+        hi = hi.max(at + glam::Vec3::splat(radius));
+    }
+    let sphere = bounding_sphere(&[lo.to_array(), hi.to_array()]);
+    Some(CameraPose::orbit(
+        first.camera_dir,
+        sphere,
+        first.full_size(),
+        first.zoom,
+    ))
 }
 
 /// The smallest light map an object in a scene of several takes, texels a side.
