@@ -140,6 +140,7 @@ fn gather(
     var t_sum = vec3<f32>(0.0);
     var wsum = 0.0;
     var result: Gathered;
+    let tint_side = i32(textureDimensions(light_tint).x);
     for (var k = 0u; k < min(frame.tap_count, MAX_TAPS); k++) {
         let tap = frame.taps[k];
         let q = p + radius * tap.xy;
@@ -198,7 +199,6 @@ fn gather(
         // What the other objects' coloured shadows leave of the light here: the tint over
         // the tap's light-map texel (a one-texel tint, not read, in a scene of one object).
         var tint = vec3<f32>(1.0);
-        let tint_side = i32(textureDimensions(light_tint).x);
         if (tint_side > 1) {
             tint = textureLoad(light_tint, texel * tint_side / i32(frame.light_map_size.x), 0).rgb;
         }

@@ -36,10 +36,7 @@ pub fn reference_scene(
 ) -> Result<SceneImage> {
     let mut images = transmission_images(objects, opaque, taps)?;
     for (image, (bake, settings)) in images.iter_mut().zip(objects) {
-        let first = objects[0].1;
-        let mut s = (*settings).clone();
-        (s.light, s.irradiance) = (first.light, first.irradiance);
-        s.extra_lights.clone_from(&first.extra_lights);
+        let s = settings.lit_as(objects[0].1);
         if s.reflect {
             for k in 0..s.lights().count() {
                 let Some(lit) = s.lit_by(k) else {
@@ -82,10 +79,7 @@ fn transmission_images(
         let lit: Vec<RenderSettings> = objects
             .iter()
             .map(|(_, s)| {
-                let mut s = (*s).clone();
-                (s.light, s.irradiance) = (first.light, first.irradiance);
-                s.extra_lights.clone_from(&first.extra_lights);
-                s.lit_by(light).ok_or_else(|| {
+                s.lit_as_by(first, light).ok_or_else(|| {
                     RenderError::InvalidSettings(format!("no light {light} in the settings"))
                 })
             })

@@ -96,10 +96,7 @@ pub fn reference_surroundings_of(
             objects
                 .iter()
                 .map(|(b, s)| {
-                    let mut s = (*s).clone();
-                    (s.light, s.irradiance) = (settings.light, settings.irradiance);
-                    s.extra_lights.clone_from(&settings.extra_lights);
-                    let s = s.lit_by(k).ok_or_else(|| {
+                    let s = s.lit_as_by(settings, k).ok_or_else(|| {
                         RenderError::InvalidSettings(format!("no light {k} in the settings"))
                     })?;
                     FrameParams::new(b, &s)

@@ -191,6 +191,22 @@ impl RenderSettings {
         })
     }
 
+    /// These settings lit by the lights of `first` (the first object's, in a scene of several:
+    /// every object is lit by the same lights).
+    pub fn lit_as(&self, first: &RenderSettings) -> Self {
+        Self {
+            light: first.light,
+            irradiance: first.irradiance,
+            extra_lights: first.extra_lights.clone(),
+            ..self.clone()
+        }
+    }
+
+    /// These settings lit by light `k` of `first`'s lights alone (`None` past the last).
+    pub fn lit_as_by(&self, first: &RenderSettings, k: usize) -> Option<Self> {
+        self.lit_as(first).lit_by(k)
+    }
+
     /// Whether the frame has a see-through term: [`RenderSettings::see_through`] on and some
     /// medium with scatter below 1.
     pub fn sees_through(&self) -> bool {

@@ -19,16 +19,21 @@ fn up_for(dir: Vec3) -> Vec3 {
     }
 }
 
-/// Bounding sphere `(centre, radius)` of the points (radius at least a tiny positive value).
-pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
+/// Axis-aligned bounds `(min, max)` of the points; `None` for none (or a non-finite one).
+pub fn bounds(points: &[[f32; 3]]) -> Option<(Vec3, Vec3)> {
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for p in points {
         lo = lo.min(Vec3::from(*p));
         hi = hi.max(Vec3::from(*p));
     }
-    if !lo.is_finite() || !hi.is_finite() {
+    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+/// Bounding sphere `(centre, radius)` of the points (radius at least a tiny positive value).
+pub fn bounding_sphere(points: &[[f32; 3]]) -> (Vec3, f32) {
+    let Some((lo, hi)) = bounds(points) else {
         return (Vec3::ZERO, 1.0);
-    }
+    };
     let centre = (lo + hi) * 0.5;
     (
         centre,

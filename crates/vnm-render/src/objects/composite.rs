@@ -7,7 +7,6 @@ use glam::Vec3;
 
 use crate::model::aov::{Aovs, SceneImage};
 use crate::model::frame_data::FrameData;
-use crate::model::view::Crop;
 
 /// The AOVs of `frame` with positions and normals turned back into the scene's frame and
 /// translucent pixels named `object`; opaque surfaces' ids shifted past the `objects`
@@ -44,17 +43,19 @@ fn depths(frame: &FrameData) -> Vec<f32> {
 }
 
 /// The scene's image of `objects` translucent objects from the whole-image frame of the first
-/// and the windowed frames of the others rendered (`(index, frame, crop)`).
+/// and the windowed frames of the others rendered (`(index, frame)`; each frame's settings say
+/// its window).
 pub(crate) fn composite(
     base: &FrameData,
-    others: &[(usize, FrameData, Crop)],
+    others: &[(usize, FrameData)],
     objects: usize,
 ) -> SceneImage {
     let mut aovs = scene_aovs(base, 0, objects);
     let mut background = base.background();
     let mut depth = depths(base);
     let width = base.width as usize;
-    for (k, frame, crop) in others {
+    for (k, frame) in others {
+        let (x0, y0) = frame.settings.crop.map_or((0, 0), |c| (c.x, c.y));
         let own = scene_aovs(frame, *k, objects);
         let near = depths(frame);
         for (j, pixel) in own.pixels.iter().enumerate() {
@@ -62,8 +63,8 @@ pub(crate) fn composite(
                 continue;
             }
             let (x, y) = (
-                crop.x as usize + j % frame.width as usize,
-                crop.y as usize + j / frame.width as usize,
+                x0 as usize + j % frame.width as usize,
+                y0 as usize + j / frame.width as usize,
             );
             let i = y * width + x;
             if near[j] < depth[i] {

@@ -24,16 +24,13 @@ pub use crate::model::aov::SceneImage;
 use crate::error::{RenderError, Result};
 use crate::model::limits::MAX_OBJECTS;
 use crate::model::params::RenderSettings;
-use crate::model::view::{bounding_sphere, CameraPose, CameraView, Crop};
+use crate::model::view::{bounding_sphere, bounds, CameraPose, CameraView};
 use crate::renderer::{FrameTimings, Renderer};
 
 /// One translucent object of the scene.
 struct SceneObject {
     name: String,
     renderer: Renderer,
-    /// The window of the image its latest frame covered (`None`: the whole image, or not
-    /// rendered when `rendered` is false).
-    crop: Option<Crop>,
     /// Its latest frame was rendered (false: off screen).
     rendered: bool,
 }
@@ -67,7 +64,6 @@ impl ObjectsRenderer {
                 Ok(SceneObject {
                     name,
                     renderer: Renderer::new(device.clone(), queue.clone(), bake)?,
-                    crop: None,
                     rendered: false,
                 })
             })
@@ -177,14 +173,12 @@ impl ObjectsRenderer {
             .zip(settings)
             .enumerate()
             .map(|(k, (o, s))| {
+                // The first's lights light every frame.
                 let mut s = RenderSettings {
                     camera_pose: Some(pose),
                     crop: None,
-                    ..s.clone()
+                    ..s.lit_as(&settings[0])
                 };
-                // The first's own fields decide what every frame shows.
-                s.extra_lights.clone_from(&settings[0].extra_lights);
-                (s.light, s.irradiance) = (settings[0].light, settings[0].irradiance);
                 (s.width, s.height) = full;
                 let bake = o.renderer.bake();
                 let placement = crate::model::opaque::ObjectPlacement {
@@ -193,7 +187,7 @@ impl ObjectsRenderer {
                     pivot: bounding_sphere(&bake.mesh.positions).0,
                 };
                 let window = window::object_window(
-                    vnm_bake_bounds(bake),
+                    bounds(&bake.mesh.positions).unwrap_or_default(),
                     placement.scene_from_object(),
                     clip_from_scene,
                     full,
@@ -233,7 +227,6 @@ impl ObjectsRenderer {
         let mut reused = self.objects.len() == 1;
         for (o, s) in self.objects.iter_mut().zip(&framed) {
             o.rendered = s.is_some();
-            o.crop = s.as_ref().and_then(|s| s.crop);
             if let Some(s) = s {
                 let t = o.renderer.render(s)?;
                 reused &= t.light_reused;
@@ -292,14 +285,7 @@ impl ObjectsRenderer {
             if !o.rendered {
                 continue;
             }
-            let frame = o.renderer.read_camera_frame()?;
-            let crop = o.crop.unwrap_or(Crop {
-                full_width: frame.width,
-                full_height: frame.height,
-                x: 0,
-                y: 0,
-            });
-            others.push((k, frame, crop));
+            others.push((k, o.renderer.read_camera_frame()?));
         }
         Ok(composite::composite(&base, &others, self.objects.len()))
     }
@@ -343,16 +329,6 @@ pub fn object_light_map(across: u32, bake: &vnm_bake::Bake, requested: u32) -> u
         .next_power_of_two()
         .max(MIN_OBJECT_LIGHT_MAP)
         .min(requested)
-}
-
-/// The bake's mesh bounds in its frame.
-fn vnm_bake_bounds(bake: &vnm_bake::Bake) -> (glam::Vec3, glam::Vec3) {
-    let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
-    for p in &bake.mesh.positions {
-        lo = lo.min(glam::Vec3::from(*p));
-        hi = hi.max(glam::Vec3::from(*p));
-    }
-    (lo, hi)
 }
 
 /// Adds `more`'s pass times to `sum`'s (summing a pass of the same name) and keeps the first

@@ -52,6 +52,16 @@ fn floor() -> OpaqueSurface {
     sheet("floor", 0.0, (-6.0, 6.0), (-6.0, 6.0), CLAY)
 }
 
+/// The floor and a metal step on it, beside the slab.
+fn floor_and_step() -> [OpaqueSurface; 2] {
+    let metal = OpaqueMaterial {
+        base_color: [0.9, 0.7, 0.3],
+        metallic: 1.0,
+        roughness: 0.3,
+    };
+    [floor(), sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), metal)]
+}
+
 /// Light from behind (-z) at 45°, camera in front and above: the slab's shadow falls on the
 /// floor towards the camera, in view beside the slab.
 fn settings(bake: &vnm_bake::Bake) -> vnm_render::RenderSettings {
@@ -125,15 +135,9 @@ fn the_ground_pass_on_opaque_surfaces_matches_its_twin() {
     };
     let env = PrefilteredEnv::new(&EnvMap::studio());
     r.set_environment(&env);
-    let metal = OpaqueMaterial {
-        base_color: [0.9, 0.7, 0.3],
-        metallic: 1.0,
-        roughness: 0.3,
-    };
     // A floor, a metal step on it and the ground plane (just under the slab, so it hides the
     // floor near the slab and fades out over it further away).
-    r.set_opaque(&[floor(), sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), metal)])
-        .expect("opaque");
+    r.set_opaque(&floor_and_step()).expect("opaque");
     let mut s = settings(&bake);
     s.environment = true;
     s.background = true;
@@ -524,12 +528,7 @@ fn the_reference_shades_the_opaque_surfaces_as_the_ground_pass_does() {
     };
     let env = PrefilteredEnv::new(&EnvMap::studio());
     r.set_environment(&env);
-    let metal = OpaqueMaterial {
-        base_color: [0.9, 0.7, 0.3],
-        metallic: 1.0,
-        roughness: 0.3,
-    };
-    let surfaces = [floor(), sheet("step", 0.3, (-1.0, 3.0), (1.5, 3.0), metal)];
+    let surfaces = floor_and_step();
     r.set_opaque(&surfaces).expect("opaque");
     let mut s = settings(&bake);
     s.environment = true;
