@@ -139,6 +139,7 @@ fn floor_under(bake: &vnm_bake::Bake) -> vnm_bake::OpaqueSurface {
             metallic: 0.0,
             roughness: 0.7,
         },
+        texture: None,
     }
 }
 

@@ -55,9 +55,9 @@ pub use names::UnknownName;
 pub use options::{BakeOptions, BakeProgress, DEFAULT_MAX_LUT_BYTES};
 pub use pipeline::bake;
 pub use scene::{
-    ambiguous_share, roughness_from_phong_exponent, LightKind, Medium, OpaqueMaterial,
-    OpaqueSurface, Scene, SceneCamera, SceneLight, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR,
-    DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
+    ambiguous_share, roughness_from_phong_exponent, srgb_to_linear, LightKind, Medium,
+    OpaqueMaterial, OpaqueSurface, Scene, SceneCamera, SceneLight, SurfaceTexture, TextureImage,
+    TextureWrap, AMBIGUOUS_WARNING_SHARE, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 pub use shading::ShadingVertex;
 pub use surface::Surface;

@@ -32,6 +32,12 @@ pub fn flat_normals(mesh: &Mesh) -> Mesh {
 
 /// `mesh` with crease-angle normals (see the module doc); `crease_deg` in 0..=180.
 pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
+    crease_normals_with_sources(mesh, crease_deg).0
+}
+
+/// [`crease_normals`], and for each of its vertices the vertex of `mesh` it was split from (so
+/// that per-vertex data such as texture coordinates can follow).
+pub fn crease_normals_with_sources(mesh: &Mesh, crease_deg: f64) -> (Mesh, Vec<u32>) {
     let cos_crease = crease_deg.clamp(0.0, 180.0).to_radians().cos();
     let welded = weld(&mesh.positions);
     let unit: Vec<DVec3> = mesh
@@ -60,6 +66,7 @@ pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
     };
     // One output vertex per (input vertex, normal): corners that agree share a vertex.
     let mut vertex_of: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+    let mut sources: Vec<u32> = Vec::with_capacity(mesh.positions.len());
     for (f, t) in mesh.triangles.iter().enumerate() {
         let corners = t.map(|i| {
             let w = welded.ids[i as usize] as usize;
@@ -84,12 +91,13 @@ pub fn crease_normals(mesh: &Mesh, crease_deg: f64) -> Mesh {
                 .or_insert_with(|| {
                     out.positions.push(mesh.positions[i as usize]);
                     out.normals.push(n);
+                    sources.push(i);
                     (out.positions.len() - 1) as u32
                 })
         });
         out.triangles.push(corners);
     }
-    out
+    (out, sources)
 }
 
 impl Mesh {

@@ -5,11 +5,13 @@ mod cameras;
 mod lights;
 mod objects;
 mod overlap;
+mod textures;
 
 pub(crate) use cameras::default_camera_name;
 pub use cameras::SceneCamera;
 pub(crate) use lights::default_light_name;
 pub use lights::{LightKind, SceneLight};
+pub use textures::{srgb_to_linear, SurfaceTexture, TextureImage, TextureWrap};
 
 use std::path::{Path, PathBuf};
 
@@ -74,6 +76,24 @@ pub struct OpaqueSurface {
     pub mesh: Mesh,
     /// What it is made of.
     pub material: OpaqueMaterial,
+    /// Its base-colour texture (times `material.base_color`), if it has one.
+    pub texture: Option<SurfaceTexture>,
+}
+
+impl OpaqueSurface {
+    /// Appends `part` to the mesh, with its texture coordinates `uvs` (one per vertex of `part`)
+    /// when the surface is textured; a textured surface's part without them gets `(0, 0)`.
+    pub fn append(&mut self, part: &Mesh, uvs: Option<&[[f32; 2]]>) {
+        self.mesh.append(part);
+        if let Some(texture) = &mut self.texture {
+            match uvs {
+                Some(uvs) => texture.uvs.extend_from_slice(uvs),
+                None => texture
+                    .uvs
+                    .extend(std::iter::repeat_n([0.0; 2], part.positions.len())),
+            }
+        }
+    }
 }
 
 /// An ordered list of media; later media override earlier ones where interiors overlap. The
@@ -344,6 +364,24 @@ impl Scene {
             // surface.
             check_mesh(path, &what, &mut o.mesh, &mut warnings)?;
             o.mesh.fill_missing_normals();
+            if let Some(texture) = &o.texture {
+                if texture.uvs.len() != o.mesh.positions.len() {
+                    return Err(BakeError::scene(
+                        path,
+                        format!(
+                            "{what}: {} texture coordinates for {} vertices",
+                            texture.uvs.len(),
+                            o.mesh.positions.len()
+                        ),
+                    ));
+                }
+                if let Some(i) = texture.uvs.iter().position(|uv| !uv.iter().all(|c| c.is_finite())) {
+                    return Err(BakeError::scene(
+                        path,
+                        format!("{what}: texture coordinate {i} is not finite"),
+                    ));
+                }
+            }
         }
         for light in &mut self.lights {
             light.validate().map_err(|m| BakeError::scene(path, m))?;

@@ -74,6 +74,9 @@ pub struct Hit {
     pub medium: u32,
     /// The triangle hit (as in [`Crossing::triangle`]).
     pub triangle: u32,
+    /// Where on it: the weights of its second and third vertices (the first's is
+    /// `1 - u - v`), as the shading normal is interpolated.
+    pub barycentric: [f64; 2],
 }
 
 /// The triangles of every medium with a BVH over them for line crossings, and the exterior
@@ -416,6 +419,7 @@ impl MeshTracer {
             normal: n.try_normalize().unwrap_or(DVec3::Y),
             medium: tri.medium,
             triangle: tri.triangle,
+            barycentric: [u, v],
         })
     }
 }

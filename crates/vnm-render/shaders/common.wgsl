@@ -9,6 +9,8 @@ struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) medium: u32,
+    // An opaque surface's texture coordinate (0 on the object).
+    @location(3) uv: vec2<f32>,
 }
 
 struct Varyings {
@@ -16,6 +18,7 @@ struct Varyings {
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) medium: u32,
+    @location(3) uv: vec2<f32>,
 }
 
 fn transform_vertex(v: VertexIn, clip_from_world: mat4x4<f32>) -> Varyings {
@@ -24,6 +27,7 @@ fn transform_vertex(v: VertexIn, clip_from_world: mat4x4<f32>) -> Varyings {
     out.world = v.position;
     out.normal = v.normal;
     out.medium = v.medium;
+    out.uv = v.uv;
     return out;
 }
 
@@ -161,4 +165,19 @@ fn fresnel_transmittance(eta_in: f32, cos_in: f32) -> f32 {
     let rs = (cos_i - eta * cos_t) / rs_den;
     let rp = (eta * cos_i - cos_t) / rp_den;
     return clamp(1.0 - 0.5 * (rs * rs + rp * rp), 0.0, 1.0);
+}
+
+// The linear colour of sRGB-encoded RGBA8 `code` (red in the lowest byte, as `pack4x8unorm`
+// packs it; alpha unused). CPU mirror: `vnm_bake::srgb_to_linear`.
+fn srgb8_to_linear(code: u32) -> vec3<f32> {
+    let c = unpack4x8unorm(code).rgb;
+    return select(c / 12.92, pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c > vec3<f32>(0.04045));
+}
+
+// Linear `rgb` as an sRGB-encoded RGBA8 word, alpha 255 (`srgb8_to_linear` reads it). CPU
+// mirror: `model::opaque_textures::srgb8_code`.
+fn linear_to_srgb8(rgb: vec3<f32>) -> u32 {
+    let c = clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0));
+    let e = select(c * 12.92, 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, c > vec3<f32>(0.0031308));
+    return pack4x8unorm(vec4<f32>(e, 1.0));
 }

@@ -35,7 +35,8 @@ fn cs_environment(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (pos.w < -0.5) {
         var l = vec3<f32>(0.0);
         if (env.reflect != 0u) {
-            let m = opaque_materials[u32(round(-pos.w - 1.0))];
+            var m = opaque_materials[u32(round(-pos.w - 1.0))];
+            m.base_color *= srgb8_to_linear(textureLoad(cam_texture, px, 0).r);
             let n = textureLoad(cam_normal, px, 0).xyz;
             l = opaque_environment(n, frame.camera_position - pos.xyz, m) * env.intensity;
         }

@@ -120,13 +120,15 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     // How far along the ray an opaque surface is seen (< 0: none).
     var behind = -1.0;
     if (pos.w < -0.5) {
-        let m = opaque_materials[u32(round(-pos.w - 1.0))];
+        var m = opaque_materials[u32(round(-pos.w - 1.0))];
+        m.base_color *= srgb8_to_linear(textureLoad(cam_texture, px, 0).r);
         let n = textureLoad(cam_normal, px, 0).xyz;
         out = shade_opaque_at(pos.xyz, n, frame.camera_position - pos.xyz, m);
         behind = distance(frame.camera_position, pos.xyz);
     }
     if (along_path && path.hit_surface != NO_SURFACE) {
-        let m = opaque_materials[path.hit_surface];
+        var m = opaque_materials[path.hit_surface];
+        m.base_color *= srgb8_to_linear(path.hit_texture);
         out = shade_opaque_at(path.hit_point, path.hit_normal, -path.exit_dir, m);
         behind = distance(path.exit_point, path.hit_point);
     }

@@ -40,7 +40,8 @@ fn seen_reflection(path: ViewPath) -> vec3<f32> {
     if (path.hit_surface == NO_SURFACE || env.reflect == 0u || seen.has_plane != 0u) {
         return vec3<f32>(0.0);
     }
-    let m = opaque_materials[path.hit_surface];
+    var m = opaque_materials[path.hit_surface];
+    m.base_color *= srgb8_to_linear(path.hit_texture);
     return opaque_environment(path.hit_normal, -path.exit_dir, m) * env.intensity;
 }
 

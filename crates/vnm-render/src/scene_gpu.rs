@@ -6,6 +6,7 @@
 use wgpu::util::DeviceExt;
 
 use crate::error::{Amount, Remedy, RenderError, Result};
+use crate::gpu::opaque_textures::OpaqueTextures;
 use crate::gpu::resources::GpuResource;
 use bytemuck::Zeroable;
 
@@ -26,9 +27,11 @@ pub(crate) struct SceneGpu {
     uniforms: SceneUniforms,
     layout: wgpu::BindGroupLayout,
     bind_group: wgpu::BindGroup,
-    /// The resources of every binding but the LUT chunks: uniforms, voxel ids, surface points,
-    /// surface normals, the ray-march's cell codes and fields (group 1's rows in order).
-    views: [wgpu::TextureView; 5],
+    /// The textures of group 1 before the LUT chunks: voxel ids, surface points and surface
+    /// normals (its rows in order).
+    views: [wgpu::TextureView; 3],
+    /// The ray-march's cell codes and fields (the gather's group 2 binds them).
+    raymarch_views: [wgpu::TextureView; 2],
     uniform_buffer: wgpu::Buffer,
     lut_chunks: Vec<wgpu::Buffer>,
     /// The light cell table's chunks, bound after the LUT's ([`Self::set_cell_table`]).
@@ -41,6 +44,8 @@ pub(crate) struct SceneGpu {
     /// The opaque surfaces around the object ([`Self::set_opaque`]); their materials hold one
     /// placeholder entry while there are none, so the ground pass can bind them.
     opaque: OpaqueBuffers,
+    /// Their base-colour textures (group 1's last rows).
+    opaque_textures: OpaqueTextures,
     /// The sums over the lights of a frame with several (`previous_*` of the gather, reflect and
     /// ground passes).
     light_sums: crate::gpu::light_sums::LightSums,
@@ -175,6 +180,7 @@ pub(crate) fn mesh_arrays(bake: &vnm_bake::Bake) -> Result<(Vec<GpuVertex>, Vec<
             position: v.position,
             normal: v.normal,
             medium: v.medium,
+            uv: [0.0; 2],
         })
         .collect();
     Ok((vertices, bake.mesh.exterior_indices()))
@@ -368,11 +374,18 @@ impl SceneGpu {
             view(&voxel_ids),
             view(&surface_point_texture),
             view(&surface_normal_texture),
-            view(&raymarch_cells),
-            view(&raymarch_field),
         ];
+        let raymarch_views = [view(&raymarch_cells), view(&raymarch_field)];
         let layout = crate::program::bindings::scene_group().create_layout(device);
-        let bind_group = scene_bind_group(device, &layout, &uniform_buffer, &views, &lut_chunks);
+        let opaque_textures = OpaqueTextures::new(device, queue, &OpaqueGeometry::default());
+        let bind_group = scene_bind_group(
+            device,
+            &layout,
+            &uniform_buffer,
+            &views,
+            &lut_chunks,
+            &opaque_textures,
+        );
         let fallbacks = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("vnm tau fallbacks"),
             size: 4,
@@ -418,6 +431,8 @@ impl SceneGpu {
             max_binding,
             resources,
             opaque: OpaqueBuffers::new(device, &OpaqueGeometry::default()),
+            opaque_textures,
+            raymarch_views,
             light_sums: crate::gpu::light_sums::LightSums::new(device),
             casters: crate::gpu::casters::CasterBindings::new(device),
         })
@@ -443,9 +458,17 @@ impl SceneGpu {
         &mut self.light_sums
     }
 
-    /// Uploads the opaque surfaces around the object, replacing any before.
-    pub(crate) fn set_opaque(&mut self, device: &wgpu::Device, geometry: &OpaqueGeometry) {
+    /// Uploads the opaque surfaces around the object, replacing any before (their textures only
+    /// where the images changed).
+    pub(crate) fn set_opaque(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &OpaqueGeometry,
+    ) {
         self.opaque = OpaqueBuffers::new(device, geometry);
+        self.opaque_textures.update(device, queue, geometry);
+        self.rebind(device);
     }
 
     /// The opaque surfaces' materials (one zeroed placeholder without them).
@@ -463,6 +486,7 @@ impl SceneGpu {
             out.push(GpuResource::buffer("vnm opaque vertices", vertices));
             out.push(GpuResource::buffer("vnm opaque indices", indices));
         }
+        out.extend(self.opaque_textures.resources());
         out
     }
 
@@ -665,6 +689,7 @@ impl SceneGpu {
             &self.uniform_buffer,
             &self.views,
             &chunks,
+            &self.opaque_textures,
         );
         self.resources.retain(|r| r.name != "vnm light cells");
         self.resources.extend(
@@ -672,6 +697,15 @@ impl SceneGpu {
                 .iter()
                 .map(|b| GpuResource::buffer("vnm light cells", b)),
         );
+    }
+
+    /// The ray-march volume the gather binds as `name` (`raymarch_cells`, `raymarch_field`).
+    pub(crate) fn raymarch_view(&self, name: &str) -> Option<&wgpu::TextureView> {
+        match name {
+            "raymarch_cells" => Some(&self.raymarch_views[0]),
+            "raymarch_field" => Some(&self.raymarch_views[1]),
+            _ => None,
+        }
     }
 
     /// The gather's fallback counter (one u32, cleared before each gather).
@@ -730,12 +764,18 @@ fn scene_bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     uniforms: &wgpu::Buffer,
-    views: &[wgpu::TextureView; 5],
+    views: &[wgpu::TextureView; 3],
     lut_chunks: &[wgpu::Buffer],
+    textures: &OpaqueTextures,
 ) -> wgpu::BindGroup {
     let mut resources = vec![uniforms.as_entire_binding()];
     resources.extend(views.iter().map(wgpu::BindingResource::TextureView));
     resources.extend(lut_chunks.iter().map(|b| b.as_entire_binding()));
+    resources.extend([
+        wgpu::BindingResource::TextureView(&textures.view),
+        wgpu::BindingResource::Sampler(&textures.sampler),
+        textures.words.as_entire_binding(),
+    ]);
     crate::program::bindings::scene_group().create_group(device, layout, resources)
 }
 
@@ -750,8 +790,8 @@ impl SceneGpu {
         &self.layout
     }
 
-    /// Group 1: scene uniforms, voxel ids, surface points and normals, the ray-march's volumes,
-    /// LUT chunks.
+    /// Group 1: scene uniforms, voxel ids, surface points and normals, LUT chunks, the opaque
+    /// surfaces' textures.
     pub(crate) fn bind_group(&self) -> &wgpu::BindGroup {
         &self.bind_group
     }

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::GpuViewPath;
+use crate::model::opaque_textures::srgb8_code;
 use crate::model::optics::fresnel_transmittance;
 
 pub use crate::model::limits::{MAX_PATH_EVENTS, NO_CHANNEL, NO_SURFACE, PATH_CHANNELS};
@@ -67,6 +68,9 @@ pub struct ViewPath {
     /// The opaque surface the ray that leaves meets first: its index, the point and the unit
     /// shading normal there.
     pub hit: Option<(u32, DVec3, DVec3)>,
+    /// The surface's base-colour texture there, as [`GpuViewPath::hit_texture`] packs it
+    /// (`u32::MAX`, white, without one or without a hit).
+    pub hit_texture: u32,
 }
 
 impl ViewPath {
@@ -89,7 +93,7 @@ impl ViewPath {
             hit_point: self.hit.map_or(Vec3::ZERO, |h| h.1.as_vec3()),
             hit_surface: self.hit.map_or(NO_SURFACE, |h| h.0),
             hit_normal: self.hit.map_or(Vec3::ZERO, |h| h.2.as_vec3()),
-            _pad0: 0,
+            hit_texture: self.hit_texture,
         }
     }
 
@@ -178,8 +182,12 @@ pub struct ViewPathTracer<'a> {
     bake: &'a vnm_bake::Bake,
     /// Unit shading normal of each vertex (the bake's, as the camera pass interpolates them).
     normals: Vec<DVec3>,
-    /// The opaque surfaces a path that leaves can meet (in the bake's frame).
-    opaque: Option<&'a vnm_bake::MeshTracer>,
+    /// The opaque surfaces a path that leaves can meet (in the bake's frame): their tracer
+    /// ([`opaque_tracer`]) and what it was built from (for their textures).
+    opaque: Option<(
+        &'a vnm_bake::MeshTracer,
+        &'a crate::model::opaque::OpaqueGeometry,
+    )>,
 }
 
 /// A tracer over the opaque surfaces of `geometry` (placed in the bake's frame), each its own
@@ -237,9 +245,14 @@ impl<'a> ViewPathTracer<'a> {
         })
     }
 
-    /// Paths that leave meet `opaque`'s surfaces ([`opaque_tracer`]).
-    pub fn with_opaque(mut self, opaque: Option<&'a vnm_bake::MeshTracer>) -> Self {
-        self.opaque = opaque;
+    /// Paths that leave meet the surfaces of `geometry`, traced by `tracer` (its
+    /// [`opaque_tracer`]).
+    pub fn with_opaque(
+        mut self,
+        tracer: Option<&'a vnm_bake::MeshTracer>,
+        geometry: &'a crate::model::opaque::OpaqueGeometry,
+    ) -> Self {
+        self.opaque = tracer.map(|t| (t, geometry));
         self
     }
 
@@ -292,6 +305,7 @@ impl<'a> ViewPathTracer<'a> {
             events: 0,
             end: PathEnd::Missed,
             hit: None,
+            hit_texture: u32::MAX,
         };
         let (mut p, mut d) = (origin, dir);
         let mut medium: Option<usize> = None;
@@ -311,10 +325,12 @@ impl<'a> ViewPathTracer<'a> {
                 if path.events > 0 || path.lengths[0].is_some() {
                     path.end = PathEnd::Left;
                 }
-                path.hit = self.opaque.and_then(|o| {
-                    let h = o.first_hit(p + d * (1e-3 * voxel), d)?;
-                    Some((h.medium, h.point, h.normal))
-                });
+                if let Some((tracer, geometry)) = self.opaque {
+                    if let Some(h) = tracer.first_hit(p + d * (1e-3 * voxel), d) {
+                        path.hit = Some((h.medium, h.point, h.normal));
+                        path.hit_texture = srgb8_code(geometry.texture_at(&h));
+                    }
+                }
                 return path;
             };
             // The interface: every crossing within `join` of the nearest.
@@ -481,6 +497,7 @@ mod tests {
             events: 2,
             end: PathEnd::Left,
             hit: None,
+            hit_texture: u32::MAX,
         };
         assert!(path.add(4, 1.0) && path.add(2, 0.5) && path.add(4, 0.25));
         let gpu = path.to_gpu();

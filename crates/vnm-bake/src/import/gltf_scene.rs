@@ -34,16 +34,18 @@
 
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{DMat4, DVec3, Vec3};
 use serde::Deserialize;
 
 use super::file_name::{scene_from_file, unique_name};
+use super::textures::{gltf_wrap, read_gltf_image};
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
     default_camera_name, default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface,
-    Scene, SceneCamera, SceneLight, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
+    Scene, SceneCamera, SceneLight, SurfaceTexture, TextureImage, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
@@ -72,6 +74,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
     let mut opaque: Vec<OpaqueSurface> = Vec::new();
     let mut opaque_of: HashMap<(usize, usize), usize> = HashMap::new();
     let mut warned: HashSet<usize> = HashSet::new();
+    let mut images: HashMap<usize, Option<Arc<TextureImage>>> = HashMap::new();
     let mut warnings = Vec::new();
     let mut lights: Vec<SceneLight> = Vec::new();
     let mut cameras: Vec<SceneCamera> = Vec::new();
@@ -102,8 +105,14 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                     ));
                     continue;
                 }
-                let part = read_primitive(path, &primitive, &buffers, world_from_local)?;
                 let material = primitive.material();
+                let uv_set = material
+                    .pbr_metallic_roughness()
+                    .base_color_texture()
+                    .map(|info| base_color_uv_set(&info));
+                let (part, uvs) =
+                    read_primitive(path, &primitive, &buffers, world_from_local, uv_set)?;
+                let uvs = uvs.map(|uvs| transformed_uvs(uvs, &material));
                 let vnm = vnm_extras(path, &material)?;
                 let opaque_index = material.index().filter(|_| {
                     vnm.is_none()
@@ -132,12 +141,35 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                 };
                 let key = (node.index(), material_index);
                 if let Some(i) = opaque_of.get(&key) {
-                    opaque[*i].mesh.append(&part);
+                    opaque[*i].append(&part, uvs.as_deref());
                     continue;
                 }
+                let texture = base_color_texture(
+                    path,
+                    &material,
+                    &buffers,
+                    &mut images,
+                    &mut warnings,
+                );
                 if warned.insert(material_index) {
                     warnings.extend(unmodelled(&material));
                 }
+                let texture = texture.map(|image| {
+                    if uvs.is_none() {
+                        warnings.push(format!(
+                            "{}: a primitive has no TEXCOORD_{} for its baseColorTexture, \
+                             texel (0, 0) was used",
+                            material_label(&material),
+                            uv_set.unwrap_or(0)
+                        ));
+                    }
+                    SurfaceTexture {
+                        image,
+                        uvs: uvs
+                            .clone()
+                            .unwrap_or_else(|| vec![[0.0; 2]; part.positions.len()]),
+                    }
+                });
                 let name = [node.name(), mesh.name(), material.name()]
                     .into_iter()
                     .flatten()
@@ -154,6 +186,7 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                         metallic: pbr.metallic_factor(),
                         roughness: pbr.roughness_factor(),
                     },
+                    texture,
                 });
                 opaque_of.insert(key, opaque.len() - 1);
             }
@@ -290,9 +323,6 @@ fn material_label(material: &gltf::Material) -> String {
 fn unmodelled(material: &gltf::Material) -> Option<String> {
     let pbr = material.pbr_metallic_roughness();
     let mut notes = Vec::new();
-    if pbr.base_color_texture().is_some() {
-        notes.push("baseColorTexture not read, its factor was used".to_owned());
-    }
     if pbr.metallic_roughness_texture().is_some() {
         notes.push(
             "metallicRoughnessTexture not read, metallicFactor and roughnessFactor were used"
@@ -338,12 +368,15 @@ fn unmodelled(material: &gltf::Material) -> Option<String> {
     })
 }
 
+/// The triangles of `primitive` placed by `world_from_local`, and with `uv_set` its texture
+/// coordinates `TEXCOORD_<uv_set>` (`None` where it has none), per vertex of the mesh.
 fn read_primitive(
     path: &Path,
     primitive: &gltf::Primitive,
     buffers: &[gltf::buffer::Data],
     world_from_local: DMat4,
-) -> Result<Mesh> {
+    uv_set: Option<u32>,
+) -> Result<(Mesh, Option<Vec<[f32; 2]>>)> {
     let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<DVec3> = reader
         .read_positions()
@@ -366,6 +399,10 @@ fn read_primitive(
             .collect(),
         None => Vec::new(),
     };
+    let uvs: Option<Vec<[f32; 2]>> = uv_set
+        .and_then(|set| reader.read_tex_coords(set))
+        .map(|c| c.into_f32().collect())
+        .filter(|c: &Vec<[f32; 2]>| c.len() == positions.len());
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None => (0..positions.len() as u32).collect(),
@@ -398,10 +435,68 @@ fn read_primitive(
     // glTF 2.0: "When normals are not specified, client implementations MUST calculate flat
     // normals."
     if mesh.normals.len() == mesh.positions.len() {
-        Ok(mesh)
-    } else {
-        Ok(crate::normals::flat_normals(&mesh))
+        return Ok((mesh, uvs));
     }
+    let (mesh, sources) = crate::normals::crease_normals_with_sources(&mesh, 0.0);
+    let uvs = uvs.map(|uvs| sources.iter().map(|i| uvs[*i as usize]).collect());
+    Ok((mesh, uvs))
+}
+
+/// `uvs` through the base-colour texture's `KHR_texture_transform`, if it has one (its spec:
+/// scaled, then rotated, then offset).
+fn transformed_uvs(uvs: Vec<[f32; 2]>, material: &gltf::Material) -> Vec<[f32; 2]> {
+    let Some(t) = material
+        .pbr_metallic_roughness()
+        .base_color_texture()
+        .and_then(|info| info.texture_transform())
+    else {
+        return uvs;
+    };
+    let ([ox, oy], [sx, sy]) = (t.offset(), t.scale());
+    let (sin, cos) = t.rotation().sin_cos();
+    uvs.into_iter()
+        .map(|[u, v]| {
+            let (u, v) = (u * sx, v * sy);
+            [cos * u + sin * v + ox, -sin * u + cos * v + oy]
+        })
+        .collect()
+}
+
+/// The texture coordinate set a base-colour texture reads (`KHR_texture_transform` may name
+/// another than the texture info's).
+fn base_color_uv_set(info: &gltf::texture::Info) -> u32 {
+    info.texture_transform()
+        .and_then(|t| t.tex_coord())
+        .unwrap_or_else(|| info.tex_coord())
+}
+
+/// The base-colour image of an opaque `material`, read once per glTF texture (`images`); `None`
+/// without one, or with a warning when it cannot be read (the factor is used alone).
+fn base_color_texture(
+    path: &Path,
+    material: &gltf::Material,
+    buffers: &[gltf::buffer::Data],
+    images: &mut HashMap<usize, Option<Arc<TextureImage>>>,
+    warnings: &mut Vec<String>,
+) -> Option<Arc<TextureImage>> {
+    let info = material.pbr_metallic_roughness().base_color_texture()?;
+    let texture = info.texture();
+    let sampler = texture.sampler();
+    let wrap = [gltf_wrap(sampler.wrap_s()), gltf_wrap(sampler.wrap_t())];
+    let image = texture.source();
+    images
+        .entry(texture.index())
+        .or_insert_with(|| match read_gltf_image(path, image, buffers, wrap) {
+            Ok(image) => Some(Arc::new(image)),
+            Err(e) => {
+                warnings.push(format!(
+                    "{}: baseColorTexture not read ({e}), its factor was used",
+                    material_label(material)
+                ));
+                None
+            }
+        })
+        .clone()
 }
 
 /// The medium of a translucent `material` (`ordinal`: its index among the media, for the name

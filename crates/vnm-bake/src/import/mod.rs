@@ -8,6 +8,7 @@ mod gltf_scene;
 mod mesh_file;
 mod obj_scene;
 mod options;
+mod textures;
 mod toml_scene;
 mod transform;
 

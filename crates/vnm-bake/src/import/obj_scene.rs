@@ -19,16 +19,18 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 
 use super::file_name::{scene_from_file, unique_name};
 use super::options::ImportOptions;
+use super::textures::read_image_file;
 use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
-    roughness_from_phong_exponent, Medium, OpaqueMaterial, OpaqueSurface, Scene, DEFAULT_IOR,
-    DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
+    resolve_relative, roughness_from_phong_exponent, Medium, OpaqueMaterial, OpaqueSurface, Scene,
+    SurfaceTexture, TextureImage, TextureWrap, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
 };
 
 pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
@@ -51,6 +53,7 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
     let mut medium_of_material: HashMap<Option<usize>, usize> = HashMap::new();
     let mut opaque: Vec<OpaqueSurface> = Vec::new();
     let mut opaque_of: HashMap<(&str, usize), usize> = HashMap::new();
+    let mut images: HashMap<usize, Option<Arc<TextureImage>>> = HashMap::new();
     for model in &models {
         let mesh = &model.mesh;
         if mesh.positions.len() % 3 != 0 || mesh.indices.len() % 3 != 0 {
@@ -85,21 +88,50 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                 .map(|t| [t[0], t[1], t[2]])
                 .collect(),
         };
+        // OBJ's `v` runs up the image, glTF's (vnm's) down.
+        let uvs: Option<Vec<[f32; 2]>> = (mesh.texcoords.len() / 2 == part.positions.len()
+            && !mesh.texcoords.is_empty())
+        .then(|| {
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(|t| [t[0], 1.0 - t[1]])
+                .collect()
+        });
         // No `vn`: crease-angle normals, so flat faces shade flat (crate::normals).
-        let part = if part.normals.is_empty() {
-            crate::normals::crease_normals(&part, import.crease_angle_deg)
+        let (part, uvs) = if part.normals.is_empty() {
+            let (part, sources) =
+                crate::normals::crease_normals_with_sources(&part, import.crease_angle_deg);
+            let uvs = uvs.map(|uvs| sources.iter().map(|i| uvs[*i as usize]).collect());
+            (part, uvs)
         } else {
-            part
+            (part, uvs)
         };
         let key = mesh.material_id.filter(|i| *i < materials.len());
         if let Some(i) = key.filter(|i| !is_translucent(&materials[*i])) {
             let material = &materials[i];
             match opaque_of.get(&(model.name.as_str(), i)) {
-                Some(k) => opaque[*k].mesh.append(&part),
+                Some(k) => opaque[*k].append(&part, uvs.as_deref()),
                 None => {
-                    if opaque_of.keys().all(|(_, m)| *m != i) {
+                    let first_use = opaque_of.keys().all(|(_, m)| *m != i);
+                    if first_use {
                         warnings.extend(unmodelled(material));
                     }
+                    let image = diffuse_map(path, material, i, &mut images, &mut warnings);
+                    let texture = image.map(|image| {
+                        if uvs.is_none() {
+                            warnings.push(format!(
+                                "object \"{}\": no texture coordinates (vt) for map_Kd of \
+                                 material \"{}\", texel (0, 0) was used",
+                                model.name, material.name
+                            ));
+                        }
+                        SurfaceTexture {
+                            image,
+                            uvs: uvs
+                                .clone()
+                                .unwrap_or_else(|| vec![[0.0; 2]; part.positions.len()]),
+                        }
+                    });
                     let name = if model.name.is_empty() || model.name == "unnamed_object" {
                         &material.name
                     } else {
@@ -109,6 +141,7 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
                         name: unique_name(name, Some(&material.name), &opaque),
                         mesh: part,
                         material: opaque_from_material(path, material)?,
+                        texture,
                     });
                     opaque_of.insert((model.name.as_str(), i), opaque.len() - 1);
                 }
@@ -143,6 +176,41 @@ pub(super) fn load(path: &Path, import: &ImportOptions) -> Result<Scene> {
     let mut scene = scene_from_file(path, media, warnings);
     scene.opaque = opaque;
     Ok(scene)
+}
+
+/// The image of material `index`'s `map_Kd` (relative to the OBJ's directory, where tobj
+/// reads the MTL from), read once per material (`images`); `None` without one, or with a
+/// warning when it cannot be read (`Kd` is used alone). Options before the file name
+/// (`-s 1 1 1 wood.png`) are not read: the last word is the file.
+fn diffuse_map(
+    path: &Path,
+    material: &tobj::Material,
+    index: usize,
+    images: &mut HashMap<usize, Option<Arc<TextureImage>>>,
+    warnings: &mut Vec<String>,
+) -> Option<Arc<TextureImage>> {
+    let map = material.diffuse_texture.as_deref()?.trim();
+    images
+        .entry(index)
+        .or_insert_with(|| {
+            let file = if map.starts_with('-') {
+                map.split_whitespace().last().unwrap_or(map)
+            } else {
+                map
+            };
+            let file = resolve_relative(path, file);
+            match read_image_file(&file, [TextureWrap::Repeat; 2]) {
+                Ok(image) => Some(Arc::new(image)),
+                Err(e) => {
+                    warnings.push(format!(
+                        "material \"{}\" (opaque): map_Kd not read ({e}), Kd was used",
+                        material.name
+                    ));
+                    None
+                }
+            }
+        })
+        .clone()
 }
 
 /// The `vnm_*` keys of an MTL material.
@@ -190,9 +258,6 @@ fn opaque_from_material(path: &Path, material: &tobj::Material) -> Result<Opaque
 /// warning naming the material, or none.
 fn unmodelled(material: &tobj::Material) -> Option<String> {
     let mut notes = Vec::new();
-    if material.diffuse_texture.is_some() {
-        notes.push("map_Kd not read, Kd was used".to_owned());
-    }
     if material.normal_texture.is_some() {
         notes.push("bump map not read, the mesh's normals were used".to_owned());
     }

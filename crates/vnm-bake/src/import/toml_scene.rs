@@ -174,6 +174,7 @@ pub(super) fn load(path: &Path, options: &ImportOptions) -> Result<Scene> {
                 metallic: o.metallic.unwrap_or(plain.metallic),
                 roughness: o.roughness.unwrap_or(plain.roughness),
             },
+            texture: None,
         });
     }
     Ok(Scene {

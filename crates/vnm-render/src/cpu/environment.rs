@@ -62,12 +62,14 @@ pub fn environment_twin(data: &FrameData, env: &PrefilteredEnv) -> Vec<[f32; 4]>
         .iter()
         .zip(&data.camera_normal)
         .zip(behind)
-        .map(|((p, n), bg)| {
+        .enumerate()
+        .map(|(i, ((p, n), bg))| {
             if p[3] < -0.5 {
                 if !settings.environment {
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let m = &data.opaque_materials[(-p[3] - 1.0).round() as usize];
+                let m = &data.opaque_materials[(-p[3] - 1.0).round() as usize]
+                    .textured(data.camera_texture_at(i));
                 let x = Vec3::from_slice(&p[..3]);
                 let v = data.params.frame.camera_position - x;
                 let l = crate::model::env_prefilter::opaque_environment(

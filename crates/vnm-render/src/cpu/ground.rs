@@ -4,6 +4,7 @@
 //! transmittance traced exactly through the meshes ([`super::exact_shadows`]) is the reference
 //! the VNM shadow is tested against.
 
+use crate::model::opaque_textures::srgb8_to_linear;
 use glam::Vec3;
 
 use crate::model::frame_data::FrameData;
@@ -178,13 +179,15 @@ pub fn ground_twin(
             let opaque = if pos[3] < -0.5 {
                 let p = Vec3::from_slice(&pos[..3]);
                 let n = Vec3::from_slice(&data.camera_normal[i][..3]);
-                let m = &data.opaque_materials[(-pos[3] - 1.0).round() as usize];
+                let m = data.opaque_materials[(-pos[3] - 1.0).round() as usize]
+                    .textured(data.camera_texture_at(i));
                 let v = frame.camera_position - p;
-                Some((frame.camera_position.distance(p), shade_opaque(p, n, v, m)))
+                Some((frame.camera_position.distance(p), shade_opaque(p, n, v, &m)))
             } else {
                 path.filter(|p| p.hit_surface != NO_SURFACE).map(|path| {
-                    let m = &data.opaque_materials[path.hit_surface as usize];
-                    let l = shade_opaque(path.hit_point, path.hit_normal, -path.exit_dir, m);
+                    let m = data.opaque_materials[path.hit_surface as usize]
+                        .textured(srgb8_to_linear(path.hit_texture));
+                    let l = shade_opaque(path.hit_point, path.hit_normal, -path.exit_dir, &m);
                     (path.exit_point.distance(path.hit_point), l)
                 })
             };

@@ -170,7 +170,8 @@ pub fn reference_surroundings_of(
                                 _ => [0.0; 4],
                             };
                         };
-                        let m = &geometry.materials[hit.medium as usize];
+                        let m = &geometry.materials[hit.medium as usize]
+                            .textured(geometry.texture_at(&hit));
                         let p = hit.point.as_vec3();
                         let n = facing(hit.normal.as_vec3(), p, camera.as_vec3());
                         let v = camera.as_vec3() - p;

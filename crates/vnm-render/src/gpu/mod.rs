@@ -3,6 +3,7 @@
 pub(crate) mod casters;
 pub(crate) mod device;
 pub(crate) mod light_sums;
+pub(crate) mod opaque_textures;
 pub(crate) mod readback;
 pub(crate) mod resources;
 pub(crate) mod util;

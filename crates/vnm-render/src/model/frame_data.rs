@@ -57,6 +57,9 @@ pub struct FrameData {
     pub camera_normal: Vec<[f32; 4]>,
     /// Camera G-buffer: surface id `s_out` ([`crate::model::limits::SENTINEL`] where none).
     pub camera_id: Vec<u32>,
+    /// Camera G-buffer: the opaque surface's base-colour texture, an sRGB-encoded RGBA8 word
+    /// (`u32::MAX`, white, elsewhere); empty in a frame without opaque surfaces.
+    pub camera_texture: Vec<u32>,
     /// Light map: rgb `E`, alpha `Ft`.
     pub light_irradiance: Vec<[f32; 4]>,
     /// Voxel Number Map.
@@ -80,6 +83,14 @@ pub struct FrameData {
 impl FrameData {
     /// The light transmitted through the object: the VNM term ([`FrameData::radiance`]) and
     /// the see-through term by its weight, `(1 - w) L_vnm + w L_see`; alpha = coverage. Without
+    /// The camera G-buffer's base-colour texture at pixel `i` (white where the frame has
+    /// none).
+    pub fn camera_texture_at(&self, i: usize) -> glam::Vec3 {
+        self.camera_texture.get(i).map_or(glam::Vec3::ONE, |code| {
+            crate::model::opaque_textures::srgb8_to_linear(*code)
+        })
+    }
+
     /// a see-through term (or where its weight is 0) it is [`FrameData::radiance`] exactly.
     pub fn transmitted(&self) -> Vec<[f32; 4]> {
         if self.see_through.is_empty() {

@@ -431,8 +431,9 @@ gpu_struct! {
         pub hit_surface: u32,
         /// The surface's unit shading normal there.
         pub hit_normal: Vec3,
-        /// Padding.
-        pub _pad0: u32,
+        /// The surface's base-colour texture there, sRGB-encoded RGBA8 as `pack4x8unorm`
+        /// packs it (red lowest): `u32::MAX`, white, without one or without a hit.
+        pub hit_texture: u32,
     }
 }
 
@@ -498,6 +499,17 @@ gpu_struct! {
         pub _pad1: u32,
         /// Padding.
         pub _pad2: u32,
+    }
+}
+
+impl GpuOpaqueMaterial {
+    /// The material with its base colour times `texture` (the linear texel of its base-colour
+    /// texture, white without one).
+    pub fn textured(&self, texture: Vec3) -> Self {
+        Self {
+            base_color: self.base_color * texture,
+            ..*self
+        }
     }
 }
 
@@ -645,20 +657,26 @@ pub struct GpuVertex {
     pub normal: [f32; 3],
     /// Medium index, or [`OPAQUE_FLAG`] `|` the index of an opaque surface.
     pub medium: u32,
+    /// An opaque surface's texture coordinate (0 on the translucent object's vertices).
+    pub uv: [f32; 2],
 }
+
+/// The word of an opaque surface without a texture in the camera pass's texture table
+/// ([`crate::model::opaque_textures::texture_words`]).
+pub const NO_TEXTURE: u32 = u32::MAX;
 
 /// The bit of [`GpuVertex::medium`] that marks a vertex of an opaque surface; the bits below it
 /// are the surface's index. The camera pass writes such a pixel's position with
 /// `w = -(1 + surface index)`.
 pub const OPAQUE_FLAG: u32 = 1 << 31;
-const _: () = assert!(std::mem::size_of::<GpuVertex>() == 28);
+const _: () = assert!(std::mem::size_of::<GpuVertex>() == 36);
 
 impl GpuVertex {
     /// The vertex buffer layout matching `VertexIn`.
     pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<GpuVertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32],
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32, 3 => Float32x2],
     };
 }
 
@@ -697,6 +715,7 @@ pub fn wgsl_constants() -> String {
     u32_const("SENTINEL", SENTINEL);
     u32_const("NO_SURFACE", crate::model::limits::NO_SURFACE);
     u32_const("OPAQUE_FLAG", OPAQUE_FLAG);
+    u32_const("NO_TEXTURE", NO_TEXTURE);
     u32_const("MAX_TAPS", MAX_TAPS);
     u32_const("MAX_CASTERS", crate::model::limits::MAX_CASTERS as u32);
     u32_const("LUT_BINDINGS", LUT_BINDINGS as u32);

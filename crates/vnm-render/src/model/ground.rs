@@ -42,5 +42,6 @@ pub fn ground_surface(points: &[[f32; 3]]) -> vnm_bake::OpaqueSurface {
             metallic: 0.0,
             roughness: 1.0,
         },
+        texture: None,
     }
 }

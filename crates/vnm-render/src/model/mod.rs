@@ -16,6 +16,7 @@ pub mod light;
 pub mod limits;
 pub mod names;
 pub mod opaque;
+pub mod opaque_textures;
 pub mod optics;
 pub mod params;
 pub mod raymarch_field;

@@ -3,7 +3,9 @@
 //! sphere the shadow map is fitted to (the opaque surfaces and the translucent object together).
 //! Positions are in the translucent object's bake frame: a moved object moves them the other way.
 
-use glam::Vec3;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
 
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::{GpuOpaqueMaterial, GpuVertex, OPAQUE_FLAG};
@@ -134,6 +136,10 @@ impl SurfacePlacement {
     }
 }
 
+/// The most distinct base-colour textures the opaque surfaces may have (the GPU's texture
+/// array layers: wgpu's default limit).
+pub const MAX_TEXTURES: usize = 256;
+
 /// The opaque surfaces of a scene, flattened for the GPU.
 #[derive(Clone, Debug, Default)]
 pub struct OpaqueGeometry {
@@ -147,6 +153,10 @@ pub struct OpaqueGeometry {
     pub names: Vec<String>,
     /// Per surface, its triangle count.
     pub triangle_counts: Vec<usize>,
+    /// The surfaces' base-colour images, each once (a layer each on the GPU).
+    pub textures: Vec<Arc<vnm_bake::TextureImage>>,
+    /// Per surface, its image in `textures`, if it has one.
+    pub surface_textures: Vec<Option<usize>>,
     /// The bounding sphere of the opaque surfaces and the object together: what the shadow map
     /// covers.
     pub scene_sphere: (Vec3, f32),
@@ -202,6 +212,12 @@ impl OpaqueGeometry {
                             .direction(mesh.normals.get(i).copied().unwrap_or(Vec3::Y))
                             .to_array(),
                         medium: OPAQUE_FLAG | index as u32,
+                        uv: surface
+                            .texture
+                            .as_ref()
+                            .and_then(|t| t.uvs.get(i))
+                            .copied()
+                            .unwrap_or_default(),
                     }
                 }));
             out.indices
@@ -217,6 +233,23 @@ impl OpaqueGeometry {
             });
             out.names.push(surface.name.clone());
             out.triangle_counts.push(mesh.triangles.len());
+            let texture = surface.texture.as_ref().map(|t| {
+                match out.textures.iter().position(|i| Arc::ptr_eq(i, &t.image)) {
+                    Some(layer) => layer,
+                    None => {
+                        out.textures.push(t.image.clone());
+                        out.textures.len() - 1
+                    }
+                }
+            });
+            out.surface_textures.push(texture);
+        }
+        if out.textures.len() > MAX_TEXTURES {
+            return Err(RenderError::InvalidSettings(format!(
+                "the opaque surfaces have {} base-colour textures: at most {MAX_TEXTURES} are \
+                 supported",
+                out.textures.len()
+            )));
         }
         let points: Vec<[f32; 3]> = out
             .vertices
@@ -231,6 +264,24 @@ impl OpaqueGeometry {
     /// Whether there is no opaque surface.
     pub fn is_empty(&self) -> bool {
         self.materials.is_empty()
+    }
+
+    /// The base-colour texture's linear RGB where `hit` (a hit of [`crate::view_paths::opaque_tracer`]
+    /// over these surfaces: its `medium` the surface, its `triangle` the index among
+    /// `indices`' triangles) lies, bilinear at the finest level; white on a surface without one.
+    pub fn texture_at(&self, hit: &vnm_bake::Hit) -> Vec3 {
+        let surface = hit.medium as usize;
+        let Some(Some(layer)) = self.surface_textures.get(surface) else {
+            return Vec3::ONE;
+        };
+        let t = hit.triangle as usize * 3;
+        let Some(corners) = self.indices.get(t..t + 3) else {
+            return Vec3::ONE;
+        };
+        let [a, b, c] = [0, 1, 2].map(|k| Vec2::from(self.vertices[corners[k] as usize].uv));
+        let [u, v] = hit.barycentric.map(|x| x as f32);
+        let uv = a * (1.0 - u - v) + b * u + c * v;
+        Vec3::from(self.textures[*layer].sample(uv.to_array()))
     }
 }
 
@@ -274,6 +325,7 @@ mod tests {
                 metallic: 0.5,
                 roughness: 0.3,
             },
+            texture: None,
         }
     }
 

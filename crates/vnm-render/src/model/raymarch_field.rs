@@ -1,4 +1,4 @@
-//! The `raymarch` baseline's volumes as the gather reads them (group 1's `raymarch_cells` and
+//! The `raymarch` baseline's volumes as the gather reads them (the gather group 2's `raymarch_cells` and
 //! `raymarch_field`; docs/DECISIONS.md, "The ray-march samples per-medium distance fields"):
 //!
 //! - a cell code per voxel: [`RAYMARCH_MIXED`] where a medium's corners disagree on its side

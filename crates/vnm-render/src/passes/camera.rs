@@ -1,6 +1,7 @@
 //! The camera pass: the G-buffer of the nearest surface, the translucent object's exterior or an
 //! opaque surface, depth-tested together (shaders/camera.wgsl): position (w = 1 + medium on the
-//! object, -(1 + surface index) on an opaque surface, 0 on none), normal and surface id `s_out`.
+//! object, -(1 + surface index) on an opaque surface, 0 on none), normal, surface id `s_out` and
+//! the opaque surface's base-colour texture (white without one).
 
 use crate::passes::surface::{ColourTarget, Draws, Extent, SurfacePass, CLEAR_ID};
 use crate::program::slots::Slot;
@@ -23,6 +24,10 @@ pub(crate) fn camera_pass(layouts: [wgpu::BindGroupLayout; 2]) -> SurfacePass {
             ColourTarget {
                 slot: Slot::CameraId,
                 clear: CLEAR_ID,
+            },
+            ColourTarget {
+                slot: Slot::CameraTexture,
+                clear: u32::MAX as f64,
             },
         ],
         depth: Slot::CameraDepth,

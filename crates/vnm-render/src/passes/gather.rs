@@ -90,6 +90,10 @@ impl ScreenPass for GatherPass {
             BindingKind::Counters => Some(ctx.scene.fallbacks().as_entire_binding()),
             BindingKind::StorageArray(_) => Some(self.traced.as_entire_binding()),
             BindingKind::FloatTexture => ctx.scene.light_sums().resource(binding.name),
+            BindingKind::SceneUintVolume => ctx
+                .scene
+                .raymarch_view(binding.name)
+                .map(wgpu::BindingResource::TextureView),
             _ => None,
         }
     }

@@ -101,10 +101,11 @@ const LUT_NAMES: [&str; LUT_BINDINGS] = [
     "lut0", "lut1", "lut2", "lut3", "lut4", "lut5", "lut6", "lut7",
 ];
 
-/// Group 1: everything that depends only on the bake. The raster passes and the gather read the
-/// voxel-to-surface-id volume and the surface points and normals (textures); the gather alone the
-/// LUT (storage buffers) and the ray-march's volumes, so each stage stays within the default
-/// eight storage buffers.
+/// Group 1: what depends only on the bake, and the opaque surfaces' textures. The raster passes
+/// and the gather read the voxel-to-surface-id volume and the surface points and normals
+/// (textures); the gather alone the LUT (storage buffers), so each stage stays within the default
+/// eight storage buffers; the camera pass alone the opaque surfaces' textures. The ray-march's
+/// volumes, the gather's alone too, are in its group 2.
 pub(crate) fn scene_group() -> BindGroupDecl {
     let fragment = wgpu::ShaderStages::FRAGMENT;
     let compute = wgpu::ShaderStages::COMPUTE;
@@ -125,14 +126,22 @@ pub(crate) fn scene_group() -> BindGroupDecl {
             BindingKind::SceneFloatTexture,
             fragment | compute,
         ),
-        binding("raymarch_cells", BindingKind::SceneUintVolume, compute),
-        binding("raymarch_field", BindingKind::SceneUintVolume, compute),
     ];
     bindings.extend(
         LUT_NAMES
             .iter()
             .map(|n| binding(n, BindingKind::StorageWords, compute)),
     );
+    // The opaque surfaces' base-colour textures, for the camera pass (gpu::opaque_textures).
+    bindings.extend([
+        binding(
+            "opaque_textures",
+            BindingKind::FilterableTextureArray,
+            fragment,
+        ),
+        binding("opaque_sampler", BindingKind::Sampler, fragment),
+        binding("opaque_texture_words", BindingKind::StorageWords, fragment),
+    ]);
     BindGroupDecl {
         include: "scene_bindings.wgsl",
         group: 1,
@@ -167,6 +176,10 @@ pub(crate) fn gather_targets_group() -> BindGroupDecl {
             binding("traced_tau", BindingKind::StorageArray("vec4<f32>"), c),
             // The radiance of the frame's lights before this one (`frame.light_index` > 0).
             binding("previous_radiance", BindingKind::FloatTexture, c),
+            // The ray-march's volumes (the bake's; here, not in group 1, so that the other
+            // passes reading group 1 stay within 16 sampled textures a stage).
+            binding("raymarch_cells", BindingKind::SceneUintVolume, c),
+            binding("raymarch_field", BindingKind::SceneUintVolume, c),
         ],
     }
 }
@@ -226,6 +239,7 @@ pub(crate) fn environment_group() -> BindGroupDecl {
             binding("env", BindingKind::Uniform("Environment"), c),
             binding("cam_position", BindingKind::Target(Slot::CameraPosition), c),
             binding("cam_normal", BindingKind::Target(Slot::CameraNormal), c),
+            binding("cam_texture", BindingKind::Target(Slot::CameraTexture), c),
             binding("env_sky", BindingKind::FilterableTexture, c),
             binding("env_levels", BindingKind::FilterableTextureArray, c),
             binding("env_sampler", BindingKind::Sampler, c),
@@ -287,6 +301,7 @@ pub(crate) fn ground_targets_group() -> BindGroupDecl {
             read("exit_id", Slot::LightExitId),
             read("exit_position", Slot::LightExitPosition),
             read("cam_normal", Slot::CameraNormal),
+            read("cam_texture", Slot::CameraTexture),
             read("shadow_height", Slot::ShadowHeight),
             binding("casters", BindingKind::Uniform("Casters"), c),
             binding("caster_maps", BindingKind::FloatTextureArray, c),

@@ -71,6 +71,10 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/opaque_light.wgsl"),
     ),
     (
+        "opaque_texture.wgsl",
+        include_str!("../../shaders/opaque_texture.wgsl"),
+    ),
+    (
         "mesh_trace.wgsl",
         include_str!("../../shaders/mesh_trace.wgsl"),
     ),
@@ -272,6 +276,10 @@ mod tests {
             let expected = match a.format {
                 wgpu::VertexFormat::Float32x3 => naga::TypeInner::Vector {
                     size: naga::VectorSize::Tri,
+                    scalar: naga::Scalar::F32,
+                },
+                wgpu::VertexFormat::Float32x2 => naga::TypeInner::Vector {
+                    size: naga::VectorSize::Bi,
                     scalar: naga::Scalar::F32,
                 },
                 wgpu::VertexFormat::Uint32 => naga::TypeInner::Scalar(naga::Scalar::U32),

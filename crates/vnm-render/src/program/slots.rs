@@ -10,6 +10,10 @@ pub(crate) enum Slot {
     CameraPosition,
     CameraNormal,
     CameraId,
+    /// The base-colour texture of the opaque surface in view, as one sRGB-encoded RGBA8 word
+    /// (`u32::MAX`, white, on the object, on a surface without one and where nothing is): it
+    /// multiplies the material's colour.
+    CameraTexture,
     CameraDepth,
     Radiance,
     /// Mean tau of the gather kernel (debug views).
@@ -69,6 +73,9 @@ impl Slot {
             Slot::LightExitFt => F::Rgba16Float,
             Slot::Ground | Slot::GroundShadow => F::Rgba32Float,
             Slot::CameraNormal => F::Rgba16Float,
+            // sRGB codes as the images hold them (8 bits lose nothing they had), packed in one
+            // word: the camera pass's four targets then fit 32 bytes a sample.
+            Slot::CameraTexture => F::R32Uint,
             Slot::Radiance
             | Slot::CentreTau
             | Slot::Transmittance

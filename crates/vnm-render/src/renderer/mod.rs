@@ -479,7 +479,7 @@ impl Renderer {
             surfaces,
             &object,
         )?;
-        self.scene.set_opaque(&self.device, &geometry);
+        self.scene.set_opaque(&self.device, &self.queue, &geometry);
         self.opaque = geometry;
         self.opaque_version += 1;
         self.placement = Some(placement);

@@ -98,6 +98,7 @@ pub(crate) fn read_frame(
         camera_position: read_vec4(device, queue, pool, Slot::CameraPosition)?,
         camera_normal: read_vec4(device, queue, pool, Slot::CameraNormal)?,
         camera_id: read_u32(device, queue, pool, Slot::CameraId)?,
+        camera_texture: read_u32_if(!opaque.is_empty(), Slot::CameraTexture)?,
         light_irradiance: read_if(light_side, Slot::LightIrradiance)?,
         light_vnm: read_u32_if(light_side, Slot::LightVnm)?,
         light_position: read_if(light_side, Slot::LightPosition)?,

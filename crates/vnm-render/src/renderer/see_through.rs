@@ -44,7 +44,7 @@ impl Renderer {
         }
         let opaque = self.view_paths.opaque.as_ref().and_then(|o| o.1.as_ref());
         let paths = ViewPathTracer::new(&tracer, &self.bake)?
-            .with_opaque(opaque)
+            .with_opaque(opaque, &self.opaque)
             .trace_image(&key);
         let uploaded = paths.to_gpu();
         self.see_through.upload_paths(&self.device, &uploaded)?;

@@ -253,6 +253,7 @@ fn sheet(
             metallic: 0.0,
             roughness: 0.8,
         },
+        texture: None,
     }
 }
 

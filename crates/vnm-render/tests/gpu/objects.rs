@@ -48,6 +48,7 @@ fn floor() -> OpaqueSurface {
             metallic: 0.0,
             roughness: 0.8,
         },
+        texture: None,
     }
 }
 

@@ -39,6 +39,7 @@ fn sheet(
             triangles: vec![[0, 2, 1], [0, 3, 2]],
         },
         material,
+        texture: None,
     }
 }
 
@@ -301,6 +302,7 @@ fn an_opaque_sheet_in_front_hides_the_slab_and_removing_it_restores_the_frame() 
             triangles: vec![[0, 1, 2], [0, 2, 3]],
         },
         material: CLAY,
+        texture: None,
     };
     r.set_opaque(std::slice::from_ref(&wall)).expect("opaque");
     let hidden = common::render(&mut r, &s);

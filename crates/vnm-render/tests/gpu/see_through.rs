@@ -352,6 +352,7 @@ fn a_glass_ball_shows_the_opaque_floor_under_it() {
             triangles: vec![[0, 2, 1], [0, 3, 2]],
         },
         material: red,
+        texture: None,
     };
     let mut s = seeing(&bake);
     s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
