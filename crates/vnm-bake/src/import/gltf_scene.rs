@@ -490,7 +490,7 @@ fn base_color_texture(
             Ok(image) => Some(Arc::new(image)),
             Err(e) => {
                 warnings.push(format!(
-                    "{}: baseColorTexture not read ({e}), its factor was used",
+                    "{} (opaque): baseColorTexture not read ({e}), its factor was used",
                     material_label(material)
                 ));
                 None

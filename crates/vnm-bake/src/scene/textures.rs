@@ -89,17 +89,27 @@ impl TextureImage {
     }
 
     /// The linear RGB at texture coordinate `uv`, bilinear between texel centres after the wrap
-    /// (what a GPU sampler gives at the finest level, edge texels clamped).
+    /// (what a GPU sampler gives at the finest level): the neighbours of an edge texel are
+    /// across the edge for a repeating image, the edge texel itself otherwise.
     pub fn sample(&self, uv: [f32; 2]) -> [f32; 3] {
         let (w, h) = (self.width as f32, self.height as f32);
         let x = self.wrap[0].fold(uv[0]) * w - 0.5;
         let y = self.wrap[1].fold(uv[1]) * h - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
+        let index = |t: f32, n: u32, wrap: TextureWrap| {
+            let t = t as i64;
+            if wrap == TextureWrap::Repeat {
+                t.rem_euclid(n as i64) as u32
+            } else {
+                t.clamp(0, n as i64 - 1) as u32
+            }
+        };
         let at = |x: f32, y: f32| {
-            let xi = (x.max(0.0) as u32).min(self.width - 1);
-            let yi = (y.max(0.0) as u32).min(self.height - 1);
-            self.texel(xi, yi)
+            self.texel(
+                index(x, self.width, self.wrap[0]),
+                index(y, self.height, self.wrap[1]),
+            )
         };
         let corners = [
             (at(x0, y0), (1.0 - fx) * (1.0 - fy)),
@@ -169,6 +179,12 @@ mod tests {
         assert!((mid[0] - 0.5).abs() < 1e-6, "{mid:?}");
         // Repeat: one image width over is the same texel.
         assert_eq!(t.sample([1.25, -0.75]), [0.0; 3]);
+        // At the edge a repeating image blends with its far side, a clamped one does not.
+        let edge = t.sample([0.0, 0.25]);
+        assert!((edge[0] - 0.5).abs() < 1e-6, "{edge:?}");
+        let mut clamped = t.clone();
+        clamped.wrap = [TextureWrap::ClampToEdge; 2];
+        assert_eq!(clamped.sample([0.0, 0.25]), [0.0; 3]);
     }
 
     #[test]

@@ -8,6 +8,7 @@ mod lights_import;
 mod normals;
 mod objects;
 mod opaque_import;
+mod opaque_textures;
 mod open_meshes;
 mod properties;
 mod roughness;

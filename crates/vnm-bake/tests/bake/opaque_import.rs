@@ -239,11 +239,19 @@ fn what_a_gltf_material_holds_that_is_not_modelled_is_warned() {
     // Still opaque (diffuse transmission is not KHR_materials_transmission), its factor kept.
     assert_eq!(scene.media.len(), 1);
     assert_eq!(scene.opaque[0].material.base_color, [0.2, 0.4, 0.6]);
-    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
-    let w = &scene.warnings[0];
+    // The texture's image is not there: named, with the reason, in a warning of its own.
+    assert_eq!(scene.warnings.len(), 2, "{:?}", scene.warnings);
+    assert!(scene.opaque[0].texture.is_none());
+    let missing = &scene.warnings[0];
+    for needle in [
+        "material \"painted\" (opaque): baseColorTexture not read (image 0 (absent.png): ",
+        "), its factor was used",
+    ] {
+        assert!(missing.contains(needle), "{needle:?} missing from {missing}");
+    }
+    let w = &scene.warnings[1];
     for needle in [
         "material \"painted\"",
-        "baseColorTexture not read, its factor was used",
         "alphaMode BLEND not modelled, drawn opaque",
         "emission",
         "KHR_materials_diffuse_transmission not read",
@@ -332,7 +340,9 @@ fn obj_plain_materials_are_opaque_vnm_materials_media() {
     assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
     assert!(
         scene.warnings[0].contains("material \"wood\"")
-            && scene.warnings[0].contains("map_Kd not read, Kd was used"),
+            && scene.warnings[0].contains("map_Kd not read (")
+            && scene.warnings[0].contains("wood.png")
+            && scene.warnings[0].contains("), Kd was used"),
         "{}",
         scene.warnings[0]
     );

@@ -1,6 +1,8 @@
 //! The opaque surfaces' base-colour textures on the GPU: one texture array
-//! ([`crate::model::opaque_textures`]), its sampler (trilinear, 16x anisotropic, repeating: the
-//! camera pass folds clamped and mirrored coordinates itself) and the per-surface words that
+//! ([`crate::model::opaque_textures`]), its sampler (trilinear, repeating: the camera pass folds
+//! clamped and mirrored coordinates itself; no anisotropic filtering, which on lavapipe blurs
+//! magnified texels: a textured floor 5.9 % from the reference, against 0.34 % without) and the
+//! per-surface words that
 //! name each surface's layer and wrap. The camera pass reads them from group 1 as
 //! `opaque_textures`, `opaque_sampler` and `opaque_texture_words`.
 
@@ -60,7 +62,6 @@ impl OpaqueTextures {
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            anisotropy_clamp: 16,
             ..Default::default()
         });
         Self {

@@ -1,8 +1,8 @@
 //! Opaque surfaces around a translucent object on the headless adapter: a slab's coloured shadow
 //! on an opaque floor against its analytic value, the ground pass on opaque surfaces against
 //! its CPU twin, an opaque sheet taking the light from the part of the slab it shadows (against
-//! the reference), an opaque sheet in front of the slab hiding it, and a frame without opaque
-//! surfaces unchanged by having had them.
+//! the reference), an opaque sheet in front of the slab hiding it, a frame without opaque
+//! surfaces unchanged by having had them, and a textured floor against the reference.
 
 use crate::common;
 
@@ -575,4 +575,85 @@ fn the_reference_shades_the_opaque_surfaces_as_the_ground_pass_does() {
             );
         }
     }
+}
+
+/// An 8 x 8 checker of two colours (sRGB codes), repeating.
+fn checker() -> std::sync::Arc<vnm_bake::TextureImage> {
+    let mut pixels = Vec::new();
+    for y in 0..8 {
+        for x in 0..8 {
+            let c = if (x + y) % 2 == 0 { [230, 60, 40] } else { [40, 90, 220] };
+            pixels.extend([c[0], c[1], c[2], 255]);
+        }
+    }
+    let wrap = [vnm_bake::TextureWrap::Repeat; 2];
+    std::sync::Arc::new(vnm_bake::TextureImage::new("checker".into(), 8, 8, pixels, wrap).unwrap())
+}
+
+#[test]
+fn a_textured_floor_shades_as_the_reference_samples_its_image() {
+    let bake = slab();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let env = PrefilteredEnv::new(&EnvMap::studio());
+    r.set_environment(&env);
+    // The floor's 12 x 12 units carry the checker twice each way (5 px a texel or so: the GPU
+    // samples level 0, as the reference does), white-factored; the metal step has none.
+    let [mut floor, step] = floor_and_step();
+    floor.material.base_color = [1.0; 3];
+    let uvs = floor
+        .mesh
+        .positions
+        .iter()
+        .map(|p| [(p.x as f32 + 6.0) / 6.0, (p.z as f32 + 6.0) / 6.0])
+        .collect();
+    floor.texture = Some(vnm_bake::SurfaceTexture {
+        image: checker(),
+        uvs,
+    });
+    let surfaces = [floor, step];
+    r.set_opaque(&surfaces).expect("opaque");
+    let mut s = settings(&bake);
+    s.environment = true;
+    s.background = true;
+    let frame = common::render(&mut r, &s);
+    let gpu = frame.background().expect("opaque surfaces are shown");
+    let reference = cpu::reference_surroundings(&bake, &surfaces, &s, Some(&env)).expect("ref");
+    let (mut errors, mut reds, mut blues) = (Vec::new(), 0, 0);
+    for (i, (g, c)) in gpu.iter().zip(&reference).enumerate() {
+        if frame.camera_position[i][3] >= -0.5 {
+            continue;
+        }
+        let (g, c) = (Vec3::from_slice(&g[..3]), Vec3::from_slice(&c[..3]));
+        errors.push(((g - c).length() / c.length().max(1e-3)) as f64);
+        if frame.camera_position[i][3] > -1.5 {
+            reds += (c.x > 2.0 * c.z) as usize;
+            blues += (c.z > 2.0 * c.x) as usize;
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let n = errors.len();
+    let mean = errors.iter().sum::<f64>() / n as f64;
+    let median = errors[n / 2];
+    eprintln!(
+        "textured floor against the reference: {n} px ({reds} red, {blues} blue), mean \
+         {mean:.4}, median {median:.4}, p90 {:.4}",
+        errors[n * 9 / 10]
+    );
+    // Both squares of the checker in view, in numbers.
+    assert!(reds > 500 && blues > 500, "{reds} red, {blues} blue");
+    // Measured: 3.4e-3 mean, 3.1e-3 median. The GPU keeps the texel as 8-bit sRGB (half a code,
+    // about 0.2 %); the shadow map's texels differ at the shadows' edges, as for the untextured
+    // floor. (With lavapipe's 16x anisotropic filtering, 5.9 % mean: it blurs magnified texels.)
+    assert!(mean < 1e-2 && median < 5e-3, "mean {mean}, median {median}");
+    // The twin reads the same texel from the G-buffer.
+    let twin = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
+    let mut worst = 0.0f32;
+    for (g, t) in frame.ground.iter().zip(&twin) {
+        for c in 0..4 {
+            worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
+        }
+    }
+    assert!(worst < 1e-3, "ground vs twin: max rel err {worst}");
 }

@@ -386,3 +386,79 @@ fn a_glass_ball_shows_the_opaque_floor_under_it() {
         "the VNM term does not see the floor"
     );
 }
+
+#[test]
+fn a_glass_ball_shows_the_floors_texture_where_its_paths_meet_it() {
+    let bake = ball(1.5);
+    let Some((mut r, env)) = studio_renderer(&bake) else {
+        return;
+    };
+    // A 64 x 1 image: red on its left half, blue on its right, over a white-factored floor
+    // (u = (x + 4) / 8): the paths through the ball that meet the floor left of x = 0 see red.
+    let mut pixels = Vec::new();
+    for x in 0..64 {
+        pixels.extend(if x < 32 { [220, 30, 30, 255] } else { [30, 30, 220, 255] });
+    }
+    let image = vnm_bake::TextureImage::new(
+        "halves".into(),
+        64,
+        1,
+        pixels,
+        [vnm_bake::TextureWrap::ClampToEdge; 2],
+    )
+    .unwrap();
+    let p = |x, z| DVec3::new(x, -0.6, z);
+    let positions = vec![p(-4.0, -4.0), p(4.0, -4.0), p(4.0, 4.0), p(-4.0, 4.0)];
+    let uvs = positions
+        .iter()
+        .map(|q| [(q.x as f32 + 4.0) / 8.0, 0.5])
+        .collect();
+    let floor = vnm_bake::OpaqueSurface {
+        name: "floor".into(),
+        mesh: vnm_bake::Mesh {
+            positions,
+            normals: vec![Vec3::Y; 4],
+            triangles: vec![[0, 2, 1], [0, 3, 2]],
+        },
+        material: vnm_bake::OpaqueMaterial {
+            base_color: [1.0; 3],
+            metallic: 0.0,
+            roughness: 0.8,
+        },
+        texture: Some(vnm_bake::SurfaceTexture {
+            image: std::sync::Arc::new(image),
+            uvs,
+        }),
+    };
+    let mut s = seeing(&bake);
+    s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
+    s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(90.0, 60.0));
+    r.set_opaque(&[floor]).expect("the floor");
+    let frame = common::render(&mut r, &s);
+    // The GPU decodes the texel each path carries as its twins do.
+    let twin = cpu::see_through_twin(&frame, &env).expect("see-through frame");
+    let (mean, p99, _) = common::relative_error(&frame.see_through, &twin);
+    assert!(mean < 2e-3 && p99 < 1e-2, "see-through: {mean:.2e} / {p99:.2e}");
+    let ground = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
+    let (mean, _, _) = common::relative_error(&frame.ground, &ground);
+    assert!(mean < 1e-3, "ground along the paths: {mean:.2e}");
+    // On the ball's pixels the ground pass shades what its path meets: red left of x = 0, blue
+    // right of it (a texel, 0.125 units, of blend between).
+    let (mut left, mut right) = (0, 0);
+    for (i, path) in frame.view_paths.iter().enumerate() {
+        if frame.camera_position[i][3] <= 0.5 || path.hit_surface != 0 {
+            continue;
+        }
+        let g = frame.ground[i];
+        if path.hit_point.x < -0.2 {
+            assert!(g[0] > 3.0 * g[2], "pixel {i} at {}: {g:?}", path.hit_point);
+            left += 1;
+        } else if path.hit_point.x > 0.2 {
+            assert!(g[2] > 3.0 * g[0], "pixel {i} at {}: {g:?}", path.hit_point);
+            right += 1;
+        }
+    }
+    eprintln!("{left} paths meet the red half, {right} the blue");
+    // Measured: 87 and 87.
+    assert!(left > 50 && right > 50, "{left} {right}");
+}
