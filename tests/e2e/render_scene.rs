@@ -312,3 +312,100 @@ fn the_reference_shades_the_floor_as_the_gpu_does() {
     );
     assert!(n > 1500 && mean < 2.0, "{n} {mean}");
 }
+
+/// Writes `scene.obj`, `scene.mtl` and `checker.png` into `dir`: the jelly cube of
+/// [`write_scene`] (an MTL material with `vnm_sigma_t`) over a floor quad 12 x 12 whose `map_Kd`
+/// is a 16 x 16 checker of orange and blue, tiled three times each way by its `vt`.
+fn write_textured_obj(dir: &Path) -> std::path::PathBuf {
+    let mut pixels = Vec::new();
+    for y in 0..16 {
+        for x in 0..16 {
+            let c = if (x / 4 + y / 4) % 2 == 0 {
+                [230, 120, 20]
+            } else {
+                [20, 60, 200]
+            };
+            pixels.extend(c);
+        }
+    }
+    image::save_buffer(
+        dir.join("checker.png"),
+        &pixels,
+        16,
+        16,
+        image::ExtendedColorType::Rgb8,
+    )
+    .unwrap();
+    let (mut cube_p, mut cube_i) = (vec![], vec![]);
+    push_box([-0.5, 0.5, -0.5], [0.5, 1.5, 0.5], &mut cube_p, &mut cube_i);
+    let mut obj = String::from("mtllib scene.mtl\no jelly\nusemtl jelly\n");
+    for p in &cube_p {
+        obj += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+    }
+    for t in cube_i.chunks(3) {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    obj += "o floor\nusemtl checker\n";
+    for (x, z) in [(-6.0, -6.0), (6.0, -6.0), (6.0, 6.0), (-6.0, 6.0)] {
+        obj += &format!("v {x} 0 {z}\nvt {} {}\n", (x + 6.0) / 4.0, (z + 6.0) / 4.0);
+    }
+    obj += "vn 0 1 0\nf 9/1/1 12/4/1 11/3/1 10/2/1\n";
+    std::fs::write(dir.join("scene.obj"), obj).unwrap();
+    std::fs::write(
+        dir.join("scene.mtl"),
+        "newmtl jelly\nvnm_sigma_t 1.4 2.3 3.5\nNi 1.4\n\nnewmtl checker\nKd 1 1 1\nPr 0.8\nmap_Kd checker.png\n",
+    )
+    .unwrap();
+    dir.join("scene.obj")
+}
+
+#[test]
+fn a_floors_map_kd_is_drawn_and_the_reference_draws_it_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_textured_obj(dir.path());
+    let render = |method: &str, png: &str, aov: Option<&Path>| {
+        let mut c = common::vnm_command();
+        c.arg("render")
+            .arg(&scene)
+            .args(["--method", method, "--reference-taps", "64"])
+            .args(["--res", "16", "--size", "96x96", "--light-map", "256"])
+            .args(["--light", "90,45", "--camera", "0,40", "--no-reflect"])
+            .arg("-o")
+            .arg(dir.path().join(png));
+        if let Some(aov) = aov {
+            c.arg("--aov").arg(aov);
+        }
+        let out = c.output().expect("run vnm render");
+        common::ok(&out);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("map_Kd"), "the texture is read: {stderr}");
+        image::open(dir.path().join(png)).expect("PNG").to_rgb8()
+    };
+    let aov = dir.path().join("aov.exr");
+    let gpu = render("vnm", "gpu.png", Some(&aov));
+    let reference = render("reference", "reference.png", None);
+    let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
+    let ids = channel(&image, "object_id");
+    let (mut sum, mut n, mut orange, mut blue) = (0u64, 0u64, 0, 0);
+    for ((g, r), id) in gpu.pixels().zip(reference.pixels()).zip(&ids) {
+        if *id == 1.0 {
+            sum += (0..3)
+                .map(|c| (g.0[c] as i64 - r.0[c] as i64).unsigned_abs())
+                .sum::<u64>();
+            n += 3;
+            let [r, _, b] = g.0.map(i32::from);
+            orange += (r > b + 40) as usize;
+            blue += (b > r + 40) as usize;
+        }
+    }
+    let mean = sum as f64 / n.max(1) as f64;
+    eprintln!(
+        "textured floor: {} px ({orange} orange, {blue} blue), mean |gpu - reference| {mean:.2} \
+         of 255",
+        n / 3
+    );
+    // Both squares of the checker are drawn, by the GPU and the reference alike (8-bit sRGB;
+    // the GPU's mip levels where the floor recedes, its shadow map against rays).
+    assert!(orange > 500 && blue > 500, "{orange} orange, {blue} blue");
+    assert!(n > 3000 && mean < 2.0, "{n} {mean}");
+}

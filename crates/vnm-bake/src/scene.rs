@@ -375,7 +375,11 @@ impl Scene {
                         ),
                     ));
                 }
-                if let Some(i) = texture.uvs.iter().position(|uv| !uv.iter().all(|c| c.is_finite())) {
+                if let Some(i) = texture
+                    .uvs
+                    .iter()
+                    .position(|uv| !uv.iter().all(|c| c.is_finite()))
+                {
                     return Err(BakeError::scene(
                         path,
                         format!("{what}: texture coordinate {i} is not finite"),

@@ -45,7 +45,8 @@ use crate::error::{BakeError, Result};
 use crate::mesh::Mesh;
 use crate::scene::{
     default_camera_name, default_light_name, LightKind, Medium, OpaqueMaterial, OpaqueSurface,
-    Scene, SceneCamera, SceneLight, SurfaceTexture, TextureImage, DEFAULT_IOR, DEFAULT_ROUGHNESS, DEFAULT_SCATTER,
+    Scene, SceneCamera, SceneLight, SurfaceTexture, TextureImage, DEFAULT_IOR, DEFAULT_ROUGHNESS,
+    DEFAULT_SCATTER,
 };
 
 /// `extras.vnm` on a material: overrides of what the glTF extensions say.
@@ -144,13 +145,8 @@ pub(super) fn load(path: &Path) -> Result<Scene> {
                     opaque[*i].append(&part, uvs.as_deref());
                     continue;
                 }
-                let texture = base_color_texture(
-                    path,
-                    &material,
-                    &buffers,
-                    &mut images,
-                    &mut warnings,
-                );
+                let texture =
+                    base_color_texture(path, &material, &buffers, &mut images, &mut warnings);
                 if warned.insert(material_index) {
                     warnings.extend(unmodelled(&material));
                 }

@@ -206,7 +206,9 @@ mod tests {
 
     #[test]
     fn mismatched_pixels_are_refused() {
-        assert!(TextureImage::new("x".into(), 2, 2, vec![0; 15], [TextureWrap::Repeat; 2]).is_none());
+        assert!(
+            TextureImage::new("x".into(), 2, 2, vec![0; 15], [TextureWrap::Repeat; 2]).is_none()
+        );
         assert!(TextureImage::new("x".into(), 0, 2, vec![], [TextureWrap::Repeat; 2]).is_none());
     }
 }

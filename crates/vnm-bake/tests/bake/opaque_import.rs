@@ -247,7 +247,10 @@ fn what_a_gltf_material_holds_that_is_not_modelled_is_warned() {
         "material \"painted\" (opaque): baseColorTexture not read (image 0 (absent.png): ",
         "), its factor was used",
     ] {
-        assert!(missing.contains(needle), "{needle:?} missing from {missing}");
+        assert!(
+            missing.contains(needle),
+            "{needle:?} missing from {missing}"
+        );
     }
     let w = &scene.warnings[1];
     for needle in [

@@ -24,7 +24,13 @@ fn write_png(path: &Path) -> Vec<u8> {
 
 /// A glTF of a jelly cube (a medium) and a floor quad of material `floor` with TEXCOORD_0
 /// `uvs`, the images `images` and textures `textures` (JSON arrays' items).
-fn write_gltf(dir: &Path, floor: &str, uvs: [[f32; 2]; 4], images: &str, samplers: &str) -> std::path::PathBuf {
+fn write_gltf(
+    dir: &Path,
+    floor: &str,
+    uvs: [[f32; 2]; 4],
+    images: &str,
+    samplers: &str,
+) -> std::path::PathBuf {
     let mut bin: Vec<u8> = Vec::new();
     let put = |bin: &mut Vec<u8>, values: &[f32]| {
         values
@@ -37,14 +43,17 @@ fn write_gltf(dir: &Path, floor: &str, uvs: [[f32; 2]; 4], images: &str, sampler
         .collect();
     put(&mut bin, &corners);
     let cube: [u32; 36] = [
-        0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
-        6, 1, 3, 5, 3, 7, 5,
+        0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
+        1, 3, 5, 3, 7, 5,
     ];
-    cube.iter().for_each(|i| bin.extend_from_slice(&i.to_le_bytes()));
+    cube.iter()
+        .for_each(|i| bin.extend_from_slice(&i.to_le_bytes()));
     let floor_at = bin.len();
     put(
         &mut bin,
-        &[-2.0, -1.0, -2.0, 2.0, -1.0, -2.0, 2.0, -1.0, 2.0, -2.0, -1.0, 2.0],
+        &[
+            -2.0, -1.0, -2.0, 2.0, -1.0, -2.0, 2.0, -1.0, 2.0, -2.0, -1.0, 2.0,
+        ],
     );
     let uv_at = bin.len();
     put(&mut bin, &uvs.concat());
@@ -95,11 +104,21 @@ fn a_gltf_base_color_texture_is_read_with_its_sampler_and_transform() {
     let uvs = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
     // glTF: 33071 clamp to edge, 33648 mirrored repeat.
     let sampler = r#"{"wrapS": 33071, "wrapT": 33648}"#;
-    let scene = load(&write_gltf(dir.path(), floor, uvs, r#"{"uri": "wood.png"}"#, sampler));
+    let scene = load(&write_gltf(
+        dir.path(),
+        floor,
+        uvs,
+        r#"{"uri": "wood.png"}"#,
+        sampler,
+    ));
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     assert_eq!(scene.opaque.len(), 1);
     let floor = &scene.opaque[0];
-    assert_eq!(floor.material.base_color, [0.5, 1.0, 1.0], "the factor is kept");
+    assert_eq!(
+        floor.material.base_color,
+        [0.5, 1.0, 1.0],
+        "the factor is kept"
+    );
     let texture = floor.texture.as_ref().expect("a texture");
     assert_eq!((texture.image.width, texture.image.height), (4, 2));
     assert_eq!(texture.image.pixels, pixels);
@@ -136,7 +155,11 @@ fn an_embedded_gltf_image_is_read_and_a_broken_one_is_warned() {
     let scene = load(&write_gltf(dir.path(), floor, uvs, &uri, "{}"));
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     let texture = scene.opaque[0].texture.as_ref().expect("a texture");
-    assert_eq!(texture.image.wrap, [TextureWrap::Repeat; 2], "glTF's default");
+    assert_eq!(
+        texture.image.wrap,
+        [TextureWrap::Repeat; 2],
+        "glTF's default"
+    );
     assert_eq!(texture.uvs.len(), 4);
     // A PNG that is not one: the factor alone, the image and the reason named.
     let scene = load(&write_gltf(
@@ -149,7 +172,8 @@ fn an_embedded_gltf_image_is_read_and_a_broken_one_is_warned() {
     assert!(scene.opaque[0].texture.is_none());
     assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
     assert!(
-        scene.warnings[0].starts_with("material \"wood\" (opaque): baseColorTexture not read (image 0: ")
+        scene.warnings[0]
+            .starts_with("material \"wood\" (opaque): baseColorTexture not read (image 0: ")
             && scene.warnings[0].ends_with("its factor was used"),
         "{}",
         scene.warnings[0]
@@ -161,7 +185,11 @@ fn base64_encode(bytes: &[u8]) -> String {
     const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
         for k in 0..4 {
             if k <= chunk.len() {
@@ -182,7 +210,16 @@ fn an_obj_map_kd_is_read_with_its_vt_through_the_crease_split() {
     // each takes the `vt` of its own corner. `vt` u = x / 4 + 0.5, v = z / 4 + 0.5 (OBJ's v
     // up: vnm's is 1 - v).
     let mut obj = String::from("mtllib scene.mtl\no cube\nusemtl jelly\n");
-    for p in [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]] {
+    for p in [
+        [0, 0, 0],
+        [1, 0, 0],
+        [1, 1, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+        [1, 0, 1],
+        [1, 1, 1],
+        [0, 1, 1],
+    ] {
         obj += &format!("v {} {} {}\n", p[0], p[1], p[2]);
     }
     obj += "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n";
@@ -198,9 +235,23 @@ fn an_obj_map_kd_is_read_with_its_vt_through_the_crease_split() {
         [-2.0, -1.0, 2.0],
     ];
     for c in corners {
-        obj += &format!("v {} {} {}\nvt {} {}\n", c[0], c[1], c[2], c[0] / 4.0 + 0.5, c[2] / 4.0 + 0.5);
+        obj += &format!(
+            "v {} {} {}\nvt {} {}\n",
+            c[0],
+            c[1],
+            c[2],
+            c[0] / 4.0 + 0.5,
+            c[2] / 4.0 + 0.5
+        );
     }
-    for f in [[1, 2, 3, 4], [8, 7, 6, 5], [1, 5, 6, 2], [4, 3, 7, 8], [1, 4, 8, 5], [2, 6, 7, 3]] {
+    for f in [
+        [1, 2, 3, 4],
+        [8, 7, 6, 5],
+        [1, 5, 6, 2],
+        [4, 3, 7, 8],
+        [1, 4, 8, 5],
+        [2, 6, 7, 3],
+    ] {
         let face: Vec<String> = f.iter().map(|i| format!("{}/{}", i + 8, i)).collect();
         obj += &format!("f {}\n", face.join(" "));
     }

@@ -91,8 +91,9 @@ pub fn see_through_at(
                 s.env,
                 path.hit_normal,
                 -path.exit_dir,
-                &materials[path.hit_surface as usize]
-                    .textured(crate::model::opaque_textures::srgb8_to_linear(path.hit_texture)),
+                &materials[path.hit_surface as usize].textured(
+                    crate::model::opaque_textures::srgb8_to_linear(path.hit_texture),
+                ),
                 s.rotation,
             ) * s.intensity
         }

@@ -29,7 +29,11 @@ pub(crate) struct OpaqueTextures {
 
 impl OpaqueTextures {
     /// The textures of `geometry` (a white texel without any).
-    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &OpaqueGeometry) -> Self {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &OpaqueGeometry,
+    ) -> Self {
         let layers = texture_layers(&geometry.textures);
         let texture = device.create_texture_with_data(
             queue,

@@ -83,10 +83,7 @@ pub fn texture_layers(images: &[Arc<TextureImage>]) -> TextureLayers {
 
 /// Per surface, the camera pass's word: `layer | wrap_u << 16 | wrap_v << 24`, or
 /// [`NO_TEXTURE`]; one [`NO_TEXTURE`] without any surface (a binding is never empty).
-pub fn texture_words(
-    surface_textures: &[Option<usize>],
-    images: &[Arc<TextureImage>],
-) -> Vec<u32> {
+pub fn texture_words(surface_textures: &[Option<usize>], images: &[Arc<TextureImage>]) -> Vec<u32> {
     let words: Vec<u32> = surface_textures
         .iter()
         .map(|t| match t {
@@ -118,9 +115,11 @@ fn linear_layer(image: &TextureImage, side: u32) -> Vec<[f32; 4]> {
             ]
         })
         .collect();
-    let Some(buffer) =
-        image::ImageBuffer::<image::Rgba<f32>, Vec<f32>>::from_raw(image.width, image.height, linear)
-    else {
+    let Some(buffer) = image::ImageBuffer::<image::Rgba<f32>, Vec<f32>>::from_raw(
+        image.width,
+        image.height,
+        linear,
+    ) else {
         // `TextureImage::new` checked the size; a white layer if it was built otherwise.
         return vec![[1.0; 4]; (side * side) as usize];
     };
@@ -173,7 +172,12 @@ fn encode(c: [f32; 4]) -> [u8; 4] {
         };
         (e * 255.0).round() as u8
     };
-    [srgb(c[0]), srgb(c[1]), srgb(c[2]), (c[3].clamp(0.0, 1.0) * 255.0).round() as u8]
+    [
+        srgb(c[0]),
+        srgb(c[1]),
+        srgb(c[2]),
+        (c[3].clamp(0.0, 1.0) * 255.0).round() as u8,
+    ]
 }
 
 #[cfg(test)]

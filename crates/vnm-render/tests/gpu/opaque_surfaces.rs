@@ -582,7 +582,11 @@ fn checker() -> std::sync::Arc<vnm_bake::TextureImage> {
     let mut pixels = Vec::new();
     for y in 0..8 {
         for x in 0..8 {
-            let c = if (x + y) % 2 == 0 { [230, 60, 40] } else { [40, 90, 220] };
+            let c = if (x + y) % 2 == 0 {
+                [230, 60, 40]
+            } else {
+                [40, 90, 220]
+            };
             pixels.extend([c[0], c[1], c[2], 255]);
         }
     }

@@ -397,7 +397,11 @@ fn a_glass_ball_shows_the_floors_texture_where_its_paths_meet_it() {
     // (u = (x + 4) / 8): the paths through the ball that meet the floor left of x = 0 see red.
     let mut pixels = Vec::new();
     for x in 0..64 {
-        pixels.extend(if x < 32 { [220, 30, 30, 255] } else { [30, 30, 220, 255] });
+        pixels.extend(if x < 32 {
+            [220, 30, 30, 255]
+        } else {
+            [30, 30, 220, 255]
+        });
     }
     let image = vnm_bake::TextureImage::new(
         "halves".into(),
@@ -438,7 +442,10 @@ fn a_glass_ball_shows_the_floors_texture_where_its_paths_meet_it() {
     // The GPU decodes the texel each path carries as its twins do.
     let twin = cpu::see_through_twin(&frame, &env).expect("see-through frame");
     let (mean, p99, _) = common::relative_error(&frame.see_through, &twin);
-    assert!(mean < 2e-3 && p99 < 1e-2, "see-through: {mean:.2e} / {p99:.2e}");
+    assert!(
+        mean < 2e-3 && p99 < 1e-2,
+        "see-through: {mean:.2e} / {p99:.2e}"
+    );
     let ground = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
     let (mean, _, _) = common::relative_error(&frame.ground, &ground);
     assert!(mean < 1e-3, "ground along the paths: {mean:.2e}");
