@@ -47,8 +47,9 @@ pub(crate) fn default_scene_path() -> PathBuf {
     }
 }
 
-/// A scene ready to render with each of its translucent objects on its own grid, and the opaque
-/// surfaces, lights and cameras around them (none for a .vnm file).
+/// A scene ready to render with each of its translucent objects on its own grid (none for a
+/// scene of opaque surfaces only), and the opaque surfaces, lights and cameras around them
+/// (none for a .vnm file).
 pub(crate) struct SceneObjects {
     /// The translucent objects, each baked on its own grid: (name, bake).
     pub(crate) objects: Vec<(String, Bake)>,
@@ -65,6 +66,12 @@ pub(crate) struct SceneObjects {
 /// one object; a scene of several is refused, naming them.
 pub(crate) fn load_bake(path: &Path, options: &BakeOptions) -> anyhow::Result<Bake> {
     let mut loaded = load_scene_objects(path, options)?;
+    if loaded.objects.is_empty() {
+        anyhow::bail!(
+            "{}: no translucent object (opaque surfaces only); this takes a scene of one",
+            path.display()
+        );
+    }
     if loaded.objects.len() != 1 {
         let names: Vec<&str> = loaded.objects.iter().map(|(n, _)| n.as_str()).collect();
         anyhow::bail!(

@@ -16,7 +16,8 @@ pub(crate) const EXTENSIONS: [&str; 5] = ["gltf", "glb", "obj", "toml", "vnm"];
 pub(crate) struct Loaded {
     /// Where it came from.
     pub(crate) path: PathBuf,
-    /// Its translucent objects' renderers on the window's device (one for most scenes).
+    /// Its translucent objects' renderers on the window's device (one for most scenes; one
+    /// frame over no object for a scene of opaque surfaces only).
     pub(crate) objects: ObjectsRenderer,
     /// Time from the request to the upload.
     pub(crate) elapsed: Duration,
@@ -93,12 +94,21 @@ impl LoadJob {
                 let result =
                     crate::scene_cache::load_scene_objects(&path, &options).and_then(|scene| {
                         set("uploading to the GPU");
-                        let bakes = scene
-                            .objects
-                            .into_iter()
-                            .map(|(name, bake)| (name, std::sync::Arc::new(bake)))
-                            .collect();
-                        let mut objects = ObjectsRenderer::new(device, queue, bakes)?;
+                        let mut objects = if scene.objects.is_empty() {
+                            // Opaque surfaces only: one frame over the bake of no object.
+                            let nothing =
+                                vnm_bake::Bake::around(&scene.opaque).ok_or_else(|| {
+                                    anyhow::anyhow!("{}: nothing to show", path.display())
+                                })?;
+                            ObjectsRenderer::opaque_only(device, queue, Arc::new(nothing))?
+                        } else {
+                            let bakes = scene
+                                .objects
+                                .into_iter()
+                                .map(|(name, bake)| (name, Arc::new(bake)))
+                                .collect();
+                            ObjectsRenderer::new(device, queue, bakes)?
+                        };
                         objects.set_opaque(&scene.opaque)?;
                         for renderer in objects.renderers_mut() {
                             // A light bake's tau table and the cell table are rebuilt when the

@@ -73,6 +73,12 @@ pub(crate) fn run(args: &BakeArgs) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {}: {w}", args.scene.display());
     }
+    if let Some(why) = scene.nothing_to_bake() {
+        anyhow::bail!(
+            "{}: {why}; nothing written (`vnm render` and `vnm view` show it opaque-only)",
+            args.scene.display()
+        );
+    }
     let objects = crate::scene_cache::named_objects(&args.scene, &scene);
     // Named in messages once the scene has several objects or one was asked for.
     let named = objects.len() > 1 || args.object.is_some();

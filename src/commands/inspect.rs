@@ -240,6 +240,12 @@ fn print_scene(scene: &Scene, objects: &[Object], res: u32) {
         "translucent objects (each baked on its own grid, --res {res}): {}",
         objects.len()
     );
+    if objects.is_empty() {
+        println!(
+            "  no translucent object: nothing to bake; `vnm render` and `vnm view` show the \
+             opaque surfaces only"
+        );
+    }
     // As f32: the files' precision, without the digits of its rounding.
     let v = |v: [f64; 3]| v.map(|c| c as f32);
     for o in objects {

@@ -10,5 +10,6 @@ mod render_aov;
 mod render_environment;
 mod render_lights;
 mod render_objects;
+mod render_opaque_only;
 mod render_outputs;
 mod render_scene;

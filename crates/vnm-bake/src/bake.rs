@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use crate::grid::Grid;
-use crate::scene::{DEFAULT_ROUGHNESS, DEFAULT_SCATTER};
+use crate::scene::{OpaqueSurface, DEFAULT_ROUGHNESS, DEFAULT_SCATTER};
 use crate::table::{Lut, LutMethod};
 
 fn default_roughness() -> f32 {
@@ -94,6 +94,62 @@ pub struct Bake {
 }
 
 impl Bake {
+    /// The bake of no translucent object, for a scene of opaque surfaces only whose bounds are
+    /// `[lo, hi]`: no medium, one empty voxel over the bounds, no surface voxel and no pair;
+    /// its mesh is the bounds' two corners and no triangle, so a renderer frames the surfaces
+    /// as it frames an object. Built in code to render the surroundings alone, never baked or
+    /// written (`write_bake` refuses it).
+    pub fn empty(lo: DVec3, hi: DVec3) -> Bake {
+        let extent = (hi - lo).max_element();
+        let voxel_size = if extent.is_finite() && extent > 0.0 {
+            extent
+        } else {
+            1.0
+        };
+        Bake {
+            grid: Grid {
+                origin: lo.to_array(),
+                voxel_size,
+                dims: [1; 3],
+            },
+            media: Vec::new(),
+            labels: vec![0],
+            surface_voxels: Vec::new(),
+            surface_points: Vec::new(),
+            surface_normals: Vec::new(),
+            surface_medium: Vec::new(),
+            lut: Lut {
+                surface_count: 0,
+                channels: 0,
+                scale: 1.0,
+                data: crate::table::LutData::U16(Vec::new()),
+            },
+            mesh: BakedMesh {
+                positions: vec![lo.as_vec3().to_array(), hi.as_vec3().to_array()],
+                normals: vec![[0.0, 1.0, 0.0]; 2],
+                ..BakedMesh::default()
+            },
+            method: LutMethod::Exact,
+            res: 1,
+            timings: BakeTimings::default(),
+        }
+    }
+
+    /// [`Bake::empty`] over the bounds of `surfaces` (a scene's opaque surfaces); `None` when
+    /// they have no vertex.
+    pub fn around(surfaces: &[OpaqueSurface]) -> Option<Bake> {
+        let (lo, hi) = surfaces
+            .iter()
+            .filter_map(|s| s.mesh.bounds())
+            .reduce(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))?;
+        Some(Bake::empty(lo, hi))
+    }
+
+    /// Whether this is the bake of no translucent object ([`Bake::empty`]): it has no medium.
+    pub fn is_empty(&self) -> bool {
+        self.media.is_empty()
+    }
+
     /// Surface id of every voxel (`u32::MAX` for voxels that are not surface voxels), linear
     /// voxel order.
     pub fn voxel_surface_ids(&self) -> Vec<u32> {

@@ -61,8 +61,15 @@ struct BakeJson {
 }
 
 /// Writes `bake` to `path` atomically (a temporary file in the same directory, then a rename):
-/// on any error nothing is left at `path`.
+/// on any error nothing is left at `path`. A bake of no translucent object ([`Bake::empty`]) is
+/// refused.
 pub fn write_bake(bake: &Bake, path: &Path) -> Result<()> {
+    if bake.is_empty() {
+        return Err(BakeError::InvalidOptions(format!(
+            "{}: not written: a bake of no translucent object has nothing to store",
+            path.display()
+        )));
+    }
     let scene = SceneJson {
         grid: GridJson {
             origin: bake.grid.origin,

@@ -48,7 +48,11 @@ fn prepass(scene: &Scene, res: u32) -> Result<Prepass> {
 /// Bakes `scene` (already validated by [`Scene::validate`]) on [`Scene::grid`]: `options.res`
 /// voxels along the longest axis of all its media together. The separate objects of a scene
 /// ([`Scene::translucent_objects`]) each get their full resolution only when baked one by one.
+/// A scene of opaque surfaces only is refused ([`Scene::nothing_to_bake`] says why).
 pub fn bake(scene: &Scene, options: &BakeOptions) -> Result<Bake> {
+    if let Some(why) = scene.nothing_to_bake() {
+        return Err(BakeError::InvalidOptions(why));
+    }
     let pre = prepass(scene, options.res)?;
     let s = pre.surface.voxels.len();
     if s == 0 {

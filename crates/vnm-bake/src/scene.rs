@@ -189,6 +189,20 @@ impl Scene {
         self.media.iter().filter(|m| !m.is_void).count()
     }
 
+    /// Why the scene has nothing to bake, when it has no medium (opaque surfaces only): the
+    /// surfaces named, and what makes a medium in each format; `None` when it has one.
+    pub fn nothing_to_bake(&self) -> Option<String> {
+        self.media.is_empty().then(|| {
+            format!(
+                "the scene has only opaque surfaces ({}): nothing translucent to bake (a medium \
+                 is a glTF material with KHR_materials_transmission, KHR_materials_volume or \
+                 extras.vnm, or a primitive without a material; an MTL material with vnm_ keys; \
+                 a TOML [[medium]])",
+                name_list(self.opaque.iter().map(|o| o.name.as_str()))
+            )
+        })
+    }
+
     /// Multiplies every position by `factor`, lights' positions and ranges included (sigma_t is
     /// per scene unit and is left alone, as are light intensities).
     pub fn scaled(&self, factor: f64) -> Scene {
@@ -219,7 +233,7 @@ impl Scene {
         out
     }
 
-    /// Checks what every importer must guarantee: 1 to 254 media, not all void, finite positions,
+    /// Checks what every importer must guarantee: at most 254 media, not all void, finite positions,
     /// indices in range, non-empty meshes, finite non-negative sigma_t, a finite positive ior and
     /// a roughness and a scatter in [0, 1] (NaN refused);
     /// opaque surfaces get the same mesh checks (open meshes are fine for them) and a base colour,
@@ -227,21 +241,10 @@ impl Scene {
     /// and non-manifold edges, opaque surfaces that cut into a medium and void media apart from
     /// every other medium (they carve nothing) as warnings; fills in missing normals. Checks
     /// every light ([`SceneLight::validate`]) and scales its direction or axis to unit length. A
-    /// scene of opaque surfaces only is refused: nothing translucent to bake.
+    /// scene of opaque surfaces only is valid (it renders, but has nothing to bake:
+    /// [`Scene::nothing_to_bake`]); a scene of no mesh is refused.
     pub fn validate(mut self, path: &Path) -> Result<Scene> {
-        if self.media.is_empty() {
-            if !self.opaque.is_empty() {
-                return Err(BakeError::scene(
-                    path,
-                    format!(
-                        "the scene has only opaque surfaces ({}): nothing translucent to bake (a \
-                         medium is a glTF material with KHR_materials_transmission, \
-                         KHR_materials_volume or extras.vnm, or a primitive without a material; \
-                         an MTL material with vnm_ keys; a TOML [[medium]])",
-                        name_list(self.opaque.iter().map(|o| o.name.as_str()))
-                    ),
-                ));
-            }
+        if self.media.is_empty() && self.opaque.is_empty() {
             return Err(BakeError::scene(path, "the scene has no mesh"));
         }
         if self.media.len() > 254 {
@@ -250,7 +253,7 @@ impl Scene {
                 format!("{} media; at most 254 are supported", self.media.len()),
             ));
         }
-        if self.media.iter().all(|m| m.is_void) {
+        if !self.media.is_empty() && self.media.iter().all(|m| m.is_void) {
             return Err(BakeError::scene(
                 path,
                 "every medium is void: nothing to render",

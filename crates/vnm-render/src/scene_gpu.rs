@@ -210,7 +210,10 @@ impl SceneGpu {
             ));
         }
         let (vertices, indices) = mesh_arrays(bake)?;
-        if indices.is_empty() {
+        // The bake of no translucent object (`Bake::empty`) draws nothing: every pass runs
+        // with no object pixels, and its buffers hold one placeholder each.
+        let nothing = bake.is_empty();
+        if indices.is_empty() && !nothing {
             return Err(RenderError::InvalidBake(
                 "the bake has no exterior triangle to render".into(),
             ));
@@ -228,7 +231,7 @@ impl SceneGpu {
                 usage,
             })
         };
-        if bake.surface_points.is_empty() {
+        if bake.surface_points.is_empty() && !nothing {
             return Err(RenderError::InvalidBake(
                 "the bake has no surface voxel".into(),
             ));
@@ -381,14 +384,19 @@ impl SceneGpu {
                 | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let placeholder = (vec![GpuVertex::zeroed()], vec![0u32; 3]);
+        let (vertex_data, index_data) = match vertices.is_empty() || indices.is_empty() {
+            true => (&placeholder.0, &placeholder.1),
+            false => (&vertices, &indices),
+        };
         let vertices = init(
             "vnm vertices",
-            bytemuck::cast_slice(&vertices),
+            bytemuck::cast_slice(vertex_data),
             wgpu::BufferUsages::VERTEX,
         );
         let indices_buffer = init(
             "vnm exterior indices",
-            bytemuck::cast_slice(&indices),
+            bytemuck::cast_slice(index_data),
             wgpu::BufferUsages::INDEX,
         );
         let mut resources = vec![
@@ -761,8 +769,12 @@ impl SceneGpu {
         &self.uniforms
     }
 
-    /// Draws the exterior triangles (vertex buffer 0, the bound pipeline's `VertexIn`).
+    /// Draws the exterior triangles (vertex buffer 0, the bound pipeline's `VertexIn`); none
+    /// for the bake of no translucent object.
     pub(crate) fn draw_exterior(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if self.index_count == 0 {
+            return;
+        }
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);

@@ -21,6 +21,8 @@ pub(crate) struct SceneInfo {
     pub(crate) load_time: Duration,
     /// The opaque surfaces around the object: name and triangles.
     pub(crate) opaque: Vec<(String, usize)>,
+    /// What the panel says about the scene as a whole (a scene of opaque surfaces only).
+    pub(crate) note: Option<String>,
 }
 
 /// State of the CPU reference.

@@ -120,6 +120,9 @@ pub(super) fn stats_section(ui: &mut Ui, input: &PanelInput<'_>) {
                     ui.end_row();
                 }
             });
+        if let Some(note) = input.scene.and_then(|s| s.note.as_deref()) {
+            ui.add(egui::Label::new(note).wrap());
+        }
         ui.add(egui::Label::new(format!("adapter: {}", input.adapter)).wrap());
         if st.passes_ms.is_empty() {
             ui.small("pass times appear when \"time each pass\" is on");

@@ -217,6 +217,12 @@ impl Viewer {
             bake: Arc::clone(bake),
             lut_bindings: first.lut_bindings(),
             load_time: loaded.elapsed,
+            note: loaded.objects.is_opaque_only().then(|| {
+                format!(
+                    "note: {} has no translucent object: showing its opaque surfaces only",
+                    loaded.path.display()
+                )
+            }),
             opaque: {
                 let o = first.opaque();
                 o.names
@@ -226,6 +232,9 @@ impl Viewer {
                     .collect()
             },
         };
+        if let Some(note) = &info.note {
+            tracing::info!("{note}");
+        }
         let bakes: Vec<&vnm_bake::Bake> = (0..loaded.objects.len())
             .filter_map(|k| loaded.objects.renderer(k).map(|r| r.bake().as_ref()))
             .collect();

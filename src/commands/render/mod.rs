@@ -42,7 +42,13 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     } else {
         flagged
     };
-    if loaded.objects.len() > 1 {
+    if loaded.objects.is_empty() {
+        eprintln!(
+            "note: {} has no translucent object: rendering its opaque surfaces only",
+            path.display()
+        );
+    }
+    if loaded.objects.len() != 1 {
         return objects::run(args, &path, loaded, &lit_by, clock);
     }
     let opaque = std::mem::take(&mut loaded.opaque);

@@ -1,7 +1,9 @@
 //! `vnm render` of a scene of several translucent objects: each baked on its own grid and
 //! rendered by its own frame through one camera ([`vnm_render::ObjectsRenderer`]); the
 //! per-medium flags go to the object holding the medium, `--translate` and `--turn` to the
-//! object or opaque surface named, and `--ground` becomes an opaque floor under them all.
+//! object or opaque surface named, and `--ground` becomes an opaque floor under them all. A
+//! scene of opaque surfaces only renders here too, by one frame over the bake of no object
+//! ([`vnm_bake::Bake::around`], [`ObjectsRenderer::opaque_only`]).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -16,7 +18,8 @@ use crate::lights::NamedLight;
 use crate::method::RenderMethod;
 use crate::scene_cache::SceneObjects;
 
-/// Renders the scene `loaded` (several translucent objects) from `path` as `args` asks.
+/// Renders the scene `loaded` (several translucent objects, or none and opaque surfaces) from
+/// `path` as `args` asks.
 pub(super) fn run(
     args: &RenderArgs,
     path: &Path,
@@ -31,11 +34,18 @@ pub(super) fn run(
         ..
     } = loaded;
     let names: Vec<String> = objects.iter().map(|(n, _)| n.clone()).collect();
-    let bakes: Vec<Arc<vnm_bake::Bake>> = objects.into_iter().map(|(_, b)| Arc::new(b)).collect();
+    let opaque_only = objects.is_empty();
+    let bakes: Vec<Arc<vnm_bake::Bake>> = if opaque_only {
+        let nothing = vnm_bake::Bake::around(&opaque)
+            .with_context(|| format!("{}: nothing to render", path.display()))?;
+        vec![Arc::new(nothing)]
+    } else {
+        objects.into_iter().map(|(_, b)| Arc::new(b)).collect()
+    };
     eprintln!(
         "scene {}: {} translucent objects, {} opaque surfaces ({:.2} s)",
         path.display(),
-        bakes.len(),
+        names.len(),
         opaque.len(),
         clock.elapsed().as_secs_f64()
     );
@@ -120,8 +130,12 @@ pub(super) fn run(
         "adapter: {} ({:?}, {:?})",
         d.adapter.name, d.adapter.backend, d.adapter.device_type
     );
-    let objects = names.iter().cloned().zip(bakes.iter().cloned()).collect();
-    let mut renderer = ObjectsRenderer::new(d.device, d.queue, objects)?;
+    let mut renderer = if opaque_only {
+        ObjectsRenderer::opaque_only(d.device, d.queue, Arc::clone(&bakes[0]))?
+    } else {
+        let objects = names.iter().cloned().zip(bakes.iter().cloned()).collect();
+        ObjectsRenderer::new(d.device, d.queue, objects)?
+    };
     renderer.set_opaque(&opaque)?;
     if let Some(env) = &env {
         renderer.set_environment(env);
@@ -133,7 +147,7 @@ pub(super) fn run(
     renderer.render(&settings)?;
     let timings = renderer.render(&settings)?;
     let clock = super::timing_name(timings.timing);
-    eprintln!("  (summed over the {} objects' frames)", names.len());
+    eprintln!("  (summed over the {} frames)", renderer.len());
     for (pass, t) in &timings.passes {
         eprintln!("  {pass:<7} {:8.2} ms ({clock})", t.as_secs_f64() * 1e3);
     }
@@ -171,7 +185,8 @@ fn reference_scene(
         .map(|b| b.as_ref())
         .zip(settings.iter())
         .collect();
-    let pose = vnm_render::objects::scene_camera(&pairs).context("no translucent object")?;
+    let pose =
+        vnm_render::objects::scene_camera(&pairs).context("internal error: a scene of no frame")?;
     for s in settings.iter_mut() {
         s.camera_pose = Some(pose);
     }
@@ -189,7 +204,7 @@ fn reference_scene(
     let image = vnm_render::cpu::reference_scene(&pairs, opaque, taps, env)?;
     eprintln!(
         "reference (CPU, {taps} taps, {} objects): {:.1} ms",
-        bakes.len(),
+        bakes.iter().filter(|b| !b.is_empty()).count(),
         clock.elapsed().as_secs_f64() * 1e3
     );
     super::finish(
@@ -239,6 +254,12 @@ fn place(
     for (flag, specs) in [("--translate", translate), ("--turn", turn)] {
         for spec in specs {
             let Some((name, _)) = spec.split_once('=') else {
+                if flag == "--turn" && names.is_empty() {
+                    bail!(
+                        "--turn {spec}: the scene has no translucent object: name an opaque \
+                         surface, --turn NAME=DEG"
+                    );
+                }
                 if flag == "--turn" {
                     bail!(
                         "--turn {spec}: the scene has {} translucent objects ({}): name one, \
@@ -260,8 +281,9 @@ fn place(
             if let Some(k) = names.iter().position(|n| n == name) {
                 apply(&mut settings[k], name)?;
             } else if opaque.iter().any(|o| o.name == name) {
-                for (s, object) in settings.iter_mut().zip(names) {
-                    apply(s, object)?;
+                // Every frame's (the one frame of a scene of opaque surfaces only names none).
+                for (k, s) in settings.iter_mut().enumerate() {
+                    apply(s, names.get(k).map_or("", String::as_str))?;
                 }
             } else {
                 let all: Vec<&str> = names

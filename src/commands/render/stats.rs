@@ -164,11 +164,18 @@ pub(crate) fn stats_json(
     renderer: &Renderer,
     timings: &FrameTimings,
 ) -> anyhow::Result<String> {
-    document(adapter, settings, &[(object_name, renderer)], timings)
+    document(
+        adapter,
+        settings,
+        (renderer, &[(object_name, renderer)]),
+        &[renderer],
+        timings,
+    )
 }
 
-/// The stats of a frame of several translucent objects (`timings` summed over their frames;
-/// the GPU resources are every frame's; the tables' fields the first object's).
+/// The stats of a frame of several translucent objects, or of none (opaque surfaces only,
+/// [`vnm_render::ObjectsRenderer::opaque_only`]): `timings` summed over the frames, the GPU
+/// resources every frame's, the tables' fields the first frame's.
 pub(crate) fn objects_stats_json(
     adapter: &wgpu::AdapterInfo,
     settings: &RenderSettings,
@@ -180,25 +187,26 @@ pub(crate) fn objects_stats_json(
         .enumerate()
         .filter_map(|(k, name)| Some((name, renderer.renderer(k)?)))
         .collect();
-    document(adapter, settings, &translucent, timings)
+    let first = renderer
+        .renderer(0)
+        .context("internal error: a scene of no frame")?;
+    let frames: Vec<&Renderer> = (0..renderer.len())
+        .filter_map(|k| renderer.renderer(k))
+        .collect();
+    document(adapter, settings, (first, &translucent), &frames, timings)
 }
 
-/// The JSON of a frame of the `translucent` objects, each `(name, its renderer)`, the first
-/// holding the opaque surfaces and the tables reported.
+/// The JSON of a frame of the `translucent` objects, each `(name, its renderer)`: `renderer`
+/// the frame holding the opaque surfaces and the tables reported (the first object's), the
+/// GPU resources those of every one of `frames`.
 fn document(
     adapter: &wgpu::AdapterInfo,
     settings: &RenderSettings,
-    translucent: &[(&str, &Renderer)],
+    (renderer, translucent): (&Renderer, &[(&str, &Renderer)]),
+    frames: &[&Renderer],
     timings: &FrameTimings,
 ) -> anyhow::Result<String> {
-    let renderer = translucent
-        .first()
-        .map(|(_, r)| *r)
-        .context("internal error: no translucent object")?;
-    let resources: Vec<_> = translucent
-        .iter()
-        .flat_map(|(_, r)| r.gpu_resources())
-        .collect();
+    let resources: Vec<_> = frames.iter().flat_map(|r| r.gpu_resources()).collect();
     let opaque = renderer.opaque();
     let mut objects: Vec<ObjectStats> = translucent
         .iter()

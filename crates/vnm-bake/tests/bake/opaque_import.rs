@@ -342,16 +342,20 @@ fn obj_plain_materials_are_opaque_vnm_materials_media() {
         "bounds of the jelly",
     );
 
-    // Without any vnm_ key nothing is translucent: refused, naming the file and the surfaces.
+    // Without any vnm_ key nothing is translucent: a scene of opaque surfaces (it renders),
+    // whose bake is refused, naming the surfaces.
     std::fs::write(
         dir.path().join("scene.mtl"),
         "newmtl jelly\nNi 1.4\n\nnewmtl wood\nKd 0.5 0.3 0.1\n",
     )
     .unwrap();
-    let e = load_scene(&dir.path().join("scene.obj"))
+    let opaque = load(&dir.path().join("scene.obj"));
+    assert!(opaque.media.is_empty() && opaque.opaque.len() == 2);
+    let e = vnm_bake::bake(&opaque, &vnm_bake::BakeOptions::default())
         .unwrap_err()
         .to_string();
-    for needle in ["scene.obj", "only opaque surfaces", "\"cube\"", "\"floor\""] {
+    assert_eq!(Some(e.clone()), opaque.nothing_to_bake());
+    for needle in ["only opaque surfaces", "\"cube\"", "\"floor\""] {
         assert!(e.contains(needle), "{needle:?} missing from {e}");
     }
     // A misspelt vnm_ key still makes a medium, and is named.
@@ -586,11 +590,6 @@ fn bad_opaque_input_is_refused_naming_the_file_and_surface() {
             format!("{jelly}{floor}colour = [1.0, 1.0, 1.0]\n"),
             "colour",
         ),
-        (
-            "only.toml",
-            floor.to_owned(),
-            "only opaque surfaces (\"floor\"): nothing translucent to bake",
-        ),
     ];
     for (file, text, needle) in cases {
         let e = refused(file, &text);
@@ -618,12 +617,16 @@ fn bad_opaque_input_is_refused_naming_the_file_and_surface() {
         &[r#"{"name": "floor", "mesh": 0}"#],
         &[PAINTED],
     );
-    let e = load_scene(&path).unwrap_err().to_string();
-    for needle in [
-        "floor_only.gltf",
-        "only opaque surfaces (\"floor\")",
-        "KHR_materials_volume",
-    ] {
+    let e = load(&path).nothing_to_bake().expect("nothing to bake");
+    for needle in ["only opaque surfaces (\"floor\")", "KHR_materials_volume"] {
         assert!(e.contains(needle), "{needle:?} missing from {e}");
     }
+    // A scene TOML of the floor alone: the same.
+    let path = dir.path().join("only.toml");
+    std::fs::write(&path, floor).unwrap();
+    let e = load(&path).nothing_to_bake().expect("nothing to bake");
+    assert!(
+        e.contains("only opaque surfaces (\"floor\"): nothing translucent to bake"),
+        "{e}"
+    );
 }

@@ -13,7 +13,8 @@ use crate::model::params::{FrameParams, RenderSettings};
 /// The reference image of `objects` (each its bake and its settings, which share the camera:
 /// set `camera_pose`, as [`crate::ObjectsRenderer`] does) among `opaque` surfaces, with a
 /// `taps`-tap kernel: positions and normals in the scene's frame, `object_id` the object's
-/// index (the opaque surfaces' after the objects), the transmission term only.
+/// index (the opaque surfaces' after the objects; from 0 where the one bake is
+/// [`vnm_bake::Bake::empty`]), the transmission term only.
 pub fn reference_objects(
     objects: &[(&vnm_bake::Bake, &RenderSettings)],
     opaque: &[vnm_bake::OpaqueSurface],
@@ -134,7 +135,9 @@ fn compose(images: &[Aovs], objects: &[(&vnm_bake::Bake, &RenderSettings)]) -> R
         FrameParams::new(objects[0].0, first).map_or(Vec3::ZERO, |p| p.camera.position)
     });
     let mut out = first_image.clone();
-    let count = objects.len() as f32;
+    // The bake of no translucent object (`vnm_bake::Bake::empty`, a scene of opaque surfaces
+    // only) is no object: its surfaces are indexed from 0.
+    let count = objects.iter().filter(|(b, _)| !b.is_empty()).count() as f32;
     let mut depth = vec![f32::INFINITY; out.pixels.len()];
     for (k, (image, (bake, settings))) in images.iter().zip(objects).enumerate() {
         let placement = FrameParams::new(bake, settings)?.placement;

@@ -10,7 +10,7 @@ use crate::model::frame_data::FrameData;
 
 /// The AOVs of `frame` with positions and normals turned back into the scene's frame and
 /// translucent pixels named `object`; opaque surfaces' ids shifted past the `objects`
-/// translucent ones.
+/// translucent ones (none for a scene of opaque surfaces only: their ids from 0).
 fn scene_aovs(frame: &FrameData, object: usize, objects: usize) -> Aovs {
     let mut aovs = Aovs::from_frame(frame);
     let placement = frame.params.placement;

@@ -35,10 +35,14 @@ struct SceneObject {
     rendered: bool,
 }
 
-/// Renders a scene of translucent objects (each its own bake) among opaque surfaces.
+/// Renders a scene of translucent objects (each its own bake) among opaque surfaces, or of
+/// opaque surfaces alone ([`Self::opaque_only`]).
 pub struct ObjectsRenderer {
     device: wgpu::Device,
     objects: Vec<SceneObject>,
+    /// The scene has no translucent object: `objects` is one frame over
+    /// [`vnm_bake::Bake::empty`], which shades the opaque surfaces and the background.
+    opaque_only: bool,
     /// The caster maps of the latest frame, a layer per object and light.
     caster_maps: Option<wgpu::Texture>,
     /// Every object takes the settings' light map ([`Self::fixed_light_maps`]).
@@ -71,9 +75,45 @@ impl ObjectsRenderer {
         Ok(Self {
             device,
             objects,
+            opaque_only: false,
             caster_maps: None,
             fixed_light_maps: false,
         })
+    }
+
+    /// A scene of no translucent object: one frame over `nothing`, the bake of no object
+    /// spanning the opaque surfaces ([`vnm_bake::Bake::around`]), whose every pass runs with
+    /// no object pixels; it shades the opaque surfaces ([`Self::set_opaque`]) and the
+    /// background as the first object's frame does. The orbit camera frames the bake's bounds;
+    /// [`Self::names`] lists no object, and `object_id` indexes the surfaces from 0. Refused
+    /// for a bake that holds a medium.
+    pub fn opaque_only(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        nothing: Arc<vnm_bake::Bake>,
+    ) -> Result<Self> {
+        if !nothing.is_empty() {
+            return Err(RenderError::InvalidSettings(format!(
+                "a scene of opaque surfaces only takes the bake of no object, not one of {} media",
+                nothing.media.len()
+            )));
+        }
+        Ok(Self {
+            objects: vec![SceneObject {
+                name: String::new(),
+                renderer: Renderer::new(device.clone(), queue, nothing)?,
+                rendered: false,
+            }],
+            device,
+            opaque_only: true,
+            caster_maps: None,
+            fixed_light_maps: false,
+        })
+    }
+
+    /// Whether the scene has no translucent object ([`Self::opaque_only`]).
+    pub fn is_opaque_only(&self) -> bool {
+        self.opaque_only
     }
 
     /// Whether every object takes the settings' light map (`on`), or one sized to its window
@@ -82,9 +122,20 @@ impl ObjectsRenderer {
         self.fixed_light_maps = on;
     }
 
-    /// The objects' names, in scene order.
+    /// The translucent objects' names, in scene order (none for [`Self::opaque_only`]).
     pub fn names(&self) -> impl Iterator<Item = &str> {
-        self.objects.iter().map(|o| o.name.as_str())
+        let count = self.translucent_count();
+        self.objects.iter().take(count).map(|o| o.name.as_str())
+    }
+
+    /// How many translucent objects (0 for [`Self::opaque_only`], whose one frame
+    /// [`Self::len`] counts).
+    pub fn translucent_count(&self) -> usize {
+        if self.opaque_only {
+            0
+        } else {
+            self.objects.len()
+        }
     }
 
     /// Object `k`'s renderer (its bake, its latest frame, its settings).
@@ -98,12 +149,14 @@ impl ObjectsRenderer {
         self.objects.get_mut(k).map(|o| &mut o.renderer)
     }
 
-    /// How many objects.
+    /// How many frames it renders, a renderer each: one per translucent object, or the one
+    /// frame of [`Self::opaque_only`].
     pub fn len(&self) -> usize {
         self.objects.len()
     }
 
-    /// Whether there are none (never: [`Self::new`] takes at least one).
+    /// Whether there are no frames (never: [`Self::new`] takes at least one object, and
+    /// [`Self::opaque_only`] has its one frame).
     pub fn is_empty(&self) -> bool {
         self.objects.is_empty()
     }
@@ -287,18 +340,35 @@ impl ObjectsRenderer {
             }
             others.push((k, o.renderer.read_camera_frame()?));
         }
-        Ok(composite::composite(&base, &others, self.objects.len()))
+        Ok(composite::composite(
+            &base,
+            &others,
+            self.translucent_count(),
+        ))
     }
 }
 
 /// The camera of a scene of `objects` (each its bake and settings) in the scene: the first's
 /// hand-placed pose, or the orbit camera of the first's settings around every object's
 /// bounding sphere as the settings place them (the scene's framing follows its objects, as
-/// one object's camera follows it); `None` for no object.
+/// one object's camera follows it); `None` for no object. The bake of no object
+/// ([`vnm_bake::Bake::empty`], alone) is framed as [`Renderer`] frames one object: the orbit
+/// camera around its own sphere, so `vnm render` and the viewer frame opaque surfaces alike.
 pub fn scene_camera(objects: &[(&vnm_bake::Bake, &RenderSettings)]) -> Option<CameraPose> {
     let first = objects.first()?.1;
     if let Some(pose) = first.camera_pose {
         return Some(pose);
+    }
+    if let [(bake, s)] = objects {
+        if bake.is_empty() {
+            let (centre, radius) = bounding_sphere(&bake.mesh.positions);
+            return Some(CameraPose::orbit(
+                s.camera_dir,
+                (centre + s.object_offset, radius),
+                s.full_size(),
+                s.zoom,
+            ));
+        }
     }
     let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::NEG_INFINITY);
     for (bake, s) in objects {

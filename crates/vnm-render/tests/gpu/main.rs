@@ -13,6 +13,7 @@ mod light_cells;
 mod light_table;
 mod lights;
 mod objects;
+mod opaque_only;
 mod opaque_surfaces;
 mod raymarch;
 mod scene_cameras;
