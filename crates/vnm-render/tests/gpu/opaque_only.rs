@@ -42,6 +42,7 @@ fn floor_and_box() -> [OpaqueSurface; 2] {
             metallic: 0.0,
             roughness: 0.8,
         },
+        texture: None,
     };
     let block = OpaqueSurface {
         name: "box".into(),
@@ -55,6 +56,7 @@ fn floor_and_box() -> [OpaqueSurface; 2] {
             metallic: 1.0,
             roughness: 0.4,
         },
+        texture: None,
     };
     [floor, block]
 }
