@@ -13,8 +13,6 @@ use super::view_blit::{self, BlitSource};
 
 /// The texture the window shows.
 struct ViewTexture {
-    /// The texture (a scene of several objects writes its composed frame into it).
-    texture: wgpu::Texture,
     /// The display pass's target (encodes sRGB on write).
     view: wgpu::TextureView,
     /// The same texture bound for the blit, in the window's encoding.
@@ -90,9 +88,7 @@ impl Viewport {
             "vnm view",
             (width, height),
             DISPLAY_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_DST,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             &[read_format],
         ));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
@@ -103,7 +99,6 @@ impl Viewport {
         let blit = BlitSource::new(rs, &read_view)
             .ok_or_else(|| anyhow::anyhow!("the view's blit pipeline was not installed"))?;
         self.texture = Some(ViewTexture {
-            texture,
             view,
             blit,
             size: (width, height),
@@ -173,10 +168,10 @@ impl Viewport {
         }))
     }
 
-    /// [`Self::update`] of a scene of several translucent objects (`settings[k]` object `k`'s):
-    /// rendered, composed on the CPU ([`vnm_render::ObjectsRenderer::read_image`]), tone-mapped
-    /// as `vnm render` writes PNGs and uploaded. The debug views and comparisons show the
-    /// radiance.
+    /// [`Self::update`] of a scene of several translucent objects (`settings[k]` object `k`'s),
+    /// or of opaque surfaces only: rendered when the settings changed, and composed by the
+    /// display pass on the GPU ([`vnm_render::ObjectsRenderer::display`]: each frame a layer
+    /// under one depth target). The light maps' views and the comparisons show the radiance.
     pub(crate) fn update_objects(
         &mut self,
         rs: &egui_wgpu::RenderState,
@@ -197,35 +192,30 @@ impl Viewport {
             reference_version: 0,
             others: others.to_vec(),
         };
-        if !force && self.drawn.as_ref() == Some(&next) {
+        let render = force
+            || self
+                .drawn
+                .as_ref()
+                .is_none_or(|d| d.settings != next.settings || d.others != next.others);
+        if !render && self.drawn.as_ref() == Some(&next) {
             return Ok(None);
         }
         self.drawn = Some(next);
-        let timings = objects.render(settings)?;
-        let image = objects.read_image()?;
-        let rgba = vnm_render::model::tonemap::to_srgb8_over(
-            &image.aovs.radiance_rgba(),
-            image.background.as_deref(),
-            display.exposure,
-            display.tone_map,
-        );
+        let timings = match render {
+            true => objects.render(settings)?,
+            false => FrameTimings::default(),
+        };
         let Some(target) = &self.texture else {
             anyhow::bail!("the view texture was not created");
         };
-        rs.queue.write_texture(
-            target.texture.as_image_copy(),
-            &rgba,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * first.width),
-                rows_per_image: Some(first.height),
-            },
-            target.texture.size(),
-        );
+        objects.display(display, &target.view, (first.width, first.height))?;
+        // The frame's time is the GPU's too: the preview's size adapts to it, and the display
+        // pass returns before the GPU has drawn (one object's frame waits in its timed passes).
+        rs.device.poll(wgpu::PollType::wait_indefinitely())?;
         Ok(Some(FrameReport {
             timings,
             elapsed: clock.elapsed(),
-            rendered: true,
+            rendered: render,
         }))
     }
 }

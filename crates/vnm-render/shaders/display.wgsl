@@ -111,6 +111,37 @@ fn tone_map(c: vec3<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    return display_colour(frag.xy);
+}
+
+struct LayerOut {
+    @location(0) colour: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+// A layer of a scene of several objects (passes/display.rs, `DisplayLayer`): the frame drawn into
+// its window of the scene's target under a shared depth, half the distance to the camera per
+// `depth_scale` on a surface, 0.75 on the background (the target is cleared to 1). The base
+// layer draws every pixel; another object's layer only the pixels its gather covered.
+@fragment
+fn fs_display_layer(@builtin(position) frag: vec4<f32>) -> LayerOut {
+    let local = frag.xy - vec2<f32>(display.origin);
+    let px = vec2<i32>(local);
+    let pos = textureLoad(cam_position, px, 0);
+    let on_object = pos.w > 0.5 && textureLoad(radiance, px, 0).a > 0.5;
+    if (display.layer == LAYER_OBJECT && !on_object) {
+        discard;
+    }
+    var depth = 0.75;
+    if (abs(pos.w) > 0.5) {
+        depth = 0.5 * clamp(distance(pos.xyz, display.camera_position) * display.depth_scale, 0.0, 1.0);
+    }
+    return LayerOut(display_colour(local), depth);
+}
+
+// What pixel `at` (of the frame) shows.
+fn display_colour(at: vec2<f32>) -> vec4<f32> {
+    let frag = vec4<f32>(at, 0.0, 1.0);
     let px = vec2<i32>(frag.xy);
     let bg = vec4<f32>(display.background, 1.0);
     let mode = display.mode;

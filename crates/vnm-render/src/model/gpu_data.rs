@@ -261,10 +261,23 @@ gpu_struct! {
         /// 1: uncovered pixels show the environment term's background (its alpha-0 texels);
         /// 0: the flat `background` colour.
         pub env_background: u32,
+        /// Where the frame's window starts in the target, pixels (a layer of a scene of
+        /// several objects; 0 otherwise).
+        pub origin: UVec2,
+        /// The frame's camera position (its object's bake frame): a layer's depth is the
+        /// distance to it.
+        pub camera_position: Vec3,
+        /// `LAYER_*`: the frame alone, the base layer of a scene of several objects (every
+        /// pixel) or another object's layer (its own pixels only).
+        pub layer: u32,
+        /// A layer's depth per unit of distance (`crate::passes::display::DisplayLayer`).
+        pub depth_scale: f32,
         /// Padding.
         pub _pad1: u32,
         /// Padding.
         pub _pad2: u32,
+        /// Padding.
+        pub _pad3: u32,
     }
 }
 gpu_struct! {
@@ -708,6 +721,14 @@ pub fn wgsl_structs() -> String {
     .join("\n")
 }
 
+/// [`DisplayUniforms::layer`] of a frame displayed alone.
+pub const LAYER_NONE: u32 = 0;
+/// [`DisplayUniforms::layer`] of the first object's frame of a scene of several: every pixel,
+/// the opaque surfaces and the background included.
+pub const LAYER_BASE: u32 = 1;
+/// [`DisplayUniforms::layer`] of another object's frame: its own pixels only, over the base.
+pub const LAYER_OBJECT: u32 = 2;
+
 /// The constants the shaders share with Rust, as WGSL.
 pub fn wgsl_constants() -> String {
     let mut out = String::new();
@@ -747,6 +768,13 @@ pub fn wgsl_constants() -> String {
     }
     for t in crate::model::tonemap::ToneMap::ALL {
         u32_const(&format!("TONEMAP_{}", t.name().to_uppercase()), t.index());
+    }
+    for (name, layer) in [
+        ("LAYER_NONE", LAYER_NONE),
+        ("LAYER_BASE", LAYER_BASE),
+        ("LAYER_OBJECT", LAYER_OBJECT),
+    ] {
+        u32_const(name, layer);
     }
     for l in Lookup::ALL {
         u32_const(&format!("LOOKUP_{}", l.name().to_uppercase()), l.index());

@@ -47,6 +47,8 @@ pub struct ObjectsRenderer {
     caster_maps: Option<wgpu::Texture>,
     /// Every object takes the settings' light map ([`Self::fixed_light_maps`]).
     fixed_light_maps: bool,
+    /// The depth target [`Self::display`] composes the layers under, and its size.
+    layer_depth: Option<(wgpu::TextureView, (u32, u32))>,
 }
 
 impl ObjectsRenderer {
@@ -78,6 +80,7 @@ impl ObjectsRenderer {
             opaque_only: false,
             caster_maps: None,
             fixed_light_maps: false,
+            layer_depth: None,
         })
     }
 
@@ -108,6 +111,7 @@ impl ObjectsRenderer {
             opaque_only: true,
             caster_maps: None,
             fixed_light_maps: false,
+            layer_depth: None,
         })
     }
 
@@ -328,6 +332,67 @@ impl ObjectsRenderer {
                 .set_casters(&casters::casters_for(k, &sources), &maps);
         }
         Ok(timings)
+    }
+
+    /// Draws the latest frames into `target`, a [`crate::DISPLAY_FORMAT`] view of the scene's
+    /// `size`, as the display pass draws one object's frame: each object's frame a layer in its
+    /// window, under one depth target, so that each pixel shows the nearest surface any frame
+    /// sees, as [`Self::read_image`] composes them on the CPU (the first frame's opaque surfaces
+    /// and background, the others' objects). The light maps' views and the difference view
+    /// show the radiance.
+    pub fn display(
+        &mut self,
+        settings: &crate::model::display::DisplaySettings,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+    ) -> Result<()> {
+        let depth = self.layer_depth(size);
+        // Every layer's depth on one scale: past the farthest object, the opaque surfaces
+        // farther still clamp (only the base layer holds them).
+        let reach = self
+            .objects
+            .iter()
+            .filter_map(|o| o.renderer.last_frame())
+            .map(|(_, p)| p.frame.camera_position.distance(p.object_sphere.0) + p.object_sphere.1)
+            .fold(0.0f32, f32::max);
+        let depth_scale = 1.0 / reach.max(f32::MIN_POSITIVE);
+        for (k, o) in self.objects.iter_mut().enumerate() {
+            if k > 0 && !o.rendered {
+                continue;
+            }
+            let origin = o
+                .renderer
+                .last_frame()
+                .and_then(|(s, _)| s.crop)
+                .map_or((0, 0), |c| (c.x, c.y));
+            let layer = crate::passes::display::DisplayLayer {
+                base: k == 0,
+                origin,
+                depth_scale,
+                depth: depth.clone(),
+            };
+            o.renderer.display_layer(settings, target, layer)?;
+        }
+        Ok(())
+    }
+
+    /// The depth target of [`Self::display`] at `size`, made again when the size changes.
+    fn layer_depth(&mut self, size: (u32, u32)) -> wgpu::TextureView {
+        if let Some((view, at)) = &self.layer_depth {
+            if *at == size {
+                return view.clone();
+            }
+        }
+        let texture = self.device.create_texture(&crate::gpu::util::texture_2d(
+            "vnm layer depth",
+            (size.0.max(1), size.1.max(1)),
+            crate::passes::display::LAYER_DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
+        ));
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.layer_depth = Some((view.clone(), size));
+        view
     }
 
     /// The latest frame as one image: per pixel the nearest surface of any object's frame.

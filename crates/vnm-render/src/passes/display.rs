@@ -94,7 +94,29 @@ pub(crate) struct DisplayPass {
     compare: Option<wgpu::TextureView>,
     /// The terms of the next run's frame.
     terms: FrameTerms,
+    /// The next run draws a layer of a scene of several objects into this depth target.
+    layer: Option<DisplayLayer>,
 }
+
+/// A frame drawn as one layer of a scene of several objects ([`crate::ObjectsRenderer::display`]):
+/// into its window of the scene's target, under one depth target that keeps each pixel's
+/// nearest surface (depth `0.5 * distance * depth_scale`, clamped; the background `0.75`, the
+/// cleared depth 1), as the CPU composition picks it.
+#[derive(Clone, Debug)]
+pub(crate) struct DisplayLayer {
+    /// The base layer (the first object's frame: every pixel, cleared first) or another
+    /// object's (its own pixels only).
+    pub(crate) base: bool,
+    /// Where the frame's window starts in the target, pixels.
+    pub(crate) origin: (u32, u32),
+    /// Depth per unit of distance from the camera: the same for every layer of a scene.
+    pub(crate) depth_scale: f32,
+    /// The depth target (Depth32Float, the target's size).
+    pub(crate) depth: wgpu::TextureView,
+}
+
+/// Format of a layer's depth target.
+pub(crate) const LAYER_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The latest frame's terms besides the transmission, each `None` for a frame without (the
 /// black placeholder is bound instead).
@@ -128,23 +150,35 @@ impl DisplayPass {
             placeholder: CompareImage::upload(device, queue, 1, 1, &[[0.0; 4]])?,
             compare: None,
             terms: FrameTerms::default(),
+            layer: None,
         })
     }
 
-    /// Sets what the next run shows; `frame` is the latest frame's settings and `terms` the
-    /// targets it had.
+    /// Sets what the next run shows; `frame` is the latest frame's settings (`params` its
+    /// parameters), `terms` the targets it had and `layer` where it goes in a scene of several
+    /// objects (the light maps' views and the difference show the radiance there).
     pub(crate) fn prepare(
         &mut self,
         queue: &wgpu::Queue,
-        frame: &crate::model::params::RenderSettings,
+        (frame, params): (
+            &crate::model::params::RenderSettings,
+            &crate::model::params::FrameParams,
+        ),
         settings: &DisplaySettings,
         compare: Option<&CompareImage>,
         terms: FrameTerms,
+        layer: Option<DisplayLayer>,
     ) {
         let mut mode = settings.mode;
-        if mode == DisplayMode::Difference && compare.is_none() {
+        let per_scene = matches!(
+            mode,
+            DisplayMode::IrradianceMap | DisplayMode::Vnm | DisplayMode::Difference
+        );
+        if (mode == DisplayMode::Difference && compare.is_none()) || (layer.is_some() && per_scene)
+        {
             mode = DisplayMode::Radiance;
         }
+        use crate::model::gpu_data::{LAYER_BASE, LAYER_NONE, LAYER_OBJECT};
         let (cw, ch) = compare.unwrap_or(&self.placeholder).size();
         let bg = crate::model::tonemap::BACKGROUND.map(|c| srgb_decode(c as f32 / 255.0));
         let uniforms = DisplayUniforms {
@@ -158,12 +192,24 @@ impl DisplayPass {
             tau_max: settings.tau_max,
             tone_map: settings.tone_map.index(),
             env_background: u32::from(frame.background && terms.environment.is_some()),
+            origin: layer
+                .as_ref()
+                .map_or(glam::UVec2::ZERO, |l| glam::UVec2::from(l.origin)),
+            camera_position: params.frame.camera_position,
+            layer: match &layer {
+                None => LAYER_NONE,
+                Some(l) if l.base => LAYER_BASE,
+                Some(_) => LAYER_OBJECT,
+            },
+            depth_scale: layer.as_ref().map_or(0.0, |l| l.depth_scale),
             _pad1: 0,
             _pad2: 0,
+            _pad3: 0,
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         self.compare = compare.map(|c| c.view.clone());
         self.terms = terms;
+        self.layer = layer;
     }
 }
 
@@ -182,11 +228,19 @@ impl Pass<SceneGpu> for DisplayPass {
     }
 
     fn pipeline_key(&self) -> PipelineKey {
-        PipelineKey {
-            shader: "display.wgsl",
-            entries: &["vs_display", "fs_display"],
-            color_formats: vec![DISPLAY_FORMAT],
-            depth_format: None,
+        match self.layer {
+            None => PipelineKey {
+                shader: "display.wgsl",
+                entries: &["vs_display", "fs_display"],
+                color_formats: vec![DISPLAY_FORMAT],
+                depth_format: None,
+            },
+            Some(_) => PipelineKey {
+                shader: "display.wgsl",
+                entries: &["vs_display", "fs_display_layer"],
+                color_formats: vec![DISPLAY_FORMAT],
+                depth_format: Some(LAYER_DEPTH_FORMAT),
+            },
         }
     }
 
@@ -226,6 +280,8 @@ impl Pass<SceneGpu> for DisplayPass {
         let group = self
             .bindings
             .create_group(ctx.device, &self.layout, resources);
+        // A layer over the base keeps what is there; the base (or a frame alone) clears.
+        let over = self.layer.as_ref().is_some_and(|l| !l.base);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("vnm display"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -233,17 +289,37 @@ impl Pass<SceneGpu> for DisplayPass {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    load: match over {
+                        true => wgpu::LoadOp::Load,
+                        false => wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
-            depth_stencil_attachment: None,
+            depth_stencil_attachment: self.layer.as_ref().map(|l| {
+                wgpu::RenderPassDepthStencilAttachment {
+                    view: &l.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: match over {
+                            true => wgpu::LoadOp::Load,
+                            false => wgpu::LoadOp::Clear(1.0),
+                        },
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }
+            }),
             timestamp_writes: ctx.render_timestamps(),
             occlusion_query_set: None,
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &group, &[]);
+        if let (Some(layer), true) = (&self.layer, over) {
+            // The window's own rectangle of the target.
+            let (w, h) = (ctx.size.width as f32, ctx.size.height as f32);
+            pass.set_viewport(layer.origin.0 as f32, layer.origin.1 as f32, w, h, 0.0, 1.0);
+        }
         pass.draw(0..3, 0..1);
         Ok(())
     }

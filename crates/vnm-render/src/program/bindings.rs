@@ -386,6 +386,8 @@ pub(crate) fn display_group() -> BindGroupDecl {
             read("radiance", Slot::Radiance),
             read("tau", Slot::Tau),
             read("camera_id", Slot::CameraId),
+            // A layer's depth and which pixels are its object's.
+            read("cam_position", Slot::CameraPosition),
             read("light_irradiance", Slot::LightIrradiance),
             read("light_vnm", Slot::LightVnm),
             binding("compare", BindingKind::FloatTexture, f),

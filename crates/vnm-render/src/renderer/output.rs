@@ -12,6 +12,28 @@ impl Renderer {
         compare: Option<&CompareImage>,
         target: &wgpu::TextureView,
     ) -> Result<()> {
+        self.display_into(settings, compare, target, None)
+    }
+
+    /// [`Self::display`] of the latest frame as `layer` of a scene of several objects
+    /// ([`crate::ObjectsRenderer::display`]): into its window of `target`, under the layer's
+    /// depth target.
+    pub(crate) fn display_layer(
+        &mut self,
+        settings: &DisplaySettings,
+        target: &wgpu::TextureView,
+        layer: crate::passes::display::DisplayLayer,
+    ) -> Result<()> {
+        self.display_into(settings, None, target, Some(layer))
+    }
+
+    fn display_into(
+        &mut self,
+        settings: &DisplaySettings,
+        compare: Option<&CompareImage>,
+        target: &wgpu::TextureView,
+        layer: Option<crate::passes::display::DisplayLayer>,
+    ) -> Result<()> {
         let Some((frame, params)) = &self.last else {
             return Err(RenderError::Gpu("nothing has been rendered yet".into()));
         };
@@ -30,8 +52,14 @@ impl Renderer {
             ground: view(frame.ground || !self.opaque.is_empty(), Slot::Ground)?,
             see_through: view(frame.sees_through(), Slot::SeeThrough)?,
         };
-        self.display
-            .prepare(&self.queue, frame, settings, compare, terms);
+        self.display.prepare(
+            &self.queue,
+            (frame, params),
+            settings,
+            compare,
+            terms,
+            layer,
+        );
         self.run_graph(&[FramePass::Display], size, Timing::Off, Some(target))?;
         Ok(())
     }

@@ -5,7 +5,7 @@
 use crate::common;
 
 use vnm_render::model::tonemap::{to_srgb8, ToneMap};
-use vnm_render::{cpu, direction_from_az_el, DisplaySettings, Renderer, DISPLAY_FORMAT};
+use vnm_render::{cpu, direction_from_az_el, DisplaySettings, Renderer};
 
 const SIZE: u32 = 64;
 
@@ -63,46 +63,10 @@ fn reflect_pass_matches_its_cpu_twin() {
 
 /// Draws the latest frame of `r` through the display pass and reads the RGBA8 sRGB pixels.
 fn displayed(r: &mut Renderer, settings: &DisplaySettings) -> Vec<u8> {
-    let texture = r.device().create_texture(&vnm_render::texture_2d(
-        "display test",
-        (SIZE, SIZE),
-        DISPLAY_FORMAT,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        &[],
-    ));
-    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    r.display(settings, None, &view).expect("display");
-    // SIZE * 4 bytes per row is a multiple of 256: no row padding.
-    let bytes = (SIZE * SIZE * 4) as u64;
-    let buffer = r.device().create_buffer(&wgpu::BufferDescriptor {
-        label: Some("display readback"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = r
-        .device()
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(SIZE * 4),
-                rows_per_image: Some(SIZE),
-            },
-        },
-        texture.size(),
-    );
-    r.queue().submit([encoder.finish()]);
-    buffer.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
-    r.device()
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("poll");
-    let bytes = buffer.get_mapped_range(..).expect("mapped").to_vec();
-    buffer.unmap();
-    bytes
+    let (device, queue) = (r.device().clone(), r.queue().clone());
+    common::read_display(&device, &queue, (SIZE, SIZE), |view| {
+        r.display(settings, None, view).expect("display")
+    })
 }
 
 #[test]

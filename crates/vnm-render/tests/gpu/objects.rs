@@ -179,6 +179,56 @@ fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
     assert!(worst < 2e-3, "worst relative difference {worst}");
 }
 
+#[test]
+fn the_gpu_composition_is_the_cpu_composition_tone_mapped() {
+    // The two blocks along the camera's axis, the far one partly hidden, over a floor: the
+    // display pass draws each frame as a layer under one depth target.
+    let near = block(
+        "near",
+        (DVec3::new(-0.5, -0.5, 1.0), DVec3::new(0.5, 0.5, 2.0)),
+        [1.0, 2.0, 3.0],
+    );
+    let far = block(
+        "far",
+        (DVec3::new(0.0, -0.4, -2.0), DVec3::new(1.0, 0.6, -1.0)),
+        [3.0, 1.0, 0.5],
+    );
+    let Some(mut r) = objects_renderer(&[("near", &near), ("far", &far)]) else {
+        return;
+    };
+    r.set_opaque(&[floor()]).expect("the floor");
+    let mut look = common::settings(&near, SIZE, 256);
+    look.camera_dir = vnm_render::direction_from_az_el(10.0, 15.0);
+    look.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(60.0, 50.0));
+    let settings: Vec<_> = [&near, &far].iter().map(|b| like(b, &look)).collect();
+    r.render(&settings).expect("render");
+    let display = vnm_render::DisplaySettings::default();
+    let image = r.read_image().expect("read back");
+    let cpu = vnm_render::model::tonemap::to_srgb8_over(
+        &image.aovs.radiance_rgba(),
+        image.background.as_deref(),
+        display.exposure,
+        display.tone_map,
+    );
+    let device = r.renderer(0).expect("an object").device().clone();
+    let queue = r.renderer(0).expect("an object").queue().clone();
+    let gpu = common::read_display(&device, &queue, (SIZE, SIZE), |view| {
+        r.display(&display, view, (SIZE, SIZE)).expect("display")
+    });
+    let (mut off, mut worst, mut far_px) = (0, 0u8, 0);
+    for (i, (g, c)) in gpu.chunks(4).zip(cpu.chunks(4)).enumerate() {
+        let d = (0..3).map(|k| g[k].abs_diff(c[k])).max().unwrap_or(0);
+        worst = worst.max(d);
+        off += (d > 1) as usize;
+        far_px += (image.aovs.pixels[i].object_id == 1.0) as usize;
+    }
+    eprintln!("GPU against CPU composition: worst {worst} of 255, {off} px off by more than 1");
+    // The same nearest surface per pixel and the same tone map: a code of rounding at most
+    // (the display pass's f32 against the CPU's, to 8 bits), measured 0 pixels past it.
+    assert!(far_px > 80, "the far block shows in {far_px} px");
+    assert_eq!(off, 0, "worst difference {worst}");
+}
+
 /// The light: from -z, 45° up.
 fn light() -> vnm_render::Light {
     vnm_render::Light::Directional(vnm_render::direction_from_az_el(180.0, 45.0))

@@ -183,3 +183,52 @@ pub fn assert_cells_match_twin(
         "{what}: mean {mean} p99 {p99} n {n}"
     );
 }
+
+/// The RGBA8 sRGB pixels `draw` draws into a [`vnm_render::DISPLAY_FORMAT`] view of `size`
+/// (rows from the top, no padding).
+pub fn read_display(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    (width, height): (u32, u32),
+    draw: impl FnOnce(&wgpu::TextureView),
+) -> Vec<u8> {
+    let texture = device.create_texture(&vnm_render::texture_2d(
+        "display test",
+        (width, height),
+        vnm_render::DISPLAY_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        &[],
+    ));
+    draw(&texture.create_view(&wgpu::TextureViewDescriptor::default()));
+    let row = (width * 4).div_ceil(256) * 256;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("display readback"),
+        size: (row * height) as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(height),
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([encoder.finish()]);
+    buffer.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let padded = buffer.get_mapped_range(..).expect("mapped").to_vec();
+    buffer.unmap();
+    padded
+        .chunks_exact(row as usize)
+        .flat_map(|r| r[..(width * 4) as usize].to_vec())
+        .collect()
+}
