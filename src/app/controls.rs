@@ -43,8 +43,13 @@ pub(crate) struct Placement {
     pub(crate) translucent: bool,
     /// Its translation, scene units.
     pub(crate) offset: [f32; 3],
-    /// Its turn about the vertical through its centre, degrees (the translucent object only).
-    pub(crate) yaw: f32,
+    /// Its turn about its centre: degrees about x, then y, then z (`vnm_render::model::turn`).
+    pub(crate) turn: [f32; 3],
+}
+
+/// `p`'s turn, its non-finite degrees (a field being typed) as 0.
+fn finite_turn(p: &Placement) -> [f32; 3] {
+    p.turn.map(|d| if d.is_finite() { d } else { 0.0 })
 }
 
 /// One non-void medium: `sigma_t = colour * density`.
@@ -511,18 +516,11 @@ impl Controls {
         };
         if let Some(placed) = self.placements.iter().filter(|p| p.translucent).nth(object) {
             s.object_offset = offset(placed);
-            s.object_yaw = if placed.yaw.is_finite() {
-                placed.yaw
-            } else {
-                0.0
-            };
+            s.object_turn = finite_turn(placed);
         }
         let opaque: Vec<&Placement> = self.placements.iter().filter(|p| !p.translucent).collect();
         s.opaque_offsets = opaque.iter().map(|p| offset(p)).collect();
-        s.opaque_yaws = opaque
-            .iter()
-            .map(|p| if p.yaw.is_finite() { p.yaw } else { 0.0 })
-            .collect();
+        s.opaque_turns = opaque.iter().map(|p| finite_turn(p)).collect();
         if object > 0 {
             // The kernel's radius in voxels: the first object's radius in its voxels, in this
             // one's (a radius of one voxel is one voxel of each).

@@ -28,6 +28,7 @@ first frame's tables are built):
   object.NAME.translate=X,Y,Z  move an object (the scene file's stem for the translucent one,
                                an opaque surface's name), scene units; no re-bake
   object.NAME.yaw=DEG          turn an object about its vertical; no re-bake
+  object.NAME.turn=X,Y,Z       turn an object: degrees about x, then y, then z; no re-bake
   light.azimuth=DEG  light.elevation=DEG  light.intensity=F  light.colour=R,G,B
   light.type=directional|point|spot  light.position=X,Y,Z  light.aim=DX,DY,DZ (a spot's axis)
   light.cone=INNER,OUTER (a spot's half-angles, degrees)
@@ -67,10 +68,15 @@ enum Change {
         name: String,
         offset: [f32; 3],
     },
-    /// The turn of the translucent object named `name` (checked when applied).
+    /// The turn about the vertical of the object named `name` (checked when applied).
     ObjectYaw {
         name: String,
         degrees: f32,
+    },
+    /// The whole turn of the object named `name`: degrees about x, then y, then z.
+    ObjectTurn {
+        name: String,
+        turn: [f32; 3],
     },
     LightAzimuth(f32),
     LightElevation(f32),
@@ -236,9 +242,15 @@ fn change(key: &str, value: &str) -> Result<Change, String> {
                 degrees: number(value)?,
             });
         }
-        let name = rest
-            .strip_suffix(".translate")
-            .ok_or_else(|| "expected object.NAME.translate or object.NAME.yaw".to_string())?;
+        if let Some(name) = rest.strip_suffix(".turn") {
+            return Ok(Change::ObjectTurn {
+                name: name.to_string(),
+                turn: finite3(value)?,
+            });
+        }
+        let name = rest.strip_suffix(".translate").ok_or_else(|| {
+            "expected object.NAME.translate, object.NAME.yaw or object.NAME.turn".to_string()
+        })?;
         return Ok(Change::ObjectTranslate {
             name: name.to_string(),
             offset: finite3(value)?,
@@ -365,7 +377,11 @@ pub(crate) fn apply(
         }
         Change::ObjectYaw { name, degrees } => {
             let p = placement(controls, &a.key, name)?;
-            p.yaw = *degrees;
+            p.turn[1] = *degrees;
+        }
+        Change::ObjectTurn { name, turn } => {
+            let p = placement(controls, &a.key, name)?;
+            p.turn = *turn;
         }
         Change::LightAzimuth(v) => controls.light.azimuth_deg = *v,
         Change::LightElevation(v) => controls.light.elevation_deg = *v,
@@ -527,19 +543,20 @@ mod tests {
                 name: name.into(),
                 translucent: name == "cube",
                 offset: [0.0; 3],
-                yaw: 0.0,
+                turn: [0.0; 3],
             })
             .to_vec();
         set("object.cube.yaw=45", &mut c, &mut cam).unwrap();
-        assert_eq!(c.placements[0].yaw, 45.0);
-        set("object.floor.yaw=30", &mut c, &mut cam).unwrap();
-        assert_eq!(c.placements[1].yaw, 30.0);
+        assert_eq!(c.placements[0].turn, [0.0, 45.0, 0.0]);
+        set("object.floor.turn=10,30,-5", &mut c, &mut cam).unwrap();
+        assert_eq!(c.placements[1].turn, [10.0, 30.0, -5.0]);
         set("object.floor.translate=0,-0.5,2", &mut c, &mut cam).unwrap();
         assert_eq!(c.placements[1].offset, [0.0, -0.5, 2.0]);
         let s = c.render_settings(&super::super::controls::tests::tiny_bake(), &cam, 8, 8);
         assert_eq!(s.opaque_offsets, vec![glam::Vec3::new(0.0, -0.5, 2.0)]);
         assert_eq!(s.object_offset, glam::Vec3::ZERO);
-        assert_eq!(s.object_yaw, 45.0);
+        assert_eq!(s.object_turn, [0.0, 45.0, 0.0]);
+        assert_eq!(s.opaque_turns, vec![[10.0, 30.0, -5.0]]);
         let e = set("object.table.translate=1,2,3", &mut c, &mut cam).unwrap_err();
         assert!(e.contains("objects: cube, floor"), "{e}");
         assert!(parse_assignment("object.floor.translate=1,2").is_err());

@@ -7,10 +7,8 @@
 const SPECULAR_LEVELS: f32 = 4.0;
 
 fn env_uv(d_in: vec3<f32>) -> vec2<f32> {
-    // Rotated into the environment's frame (rotate_y(d, -rotation) in env_map.rs).
-    let c = env.rotation_cos;
-    let s = env.rotation_sin;
-    let d = vec3<f32>(c * d_in.x - s * d_in.z, d_in.y, c * d_in.z + s * d_in.x);
+    // Turned into the environment's frame (`FrameParams::env_from_object`).
+    let d = (env.env_from_object * vec4<f32>(d_in, 0.0)).xyz;
     let l2 = dot(d, d);
     var n = vec3<f32>(0.0, 1.0, 0.0);
     if (l2 > 1e-30) {

@@ -144,18 +144,21 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
     let far = ground.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
     let origin = select(frame.camera_position, path.exit_point, along_path);
     let dir = select(far.xyz / far.w - near.xyz / near.w, path.exit_dir, along_path);
-    // Seen from above only, in front of the camera.
-    let above = select(0.0, 1.0, origin.y > ground.height);
-    let down = select(0.0, 1.0, dir.y < 0.0);
+    // Seen from above only, in front of the camera (`up`: the scene's up in the frame).
+    let o_up = dot(origin, ground.up);
+    let d_up = dot(dir, ground.up);
+    let above = select(0.0, 1.0, o_up > ground.height);
+    let down = select(0.0, 1.0, d_up < 0.0);
     if (above * down < 0.5) {
         return out;
     }
-    let p = origin + dir * ((ground.height - origin.y) / dir.y);
+    let p = origin + dir * ((ground.height - o_up) / d_up);
     // An opaque surface nearer than the plane hides it.
     if (behind >= 0.0 && behind <= distance(origin, p)) {
         return out;
     }
-    let r = distance(p.xz, ground.centre.xz);
+    let q = p - ground.centre;
+    let r = length(q - ground.up * dot(q, ground.up));
     let fade = clamp((r - 0.8 * ground.radius) / (0.2 * ground.radius), 0.0, 1.0);
     let weight = 1.0 - fade * fade * (3.0 - 2.0 * fade);
     if (weight <= 0.0) {
@@ -166,7 +169,7 @@ fn shade_ground(gid: vec2<u32>) -> array<vec4<f32>, 2> {
         t = shadow_transmittance(p);
     }
     t = t * shadow_visibility(p) * caster_transmittance(p);
-    let lit = max(towards_light(p).y, 0.0) * light_falloff(p);
+    let lit = max(dot(towards_light(p), ground.up), 0.0) * light_falloff(p);
     let direct = frame.irradiance * lit * t * (1.0 / PI);
     let plane = ground.albedo * (direct + ground.ambient);
     if (behind >= 0.0) {

@@ -90,15 +90,19 @@ pub(super) fn objects_section(ui: &mut Ui, s: &super::io::SceneInfo, c: &mut Con
                 .on_hover_text("Translation, scene units (no re-bake)");
                 ui.horizontal(|ui| {
                     ui.label("turn");
-                    ui.add(
-                        egui::DragValue::new(&mut p.yaw)
-                            .speed(1.0)
-                            .suffix("°")
-                            .max_decimals(1),
-                    );
+                    for d in &mut p.turn {
+                        ui.add(
+                            egui::DragValue::new(d)
+                                .speed(1.0)
+                                .suffix("°")
+                                .max_decimals(1),
+                        );
+                    }
                 })
                 .response
-                .on_hover_text("About the vertical through its centre (no re-bake)");
+                .on_hover_text(
+                    "Degrees about x, then y (the vertical), then z, about its centre (no re-bake)",
+                );
             });
         }
     });

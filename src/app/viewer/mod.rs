@@ -268,7 +268,7 @@ impl Viewer {
                 name: name.to_owned(),
                 translucent: true,
                 offset: [0.0; 3],
-                yaw: 0.0,
+                turn: [0.0; 3],
             })
             .collect::<Vec<_>>()
             .into_iter()
@@ -279,7 +279,7 @@ impl Viewer {
                         name: name.clone(),
                         translucent: false,
                         offset: [0.0; 3],
-                        yaw: 0.0,
+                        turn: [0.0; 3],
                     }),
             )
             .collect();

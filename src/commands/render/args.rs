@@ -67,10 +67,11 @@ pub(crate) struct RenderArgs {
     /// repeatable.
     #[arg(long, value_name = "NAME=X,Y,Z", allow_hyphen_values = true)]
     pub(crate) translate: Vec<String>,
-    /// Turn an object about the vertical through its centre without a re-bake, degrees
-    /// (positive turns +z towards +x): DEG turns the translucent object, NAME=DEG the object
-    /// NAME (as for --translate); the camera and the light stay put. Repeatable.
-    #[arg(long, value_name = "[NAME=]DEG", allow_hyphen_values = true)]
+    /// Turn an object about its centre without a re-bake: DEG about the vertical (positive
+    /// turns +z towards +x), or X,Y,Z degrees about x, then y, then z (as a scene TOML's
+    /// `rotate`); DEG or X,Y,Z alone turns the translucent object, NAME=... the object NAME (as
+    /// for --translate); the camera and the light stay put. Repeatable.
+    #[arg(long, value_name = "[NAME=]DEG|X,Y,Z", allow_hyphen_values = true)]
     pub(crate) turn: Vec<String>,
     /// Voxels along the longest axis when baking a scene.
     #[arg(long, default_value_t = vnm_bake::BakeOptions::default().res)]

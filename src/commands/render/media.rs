@@ -100,8 +100,9 @@ pub(super) fn apply_sigma_t(
     Ok(())
 }
 
-/// Applies `--turn [NAME=]DEG`: DEG alone or `object` turns the translucent object, an opaque
-/// surface's name that surface (`opaque` in the renderer's order).
+/// Applies `--turn [NAME=]DEG|X,Y,Z` (a yaw, or degrees about x, then y, then z): alone or
+/// `object` turns the translucent object, an opaque surface's name that surface (`opaque` in
+/// the renderer's order).
 pub(super) fn apply_turn(
     settings: &mut RenderSettings,
     (object, opaque): (&str, &[vnm_bake::OpaqueSurface]),
@@ -109,19 +110,17 @@ pub(super) fn apply_turn(
 ) -> anyhow::Result<()> {
     for spec in specs {
         let (name, value) = spec.split_once('=').unwrap_or((object, spec));
-        let deg: f32 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|d: &f32| d.is_finite())
-            .with_context(|| format!("--turn {spec}: must be finite degrees"))?;
+        let turn = parse_turn(value)
+            .with_context(|| format!("--turn {spec}: must be DEG or X,Y,Z, finite degrees"))?;
         if name == object {
-            settings.object_yaw = deg;
+            settings.object_turn = turn;
         } else if let Some(i) = opaque.iter().position(|o| o.name == name) {
-            if settings.opaque_yaws.len() <= i {
-                settings.opaque_yaws.resize(i + 1, 0.0);
+            if settings.opaque_turns.len() <= i {
+                settings
+                    .opaque_turns
+                    .resize(i + 1, vnm_render::model::turn::NO_TURN);
             }
-            settings.opaque_yaws[i] = deg;
+            settings.opaque_turns[i] = turn;
         } else {
             let names: Vec<&str> = std::iter::once(object)
                 .chain(opaque.iter().map(|o| o.name.as_str()))
@@ -133,6 +132,19 @@ pub(super) fn apply_turn(
         }
     }
     Ok(())
+}
+
+/// `DEG` (a turn about the vertical) or `X,Y,Z` (degrees about x, then y, then z), finite.
+pub(super) fn parse_turn(value: &str) -> Option<vnm_render::model::turn::Turn> {
+    let degrees: Vec<f32> = value
+        .split(',')
+        .map(|d| d.trim().parse().ok().filter(|d: &f32| d.is_finite()))
+        .collect::<Option<_>>()?;
+    match degrees[..] {
+        [yaw] => Some(vnm_render::model::turn::yaw(yaw)),
+        [x, y, z] => Some([x, y, z]),
+        _ => None,
+    }
 }
 
 /// Applies `--translate NAME=X,Y,Z`: `object` names the translucent object, `opaque` the opaque

@@ -208,11 +208,11 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     // The renderers work in the object's bake frame: its positions and normals in the scene's
     // are turned and moved as the object is.
-    let placement = vnm_render::model::opaque::ObjectPlacement {
-        offset: settings.object_offset,
-        yaw: settings.object_yaw,
-        pivot: vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
-    };
+    let placement = vnm_render::model::opaque::ObjectPlacement::new(
+        settings.object_offset,
+        settings.object_turn,
+        vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
+    );
     for p in aovs.pixels.iter_mut().filter(|p| p.mask > 0.5) {
         p.position = placement
             .scene_point(glam::Vec3::from(p.position))

@@ -94,11 +94,11 @@ pub(super) fn run(
         // The plane under every object, as an opaque surface all their frames shade.
         let mut points = Vec::new();
         for (bake, s) in bakes.iter().zip(&settings) {
-            let placement = vnm_render::model::opaque::ObjectPlacement {
-                offset: s.object_offset,
-                yaw: s.object_yaw,
-                pivot: vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
-            };
+            let placement = vnm_render::model::opaque::ObjectPlacement::new(
+                s.object_offset,
+                s.object_turn,
+                vnm_render::model::view::bounding_sphere(&bake.mesh.positions).0,
+            );
             points.extend(
                 bake.mesh
                     .positions

@@ -7,7 +7,6 @@
 use glam::Vec3;
 
 use crate::model::aov::Aovs;
-use crate::model::env_map::rotate_y;
 use crate::model::env_prefilter::{reflect_environment, PrefilteredEnv};
 use crate::model::frame_data::FrameData;
 use crate::model::params::{FrameParams, RenderSettings};
@@ -27,7 +26,8 @@ pub fn environment_at(
         return Vec3::ZERO;
     };
     let v = params.frame.camera_position - x;
-    reflect_environment(env, n, v, m.ior, m.roughness, params.env_rotation) * settings.env_intensity
+    reflect_environment(env, n, v, m.ior, m.roughness, params.env_from_object)
+        * settings.env_intensity
 }
 
 /// The background of every pixel of the frame (the environment along its camera ray, scaled
@@ -45,7 +45,7 @@ pub fn background(
                 return Vec3::ZERO;
             }
             let d = camera_ray(params.frame.clip_from_world, w, h, x, y);
-            env.sky.sample(rotate_y(d, -params.env_rotation)) * settings.env_intensity
+            env.sky.sample(params.env_from_object * d) * settings.env_intensity
         })
         .collect()
 }
@@ -77,7 +77,7 @@ pub fn environment_twin(data: &FrameData, env: &PrefilteredEnv) -> Vec<[f32; 4]>
                     Vec3::from_slice(&n[..3]),
                     v,
                     m,
-                    data.params.env_rotation,
+                    data.params.env_from_object,
                 ) * settings.env_intensity;
                 return l.extend(1.0).to_array();
             }

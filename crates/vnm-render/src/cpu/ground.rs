@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use crate::model::frame_data::FrameData;
 use crate::model::gpu_data::GpuOpaqueMaterial;
-use crate::model::ground::{ground_plane, GROUND_ALBEDO};
+use crate::model::ground::GROUND_ALBEDO;
 use crate::model::limits::{NO_SURFACE, SENTINEL};
 use crate::model::params::FrameParams;
 
@@ -23,29 +23,22 @@ pub fn floor_point(
 ) -> Option<(Vec3, f32)> {
     let origin = params.frame.camera_position;
     let dir = crate::model::view::camera_ray(params.frame.clip_from_world, size.0, size.1, x, y);
-    floor_point_along(bake, origin, dir)
+    floor_point_along(bake, params, origin, dir)
 }
 
 /// [`floor_point`] of the ray from `origin` along `dir` (a see-through path that leaves the
 /// object).
 pub(super) fn floor_point_along(
     bake: &vnm_bake::Bake,
+    params: &FrameParams,
     origin: Vec3,
     dir: Vec3,
 ) -> Option<(Vec3, f32)> {
-    let (height, centre, radius) = ground_plane(&bake.mesh.positions);
-    // NaN counts as a miss.
-    if origin.y.partial_cmp(&height) != Some(std::cmp::Ordering::Greater)
-        || dir.y.is_nan()
-        || dir.y >= 0.0
-    {
-        return None;
-    }
-    let p = origin + dir * ((height - origin.y) / dir.y);
-    let r = glam::Vec2::new(p.x - centre.x, p.z - centre.z).length();
-    let t = ((r - 0.8 * radius) / (0.2 * radius)).clamp(0.0, 1.0);
-    let weight = 1.0 - t * t * (3.0 - 2.0 * t);
-    (weight > 0.0).then_some((p, weight))
+    crate::model::ground::GroundPlane::under(
+        &bake.mesh.positions,
+        params.placement.direction(Vec3::Y),
+    )
+    .hit(origin, dir)
 }
 
 /// Mirrors `shadow_transmittance`: the light-map and light-exit-map texels under floor point
@@ -198,7 +191,7 @@ pub fn ground_twin(
             let (origin, floor) = match path {
                 Some(path) => (
                     path.exit_point,
-                    floor_point_along(bake, path.exit_point, path.exit_dir),
+                    floor_point_along(bake, &data.params, path.exit_point, path.exit_dir),
                 ),
                 None => (
                     frame.camera_position,
@@ -212,7 +205,8 @@ pub fn ground_twin(
                 return behind;
             }
             let t = shadow_from_maps(bake, data, table, p) * shadow_visibility(data, p);
-            let direct = frame.irradiance * lamp.towards(p).y.max(0.0) * lamp.falloff(p) * t
+            let up = data.params.placement.direction(Vec3::Y);
+            let direct = frame.irradiance * lamp.towards(p).dot(up).max(0.0) * lamp.falloff(p) * t
                 / std::f32::consts::PI;
             let plane = Vec3::from(GROUND_ALBEDO) * (direct + ambient);
             match opaque {

@@ -157,7 +157,7 @@ pub(super) fn render_lit(
         .map(|(i, s)| {
             let mut mesh = crate::model::opaque::SurfacePlacement::nth(
                 &settings.opaque_offsets,
-                &settings.opaque_yaws,
+                &settings.opaque_turns,
                 i,
             )
             .apply(&s.mesh);

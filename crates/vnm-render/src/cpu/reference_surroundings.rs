@@ -7,7 +7,6 @@ use rayon::prelude::*;
 use super::exact_shadow::{shadow_tracer, ExactShadow};
 use crate::error::{RenderError, Result};
 use crate::model::aov::facing;
-use crate::model::env_map::rotate_y;
 use crate::model::env_prefilter::{opaque_environment, PrefilteredEnv};
 use crate::model::params::{FrameParams, RenderSettings};
 
@@ -50,7 +49,7 @@ pub fn reference_surroundings_of(
         .map(|i| {
             crate::model::opaque::SurfacePlacement::nth(
                 &settings.opaque_offsets,
-                &settings.opaque_yaws,
+                &settings.opaque_turns,
                 i,
             )
         })
@@ -162,7 +161,7 @@ pub fn reference_surroundings_of(
                             }
                             return match env {
                                 Some(e) if settings.background => {
-                                    let d = rotate_y(dir.as_vec3(), -params.env_rotation);
+                                    let d = params.env_from_object * dir.as_vec3();
                                     (e.sky.sample(d) * settings.env_intensity)
                                         .extend(1.0)
                                         .to_array()
@@ -207,7 +206,7 @@ pub fn reference_surroundings_of(
                                 * t;
                         }
                         if let (Some(e), true) = (env, settings.environment) {
-                            l += opaque_environment(e, n, v, m, params.env_rotation)
+                            l += opaque_environment(e, n, v, m, params.env_from_object)
                                 * settings.env_intensity;
                         }
                         l.extend(1.0).to_array()

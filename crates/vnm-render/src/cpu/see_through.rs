@@ -6,7 +6,6 @@ use glam::Vec3;
 
 use crate::error::{RenderError, Result};
 use crate::model::aov::Aovs;
-use crate::model::env_map::rotate_y;
 use crate::model::env_prefilter::PrefilteredEnv;
 use crate::model::frame_data::FrameData;
 use crate::model::gpu_data::{GpuOpaqueMaterial, GpuViewPath, MediaUniforms};
@@ -14,15 +13,15 @@ use crate::model::limits::NO_SURFACE;
 use crate::model::params::{FrameParams, RenderSettings};
 use crate::view_paths::{ViewPathKey, ViewPathTracer};
 
-/// What the environment looks like to a see-through path: the prefiltered map, its rotation
-/// (degrees, [`FrameParams::env_rotation`]) and intensity; `None` when the frame shows no
+/// What the environment looks like to a see-through path: the prefiltered map, its frame
+/// ([`FrameParams::env_from_object`]) and intensity; `None` when the frame shows no
 /// environment (the paths then see black).
 #[derive(Clone, Copy)]
 pub struct SeenEnvironment<'a> {
     /// The prefiltered environment.
     pub env: &'a PrefilteredEnv,
-    /// Its rotation about +y, degrees.
-    pub rotation: f32,
+    /// Its directions from the frame's.
+    pub env_from_object: glam::Mat3,
     /// Linear factor on it.
     pub intensity: f32,
     /// Whether surfaces reflect it (`RenderSettings::environment`).
@@ -38,7 +37,7 @@ impl<'a> SeenEnvironment<'a> {
     ) -> Option<Self> {
         (settings.environment || settings.background).then_some(Self {
             env,
-            rotation: params.env_rotation,
+            env_from_object: params.env_from_object,
             intensity: settings.env_intensity,
             reflects: settings.environment,
         })
@@ -75,7 +74,7 @@ pub fn see_through_at(
     let weight = 1.0 - medium.scatter;
     let sky = match seen {
         Some(s) => {
-            let d = rotate_y(path.exit_dir, -s.rotation);
+            let d = s.env_from_object * path.exit_dir;
             s.env.specular(d, medium.roughness) * s.intensity
         }
         None => Vec3::ZERO,
@@ -94,7 +93,7 @@ pub fn see_through_at(
                 &materials[path.hit_surface as usize].textured(
                     crate::model::opaque_textures::srgb8_to_linear(path.hit_texture),
                 ),
-                s.rotation,
+                s.env_from_object,
             ) * s.intensity
         }
         _ => Vec3::ZERO,

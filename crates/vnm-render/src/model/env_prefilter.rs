@@ -25,7 +25,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::model::env_map::{direction_of_uv, rotate_y, EnvMap};
+use crate::model::env_map::{direction_of_uv, EnvMap};
 use crate::model::optics::fresnel_transmittance;
 use crate::model::specular::{ggx_alpha, ggx_distribution};
 
@@ -188,8 +188,8 @@ impl PrefilteredEnv {
 }
 
 /// The environment reflected towards `v` (from the point to the viewer) by a dielectric surface
-/// of normal `n` (turned to `v`), relative index `eta` and `roughness`, under the environment
-/// rotated by `rotation` degrees about +y: `F(n.v) P(R, r)` with `R` the mirror direction of
+/// of normal `n` (turned to `v`), relative index `eta` and `roughness`, the environment's
+/// directions `env_from_object` of the frame's: `F(n.v) P(R, r)` with `R` the mirror direction of
 /// `v`. Finite and >= 0 for any input (0 for ior 1; the normal is used when `v` is degenerate).
 pub fn reflect_environment(
     env: &PrefilteredEnv,
@@ -197,7 +197,7 @@ pub fn reflect_environment(
     v: Vec3,
     eta: f32,
     roughness: f32,
-    rotation: f32,
+    env_from_object: glam::Mat3,
 ) -> Vec3 {
     let v = v.normalize_or_zero();
     let mut n = n.normalize_or(Vec3::Y);
@@ -210,7 +210,7 @@ pub fn reflect_environment(
         return Vec3::ZERO;
     }
     let r = (2.0 * n_dot_v * n - v).normalize_or(n);
-    let l = env.specular(rotate_y(r, -rotation), roughness) * f;
+    let l = env.specular(env_from_object * r, roughness) * f;
     if l.is_finite() {
         l.max(Vec3::ZERO)
     } else {
@@ -219,7 +219,7 @@ pub fn reflect_environment(
 }
 
 /// The environment reflected towards `v` by an opaque surface of normal `n` (turned to `v`)
-/// of `material`, under the environment rotated by `rotation` degrees: `F P(R, roughness)` with
+/// of `material`, the environment's directions `env_from_object` of the frame's: `F P(R, roughness)` with
 /// Schlick's `F = F0 + (1 - F0) (1 - n.v)^5`, `F0 = mix(0.04, base, metallic)` (the diffuse part
 /// is the ground pass's). Finite and >= 0 for any input. Mirrors `opaque_environment` in
 /// shaders/env_lookup.wgsl.
@@ -228,7 +228,7 @@ pub fn opaque_environment(
     n: Vec3,
     v: Vec3,
     material: &crate::model::gpu_data::GpuOpaqueMaterial,
-    rotation: f32,
+    env_from_object: glam::Mat3,
 ) -> Vec3 {
     let v = v.normalize_or_zero();
     let mut n = n.normalize_or(Vec3::Y);
@@ -239,7 +239,7 @@ pub fn opaque_environment(
     let f0 = Vec3::splat(0.04).lerp(material.base_color, material.metallic);
     let f = f0 + (Vec3::ONE - f0) * (1.0 - n_dot_v).powi(5);
     let r = (2.0 * n_dot_v * n - v).normalize_or(n);
-    let l = env.specular(rotate_y(r, -rotation), material.roughness) * f;
+    let l = env.specular(env_from_object * r, material.roughness) * f;
     if l.is_finite() {
         l.max(Vec3::ZERO)
     } else {
@@ -261,7 +261,14 @@ mod tests {
             for cos in [1.0f32, 0.7, 0.2, 1e-3] {
                 let v = Vec3::new((1.0 - cos * cos).sqrt(), cos, 0.0);
                 for eta in [1.0, 1.33, 1.5, 3.0] {
-                    let got = reflect_environment(&env, n, v, eta, roughness, 30.0);
+                    let got = reflect_environment(
+                        &env,
+                        n,
+                        v,
+                        eta,
+                        roughness,
+                        glam::Mat3::from_rotation_y(0.5),
+                    );
                     let f = 1.0 - fresnel_transmittance(eta, cos);
                     let want = l * f;
                     assert!(
@@ -273,7 +280,7 @@ mod tests {
         }
         // ior 1 reflects nothing.
         assert_eq!(
-            reflect_environment(&env, n, Vec3::ONE, 1.0, 0.3, 0.0),
+            reflect_environment(&env, n, Vec3::ONE, 1.0, 0.3, glam::Mat3::IDENTITY),
             Vec3::ZERO
         );
         assert!((env.diffuse(Vec3::X) - l).abs().max_element() < 1e-6 * 2.0);
@@ -343,7 +350,14 @@ mod tests {
             for v in dirs {
                 for roughness in [0.0, 1e-9, 0.5, 1.0, f32::NAN] {
                     for eta in [1.0, 1.5, 3.0] {
-                        let l = reflect_environment(&env, n, v, eta, roughness, 45.0);
+                        let l = reflect_environment(
+                            &env,
+                            n,
+                            v,
+                            eta,
+                            roughness,
+                            glam::Mat3::from_rotation_y(0.8),
+                        );
                         assert!(
                             l.is_finite() && l.min_element() >= 0.0,
                             "n {n} v {v} r {roughness} eta {eta}: {l}"

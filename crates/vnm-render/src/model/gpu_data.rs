@@ -287,9 +287,9 @@ gpu_struct! {
         pub world_from_clip: Mat4,
         /// Diffuse albedo of the plane (linear RGB).
         pub albedo: Vec3,
-        /// Height (y) of the plane.
+        /// Height of the plane along `up`.
         pub height: f32,
-        /// Centre of the object's bounding sphere (the plane's centre in x, z).
+        /// Centre of the object's bounding sphere (the plane's centre, along it).
         pub centre: Vec3,
         /// Radius of the plane (it fades out over its last fifth).
         pub radius: f32,
@@ -307,6 +307,11 @@ gpu_struct! {
         pub _pad1: u32,
         /// Padding.
         pub _pad2: u32,
+        /// The scene's up in the frame: the plane is `dot(x, up) = height` (+y unless the
+        /// object is turned off the vertical).
+        pub up: Vec3,
+        /// Padding.
+        pub _pad3: u32,
     }
 }
 
@@ -334,10 +339,9 @@ gpu_struct! {
     pub struct EnvUniforms as "Environment" {
         /// World space from camera clip space (the camera rays of background pixels).
         pub world_from_clip: Mat4,
-        /// cos of the environment's rotation about +y.
-        pub rotation_cos: f32,
-        /// sin of the environment's rotation about +y.
-        pub rotation_sin: f32,
+        /// The environment map's directions from the frame's (`FrameParams::env_from_object`,
+        /// its upper 3x3).
+        pub env_from_object: Mat4,
         /// Linear factor on the environment's radiance.
         pub intensity: f32,
         /// 1: the object reflects the environment; 0: it does not.
@@ -346,10 +350,6 @@ gpu_struct! {
         pub background: u32,
         /// Padding.
         pub _pad0: u32,
-        /// Padding.
-        pub _pad1: u32,
-        /// Padding.
-        pub _pad2: u32,
     }
 }
 

@@ -24,5 +24,6 @@ pub mod specular;
 pub mod tap_coverage;
 pub mod taps;
 pub mod tonemap;
+pub mod turn;
 pub mod view;
 pub mod wgsl_struct;

@@ -5,49 +5,65 @@
 
 use std::sync::Arc;
 
-use glam::{Vec2, Vec3};
+use glam::{DMat3, DVec3, Vec2, Vec3};
 
 use crate::error::{RenderError, Result};
 use crate::model::gpu_data::{GpuOpaqueMaterial, GpuVertex, OPAQUE_FLAG};
+use crate::model::turn::{turn_matrix, Turn, NO_TURN};
 
-/// Direction `d` of the scene in the bake frame of an object turned by `yaw` degrees about the
-/// vertical (exactly `d` for no turn).
-pub fn into_object_frame(d: Vec3, yaw: f32) -> Vec3 {
-    if yaw == 0.0 {
-        d
-    } else {
-        crate::model::env_map::rotate_y(d, -yaw)
-    }
-}
-
-/// Where the translucent object stands in the scene: turned by `yaw` degrees about the
-/// vertical through `pivot` (its bake's bounding-sphere centre), then moved by `offset`
-/// (`RenderSettings::object_yaw`, `RenderSettings::object_offset`).
+/// Where the translucent object stands in the scene: turned by `turn` about `pivot` (its bake's
+/// bounding-sphere centre), then moved by `offset` (`RenderSettings::object_turn`,
+/// `RenderSettings::object_offset`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ObjectPlacement {
-    /// Translation, scene units.
-    pub offset: Vec3,
-    /// Turn about +y, degrees (positive turns +z towards +x).
-    pub yaw: f32,
-    /// The point it turns about, in its bake frame.
-    pub pivot: Vec3,
+    offset: Vec3,
+    turn: Turn,
+    pivot: Vec3,
+    /// `turn_matrix(turn)`: the scene's directions from the bake frame's.
+    rotation: DMat3,
 }
 
 impl ObjectPlacement {
-    /// Scene point `p` in the object's bake frame.
-    pub fn point(&self, p: glam::DVec3) -> glam::DVec3 {
-        let (offset, pivot) = (self.offset.as_dvec3(), self.pivot.as_dvec3());
-        if self.yaw == 0.0 {
-            return p - offset;
+    /// The object turned by `turn` about `pivot` (in its bake frame), then moved by `offset`.
+    pub fn new(offset: Vec3, turn: Turn, pivot: Vec3) -> Self {
+        Self {
+            offset,
+            turn,
+            pivot,
+            rotation: turn_matrix(turn),
         }
-        let (s, c) = (-(self.yaw as f64)).to_radians().sin_cos();
-        let d = p - offset - pivot;
-        glam::DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot
     }
 
-    /// Scene direction `d` in the object's bake frame.
+    /// Translation, scene units.
+    pub fn offset(&self) -> Vec3 {
+        self.offset
+    }
+
+    /// The turn.
+    pub fn turn(&self) -> Turn {
+        self.turn
+    }
+
+    /// The point it turns about, in its bake frame.
+    pub fn pivot(&self) -> Vec3 {
+        self.pivot
+    }
+
+    /// Scene point `p` in the object's bake frame.
+    pub fn point(&self, p: DVec3) -> DVec3 {
+        let (offset, pivot) = (self.offset.as_dvec3(), self.pivot.as_dvec3());
+        if self.turn == NO_TURN {
+            return p - offset;
+        }
+        self.rotation.transpose() * (p - offset - pivot) + pivot
+    }
+
+    /// Scene direction `d` in the object's bake frame (exactly `d` for no turn).
     pub fn direction(&self, d: Vec3) -> Vec3 {
-        into_object_frame(d, self.yaw)
+        if self.turn == NO_TURN {
+            return d;
+        }
+        (self.rotation.transpose() * d.as_dvec3()).as_vec3()
     }
 
     /// Scene light `light` in the object's bake frame.
@@ -60,55 +76,57 @@ impl ObjectPlacement {
 
     /// The object's bake-frame point `p` in the scene (the inverse of [`Self::point`]).
     pub fn scene_point(&self, p: Vec3) -> Vec3 {
-        let r = if self.yaw == 0.0 {
-            p
-        } else {
-            crate::model::env_map::rotate_y(p - self.pivot, self.yaw) + self.pivot
-        };
-        r + self.offset
+        if self.turn == NO_TURN {
+            return p + self.offset;
+        }
+        let pivot = self.pivot.as_dvec3();
+        (self.rotation * (p.as_dvec3() - pivot) + pivot + self.offset.as_dvec3()).as_vec3()
     }
 
     /// The object's bake-frame direction `d` in the scene.
     pub fn scene_direction(&self, d: Vec3) -> Vec3 {
-        if self.yaw == 0.0 {
-            d
-        } else {
-            crate::model::env_map::rotate_y(d, self.yaw)
+        if self.turn == NO_TURN {
+            return d;
         }
+        (self.rotation * d.as_dvec3()).as_vec3()
+    }
+
+    /// The scene's directions from the bake frame's, `turn_matrix(turn)`.
+    pub fn rotation(&self) -> glam::Mat3 {
+        self.rotation.as_mat3()
     }
 
     /// [`Self::scene_point`] as a matrix: the scene from the object's bake frame.
     pub fn scene_from_object(&self) -> glam::Mat4 {
         glam::Mat4::from_translation(self.offset + self.pivot)
-            * glam::Mat4::from_rotation_y(self.yaw.to_radians())
+            * glam::Mat4::from_mat3(self.rotation())
             * glam::Mat4::from_translation(-self.pivot)
     }
 
     /// [`Self::point`] as a matrix: the object's bake frame from the scene.
     pub fn object_from_scene(&self) -> glam::Mat4 {
         glam::Mat4::from_translation(self.pivot)
-            * glam::Mat4::from_rotation_y(-self.yaw.to_radians())
+            * glam::Mat4::from_mat3(self.rotation().transpose())
             * glam::Mat4::from_translation(-(self.offset + self.pivot))
     }
 }
 
-/// Where an opaque surface stands: turned by `yaw` degrees about the vertical through the
-/// centre of its bounds (positive turns +z towards +x), then moved by `offset`
-/// (`RenderSettings::opaque_yaws`, `RenderSettings::opaque_offsets`).
+/// Where an opaque surface stands: turned by `turn` about the centre of its bounds, then moved
+/// by `offset` (`RenderSettings::opaque_turns`, `RenderSettings::opaque_offsets`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SurfacePlacement {
     /// Translation, scene units.
     pub offset: Vec3,
-    /// Turn about the vertical, degrees.
-    pub yaw: f32,
+    /// The turn.
+    pub turn: Turn,
 }
 
 impl SurfacePlacement {
-    /// Surface `i`'s placement in `offsets` and `yaws` (none past their ends).
-    pub fn nth(offsets: &[Vec3], yaws: &[f32], i: usize) -> Self {
+    /// Surface `i`'s placement in `offsets` and `turns` (none past their ends).
+    pub fn nth(offsets: &[Vec3], turns: &[Turn], i: usize) -> Self {
         Self {
             offset: offsets.get(i).copied().unwrap_or(Vec3::ZERO),
-            yaw: yaws.get(i).copied().unwrap_or(0.0),
+            turn: turns.get(i).copied().unwrap_or(NO_TURN),
         }
     }
 
@@ -117,21 +135,20 @@ impl SurfacePlacement {
     pub fn apply(&self, mesh: &vnm_bake::Mesh) -> vnm_bake::Mesh {
         let mut out = mesh.clone();
         let shift = self.offset.as_dvec3();
-        if self.yaw == 0.0 {
+        if self.turn == NO_TURN {
             out.positions.iter_mut().for_each(|p| *p += shift);
             return out;
         }
         let pivot = mesh
             .bounds()
-            .map_or(glam::DVec3::ZERO, |(lo, hi)| (lo + hi) * 0.5);
-        let (s, c) = (self.yaw as f64).to_radians().sin_cos();
-        out.positions.iter_mut().for_each(|p| {
-            let d = *p - pivot;
-            *p = glam::DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot + shift;
-        });
+            .map_or(DVec3::ZERO, |(lo, hi)| (lo + hi) * 0.5);
+        let rotation = turn_matrix(self.turn);
+        out.positions
+            .iter_mut()
+            .for_each(|p| *p = rotation * (*p - pivot) + pivot + shift);
         out.normals
             .iter_mut()
-            .for_each(|n| *n = crate::model::env_map::rotate_y(*n, self.yaw));
+            .for_each(|n| *n = (rotation * n.as_dvec3()).as_vec3());
         out
     }
 }
@@ -292,11 +309,11 @@ mod tests {
 
     #[test]
     fn the_placement_matrices_are_its_point_maps() {
-        let placement = ObjectPlacement {
-            offset: Vec3::new(1.5, -0.25, 3.0),
-            yaw: 37.0,
-            pivot: Vec3::new(0.2, 0.4, -0.6),
-        };
+        let placement = ObjectPlacement::new(
+            Vec3::new(1.5, -0.25, 3.0),
+            [12.0, 37.0, -20.0],
+            Vec3::new(0.2, 0.4, -0.6),
+        );
         for p in [
             Vec3::ZERO,
             Vec3::new(1.0, 2.0, -3.0),

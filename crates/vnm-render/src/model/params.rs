@@ -95,17 +95,18 @@ pub struct RenderSettings {
     /// Where the translucent object is moved to: a translation of its bake, scene units (no
     /// re-bake; everything else is rendered in the bake's frame, moved the other way).
     pub object_offset: Vec3,
-    /// The translucent object turned about the vertical through its bounding sphere's centre,
-    /// degrees (positive turns +z towards +x, as azimuths do), before `object_offset` moves it;
-    /// the camera, the light, the environment and the opaque surfaces are turned the other way.
-    pub object_yaw: f32,
+    /// The translucent object turned about its bounding sphere's centre: degrees about x, then
+    /// y, then z ([`crate::model::turn`]; a positive y turns +z towards +x, as azimuths do),
+    /// before `object_offset` moves it; the camera, the light, the environment, the ground
+    /// plane and the opaque surfaces are turned the other way.
+    pub object_turn: crate::model::turn::Turn,
     /// Per opaque surface (in the renderer's order), a translation, scene units; surfaces past
     /// the end are not moved.
     pub opaque_offsets: Vec<Vec3>,
-    /// Per opaque surface, a turn about the vertical through the centre of its bounds, degrees
-    /// (positive turns +z towards +x), before its translation; surfaces past the end are not
-    /// turned ([`crate::model::opaque::SurfacePlacement`]).
-    pub opaque_yaws: Vec<f32>,
+    /// Per opaque surface, a turn about the centre of its bounds (degrees about x, then y, then
+    /// z), before its translation; surfaces past the end are not turned
+    /// ([`crate::model::opaque::SurfacePlacement`]).
+    pub opaque_turns: Vec<crate::model::turn::Turn>,
     /// Render only this window of a larger image (`width x height` of its pixels, the camera's
     /// aspect that of the whole image); `None` renders the whole image.
     pub crop: Option<crate::model::view::Crop>,
@@ -160,9 +161,9 @@ impl RenderSettings {
             zoom: 1.0,
             raymarch_steps: None,
             object_offset: Vec3::ZERO,
-            object_yaw: 0.0,
+            object_turn: crate::model::turn::NO_TURN,
             opaque_offsets: Vec::new(),
-            opaque_yaws: Vec::new(),
+            opaque_turns: Vec::new(),
             crop: None,
         }
     }
@@ -292,11 +293,11 @@ impl RenderSettings {
                 ));
             }
         }
-        if let Some(y) = std::iter::once(&self.object_yaw)
-            .chain(&self.opaque_yaws)
-            .find(|y| !y.is_finite())
+        if let Some(t) = std::iter::once(&self.object_turn)
+            .chain(&self.opaque_turns)
+            .find(|t| !t.iter().all(|d| d.is_finite()))
         {
-            return bad(format!("an object's yaw {y} must be finite"));
+            return bad(format!("an object's turn {t:?} must be finite"));
         }
         if let Some(o) = std::iter::once(&self.object_offset)
             .chain(&self.opaque_offsets)
@@ -361,19 +362,31 @@ impl RenderSettings {
     }
 }
 
-/// `settings`' hand-placed camera, if any, in the object's bake frame (`placement`).
+/// `settings`' camera as a pose in the object's bake frame (`placement`): its hand-placed
+/// one, or, for an object turned off the vertical, its orbit camera around `sphere` (the
+/// object's, in its bake frame) set in the scene, whose up is the scene's; `None` for the
+/// orbit camera of an upright object (framed in its bake frame, whose up is the scene's).
 fn posed_in(
     placement: &crate::model::opaque::ObjectPlacement,
     settings: &RenderSettings,
+    (centre, radius): (Vec3, f32),
 ) -> Option<crate::model::view::CameraPose> {
-    settings
-        .camera_pose
-        .map(|pose| crate::model::view::CameraPose {
-            position: placement.point(pose.position.as_dvec3()).as_vec3(),
-            forward: placement.direction(pose.forward),
-            up: placement.direction(pose.up),
-            ..pose
+    let pose = settings.camera_pose.or_else(|| {
+        (!crate::model::turn::is_upright(placement.turn())).then(|| {
+            crate::model::view::CameraPose::orbit(
+                settings.camera_dir,
+                (placement.scene_point(centre), radius),
+                settings.full_size(),
+                settings.zoom,
+            )
         })
+    })?;
+    Some(crate::model::view::CameraPose {
+        position: placement.point(pose.position.as_dvec3()).as_vec3(),
+        forward: placement.direction(pose.forward),
+        up: placement.direction(pose.up),
+        ..pose
+    })
 }
 
 /// The widest half-angle of a spot light's own shadow map (its cone), degrees: a wider spot
@@ -401,9 +414,9 @@ pub struct FrameParams {
     /// Where the object stands in the scene (`RenderSettings::object_offset`, `object_yaw`,
     /// turning about the sphere's centre): what maps the scene into its bake frame.
     pub placement: crate::model::opaque::ObjectPlacement,
-    /// The environment's rotation about +y in the object's bake frame, degrees:
-    /// `RenderSettings::env_rotation` less the object's yaw.
-    pub env_rotation: f32,
+    /// The environment map's directions from the object's bake frame's:
+    /// `RenderSettings::env_rotation` undone after the object's turn (identity for neither).
+    pub env_from_object: glam::Mat3,
 }
 
 impl FrameParams {
@@ -411,16 +424,16 @@ impl FrameParams {
     pub fn new(bake: &vnm_bake::Bake, settings: &RenderSettings) -> Result<Self> {
         settings.validate(bake)?;
         let (centre, radius) = bounding_sphere(&bake.mesh.positions);
-        let placement = crate::model::opaque::ObjectPlacement {
-            offset: settings.object_offset,
-            yaw: settings.object_yaw,
-            pivot: centre,
-        };
+        let placement = crate::model::opaque::ObjectPlacement::new(
+            settings.object_offset,
+            settings.object_turn,
+            centre,
+        );
         let full = settings.full_size();
-        let camera = match posed_in(&placement, settings) {
+        let camera = match posed_in(&placement, settings, (centre, radius)) {
             Some(pose) => CameraView::posed(&pose, full, &[(centre, radius)]),
             None => CameraView::framing_zoomed(
-                crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
+                placement.direction(settings.camera_dir),
                 centre,
                 radius,
                 full.0,
@@ -525,7 +538,8 @@ impl FrameParams {
             media,
             object_sphere: (centre, radius),
             placement,
-            env_rotation: settings.env_rotation - settings.object_yaw,
+            env_from_object: glam::Mat3::from_rotation_y(-settings.env_rotation.to_radians())
+                * placement.rotation(),
         })
     }
 
@@ -545,12 +559,12 @@ impl FrameParams {
         let shadow_map = settings.shadow_map;
         let (centre, radius) = opaque.scene_sphere;
         let full = settings.full_size();
-        self.camera = match posed_in(&self.placement, settings) {
+        self.camera = match posed_in(&self.placement, settings, self.object_sphere) {
             Some(pose) => {
                 CameraView::posed(&pose, full, &[self.object_sphere, opaque.scene_sphere])
             }
             None => CameraView::framing_within(
-                crate::model::opaque::into_object_frame(settings.camera_dir, settings.object_yaw),
+                self.placement.direction(settings.camera_dir),
                 self.object_sphere,
                 full,
                 settings.zoom,

@@ -238,11 +238,11 @@ impl ObjectsRenderer {
                 };
                 (s.width, s.height) = full;
                 let bake = o.renderer.bake();
-                let placement = crate::model::opaque::ObjectPlacement {
-                    offset: s.object_offset,
-                    yaw: s.object_yaw,
-                    pivot: bounding_sphere(&bake.mesh.positions).0,
-                };
+                let placement = crate::model::opaque::ObjectPlacement::new(
+                    s.object_offset,
+                    s.object_turn,
+                    bounding_sphere(&bake.mesh.positions).0,
+                );
                 let window = window::object_window(
                     bounds(&bake.mesh.positions).unwrap_or_default(),
                     placement.scene_from_object(),

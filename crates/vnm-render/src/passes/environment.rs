@@ -214,17 +214,13 @@ impl EnvPass {
         params: &crate::model::params::FrameParams,
     ) {
         let clip_from_world = params.frame.clip_from_world;
-        let (s, c) = params.env_rotation.to_radians().sin_cos();
         let uniforms = EnvUniforms {
             world_from_clip: clip_from_world.inverse(),
-            rotation_cos: c,
-            rotation_sin: s,
+            env_from_object: glam::Mat4::from_mat3(params.env_from_object),
             intensity: settings.env_intensity,
             reflect: u32::from(settings.environment),
             background: u32::from(settings.background),
             _pad0: 0,
-            _pad1: 0,
-            _pad2: 0,
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
     }

@@ -54,10 +54,11 @@ impl Renderer {
             self.exit_inputs = None;
         }
         if ground {
-            let (height, centre, radius) = if settings.ground {
-                crate::model::ground::ground_plane(&self.bake.mesh.positions)
-            } else {
-                (0.0, glam::Vec3::ZERO, 0.0)
+            let up = params.placement.direction(glam::Vec3::Y);
+            let plane = crate::model::ground::GroundPlane::under(&self.bake.mesh.positions, up);
+            let (height, centre, radius) = match settings.ground {
+                true => (plane.height, plane.centre, plane.radius),
+                false => (0.0, glam::Vec3::ZERO, 0.0),
             };
             let ambient = if environment {
                 self.ambient * settings.env_intensity
@@ -78,6 +79,8 @@ impl Renderer {
                     _pad0: 0,
                     _pad1: 0,
                     _pad2: 0,
+                    up,
+                    _pad3: 0,
                 },
             );
         }
@@ -296,12 +299,12 @@ impl Renderer {
             .map(|i| {
                 crate::model::opaque::SurfacePlacement::nth(
                     &settings.opaque_offsets,
-                    &settings.opaque_yaws,
+                    &settings.opaque_turns,
                     i,
                 )
             })
             .collect::<Vec<_>>();
-        self.place_opaque((settings.object_offset, settings.object_yaw), &surfaces)
+        self.place_opaque((settings.object_offset, settings.object_turn), &surfaces)
     }
 
     /// Executes `passes` (fields of `self`, so the pool and cache are borrowed apart from them).

@@ -166,7 +166,11 @@ pub struct Renderer {
     opaque_surfaces: Vec<vnm_bake::OpaqueSurface>,
     opaque: crate::model::opaque::OpaqueGeometry,
     /// The object's offset and yaw and the opaque surfaces' offsets `opaque` was placed with.
-    placement: Option<(glam::Vec3, f32, Vec<crate::model::opaque::SurfacePlacement>)>,
+    placement: Option<(
+        glam::Vec3,
+        crate::model::turn::Turn,
+        Vec<crate::model::opaque::SurfacePlacement>,
+    )>,
     /// The pool holds a shadow map for the current opaque surfaces (without any, the empty
     /// one-texel map is drawn once).
     shadow_map_ready: bool,
@@ -452,27 +456,27 @@ impl Renderer {
     pub fn set_opaque(&mut self, surfaces: &[vnm_bake::OpaqueSurface]) -> Result<()> {
         self.opaque_surfaces = surfaces.to_vec();
         self.placement = None;
-        self.place_opaque((glam::Vec3::ZERO, 0.0), &[])
+        self.place_opaque((glam::Vec3::ZERO, crate::model::turn::NO_TURN), &[])
     }
 
     /// Uploads the opaque surfaces placed by `surfaces` into the frame of the translucent object
-    /// moved by `object_offset` and turned by `object_yaw` (what [`RenderSettings::object_offset`],
-    /// [`RenderSettings::object_yaw`], [`RenderSettings::opaque_offsets`] and
-    /// [`RenderSettings::opaque_yaws`] ask for), unless they are already placed so.
+    /// moved by `object_offset` and turned by `object_turn` (what [`RenderSettings::object_offset`],
+    /// [`RenderSettings::object_turn`], [`RenderSettings::opaque_offsets`] and
+    /// [`RenderSettings::opaque_turns`] ask for), unless they are already placed so.
     pub(crate) fn place_opaque(
         &mut self,
-        (object_offset, object_yaw): (glam::Vec3, f32),
+        (object_offset, object_turn): (glam::Vec3, crate::model::turn::Turn),
         surfaces: &[crate::model::opaque::SurfacePlacement],
     ) -> Result<()> {
-        let placement = (object_offset, object_yaw, surfaces.to_vec());
+        let placement = (object_offset, object_turn, surfaces.to_vec());
         if self.placement.as_ref() == Some(&placement) {
             return Ok(());
         }
-        let object = crate::model::opaque::ObjectPlacement {
-            offset: object_offset,
-            yaw: object_yaw,
-            pivot: crate::model::view::bounding_sphere(&self.bake.mesh.positions).0,
-        };
+        let object = crate::model::opaque::ObjectPlacement::new(
+            object_offset,
+            object_turn,
+            crate::model::view::bounding_sphere(&self.bake.mesh.positions).0,
+        );
         let geometry = crate::model::opaque::OpaqueGeometry::placed(
             &self.opaque_surfaces,
             &self.bake.mesh.positions,

@@ -197,3 +197,55 @@ fn a_light_bake_casts_the_full_luts_shadow() {
     assert!(worst_full < 1e-3, "{worst_full}");
     assert!(worst_twin < 1e-3, "{worst_twin}");
 }
+
+#[test]
+fn a_bottle_turned_off_the_vertical_stands_on_a_level_plane() {
+    let bake = bottle();
+    let Some(mut r) = common::renderer(&bake) else {
+        return;
+    };
+    let env = PrefilteredEnv::new(&EnvMap::studio());
+    r.set_environment(&env);
+    let mut s = settings(&bake);
+    s.object_turn = [25.0, 40.0, 15.0];
+    let frame = common::render(&mut r, &s);
+    // The plane lies across the object's frame: the pass and its twin agree on it.
+    let twin = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
+    let mut worst = 0.0f32;
+    for (g, t) in frame.ground.iter().zip(&twin) {
+        for c in 0..4 {
+            worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
+        }
+    }
+    assert!(worst < 1e-3, "ground vs twin: max rel err {worst}");
+    // In the scene it is level, under the bottle's lowest point as turned.
+    let placement = frame.params.placement;
+    let lowest = bake
+        .mesh
+        .positions
+        .iter()
+        .map(|p| placement.scene_point(Vec3::from(*p)).y)
+        .fold(f32::INFINITY, f32::min);
+    let (w, h) = (frame.width, frame.height);
+    let heights: Vec<f32> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter_map(|(x, y)| cpu::floor_point(&bake, &frame.params, (w, h), (x, y)))
+        .map(|(p, _)| placement.scene_point(p).y)
+        .collect();
+    let (lo, hi) = heights
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), y| {
+            (a.min(*y), b.max(*y))
+        });
+    let radius = frame.params.object_sphere.1;
+    eprintln!(
+        "{} floor px at scene heights {lo}..{hi}, the bottle's lowest {lowest}",
+        heights.len()
+    );
+    assert!(heights.len() > (w * h / 4) as usize, "{}", heights.len());
+    assert!(hi - lo < 1e-4 * radius, "{lo}..{hi}: not level");
+    assert!(
+        hi < lowest && lowest - hi < 2e-3 * radius,
+        "{hi} against {lowest}"
+    );
+}

@@ -8,6 +8,7 @@ use crate::common;
 
 use glam::{DVec3, Vec3};
 use vnm_bake::{Mesh, OpaqueMaterial, OpaqueSurface};
+use vnm_render::model::turn::{yaw, Turn, NO_TURN};
 use vnm_render::{cpu, EnvMap, PrefilteredEnv};
 
 const SIZE: u32 = 96;
@@ -392,13 +393,12 @@ fn moving_an_object_gives_the_pixels_of_baking_it_in_place() {
 }
 
 /// A slab with a small cube on one end (asymmetric under a turn), each its own medium, turned by
-/// `yaw` degrees about the vertical through `pivot`.
-fn slab_and_cube(yaw: f64, pivot: DVec3) -> vnm_bake::Scene {
+/// `by` about `pivot` (as the scene TOML's `rotate` turns a mesh at import).
+fn slab_and_cube(by: Turn, pivot: DVec3) -> vnm_bake::Scene {
+    let rotation = vnm_render::model::turn::turn_matrix(by);
     let turn = |mut mesh: Mesh| {
-        let (s, c) = yaw.to_radians().sin_cos();
         for p in &mut mesh.positions {
-            let d = *p - pivot;
-            *p = DVec3::new(c * d.x + s * d.z, d.y, c * d.z - s * d.x) + pivot;
+            *p = rotation * (*p - pivot) + pivot;
         }
         mesh
     };
@@ -439,9 +439,27 @@ fn slab_and_cube(yaw: f64, pivot: DVec3) -> vnm_bake::Scene {
 
 #[test]
 fn turning_an_object_gives_the_pixels_of_baking_it_turned() {
-    let here = common::bake(slab_and_cube(0.0, DVec3::ZERO), 20);
+    // About the vertical: a quarter turn maps the grid onto itself, so the pixels are the
+    // same to rounding (measured 3.5e-6 and 5.4e-5 on the object, 5.6e-8 and 1.8e-7 around
+    // it; the light camera's up differs, so the taps do). Off the vertical the environment,
+    // the camera's up and the floor turn into the object's frame, and the grid turns off its
+    // axes: the bake turned voxelizes the slab otherwise, a difference that falls with the
+    // voxel (3.9 % mean on the object at res 20, 2.2 % at res 40); around it 7.9e-4 mean.
+    let cases: [(Turn, [f64; 4]); 2] = [
+        (yaw(90.0), [1e-3, 1e-2, 1e-4, 1e-3]),
+        ([35.0, 20.0, -25.0], [8e-2, 0.5, 3e-3, 5e-2]),
+    ];
+    for (by, bounds) in cases {
+        turned_against_baked(by, bounds);
+    }
+}
+
+/// The slab and cube turned by `by` without a re-bake against them baked turned: the mean and
+/// 99th-percentile relative differences on the object and around it within `bounds`.
+fn turned_against_baked(by: Turn, [mean_on, p99_on, mean_around, p99_around]: [f64; 4]) {
+    let here = common::bake(slab_and_cube(NO_TURN, DVec3::ZERO), 20);
     let pivot = vnm_render::model::view::bounding_sphere(&here.mesh.positions).0;
-    let there = common::bake(slab_and_cube(90.0, pivot.as_dvec3()), 20);
+    let there = common::bake(slab_and_cube(by, pivot.as_dvec3()), 20);
     let (Some(mut turned), Some(mut baked)) = (common::renderer(&here), common::renderer(&there))
     else {
         return;
@@ -451,32 +469,41 @@ fn turning_an_object_gives_the_pixels_of_baking_it_turned() {
         r.set_environment(&env);
         r.set_opaque(&[floor()]).expect("opaque");
     }
+    // One camera in the scene for both (a bake turned off the vertical has other bounds, and
+    // the orbit camera frames a bake's bounds).
+    let (centre, radius) = vnm_render::model::view::bounding_sphere(&here.mesh.positions);
+    let pose = vnm_render::CameraPose::orbit(
+        vnm_render::direction_from_az_el(20.0, 30.0),
+        (centre, radius),
+        (SIZE, SIZE),
+        0.6,
+    );
     let look = |bake: &vnm_bake::Bake| {
         let mut s = common::settings(bake, SIZE, 256);
         s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(150.0, 40.0));
-        s.camera_dir = vnm_render::direction_from_az_el(20.0, 30.0);
+        s.camera_pose = Some(pose);
         s.environment = true;
         s.background = true;
         s.env_rotation = 30.0;
-        s.zoom = 0.6;
         s.shadow_map = 512;
         s
     };
     let mut s = look(&here);
-    s.object_yaw = 90.0;
+    s.object_turn = by;
     let a = common::render(&mut turned, &s);
     let b = common::render(&mut baked, &look(&there));
     let (mean, p99, n) = common::relative_error(&a.shaded(), &b.shaded());
     let (bg_mean, bg_p99, bg_n) =
         common::relative_error(&a.background().unwrap(), &b.background().unwrap());
-    eprintln!("turned vs baked turned: object {n} px mean {mean:.2e} p99 {p99:.2e}; around it {bg_n} px mean {bg_mean:.2e} p99 {bg_p99:.2e}");
-    assert!(n > 500 && bg_n > 2000, "{n} {bg_n}");
-    // (Measured: 1.8e-5 and 1.3e-4 on the object, 5e-8 and 4e-7 around it; a turned bake's
-    // voxels are the turned voxels, but its light camera's up differs, so the taps do.)
-    assert!(mean < 1e-3 && p99 < 1e-2, "object: mean {mean} p99 {p99}");
+    eprintln!("turned {by:?} vs baked turned: object {n} px mean {mean:.2e} p99 {p99:.2e}; around it {bg_n} px mean {bg_mean:.2e} p99 {bg_p99:.2e}");
+    assert!(n > 500 && bg_n > 2000, "{by:?}: {n} {bg_n}");
     assert!(
-        bg_mean < 1e-4 && bg_p99 < 1e-3,
-        "around: mean {bg_mean} p99 {bg_p99}"
+        mean < mean_on && p99 < p99_on,
+        "{by:?}: object: mean {mean} p99 {p99}"
+    );
+    assert!(
+        bg_mean < mean_around && bg_p99 < p99_around,
+        "{by:?}: around: mean {bg_mean} p99 {bg_p99}"
     );
 }
 
@@ -505,7 +532,7 @@ fn turning_an_opaque_surface_gives_the_pixels_of_building_it_turned() {
     }
     built.set_opaque(&[floor(), by_hand]).expect("opaque");
     let mut s_turned = settings(&bake);
-    s_turned.opaque_yaws = vec![0.0, 90.0];
+    s_turned.opaque_turns = vec![NO_TURN, yaw(90.0)];
     let s_built = settings(&bake);
     let a = common::render(&mut turned, &s_turned);
     let b = common::render(&mut built, &s_built);
@@ -513,13 +540,13 @@ fn turning_an_opaque_surface_gives_the_pixels_of_building_it_turned() {
     assert_eq!(a.radiance, b.radiance, "the object under their shadow");
     // And the turn shows: the step unturned is another picture.
     let mut plain = s_turned.clone();
-    plain.opaque_yaws.clear();
+    plain.opaque_turns.clear();
     let c = common::render(&mut turned, &plain);
     assert_ne!(c.ground, a.ground);
-    // A yaw that is not a number is refused, naming it.
-    plain.opaque_yaws = vec![f32::NAN];
-    let e = turned.render(&plain).expect_err("a NaN yaw").to_string();
-    assert!(e.contains("yaw"), "{e}");
+    // A turn that is not a number is refused, naming it.
+    plain.opaque_turns = vec![[f32::NAN, 0.0, 0.0]];
+    let e = turned.render(&plain).expect_err("a NaN turn").to_string();
+    assert!(e.contains("turn"), "{e}");
 }
 
 #[test]
