@@ -242,6 +242,22 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
         .filter(|(x, z)| diagonal(**x) && diagonal(**z))
         .count();
     assert!(sides > 100, "{sides} side pixels with diagonal normals");
+    // Turned 90° about x (no re-bake): the top face's normal in the AOV is the scene's +z.
+    let tilted = dir.path().join("tilted.exr");
+    common::ok(&render(
+        &["--turn", "90,0,0", "--aov", tilted.to_str().unwrap()],
+        "tilted.png",
+    ));
+    let image = read_all_flat_layers_from_file(&tilted).expect("read AOV EXR");
+    let (ny, nz) = (channel(&image, "N.Y"), channel(&image, "N.Z"));
+    let facing = ny
+        .iter()
+        .zip(&nz)
+        .filter(|(y, z)| y.abs() < 1e-2 && (**z - 1.0).abs() < 1e-2)
+        .count();
+    assert!(facing > 50, "{facing} pixels of the top face turned to +z");
+    let o = render(&["--turn", "10,20"], "none.png");
+    assert!(!o.status.success() && common::stderr(&o).contains("DEG or X,Y,Z"));
     let read = |png: &str| {
         image::open(dir.path().join(png))
             .unwrap()
