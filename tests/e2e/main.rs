@@ -12,4 +12,5 @@ mod render_lights;
 mod render_objects;
 mod render_opaque_only;
 mod render_outputs;
+mod render_sample;
 mod render_scene;
