@@ -1,8 +1,8 @@
 //! `vnm` on a public glTF sample it was not made for: Khronos's AttenuationTest
 //! (tests/data/samples/attenuation_test/README.md), rows of blue glass cubes
 //! (KHR_materials_transmission + KHR_materials_volume) before a textured backdrop and labels.
-//! The file imports with its media, objects and opaque surfaces; as shipped it is refused (its
-//! thin-walled quads enclose no volume); without them it renders, the see-through paths
+//! The file imports with its media, objects and opaque surfaces; its thin-walled quads (flat
+//! sheets, enclosing no volume) are left out with a warning each; it renders, the see-through paths
 //! give each cube the optical thickness the sample's answer key asks for (one shade per column,
 //! whatever the cube's size, node scale or attenuation distance), and the GPU image agrees with
 //! `--method reference` per object.
@@ -94,9 +94,9 @@ fn cube_at(x: f32, y: f32, z: f32) -> Option<(usize, usize)> {
 fn khronos_attenuation_test_imports_renders_its_answer_key_and_agrees_with_the_reference() {
     let dir = tempfile::tempdir().unwrap();
     let shipped = sample_dir().join(FILES[0]);
-    // What the shipped file holds: 18 media (the cubes' 11 materials and 7 thin-walled quads),
-    // 13 objects (a material shared by rows R2 and R4 joins them and R3 into one) and 2 opaque
-    // surfaces.
+    // What the shipped file holds: 18 media, the cubes' 11 materials and 7 thin-walled quads,
+    // which are flat and left out; 6 objects (a material shared by rows R2 and R4 joins them
+    // and R3 into one) and 2 opaque surfaces.
     let o = common::vnm(&["inspect", "--json", common::s(&shipped)]);
     common::ok(&o);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -108,11 +108,11 @@ fn khronos_attenuation_test_imports_renders_its_answer_key_and_agrees_with_the_r
             .map(|m| m["name"].as_str().unwrap().to_owned())
             .collect()
     };
-    assert_eq!(names("media").len(), 18, "{j}");
-    assert_eq!(names("objects").len(), 13, "{j}");
+    assert_eq!(names("media").len(), 11, "{j}");
+    assert_eq!(names("objects").len(), 6, "{j}");
     assert_eq!(names("objects")[0], "R2_and_R4_ThicknessFac_1.0");
     assert_eq!(names("opaque"), ["Labels", "MeterGrid"]);
-    // As shipped it is refused, naming the object that encloses no volume, with no output.
+    // As shipped it renders, naming each flat sheet it leaves out.
     let png = dir.path().join("shipped.png");
     let o = common::vnm(&[
         "render",
@@ -124,13 +124,14 @@ fn khronos_attenuation_test_imports_renders_its_answer_key_and_agrees_with_the_r
         "-o",
         common::s(&png),
     ]);
+    common::ok(&o);
     let err = common::stderr(&o);
-    assert!(!o.status.success(), "{err}");
+    assert_eq!(err.matches("is a flat sheet").count(), 7, "{err}");
     assert!(
-        err.contains("\"R1_Sample_1.0\"") && err.contains("no exterior surface"),
+        err.contains("medium \"R1_Sample_1.0\": its mesh is a flat sheet"),
         "{err}"
     );
-    assert!(!png.exists(), "no partial output");
+    assert!(png.exists());
 
     let scene = write_volume_rows(dir.path());
     let render = |extra: &[&str], png: &str| {

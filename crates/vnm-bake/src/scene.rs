@@ -280,7 +280,8 @@ impl Scene {
             ));
         }
         let mut warnings = std::mem::take(&mut self.warnings);
-        for m in &mut self.media {
+        let mut flat = vec![false; self.media.len()];
+        for (m, flat) in self.media.iter_mut().zip(&mut flat) {
             let what = format!("medium \"{}\"", m.name);
             if let Some(c) = m.sigma_t.iter().find(|c| !c.is_finite() || **c < 0.0) {
                 return Err(BakeError::scene(
@@ -307,6 +308,16 @@ impl Scene {
                 ));
             }
             let report = check_mesh(path, &what, &mut m.mesh, &mut warnings)?;
+            // A flat sheet (a glTF material with transmission and no volume on a quad: glass
+            // thin-walled by the spec) encloses nothing to bake.
+            if !m.is_void && is_flat(&m.mesh) {
+                warnings.push(format!(
+                    "{what}: its mesh is a flat sheet and encloses no volume (thin-walled \
+                     transmission is not modelled): left out"
+                ));
+                *flat = true;
+                continue;
+            }
             if report.boundary_edges > 0 {
                 warnings.push(format!(
                     "{what}: the mesh is open ({} boundary edge(s)); inside/outside is decided by \
@@ -340,6 +351,20 @@ impl Scene {
                 ));
             }
             m.mesh.fill_missing_normals();
+        }
+        let mut left_out = flat.into_iter();
+        self.media.retain(|_| !left_out.next().unwrap_or(false));
+        if self.media.is_empty() && self.opaque.is_empty() {
+            return Err(BakeError::scene(
+                path,
+                "every medium is a flat sheet: nothing to render",
+            ));
+        }
+        if !self.media.is_empty() && self.media.iter().all(|m| m.is_void) {
+            return Err(BakeError::scene(
+                path,
+                "every medium left is void: nothing to render",
+            ));
         }
         for o in &mut self.opaque {
             let what = format!("opaque \"{}\"", o.name);
@@ -461,6 +486,30 @@ impl Scene {
         }
         warnings
     }
+}
+
+/// Whether every vertex of `mesh` lies within a millionth of its bounds' diagonal of the plane
+/// of its largest triangle: a flat sheet, which encloses no volume.
+fn is_flat(mesh: &Mesh) -> bool {
+    let Some((lo, hi)) = mesh.bounds() else {
+        return true;
+    };
+    let diagonal = (hi - lo).length();
+    let largest = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            ((b - a).cross(c - a), a)
+        })
+        .max_by(|x, y| x.0.length_squared().total_cmp(&y.0.length_squared()));
+    let Some((normal, on)) = largest.filter(|(n, _)| n.length_squared() > 0.0) else {
+        return true;
+    };
+    let normal = normal.normalize();
+    mesh.positions
+        .iter()
+        .all(|p| (*p - on).dot(normal).abs() <= 1e-6 * diagonal)
 }
 
 /// The mesh checks media and opaque surfaces share: finite positions, indices in range,

@@ -197,3 +197,45 @@ fn media_whose_bounds_meet_are_one_object() {
     assert_eq!(cube.medium_groups().len(), 1);
     assert_eq!(cube.translucent_objects()[0].media, cube.media);
 }
+
+/// A tilted quad (a thin-walled pane of glass, as glTF's transmission without volume gives
+/// one) encloses no volume: it is left out with a warning naming it, and the cube beside it
+/// is the one object; a scene of only such sheets is refused.
+#[test]
+fn a_flat_sheet_is_left_out_with_a_warning() {
+    let corner = |u: f64, v: f64| DVec3::new(3.0 + u, u * 0.5 + v * 0.25, v);
+    let pane = vnm_bake::Mesh {
+        positions: vec![
+            corner(0.0, 0.0),
+            corner(1.0, 0.0),
+            corner(1.0, 1.0),
+            corner(0.0, 1.0),
+        ],
+        normals: Vec::new(),
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    };
+    let s = scene(vec![
+        cube_at("jelly", 0.0),
+        medium("pane", pane.clone(), false),
+    ]);
+    assert_eq!(s.media.len(), 1, "the pane is left out");
+    assert_eq!(s.media[0].name, "jelly");
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.starts_with("medium \"pane\": its mesh is a flat sheet")),
+        "{:?}",
+        s.warnings
+    );
+    assert_eq!(s.translucent_objects().len(), 1);
+    let alone = Scene {
+        name: "panes".into(),
+        media: vec![medium("pane", pane, false)],
+        ..Default::default()
+    };
+    let e = alone
+        .validate(Path::new("panes.gltf"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("panes.gltf") && e.contains("flat sheet"), "{e}");
+}
