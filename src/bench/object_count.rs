@@ -22,7 +22,7 @@ use super::report::Machine;
 /// What `vnm bench objects` measures.
 #[derive(Clone, Debug, clap::Args)]
 pub(crate) struct ObjectsArgs {
-    /// Object counts, 1 to 16 (each a scene of that many bottles).
+    /// Object counts, 1 to `MAX_OBJECTS` (32; each a scene of that many bottles).
     #[arg(long, value_delimiter = ',', default_value = "1,4,16")]
     pub(crate) counts: Vec<usize>,
     /// Voxels along the bottle's longest axis. The default, 32, keeps 16 uploads of the bake

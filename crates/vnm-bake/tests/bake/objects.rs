@@ -239,3 +239,40 @@ fn a_flat_sheet_is_left_out_with_a_warning() {
         .to_string();
     assert!(e.contains("panes.gltf") && e.contains("flat sheet"), "{e}");
 }
+
+/// One medium in two pieces far apart (one glTF material on two cubes) is two objects, each
+/// with its own piece on its own grid; pieces whose bounds meet (a cube with a smaller one
+/// inside) keep the medium whole, its mesh as given.
+#[test]
+fn a_medium_in_separate_pieces_is_an_object_per_piece() {
+    let mut two = cuboid(DVec3::ZERO, DVec3::ONE, 1);
+    two.append(&cuboid(
+        DVec3::new(5.0, 0.0, 0.0),
+        DVec3::new(5.5, 0.5, 0.5),
+        1,
+    ));
+    let s = scene(vec![medium("glass", two, false)]);
+    let objects = s.translucent_objects();
+    let names: Vec<&str> = objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["glass", "glass-2"]);
+    let bounds: Vec<_> = objects
+        .iter()
+        .map(|o| o.media[0].mesh.bounds().unwrap())
+        .collect();
+    assert_eq!(bounds[0], (DVec3::ZERO, DVec3::ONE));
+    assert_eq!(
+        bounds[1],
+        (DVec3::new(5.0, 0.0, 0.0), DVec3::new(5.5, 0.5, 0.5))
+    );
+    for o in &objects {
+        assert_eq!(o.media[0].mesh.triangles.len(), 12, "one cube each");
+        let b = bake(o, &options(8, LutMethod::Exact)).unwrap();
+        assert_eq!(*b.grid.dims.iter().max().unwrap(), 8, "its own grid");
+    }
+    let mut nested = cuboid(DVec3::ZERO, DVec3::ONE, 1);
+    nested.append(&cuboid(DVec3::splat(0.25), DVec3::splat(0.75), 1));
+    let s = scene(vec![medium("shell", nested, false)]);
+    let objects = s.translucent_objects();
+    assert_eq!(objects.len(), 1);
+    assert_eq!(objects[0].media[0].mesh, s.media[0].mesh, "kept whole");
+}

@@ -115,16 +115,19 @@ fn open_rim_vessel_with_a_separate_lid_matches_winding_truth() {
 
 #[test]
 fn a_single_open_sheet_warns_with_the_ambiguous_share() {
-    // One square sheet: nowhere clearly inside.
+    // One sheet folded a little along z = 0, like a shallow roof: nowhere clearly inside (a
+    // flat one is no medium at all: it is left out).
     let sheet = Mesh {
         positions: vec![
             DVec3::new(-1.0, 0.0, -1.0),
             DVec3::new(1.0, 0.0, -1.0),
+            DVec3::new(1.0, 0.2, 0.0),
+            DVec3::new(-1.0, 0.2, 0.0),
             DVec3::new(1.0, 0.0, 1.0),
             DVec3::new(-1.0, 0.0, 1.0),
         ],
         normals: Vec::new(),
-        triangles: vec![[0, 2, 1], [0, 3, 2]],
+        triangles: vec![[0, 2, 1], [0, 3, 2], [3, 4, 2], [3, 5, 4]],
     };
     let share = vnm_bake::ambiguous_share(&sheet);
     assert!(share > vnm_bake::AMBIGUOUS_WARNING_SHARE, "{share}");

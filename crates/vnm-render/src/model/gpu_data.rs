@@ -498,6 +498,8 @@ gpu_struct! {
 /// Entries of [`CasterUniforms::casters`]: [`crate::model::limits::MAX_CASTERS`] per light.
 pub const CASTER_ENTRIES: usize =
     crate::model::limits::MAX_CASTERS * crate::model::limits::MAX_LIGHTS;
+// Within the default uniform binding of 64 KiB.
+const _: () = assert!(std::mem::size_of::<CasterUniforms>() <= 64 << 10);
 
 gpu_struct! {
     /// What the see-through pass reads as `seen`.

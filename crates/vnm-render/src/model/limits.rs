@@ -25,8 +25,11 @@ pub const PATH_CHANNELS: usize = 3;
 /// Most lights in one frame (the first and `RenderSettings::extra_lights`).
 pub const MAX_LIGHTS: usize = 8;
 
-/// Most translucent objects in one scene ([`crate::objects`]), each with its own bake.
-pub const MAX_OBJECTS: usize = 16;
+/// Most translucent objects in one scene ([`crate::objects`]), each with its own bake: the
+/// caster maps of every object and light fill a texture array of at most 256 layers (wgpu's
+/// default), and one frame's casters a uniform buffer of at most 64 KiB (checked in `gpu_data`).
+pub const MAX_OBJECTS: usize = 32;
+const _: () = assert!(MAX_OBJECTS * MAX_LIGHTS <= 256);
 
 /// Most other objects whose coloured shadow one object's frame receives from one light.
 pub const MAX_CASTERS: usize = MAX_OBJECTS - 1;

@@ -365,13 +365,8 @@ impl ObjectsRenderer {
                 .last_frame()
                 .and_then(|(s, _)| s.crop)
                 .map_or((0, 0), |c| (c.x, c.y));
-            let layer = crate::passes::display::DisplayLayer {
-                base: k == 0,
-                origin,
-                depth_scale,
-                depth: depth.clone(),
-            };
-            o.renderer.display_layer(settings, target, layer)?;
+            o.renderer
+                .display_layer(settings, target, (k == 0, origin), depth_scale, &depth)?;
         }
         Ok(())
     }
@@ -383,14 +378,7 @@ impl ObjectsRenderer {
                 return view.clone();
             }
         }
-        let texture = self.device.create_texture(&crate::gpu::util::texture_2d(
-            "vnm layer depth",
-            (size.0.max(1), size.1.max(1)),
-            crate::passes::display::LAYER_DEPTH_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-            &[],
-        ));
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = Renderer::layer_depth_target(&self.device, size);
         self.layer_depth = Some((view.clone(), size));
         view
     }

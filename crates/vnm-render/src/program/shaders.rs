@@ -99,7 +99,10 @@ pub const PASSES: &[(&str, &[&str])] = &[
     ("gather.wgsl", &["cs_gather", "cs_gather_cells"]),
     ("tap_coverage.wgsl", &["cs_coverage"]),
     ("reflect.wgsl", &["cs_reflect"]),
-    ("display.wgsl", &["vs_display", "fs_display"]),
+    (
+        "display.wgsl",
+        &["vs_display", "fs_display", "fs_display_layer"],
+    ),
     ("environment.wgsl", &["cs_environment"]),
     ("see_through.wgsl", &["cs_see_through"]),
     ("light_exit.wgsl", &["vs_light_exit", "fs_light_exit"]),

@@ -15,16 +15,38 @@ impl Renderer {
         self.display_into(settings, compare, target, None)
     }
 
-    /// [`Self::display`] of the latest frame as `layer` of a scene of several objects
-    /// ([`crate::ObjectsRenderer::display`]): into its window of `target`, under the layer's
-    /// depth target.
+    /// [`Self::display`] of the latest frame as a layer of a scene of several objects
+    /// ([`crate::ObjectsRenderer::display`], `crate::passes::display::DisplayLayer`): the base
+    /// layer or another object's, into its window at `origin` of `target`, under `depth` (a
+    /// [`Self::layer_depth_target`]) at `depth_scale` per unit of distance.
     pub(crate) fn display_layer(
         &mut self,
         settings: &DisplaySettings,
         target: &wgpu::TextureView,
-        layer: crate::passes::display::DisplayLayer,
+        (base, origin): (bool, (u32, u32)),
+        depth_scale: f32,
+        depth: &wgpu::TextureView,
     ) -> Result<()> {
+        let layer = crate::passes::display::DisplayLayer {
+            base,
+            origin,
+            depth_scale,
+            depth: depth.clone(),
+        };
         self.display_into(settings, None, target, Some(layer))
+    }
+
+    /// A depth target of `size` for [`Self::display_layer`].
+    pub(crate) fn layer_depth_target(device: &wgpu::Device, size: (u32, u32)) -> wgpu::TextureView {
+        device
+            .create_texture(&crate::gpu::util::texture_2d(
+                "vnm layer depth",
+                (size.0.max(1), size.1.max(1)),
+                crate::passes::display::LAYER_DEPTH_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+                &[],
+            ))
+            .create_view(&wgpu::TextureViewDescriptor::default())
     }
 
     fn display_into(
