@@ -117,7 +117,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 )?);
             }
             // After the reflections: it blends the transmission and sums the radiance anew.
-            cpu::add_see_through(&mut img, &bake, &settings, env.as_ref())?;
+            cpu::add_see_through(&mut img, &bake, &settings, &opaque, env.as_ref())?;
             eprintln!(
                 "reference (CPU, {taps} taps): {:.1} ms",
                 clock.elapsed().as_secs_f64() * 1e3

@@ -49,7 +49,7 @@ pub fn reference_scene(
         if let (Some(env), true) = (env, s.environment) {
             super::environment::add_environment(image, env, &s, &FrameParams::new(bake, &s)?);
         }
-        super::see_through::add_see_through(image, bake, &s, env)?;
+        super::see_through::add_see_through(image, bake, &s, opaque, env)?;
     }
     Ok(SceneImage {
         aovs: compose(&images, objects)?,

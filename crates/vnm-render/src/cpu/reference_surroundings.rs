@@ -38,6 +38,30 @@ pub fn reference_surroundings_of(
     opaque: &[vnm_bake::OpaqueSurface],
     env: Option<&PrefilteredEnv>,
 ) -> Result<Vec<[f32; 4]>> {
+    surroundings(objects, opaque, env, None)
+}
+
+/// What the see-through paths of the first object meet behind it: per pixel with a ray in
+/// `rays` (where its path leaves the object, and which way, in the first object's bake frame),
+/// the opaque surface the ray meets first, shaded as [`reference_surroundings_of`] shades one
+/// without the environment's reflection (the see-through term adds it: what the GPU's ground
+/// pass gives along the paths), alpha 1; 0 where the ray meets none, and off the rays the
+/// surroundings as [`reference_surroundings_of`] gives them.
+pub(crate) fn reference_behind_paths(
+    objects: &[(&vnm_bake::Bake, &RenderSettings)],
+    opaque: &[vnm_bake::OpaqueSurface],
+    env: Option<&PrefilteredEnv>,
+    rays: &[Option<(DVec3, DVec3)>],
+) -> Result<Vec<[f32; 4]>> {
+    surroundings(objects, opaque, env, Some(rays))
+}
+
+fn surroundings(
+    objects: &[(&vnm_bake::Bake, &RenderSettings)],
+    opaque: &[vnm_bake::OpaqueSurface],
+    env: Option<&PrefilteredEnv>,
+    rays: Option<&[Option<(DVec3, DVec3)>]>,
+) -> Result<Vec<[f32; 4]>> {
     let Some(&(bake, settings)) = objects.first() else {
         return Err(RenderError::InvalidSettings(
             "the surroundings of no translucent object".into(),
@@ -126,6 +150,47 @@ pub fn reference_surroundings_of(
     let world_from_clip: Mat4 = params.camera.clip_from_world.inverse();
     let (w, h) = (settings.width, settings.height);
     let voxel = bake.grid.voxel_size;
+    // An opaque surface hit seen from `eye`: the BRDF under every light with the shadows, the
+    // ambient, and with `reflects` the lobe's reflection of the environment.
+    let shade = |hit: &vnm_bake::Hit,
+                 eye: DVec3,
+                 reflects: bool,
+                 lengths: &mut [Vec<f64>],
+                 scratch: &mut vnm_bake::TraceScratch|
+     -> Vec3 {
+        let m = &geometry.materials[hit.medium as usize].textured(geometry.texture_at(&hit));
+        let p = hit.point.as_vec3();
+        let n = facing(hit.normal.as_vec3(), p, eye.as_vec3());
+        let v = eye.as_vec3() - p;
+        let mut l = (1.0 - m.metallic) * m.base_color * ambient;
+        for ((light, shadows), strength) in lit.iter().zip(&shadows).zip(&strengths) {
+            let lamp = light[0].lamp;
+            let towards = lamp.towards(p).as_dvec3();
+            // The opaque surfaces' own shadow: a ray towards the light.
+            let start = hit.point + hit.normal * (1e-3 * voxel);
+            let reach = lamp.position().map(|q| q.as_dvec3().distance(start));
+            let blocked = occluders.as_ref().is_some_and(|o| {
+                o.first_hit(start, towards)
+                    .is_some_and(|b| reach.is_none_or(|r| b.t < r))
+            });
+            if blocked {
+                continue;
+            }
+            let mut t = Vec3::ONE;
+            for ((shadow, m), l) in shadows.iter().zip(&from_first).zip(lengths.iter_mut()) {
+                let q = m.transform_point3(hit.point);
+                t *= shadow.transmittance(q, l, scratch).as_vec3();
+            }
+            l += crate::model::specular::opaque_reflectance(n, v, towards.as_vec3(), m)
+                * *strength
+                * lamp.falloff(p)
+                * t;
+        }
+        if let (Some(e), true) = (env, settings.environment && reflects) {
+            l += opaque_environment(e, n, v, m, params.env_from_object) * settings.env_intensity;
+        }
+        l
+    };
     let rows: Vec<Vec<[f32; 4]>> = (0..h)
         .into_par_iter()
         .map_init(
@@ -136,6 +201,19 @@ pub fn reference_surroundings_of(
             |(lengths, scratch), y| {
                 (0..w)
                     .map(|x| {
+                        // Along a see-through path: what it meets behind the object.
+                        let along = rays.and_then(|r| r.get((y * w + x) as usize).copied());
+                        if let Some(Some((from, dir))) = along {
+                            let hit = occluders
+                                .as_ref()
+                                .and_then(|o| o.first_hit(from + dir * (1e-3 * voxel), dir));
+                            return match hit {
+                                Some(hit) => shade(&hit, from, false, lengths, scratch)
+                                    .extend(1.0)
+                                    .to_array(),
+                                None => [0.0; 4],
+                            };
+                        }
                         let ndc_x = (x as f32 + 0.5) / w as f32 * 2.0 - 1.0;
                         let ndc_y = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
                         let far = world_from_clip
@@ -169,47 +247,9 @@ pub fn reference_surroundings_of(
                                 _ => [0.0; 4],
                             };
                         };
-                        let m = &geometry.materials[hit.medium as usize]
-                            .textured(geometry.texture_at(&hit));
-                        let p = hit.point.as_vec3();
-                        let n = facing(hit.normal.as_vec3(), p, camera.as_vec3());
-                        let v = camera.as_vec3() - p;
-                        let mut l = (1.0 - m.metallic) * m.base_color * ambient;
-                        for ((light, shadows), strength) in lit.iter().zip(&shadows).zip(&strengths)
-                        {
-                            let lamp = light[0].lamp;
-                            let towards = lamp.towards(p).as_dvec3();
-                            // The opaque surfaces' own shadow: a ray towards the light.
-                            let start = hit.point + hit.normal * (1e-3 * voxel);
-                            let reach = lamp.position().map(|q| q.as_dvec3().distance(start));
-                            let blocked = occluders.as_ref().is_some_and(|o| {
-                                o.first_hit(start, towards)
-                                    .is_some_and(|b| reach.is_none_or(|r| b.t < r))
-                            });
-                            if blocked {
-                                continue;
-                            }
-                            let mut t = Vec3::ONE;
-                            for ((shadow, m), l) in
-                                shadows.iter().zip(&from_first).zip(lengths.iter_mut())
-                            {
-                                let q = m.transform_point3(hit.point);
-                                t *= shadow.transmittance(q, l, scratch).as_vec3();
-                            }
-                            l += crate::model::specular::opaque_reflectance(
-                                n,
-                                v,
-                                towards.as_vec3(),
-                                m,
-                            ) * *strength
-                                * lamp.falloff(p)
-                                * t;
-                        }
-                        if let (Some(e), true) = (env, settings.environment) {
-                            l += opaque_environment(e, n, v, m, params.env_from_object)
-                                * settings.env_intensity;
-                        }
-                        l.extend(1.0).to_array()
+                        shade(&hit, camera, true, lengths, scratch)
+                            .extend(1.0)
+                            .to_array()
                     })
                     .collect()
             },

@@ -136,15 +136,18 @@ pub fn see_through_twin(data: &FrameData, env: &PrefilteredEnv) -> Option<Vec<[f
     )
 }
 
-/// Adds the see-through term to `aovs` (the reference's, of `bake` with `settings`; the
-/// reference has no ground plane, so its paths see the environment): traces the camera's paths
-/// with the renderer's tracer, and per object pixel sets `see_through`,
-/// `view_tau`, `transmit = (1 - w) transmit + w L_see` and `radiance = transmit + reflect`. Does
-/// nothing when the frame has no see-through term ([`RenderSettings::sees_through`]).
+/// Adds the see-through term to `aovs` (the reference's, of `bake` with `settings` among the
+/// `opaque` surfaces; the reference has no ground plane): traces the camera's paths with the
+/// renderer's tracer, each on to the opaque surfaces as placed, which it sees shaded as the
+/// reference shades them ([`super::reference_surroundings`]; with the object's own coloured
+/// shadow, not other objects'), else the environment; per object pixel sets `see_through`,
+/// `view_tau`, `transmit = (1 - w) transmit + w L_see` and `radiance = transmit + reflect`.
+/// Does nothing when the frame has no see-through term ([`RenderSettings::sees_through`]).
 pub fn add_see_through(
     aovs: &mut Aovs,
     bake: &vnm_bake::Bake,
     settings: &RenderSettings,
+    opaque: &[vnm_bake::OpaqueSurface],
     env: Option<&PrefilteredEnv>,
 ) -> Result<()> {
     if !settings.sees_through() {
@@ -154,16 +157,56 @@ pub fn add_see_through(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let key = ViewPathKey::of(settings, &params, 0);
-    let paths = ViewPathTracer::new(&tracer, bake)?.trace_image(&key);
+    let placements: Vec<_> = (0..opaque.len())
+        .map(|i| {
+            crate::model::opaque::SurfacePlacement::nth(
+                &settings.opaque_offsets,
+                &settings.opaque_turns,
+                i,
+            )
+        })
+        .collect();
+    let geometry = crate::model::opaque::OpaqueGeometry::placed(
+        opaque,
+        &bake.mesh.positions,
+        &placements,
+        &params.placement,
+    )?;
+    let surfaces = crate::view_paths::opaque_tracer(&geometry);
+    let paths = ViewPathTracer::new(&tracer, bake)?
+        .with_opaque(surfaces.as_ref(), &geometry)
+        .trace_image(&key);
+    // What each path that leaves meets behind the object, as the ground pass shades it.
+    let ground = match opaque.is_empty() {
+        true => None,
+        false => {
+            let rays: Vec<Option<(glam::DVec3, glam::DVec3)>> = aovs
+                .pixels
+                .iter()
+                .zip(&paths.paths)
+                .map(|(p, path)| {
+                    (p.mask > 0.5 && path.end == crate::view_paths::PathEnd::Left)
+                        .then_some((path.exit_point, path.exit_dir))
+                })
+                .collect();
+            Some(super::reference_surroundings::reference_behind_paths(
+                &[(bake, settings)],
+                opaque,
+                env,
+                &rays,
+            )?)
+        }
+    };
     let seen = env.and_then(|e| SeenEnvironment::of(e, settings, &params));
-    for (p, path) in aovs.pixels.iter_mut().zip(&paths.paths) {
+    for (i, (p, path)) in aovs.pixels.iter_mut().zip(&paths.paths).enumerate() {
         let Some(medium) = p.medium.filter(|_| p.mask > 0.5) else {
             continue;
         };
         let path = path.to_gpu();
         let behind = Behind {
             env: seen,
-            ..Behind::default()
+            ground: ground.as_ref().map(|g| g[i]),
+            opaque: Some(&geometry.materials[..]),
         };
         let see = see_through_at(&path, medium as usize, &params.media, behind);
         let w = see[3];

@@ -281,7 +281,7 @@ fn the_reference_traces_the_same_paths() {
     let frame = common::render(&mut r, &s);
     let gpu = Aovs::from_frame(&frame);
     let mut reference = cpu::reference_aovs(&bake, &s, 1).expect("reference");
-    cpu::add_see_through(&mut reference, &bake, &s, Some(&env)).expect("see-through");
+    cpu::add_see_through(&mut reference, &bake, &s, &[], Some(&env)).expect("see-through");
     let (mut compared, mut worst) = (0, 0.0f32);
     for (g, c) in gpu.pixels.iter().zip(&reference.pixels) {
         if g.mask > 0.5 && c.mask > 0.5 && g.medium == c.medium {
@@ -437,8 +437,25 @@ fn a_glass_ball_shows_the_floors_texture_where_its_paths_meet_it() {
     let mut s = seeing(&bake);
     s.camera_dir = vnm_render::direction_from_az_el(0.0, 50.0);
     s.light = vnm_render::Light::Directional(vnm_render::direction_from_az_el(90.0, 60.0));
-    r.set_opaque(&[floor]).expect("the floor");
+    r.set_opaque(std::slice::from_ref(&floor))
+        .expect("the floor");
     let frame = common::render(&mut r, &s);
+    // The reference's paths meet the floor too, shaded exactly (its shadow by rays, the ball's
+    // coloured shadow traced, the texel sampled at the finest level).
+    let mut reference = cpu::reference_aovs(&bake, &s, 1).expect("reference");
+    cpu::add_see_through(&mut reference, &bake, &s, &[floor], Some(&env)).expect("see-through");
+    let (mut sum, mut n) = (0.0f64, 0);
+    for (g, c) in frame.see_through.iter().zip(&reference.pixels) {
+        if c.mask > 0.5 && g[3] > 0.0 {
+            let (g, c) = (Vec3::from_slice(&g[..3]), Vec3::from(c.see_through));
+            sum += ((g - c).length() / c.length().max(1e-3)) as f64;
+            n += 1;
+        }
+    }
+    let mean = sum / n.max(1) as f64;
+    eprintln!("see-through against the reference over the floor: {n} px, mean {mean:.4}");
+    // Measured: 5.8e-3 (the shadow map's texels and f16 environment maps on the GPU).
+    assert!(n > 300 && mean < 3e-2, "{n} px, mean {mean}");
     // The GPU decodes the texel each path carries as its twins do.
     let twin = cpu::see_through_twin(&frame, &env).expect("see-through frame");
     let (mean, p99, _) = common::relative_error(&frame.see_through, &twin);
