@@ -51,12 +51,16 @@ pub(super) fn scene_section(
             }
         }
         if let Some(s) = input.scene {
-            ui.label(format!(
-                "{} ({} voxels, {})",
-                file_name(&s.path),
-                s.bake.res,
-                s.bake.method
-            ));
+            ui.label(if s.bake.is_empty() {
+                format!("{} (opaque surfaces only)", file_name(&s.path))
+            } else {
+                format!(
+                    "{} ({} voxels, {})",
+                    file_name(&s.path),
+                    s.bake.res,
+                    s.bake.method
+                )
+            });
         }
     });
 }
@@ -111,7 +115,7 @@ pub(super) fn objects_section(ui: &mut Ui, s: &super::io::SceneInfo, c: &mut Con
 pub(super) fn media_section(ui: &mut Ui, c: &mut Controls) {
     section(ui, "Media", |ui| {
         if c.media.is_empty() {
-            ui.label("This scene has no non-void medium.");
+            ui.label("This scene has no translucent medium.");
         }
         for m in &mut c.media {
             ui.push_id(m.index, |ui| {

@@ -136,8 +136,10 @@ impl Renderer {
                 }
             }
         }
+        // The bake of no object (opaque surfaces only) has no pair a cell could hold.
         let wants_cells = settings.method == Method::Vnm
-            && settings.lookup == crate::model::choices::Lookup::Cells;
+            && settings.lookup == crate::model::choices::Lookup::Cells
+            && !self.bake.is_empty();
         let (cells, cell_table_build) =
             self.prepare_cells(wants_cells, &params, timing, &mut times)?;
         // `trace`: the maps its taps read first, then every tap traced on the CPU.

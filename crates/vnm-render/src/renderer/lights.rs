@@ -40,7 +40,8 @@ impl Renderer {
             settings.method == Method::Vnm && self.bake.lut.mode() == vnm_bake::LutMode::Light;
         let cells = settings.method == Method::Vnm
             && settings.lookup == crate::model::choices::Lookup::Cells
-            && !light_bake;
+            && !light_bake
+            && !self.bake.is_empty();
         let mut used = Vec::new();
         for k in 1..count {
             let Some(lit) = settings.lit_by(k) else {
