@@ -286,24 +286,37 @@ fn translate_moves_an_object_and_names_the_objects_when_it_cannot() {
     assert!(!dir.path().join("none.png").exists(), "no partial output");
 }
 
+/// `vnm render SCENE` at `size` with `method` into `png` (and the AOVs into `aov`), lit from
+/// the side, at res 16 without the highlight: the image and what it printed on stderr.
+fn render_lit(
+    scene: &Path,
+    size: &str,
+    (method, png): (&str, &Path),
+    aov: Option<&Path>,
+) -> (image::RgbImage, String) {
+    let mut c = common::vnm_command();
+    c.arg("render")
+        .arg(scene)
+        .args(["--method", method, "--reference-taps", "64"])
+        .args(["--res", "16", "--size", size, "--light-map", "256"])
+        .args(["--light", "90,45", "--camera", "0,40", "--no-reflect"])
+        .arg("-o")
+        .arg(png);
+    if let Some(aov) = aov {
+        c.arg("--aov").arg(aov);
+    }
+    let out = c.output().expect("run vnm render");
+    common::ok(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (image::open(png).expect("PNG").to_rgb8(), stderr)
+}
+
 #[test]
 fn the_reference_shades_the_floor_as_the_gpu_does() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path());
     let render = |method: &str, png: &str, aov: Option<&Path>| {
-        let mut c = common::vnm_command();
-        c.arg("render")
-            .arg(&scene)
-            .args(["--method", method, "--reference-taps", "64"])
-            .args(["--res", "16", "--size", "64x64", "--light-map", "256"])
-            .args(["--light", "90,45", "--camera", "0,40", "--no-reflect"])
-            .arg("-o")
-            .arg(dir.path().join(png));
-        if let Some(aov) = aov {
-            c.arg("--aov").arg(aov);
-        }
-        common::ok(&c.output().expect("run vnm render"));
-        image::open(dir.path().join(png)).expect("PNG").to_rgb8()
+        render_lit(&scene, "64x64", (method, &dir.path().join(png)), aov).0
     };
     let aov = dir.path().join("aov.exr");
     let gpu = render("vnm", "gpu.png", Some(&aov));
@@ -380,22 +393,9 @@ fn a_floors_map_kd_is_drawn_and_the_reference_draws_it_alike() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_textured_obj(dir.path());
     let render = |method: &str, png: &str, aov: Option<&Path>| {
-        let mut c = common::vnm_command();
-        c.arg("render")
-            .arg(&scene)
-            .args(["--method", method, "--reference-taps", "64"])
-            .args(["--res", "16", "--size", "96x96", "--light-map", "256"])
-            .args(["--light", "90,45", "--camera", "0,40", "--no-reflect"])
-            .arg("-o")
-            .arg(dir.path().join(png));
-        if let Some(aov) = aov {
-            c.arg("--aov").arg(aov);
-        }
-        let out = c.output().expect("run vnm render");
-        common::ok(&out);
-        let stderr = String::from_utf8_lossy(&out.stderr);
+        let (image, stderr) = render_lit(&scene, "96x96", (method, &dir.path().join(png)), aov);
         assert!(!stderr.contains("map_Kd"), "the texture is read: {stderr}");
-        image::open(dir.path().join(png)).expect("PNG").to_rgb8()
+        image
     };
     let aov = dir.path().join("aov.exr");
     let gpu = render("vnm", "gpu.png", Some(&aov));

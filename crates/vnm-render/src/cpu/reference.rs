@@ -153,14 +153,9 @@ pub(super) fn render_lit(
     let object = params.placement;
     let placed: Vec<vnm_bake::Mesh> = opaque
         .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let mut mesh = crate::model::opaque::SurfacePlacement::nth(
-                &settings.opaque_offsets,
-                &settings.opaque_turns,
-                i,
-            )
-            .apply(&s.mesh);
+        .zip(settings.surface_placements(opaque.len()))
+        .map(|(s, at)| {
+            let mut mesh = at.apply(&s.mesh);
             mesh.positions
                 .iter_mut()
                 .for_each(|p| *p = object.point(*p));

@@ -69,15 +69,7 @@ fn surroundings(
     };
     settings.validate(bake)?;
     let params = FrameParams::new(bake, settings)?;
-    let placements: Vec<_> = (0..opaque.len())
-        .map(|i| {
-            crate::model::opaque::SurfacePlacement::nth(
-                &settings.opaque_offsets,
-                &settings.opaque_turns,
-                i,
-            )
-        })
-        .collect();
+    let placements = settings.surface_placements(opaque.len());
     let geometry = crate::model::opaque::OpaqueGeometry::placed(
         opaque,
         &bake.mesh.positions,
@@ -158,7 +150,7 @@ fn surroundings(
                  lengths: &mut [Vec<f64>],
                  scratch: &mut vnm_bake::TraceScratch|
      -> Vec3 {
-        let m = &geometry.materials[hit.medium as usize].textured(geometry.texture_at(&hit));
+        let m = &geometry.materials[hit.medium as usize].textured(geometry.texture_at(hit));
         let p = hit.point.as_vec3();
         let n = facing(hit.normal.as_vec3(), p, eye.as_vec3());
         let v = eye.as_vec3() - p;

@@ -157,15 +157,7 @@ pub fn add_see_through(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let key = ViewPathKey::of(settings, &params, 0);
-    let placements: Vec<_> = (0..opaque.len())
-        .map(|i| {
-            crate::model::opaque::SurfacePlacement::nth(
-                &settings.opaque_offsets,
-                &settings.opaque_turns,
-                i,
-            )
-        })
-        .collect();
+    let placements = settings.surface_placements(opaque.len());
     let geometry = crate::model::opaque::OpaqueGeometry::placed(
         opaque,
         &bake.mesh.positions,

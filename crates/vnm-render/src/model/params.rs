@@ -192,6 +192,20 @@ impl RenderSettings {
         })
     }
 
+    /// Where the first `count` opaque surfaces stand: `opaque_offsets` and `opaque_turns`
+    /// (none past their ends).
+    pub fn surface_placements(&self, count: usize) -> Vec<crate::model::opaque::SurfacePlacement> {
+        (0..count)
+            .map(|i| {
+                crate::model::opaque::SurfacePlacement::nth(
+                    &self.opaque_offsets,
+                    &self.opaque_turns,
+                    i,
+                )
+            })
+            .collect()
+    }
+
     /// These settings lit by the lights of `first` (the first object's, in a scene of several:
     /// every object is lit by the same lights).
     pub fn lit_as(&self, first: &RenderSettings) -> Self {

@@ -297,15 +297,7 @@ impl Renderer {
         if self.opaque_surfaces.is_empty() {
             return Ok(());
         }
-        let surfaces = (0..self.opaque_surfaces.len())
-            .map(|i| {
-                crate::model::opaque::SurfacePlacement::nth(
-                    &settings.opaque_offsets,
-                    &settings.opaque_turns,
-                    i,
-                )
-            })
-            .collect::<Vec<_>>();
+        let surfaces = settings.surface_placements(self.opaque_surfaces.len());
         self.place_opaque((settings.object_offset, settings.object_turn), &surfaces)
     }
 

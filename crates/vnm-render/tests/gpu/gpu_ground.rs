@@ -211,12 +211,7 @@ fn a_bottle_turned_off_the_vertical_stands_on_a_level_plane() {
     let frame = common::render(&mut r, &s);
     // The plane lies across the object's frame: the pass and its twin agree on it.
     let twin = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
-    let mut worst = 0.0f32;
-    for (g, t) in frame.ground.iter().zip(&twin) {
-        for c in 0..4 {
-            worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
-        }
-    }
+    let worst = common::max_relative_difference(&frame.ground, &twin);
     assert!(worst < 1e-3, "ground vs twin: max rel err {worst}");
     // In the scene it is level, under the bottle's lowest point as turned.
     let placement = frame.params.placement;

@@ -84,9 +84,9 @@ fn render(
     r.read_image().expect("read back").aovs.pixels
 }
 
-#[test]
-fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
-    // Side by side along the camera's axis, lit from straight above: neither shadows the other.
+/// Two blocks along the camera's axis of the look of these tests: the near one at z 1..2, the
+/// far one at z -2..-1, off to the side.
+fn near_and_far() -> (Arc<vnm_bake::Bake>, Arc<vnm_bake::Bake>) {
     let near = block(
         "near",
         (DVec3::new(-0.5, -0.5, 1.0), DVec3::new(0.5, 0.5, 2.0)),
@@ -97,6 +97,13 @@ fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
         (DVec3::new(0.0, -0.4, -2.0), DVec3::new(1.0, 0.6, -1.0)),
         [3.0, 1.0, 0.5],
     );
+    (near, far)
+}
+
+#[test]
+fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
+    // Side by side along the camera's axis, lit from straight above: neither shadows the other.
+    let (near, far) = near_and_far();
     let Some(mut r) = objects_renderer(&[("near", &near), ("far", &far)]) else {
         return;
     };
@@ -183,16 +190,7 @@ fn each_pixel_shows_the_nearest_object_and_a_far_one_covers_only_its_window() {
 fn the_gpu_composition_is_the_cpu_composition_tone_mapped() {
     // The two blocks along the camera's axis, the far one partly hidden, over a floor: the
     // display pass draws each frame as a layer under one depth target.
-    let near = block(
-        "near",
-        (DVec3::new(-0.5, -0.5, 1.0), DVec3::new(0.5, 0.5, 2.0)),
-        [1.0, 2.0, 3.0],
-    );
-    let far = block(
-        "far",
-        (DVec3::new(0.0, -0.4, -2.0), DVec3::new(1.0, 0.6, -1.0)),
-        [3.0, 1.0, 0.5],
-    );
+    let (near, far) = near_and_far();
     let Some(mut r) = objects_renderer(&[("near", &near), ("far", &far)]) else {
         return;
     };

@@ -680,11 +680,6 @@ fn a_textured_floor_shades_as_the_reference_samples_its_image() {
     assert!(mean < 1e-2 && median < 5e-3, "mean {mean}, median {median}");
     // The twin reads the same texel from the G-buffer.
     let twin = cpu::ground_twin(&bake, &frame, None, env.diffuse(Vec3::Y));
-    let mut worst = 0.0f32;
-    for (g, t) in frame.ground.iter().zip(&twin) {
-        for c in 0..4 {
-            worst = worst.max((g[c] - t[c]).abs() / t[c].abs().max(1e-3));
-        }
-    }
+    let worst = common::max_relative_difference(&frame.ground, &twin);
     assert!(worst < 1e-3, "ground vs twin: max rel err {worst}");
 }

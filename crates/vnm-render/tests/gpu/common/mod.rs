@@ -232,3 +232,13 @@ pub fn read_display(
         .flat_map(|r| r[..(width * 4) as usize].to_vec())
         .collect()
 }
+
+/// The largest relative difference of any channel of `actual` against `expected`, each
+/// divided by max(|expected|, 1e-3): what a pass against its CPU twin is held to.
+pub fn max_relative_difference(actual: &[[f32; 4]], expected: &[[f32; 4]]) -> f32 {
+    actual
+        .iter()
+        .zip(expected)
+        .flat_map(|(a, e)| (0..4).map(move |c| (a[c] - e[c]).abs() / e[c].abs().max(1e-3)))
+        .fold(0.0, f32::max)
+}
