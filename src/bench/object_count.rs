@@ -23,9 +23,9 @@ use super::report::Machine;
 #[derive(Clone, Debug, clap::Args)]
 pub(crate) struct ObjectsArgs {
     /// Object counts, 1 to `MAX_OBJECTS` (32; each a scene of that many bottles).
-    #[arg(long, value_delimiter = ',', default_value = "1,4,16")]
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16,32")]
     pub(crate) counts: Vec<usize>,
-    /// Voxels along the bottle's longest axis. The default, 32, keeps 16 uploads of the bake
+    /// Voxels along the bottle's longest axis. The default, 32, keeps 32 uploads of the bake
     /// in memory on a software adapter (each object uploads its own copy).
     #[arg(long, default_value_t = 32)]
     pub(crate) res: u32,
