@@ -125,9 +125,13 @@ fn scene_report(scene: &Scene, objects: &[Object], res: u32) -> serde_json::Valu
         .opaque
         .iter()
         .map(|o| {
+            let texture = o.texture.as_ref().map(|t| {
+                json!({"source": t.image.source, "width": t.image.width,
+                       "height": t.image.height})
+            });
             json!({"name": o.name, "triangles": o.mesh.triangles.len(),
                    "base_color": o.material.base_color, "metallic": o.material.metallic,
-                   "roughness": o.material.roughness})
+                   "roughness": o.material.roughness, "base_color_texture": texture})
         })
         .collect();
     let bounds = scene
@@ -261,8 +265,14 @@ fn print_scene(scene: &Scene, objects: &[Object], res: u32) {
     }
     println!("opaque (drawn, not baked): {}", scene.opaque.len());
     for o in &scene.opaque {
+        let texture = o.texture.as_ref().map_or(String::new(), |t| {
+            format!(
+                " times the texture {} ({}x{})",
+                t.image.source, t.image.width, t.image.height
+            )
+        });
         println!(
-            "  {}: {} triangles, base colour {:?}, metallic {}, roughness {}",
+            "  {}: {} triangles, base colour {:?}{texture}, metallic {}, roughness {}",
             o.name,
             o.mesh.triangles.len(),
             o.material.base_color,

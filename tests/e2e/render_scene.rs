@@ -392,6 +392,17 @@ fn write_textured_obj(dir: &Path) -> std::path::PathBuf {
 fn a_floors_map_kd_is_drawn_and_the_reference_draws_it_alike() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_textured_obj(dir.path());
+    // `vnm inspect` names the texture the floor takes.
+    let o = common::vnm(&["inspect", "--json", common::s(&scene)]);
+    common::ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let texture = &j["opaque"][0]["base_color_texture"];
+    assert!(
+        texture["source"].as_str().unwrap().ends_with("checker.png")
+            && texture["width"] == 16
+            && texture["height"] == 16,
+        "{j}"
+    );
     let render = |method: &str, png: &str, aov: Option<&Path>| {
         let (image, stderr) = render_lit(&scene, "96x96", (method, &dir.path().join(png)), aov);
         assert!(!stderr.contains("map_Kd"), "the texture is read: {stderr}");
