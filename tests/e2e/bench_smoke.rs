@@ -25,6 +25,18 @@ fn csv_split(line: &str) -> Vec<String> {
     fields
 }
 
+/// Whether a run failed for want of an adapter where `VNM_SKIP_GPU_TESTS=1` allows it (then
+/// the test is skipped, saying so).
+fn skipped_without_adapter(o: &std::process::Output, stderr: &str) -> bool {
+    let skip = !o.status.success()
+        && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
+        && stderr.contains("adapter");
+    if skip {
+        eprintln!("skipping (VNM_SKIP_GPU_TESTS=1): {stderr}");
+    }
+    skip
+}
+
 #[test]
 fn tiny_sweep_writes_csv_markdown_and_charts() {
     let out = tempfile::tempdir().expect("temp dir");
@@ -56,11 +68,7 @@ fn tiny_sweep_writes_csv_markdown_and_charts() {
         out.path().to_str().expect("utf-8 temp path"),
     ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
-    if !o.status.success()
-        && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
-        && stderr.contains("adapter")
-    {
-        eprintln!("skipping (VNM_SKIP_GPU_TESTS=1): {stderr}");
+    if skipped_without_adapter(&o, &stderr) {
         return;
     }
     assert!(o.status.success(), "vnm bench failed: {stderr}");
@@ -340,11 +348,7 @@ fn object_count_bench_writes_a_row_per_count() {
         out.path().to_str().expect("utf-8 temp path"),
     ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
-    if !o.status.success()
-        && std::env::var("VNM_SKIP_GPU_TESTS").is_ok_and(|v| v == "1")
-        && stderr.contains("adapter")
-    {
-        eprintln!("skipping (VNM_SKIP_GPU_TESTS=1): {stderr}");
+    if skipped_without_adapter(&o, &stderr) {
         return;
     }
     assert!(o.status.success(), "vnm bench objects failed: {stderr}");

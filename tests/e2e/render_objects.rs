@@ -212,16 +212,10 @@ fn a_scene_of_two_objects_bakes_each_on_its_own_grid_and_shows_all_three() {
         "object_id",
     );
     // Mean |difference| per object (jelly, amber, floor), 8-bit.
-    let mut sums = [(0u64, 0u64); 3];
-    for ((g, c), id) in gpu.pixels().zip(cpu.pixels()).zip(&ids) {
-        if let Some(s) = sums.get_mut(*id as usize).filter(|_| *id >= 0.0) {
-            s.0 += (0..3)
-                .map(|k| (g.0[k] as i64 - c.0[k] as i64).unsigned_abs())
-                .sum::<u64>();
-            s.1 += 3;
-        }
-    }
-    let means = sums.map(|(d, n)| d as f64 / n.max(1) as f64);
+    let means: Vec<f64> = common::mean_difference_by_object(&gpu, &cpu, &ids, 3)
+        .iter()
+        .map(|(m, _)| *m)
+        .collect();
     eprintln!("vnm against the reference, mean |difference| of 255: {means:?}");
     // Measured: 0.26, 0.27 and 0.008.
     assert!(means.iter().all(|m| *m < 2.0), "{means:?}");

@@ -113,19 +113,14 @@ fn a_scene_of_opaque_surfaces_only_renders_them_with_a_note_and_is_not_baked() {
     let (gpu, cpu) = (read("gpu.png"), read("reference.png"));
     let corner = gpu.get_pixel(0, 0).0;
     assert_eq!(ids[0], -1.0, "the corner shows the background");
-    let (mut lit, mut diff, mut n) = (0usize, 0u64, 0u64);
-    for ((g, c), id) in gpu.pixels().zip(cpu.pixels()).zip(&ids) {
-        if *id != 0.0 {
-            continue;
+    let mut lit = 0usize;
+    for (g, id) in gpu.pixels().zip(&ids) {
+        if *id == 0.0 {
+            let off = (0..3).map(|k| (g.0[k] as i32 - corner[k] as i32).unsigned_abs());
+            lit += (off.max().unwrap_or(0) > 20) as usize;
         }
-        let off = (0..3).map(|k| (g.0[k] as i32 - corner[k] as i32).unsigned_abs());
-        lit += (off.max().unwrap_or(0) > 20) as usize;
-        diff += (0..3)
-            .map(|k| (g.0[k] as i64 - c.0[k] as i64).unsigned_abs())
-            .sum::<u64>();
-        n += 3;
     }
-    let mean = diff as f64 / n as f64;
+    let (mean, _) = common::mean_difference_by_object(&gpu, &cpu, &ids, 1)[0];
     eprintln!("floor: {lit} of {floor} px off the background; against the reference, mean |difference| {mean:.3} of 255");
     assert!(lit > floor * 9 / 10, "{lit} of {floor}");
     // Measured: 0.017 (the shadow map's texels at the edge of the box's shadow).

@@ -178,17 +178,9 @@ fn khronos_attenuation_test_imports_renders_its_answer_key_and_agrees_with_the_r
         &read_all_flat_layers_from_file(&aov).expect("read AOV EXR"),
         "object_id",
     );
-    let mut sums = [(0u64, 0u64); 22];
-    for ((g, c), id) in gpu.pixels().zip(cpu.pixels()).zip(&ids) {
-        if let Some(s) = sums.get_mut(*id as usize).filter(|_| *id >= 0.0) {
-            s.0 += (0..3)
-                .map(|k| (g.0[k] as i64 - c.0[k] as i64).unsigned_abs())
-                .sum::<u64>();
-            s.1 += 3;
-        }
-    }
-    let means = sums.map(|(d, n)| d as f64 / n.max(1) as f64);
-    let seen: Vec<usize> = sums.iter().map(|(_, n)| (*n / 3) as usize).collect();
+    let by_object = common::mean_difference_by_object(&gpu, &cpu, &ids, 22);
+    let means: Vec<f64> = by_object.iter().map(|(m, _)| *m).collect();
+    let seen: Vec<usize> = by_object.iter().map(|(_, n)| *n).collect();
     eprintln!("vnm against the reference per object, mean |difference| of 255: {means:.2?} over {seen:?} px");
     assert!(
         seen[20] > 0 && seen[21] > 0 && seen[..20].iter().filter(|n| **n > 0).count() >= 15,

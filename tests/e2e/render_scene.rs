@@ -325,21 +325,9 @@ fn the_reference_shades_the_floor_as_the_gpu_does() {
     let ids = channel(&image, "object_id");
     // The floor: lit, in the cube's coloured shadow and under the environment's light, in
     // both (8-bit sRGB; the GPU's shadow map and VNM shadow against the reference's rays).
-    let (mut sum, mut n) = (0u64, 0u64);
-    for ((g, r), id) in gpu.pixels().zip(reference.pixels()).zip(&ids) {
-        if *id == 1.0 {
-            sum += (0..3)
-                .map(|c| (g.0[c] as i64 - r.0[c] as i64).unsigned_abs())
-                .sum::<u64>();
-            n += 3;
-        }
-    }
-    let mean = sum as f64 / n.max(1) as f64;
-    eprintln!(
-        "floor: {} px, mean |gpu - reference| {mean:.2} of 255",
-        n / 3
-    );
-    assert!(n > 1500 && mean < 2.0, "{n} {mean}");
+    let (mean, n) = common::mean_difference_by_object(&gpu, &reference, &ids, 2)[1];
+    eprintln!("floor: {} px, mean |gpu - reference| {mean:.2} of 255", n);
+    assert!(n > 500 && mean < 2.0, "{n} {mean}");
 }
 
 /// Writes `scene.obj`, `scene.mtl` and `checker.png` into `dir`: the jelly cube of
@@ -413,26 +401,22 @@ fn a_floors_map_kd_is_drawn_and_the_reference_draws_it_alike() {
     let reference = render("reference", "reference.png", None);
     let image = read_all_flat_layers_from_file(&aov).expect("read AOV EXR");
     let ids = channel(&image, "object_id");
-    let (mut sum, mut n, mut orange, mut blue) = (0u64, 0u64, 0, 0);
-    for ((g, r), id) in gpu.pixels().zip(reference.pixels()).zip(&ids) {
+    let (mean, n) = common::mean_difference_by_object(&gpu, &reference, &ids, 2)[1];
+    let (mut orange, mut blue) = (0, 0);
+    for (g, id) in gpu.pixels().zip(&ids) {
         if *id == 1.0 {
-            sum += (0..3)
-                .map(|c| (g.0[c] as i64 - r.0[c] as i64).unsigned_abs())
-                .sum::<u64>();
-            n += 3;
             let [r, _, b] = g.0.map(i32::from);
             orange += (r > b + 40) as usize;
             blue += (b > r + 40) as usize;
         }
     }
-    let mean = sum as f64 / n.max(1) as f64;
     eprintln!(
         "textured floor: {} px ({orange} orange, {blue} blue), mean |gpu - reference| {mean:.2} \
          of 255",
-        n / 3
+        n
     );
     // Both squares of the checker are drawn, by the GPU and the reference alike (8-bit sRGB;
     // the GPU's mip levels where the floor recedes, its shadow map against rays).
     assert!(orange > 500 && blue > 500, "{orange} orange, {blue} blue");
-    assert!(n > 3000 && mean < 2.0, "{n} {mean}");
+    assert!(n > 1000 && mean < 2.0, "{n} {mean}");
 }

@@ -475,8 +475,9 @@ impl SceneGpu {
         geometry: &OpaqueGeometry,
     ) {
         self.opaque = OpaqueBuffers::new(device, geometry);
-        self.opaque_textures.update(device, queue, geometry);
-        self.rebind(device);
+        if self.opaque_textures.update(device, queue, geometry) {
+            self.rebind(device);
+        }
     }
 
     /// The opaque surfaces' materials (one zeroed placeholder without them).

@@ -122,3 +122,26 @@ pub(crate) fn read_exr(path: &Path) -> (usize, usize, Vec<[f32; 4]>) {
     let (width, pixels) = image.layer_data.channel_data.pixels;
     (width, pixels.len() / width.max(1), pixels)
 }
+
+/// Per object id `0..objects` of the `object_id` AOV `ids`, the mean |difference| of two 8-bit
+/// images over its pixels' channels (of 255) and its pixel count; ids -1 and past `objects`
+/// are left out.
+pub(crate) fn mean_difference_by_object(
+    a: &image::RgbImage,
+    b: &image::RgbImage,
+    ids: &[f32],
+    objects: usize,
+) -> Vec<(f64, usize)> {
+    let mut sums = vec![(0u64, 0usize); objects];
+    for ((p, q), id) in a.pixels().zip(b.pixels()).zip(ids) {
+        if let Some(s) = sums.get_mut(*id as usize).filter(|_| *id >= 0.0) {
+            s.0 += (0..3)
+                .map(|k| (p.0[k] as i64 - q.0[k] as i64).unsigned_abs())
+                .sum::<u64>();
+            s.1 += 1;
+        }
+    }
+    sums.into_iter()
+        .map(|(d, n)| (d as f64 / (3 * n).max(1) as f64, n))
+        .collect()
+}

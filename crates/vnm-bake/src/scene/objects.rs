@@ -91,9 +91,11 @@ impl Scene {
                 });
             }
         }
+        // The objects are made of the media alone.
         Scene {
+            name: self.name.clone(),
             media,
-            ..self.clone()
+            ..Scene::default()
         }
     }
 

@@ -45,8 +45,8 @@ pub fn reference_surroundings_of(
 /// `rays` (where its path leaves the object, and which way, in the first object's bake frame),
 /// the opaque surface the ray meets first, shaded as [`reference_surroundings_of`] shades one
 /// without the environment's reflection (the see-through term adds it: what the GPU's ground
-/// pass gives along the paths), alpha 1; 0 where the ray meets none, and off the rays the
-/// surroundings as [`reference_surroundings_of`] gives them.
+/// pass gives along the paths), alpha 1; 0 where the ray meets none and off the rays (nothing
+/// else is shaded).
 pub(crate) fn reference_behind_paths(
     objects: &[(&vnm_bake::Bake, &RenderSettings)],
     opaque: &[vnm_bake::OpaqueSurface],
@@ -194,8 +194,10 @@ fn surroundings(
                 (0..w)
                     .map(|x| {
                         // Along a see-through path: what it meets behind the object.
-                        let along = rays.and_then(|r| r.get((y * w + x) as usize).copied());
-                        if let Some(Some((from, dir))) = along {
+                        if let Some(rays) = rays {
+                            let Some(&Some((from, dir))) = rays.get((y * w + x) as usize) else {
+                                return [0.0; 4];
+                            };
                             let hit = occluders
                                 .as_ref()
                                 .and_then(|o| o.first_hit(from + dir * (1e-3 * voxel), dir));

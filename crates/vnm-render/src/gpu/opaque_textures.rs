@@ -25,6 +25,8 @@ pub(crate) struct OpaqueTextures {
     pub(crate) view: wgpu::TextureView,
     pub(crate) sampler: wgpu::Sampler,
     pub(crate) words: wgpu::Buffer,
+    /// What `words` holds, to tell whether new surfaces need new words.
+    word_values: Vec<u32>,
 }
 
 impl OpaqueTextures {
@@ -35,6 +37,7 @@ impl OpaqueTextures {
         geometry: &OpaqueGeometry,
     ) -> Self {
         let layers = texture_layers(&geometry.textures);
+        let word_values = texture_words(&geometry.surface_textures, &geometry.textures);
         let texture = device.create_texture_with_data(
             queue,
             &wgpu::TextureDescriptor {
@@ -73,28 +76,36 @@ impl OpaqueTextures {
             texture,
             view,
             sampler,
-            words: words_buffer(device, geometry),
+            words: words_buffer(device, &word_values),
+            word_values,
         }
     }
 
-    /// Takes `geometry`'s surfaces: the words again, the images only where they changed.
+    /// Takes `geometry`'s surfaces (placed anew): the images and words only where they changed;
+    /// whether anything did (group 1 then binds them anew).
     pub(crate) fn update(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         geometry: &OpaqueGeometry,
-    ) {
+    ) -> bool {
         let same = self.images.len() == geometry.textures.len()
             && self
                 .images
                 .iter()
                 .zip(&geometry.textures)
                 .all(|(a, b)| Arc::ptr_eq(a, b));
-        if same {
-            self.words = words_buffer(device, geometry);
-        } else {
+        if !same {
             *self = Self::new(device, queue, geometry);
+            return true;
         }
+        let words = texture_words(&geometry.surface_textures, &geometry.textures);
+        if words == self.word_values {
+            return false;
+        }
+        self.words = words_buffer(device, &words);
+        self.word_values = words;
+        true
     }
 
     /// The texture array as a GPU resource (for `--stats`).
@@ -106,13 +117,10 @@ impl OpaqueTextures {
     }
 }
 
-fn words_buffer(device: &wgpu::Device, geometry: &OpaqueGeometry) -> wgpu::Buffer {
+fn words_buffer(device: &wgpu::Device, words: &[u32]) -> wgpu::Buffer {
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("vnm opaque texture words"),
-        contents: bytemuck::cast_slice(&texture_words(
-            &geometry.surface_textures,
-            &geometry.textures,
-        )),
+        contents: bytemuck::cast_slice(words),
         usage: wgpu::BufferUsages::STORAGE,
     })
 }
