@@ -70,10 +70,10 @@ fn surroundings(
     settings.validate(bake)?;
     let params = FrameParams::new(bake, settings)?;
     let placements = settings.surface_placements(opaque.len());
-    let geometry = crate::model::opaque::OpaqueGeometry::placed(
+    let geometry = crate::model::opaque::OpaqueGeometry::as_placed_by(
         opaque,
-        &bake.mesh.positions,
-        &placements,
+        bake,
+        settings,
         &params.placement,
     )?;
     let placed: Vec<vnm_bake::Mesh> = opaque

@@ -157,11 +157,10 @@ pub fn add_see_through(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let key = ViewPathKey::of(settings, &params, 0);
-    let placements = settings.surface_placements(opaque.len());
-    let geometry = crate::model::opaque::OpaqueGeometry::placed(
+    let geometry = crate::model::opaque::OpaqueGeometry::as_placed_by(
         opaque,
-        &bake.mesh.positions,
-        &placements,
+        bake,
+        settings,
         &params.placement,
     )?;
     let surfaces = crate::view_paths::opaque_tracer(&geometry);
