@@ -70,12 +70,7 @@ fn surroundings(
     settings.validate(bake)?;
     let params = FrameParams::new(bake, settings)?;
     let placements = settings.surface_placements(opaque.len());
-    let geometry = crate::model::opaque::OpaqueGeometry::as_placed_by(
-        opaque,
-        bake,
-        settings,
-        &params.placement,
-    )?;
+    let geometry = settings.placed_opaque(opaque, bake, &params.placement)?;
     let placed: Vec<vnm_bake::Mesh> = opaque
         .iter()
         .zip(&placements)

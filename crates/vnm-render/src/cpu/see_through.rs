@@ -157,12 +157,7 @@ pub fn add_see_through(
     let tracer = vnm_bake::MeshTracer::from_bake(bake)
         .map_err(|e| RenderError::InvalidBake(e.to_string()))?;
     let key = ViewPathKey::of(settings, &params, 0);
-    let geometry = crate::model::opaque::OpaqueGeometry::as_placed_by(
-        opaque,
-        bake,
-        settings,
-        &params.placement,
-    )?;
+    let geometry = settings.placed_opaque(opaque, bake, &params.placement)?;
     let surfaces = crate::view_paths::opaque_tracer(&geometry);
     let paths = ViewPathTracer::new(&tracer, bake)?
         .with_opaque(surfaces.as_ref(), &geometry)

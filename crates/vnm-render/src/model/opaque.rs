@@ -278,23 +278,6 @@ impl OpaqueGeometry {
         Ok(out)
     }
 
-    /// The surfaces of `surfaces` around the object of `bake`, each placed as `settings` places
-    /// it, in the bake frame of the object placed by `object` (what a frame of `settings`
-    /// draws; the references build theirs with it).
-    pub fn as_placed_by(
-        surfaces: &[vnm_bake::OpaqueSurface],
-        bake: &vnm_bake::Bake,
-        settings: &crate::model::params::RenderSettings,
-        object: &ObjectPlacement,
-    ) -> Result<Self> {
-        Self::placed(
-            surfaces,
-            &bake.mesh.positions,
-            &settings.surface_placements(surfaces.len()),
-            object,
-        )
-    }
-
     /// Whether there is no opaque surface.
     pub fn is_empty(&self) -> bool {
         self.materials.is_empty()

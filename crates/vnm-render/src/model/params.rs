@@ -206,6 +206,23 @@ impl RenderSettings {
             .collect()
     }
 
+    /// `surfaces` around the object of `bake`, each placed as these settings place it, in the
+    /// bake frame of the object placed by `object` (what a frame of these settings draws; the
+    /// references build theirs with it).
+    pub fn placed_opaque(
+        &self,
+        surfaces: &[vnm_bake::OpaqueSurface],
+        bake: &vnm_bake::Bake,
+        object: &crate::model::opaque::ObjectPlacement,
+    ) -> Result<crate::model::opaque::OpaqueGeometry> {
+        crate::model::opaque::OpaqueGeometry::placed(
+            surfaces,
+            &bake.mesh.positions,
+            &self.surface_placements(surfaces.len()),
+            object,
+        )
+    }
+
     /// These settings lit by the lights of `first` (the first object's, in a scene of several:
     /// every object is lit by the same lights).
     pub fn lit_as(&self, first: &RenderSettings) -> Self {
